@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.16)
+project(asv VERSION 0.1.0 DESCRIPTION "Active Stereo Vision with hand-eye calibration" LANGUAGES C CXX)
+
+option(ASV_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ASV_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(ASV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ASV_WERROR "Treat warnings as errors (on in CI)" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# --- dependencies (Debian 12 packages only; scripts/install-deps.sh installs them) ---
+find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vision visp_detection visp_robot visp_vs
+             visp_visual_features visp_io)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)          # LCM 1.3.1 ships no CMake config
+pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+
+# --- warnings, applied to our targets only ---
+add_library(asv_warnings INTERFACE)
+target_compile_options(asv_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+if(ASV_WERROR)
+  target_compile_options(asv_warnings INTERFACE -Werror)
+endif()
+if(ASV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(lib)
+add_subdirectory(app)
+
+if(ASV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ASV_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

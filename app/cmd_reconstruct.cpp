@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// asv reconstruct: 3D points in C1 from pixel pairs with a calibrated stereo rig.
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "common.h"
+#include "geometry/error.h"
+#include "stereo/rig_io.h"
+
+namespace asv::app {
+namespace {
+
+struct PixelPair {
+  Eigen::Vector2d uv1, uv2;
+};
+
+/// CSV with columns u1,v1,u2,v2 (px, ViSP convention); '#' comments and one header line allowed.
+std::vector<PixelPair> readPointsCsv(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file + ": cannot open points file (missing or unreadable)");
+  std::vector<PixelPair> out;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+    std::vector<double> v;
+    try {
+      v = parseList(line, file + ":" + std::to_string(line_no));
+    } catch (const InputError&) {
+      if (out.empty() && line.find_first_of("0123456789") == std::string::npos) continue;  // header
+      throw;
+    }
+    if (v.size() != 4) {
+      throw InputError(file + ":" + std::to_string(line_no) + ": expected 4 values u1,v1,u2,v2 (px), got " +
+                       std::to_string(v.size()));
+    }
+    out.push_back({{v[0], v[1]}, {v[2], v[3]}});
+  }
+  if (out.empty()) throw InputError(file + ": no points (expected lines u1,v1,u2,v2)");
+  return out;
+}
+
+}  // namespace
+
+void addReconstruct(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
+  auto cmd = std::make_unique<Subcommand>();
+  auto* state = cmd.get();
+  state->app = root.add_subcommand("reconstruct", "Reconstruct 3D points (in camera 1) from pixel pairs with a stereo rig");
+  auto rig_file = std::make_shared<std::string>();
+  auto points_file = std::make_shared<std::string>();
+  auto method = std::make_shared<std::string>("auto");
+  auto threshold = std::make_shared<double>(StereoOptions{}.near_singular_threshold);
+  state->app->add_option("--rig", *rig_file, "Stereo rig YAML (camera1, camera2, c2Mc1)")->required();
+  state->app->add_option("--points", *points_file, "CSV of pixel pairs u1,v1,u2,v2 (px, ViSP convention)")->required();
+  state->app->add_option("--method", *method, "paper (eq 21) | lsq | optimal | auto")
+      ->check(CLI::IsMember({"paper", "lsq", "optimal", "auto"}))
+      ->capture_default_str();
+  state->app->add_option("--near-singular", *threshold, "Conditioning below which a point is near-singular")->capture_default_str();
+  state->app->add_flag("--json", state->json, "Print one JSON object");
+  state->run = [state, rig_file, points_file, method, threshold]() {
+    const RigFile rig = loadRig(*rig_file);
+    const std::vector<PixelPair> pairs = readPointsCsv(*points_file);
+    StereoOptions opt;
+    opt.method = parseStereoMethod(*method);
+    opt.near_singular_threshold = *threshold;
+    std::map<std::string, int> counts;
+    nlohmann::json pts = nlohmann::json::array();
+    if (!state->json) std::cout << "x_m,y_m,z_m,status,conditioning,method\n" << std::setprecision(12);
+    for (const PixelPair& pp : pairs) {
+      const StereoPoint p = reconstruct(rig.rig, pp.uv1, pp.uv2, opt);
+      ++counts[toString(p.status)];
+      if (state->json) {
+        pts.push_back({{"P_c1_m", {p.P_c1.x(), p.P_c1.y(), p.P_c1.z()}},
+                       {"status", toString(p.status)},
+                       {"conditioning", p.conditioning},
+                       {"method", toString(p.method)},
+                       {"a", p.a},
+                       {"b_minus_c", p.b - p.c}});
+      } else {
+        std::cout << p.P_c1.x() << "," << p.P_c1.y() << "," << p.P_c1.z() << "," << toString(p.status) << ","
+                  << p.conditioning << "," << toString(p.method) << "\n";
+      }
+    }
+    if (state->json) printJson({{"points", pts}, {"count", pairs.size()}, {"status_counts", counts}, {"method", *method}});
+    return 0;
+  };
+  out.push_back(std::move(cmd));
+}
+
+}  // namespace asv::app

@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// `asv`: the command-line front end. Each subcommand parses options, calls libasv, prints results.
+// Exit codes (ARCHITECTURE.md): 0 ok, 2 bad input, 3 degenerate problem, 1 anything else.
+#include <iostream>
+
+#include "common.h"
+#include "geometry/error.h"
+
+namespace {
+int reportError(bool json, const std::string& kind, const std::string& message, int code) {
+  if (json) {
+    asv::app::printJson({{"error", message}, {"kind", kind}});
+  } else {
+    std::cerr << "asv: error: " << message << std::endl;
+  }
+  return code;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App root{"asv — Active Stereo Vision: hand-eye stereo calibration, reconstruction and servoing"};
+  root.set_version_flag("--version", std::string("asv ") + ASV_VERSION);
+  root.require_subcommand(1);
+  std::vector<std::unique_ptr<asv::app::Subcommand>> commands;
+  asv::app::addFk(root, commands);
+  asv::app::addReconstruct(root, commands);
+  asv::app::addPaper(root, commands);
+
+  try {
+    root.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return root.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return root.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return root.exit(e);
+  } catch (const CLI::ParseError& e) {
+    bool json = false;
+    for (int i = 1; i < argc; ++i) json = json || std::string(argv[i]) == "--json";
+    return reportError(json, "input", e.what(), 2);
+  }
+
+  for (const auto& cmd : commands) {
+    if (!cmd->app->parsed() || !cmd->run) continue;
+    try {
+      return cmd->run();
+    } catch (const asv::InputError& e) {
+      return reportError(cmd->json, "input", e.what(), 2);
+    } catch (const asv::DegenerateError& e) {
+      return reportError(cmd->json, "degenerate", e.what(), 3);
+    } catch (const std::exception& e) {
+      return reportError(cmd->json, "internal", e.what(), 1);
+    }
+  }
+  return reportError(false, "input", "no subcommand given (see asv --help)", 2);
+}

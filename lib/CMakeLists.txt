@@ -1,0 +1,21 @@
+# libasv: one folder per room (see ../shared/design/ARCHITECTURE.md); public headers beside sources.
+add_library(asv STATIC
+  geometry/quaternion.cpp
+  geometry/pose.cpp
+  geometry/visp_bridge.cpp
+  robot/screw_chain.cpp
+  robot/robot_io.cpp
+  camera/camera_model.cpp
+  camera/camera_io.cpp
+  stereo/general_solution.cpp
+  stereo/batch.cpp
+  stereo/rig_io.cpp
+  paper/reference_setup.cpp
+  io/yaml_fields.cpp
+)
+target_include_directories(asv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${VISP_INCLUDE_DIRS})
+target_link_libraries(asv
+  PUBLIC ${VISP_LIBRARIES} Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads yaml-cpp
+  PRIVATE asv_warnings)
+# The batch kernels are hot: full optimisation even in Debug-less builds.
+set_source_files_properties(stereo/batch.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "camera/camera_io.h"
+
+#include <fstream>
+#include <visp3/core/vpXmlParserCamera.h>
+
+#include "geometry/error.h"
+
+namespace asv {
+namespace {
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+}  // namespace
+
+VispCamera readVispCameraXml(const std::string& file, const std::string& camera_name) {
+  if (!std::ifstream(file)) throw InputError(file + ": cannot open camera file (missing or unreadable)");
+  VispCamera out;
+  for (const auto model : {vpCameraParameters::perspectiveProjWithDistortion, vpCameraParameters::perspectiveProjWithoutDistortion}) {
+    vpXmlParserCamera parser;
+    vpCameraParameters cam;
+    int status = vpXmlParserCamera::SEQUENCE_ERROR;
+    try {
+      status = parser.parse(cam, file, camera_name, model);
+    } catch (const std::exception& e) {
+      throw InputError(file + ": not a valid ViSP camera XML: " + e.what());
+    }
+    if (status == vpXmlParserCamera::SEQUENCE_OK && cam.get_px() > 0.0 && cam.get_py() > 0.0) {
+      out.parameters = cam;
+      out.width = parser.getWidth();
+      out.height = parser.getHeight();
+      return out;
+    }
+  }
+  throw InputError(file + ": no camera" + (camera_name.empty() ? "" : " named '" + camera_name + "'") +
+                   " with a perspective model (px, py, u0, v0 [, kud, kdu]) found");
+}
+
+void writeVispCameraXml(const std::string& file, const CameraModel& cam, const std::string& camera_name) {
+  vpXmlParserCamera parser;
+  if (parser.save(cam.toVisp(), file, camera_name, static_cast<unsigned>(cam.width()), static_cast<unsigned>(cam.height())) !=
+      vpXmlParserCamera::SEQUENCE_OK) {
+    throw InputError(file + ": cannot write ViSP camera XML");
+  }
+}
+
+CameraModel cameraFromYaml(const io::Field& f) {
+  const double fx = f["fx_px"].number(1e-9, 1e9);
+  const double mu = f["mu"].number(1e-3, 1e3);
+  const double k = f.has("k_px2") ? f["k_px2"].number(-1.0, 1.0) : 0.0;
+  const int w = f.has("width_px") ? static_cast<int>(f["width_px"].number(0, 1e6)) : 0;
+  const int h = f.has("height_px") ? static_cast<int>(f["height_px"].number(0, 1e6)) : 0;
+  return CameraModel(fx, mu, f["u0_px"].number(), f["v0_px"].number(), k, w, h);
+}
+
+CameraModel readCameraYaml(const std::string& file) { return cameraFromYaml(io::Field::load(file)); }
+
+void emitCamera(YAML::Emitter& out, const CameraModel& c) {
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap << YAML::Key << "fx_px" << YAML::Value << c.fx() << YAML::Key << "mu" << YAML::Value << c.mu()
+      << YAML::Key << "u0_px" << YAML::Value << c.u0() << YAML::Key << "v0_px" << YAML::Value << c.v0() << YAML::Key
+      << "k_px2" << YAML::Value << c.k() << YAML::Key << "width_px" << YAML::Value << c.width() << YAML::Key
+      << "height_px" << YAML::Value << c.height() << YAML::EndMap;
+}
+
+void writeCameraYaml(const std::string& file, const CameraModel& cam) {
+  YAML::Emitter out;
+  emitCamera(out, cam);
+  std::ofstream f(file);
+  if (!f || !(f << out.c_str() << "\n")) throw InputError(file + ": cannot write camera file");
+}
+
+CameraModel readCamera(const std::string& file) {
+  if (endsWith(file, ".xml")) {
+    const VispCamera c = readVispCameraXml(file);
+    return CameraModel::fromVisp(c.parameters, static_cast<int>(c.width), static_cast<int>(c.height));
+  }
+  if (endsWith(file, ".yaml") || endsWith(file, ".yml")) return readCameraYaml(file);
+  throw InputError(file + ": unknown camera file type (expected .xml for ViSP or .yaml for asv)");
+}
+
+}  // namespace asv

@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// Pinhole camera with the paper's one-parameter radial distortion (MATH.md §2, eq 4-5).
+//
+// Pixels follow ViSP's convention: (u, v) with the centre of the top-left pixel at (0, 0).
+// The paper's image coordinates are pixels measured from the principal point:
+//   x_i = u - u0, y_i = v - v0  (distorted),
+// and eq 4-5 undistort them in closed form:
+//   x_u = x_i / (1 - k rho_i^2),  y_u = y_i / (1 - k rho_i^2),  rho_i^2 = mu^2 x_i^2 + y_i^2,
+// with x_u = fx x_c / z_c, y_u = fy y_c / z_c, mu = fy / fx, k in px^-2. The forward model is the
+// root of a quadratic: s = 2 / (1 + sqrt(1 + 4 k rho_u^2)), (x_i, y_i) = s (x_u, y_u).
+//
+// Relation to ViSP's perspectiveProjWithDistortion (u = u0 + px x (1 + kud r^2) with r^2 in
+// normalised coordinates, and x = (u - u0)(1 + kdu r_d^2)/px): since rho^2 = fy^2 r^2, to first
+// order kdu = k fy^2 and kud = -k fy^2. The two models agree only to first order in k rho^2 (the
+// paper's has all higher orders of 1/(1 - k rho^2), ViSP's none); fx != fy in ViSP's r^2 is not
+// weighted as mu^2 x^2 is here. toVisp() uses the first-order values; undistortion error of that
+// approximation is k^2 rho^4 relative, e.g. 4e-4 px at rho = 1000 px for k = 2e-8.
+#pragma once
+
+#include <Eigen/Core>
+#include <visp3/core/vpCameraParameters.h>
+
+namespace asv {
+
+class CameraModel {
+ public:
+  CameraModel() = default;
+  /// Throws asv::InputError if fx <= 0, mu <= 0, anything is not finite, or width/height < 0.
+  CameraModel(double fx, double mu, double u0, double v0, double k = 0.0, int width = 0, int height = 0);
+
+  double fx() const { return fx_; }
+  double fy() const { return mu_ * fx_; }
+  double mu() const { return mu_; }
+  double u0() const { return u0_; }
+  double v0() const { return v0_; }
+  double k() const { return k_; }
+  int width() const { return width_; }    ///< 0 when unknown
+  int height() const { return height_; }  ///< 0 when unknown
+
+  /// Camera-frame point -> distorted pixel (u, v). Returns false (pixel untouched) if z <= 0 or the
+  /// point lies outside the distortion model's domain (1 + 4 k rho_u^2 < 0). Never throws.
+  bool project(const Eigen::Vector3d& P_c, Eigen::Vector2d& uv) const noexcept;
+  /// As above; throws asv::DegenerateError instead of returning false.
+  Eigen::Vector2d project(const Eigen::Vector3d& P_c) const;
+
+  /// Paper coordinates: distorted (x_i, y_i) -> undistorted (x_u, y_u) (eq 4-5), both from the
+  /// principal point in px.
+  Eigen::Vector2d undistortCentered(const Eigen::Vector2d& xy_i) const;
+  /// Undistorted (x_u, y_u) -> distorted (x_i, y_i); requires 1 + 4 k rho_u^2 >= 0.
+  Eigen::Vector2d distortCentered(const Eigen::Vector2d& xy_u) const;
+  /// Distorted pixel (u, v) -> normalised ray (x_c / z_c, y_c / z_c).
+  Eigen::Vector2d undistortToNormalized(const Eigen::Vector2d& uv) const;
+  /// Whether (u, v) lies where undistortion is one-to-one (|k| rho_i^2 < 1).
+  bool inDistortionDomain(const Eigen::Vector2d& uv) const;
+
+  /// ViSP parameters (px = fx, py = fy); with k != 0 the first-order kud/kdu above.
+  vpCameraParameters toVisp() const;
+  /// From ViSP; k = kdu / py^2 when ViSP's model has distortion (see the header comment).
+  static CameraModel fromVisp(const vpCameraParameters& cam, int width = 0, int height = 0);
+
+ private:
+  double fx_ = 1.0, mu_ = 1.0, u0_ = 0.0, v0_ = 0.0, k_ = 0.0;
+  int width_ = 0, height_ = 0;
+};
+
+}  // namespace asv

@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "stereo/batch.h"
+
+#include <thread>
+
+#include "geometry/error.h"
+#include "stereo/kernel.h"
+
+namespace asv {
+namespace {
+using stereo_detail::RigConstants;
+using stereo_detail::solvePoint;
+
+// Plain loops over the shared kernel; cloned for x86-64-v3 (AVX2 + FMA) with a baseline fallback,
+// so one binary runs everywhere and vectorises where it can.
+#define ASV_BATCH_LOOP(NAME, METHOD)                                                                              \
+  __attribute__((target_clones("arch=x86-64-v3", "default"))) void NAME(                                        \
+      const RigConstants& r, const double* __restrict u1, const double* __restrict v1, const double* __restrict u2, \
+      const double* __restrict v2, double* __restrict x, double* __restrict y, double* __restrict z,             \
+      std::uint8_t* __restrict status, double* __restrict cond, std::size_t begin, std::size_t end) {           \
+    if (status == nullptr && cond == nullptr) {                                                                   \
+      for (std::size_t i = begin; i < end; ++i) {                                                                 \
+        const auto o = solvePoint<METHOD>(r, u1[i], v1[i], u2[i], v2[i]);                                         \
+        x[i] = o.X;                                                                                               \
+        y[i] = o.Y;                                                                                               \
+        z[i] = o.Z;                                                                                               \
+      }                                                                                                           \
+    } else {                                                                                                      \
+      for (std::size_t i = begin; i < end; ++i) {                                                                 \
+        const auto o = solvePoint<METHOD>(r, u1[i], v1[i], u2[i], v2[i]);                                         \
+        x[i] = o.X;                                                                                               \
+        y[i] = o.Y;                                                                                               \
+        z[i] = o.Z;                                                                                               \
+        if (status) status[i] = o.status;                                                                         \
+        if (cond) cond[i] = o.conditioning;                                                                       \
+      }                                                                                                           \
+    }                                                                                                             \
+  }
+
+ASV_BATCH_LOOP(loopPaper, StereoMethod::Paper)
+ASV_BATCH_LOOP(loopLsq, StereoMethod::Lsq)
+ASV_BATCH_LOOP(loopOptimal, StereoMethod::Optimal)
+ASV_BATCH_LOOP(loopAuto, StereoMethod::Auto)
+#undef ASV_BATCH_LOOP
+
+using LoopFn = void (*)(const RigConstants&, const double*, const double*, const double*, const double*, double*, double*,
+                        double*, std::uint8_t*, double*, std::size_t, std::size_t);
+
+LoopFn pick(StereoMethod m) {
+  switch (m) {
+    case StereoMethod::Paper: return loopPaper;
+    case StereoMethod::Lsq: return loopLsq;
+    case StereoMethod::Optimal: return loopOptimal;
+    case StereoMethod::Auto: return loopAuto;
+  }
+  return loopAuto;
+}
+}  // namespace
+
+void reconstructBatch(const StereoRig& rig, const PixelPairsView& in, const PointsView& out, const BatchOptions& options) {
+  if (in.size > 0 && (!in.u1 || !in.v1 || !in.u2 || !in.v2 || !out.x || !out.y || !out.z)) {
+    throw InputError("reconstructBatch: input and output coordinate buffers must not be null");
+  }
+  if (options.threads < 1 || options.threads > 2) {
+    throw InputError("reconstructBatch: threads must be 1 or 2, got " + std::to_string(options.threads));
+  }
+  const RigConstants r = stereo_detail::makeConstants(rig, options.stereo.near_singular_threshold);
+  const LoopFn loop = pick(options.stereo.method);
+  const auto run = [&](std::size_t b, std::size_t e) {
+    loop(r, in.u1, in.v1, in.u2, in.v2, out.x, out.y, out.z, out.status, out.conditioning, b, e);
+  };
+  if (options.threads == 1 || in.size < 4096) {
+    run(0, in.size);
+    return;
+  }
+  const std::size_t half = (in.size / 2) & ~std::size_t(7);  // keep both halves aligned to 8 points
+  std::thread second(run, half, in.size);
+  run(0, half);
+  second.join();
+}
+
+}  // namespace asv

@@ -1,0 +1,8 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+foreach(room geometry robot camera stereo paper)
+  add_executable(${room}_test ${room}_test.cpp)
+  target_link_libraries(${room}_test PRIVATE asv GTest::gtest_main asv_warnings)
+  target_compile_definitions(${room}_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${room}_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
+endforeach()
