@@ -12,6 +12,7 @@ add_library(asv STATIC
   stereo/rig_io.cpp
   paper/reference_setup.cpp
   io/yaml_fields.cpp
+  io/quiet_stdout.cpp
 )
 target_include_directories(asv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${VISP_INCLUDE_DIRS})
 target_link_libraries(asv

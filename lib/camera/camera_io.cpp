@@ -2,9 +2,12 @@
 #include "camera/camera_io.h"
 
 #include <fstream>
+#include <regex>
+#include <sstream>
 #include <visp3/core/vpXmlParserCamera.h>
 
 #include "geometry/error.h"
+#include "io/quiet_stdout.h"
 
 namespace asv {
 namespace {
@@ -13,14 +16,28 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 }
 }  // namespace
 
-VispCamera readVispCameraXml(const std::string& file, const std::string& camera_name) {
-  if (!std::ifstream(file)) throw InputError(file + ": cannot open camera file (missing or unreadable)");
+VispCamera readVispCameraXml(const std::string& file, const std::string& requested_name) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file + ": cannot open camera file (missing or unreadable)");
+  // ViSP 3.5's parser finds nothing when given an empty name: take the first <name> ourselves.
+  std::string camera_name = requested_name;
+  if (camera_name.empty()) {
+    std::stringstream text;
+    text << in.rdbuf();
+    std::smatch m;
+    const std::string content = text.str();
+    if (!std::regex_search(content, m, std::regex("<camera>[\\s\\S]*?<name>\\s*([^<]*?)\\s*</name>"))) {
+      throw InputError(file + ": no <camera> with a <name> found (not a ViSP camera XML?)");
+    }
+    camera_name = m[1].str();
+  }
   VispCamera out;
   for (const auto model : {vpCameraParameters::perspectiveProjWithDistortion, vpCameraParameters::perspectiveProjWithoutDistortion}) {
     vpXmlParserCamera parser;
     vpCameraParameters cam;
     int status = vpXmlParserCamera::SEQUENCE_ERROR;
     try {
+      const io::QuietStdout quiet;  // the parser prints "Found camera with name"
       status = parser.parse(cam, file, camera_name, model);
     } catch (const std::exception& e) {
       throw InputError(file + ": not a valid ViSP camera XML: " + e.what());
@@ -38,6 +55,7 @@ VispCamera readVispCameraXml(const std::string& file, const std::string& camera_
 
 void writeVispCameraXml(const std::string& file, const CameraModel& cam, const std::string& camera_name) {
   vpXmlParserCamera parser;
+  const io::QuietStdout quiet;
   if (parser.save(cam.toVisp(), file, camera_name, static_cast<unsigned>(cam.width()), static_cast<unsigned>(cam.height())) !=
       vpXmlParserCamera::SEQUENCE_OK) {
     throw InputError(file + ": cannot write ViSP camera XML");
