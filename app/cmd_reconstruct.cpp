@@ -24,17 +24,17 @@ std::vector<PixelPair> readPointsCsv(const std::string& file) {
   std::vector<PixelPair> out;
   std::string line;
   int line_no = 0;
+  bool header_seen = false;
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
-    std::vector<double> v;
-    try {
-      v = parseList(line, file + ":" + std::to_string(line_no));
-    } catch (const InputError&) {
-      if (out.empty() && line.find_first_of("0123456789") == std::string::npos) continue;  // header
-      throw;
+    const char first = line[line.find_first_not_of(" \t")];
+    if (out.empty() && !header_seen && std::string("+-.0123456789").find(first) == std::string::npos) {
+      header_seen = true;  // e.g. "u1,v1,u2,v2"
+      continue;
     }
+    const std::vector<double> v = parseList(line, file + ":" + std::to_string(line_no));
     if (v.size() != 4) {
       throw InputError(file + ":" + std::to_string(line_no) + ": expected 4 values u1,v1,u2,v2 (px), got " +
                        std::to_string(v.size()));

@@ -132,8 +132,8 @@ inline KernelOut solvePoint(const RigConstants& r, double u1, double v1, double 
   const double cross2 = cx * cx + cy * cy + cz * cz;
   const double norms2 = (m0 * m0 + m1 * m1 + m2 * m2) * (d2x * d2x + d2y * d2y + 1.0);
   const bool parallel = !(cross2 > 1e-20 * norms2);
-  const double zc2_used = z * m2 + tz;
-  const bool behind = !(z > 0.0) || !(zc2_used > 0.0);
+  // Judged on the least-squares depth, which stays defined on eq 21's singular plane.
+  const bool behind = !(z_lsq > 0.0) || !(zc2 > 0.0);
 
   o.status = !finite      ? std::uint8_t(PointStatus::InvalidInput)
              : !in_domain ? std::uint8_t(PointStatus::OutsideDistortion)

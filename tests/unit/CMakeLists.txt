@@ -1,5 +1,3 @@
-find_package(GTest REQUIRED)
-include(GoogleTest)
 foreach(room geometry robot camera stereo paper)
   add_executable(${room}_test ${room}_test.cpp)
   target_link_libraries(${room}_test PRIVATE asv GTest::gtest_main asv_warnings)

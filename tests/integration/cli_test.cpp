@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// The `asv` command as a user runs it: JSON layout, exit codes 0/2/3, --help on every subcommand.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "paper/reference_setup.h"
+#include "stereo/general_solution.h"
+#include "support/test_util.h"
+
+namespace {
+struct CommandResult {
+  int code = -1;
+  std::string out;
+};
+
+CommandResult run(const std::string& args) {
+  const std::string cmd = std::string(ASV_EXE) + " " + args + " 2>/dev/null";
+  CommandResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+nlohmann::json json(const CommandResult& r) {
+  try {
+    return nlohmann::json::parse(r.out);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "stdout is not one JSON object: " << e.what() << "\n" << r.out;
+    return {};
+  }
+}
+
+std::string temp(const std::string& name, const std::string& text) {
+  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+void expectPoseLayout(const nlohmann::json& pose) {
+  ASSERT_TRUE(pose.contains("translation_m"));
+  ASSERT_EQ(pose["translation_m"].size(), 3u);
+  ASSERT_EQ(pose["quaternion_wxyz"].size(), 4u);
+  ASSERT_EQ(pose["theta_u_rad"].size(), 3u);
+  EXPECT_GE(pose["quaternion_wxyz"][0].get<double>(), 0.0);
+}
+}  // namespace
+
+TEST(Cli, HelpOnEverySubcommand) {
+  for (const char* sub : {"", "fk", "reconstruct", "paper", "paper reconstruct"}) {
+    const CommandResult r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.out.find("--"), std::string::npos) << sub;
+  }
+}
+
+TEST(Cli, FkJson) {
+  const CommandResult r = run("fk --joints-deg 0,90,0,0,0,0 --json");
+  ASSERT_EQ(r.code, 0);
+  const nlohmann::json j = json(r);
+  expectPoseLayout(j["rMe"]);
+  EXPECT_NEAR(j["rMe"]["translation_m"][1].get<double>(), -0.625, 1e-12);
+  EXPECT_NEAR(j["rMe"]["translation_m"][2].get<double>(), 0.625, 1e-12);
+}
+
+TEST(Cli, BadInputExitsTwoWithJsonError) {
+  for (const std::string& args : {std::string("fk --joints-deg 0,0,0,0,0 --json"), std::string("fk --joints-deg 0,x,0,0,0,0 --json"),
+                                  std::string("fk --robot /nonexistent.yaml --joints-deg 0,0,0,0,0,0 --json"),
+                                  std::string("fk --json"), std::string("paper reconstruct --json")}) {
+    const CommandResult r = run(args);
+    EXPECT_EQ(r.code, 2) << args;
+    const nlohmann::json j = json(r);
+    EXPECT_EQ(j.value("kind", ""), "input") << args;
+    EXPECT_FALSE(j.value("error", "").empty()) << args;
+  }
+}
+
+TEST(Cli, PaperReconstructTruth) {
+  const CommandResult r = run("paper reconstruct --truth --json --config " + asv::test::sourcePath("config/paper/reference.yaml"));
+  ASSERT_EQ(r.code, 0);
+  const nlohmann::json j = json(r);
+  EXPECT_EQ(j["points"].get<int>(), 325);
+  EXPECT_LE(j["max_error_mm"].get<double>(), 1e-9);
+  EXPECT_LE(j["max_abs_error_mm"]["z"].get<double>(), j["max_error_mm"].get<double>());
+}
+
+TEST(Cli, ReconstructMatchesLibraryAndFlagsDegenerateRig) {
+  const asv::paper::ReferenceSetup s = asv::paper::loadReferenceSetup(asv::test::sourcePath("config/paper/reference.yaml"));
+  const asv::paper::ReconstructionReport truth = asv::paper::reconstructHemisphere(s, s.rig(), s.eMc1, {});
+  const std::string rig = temp("asv_cli_rig.yaml",
+                               "camera1: " + asv::test::sourcePath("config/cameras/paper_c1.yaml") + "\ncamera2: " +
+                                   asv::test::sourcePath("config/cameras/paper_c2.yaml") + "\n");
+  {
+    std::ofstream f(rig, std::ios::app);
+    const asv::Pose c2Mc1 = s.c2Mc1();
+    f.precision(17);
+    f << "c2Mc1: {translation_m: [" << c2Mc1.t.x() << ", " << c2Mc1.t.y() << ", " << c2Mc1.t.z() << "], quaternion_wxyz: ["
+      << c2Mc1.q.w << ", " << c2Mc1.q.x << ", " << c2Mc1.q.y << ", " << c2Mc1.q.z << "]}\n";
+  }
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "u1,v1,u2,v2\n";
+  for (std::size_t i = 0; i < 10; ++i) {
+    const auto& p = truth.points[i * 30];
+    csv << p.uv1.x() << "," << p.uv1.y() << "," << p.uv2.x() << "," << p.uv2.y() << "\n";
+  }
+  const std::string points = temp("asv_cli_points.csv", csv.str());
+  const CommandResult r = run("reconstruct --rig " + rig + " --points " + points + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  ASSERT_EQ(j["points"].size(), 10u);
+  for (std::size_t i = 0; i < 10; ++i) {
+    const auto& p = truth.points[i * 30];
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(j["points"][i]["P_c1_m"][k].get<double>(), p.stereo.P_c1[k], 1e-12);
+  }
+  // Zero baseline: well-formed, unsolvable -> exit 3.
+  const std::string zero = temp("asv_cli_zero_rig.yaml",
+                                "camera1: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0}\ncamera2: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0}\n"
+                                "c2Mc1: {translation_m: [0, 0, 0], quaternion_wxyz: [1, 0, 0, 0]}\n");
+  const CommandResult d = run("reconstruct --rig " + zero + " --points " + points + " --json");
+  EXPECT_EQ(d.code, 3);
+  EXPECT_EQ(json(d).value("kind", ""), "degenerate");
+  // A malformed CSV line names the file and line.
+  const CommandResult bad = run("reconstruct --rig " + rig + " --points " + temp("asv_cli_bad.csv", "1,2,3,4\n1,2,nan,4\n") + " --json");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(json(bad).value("error", "").find("asv_cli_bad.csv:2"), std::string::npos);
+}
