@@ -1,1 +1,5 @@
-
+add_executable(asv_bench_stereo stereo_bench.cpp)
+set_target_properties(asv_bench_stereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(asv_bench_stereo PRIVATE asv asv_warnings)
+target_compile_definitions(asv_bench_stereo PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_source_files_properties(stereo_bench.cpp PROPERTIES COMPILE_OPTIONS "-O3")

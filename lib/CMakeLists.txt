@@ -19,4 +19,5 @@ target_link_libraries(asv
   PUBLIC ${VISP_LIBRARIES} Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads yaml-cpp
   PRIVATE asv_warnings)
 # The batch kernels are hot: full optimisation even in Debug-less builds.
-set_source_files_properties(stereo/batch.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+# -fno-math-errno / -fno-trapping-math let sqrt and guarded divisions vectorise; no reassociation.
+set_source_files_properties(stereo/batch.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")

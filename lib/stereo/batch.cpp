@@ -11,30 +11,41 @@ namespace {
 using stereo_detail::RigConstants;
 using stereo_detail::solvePoint;
 
-// Plain loops over the shared kernel; cloned for x86-64-v3 (AVX2 + FMA) with a baseline fallback,
-// so one binary runs everywhere and vectorises where it can.
-#define ASV_BATCH_LOOP(NAME, METHOD)                                                                              \
-  __attribute__((target_clones("arch=x86-64-v3", "default"))) void NAME(                                        \
-      const RigConstants& r, const double* __restrict u1, const double* __restrict v1, const double* __restrict u2, \
-      const double* __restrict v2, double* __restrict x, double* __restrict y, double* __restrict z,             \
-      std::uint8_t* __restrict status, double* __restrict cond, std::size_t begin, std::size_t end) {           \
-    if (status == nullptr && cond == nullptr) {                                                                   \
-      for (std::size_t i = begin; i < end; ++i) {                                                                 \
-        const auto o = solvePoint<METHOD>(r, u1[i], v1[i], u2[i], v2[i]);                                         \
-        x[i] = o.X;                                                                                               \
-        y[i] = o.Y;                                                                                               \
-        z[i] = o.Z;                                                                                               \
-      }                                                                                                           \
-    } else {                                                                                                      \
-      for (std::size_t i = begin; i < end; ++i) {                                                                 \
-        const auto o = solvePoint<METHOD>(r, u1[i], v1[i], u2[i], v2[i]);                                         \
-        x[i] = o.X;                                                                                               \
-        y[i] = o.Y;                                                                                               \
-        z[i] = o.Z;                                                                                               \
-        if (status) status[i] = o.status;                                                                         \
-        if (cond) cond[i] = o.conditioning;                                                                       \
-      }                                                                                                           \
-    }                                                                                                             \
+// Plain loops over the shared kernel, cloned for x86-64-v4 (AVX-512), x86-64-v3 (AVX2 + FMA)
+// and a baseline, so one binary runs everywhere and vectorises where it can. The constants are
+// copied to the stack so that stores to the outputs cannot alias them.
+template <StereoMethod M>
+ASV_KERNEL_INLINE void loopBody(const RigConstants& constants, const double* __restrict u1, const double* __restrict v1,
+                     const double* __restrict u2, const double* __restrict v2, double* __restrict x,
+                     double* __restrict y, double* __restrict z, std::uint8_t* __restrict status,
+                     double* __restrict cond, std::size_t begin, std::size_t end) {
+  const RigConstants r = constants;
+  if (status == nullptr && cond == nullptr) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const auto o = solvePoint<M, false>(r, u1[i], v1[i], u2[i], v2[i]);
+      x[i] = o.X;
+      y[i] = o.Y;
+      z[i] = o.Z;
+    }
+    return;
+  }
+  std::uint8_t st_scratch = 0;
+  double cond_scratch = 0.0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const auto o = solvePoint<M, true>(r, u1[i], v1[i], u2[i], v2[i]);
+    x[i] = o.X;
+    y[i] = o.Y;
+    z[i] = o.Z;
+    (status ? status[i] : st_scratch) = o.status;
+    (cond ? cond[i] : cond_scratch) = o.conditioning;
+  }
+}
+
+#define ASV_BATCH_LOOP(NAME, METHOD)                                                                               \
+  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void NAME(                       \
+      const RigConstants& r, const double* u1, const double* v1, const double* u2, const double* v2, double* x,   \
+      double* y, double* z, std::uint8_t* status, double* cond, std::size_t begin, std::size_t end) {            \
+    loopBody<METHOD>(r, u1, v1, u2, v2, x, y, z, status, cond, begin, end);                                       \
   }
 
 ASV_BATCH_LOOP(loopPaper, StereoMethod::Paper)

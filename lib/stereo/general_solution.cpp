@@ -57,7 +57,7 @@ RigConstants makeConstants(const StereoRig& rig, double near_singular_threshold)
   const CameraModel& c1 = rig.camera1();
   const CameraModel& c2 = rig.camera2();
   RigConstants r{};
-  r.fx1 = c1.fx(); r.fy1 = c1.fy(); r.u01 = c1.u0(); r.v01 = c1.v0(); r.k1 = c1.k();
+  r.fx1 = c1.fx(); r.fy1 = c1.fy(); r.ifx1 = 1.0 / r.fx1; r.ify1 = 1.0 / r.fy1; r.u01 = c1.u0(); r.v01 = c1.v0(); r.k1 = c1.k();
   r.mu1sq = c1.mu() * c1.mu(); r.abs_k1 = std::abs(c1.k());
   r.fx2 = c2.fx(); r.fy2 = c2.fy(); r.u02 = c2.u0(); r.v02 = c2.v0(); r.k2 = c2.k();
   r.mu2sq = c2.mu() * c2.mu(); r.abs_k2 = std::abs(c2.k());
@@ -76,6 +76,7 @@ RigConstants makeConstants(const StereoRig& rig, double near_singular_threshold)
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) r.F[3 * i + j] = F(i, j);
   r.threshold = near_singular_threshold;
+  r.threshold2 = near_singular_threshold * near_singular_threshold;
   return r;
 }
 
@@ -92,10 +93,10 @@ StereoPoint reconstruct(const StereoRig& rig, const Eigen::Vector2d& uv1, const 
   const RigConstants r = makeConstants(rig, options.near_singular_threshold);
   KernelOut o{};
   switch (options.method) {
-    case StereoMethod::Paper: o = solvePoint<StereoMethod::Paper>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
-    case StereoMethod::Lsq: o = solvePoint<StereoMethod::Lsq>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
-    case StereoMethod::Optimal: o = solvePoint<StereoMethod::Optimal>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
-    case StereoMethod::Auto: o = solvePoint<StereoMethod::Auto>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
+    case StereoMethod::Paper: o = solvePoint<StereoMethod::Paper, true>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
+    case StereoMethod::Lsq: o = solvePoint<StereoMethod::Lsq, true>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
+    case StereoMethod::Optimal: o = solvePoint<StereoMethod::Optimal, true>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
+    case StereoMethod::Auto: o = solvePoint<StereoMethod::Auto, true>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
   }
   StereoPoint p;
   p.P_c1 = {o.X, o.Y, o.Z};
