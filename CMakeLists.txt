@@ -5,6 +5,8 @@ option(ASV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ASV_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(ASV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ASV_WERROR "Treat warnings as errors (on in CI)" OFF)
+set(ASV_DATASETS_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets" CACHE PATH
+    "ViSP's real hand-eye recordings (external test cases), shared/datasets beside the checkout")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

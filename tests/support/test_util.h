@@ -13,6 +13,8 @@
 namespace asv::test {
 
 inline std::string sourcePath(const std::string& relative) { return std::string(ASV_SOURCE_DIR) + "/" + relative; }
+/// A file of ../shared/datasets (ViSP's real recordings); the CMake cache variable ASV_DATASETS_DIR moves it.
+inline std::string datasetPath(const std::string& relative) { return std::string(ASV_DATASETS_DIR) + "/" + relative; }
 
 /// Uniformly random unit quaternion (Shoemake), seeded by the caller's engine.
 inline Quaternion randomQuaternion(std::mt19937_64& rng) {

@@ -120,7 +120,7 @@ TEST(CameraIo, VispXmlRoundTripAndRealDataset) {
   EXPECT_NEAR(back.parameters.get_py(), cam.fy(), 1e-6);
   EXPECT_EQ(back.width, 640u);
   // ViSP's own file from the eye-to-hand recording, with kud/kdu.
-  const VispCamera real = readVispCameraXml(test::sourcePath("../shared/datasets/visp-3.7-franka-eye-to-hand/franka_camera_visp.xml"));
+  const VispCamera real = readVispCameraXml(test::datasetPath("visp-3.7-franka-eye-to-hand/franka_camera_visp.xml"));
   EXPECT_EQ(real.parameters.get_projModel(), vpCameraParameters::perspectiveProjWithDistortion);
   EXPECT_NEAR(real.parameters.get_px(), 601.0670294, 1e-7);
   EXPECT_NEAR(real.parameters.get_kud(), 0.05663697965, 1e-11);
