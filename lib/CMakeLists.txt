@@ -11,6 +11,12 @@ add_library(asv STATIC
   stereo/batch.cpp
   stereo/rig_io.cpp
   paper/reference_setup.cpp
+  calibration/least_squares.cpp
+  calibration/tsai.cpp
+  calibration/hand_eye.cpp
+  calibration/dataset_io.cpp
+  calibration/peers.cpp
+  calibration/synthetic.cpp
   io/yaml_fields.cpp
   io/quiet_stdout.cpp
 )

@@ -1,0 +1,379 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "calibration/hand_eye.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <visp3/core/vpRotationMatrix.h>
+
+#include "geometry/error.h"
+#include "geometry/visp_bridge.h"
+
+namespace asv {
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+struct Motion {
+  Pose G, H;  // G X = X H
+  double angle;
+};
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+/// a o b = L(a) b
+Eigen::Matrix4d leftMatrix(const Quaternion& a) {
+  Eigen::Matrix4d L;
+  L << a.w, -a.x, -a.y, -a.z, a.x, a.w, -a.z, a.y, a.y, a.z, a.w, -a.x, a.z, -a.y, a.x, a.w;
+  return L;
+}
+/// a o b = R(b) a
+Eigen::Matrix4d rightMatrix(const Quaternion& b) {
+  Eigen::Matrix4d R;
+  R << b.w, -b.x, -b.y, -b.z, b.x, b.w, b.z, -b.y, b.y, -b.z, b.w, b.x, b.z, b.y, -b.x, b.w;
+  return R;
+}
+
+std::vector<Motion> makeMotions(const std::vector<Pose>& A, const std::vector<Pose>& B, const HandEyeOptions& o,
+                                int& rejected) {
+  std::vector<Motion> out;
+  rejected = 0;
+  const std::size_t n = A.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (!o.all_pairs && j != i + 1) continue;
+      Motion m{A[j].inverse() * A[i], B[j] * B[i].inverse(), 0.0};
+      m.G.q = m.G.q.canonical();
+      m.H.q = m.H.q.canonical();
+      m.angle = m.G.q.toAxisAngle().angle;
+      if (m.angle < o.min_rotation_deg * kDeg || m.angle > o.max_rotation_deg * kDeg) {
+        ++rejected;
+        continue;
+      }
+      out.push_back(m);
+    }
+  }
+  return out;
+}
+
+/// Largest angle between two motion axes: 0 for parallel axes (unobservable rotation about them).
+double maxAxisSpread(const std::vector<Motion>& motions) {
+  double best = 0.0;
+  for (std::size_t i = 0; i < motions.size(); ++i) {
+    const Eigen::Vector3d a = motions[i].G.q.toAxisAngle().axis;
+    for (std::size_t j = i + 1; j < motions.size(); ++j) {
+      const Eigen::Vector3d b = motions[j].G.q.toAxisAngle().axis;
+      best = std::max(best, std::atan2(a.cross(b).norm(), std::abs(a.dot(b))));
+    }
+  }
+  return best;
+}
+
+Quaternion rotationPaper(const std::vector<Motion>& motions, double& condition) {
+  // eq 15 with the vector parts G, H (equivalent to S_G, S_H, better conditioned):
+  //   [G + H]x Z = H - G,  Z = tan(omega/2) S_X
+  const auto n = static_cast<Eigen::Index>(motions.size());
+  Eigen::MatrixXd M(3 * n, 3);
+  Eigen::VectorXd b(3 * n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Vector3d g = motions[k].G.q.vec(), h = motions[k].H.q.vec();
+    M.block<3, 3>(3 * k, 0) = skew(g + h);
+    b.segment<3>(3 * k) = h - g;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::Vector3d s = svd.singularValues();
+  condition = s[2] > 0 ? s[0] / s[2] : INFINITY;
+  const Eigen::Vector3d Z = svd.solve(b);
+  if (!Z.allFinite()) throw DegenerateError("hand-eye (paper): eq 15 has no finite solution (hand-eye rotation of 180 deg?)");
+  return Quaternion(1.0, Z).normalized();  // eq 16
+}
+
+Quaternion rotationRobust(const std::vector<Motion>& motions, double& condition) {
+  Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
+  for (const Motion& m : motions) {
+    const Eigen::Matrix4d D = leftMatrix(m.G.q) - rightMatrix(m.H.q);  // (L(Q_G) - R(Q_H)) q_X = 0
+    N.noalias() += D.transpose() * D;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(N);
+  const Eigen::Vector4d ev = es.eigenvalues().cwiseMax(0.0);  // ascending
+  condition = ev[1] > 0 ? std::sqrt(ev[3] / ev[1]) : INFINITY;
+  const Eigen::Vector4d q = es.eigenvectors().col(0);
+  return Quaternion(q[0], q[1], q[2], q[3]).normalized().canonical();
+}
+
+Eigen::Vector3d translationLinear(const std::vector<Motion>& motions, const Quaternion& qX, double& condition) {
+  // eq 17: [R_G - I] T_X = R_X T_H - T_G, normal equations.
+  Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (const Motion& m : motions) {
+    const Eigen::Matrix3d C = m.G.rotation() - Eigen::Matrix3d::Identity();
+    N.noalias() += C.transpose() * C;
+    rhs.noalias() += C.transpose() * (qX.rotate(m.H.t) - m.G.t);
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
+  const Eigen::Vector3d ev = es.eigenvalues();
+  condition = ev[0] > 0 ? std::sqrt(ev[2] / ev[0]) : INFINITY;
+  return es.eigenvectors() * ((es.eigenvectors().transpose() * rhs).cwiseQuotient(ev));
+}
+
+/// The fixed pose F: rotation by the quaternion mean (principal eigenvector), translation mean.
+Pose meanChain(const std::vector<Pose>& A, const Pose& X, const std::vector<Pose>& B) {
+  Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < A.size(); ++i) {
+    const Pose Fi = A[i] * X * B[i];
+    S.noalias() += Fi.q.wxyz() * Fi.q.wxyz().transpose();
+    t += Fi.t;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(S);
+  const Eigen::Vector4d q = es.eigenvectors().col(3);
+  return {Quaternion(q[0], q[1], q[2], q[3]).normalized().canonical(), t / static_cast<double>(A.size())};
+}
+
+/// (translation, rotation) adjoint of T = [R, p] acting on twists (rho, phi).
+Eigen::Matrix<double, 6, 6> adjoint(const Pose& T) {
+  const Eigen::Matrix3d R = T.rotation();
+  Eigen::Matrix<double, 6, 6> Ad = Eigen::Matrix<double, 6, 6>::Zero();
+  Ad.topLeftCorner<3, 3>() = R;
+  Ad.topRightCorner<3, 3>() = skew(T.t) * R;
+  Ad.bottomRightCorner<3, 3>() = R;
+  return Ad;
+}
+
+Pose retract(const Pose& T, const Eigen::Matrix<double, 6, 1>& xi) {
+  return T * Pose(Quaternion::fromRotationVector(xi.tail<3>()), xi.head<3>());
+}
+
+/// Gauss-Newton on r_i = W (t(E_i), theta-u(E_i)), E_i = F^-1 A_i X B_i, with X <- X exp(dx),
+/// F <- F exp(df); first-order Jacobian [W Ad(B_i^-1), -W] (exact at E_i = I).
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+Vector6 chainResidual(const Pose& Finv, const Pose& A, const Pose& X, const Pose& B) {
+  const Pose E = Finv * A * X * B;
+  Vector6 r;
+  r << E.t, E.q.toRotationVector();
+  return r;
+}
+
+/// First-order covariance of r_i = Ad(oMe_i) alpha_i + beta_i: alpha = rotation noise of the hand
+/// (variance s_h per axis, lever arm p = the hand's position in the target frame), beta = isotropic
+/// translation (s_t) and rotation (s_r) noise at the target:
+///   C = [[s_t I + s_h [p]x [p]x^T, s_h [p]x], [s_h [p]x^T, (s_r + s_h) I]].
+Matrix6 residualCovariance(const Eigen::Vector3d& p, double s_t, double s_r, double s_h) {
+  const Eigen::Matrix3d P = skew(p);
+  Matrix6 C;
+  C.topLeftCorner<3, 3>() = s_t * Eigen::Matrix3d::Identity() + s_h * P * P.transpose();
+  C.topRightCorner<3, 3>() = s_h * P;
+  C.bottomLeftCorner<3, 3>() = s_h * P.transpose();
+  C.bottomRightCorner<3, 3>() = (s_r + s_h) * Eigen::Matrix3d::Identity();
+  return C;
+}
+
+int refineChain(const std::vector<Pose>& A, const std::vector<Pose>& B, Pose& X, Pose& F,
+                const std::vector<Matrix6>& W2, int max_iterations) {
+  std::vector<Eigen::Matrix<double, 6, 6>> adB(B.size());
+  for (std::size_t i = 0; i < B.size(); ++i) adB[i] = adjoint(B[i].inverse());
+  const auto cost = [&](const Pose& x, const Pose& f) {
+    const Pose fi = f.inverse();
+    double c = 0;
+    for (std::size_t i = 0; i < A.size(); ++i) {
+      const Vector6 r = chainResidual(fi, A[i], x, B[i]);
+      c += r.dot(W2[i] * r);
+    }
+    return c;
+  };
+  double c = cost(X, F);
+  int it = 0;
+  for (; it < max_iterations; ++it) {
+    Eigen::Matrix<double, 12, 12> N = Eigen::Matrix<double, 12, 12>::Zero();
+    Eigen::Matrix<double, 12, 1> g = Eigen::Matrix<double, 12, 1>::Zero();
+    const Pose Finv = F.inverse();
+    for (std::size_t i = 0; i < A.size(); ++i) {
+      const Vector6 r = chainResidual(Finv, A[i], X, B[i]);
+      const Eigen::Matrix<double, 6, 6>& Jx = adB[i];  // unweighted; weights via W2
+      const Matrix6 JtW = Jx.transpose() * W2[i];
+      N.topLeftCorner<6, 6>().noalias() += JtW * Jx;
+      N.topRightCorner<6, 6>() -= JtW;
+      N.bottomRightCorner<6, 6>() += W2[i];
+      g.head<6>().noalias() += JtW * r;
+      g.tail<6>().noalias() -= W2[i] * r;
+    }
+    N.bottomLeftCorner<6, 6>() = N.topRightCorner<6, 6>().transpose();
+    const Eigen::Matrix<double, 12, 1> dx = N.ldlt().solve(-g);
+    if (!dx.allFinite()) throw DegenerateError("hand-eye refinement: singular normal equations");
+    const Pose X_new = retract(X, dx.head<6>()), F_new = retract(F, dx.tail<6>());
+    const double c_new = cost(X_new, F_new);
+    if (!(c_new <= c)) break;  // the linearisation stopped helping: at the minimum to working precision
+    X = X_new;
+    F = F_new;
+    const double decrease = (c - c_new) / std::max(c, 1e-300);
+    c = c_new;
+    if (decrease < 1e-12 || dx.norm() < 1e-14) {
+      ++it;
+      break;
+    }
+  }
+  return it;
+}
+
+void checkInputs(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo) {
+  if (rMe.size() != cMo.size()) {
+    throw InputError("hand-eye: " + std::to_string(rMe.size()) + " robot poses but " + std::to_string(cMo.size()) +
+                     " camera poses (they are paired by index)");
+  }
+  if (rMe.size() < 3) {
+    throw InputError("hand-eye: at least 3 views (2 motions) are needed, got " + std::to_string(rMe.size()));
+  }
+  for (std::size_t i = 0; i < rMe.size(); ++i) {
+    if (!rMe[i].q.allFinite() || !rMe[i].t.allFinite() || !cMo[i].q.allFinite() || !cMo[i].t.allFinite()) {
+      throw InputError("hand-eye: view " + std::to_string(i) + " has a non-finite pose");
+    }
+  }
+}
+}  // namespace
+
+const char* toString(HandEyeMethod m) {
+  switch (m) {
+    case HandEyeMethod::Paper: return "paper";
+    case HandEyeMethod::Robust: return "robust";
+    case HandEyeMethod::Refined: return "refined";
+  }
+  return "?";
+}
+
+HandEyeMethod parseHandEyeMethod(const std::string& name) {
+  for (HandEyeMethod m : {HandEyeMethod::Paper, HandEyeMethod::Robust, HandEyeMethod::Refined}) {
+    if (name == toString(m)) return m;
+  }
+  throw InputError("unknown hand-eye method '" + name + "' (expected paper, robust or refined)");
+}
+
+void computeChainResidual(const std::vector<Pose>& A, const Pose& X, const std::vector<Pose>& B, HandEyeResult& result) {
+  // Exactly ViSP's check: rMo_i = rMe_i eMc cMo_i, rotation mean by vpRotationMatrix::mean,
+  // arithmetic translation mean, RMS over the views of the angle and of the distance.
+  std::vector<vpHomogeneousMatrix> chain;
+  std::vector<Pose> poses;
+  Eigen::Vector3d t_mean = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < A.size(); ++i) {
+    poses.push_back(A[i] * X * B[i]);
+    chain.push_back(visp::toVisp(poses.back()));
+    t_mean += poses.back().t;
+  }
+  t_mean /= static_cast<double>(poses.size());
+  const Quaternion q_mean = visp::fromVisp(vpRotationMatrix::mean(chain));
+  double sr = 0, st = 0;
+  result.per_view.clear();
+  for (const Pose& p : poses) {
+    ViewResidual v{angularDistance(q_mean, p.q) / kDeg, (p.t - t_mean).norm() * 1e3};
+    sr += v.rotation_deg * v.rotation_deg;
+    st += v.translation_mm * v.translation_mm;
+    result.per_view.push_back(v);
+  }
+  result.residual_rotation_deg = std::sqrt(sr / static_cast<double>(poses.size()));
+  result.residual_translation_mm = std::sqrt(st / static_cast<double>(poses.size()));
+}
+
+HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
+                               const HandEyeOptions& options) {
+  checkInputs(rMe, cMo);
+  std::vector<Pose> A = rMe;
+  if (setup == HandEyeSetup::EyeToHand) {
+    for (Pose& p : A) p = p.inverse();
+  }
+  const std::vector<Pose>& B = cMo;
+
+  HandEyeResult out;
+  const std::vector<Motion> motions = makeMotions(A, B, options, out.pairs_rejected);
+  out.pairs_used = static_cast<int>(motions.size());
+  if (motions.size() < 2) {
+    std::ostringstream msg;
+    msg << "hand-eye: " << motions.size() << " informative motion pair(s) after rejecting " << out.pairs_rejected
+        << " with a rotation below " << options.min_rotation_deg << " deg or above " << options.max_rotation_deg
+        << " deg; at least 2 motions with non-parallel rotation axes are needed";
+    throw DegenerateError(msg.str());
+  }
+  const double spread = maxAxisSpread(motions);
+  if (spread < 1.0 * kDeg) {
+    std::ostringstream msg;
+    msg << "hand-eye: all motion rotation axes are parallel (largest angle between them " << spread / kDeg
+        << " deg); the rotation about that axis and the translation along it are unobservable. Rotate the hand about "
+           "at least two different axes";
+    throw DegenerateError(msg.str());
+  }
+
+  Quaternion qX = options.method == HandEyeMethod::Paper ? rotationPaper(motions, out.condition_rotation)
+                                                         : rotationRobust(motions, out.condition_rotation);
+  const Eigen::Vector3d tX = translationLinear(motions, qX, out.condition_translation);
+  if (!qX.allFinite() || !tX.allFinite()) throw DegenerateError("hand-eye: the linear solution is not finite");
+  out.X = Pose(qX, tX);
+  out.F = meanChain(A, out.X, B);
+
+  if (options.method == HandEyeMethod::Refined) {
+    double s_t = 1e-6, s_r = 1e-6, s_h = 0.0;  // variances (m^2, rad^2, rad^2), see residualCovariance
+    const bool user = options.rotation_noise_rad > 0.0 && options.translation_noise_m > 0.0;
+    if (user) {
+      s_t = options.translation_noise_m * options.translation_noise_m;
+      s_r = options.rotation_noise_rad * options.rotation_noise_rad;
+      s_h = options.hand_rotation_noise_rad * options.hand_rotation_noise_rad;
+    }
+    const std::size_t n_views = A.size();
+    std::vector<Matrix6> W2(n_views);
+    std::vector<Vector6> r(n_views);
+    std::vector<Eigen::Vector3d> p(n_views);  // the hand in the target frame: lever arm of hand noise
+    const int passes = user ? 2 : 4;
+    for (int pass = 0; pass < passes; ++pass) {
+      for (std::size_t i = 0; i < n_views; ++i) {
+        p[i] = (B[i].inverse() * out.X.inverse()).t;
+        W2[i] = residualCovariance(p[i], s_t, s_r, s_h).inverse();
+      }
+      out.iterations += refineChain(A, B, out.X, out.F, W2, options.max_iterations);
+      if (user) continue;
+      // Re-estimate the noise from the residuals: E|r_rot|^2 = 3 (s_r + s_h) fixes the rotational
+      // total, E|r_trans|^2 = 3 s_t + 2 |p|^2 s_h gives s_t once the split is known; the split is
+      // the one (of 9) with the highest Gaussian likelihood of the residuals.
+      const Pose Finv = out.F.inverse();
+      double rr = 0.0, rt = 0.0, pp = 0.0;
+      for (std::size_t i = 0; i < n_views; ++i) {
+        p[i] = (B[i].inverse() * out.X.inverse()).t;
+        r[i] = chainResidual(Finv, A[i], out.X, B[i]);
+        rr += r[i].tail<3>().squaredNorm();
+        rt += r[i].head<3>().squaredNorm();
+        pp += p[i].squaredNorm();
+      }
+      const double n = static_cast<double>(n_views);
+      const double dof_scale = n / std::max(1.0, n - 2.0);  // 12 parameters over 6 residuals per view
+      const double total_r = std::max(rr / (3.0 * n) * dof_scale, 1e-30);
+      const double iso_t = std::max(rt / (3.0 * n) * dof_scale, 1e-30);
+      const double mean_p2 = pp / n;
+      double best = INFINITY;
+      for (double f : {0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0}) {
+        if (options.noise_model == HandEyeNoiseModel::Isotropic && f > 0.0) break;
+        const double h = f * total_r;
+        const double t = std::max(iso_t - 2.0 / 3.0 * mean_p2 * h, 0.02 * iso_t);
+        double nll = 0.0;  // -2 log L up to a constant
+        for (std::size_t i = 0; i < n_views; ++i) {
+          const Eigen::LDLT<Matrix6> ldlt(residualCovariance(p[i], t, total_r - h, h));
+          nll += ldlt.vectorD().array().log().sum() + r[i].dot(ldlt.solve(r[i]));
+        }
+        if (nll < best) {
+          best = nll;
+          s_h = h;
+          s_t = t;
+          s_r = total_r - h;
+        }
+      }
+    }
+    out.rotation_noise_rad = std::sqrt(s_r);
+    out.translation_noise_m = std::sqrt(s_t);
+    out.hand_rotation_noise_rad = std::sqrt(s_h);
+  }
+  computeChainResidual(A, out.X, B, out);
+  return out;
+}
+
+}  // namespace asv

@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// Hand-eye calibration AX = XB in quaternion form (MATH.md §3, eq 10-17) and beyond.
+//
+// Both set-ups are one problem: a chain A_i X B_i = F that holds for every view i.
+//   eye-in-hand:  rMe_i * eMc * cMo_i = rMo   (A = rMe, X = eMc, B = cMo, F = rMo)
+//   eye-to-hand:  eMr_i * rMc * cMo_i = eMo   (A = rMe^-1, X = rMc, B = cMo, F = eMo)
+// Motion pairs (i, j) give G X = X H with G = A_j^-1 A_i (the hand's motion) and H = B_j B_i^-1
+// (the camera's), eq 10.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "geometry/pose.h"
+
+namespace asv {
+
+enum class HandEyeMethod {
+  Paper,    ///< eq 14-17 exactly: Z = tan(omega/2) S_X by least squares (singular at omega = 180 deg)
+  Robust,   ///< quaternion as the null vector of the stacked (L(Q_G) - R(Q_H)) q = 0; no singularity
+  Refined,  ///< Robust, then Gauss-Newton on the absolute chain A_i X B_i = F over all views
+};
+enum class HandEyeSetup { EyeInHand, EyeToHand };
+
+/// Noise model of the refinement's weights (when the noise levels are not given).
+enum class HandEyeNoiseModel {
+  /// Per-view covariance r_i ~ N(0, C_i): isotropic translation and rotation noise plus rotation
+  /// noise at the hand whose lever arm (the hand's position in the target frame) couples it into
+  /// translation; the split is chosen by maximum likelihood of the residuals. Best on synthetic data.
+  Auto,
+  /// One sigma for translation, one for rotation: minimises (a weighted form of) ViSP's rMo spread.
+  Isotropic,
+};
+
+const char* toString(HandEyeMethod m);
+HandEyeMethod parseHandEyeMethod(const std::string& name);  ///< paper | robust | refined
+
+struct HandEyeOptions {
+  HandEyeMethod method = HandEyeMethod::Refined;
+  HandEyeNoiseModel noise_model = HandEyeNoiseModel::Auto;
+  bool all_pairs = true;           ///< all pairs i < j (as ViSP and OpenCV); false: consecutive views only
+  double min_rotation_deg = 2.0;   ///< motion pairs rotating less are rejected (axis ill-defined)
+  double max_rotation_deg = 178.0; ///< ... or more (sign of Q_G vs Q_H ambiguous)
+  /// Noise levels weighting rotation against translation in the refinement; <= 0: estimated from
+  /// the residuals.
+  double rotation_noise_rad = 0.0;
+  double translation_noise_m = 0.0;
+  double hand_rotation_noise_rad = 0.0;  ///< rotation noise of the hand pose (lever-armed to the target)
+  int max_iterations = 20;
+};
+
+struct ViewResidual {
+  double rotation_deg = 0.0;    ///< angle between this view's F_i = A_i X B_i and the mean
+  double translation_mm = 0.0;  ///< distance between the translations of F_i and the mean
+};
+
+struct HandEyeResult {
+  Pose X;  ///< eMc (eye-in-hand) or rMc (eye-to-hand)
+  Pose F;  ///< rMo (eye-in-hand) or eMo (eye-to-hand)
+  /// ViSP's "mean rMo residual": RMS over the views of ViewResidual, with the rotation mean of
+  /// vpRotationMatrix::mean and the arithmetic mean of the translations.
+  double residual_rotation_deg = 0.0, residual_translation_mm = 0.0;
+  std::vector<ViewResidual> per_view;
+  int pairs_used = 0;
+  int pairs_rejected = 0;          ///< rotation below min_rotation_deg or above max_rotation_deg
+  double condition_rotation = 0.0;     ///< of the linear rotation system (sigma_max / sigma_rank)
+  double condition_translation = 0.0;  ///< of the linear translation system
+  int iterations = 0;                  ///< refinement iterations (0 for the linear methods)
+  double rotation_noise_rad = 0.0, translation_noise_m = 0.0;  ///< used by the refinement
+  double hand_rotation_noise_rad = 0.0;                          ///< ... (lever-armed part)
+};
+
+/// Throws asv::InputError for fewer than 3 views, mismatched counts or non-finite poses, and
+/// asv::DegenerateError (with the reason) for fewer than two informative motions or parallel
+/// rotation axes.
+HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
+                               const HandEyeOptions& options = {});
+
+/// ViSP's residual of a given X: fills residual_* and per_view of `result` from A_i X B_i.
+void computeChainResidual(const std::vector<Pose>& A, const Pose& X, const std::vector<Pose>& B, HandEyeResult& result);
+
+}  // namespace asv
