@@ -17,6 +17,7 @@ add_library(asv STATIC
   calibration/dataset_io.cpp
   calibration/peers.cpp
   calibration/synthetic.cpp
+  calibration/stereo_rig.cpp
   io/yaml_fields.cpp
   io/quiet_stdout.cpp
 )

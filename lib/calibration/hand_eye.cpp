@@ -122,16 +122,14 @@ Eigen::Vector3d translationLinear(const std::vector<Motion>& motions, const Quat
 
 /// The fixed pose F: rotation by the quaternion mean (principal eigenvector), translation mean.
 Pose meanChain(const std::vector<Pose>& A, const Pose& X, const std::vector<Pose>& B) {
-  Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
+  std::vector<Quaternion> qs;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < A.size(); ++i) {
     const Pose Fi = A[i] * X * B[i];
-    S.noalias() += Fi.q.wxyz() * Fi.q.wxyz().transpose();
+    qs.push_back(Fi.q);
     t += Fi.t;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(S);
-  const Eigen::Vector4d q = es.eigenvectors().col(3);
-  return {Quaternion(q[0], q[1], q[2], q[3]).normalized().canonical(), t / static_cast<double>(A.size())};
+  return {meanRotation(qs), t / static_cast<double>(A.size())};
 }
 
 /// (translation, rotation) adjoint of T = [R, p] acting on twists (rho, phi).

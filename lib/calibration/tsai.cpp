@@ -157,7 +157,7 @@ TsaiResult calibrateTsai(const std::vector<Eigen::Vector2d>& target_xy, const st
   }
 
   std::vector<Eigen::Vector2d> xi(pixels.size());
-  double max_y = 0.0;
+  double max_y = -1.0;
   std::size_t max_y_index = 0;
   for (std::size_t i = 0; i < pixels.size(); ++i) {
     xi[i] = pixels[i] - Eigen::Vector2d(options.u0, options.v0);
@@ -168,17 +168,45 @@ TsaiResult calibrateTsai(const std::vector<Eigen::Vector2d>& target_xy, const st
   }
 
   TsaiResult out;
-  Linear L = solveLinear(target_xy, xi, options.mu);
   // t_y ~ 0 (the {W} origin in the camera's x-z plane) makes eq 7 divide by ~0. MATH.md says to
-  // swap x and y; equivalently and without changing handedness we move the target origin to the
-  // point imaged farthest from that plane, solve, and move it back: t = t' - R p0.
-  const double origin_row = std::abs(L.fx * options.mu * L.t.y() / L.t.z());
-  if (!(origin_row > 0.05 * max_y)) {
-    const Eigen::Vector2d p0 = target_xy[max_y_index];
-    std::vector<Eigen::Vector2d> shifted(target_xy.size());
-    for (std::size_t i = 0; i < target_xy.size(); ++i) shifted[i] = target_xy[i] - p0;
-    L = solveLinear(shifted, xi, options.mu);
-    L.t -= L.R * Eigen::Vector3d(p0.x(), p0.y(), 0.0);
+  // swap x and y; equivalently, and without changing handedness, we also solve with the target
+  // origin moved to the point imaged farthest from that plane (t = t' - R p0) and keep that
+  // solution when the direct one fails or reprojects at least twice as badly.
+  const Eigen::Vector2d p0 = target_xy[max_y_index];
+  std::vector<Eigen::Vector2d> shifted(target_xy.size());
+  for (std::size_t i = 0; i < target_xy.size(); ++i) shifted[i] = target_xy[i] - p0;
+  const auto rms = [&](const Linear& l) -> double {
+    if (!(l.t.z() > 0.0) || !(l.fx > 0.0) || !l.R.allFinite() || !l.t.allFinite()) return INFINITY;
+    try {
+      return rmsReprojection(CameraModel(l.fx, options.mu, options.u0, options.v0, l.k), Pose(Quaternion::fromRotationMatrix(l.R), l.t),
+                             target_xy, pixels);
+    } catch (const Error&) {
+      return INFINITY;
+    }
+  };
+  Linear L{};
+  double rms_direct = INFINITY;
+  std::string direct_failure;
+  try {
+    L = solveLinear(target_xy, xi, options.mu);
+    rms_direct = rms(L);
+  } catch (const DegenerateError& e) {
+    direct_failure = e.what();
+  }
+  Linear Ls{};
+  double rms_shift = INFINITY;
+  try {
+    Ls = solveLinear(shifted, xi, options.mu);
+    Ls.t -= Ls.R * Eigen::Vector3d(p0.x(), p0.y(), 0.0);
+    rms_shift = rms(Ls);
+  } catch (const DegenerateError&) {
+    if (!std::isfinite(rms_direct)) throw;
+  }
+  if (!std::isfinite(rms_direct) && !std::isfinite(rms_shift)) {
+    throw DegenerateError(direct_failure.empty() ? "tsai: no valid closed-form solution (target behind the camera?)" : direct_failure);
+  }
+  if (rms_shift < 0.5 * rms_direct) {
+    L = Ls;
     out.origin_shifted = true;
   }
   if (!(L.t.z() > 0.0)) throw DegenerateError("tsai: the solution puts the target behind the camera");

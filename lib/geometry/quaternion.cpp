@@ -163,6 +163,15 @@ bool Quaternion::allFinite() const {
   return std::isfinite(w) && std::isfinite(x) && std::isfinite(y) && std::isfinite(z);
 }
 
+Quaternion meanRotation(const std::vector<Quaternion>& qs) {
+  if (qs.empty()) throw InputError("meanRotation: no rotations to average");
+  Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
+  for (const Quaternion& q : qs) S.noalias() += q.wxyz() * q.wxyz().transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(S);
+  const Eigen::Vector4d m = es.eigenvectors().col(3);
+  return Quaternion(m[0], m[1], m[2], m[3]).normalized().canonical();
+}
+
 double angularDistance(const Quaternion& a, const Quaternion& b) {
   const Quaternion d = a.conjugate() * b;
   return 2.0 * std::atan2(d.vec().norm(), std::abs(d.w));

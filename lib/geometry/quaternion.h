@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <vector>
 
 namespace asv {
 
@@ -76,6 +77,10 @@ class Quaternion {
 
   bool allFinite() const;
 };
+
+/// The average rotation of unit quaternions: the principal eigenvector of sum q q^T (sign-blind,
+/// Markley et al. 2007). Throws asv::InputError for an empty list.
+Quaternion meanRotation(const std::vector<Quaternion>& qs);
 
 /// Rotation angle in [0, pi] between two unit quaternions (the angle of a^-1 b).
 double angularDistance(const Quaternion& a, const Quaternion& b);
