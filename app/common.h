@@ -33,6 +33,8 @@ struct Subcommand {
 void addFk(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addReconstruct(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addPaper(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
+void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
+void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 
 /// Runs gnuplot on `script` (written to `script_file`); returns false, with a reason, if gnuplot is
 /// missing or fails. Plots are a convenience: the CSV/JSON beside them hold the figures.

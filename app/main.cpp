@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   asv::app::addFk(root, commands);
   asv::app::addReconstruct(root, commands);
   asv::app::addPaper(root, commands);
+  asv::app::addHandEye(root, commands);
+  asv::app::addCompare(root, commands);
 
   try {
     root.parse(argc, argv);

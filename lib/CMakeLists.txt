@@ -18,6 +18,7 @@ add_library(asv STATIC
   calibration/peers.cpp
   calibration/synthetic.cpp
   calibration/stereo_rig.cpp
+  calibration/compare.cpp
   io/yaml_fields.cpp
   io/quiet_stdout.cpp
 )

@@ -43,51 +43,60 @@ std::vector<Motion> makeMotions(const std::vector<Pose>& A, const std::vector<Po
   std::vector<Motion> out;
   rejected = 0;
   const std::size_t n = A.size();
+  std::vector<Pose> A_inv(n), B_inv(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    A_inv[i] = A[i].inverse();
+    B_inv[i] = B[i].inverse();
+  }
+  // theta < min  <=>  |w| > cos(min/2);  theta > max  <=>  |w| < cos(max/2)
+  const double w_small = std::cos(0.5 * o.min_rotation_deg * kDeg), w_large = std::cos(0.5 * o.max_rotation_deg * kDeg);
+  out.reserve(o.all_pairs ? n * (n - 1) / 2 : n - 1);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
       if (!o.all_pairs && j != i + 1) continue;
-      Motion m{A[j].inverse() * A[i], B[j] * B[i].inverse(), 0.0};
-      m.G.q = m.G.q.canonical();
-      m.H.q = m.H.q.canonical();
-      m.angle = m.G.q.toAxisAngle().angle;
-      if (m.angle < o.min_rotation_deg * kDeg || m.angle > o.max_rotation_deg * kDeg) {
+      Motion m{A_inv[j] * A[i], B[j] * B_inv[i], 0.0};
+      const double w = std::abs(m.G.q.w);
+      if (w > w_small || w < w_large) {
         ++rejected;
         continue;
       }
+      m.G.q = m.G.q.canonical();
+      m.H.q = m.H.q.canonical();
+      m.angle = 2.0 * std::acos(std::min(1.0, w));
       out.push_back(m);
     }
   }
   return out;
 }
 
-/// Largest angle between two motion axes: 0 for parallel axes (unobservable rotation about them).
+/// Largest angle between the first motion's rotation axis and any other: all axes are parallel
+/// (within twice this angle of each other) when it is small. O(motions).
 double maxAxisSpread(const std::vector<Motion>& motions) {
+  const Eigen::Vector3d a = motions.front().G.q.vec().normalized();
   double best = 0.0;
-  for (std::size_t i = 0; i < motions.size(); ++i) {
-    const Eigen::Vector3d a = motions[i].G.q.toAxisAngle().axis;
-    for (std::size_t j = i + 1; j < motions.size(); ++j) {
-      const Eigen::Vector3d b = motions[j].G.q.toAxisAngle().axis;
-      best = std::max(best, std::atan2(a.cross(b).norm(), std::abs(a.dot(b))));
-    }
+  for (std::size_t j = 1; j < motions.size(); ++j) {
+    const Eigen::Vector3d b = motions[j].G.q.vec().normalized();
+    best = std::max(best, std::atan2(a.cross(b).norm(), std::abs(a.dot(b))));
   }
   return best;
 }
 
 Quaternion rotationPaper(const std::vector<Motion>& motions, double& condition) {
   // eq 15 with the vector parts G, H (equivalent to S_G, S_H, better conditioned):
-  //   [G + H]x Z = H - G,  Z = tan(omega/2) S_X
-  const auto n = static_cast<Eigen::Index>(motions.size());
-  Eigen::MatrixXd M(3 * n, 3);
-  Eigen::VectorXd b(3 * n);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const Eigen::Vector3d g = motions[k].G.q.vec(), h = motions[k].H.q.vec();
-    M.block<3, 3>(3 * k, 0) = skew(g + h);
-    b.segment<3>(3 * k) = h - g;
+  //   [G + H]x Z = H - G,  Z = tan(omega/2) S_X,
+  // by normal equations: [v]x^T [v]x = |v|^2 I - v v^T, [v]x^T b = b x v.
+  Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (const Motion& m : motions) {
+    const Eigen::Vector3d g = m.G.q.vec(), h = m.H.q.vec();
+    const Eigen::Vector3d v = g + h, b = h - g;
+    N += v.squaredNorm() * Eigen::Matrix3d::Identity() - v * v.transpose();
+    rhs += b.cross(v);
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::Vector3d s = svd.singularValues();
-  condition = s[2] > 0 ? s[0] / s[2] : INFINITY;
-  const Eigen::Vector3d Z = svd.solve(b);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
+  const Eigen::Vector3d ev = es.eigenvalues();
+  condition = ev[0] > 0 ? std::sqrt(ev[2] / ev[0]) : INFINITY;
+  const Eigen::Vector3d Z = es.eigenvectors() * ((es.eigenvectors().transpose() * rhs).cwiseQuotient(ev));
   if (!Z.allFinite()) throw DegenerateError("hand-eye (paper): eq 15 has no finite solution (hand-eye rotation of 180 deg?)");
   return Quaternion(1.0, Z).normalized();  // eq 16
 }
@@ -110,9 +119,9 @@ Eigen::Vector3d translationLinear(const std::vector<Motion>& motions, const Quat
   Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
   for (const Motion& m : motions) {
-    const Eigen::Matrix3d C = m.G.rotation() - Eigen::Matrix3d::Identity();
-    N.noalias() += C.transpose() * C;
-    rhs.noalias() += C.transpose() * (qX.rotate(m.H.t) - m.G.t);
+    const Eigen::Matrix3d R = m.G.rotation();
+    N += 2.0 * Eigen::Matrix3d::Identity() - R - R.transpose();  // (R - I)^T (R - I)
+    rhs.noalias() += R.transpose() * (qX.rotate(m.H.t) - m.G.t) - (qX.rotate(m.H.t) - m.G.t);
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
   const Eigen::Vector3d ev = es.eigenvalues();
@@ -211,7 +220,7 @@ int refineChain(const std::vector<Pose>& A, const std::vector<Pose>& B, Pose& X,
     F = F_new;
     const double decrease = (c - c_new) / std::max(c, 1e-300);
     c = c_new;
-    if (decrease < 1e-12 || dx.norm() < 1e-14) {
+    if (decrease < 1e-10 || dx.norm() < 1e-14) {
       ++it;
       break;
     }
@@ -323,11 +332,11 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
     std::vector<Matrix6> W2(n_views);
     std::vector<Vector6> r(n_views);
     std::vector<Eigen::Vector3d> p(n_views);  // the hand in the target frame: lever arm of hand noise
-    const int passes = user ? 2 : 4;
+    const int passes = user ? 2 : 3;
     for (int pass = 0; pass < passes; ++pass) {
       for (std::size_t i = 0; i < n_views; ++i) {
         p[i] = (B[i].inverse() * out.X.inverse()).t;
-        W2[i] = residualCovariance(p[i], s_t, s_r, s_h).inverse();
+        W2[i] = Eigen::LDLT<Matrix6>(residualCovariance(p[i], s_t, s_r, s_h)).solve(Matrix6::Identity());
       }
       out.iterations += refineChain(A, B, out.X, out.F, W2, options.max_iterations);
       if (user) continue;

@@ -1,0 +1,238 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// asv handeye: hand-eye calibration from ViSP pose files; asv compare: every solver on the same data.
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "calibration/compare.h"
+#include "calibration/dataset_io.h"
+#include "calibration/synthetic.h"
+#include "common.h"
+#include "geometry/error.h"
+
+namespace asv::app {
+namespace {
+
+struct PoseInputs {
+  std::string rMe_pattern, cMo_pattern;
+  bool eye_to_hand = false;
+};
+
+void addPoseInputs(CLI::App* app, PoseInputs& in, bool required) {
+  auto* r = app->add_option("--rMe", in.rMe_pattern,
+                            "Robot poses, ViSP vpPoseVector YAML with one %d index (e.g. DIR/pose_fPe_%d.yaml)");
+  auto* c = app->add_option("--cMo", in.cMo_pattern,
+                            "Target-in-camera poses, same index (e.g. DIR/pose_cPo_%d.yaml)");
+  if (required) {
+    r->required();
+    c->required();
+  }
+  app->add_flag("--eye-to-hand", in.eye_to_hand,
+                "Fixed camera, target on the hand: --rMe are pose_rPe files, --cMo the target-on-hand poses in the camera");
+}
+
+std::string list(const std::vector<int>& v) {
+  std::ostringstream s;
+  for (std::size_t i = 0; i < v.size(); ++i) s << (i ? "," : "") << v[i];
+  return s.str();
+}
+
+PosePairs loadPairs(const PoseInputs& in, bool json) {
+  PosePairs p = readPosePairs(in.rMe_pattern, in.cMo_pattern);
+  if (!json) {
+    if (!p.only_first.empty()) std::cerr << "asv: skipped indices " << list(p.only_first) << ": no camera pose file\n";
+    if (!p.only_second.empty()) std::cerr << "asv: skipped indices " << list(p.only_second) << ": no robot pose file\n";
+  }
+  return p;
+}
+
+}  // namespace
+
+void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
+  auto cmd = std::make_unique<Subcommand>();
+  auto* state = cmd.get();
+  struct Options {
+    PoseInputs in;
+    std::string method = "refined", noise_model = "auto", output;
+    bool consecutive = false;
+    double rotation_noise_deg = 0.0, translation_noise_mm = 0.0;
+  };
+  auto opt = std::make_shared<Options>();
+  state->app = root.add_subcommand("handeye", "Hand-eye calibration AX = XB (eye-in-hand or eye-to-hand) from ViSP pose files");
+  addPoseInputs(state->app, opt->in, true);
+  state->app->add_option("--method", opt->method, "paper (eq 14-17) | robust (quaternion null vector) | refined (absolute chain)")
+      ->check(CLI::IsMember({"paper", "robust", "refined"}))
+      ->capture_default_str();
+  state->app->add_option("--noise-model", opt->noise_model, "refined: auto (maximum likelihood) | isotropic")
+      ->check(CLI::IsMember({"auto", "isotropic"}))
+      ->capture_default_str();
+  state->app->add_option("--rotation-noise-deg", opt->rotation_noise_deg, "refined: known rotation noise (default: estimated)");
+  state->app->add_option("--translation-noise-mm", opt->translation_noise_mm, "refined: known translation noise (default: estimated)");
+  state->app->add_flag("--consecutive", opt->consecutive, "Use consecutive views only (the paper's motions) instead of all pairs");
+  state->app->add_option("--output", opt->output, "Write the result (eMc, or rMc with --eye-to-hand) as ViSP pose YAML");
+  state->app->add_flag("--json", state->json, "Print one JSON object");
+  state->run = [state, opt]() {
+    const PosePairs pairs = loadPairs(opt->in, state->json);
+    HandEyeOptions o;
+    o.method = parseHandEyeMethod(opt->method);
+    o.noise_model = opt->noise_model == "isotropic" ? HandEyeNoiseModel::Isotropic : HandEyeNoiseModel::Auto;
+    o.all_pairs = !opt->consecutive;
+    if ((opt->rotation_noise_deg > 0) != (opt->translation_noise_mm > 0)) {
+      throw InputError("--rotation-noise-deg and --translation-noise-mm go together (both > 0)");
+    }
+    o.rotation_noise_rad = opt->rotation_noise_deg * M_PI / 180.0;
+    o.translation_noise_m = opt->translation_noise_mm * 1e-3;
+    const HandEyeSetup setup = opt->in.eye_to_hand ? HandEyeSetup::EyeToHand : HandEyeSetup::EyeInHand;
+    const HandEyeResult r = calibrateHandEye(pairs.rMe, pairs.cMo, setup, o);
+    const std::string x_name = opt->in.eye_to_hand ? "rMc" : "eMc", f_name = opt->in.eye_to_hand ? "eMo" : "rMo";
+    if (!opt->output.empty()) {
+      writeVispPoseYaml(opt->output, r.X, x_name + " estimated by asv handeye --method " + opt->method);
+    }
+    if (state->json) {
+      nlohmann::json views = nlohmann::json::array();
+      for (std::size_t i = 0; i < r.per_view.size(); ++i) {
+        views.push_back({{"index", pairs.indices[i]}, {"rotation_deg", r.per_view[i].rotation_deg},
+                         {"translation_mm", r.per_view[i].translation_mm}});
+      }
+      printJson({{x_name, poseJson(r.X)},
+                 {f_name, poseJson(r.F)},
+                 {"method", opt->method},
+                 {"residual", {{"rotation_deg", r.residual_rotation_deg}, {"translation_mm", r.residual_translation_mm}}},
+                 {"per_view", views},
+                 {"pairs_used", r.pairs_used},
+                 {"pairs_rejected", r.pairs_rejected},
+                 {"condition_rotation", r.condition_rotation},
+                 {"condition_translation", r.condition_translation},
+                 {"iterations", r.iterations},
+                 {"noise", {{"rotation_deg", r.rotation_noise_rad * 180 / M_PI}, {"translation_mm", r.translation_noise_m * 1e3},
+                            {"hand_rotation_deg", r.hand_rotation_noise_rad * 180 / M_PI}}},
+                 {"indices", pairs.indices},
+                 {"skipped_indices", {{"no_camera_pose", pairs.only_first}, {"no_robot_pose", pairs.only_second}}}});
+      return 0;
+    }
+    const auto print = [](const std::string& name, const Pose& p) {
+      const Eigen::Vector3d tu = p.q.canonical().toRotationVector();
+      std::cout << std::fixed << std::setprecision(6) << name << ": t = (" << p.t.x() << ", " << p.t.y() << ", " << p.t.z()
+                << ") m, theta-u = (" << tu.x() << ", " << tu.y() << ", " << tu.z() << ") rad\n";
+    };
+    std::cout << "views " << pairs.indices.size() << ", motion pairs used " << r.pairs_used << ", rejected " << r.pairs_rejected
+              << ", method " << opt->method << "\n";
+    print(x_name, r.X);
+    print(f_name, r.F);
+    std::cout << std::setprecision(4) << "mean " << f_name << " residual (as ViSP computes it): " << r.residual_rotation_deg
+              << " deg, " << r.residual_translation_mm << " mm\n";
+    for (std::size_t i = 0; i < r.per_view.size(); ++i) {
+      std::cout << "  view " << pairs.indices[i] << ": " << r.per_view[i].rotation_deg << " deg, " << r.per_view[i].translation_mm
+                << " mm\n";
+    }
+    std::cout << "condition numbers: rotation " << r.condition_rotation << ", translation " << r.condition_translation;
+    if (r.iterations) std::cout << "; refinement iterations " << r.iterations;
+    std::cout << "\n";
+    if (!opt->output.empty()) std::cout << "wrote " << opt->output << "\n";
+    return 0;
+  };
+  out.push_back(std::move(cmd));
+}
+
+void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
+  auto cmd = std::make_unique<Subcommand>();
+  auto* state = cmd.get();
+  struct Options {
+    PoseInputs in;
+    int synthetic = 0, repeat = 5;
+    double noise_deg = 0.2, noise_mm = 0.5, eMc_angle_deg = 5.0;
+    std::uint64_t seed = 1;
+    std::string true_eMc, markdown;
+  };
+  auto opt = std::make_shared<Options>();
+  state->app = root.add_subcommand("compare", "Every hand-eye solver (asv, ViSP, OpenCV) on the same data, one table");
+  addPoseInputs(state->app, opt->in, false);
+  state->app->add_option("--synthetic", opt->synthetic, "Instead of files: N synthetic views (hemisphere 0.4-0.6 m)");
+  state->app->add_option("--noise-deg", opt->noise_deg, "Synthetic: rotation noise sigma per axis")->capture_default_str();
+  state->app->add_option("--noise-mm", opt->noise_mm, "Synthetic: translation noise sigma per axis")->capture_default_str();
+  state->app->add_option("--seed", opt->seed, "Synthetic: random seed")->capture_default_str();
+  state->app->add_option("--eMc-angle-deg", opt->eMc_angle_deg, "Synthetic: rotation angle of the true eMc")->capture_default_str();
+  state->app->add_option("--true-eMc", opt->true_eMc, "True eMc as tx,ty,tz,tux,tuy,tuz (m, rad) for the error column");
+  state->app->add_option("--repeat", opt->repeat, "Solves per method for the timing (median)")->capture_default_str();
+  state->app->add_option("--markdown", opt->markdown, "Also write the table to this file");
+  state->app->add_flag("--json", state->json, "Print one JSON object");
+  state->run = [state, opt]() {
+    std::vector<Pose> rMe, cMo;
+    std::optional<Pose> truth;
+    HandEyeSetup setup = opt->in.eye_to_hand ? HandEyeSetup::EyeToHand : HandEyeSetup::EyeInHand;
+    std::string source;
+    if (opt->synthetic > 0) {
+      if (!opt->in.rMe_pattern.empty()) throw InputError("--synthetic and --rMe/--cMo exclude each other");
+      SyntheticHandEyeOptions so = defaultSyntheticOptions();
+      so.views = opt->synthetic;
+      so.rotation_noise_deg = opt->noise_deg;
+      so.translation_noise_mm = opt->noise_mm;
+      so.seed = opt->seed;
+      so.eMc = syntheticEMc(opt->eMc_angle_deg);
+      const SyntheticHandEye d = makeSyntheticHandEye(so);
+      rMe = d.rMe;
+      cMo = d.cMo;
+      truth = d.eMc;
+      setup = HandEyeSetup::EyeInHand;
+      std::ostringstream s;
+      s << "synthetic: " << opt->synthetic << " views, noise " << opt->noise_deg << " deg / " << opt->noise_mm << " mm, eMc rotation "
+        << opt->eMc_angle_deg << " deg, seed " << opt->seed;
+      source = s.str();
+    } else {
+      if (opt->in.rMe_pattern.empty() || opt->in.cMo_pattern.empty()) throw InputError("give --rMe and --cMo, or --synthetic N");
+      const PosePairs p = loadPairs(opt->in, state->json);
+      rMe = p.rMe;
+      cMo = p.cMo;
+      source = opt->in.rMe_pattern + " + " + opt->in.cMo_pattern + " (" + std::to_string(p.indices.size()) + " views)";
+    }
+    if (!opt->true_eMc.empty()) {
+      const std::vector<double> v = parseList(opt->true_eMc, "--true-eMc");
+      if (v.size() != 6) throw InputError("--true-eMc: expected 6 values tx,ty,tz,tux,tuy,tuz (m, rad)");
+      truth = Pose(Quaternion::fromRotationVector({v[3], v[4], v[5]}), Eigen::Vector3d(v[0], v[1], v[2]));
+    }
+    const std::vector<MethodRun> runs = compareHandEye(rMe, cMo, setup, opt->repeat, truth);
+    const std::string x_name = setup == HandEyeSetup::EyeToHand ? "rMc" : "eMc";
+    if (state->json) {
+      nlohmann::json rows = nlohmann::json::array();
+      for (const MethodRun& r : runs) {
+        nlohmann::json row{{"method", r.name}, {"ok", r.ok}, {"time_us", r.time_us}};
+        if (r.ok) {
+          row[x_name] = poseJson(r.X);
+          row["residual"] = {{"rotation_deg", r.residual_rotation_deg}, {"translation_mm", r.residual_translation_mm}};
+          if (r.error_rotation_deg) row["error"] = {{"rotation_deg", *r.error_rotation_deg}, {"translation_mm", *r.error_translation_mm}};
+        } else {
+          row["note"] = r.note;
+        }
+        rows.push_back(row);
+      }
+      printJson({{"source", source}, {"methods", rows}});
+    }
+    std::ostringstream md;
+    md << "Data: " << source << "\n\n| method | " << x_name << " t (mm) | " << x_name << " theta-u (deg) | "
+       << (truth ? "error (deg / mm) | " : "") << "rMo residual (deg / mm) | time per solve (us) |\n|---|---|---|"
+       << (truth ? "---|" : "") << "---|---|\n";
+    for (const MethodRun& r : runs) {
+      md << "| " << r.name << " | ";
+      if (!r.ok) {
+        md << "failed: " << r.note << " |" << " |" << (truth ? " |" : "") << " | " << std::fixed << std::setprecision(1) << r.time_us << " |\n";
+        continue;
+      }
+      const Eigen::Vector3d tu = r.X.q.canonical().toRotationVector() * 180.0 / M_PI;
+      md << std::fixed << std::setprecision(2) << r.X.t.x() * 1e3 << ", " << r.X.t.y() * 1e3 << ", " << r.X.t.z() * 1e3 << " | "
+         << std::setprecision(3) << tu.x() << ", " << tu.y() << ", " << tu.z() << " | ";
+      if (truth) md << std::setprecision(4) << *r.error_rotation_deg << " / " << *r.error_translation_mm << " | ";
+      md << std::setprecision(4) << r.residual_rotation_deg << " / " << r.residual_translation_mm << " | " << std::setprecision(1)
+         << r.time_us << " |\n";
+    }
+    if (!state->json) std::cout << md.str();
+    if (!opt->markdown.empty()) {
+      std::ofstream f(opt->markdown);
+      if (!(f << md.str())) throw InputError(opt->markdown + ": cannot write");
+    }
+    return 0;
+  };
+  out.push_back(std::move(cmd));
+}
+
+}  // namespace asv::app

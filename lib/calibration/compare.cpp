@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "calibration/compare.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "calibration/peers.h"
+#include "geometry/error.h"
+
+namespace asv {
+namespace {
+template <typename F>
+double medianMicroseconds(int repeat, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < repeat; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    t.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+void finish(MethodRun& run, const std::vector<Pose>& A, const std::vector<Pose>& cMo, const std::optional<Pose>& truth) {
+  if (!run.ok) return;
+  HandEyeResult res;
+  computeChainResidual(A, run.X, cMo, res);
+  run.residual_rotation_deg = res.residual_rotation_deg;
+  run.residual_translation_mm = res.residual_translation_mm;
+  if (truth) {
+    const PoseDistance d = distance(run.X, *truth);
+    run.error_rotation_deg = d.rotation_rad * 180.0 / M_PI;
+    run.error_translation_mm = d.translation_m * 1e3;
+  }
+}
+}  // namespace
+
+std::vector<MethodRun> compareHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
+                                      int repeat, const std::optional<Pose>& truth) {
+  if (repeat < 1) throw InputError("compare: repeat must be >= 1");
+  std::vector<Pose> A = rMe;
+  if (setup == HandEyeSetup::EyeToHand) {
+    for (Pose& p : A) p = p.inverse();
+  }
+  std::vector<MethodRun> out;
+  for (HandEyeMethod m : {HandEyeMethod::Paper, HandEyeMethod::Robust, HandEyeMethod::Refined}) {
+    MethodRun run;
+    run.name = std::string("asv ") + toString(m);
+    HandEyeOptions o;
+    o.method = m;
+    try {
+      HandEyeResult r;
+      run.time_us = medianMicroseconds(repeat, [&] { r = calibrateHandEye(rMe, cMo, setup, o); });
+      run.X = r.X;
+      run.ok = true;
+    } catch (const Error& e) {
+      run.note = e.what();
+    }
+    finish(run, A, cMo, truth);
+    out.push_back(run);
+  }
+  for (peers::Peer p : peers::allPeers()) {
+    MethodRun run;
+    run.name = peers::toString(p);
+    peers::PeerResult r;
+    run.time_us = medianMicroseconds(repeat, [&] { r = peers::solve(p, rMe, cMo, setup); });
+    run.ok = r.ok;
+    run.note = r.note;
+    run.X = r.X;
+    finish(run, A, cMo, truth);
+    out.push_back(run);
+  }
+  return out;
+}
+
+}  // namespace asv
