@@ -3,3 +3,8 @@ set_target_properties(asv_bench_stereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMA
 target_link_libraries(asv_bench_stereo PRIVATE asv asv_warnings)
 target_compile_definitions(asv_bench_stereo PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_source_files_properties(stereo_bench.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+
+add_executable(asv_bench_handeye handeye_bench.cpp)
+set_target_properties(asv_bench_handeye PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(asv_bench_handeye PRIVATE asv asv_warnings)
+target_compile_definitions(asv_bench_handeye PRIVATE ASV_DATASETS_DIR="${ASV_DATASETS_DIR}")

@@ -57,7 +57,7 @@ void expectPoseLayout(const nlohmann::json& pose) {
 }  // namespace
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "fk", "reconstruct", "paper", "paper reconstruct"}) {
+  for (const char* sub : {"", "fk", "reconstruct", "paper", "paper reconstruct", "handeye", "compare"}) {
     const CommandResult r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.out.find("--"), std::string::npos) << sub;
@@ -134,4 +134,64 @@ TEST(Cli, ReconstructMatchesLibraryAndFlagsDegenerateRig) {
   const CommandResult bad = run("reconstruct --rig " + rig + " --points " + temp("asv_cli_bad.csv", "1,2,3,4\n1,2,nan,4\n") + " --json");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(json(bad).value("error", "").find("asv_cli_bad.csv:2"), std::string::npos);
+}
+
+TEST(Cli, HandEyeOnThePandaRecording) {
+  const std::string d = asv::test::datasetPath("visp-3.5-panda-poses/");
+  const std::string out = (std::filesystem::temp_directory_path() / "asv_cli_eMc.yaml").string();
+  std::filesystem::remove(out);
+  const CommandResult r = run("handeye --rMe '" + d + "pose_fPe_%d.yaml' --cMo '" + d + "pose_cPo_%d.yaml' --json --output " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  expectPoseLayout(j["eMc"]);
+  expectPoseLayout(j["rMo"]);
+  EXPECT_EQ(j["pairs_used"].get<int>(), 28);
+  EXPECT_EQ(j["pairs_rejected"].get<int>(), 0);
+  EXPECT_LT(j["residual"]["translation_mm"].get<double>(), 2.762);  // ViSP's own: 2.762 mm
+  // ViSP's printed eMc, to the data's precision.
+  EXPECT_NEAR(j["eMc"]["translation_m"][0].get<double>(), 0.05346, 1e-3);
+  EXPECT_NEAR(j["eMc"]["theta_u_rad"][2].get<double>(), 1.5746, 5e-3);
+  ASSERT_TRUE(std::filesystem::exists(out));
+  // Eye-to-hand names its outputs rMc / eMo.
+  const CommandResult e = run("handeye --eye-to-hand --method robust --rMe '" + d + "pose_fPe_%d.yaml' --cMo '" + d + "pose_cPo_%d.yaml' --json");
+  ASSERT_EQ(e.code, 0);
+  EXPECT_TRUE(json(e).contains("rMc"));
+  EXPECT_TRUE(json(e).contains("eMo"));
+  // Missing files and degenerate motions.
+  const CommandResult m = run("handeye --rMe '/nonexistent/pose_fPe_%d.yaml' --cMo '" + d + "pose_cPo_%d.yaml' --json");
+  EXPECT_EQ(m.code, 2);
+  EXPECT_EQ(json(m).value("kind", ""), "input");
+}
+
+TEST(Cli, HandEyeDegenerateMotionsExitThree) {
+  // Three views rotating about one axis only.
+  const auto dir = std::filesystem::temp_directory_path() / "asv_cli_parallel";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (int i = 1; i <= 4; ++i) {
+    const double a = 0.3 * i;
+    std::ofstream(dir / ("pose_fPe_" + std::to_string(i) + ".yaml"))
+        << "rows: 6\ncols: 1\ndata:\n  - [0.5]\n  - [" << 0.01 * i << "]\n  - [0.3]\n  - [0]\n  - [0]\n  - [" << a << "]\n";
+    std::ofstream(dir / ("pose_cPo_" + std::to_string(i) + ".yaml"))
+        << "rows: 6\ncols: 1\ndata:\n  - [0.1]\n  - [0]\n  - [0.5]\n  - [0]\n  - [0]\n  - [" << -a << "]\n";
+  }
+  const CommandResult r = run("handeye --rMe '" + (dir / "pose_fPe_%d.yaml").string() + "' --cMo '" +
+                              (dir / "pose_cPo_%d.yaml").string() + "' --json");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_EQ(json(r).value("kind", ""), "degenerate");
+  EXPECT_NE(json(r).value("error", "").find("parallel"), std::string::npos);
+}
+
+TEST(Cli, CompareSyntheticHasEveryMethodAndTruth) {
+  const CommandResult r = run("compare --synthetic 8 --noise-deg 0.1 --noise-mm 0.2 --seed 3 --repeat 1 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  ASSERT_EQ(j["methods"].size(), 11u);
+  for (const auto& m : j["methods"]) {
+    if (!m["ok"].get<bool>()) continue;
+    EXPECT_TRUE(m.contains("error")) << m["method"];
+    EXPECT_GE(m["time_us"].get<double>(), 0.0);
+  }
+  EXPECT_EQ(j["methods"][2]["method"], "asv refined");
+  EXPECT_LT(j["methods"][2]["error"]["rotation_deg"].get<double>(), 1.0);
 }
