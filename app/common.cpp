@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "geometry/error.h"
+#include <unistd.h>
 
 namespace asv::app {
 
@@ -47,6 +48,23 @@ std::vector<double> parseList(const std::string& text, const std::string& what) 
     out.push_back(v);
   }
   return out;
+}
+
+ProgressBar::ProgressBar(std::string label, bool enabled) : label_(std::move(label)), enabled_(enabled && ::isatty(2)) {}
+
+void ProgressBar::update(int done, int total) {
+  if (!enabled_ || total <= 0) return;
+  const int percent = 100 * done / total;
+  if (percent == last_percent_) return;
+  last_percent_ = percent;
+  const int width = 30, filled = width * done / total;
+  std::cerr << "\r" << label_ << " [" << std::string(static_cast<std::size_t>(filled), '#')
+            << std::string(static_cast<std::size_t>(width - filled), ' ') << "] " << percent << "% (" << done << "/" << total << ")"
+            << std::flush;
+}
+
+ProgressBar::~ProgressBar() {
+  if (enabled_ && last_percent_ >= 0) std::cerr << "\n";
 }
 
 bool runGnuplot(const std::string& script_file, const std::string& script, std::string& reason) {

@@ -36,6 +36,19 @@ void addPaper(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 
+/// A progress bar on stderr, drawn only when stderr is a terminal (and never under --json).
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, bool enabled);
+  void update(int done, int total);
+  ~ProgressBar();
+
+ private:
+  std::string label_;
+  bool enabled_;
+  int last_percent_ = -1;
+};
+
 /// Runs gnuplot on `script` (written to `script_file`); returns false, with a reason, if gnuplot is
 /// missing or fails. Plots are a convenience: the CSV/JSON beside them hold the figures.
 bool runGnuplot(const std::string& script_file, const std::string& script, std::string& reason);

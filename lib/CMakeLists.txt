@@ -11,6 +11,8 @@ add_library(asv STATIC
   stereo/batch.cpp
   stereo/rig_io.cpp
   paper/reference_setup.cpp
+  paper/pipeline.cpp
+  paper/sensitivity.cpp
   calibration/least_squares.cpp
   calibration/tsai.cpp
   calibration/hand_eye.cpp

@@ -76,7 +76,8 @@ TEST(Cli, FkJson) {
 TEST(Cli, BadInputExitsTwoWithJsonError) {
   for (const std::string& args : {std::string("fk --joints-deg 0,0,0,0,0 --json"), std::string("fk --joints-deg 0,x,0,0,0,0 --json"),
                                   std::string("fk --robot /nonexistent.yaml --joints-deg 0,0,0,0,0,0 --json"),
-                                  std::string("fk --json"), std::string("paper reconstruct --json")}) {
+                                  std::string("fk --json"), std::string("paper reconstruct --config /nonexistent.yaml --json"),
+                                  std::string("paper sensitivity --trials -1 --json")}) {
     const CommandResult r = run(args);
     EXPECT_EQ(r.code, 2) << args;
     const nlohmann::json j = json(r);
@@ -194,4 +195,25 @@ TEST(Cli, CompareSyntheticHasEveryMethodAndTruth) {
   }
   EXPECT_EQ(j["methods"][2]["method"], "asv refined");
   EXPECT_LT(j["methods"][2]["error"]["rotation_deg"].get<double>(), 1.0);
+}
+
+TEST(Cli, PaperReconstructCalibratedAndSensitivity) {
+  const std::string cfg = " --config " + asv::test::sourcePath("config/paper/reference.yaml");
+  const CommandResult r = run("paper reconstruct --json" + cfg);
+  ASSERT_EQ(r.code, 0);
+  const nlohmann::json j = json(r);
+  EXPECT_EQ(j["rig"], "calibrated");
+  EXPECT_LE(j["max_error_mm"].get<double>(), 1e-9);
+  EXPECT_TRUE(j["parameter_errors"].contains("eMc1"));
+  const std::string out = (std::filesystem::temp_directory_path() / "asv_cli_sensitivity").string();
+  std::filesystem::remove_all(out);
+  const CommandResult s = run("paper sensitivity --trials 2 --json --out " + out + cfg);
+  ASSERT_EQ(s.code, 0);
+  const nlohmann::json k = json(s);
+  EXPECT_EQ(k["sweeps"]["hand_eye_rotation"].size(), 11u);
+  EXPECT_EQ(k["sweeps"]["focal_length"].size(), 9u);
+  EXPECT_EQ(k["sweeps"]["inter_camera_rotation"].size(), 11u);
+  for (const char* key : {"max_mm", "rms_mm", "median_mm"}) EXPECT_TRUE(k["sweeps"]["focal_length"][0]["robust"].contains(key));
+  EXPECT_TRUE(std::filesystem::exists(out + "/index.md"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/sweep_inter_camera_rotation.csv"));
 }
