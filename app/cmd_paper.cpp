@@ -331,7 +331,7 @@ void addPaperSensitivity(CLI::App* paper, std::vector<std::unique_ptr<Subcommand
          << rec.max_abs_error_m.y() * 1e3 << ", " << rec.max_abs_error_m.z() * 1e3 << " mm: " << verdict(rec.max_error_m * 1e3 <= 1e-9)
          << " (same order), z largest " << verdict(z_largest) << ".\n\n![fig5](reconstruction/fig5_reconstruction.png)\n\n"
          << "![fig6](reconstruction/fig6_errors.png)\n\n" << std::fixed
-         << "## Fig. 7: hand-eye rotation error\n\nPaper: the error is linear.\nasv: R² of the max error against |delta| = "
+         << "## Fig. 7: hand-eye rotation error\n\nPaper: the error is linear.\nasv: R² of the max error (worse of the lines fitted for delta <= 0 and >= 0) = "
          << std::setprecision(5) << checks["hand_eye_rotation_max_r2_paper"].get<double>() << ": "
          << verdict(checks["hand_eye_rotation_max_r2_paper"].get<double>() >= 0.99) << ".\n\n" << f7 << "\n\n"
          << "## Fig. 8: focal length error\n\nPaper: the error is linear.\nasv: the median is linear (R² = "
@@ -346,7 +346,7 @@ void addPaperSensitivity(CLI::App* paper, std::vector<std::unique_ptr<Subcommand
          << ". With the least-squares depth the maximum is linear (R² = " << checks["inter_camera_max_r2_robust"].get<double>() << "): "
          << verdict(checks["inter_camera_max_r2_robust"].get<double>() >= 0.99) << ".\n\n" << f9 << "\n\n"
          << "## Fig. 10: numerator and denominator of eq 21\n\nPaper: the error grows where b-c ~ 0 while the numerator's zero "
-            "does not coincide with it.\nasv: along latitude " << opt->latitude_deg << " deg with the true rig, a and b-c vanish together; "
+            "does not coincide with it.\nasv: along latitude " << std::defaultfloat << opt->latitude_deg << " deg with the true rig, a and b-c vanish together; "
             "with a " << opt->fig10_delta_deg << " deg inter-camera error their zeros separate (plot a). For hemisphere point "
          << point.point_index << ", a varies by " << std::scientific << checks["fig10_a_relative_variation"].get<double>()
          << " (relative) over -1..1 deg while b-c " << (den_crosses ? "crosses zero" : "does not cross zero")

@@ -34,26 +34,42 @@ struct KernelOut {
   std::uint8_t used_paper;   // Auto: 1 if eq 21 gave the depth
 };
 
-/// One Lindstrom (2010) iteration: normals of g = x2^T F x1 at the current estimate (hx, hy),
-/// then the exact root of g along them from the measured points (x, y).
+/// Symmetric 2x2 (s00, s01, s11): the covariance that pixel noise takes after undistortion.
+struct Cov2 {
+  double s00, s01, s11;
+};
+
+/// One Lindstrom (2010) iteration, generalised to anisotropic noise: normals of g = x2^T F x1 at the
+/// current estimate, mapped through each image's noise covariance (the metric in which the
+/// correction is minimal), then the exact root of g along them from the measured points.
 ASV_KERNEL_INLINE void correctionStep(const double* F, double x1, double y1, double x2, double y2, double n2x,
-                                      double n2y, double n1x, double n1y, double c, double& hx1, double& hy1,
-                                      double& hx2, double& hy2) {
+                                      double n2y, double n1x, double n1y, double c, const Cov2& S1, const Cov2& S2,
+                                      double& hx1, double& hy1, double& hx2, double& hy2) {
   const double v2x = F[0] * hx1 + F[1] * hy1 + F[2];
   const double v2y = F[3] * hx1 + F[4] * hy1 + F[5];
   const double v1x = F[0] * hx2 + F[3] * hy2 + F[6];
   const double v1y = F[1] * hx2 + F[4] * hy2 + F[7];
-  // g(x - lambda nu) = c - lambda p + lambda^2 q = 0; the stable smaller root.
-  const double p = v2x * n2x + v2y * n2y + v1x * n1x + v1y * n1y;
-  const double q = v2x * (F[0] * v1x + F[1] * v1y) + v2y * (F[3] * v1x + F[4] * v1y);
+  const double d2x = S2.s00 * v2x + S2.s01 * v2y, d2y = S2.s01 * v2x + S2.s11 * v2y;
+  const double d1x = S1.s00 * v1x + S1.s01 * v1y, d1y = S1.s01 * v1x + S1.s11 * v1y;
+  // g(x - lambda d) = c - lambda p + lambda^2 q = 0; the stable smaller root.
+  const double p = d2x * n2x + d2y * n2y + d1x * n1x + d1y * n1y;
+  const double q = d2x * (F[0] * d1x + F[1] * d1y) + d2y * (F[3] * d1x + F[4] * d1y);
   const double disc = p * p - 4.0 * q * c;
   const double root = std::sqrt(disc > 0.0 ? disc : 0.0);
   const double den = p + (p >= 0.0 ? root : -root);
   const double lambda = den != 0.0 ? 2.0 * c / den : 0.0;
-  hx1 = x1 - lambda * v1x;
-  hy1 = y1 - lambda * v1y;
-  hx2 = x2 - lambda * v2x;
-  hy2 = y2 - lambda * v2y;
+  hx1 = x1 - lambda * d1x;
+  hy1 = y1 - lambda * d1y;
+  hx2 = x2 - lambda * d2x;
+  hy2 = y2 - lambda * d2y;
+}
+
+/// J J^T for the Jacobian of eq 4-5's undistortion at raw centred (x, y) with s = 1 / d:
+/// J = s I + 2 k s^2 (x, y)^T (mu^2 x, y).
+ASV_KERNEL_INLINE Cov2 undistortionCovariance(double x, double y, double s, double k, double mu2) {
+  const double g = 2.0 * k * s * s;
+  const double j00 = s + g * x * mu2 * x, j01 = g * x * y, j10 = g * y * mu2 * x, j11 = s + g * y * y;
+  return {j00 * j00 + j01 * j01, j00 * j10 + j01 * j11, j10 * j10 + j11 * j11};
 }
 
 /// One point. kDiagnostics = false computes only X, Y, Z (and what Auto needs to choose), with a
@@ -71,6 +87,9 @@ ASV_KERNEL_INLINE KernelOut solvePoint(const RigConstants& r, double u1, double 
     // Euclidean undistorted pixels (one division for both), then Lindstrom's niter2.
     const double inv = 1.0 / (d1 * d2);
     const double s1 = d2 * inv, s2 = d1 * inv;
+    // The noise is in the distorted pixels: its covariance after undistortion sets the metric.
+    const Cov2 S1 = undistortionCovariance(x1, y1, s1, r.k1, r.mu1sq);
+    const Cov2 S2 = undistortionCovariance(x2, y2, s2, r.k2, r.mu2sq);
     x1 *= s1; y1 *= s1; x2 *= s2; y2 *= s2;
     d1 = 1.0; d2 = 1.0;
     const double* F = r.F;
@@ -81,8 +100,8 @@ ASV_KERNEL_INLINE KernelOut solvePoint(const RigConstants& r, double u1, double 
     const double n1y = F[1] * x2 + F[4] * y2 + F[7];
     const double c = x2 * n2x + y2 * n2y + n2z;
     double hx1 = x1, hy1 = y1, hx2 = x2, hy2 = y2;
-    correctionStep(F, x1, y1, x2, y2, n2x, n2y, n1x, n1y, c, hx1, hy1, hx2, hy2);
-    correctionStep(F, x1, y1, x2, y2, n2x, n2y, n1x, n1y, c, hx1, hy1, hx2, hy2);
+    correctionStep(F, x1, y1, x2, y2, n2x, n2y, n1x, n1y, c, S1, S2, hx1, hy1, hx2, hy2);
+    correctionStep(F, x1, y1, x2, y2, n2x, n2y, n1x, n1y, c, S1, S2, hx1, hy1, hx2, hy2);
     if constexpr (kDiagnostics) {
       o.corr1 = (hx1 - x1) * (hx1 - x1) + (hy1 - y1) * (hy1 - y1);
       o.corr2 = (hx2 - x2) * (hx2 - x2) + (hy2 - y2) * (hy2 - y2);

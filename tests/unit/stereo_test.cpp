@@ -57,19 +57,13 @@ Eigen::Vector3d pointNearSingularPlane(const StereoRig& rig, double lambda, doub
   return rig.c2Mc1().inverse().act(P_c2);
 }
 
-/// Gauss-Newton on the 3D point minimising the undistorted-pixel reprojection error in both
-/// cameras: an independent formulation of the optimal triangulation.
+/// Gauss-Newton on the 3D point minimising the reprojection error in the measured (distorted)
+/// pixels of both cameras: an independent formulation of the optimal triangulation.
 Eigen::Vector3d gaussNewtonTriangulation(const StereoRig& rig, const Eigen::Vector2d& uv1, const Eigen::Vector2d& uv2,
                                          Eigen::Vector3d P) {
   const auto residuals = [&](const Eigen::Vector3d& X) {
     Eigen::Matrix<double, 4, 1> r;
-    const CameraModel& c1 = rig.camera1();
-    const CameraModel& c2 = rig.camera2();
-    const Eigen::Vector2d m1 = c1.undistortCentered({uv1.x() - c1.u0(), uv1.y() - c1.v0()});
-    const Eigen::Vector2d m2 = c2.undistortCentered({uv2.x() - c2.u0(), uv2.y() - c2.v0()});
-    const Eigen::Vector3d X2 = rig.c2Mc1().act(X);
-    r << c1.fx() * X.x() / X.z() - m1.x(), c1.fy() * X.y() / X.z() - m1.y(), c2.fx() * X2.x() / X2.z() - m2.x(),
-        c2.fy() * X2.y() / X2.z() - m2.y();
+    r << rig.camera1().project(X) - uv1, rig.camera2().project(rig.c2Mc1().act(X)) - uv2;
     return r;
   };
   for (int it = 0; it < 50; ++it) {
@@ -190,18 +184,27 @@ TEST(Stereo, AutoStaysBoundedWhereEq21BlowsUp) {
 }
 
 TEST(Stereo, OptimalMatchesIndependentGaussNewton) {
+  // The noise is added to the distorted pixels; Optimal corrects in the metric that noise takes
+  // after undistortion (to first order, with Lindstrom's two iterations), so it lands close to the
+  // distorted-pixel ML estimate: much closer than the reprojection error's own scale (Lsq).
   std::mt19937_64 rng(35);
   std::normal_distribution<double> noise(0.0, 0.5);
+  std::vector<double> opt_err, lsq_err;
   for (int r = 0; r < 5; ++r) {
     const StereoRig rig = randomRig(rng);
     for (const Sample& s : visiblePoints(rig, rng, 100)) {
       const Eigen::Vector2d uv1 = s.uv1 + Eigen::Vector2d(noise(rng), noise(rng));
       const Eigen::Vector2d uv2 = s.uv2 + Eigen::Vector2d(noise(rng), noise(rng));
-      const StereoPoint p = reconstruct(rig, uv1, uv2, {StereoMethod::Optimal});
       const Eigen::Vector3d gn = gaussNewtonTriangulation(rig, uv1, uv2, s.P_c1);
-      EXPECT_LE(relError(p.P_c1, gn), 1e-7);
+      opt_err.push_back(relError(reconstruct(rig, uv1, uv2, {StereoMethod::Optimal}).P_c1, gn));
+      lsq_err.push_back(relError(reconstruct(rig, uv1, uv2, {StereoMethod::Lsq}).P_c1, gn));
     }
   }
+  std::sort(opt_err.begin(), opt_err.end());
+  std::sort(lsq_err.begin(), lsq_err.end());
+  EXPECT_LE(opt_err[opt_err.size() / 2], 1e-7);
+  EXPECT_LE(opt_err.back(), 5e-6);
+  EXPECT_LE(opt_err[opt_err.size() / 2], 1e-3 * lsq_err[lsq_err.size() / 2]);
 }
 
 TEST(Stereo, StatusForParallelRaysPointsBehindAndBadPixels) {
