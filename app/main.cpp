@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   asv::app::addPaper(root, commands);
   asv::app::addHandEye(root, commands);
   asv::app::addCompare(root, commands);
+  asv::app::addPoses(root, commands);
 
   try {
     root.parse(argc, argv);

@@ -22,6 +22,10 @@ add_library(asv STATIC
   calibration/stereo_rig.cpp
   calibration/compare.cpp
   io/yaml_fields.cpp
+  io/indexed_files.cpp
+  vision/target.cpp
+  vision/detector.cpp
+  vision/target_pose.cpp
   io/quiet_stdout.cpp
 )
 target_include_directories(asv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${VISP_INCLUDE_DIRS})

@@ -22,10 +22,11 @@ double medianMicroseconds(int repeat, F&& f) {
   return t[t.size() / 2];
 }
 
-void finish(MethodRun& run, const std::vector<Pose>& A, const std::vector<Pose>& cMo, const std::optional<Pose>& truth) {
+void finish(MethodRun& run, const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
+            const std::optional<Pose>& truth) {
   if (!run.ok) return;
   HandEyeResult res;
-  computeChainResidual(A, run.X, cMo, res);
+  computeVispResidual(rMe, cMo, setup, run.X, res);
   run.residual_rotation_deg = res.residual_rotation_deg;
   run.residual_translation_mm = res.residual_translation_mm;
   if (truth) {
@@ -39,10 +40,6 @@ void finish(MethodRun& run, const std::vector<Pose>& A, const std::vector<Pose>&
 std::vector<MethodRun> compareHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
                                       int repeat, const std::optional<Pose>& truth) {
   if (repeat < 1) throw InputError("compare: repeat must be >= 1");
-  std::vector<Pose> A = rMe;
-  if (setup == HandEyeSetup::EyeToHand) {
-    for (Pose& p : A) p = p.inverse();
-  }
   std::vector<MethodRun> out;
   for (HandEyeMethod m : {HandEyeMethod::Paper, HandEyeMethod::Robust, HandEyeMethod::Refined}) {
     MethodRun run;
@@ -57,7 +54,7 @@ std::vector<MethodRun> compareHandEye(const std::vector<Pose>& rMe, const std::v
     } catch (const Error& e) {
       run.note = e.what();
     }
-    finish(run, A, cMo, truth);
+    finish(run, rMe, cMo, setup, truth);
     out.push_back(run);
   }
   for (peers::Peer p : peers::allPeers()) {
@@ -68,7 +65,7 @@ std::vector<MethodRun> compareHandEye(const std::vector<Pose>& rMe, const std::v
     run.ok = r.ok;
     run.note = r.note;
     run.X = r.X;
-    finish(run, A, cMo, truth);
+    finish(run, rMe, cMo, setup, truth);
     out.push_back(run);
   }
   return out;

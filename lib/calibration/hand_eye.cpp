@@ -285,6 +285,21 @@ void computeChainResidual(const std::vector<Pose>& A, const Pose& X, const std::
   result.residual_translation_mm = std::sqrt(st / static_cast<double>(poses.size()));
 }
 
+void computeVispResidual(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup, const Pose& X,
+                         HandEyeResult& result) {
+  if (setup == HandEyeSetup::EyeInHand) {
+    computeChainResidual(rMe, X, cMo, result);
+    return;
+  }
+  std::vector<Pose> eMr, oMc;
+  for (std::size_t i = 0; i < rMe.size(); ++i) {
+    eMr.push_back(rMe[i].inverse());
+    oMc.push_back(cMo[i].inverse());
+  }
+  const Pose eMo = meanChain(eMr, X, cMo);
+  computeChainResidual(rMe, eMo, oMc, result);  // rMc_i = rMe_i eMo oMc_i
+}
+
 HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
                                const HandEyeOptions& options) {
   checkInputs(rMe, cMo);
@@ -379,7 +394,7 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
     out.translation_noise_m = std::sqrt(s_t);
     out.hand_rotation_noise_rad = std::sqrt(s_h);
   }
-  computeChainResidual(A, out.X, B, out);
+  computeVispResidual(rMe, cMo, setup, out.X, out);
   return out;
 }
 

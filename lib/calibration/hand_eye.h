@@ -57,8 +57,9 @@ struct ViewResidual {
 struct HandEyeResult {
   Pose X;  ///< eMc (eye-in-hand) or rMc (eye-to-hand)
   Pose F;  ///< rMo (eye-in-hand) or eMo (eye-to-hand)
-  /// ViSP's "mean rMo residual": RMS over the views of ViewResidual, with the rotation mean of
-  /// vpRotationMatrix::mean and the arithmetic mean of the translations.
+  /// ViSP's "mean residual": RMS over the views of ViewResidual, with the rotation mean of
+  /// vpRotationMatrix::mean and the arithmetic mean of the translations, of rMo_i (eye-in-hand) or
+  /// of rMc_i (eye-to-hand, as ViSP 3.7); see computeVispResidual.
   double residual_rotation_deg = 0.0, residual_translation_mm = 0.0;
   std::vector<ViewResidual> per_view;
   int pairs_used = 0;
@@ -76,7 +77,14 @@ struct HandEyeResult {
 HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
                                const HandEyeOptions& options = {});
 
-/// ViSP's residual of a given X: fills residual_* and per_view of `result` from A_i X B_i.
+/// The spread of the chain A_i X B_i (as ViSP computes its residual): fills residual_* and
+/// per_view of `result`.
 void computeChainResidual(const std::vector<Pose>& A, const Pose& X, const std::vector<Pose>& B, HandEyeResult& result);
+
+/// ViSP's published residual for either set-up: eye-in-hand, the spread of rMo_i = rMe_i eMc cMo_i;
+/// eye-to-hand (ViSP 3.7), the spread of the fixed camera's estimates rMc_i = rMe_i eMo cMo_i^-1
+/// with eMo the mean of eMr_i rMc cMo_i. `X` is eMc, resp. rMc.
+void computeVispResidual(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup, const Pose& X,
+                         HandEyeResult& result);
 
 }  // namespace asv

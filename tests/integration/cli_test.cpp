@@ -57,7 +57,7 @@ void expectPoseLayout(const nlohmann::json& pose) {
 }  // namespace
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "fk", "reconstruct", "paper", "paper reconstruct", "handeye", "compare"}) {
+  for (const char* sub : {"", "fk", "reconstruct", "paper", "paper reconstruct", "paper sensitivity", "handeye", "compare", "poses"}) {
     const CommandResult r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.out.find("--"), std::string::npos) << sub;
@@ -216,4 +216,28 @@ TEST(Cli, PaperReconstructCalibratedAndSensitivity) {
   for (const char* key : {"max_mm", "rms_mm", "median_mm"}) EXPECT_TRUE(k["sweeps"]["focal_length"][0]["robust"].contains(key));
   EXPECT_TRUE(std::filesystem::exists(out + "/index.md"));
   EXPECT_TRUE(std::filesystem::exists(out + "/sweep_inter_camera_rotation.csv"));
+}
+
+TEST(Cli, PosesThenHandEyeOnTheRealEyeInHandRecording) {
+  const std::string d = asv::test::datasetPath("visp-3.7-franka-eye-in-hand/");
+  const std::string out = (std::filesystem::temp_directory_path() / "asv_cli_poses").string();
+  std::filesystem::remove_all(out);
+  const CommandResult p = run("poses --images '" + d + "franka_image-%d.png' --camera " + d +
+                              "franka_camera.xml --target chessboard:9x6:0.0236 --output-dir " + out + " --json");
+  ASSERT_EQ(p.code, 0) << p.out;
+  EXPECT_EQ(json(p)["poses"].size(), 8u);
+  EXPECT_TRUE(json(p)["not_found"].empty());
+  const CommandResult h = run("handeye --rMe '" + d + "franka_pose_rPe_%d.yaml' --cMo '" + out + "/pose_cPo_%d.yaml' --json");
+  ASSERT_EQ(h.code, 0) << h.out;
+  const nlohmann::json j = json(h);
+  EXPECT_LT(j["residual"]["translation_mm"].get<double>(), 5.4122);  // ViSP's published residual
+  EXPECT_LT(j["residual"]["rotation_deg"].get<double>(), 0.4559);
+  EXPECT_NEAR(j["eMc"]["translation_m"][0].get<double>(), 0.057715, 1e-3);
+  // Wrong target: found in no image -> degenerate (3); millimetres -> input (2).
+  const CommandResult none = run("poses --images '" + d + "franka_image-%d.png' --camera " + d +
+                                 "franka_camera.xml --target apriltag:36h11:0.05 --output-dir " + out + "_none --json");
+  EXPECT_EQ(none.code, 3);
+  const CommandResult mm = run("poses --images '" + d + "franka_image-%d.png' --camera " + d +
+                               "franka_camera.xml --target chessboard:9x6:23.6 --output-dir " + out + " --json");
+  EXPECT_EQ(mm.code, 2);
 }

@@ -1,0 +1,17 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// Files named by a printf-style pattern with one integer field (`pose_cPo_%d.yaml`, `img-%04d.png`).
+#pragma once
+
+#include <map>
+#include <string>
+
+namespace asv::io {
+
+/// The existing files matching `pattern`, by index, found by listing the pattern's directory.
+/// Throws asv::InputError for a pattern without exactly one integer field or a missing directory.
+std::map<int, std::string> expandIndexedPattern(const std::string& pattern);
+
+/// The file name for `index` (printf semantics for the one integer field).
+std::string formatIndexedPattern(const std::string& pattern, int index);
+
+}  // namespace asv::io

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "vision/detector.h"
+
+#include <map>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <visp3/core/vpImageConvert.h>
+#include <visp3/core/vpPoint.h>
+#include <visp3/detection/vpDetectorAprilTag.h>
+
+#include "geometry/error.h"
+
+namespace asv {
+
+bool detectChessboard(const vpImage<unsigned char>& image, const TargetSpec& spec, std::vector<Eigen::Vector2d>& corners) {
+  if (spec.kind != TargetSpec::Kind::Chessboard) throw InputError("detectChessboard: the target is not a chessboard");
+  cv::Mat mat;
+  vpImageConvert::convert(image, mat);
+  std::vector<cv::Point2f> found;
+  const cv::Size size(spec.cols, spec.rows);
+  if (!cv::findChessboardCorners(mat, size, found, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_FAST_CHECK | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+    return false;
+  }
+  cv::cornerSubPix(mat, found, cv::Size(11, 11), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.1));
+  corners.clear();
+  for (const cv::Point2f& p : found) corners.emplace_back(p.x, p.y);
+  return static_cast<int>(corners.size()) == spec.cols * spec.rows;
+}
+
+std::vector<TagDetection> detectAprilTags(const vpImage<unsigned char>& image, const TargetSpec& spec, bool shift_half_pixel) {
+  if (spec.kind != TargetSpec::Kind::AprilTag) throw InputError("detectAprilTags: the target is not an AprilTag");
+  vpDetectorAprilTag detector(vpDetectorAprilTag::TAG_36h11);
+  detector.setAprilTagQuadDecimate(1.0);
+  detector.setAprilTagNbThreads(1);
+  vpImage<unsigned char> I = image;
+  detector.detect(I);
+  const std::vector<int> ids = detector.getTagsId();
+  std::map<int, double> sizes;
+  for (int id : ids) sizes[id] = spec.tag_size_m;
+  const std::vector<std::vector<vpImagePoint>> corners = detector.getTagsCorners();
+  const std::vector<std::vector<vpPoint>> points = detector.getTagsPoints3D(ids, sizes);
+  std::vector<TagDetection> out;
+  const double shift = shift_half_pixel ? -0.5 : 0.0;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    TagDetection d;
+    d.id = ids[i];
+    for (std::size_t k = 0; k < corners[i].size(); ++k) {
+      d.corners.emplace_back(corners[i][k].get_u() + shift, corners[i][k].get_v() + shift);
+      d.object.emplace_back(points[i][k].get_oX(), points[i][k].get_oY(), points[i][k].get_oZ());
+    }
+    out.push_back(d);
+  }
+  return out;
+}
+
+}  // namespace asv

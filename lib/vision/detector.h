@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// Target detection in gray images. Pixel convention: ViSP's, the centre of the top-left pixel at
+// (0, 0); OpenCV's chessboard corners use the same convention. AprilTag corners from the detector
+// sit about (+0.5, +0.5) px off the true projection in that convention (PLATFORM.md); with
+// `shift_half_pixel` they are moved back by (-0.5, -0.5).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+#include <visp3/core/vpImage.h>
+
+#include "vision/target.h"
+
+namespace asv {
+
+struct TagDetection {
+  int id = -1;
+  std::vector<Eigen::Vector2d> corners;  ///< 4 corners in the order of getTagsPoints3D
+  std::vector<Eigen::Vector3d> object;   ///< the same corners in the tag frame (m)
+};
+
+/// OpenCV findChessboardCorners + cornerSubPix (11x11 window, 30 iterations or 0.1 px), as ViSP's
+/// tutorials do. Returns false if the board is not found (all inner corners).
+bool detectChessboard(const vpImage<unsigned char>& image, const TargetSpec& spec, std::vector<Eigen::Vector2d>& corners);
+
+/// AprilTag 36h11 detection (vpDetectorAprilTag, decimate 1).
+std::vector<TagDetection> detectAprilTags(const vpImage<unsigned char>& image, const TargetSpec& spec, bool shift_half_pixel);
+
+}  // namespace asv
