@@ -28,6 +28,8 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)          # LCM 1.3.1 ships no CMake config
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+# The image helpers (image_u8_*) live in a second library that apriltag.pc does not list.
+find_library(APRILTAG_UTILS_LIBRARY apriltag-utils REQUIRED HINTS ${APRILTAG_LIBRARY_DIRS})
 
 # --- warnings, applied to our targets only ---
 add_library(asv_warnings INTERFACE)

@@ -26,12 +26,15 @@ add_library(asv STATIC
   vision/target.cpp
   vision/detector.cpp
   vision/target_pose.cpp
+  vision/renderer.cpp
+  stereo/absolute_orientation.cpp
+  stereo/target_pose_stereo.cpp
   io/quiet_stdout.cpp
 )
 target_include_directories(asv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${VISP_INCLUDE_DIRS})
 target_link_libraries(asv
   PUBLIC ${VISP_LIBRARIES} Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads yaml-cpp
-  PRIVATE asv_warnings)
+  PRIVATE PkgConfig::APRILTAG ${APRILTAG_UTILS_LIBRARY} asv_warnings)
 # The batch kernels are hot: full optimisation even in Debug-less builds.
 # -fno-math-errno / -fno-trapping-math let sqrt and guarded divisions vectorise; no reassociation.
 set_source_files_properties(stereo/batch.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")

@@ -90,3 +90,108 @@ TEST(Vision, TargetSpecsAndMissingTargets) {
   EXPECT_FALSE(targetPoseFromImage(blank, parseTargetSpec("apriltag:36h11:0.048"), cam, false).has_value());
   EXPECT_THROW(estimateTargetPose({{0, 0, 0}}, {{1, 1}}, cam), InputError);
 }
+
+#include "stereo/target_pose_stereo.h"
+#include "vision/detector.h"
+#include "vision/renderer.h"
+
+namespace {
+double cornerRms(const std::vector<Eigen::Vector2d>& detected, const std::vector<Eigen::Vector2d>& truth) {
+  double sum = 0;
+  for (const auto& c : detected) {
+    double best = INFINITY;
+    for (const auto& t : truth) best = std::min(best, (c - t).squaredNorm());
+    sum += best;
+  }
+  return std::sqrt(sum / static_cast<double>(detected.size()));
+}
+
+Pose randomTagPose(std::mt19937_64& rng, double depth) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  return {Quaternion::fromEulerXYZ({0.3 * u(rng), 0.3 * u(rng), u(rng)}), Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), depth + 0.05 * u(rng))};
+}
+}  // namespace
+
+TEST(Renderer, DetectedCornersWithinATenthOfAPixelAfterTheHalfPixelFix) {
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 7);
+  std::mt19937_64 rng(51);
+  for (const CameraModel& cam : {CameraModel(600, 1.0, 319.5, 239.5, 0.0, 640, 480), CameraModel(600, 1.0, 319.5, 239.5, 3e-7, 640, 480)}) {
+    double fixed2 = 0, raw2 = 0;  // sums of squared per-image RMS: the RMS over all corners
+    const int n = 10;
+    for (int k = 0; k < n; ++k) {
+      const Pose cMo = randomTagPose(rng, 0.5);
+      const vpImage<unsigned char> I = renderer.render(cam, cMo);
+      std::vector<Eigen::Vector2d> truth;
+      for (const auto& P : renderer.corners()) truth.push_back(cam.project(cMo.act(P)));
+      const auto shifted = detectAprilTags(I, spec, true);
+      const auto unshifted = detectAprilTags(I, spec, false);
+      ASSERT_EQ(shifted.size(), 1u);
+      EXPECT_EQ(shifted[0].id, 7);
+      fixed2 += std::pow(cornerRms(shifted[0].corners, truth), 2);
+      raw2 += std::pow(cornerRms(unshifted[0].corners, truth), 2);
+    }
+    const double fixed = std::sqrt(fixed2 / n), raw = std::sqrt(raw2 / n);
+    EXPECT_LE(fixed, 0.1) << "k = " << cam.k();  // issue 5: corner RMS <= 0.1 px on anti-aliased renders
+    EXPECT_GT(raw, 0.5);                         // the detector's own corners are ~(0.5, 0.5) px off
+  }
+}
+
+TEST(Renderer, SeededNoiseIsDeterministic) {
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 0);
+  const CameraModel cam(600, 1.0, 319.5, 239.5, 0.0, 640, 480);
+  const Pose cMo(Quaternion::identity(), Eigen::Vector3d(0, 0, 0.5));
+  RenderOptions o;
+  o.noise_sigma = 2.0;
+  o.seed = 9;
+  vpImage<unsigned char> a = renderer.render(cam, cMo, o), b = renderer.render(cam, cMo, o);
+  o.seed = 10;
+  const vpImage<unsigned char> c = renderer.render(cam, cMo, o);
+  EXPECT_TRUE(a == b);
+  EXPECT_FALSE(a == c);
+  EXPECT_THROW(TagRenderer(spec, 100000), InputError);
+  EXPECT_THROW(renderer.render(CameraModel(600, 1.0, 0, 0), cMo), InputError);
+}
+
+TEST(StereoTagPose, AtLeastThreeTimesBetterThanViSPsMonocularPose) {
+  // issue 5: stereo tag-pose translation error at 0.5 m <= 1/3 of monocular getPose's.
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 3);
+  const CameraModel c1(600, 1.0, 319.5, 239.5, 0.0, 640, 480), c2(650, 1.0, 321, 241, 0.0, 640, 480);
+  const Pose c2Mc1(Quaternion::fromEulerXYZ({0.0, 0.2, 0.0}), Eigen::Vector3d(-0.12, 0.0, 0.01));
+  const StereoRig rig(c1, c2, c2Mc1);
+  std::mt19937_64 rng(52);
+  double visp_mono = 0, asv_mono = 0, stereo = 0;
+  for (int k = 0; k < 20; ++k) {
+    const Pose c1Mo = randomTagPose(rng, 0.5);
+    const vpImage<unsigned char> I1 = renderer.render(c1, c1Mo), I2 = renderer.render(c2, c2Mc1 * c1Mo);
+    const auto d1 = detectAprilTags(I1, spec, true), d2 = detectAprilTags(I2, spec, true);
+    ASSERT_FALSE(d1.empty());
+    ASSERT_FALSE(d2.empty());
+    const auto vm = targetPoseFromImage(I1, spec, c1.toVisp(), true);
+    ASSERT_TRUE(vm.has_value());
+    visp_mono += (vm->cMo.t - c1Mo.t).norm();
+    asv_mono += (estimateTargetPose(d1[0].object, d1[0].corners, c1.toVisp()).cMo.t - c1Mo.t).norm();
+    const StereoTargetPose s = stereoTargetPose(rig, d1[0].object, d1[0].corners, d2[0].corners);
+    EXPECT_EQ(s.points_used, 4u);
+    stereo += (s.c1Mo.t - c1Mo.t).norm();
+  }
+  EXPECT_LE(stereo, visp_mono / 3.0) << "stereo " << stereo / 20 * 1e3 << " mm, ViSP mono " << visp_mono / 20 * 1e3 << " mm";
+  EXPECT_LT(stereo, asv_mono);
+}
+
+TEST(AbsoluteOrientation, ExactAndDegenerate) {
+  std::mt19937_64 rng(53);
+  const Pose bMa = test::randomPose(rng);
+  std::vector<Eigen::Vector3d> a, b;
+  for (int i = 0; i < 6; ++i) {
+    a.push_back(test::randomUnitVector(rng));
+    b.push_back(bMa.act(a.back()));
+  }
+  const AbsoluteOrientation r = absoluteOrientation(a, b);
+  EXPECT_LT(distance(r.bMa, bMa).rotation_rad, 1e-12);
+  EXPECT_LT(distance(r.bMa, bMa).translation_m, 1e-12);
+  EXPECT_THROW(absoluteOrientation({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}, {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}), DegenerateError);
+  EXPECT_THROW(absoluteOrientation({{0, 0, 0}}, {{0, 0, 0}}), InputError);
+}

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// Renders an AprilTag 36h11 (bitmap from libapriltag's family, with its white border) seen by a
+// CameraModel at cMo, through vpImageSimulator: supersampled anti-aliasing (render at s x s and
+// area-average), the paper's radial distortion k (remap of the pinhole render), exposure, Gaussian
+// blur and noise. Seeded and deterministic. The tag frame is ViSP's (getTagsPoints3D): the black
+// square's corners at (+-size/2, +-size/2, 0).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <visp3/core/vpImage.h>
+
+#include "camera/camera_model.h"
+#include "geometry/pose.h"
+#include "vision/target.h"
+
+namespace asv {
+
+struct RenderOptions {
+  int supersample = 2;              ///< 1 (no anti-aliasing) to 4
+  double noise_sigma = 0.0;         ///< gray levels
+  double blur_sigma_px = 0.0;       ///< Gaussian blur (px) after rendering; 0: none
+  double exposure = 1.0;            ///< multiplies the gray levels (saturated at 255)
+  unsigned char background = 128;   ///< gray level around the tag
+  std::uint64_t seed = 1;
+};
+
+class TagRenderer {
+ public:
+  /// Throws asv::InputError for a non-AprilTag spec or an id outside the 36h11 family.
+  TagRenderer(const TargetSpec& spec, int id);
+  ~TagRenderer();
+  TagRenderer(const TagRenderer&) = delete;
+  TagRenderer& operator=(const TagRenderer&) = delete;
+
+  /// Throws asv::InputError if the camera has no image size.
+  vpImage<unsigned char> render(const CameraModel& camera, const Pose& cMo, const RenderOptions& options = {}) const;
+
+  /// The tag's black-square corners in the tag frame.
+  const std::vector<Eigen::Vector3d>& corners() const { return corners_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<Eigen::Vector3d> corners_;
+};
+
+}  // namespace asv
