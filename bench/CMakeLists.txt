@@ -8,3 +8,7 @@ add_executable(asv_bench_handeye handeye_bench.cpp)
 set_target_properties(asv_bench_handeye PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(asv_bench_handeye PRIVATE asv asv_warnings)
 target_compile_definitions(asv_bench_handeye PRIVATE ASV_DATASETS_DIR="${ASV_DATASETS_DIR}")
+
+add_executable(asv_bench_vision vision_bench.cpp)
+set_target_properties(asv_bench_vision PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(asv_bench_vision PRIVATE asv asv_warnings)

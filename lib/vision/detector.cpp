@@ -28,20 +28,33 @@ bool detectChessboard(const vpImage<unsigned char>& image, const TargetSpec& spe
   return static_cast<int>(corners.size()) == spec.cols * spec.rows;
 }
 
-std::vector<TagDetection> detectAprilTags(const vpImage<unsigned char>& image, const TargetSpec& spec, bool shift_half_pixel) {
-  if (spec.kind != TargetSpec::Kind::AprilTag) throw InputError("detectAprilTags: the target is not an AprilTag");
-  vpDetectorAprilTag detector(vpDetectorAprilTag::TAG_36h11);
-  detector.setAprilTagQuadDecimate(1.0);
-  detector.setAprilTagNbThreads(1);
+struct AprilTagDetector::Impl {
+  vpDetectorAprilTag detector{vpDetectorAprilTag::TAG_36h11};
+  TargetSpec spec;
+  bool shift = true;
+};
+
+AprilTagDetector::AprilTagDetector(const TargetSpec& spec, bool shift_half_pixel, double decimate) : impl_(std::make_unique<Impl>()) {
+  if (spec.kind != TargetSpec::Kind::AprilTag) throw InputError("AprilTagDetector: the target is not an AprilTag");
+  if (!(decimate >= 1.0)) throw InputError("AprilTagDetector: decimate must be >= 1");
+  impl_->spec = spec;
+  impl_->shift = shift_half_pixel;
+  impl_->detector.setAprilTagQuadDecimate(static_cast<float>(decimate));
+  impl_->detector.setAprilTagNbThreads(1);
+}
+
+AprilTagDetector::~AprilTagDetector() = default;
+
+std::vector<TagDetection> AprilTagDetector::detect(const vpImage<unsigned char>& image) {
   vpImage<unsigned char> I = image;
-  detector.detect(I);
-  const std::vector<int> ids = detector.getTagsId();
+  impl_->detector.detect(I);
+  const std::vector<int> ids = impl_->detector.getTagsId();
   std::map<int, double> sizes;
-  for (int id : ids) sizes[id] = spec.tag_size_m;
-  const std::vector<std::vector<vpImagePoint>> corners = detector.getTagsCorners();
-  const std::vector<std::vector<vpPoint>> points = detector.getTagsPoints3D(ids, sizes);
+  for (int id : ids) sizes[id] = impl_->spec.tag_size_m;
+  const std::vector<std::vector<vpImagePoint>> corners = impl_->detector.getTagsCorners();
+  const std::vector<std::vector<vpPoint>> points = impl_->detector.getTagsPoints3D(ids, sizes);
   std::vector<TagDetection> out;
-  const double shift = shift_half_pixel ? -0.5 : 0.0;
+  const double shift = impl_->shift ? -0.5 : 0.0;
   for (std::size_t i = 0; i < ids.size(); ++i) {
     TagDetection d;
     d.id = ids[i];
@@ -52,6 +65,11 @@ std::vector<TagDetection> detectAprilTags(const vpImage<unsigned char>& image, c
     out.push_back(d);
   }
   return out;
+}
+
+std::vector<TagDetection> detectAprilTags(const vpImage<unsigned char>& image, const TargetSpec& spec, bool shift_half_pixel) {
+  AprilTagDetector detector(spec, shift_half_pixel);
+  return detector.detect(image);
 }
 
 }  // namespace asv

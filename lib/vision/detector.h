@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 #include <visp3/core/vpImage.h>
 
@@ -23,7 +24,22 @@ struct TagDetection {
 /// tutorials do. Returns false if the board is not found (all inner corners).
 bool detectChessboard(const vpImage<unsigned char>& image, const TargetSpec& spec, std::vector<Eigen::Vector2d>& corners);
 
-/// AprilTag 36h11 detection (vpDetectorAprilTag, decimate 1).
+/// AprilTag 36h11 detection (vpDetectorAprilTag). Keep one detector per image stream: building the
+/// family's decode tables costs far more than detecting.
+class AprilTagDetector {
+ public:
+  AprilTagDetector(const TargetSpec& spec, bool shift_half_pixel = true, double decimate = 1.0);
+  ~AprilTagDetector();
+  AprilTagDetector(const AprilTagDetector&) = delete;
+  AprilTagDetector& operator=(const AprilTagDetector&) = delete;
+  std::vector<TagDetection> detect(const vpImage<unsigned char>& image);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One-off detection with a temporary AprilTagDetector.
 std::vector<TagDetection> detectAprilTags(const vpImage<unsigned char>& image, const TargetSpec& spec, bool shift_half_pixel);
 
 }  // namespace asv

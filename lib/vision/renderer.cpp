@@ -100,27 +100,33 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
     }
     src = &hi_d;
   }
-  // Area average of s x s blocks, exposure, then blur and noise.
-  cv::Mat out(H, W, CV_32F);
-  const double inv = 1.0 / (s * s);
+  // Area average of s x s blocks and exposure; then blur and noise only when asked for.
+  vpImage<unsigned char> I(static_cast<unsigned>(H), static_cast<unsigned>(W));
+  const bool post = o.blur_sigma_px > 0 || o.noise_sigma > 0;
+  cv::Mat out;
+  if (post) out.create(H, W, CV_32F);
+  const double scale = o.exposure / (s * s);
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {
-      double acc = 0;
+      int acc = 0;
       for (int dv = 0; dv < s; ++dv) {
-        const unsigned char* row = (*src)[v * s + dv];  // no margin: mw = 0 without distortion
-        for (int du = 0; du < s; ++du) acc += row[u * s + du];
+        const unsigned char* row = (*src)[v * s + dv] + u * s;  // no margin: mw = 0 without distortion
+        for (int du = 0; du < s; ++du) acc += row[du];
       }
-      out.at<float>(v, u) = static_cast<float>(acc * inv * o.exposure);
+      const double g = acc * scale;
+      if (post) out.at<float>(v, u) = static_cast<float>(g);
+      else I[v][u] = static_cast<unsigned char>(std::lround(std::min(g, 255.0)));
     }
   }
-  if (o.blur_sigma_px > 0) cv::GaussianBlur(out, out, cv::Size(0, 0), o.blur_sigma_px);
-  std::mt19937_64 rng(o.seed);
-  std::normal_distribution<float> noise(0.0f, static_cast<float>(o.noise_sigma > 0 ? o.noise_sigma : 1.0));
-  vpImage<unsigned char> I(static_cast<unsigned>(H), static_cast<unsigned>(W));
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      float g = out.at<float>(v, u) + (o.noise_sigma > 0 ? noise(rng) : 0.0f);
-      I[v][u] = static_cast<unsigned char>(std::lround(std::clamp(g, 0.0f, 255.0f)));
+  if (post) {
+    if (o.blur_sigma_px > 0) cv::GaussianBlur(out, out, cv::Size(0, 0), o.blur_sigma_px);
+    std::mt19937_64 rng(o.seed);
+    std::normal_distribution<float> noise(0.0f, static_cast<float>(o.noise_sigma > 0 ? o.noise_sigma : 1.0));
+    for (int v = 0; v < H; ++v) {
+      for (int u = 0; u < W; ++u) {
+        const float g = out.at<float>(v, u) + (o.noise_sigma > 0 ? noise(rng) : 0.0f);
+        I[v][u] = static_cast<unsigned char>(std::lround(std::clamp(g, 0.0f, 255.0f)));
+      }
     }
   }
   return I;

@@ -116,6 +116,7 @@ TEST(Renderer, DetectedCornersWithinATenthOfAPixelAfterTheHalfPixelFix) {
   const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
   const TagRenderer renderer(spec, 7);
   std::mt19937_64 rng(51);
+  AprilTagDetector shifted_detector(spec, true), raw_detector(spec, false);
   for (const CameraModel& cam : {CameraModel(600, 1.0, 319.5, 239.5, 0.0, 640, 480), CameraModel(600, 1.0, 319.5, 239.5, 3e-7, 640, 480)}) {
     double fixed2 = 0, raw2 = 0;  // sums of squared per-image RMS: the RMS over all corners
     const int n = 10;
@@ -124,8 +125,8 @@ TEST(Renderer, DetectedCornersWithinATenthOfAPixelAfterTheHalfPixelFix) {
       const vpImage<unsigned char> I = renderer.render(cam, cMo);
       std::vector<Eigen::Vector2d> truth;
       for (const auto& P : renderer.corners()) truth.push_back(cam.project(cMo.act(P)));
-      const auto shifted = detectAprilTags(I, spec, true);
-      const auto unshifted = detectAprilTags(I, spec, false);
+      const auto shifted = shifted_detector.detect(I);
+      const auto unshifted = raw_detector.detect(I);
       ASSERT_EQ(shifted.size(), 1u);
       EXPECT_EQ(shifted[0].id, 7);
       fixed2 += std::pow(cornerRms(shifted[0].corners, truth), 2);
@@ -162,11 +163,12 @@ TEST(StereoTagPose, AtLeastThreeTimesBetterThanViSPsMonocularPose) {
   const Pose c2Mc1(Quaternion::fromEulerXYZ({0.0, 0.2, 0.0}), Eigen::Vector3d(-0.12, 0.0, 0.01));
   const StereoRig rig(c1, c2, c2Mc1);
   std::mt19937_64 rng(52);
+  AprilTagDetector detector(spec, true);
   double visp_mono = 0, asv_mono = 0, stereo = 0;
   for (int k = 0; k < 20; ++k) {
     const Pose c1Mo = randomTagPose(rng, 0.5);
     const vpImage<unsigned char> I1 = renderer.render(c1, c1Mo), I2 = renderer.render(c2, c2Mc1 * c1Mo);
-    const auto d1 = detectAprilTags(I1, spec, true), d2 = detectAprilTags(I2, spec, true);
+    const auto d1 = detector.detect(I1), d2 = detector.detect(I2);
     ASSERT_FALSE(d1.empty());
     ASSERT_FALSE(d2.empty());
     const auto vm = targetPoseFromImage(I1, spec, c1.toVisp(), true);
