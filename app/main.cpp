@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   asv::app::addHandEye(root, commands);
   asv::app::addCompare(root, commands);
   asv::app::addPoses(root, commands);
+  asv::app::addSim(root, commands);
 
   try {
     root.parse(argc, argv);

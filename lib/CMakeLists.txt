@@ -29,6 +29,8 @@ add_library(asv STATIC
   vision/renderer.cpp
   stereo/absolute_orientation.cpp
   stereo/target_pose_stereo.cpp
+  servo/pbvs.cpp
+  servo/simulation.cpp
   io/quiet_stdout.cpp
 )
 target_include_directories(asv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${VISP_INCLUDE_DIRS})

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The main job: set-up, incremental build, then the default run writing reports into out/.
-# Until the servo simulator lands this is the paper's section 5: the reconstruction with the true
-# rig (out/paper-truth/report.md) and the whole reproduction with plots (out/paper/index.md).
+# The main job: set-up, incremental build, then the dual-camera PBVS simulation with the default
+# scenario (out/sim/report.md), followed by the paper's section 5 reproduction (out/paper/index.md)
+# and the true-rig reconstruction (out/paper-truth/report.md).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${ASV_BUILD_DIR:-$root/build}"
@@ -9,6 +9,7 @@ out="${1:-$root/out}"
 "$root/scripts/build.sh"
 export LCM_DEFAULT_URL=memq://
 cd "$root"
-"$build/bin/asv" paper reconstruct --truth --out "$out/paper-truth"
+"$build/bin/asv" sim --config config/scenario/default.yaml --out "$out/sim"
 "$build/bin/asv" paper sensitivity --out "$out/paper"
-echo "reports: $out/paper-truth/report.md, $out/paper/index.md"
+"$build/bin/asv" paper reconstruct --truth --out "$out/paper-truth"
+echo "reports: $out/sim/report.md, $out/paper/index.md, $out/paper-truth/report.md"

@@ -38,6 +38,12 @@ std::map<int, std::string> expandIndexedPattern(const std::string& pattern) {
   return out;
 }
 
+std::string resolveRelative(const std::string& base_file, const std::string& path) {
+  std::filesystem::path p(path);
+  if (p.is_relative()) p = std::filesystem::path(base_file).parent_path() / p;
+  return p.string();
+}
+
 std::string formatIndexedPattern(const std::string& pattern, int index) {
   const std::regex field("%(0?[0-9]*)d");
   std::smatch m;

@@ -6,6 +6,7 @@
 
 #include "camera/camera_io.h"
 #include "geometry/error.h"
+#include "io/indexed_files.h"
 #include "io/yaml_fields.h"
 #include "robot/robot_io.h"
 
@@ -13,11 +14,6 @@ namespace asv::paper {
 namespace {
 constexpr double kDeg = M_PI / 180.0;
 
-std::string relativeTo(const std::string& base_file, const std::string& path) {
-  std::filesystem::path p(path);
-  if (p.is_relative()) p = std::filesystem::path(base_file).parent_path() / p;
-  return p.string();
-}
 }  // namespace
 
 std::vector<Eigen::Vector3d> ReferenceSetup::gridPoints() const {
@@ -46,14 +42,14 @@ std::vector<Eigen::Vector3d> ReferenceSetup::hemispherePoints() const {
 
 ReferenceSetup loadReferenceSetup(const std::string& file) {
   const io::Field root = io::Field::load(file);
-  ScrewChain robot = loadRobot(relativeTo(file, root["robot"].text()));
+  ScrewChain robot = loadRobot(io::resolveRelative(file, root["robot"].text()));
   const auto joints = [&](const io::Field& f) {
     Eigen::VectorXd q = f.vector(robot.dof()) * kDeg;
     return q;
   };
   ReferenceSetup s{robot,
-                   readCamera(relativeTo(file, root["camera1"].text())),
-                   readCamera(relativeTo(file, root["camera2"].text())),
+                   readCamera(io::resolveRelative(file, root["camera1"].text())),
+                   readCamera(io::resolveRelative(file, root["camera2"].text())),
                    root["rMo"].pose(),
                    root["eMc1"].pose(),
                    root["eMc2"].pose(),

@@ -6,6 +6,7 @@
 
 #include "camera/camera_io.h"
 #include "geometry/error.h"
+#include "io/indexed_files.h"
 #include "io/yaml_fields.h"
 
 namespace asv {
@@ -14,9 +15,7 @@ constexpr double kMaxBaseline = 100.0;  // m; larger values are almost surely mi
 
 CameraModel cameraField(const io::Field& f, const std::string& rig_file) {
   if (!f.node().IsScalar()) return cameraFromYaml(f);
-  std::filesystem::path p(f.text());
-  if (p.is_relative()) p = std::filesystem::path(rig_file).parent_path() / p;
-  return readCamera(p.string());
+  return readCamera(io::resolveRelative(rig_file, f.text()));
 }
 }  // namespace
 

@@ -40,7 +40,9 @@ TagRenderer::TagRenderer(const TargetSpec& spec, int id) : impl_(std::make_uniqu
   // texture spans (cells * kScale - 1) pixel pitches; the black square's edges are black_cells *
   // kScale pitches apart, centred.
   const double h = 0.5 * spec.tag_size_m * (cells * kScale - 1.0) / (black_cells * kScale);
-  const double xs[4] = {-h, h, h, -h}, ys[4] = {-h, -h, h, h};  // top-left, top-right, bottom-right, bottom-left
+  // ViSP's tag frame (vpDetectorAprilTag::getTagsPoints3D): z out of the printed face, towards the
+  // viewer, so the texture's rows run along -y: top-left, top-right, bottom-right, bottom-left.
+  const double xs[4] = {-h, h, h, -h}, ys[4] = {h, h, -h, -h};
   for (int i = 0; i < 4; ++i) {
     impl_->X[i].resize(3);
     impl_->X[i][0] = xs[i];
@@ -48,7 +50,7 @@ TagRenderer::TagRenderer(const TargetSpec& spec, int id) : impl_(std::make_uniqu
     impl_->X[i][2] = 0.0;
   }
   const double s = 0.5 * spec.tag_size_m;
-  corners_ = {{-s, -s, 0}, {s, -s, 0}, {s, s, 0}, {-s, s, 0}};
+  corners_ = {{-s, s, 0}, {s, s, 0}, {s, -s, 0}, {-s, -s, 0}};
 }
 
 TagRenderer::~TagRenderer() = default;

@@ -3,7 +3,8 @@
 // CameraModel at cMo, through vpImageSimulator: supersampled anti-aliasing (render at s x s and
 // area-average), the paper's radial distortion k (remap of the pinhole render), exposure, Gaussian
 // blur and noise. Seeded and deterministic. The tag frame is ViSP's (getTagsPoints3D): the black
-// square's corners at (+-size/2, +-size/2, 0).
+// square's corners at (+-size/2, +-size/2, 0), z out of the printed face (a camera sees the tag
+// when its z axis points along -z of the tag).
 #pragma once
 
 #include <cstdint>

@@ -57,7 +57,7 @@ void expectPoseLayout(const nlohmann::json& pose) {
 }  // namespace
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "fk", "reconstruct", "paper", "paper reconstruct", "paper sensitivity", "handeye", "compare", "poses"}) {
+  for (const char* sub : {"", "fk", "reconstruct", "paper", "paper reconstruct", "paper sensitivity", "handeye", "compare", "poses", "sim"}) {
     const CommandResult r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.out.find("--"), std::string::npos) << sub;
@@ -240,4 +240,17 @@ TEST(Cli, PosesThenHandEyeOnTheRealEyeInHandRecording) {
   const CommandResult mm = run("poses --images '" + d + "franka_image-%d.png' --camera " + d +
                                "franka_camera.xml --target chessboard:9x6:23.6 --output-dir " + out + " --json");
   EXPECT_EQ(mm.code, 2);
+}
+
+TEST(Cli, SimWritesItsReport) {
+  const std::string out = (std::filesystem::temp_directory_path() / "asv_cli_sim").string();
+  std::filesystem::remove_all(out);
+  const CommandResult r = run("sim --json --out " + out + " --config " + asv::test::sourcePath("config/scenario/default.yaml"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  for (const char* key : {"iterations", "sim_time_s", "max_joint_velocity_deg_s", "steps_per_second"}) EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_LT(j["final_estimated_error"]["translation_mm"].get<double>(), 0.5);
+  EXPECT_TRUE(j["final_true_error"].contains("rotation_deg"));
+  for (const char* f : {"report.md", "summary.json", "log.csv", "frame_last_camera1.png"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
 }
