@@ -66,6 +66,12 @@ Scenario loadScenario(const std::string& file) {
   if (root.has("supersample")) s.render.supersample = static_cast<int>(root["supersample"].number(1, 4));
   if (root.has("noise_sigma")) s.render.noise_sigma = root["noise_sigma"].number(0, 50);
   if (root.has("detector_decimate")) s.detector_decimate = root["detector_decimate"].number(1, 4);
+  if (root.has("occlusion_steps")) {
+    const Eigen::VectorXd w = root["occlusion_steps"].vector(2);
+    if (!(w[0] >= 0 && w[1] >= w[0])) root["occlusion_steps"].fail("[start, end) with 0 <= start <= end");
+    s.occlusion_start = static_cast<int>(w[0]);
+    s.occlusion_end = static_cast<int>(w[1]);
+  }
   return s;
 }
 
@@ -110,7 +116,9 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       }
       return std::optional<TagDetection>();
     };
-    const std::optional<TagDetection> d1 = find(detector1, I1), d2 = find(detector2, I2);
+    const bool occluded = step >= sc.occlusion_start && step < sc.occlusion_end;
+    const std::optional<TagDetection> d1 = occluded ? std::nullopt : find(detector1, I1);
+    const std::optional<TagDetection> d2 = occluded ? std::nullopt : find(detector2, I2);
     log.tags_seen = int(d1.has_value()) + int(d2.has_value());
     std::optional<Pose> c1Mo_est;
     try {

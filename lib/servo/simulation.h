@@ -37,6 +37,7 @@ struct Scenario {
   RenderOptions render;
   double detector_decimate = 2.0;
   PbvsOptions pbvs;
+  int occlusion_start = -1, occlusion_end = -1;  ///< steps [start, end) where both views are blank (target occluded)
 };
 
 /// Reads config/scenario/*.yaml (paths relative to it); throws asv::InputError naming file and field.

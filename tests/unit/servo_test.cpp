@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "geometry/error.h"
 #include "servo/simulation.h"
 #include "support/test_util.h"
@@ -61,4 +63,56 @@ TEST(ServoSimulation, TargetLostMeansZeroVelocityNeverNaN) {
 
 TEST(ServoScenario, BadFilesAreRejected) {
   EXPECT_THROW(loadScenario("/nonexistent/scenario.yaml"), InputError);
+}
+
+TEST(ServoSimulation, TwentySeededStartsConvergeWithinLimits) {
+  const Scenario base = defaultScenario();
+  std::mt19937_64 rng(61);
+  std::uniform_real_distribution<double> u(-4.0, 4.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Scenario sc = base;
+    for (Eigen::Index j = 0; j < sc.q0.size(); ++j) sc.q0[j] += u(rng) * M_PI / 180.0;
+    sc.max_steps = 150;  // issue 6: converge in <= 150 iterations
+    const SimulationResult r = runSimulation(sc);
+    EXPECT_TRUE(r.converged) << "trial " << trial;
+    for (const StepLog& l : r.log) ASSERT_TRUE(sc.robot.positionLimitViolations(l.q).empty()) << "trial " << trial;
+  }
+}
+
+TEST(ServoSimulation, OcclusionStopsWithinOneStepAndRecovers) {
+  Scenario sc = defaultScenario();
+  sc.occlusion_start = 20;
+  sc.occlusion_end = 30;
+  const SimulationResult r = runSimulation(sc);
+  ASSERT_TRUE(r.converged);
+  ASSERT_GT(r.log.size(), 31u);
+  for (int k = 20; k < 30; ++k) {
+    EXPECT_EQ(r.log[static_cast<std::size_t>(k)].state, ServoState::TargetLost);
+    EXPECT_EQ(r.log[static_cast<std::size_t>(k)].qdot.norm(), 0.0);
+    EXPECT_EQ(r.log[static_cast<std::size_t>(k)].q, r.log[20].q);  // the robot stays where it was
+  }
+  EXPECT_EQ(r.log[30].state, ServoState::Recovered);
+}
+
+TEST(ServoSimulation, WrongHandEyeRotationShowsInTheTrueError) {
+  // A 1 deg error in eMc1 alone: the controller's c2Mc1 = eMc2^-1 eMc1 is then off by 1 deg, the
+  // inter-camera rotation error of the sensitivity study (Fig. 9: with the least-squares depth the
+  // error at 1 deg is tens of mm at 0.3-0.5 m, linear in the error). The estimated error still
+  // converges; the TRUE error does not.
+  const Scenario base = defaultScenario();
+  double previous = 0.0;
+  for (double deg : {0.5, 1.0}) {
+    Scenario sc = base;
+    sc.eMc1 = Pose((sc.eMc1_true.q * Quaternion::fromAxisAngle(Eigen::Vector3d(1, 1, 0), deg * M_PI / 180.0)).normalized(), sc.eMc1_true.t);
+    sc.eMc2 = sc.eMc2_true;
+    const SimulationResult r = runSimulation(sc);
+    ASSERT_TRUE(r.converged) << deg;
+    const double err = r.log.back().true_translation_mm;
+    EXPECT_GT(err, 5.0 * deg) << deg;
+    EXPECT_LT(err, 80.0 * deg) << deg;
+    if (previous > 0) {
+      EXPECT_GT(err, 1.5 * previous);  // grows with the error
+    }
+    previous = err;
+  }
 }
