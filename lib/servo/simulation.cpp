@@ -2,6 +2,7 @@
 #include "servo/simulation.h"
 
 #include <chrono>
+#include <future>
 #include <cmath>
 #include <filesystem>
 
@@ -99,26 +100,33 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
     const Pose c1Mo_true = (rMe * sc.eMc1_true).inverse() * sc.rMo;
     const Pose c2Mo_true = (rMe * sc.eMc2_true).inverse() * sc.rMo;
     log.camera_position_m = (rMe * sc.eMc1_true).t;
-    RenderOptions ro = sc.render;
-    ro.seed = sc.render.seed + static_cast<std::uint64_t>(step) * 2;
-    const vpImage<unsigned char> I1 = renderer.render(sc.camera1, c1Mo_true, ro);
-    ro.seed += 1;
-    const vpImage<unsigned char> I2 = renderer.render(sc.camera2, c2Mo_true, ro);
+    const bool occluded = step >= sc.occlusion_start && step < sc.occlusion_end;
+    const auto find = [&](AprilTagDetector& d, const vpImage<unsigned char>& I) {
+      if (occluded) return std::optional<TagDetection>();
+      for (const TagDetection& t : d.detect(I)) {
+        if (t.id == sc.tag_id) return std::optional<TagDetection>(t);
+      }
+      return std::optional<TagDetection>();
+    };
+    // The two cameras are independent: render and detect them on both cores.
+    RenderOptions ro1 = sc.render, ro2 = sc.render;
+    ro1.seed = sc.render.seed + static_cast<std::uint64_t>(step) * 2;
+    ro2.seed = ro1.seed + 1;
+    vpImage<unsigned char> I1, I2;
+    std::optional<TagDetection> d1, d2;
+    auto second = std::async(std::launch::async, [&] {
+      I2 = renderer.render(sc.camera2, c2Mo_true, ro2);
+      d2 = find(detector2, I2);
+    });
+    I1 = renderer.render(sc.camera1, c1Mo_true, ro1);
+    d1 = find(detector1, I1);
+    second.get();
     if (step == 0) {
       out.first1 = I1;
       out.first2 = I2;
     }
     out.last1 = I1;
     out.last2 = I2;
-    const auto find = [&](AprilTagDetector& d, const vpImage<unsigned char>& I) {
-      for (const TagDetection& t : d.detect(I)) {
-        if (t.id == sc.tag_id) return std::optional<TagDetection>(t);
-      }
-      return std::optional<TagDetection>();
-    };
-    const bool occluded = step >= sc.occlusion_start && step < sc.occlusion_end;
-    const std::optional<TagDetection> d1 = occluded ? std::nullopt : find(detector1, I1);
-    const std::optional<TagDetection> d2 = occluded ? std::nullopt : find(detector2, I2);
     log.tags_seen = int(d1.has_value()) + int(d2.has_value());
     std::optional<Pose> c1Mo_est;
     try {
