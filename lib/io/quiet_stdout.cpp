@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <iostream>
 #include <mutex>
 
 namespace asv::io {
@@ -16,9 +15,9 @@ std::mutex& stdoutMutex() {
 }
 }  // namespace
 
+// The C++ standard streams are synchronised with stdio (the default): flushing stdout covers them.
 QuietStdout::QuietStdout() {
   stdoutMutex().lock();
-  std::cout.flush();
   std::fflush(stdout);
   saved_fd_ = ::dup(STDOUT_FILENO);
   const int null_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
@@ -27,7 +26,6 @@ QuietStdout::QuietStdout() {
 }
 
 QuietStdout::~QuietStdout() {
-  std::cout.flush();
   std::fflush(stdout);
   if (saved_fd_ >= 0) {
     ::dup2(saved_fd_, STDOUT_FILENO);
