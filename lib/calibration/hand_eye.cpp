@@ -16,7 +16,6 @@ constexpr double kDeg = M_PI / 180.0;
 
 struct Motion {
   Pose G, H;  // G X = X H
-  double angle;
 };
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
@@ -54,7 +53,7 @@ std::vector<Motion> makeMotions(const std::vector<Pose>& A, const std::vector<Po
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
       if (!o.all_pairs && j != i + 1) continue;
-      Motion m{A_inv[j] * A[i], B[j] * B_inv[i], 0.0};
+      Motion m{A_inv[j] * A[i], B[j] * B_inv[i]};
       const double w = std::abs(m.G.q.w);
       if (w > w_small || w < w_large) {
         ++rejected;
@@ -62,7 +61,6 @@ std::vector<Motion> makeMotions(const std::vector<Pose>& A, const std::vector<Po
       }
       m.G.q = m.G.q.canonical();
       m.H.q = m.H.q.canonical();
-      m.angle = 2.0 * std::acos(std::min(1.0, w));
       out.push_back(m);
     }
   }
