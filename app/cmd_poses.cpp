@@ -38,6 +38,7 @@ void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     std::filesystem::create_directories(opt->output_dir);
     nlohmann::json written = nlohmann::json::array();
     std::vector<int> not_found;
+    TargetFinder finder(spec, opt->visp_compatible);
     for (const auto& [index, file] : images) {
       vpImage<unsigned char> I;
       try {
@@ -49,7 +50,7 @@ void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
         throw InputError(file + ": image is " + std::to_string(I.getWidth()) + "x" + std::to_string(I.getHeight()) + " but " +
                          opt->camera + " was calibrated at " + std::to_string(cam.width) + "x" + std::to_string(cam.height));
       }
-      const std::optional<TargetPose> pose = targetPoseFromImage(I, spec, cam.parameters, opt->visp_compatible);
+      const std::optional<TargetPose> pose = finder.find(I, cam.parameters);
       if (!pose) {
         not_found.push_back(index);
         if (!state->json) std::cerr << "asv: " << file << ": target not found, skipped\n";

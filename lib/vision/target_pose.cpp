@@ -12,6 +12,20 @@
 
 namespace asv {
 
+namespace {
+double reprojectionRms(const std::vector<Eigen::Vector3d>& object, const std::vector<Eigen::Vector2d>& pixels,
+                       const vpCameraParameters& cam, const Pose& cMo) {
+  double sum = 0;
+  for (std::size_t i = 0; i < object.size(); ++i) {
+    const Eigen::Vector3d Pc = cMo.act(object[i]);
+    double u = 0, v = 0;
+    vpMeterPixelConversion::convertPoint(cam, Pc.x() / Pc.z(), Pc.y() / Pc.z(), u, v);
+    sum += (Eigen::Vector2d(u, v) - pixels[i]).squaredNorm();
+  }
+  return std::sqrt(sum / static_cast<double>(object.size()));
+}
+}  // namespace
+
 TargetPose estimateTargetPose(const std::vector<Eigen::Vector3d>& object, const std::vector<Eigen::Vector2d>& pixels,
                               const vpCameraParameters& cam) {
   if (object.size() != pixels.size() || object.size() < 4) {
@@ -43,14 +57,7 @@ TargetPose estimateTargetPose(const std::vector<Eigen::Vector3d>& object, const 
   }
   TargetPose out;
   out.cMo = visp::fromVisp(cMo);
-  double sum = 0;
-  for (std::size_t i = 0; i < object.size(); ++i) {
-    const Eigen::Vector3d Pc = out.cMo.act(object[i]);
-    double u = 0, v = 0;
-    vpMeterPixelConversion::convertPoint(cam, Pc.x() / Pc.z(), Pc.y() / Pc.z(), u, v);
-    sum += (Eigen::Vector2d(u, v) - pixels[i]).squaredNorm();
-  }
-  out.reprojection_rms_px = std::sqrt(sum / static_cast<double>(object.size()));
+  out.reprojection_rms_px = reprojectionRms(object, pixels, cam, out.cMo);
   return out;
 }
 
@@ -62,38 +69,61 @@ TargetPose estimateTargetPose(const std::vector<Eigen::Vector3d>& object, const 
 
 namespace asv {
 
-std::optional<TargetPose> targetPoseFromImage(const vpImage<unsigned char>& image, const TargetSpec& spec,
-                                              const vpCameraParameters& cam, bool visp_compatible) {
+struct TargetFinder::Impl {
+  TargetSpec spec;
+  bool visp_compatible = false;
+  std::unique_ptr<AprilTagDetector> tags;       // asv: corners shifted by -0.5 px
+  std::unique_ptr<vpDetectorAprilTag> visp;     // ViSP's tutorials: getPose, HOMOGRAPHY_VIRTUAL_VS
+};
+
+TargetFinder::TargetFinder(const TargetSpec& spec, bool visp_compatible) : impl_(std::make_unique<Impl>()) {
+  impl_->spec = spec;
+  impl_->visp_compatible = visp_compatible;
+  if (spec.kind != TargetSpec::Kind::AprilTag) return;
+  if (visp_compatible) {
+    impl_->visp = std::make_unique<vpDetectorAprilTag>(vpDetectorAprilTag::TAG_36h11);
+    impl_->visp->setAprilTagPoseEstimationMethod(vpDetectorAprilTag::HOMOGRAPHY_VIRTUAL_VS);
+  } else {
+    impl_->tags = std::make_unique<AprilTagDetector>(spec, true);
+  }
+}
+
+TargetFinder::~TargetFinder() = default;
+
+std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image, const vpCameraParameters& cam) {
+  const TargetSpec& spec = impl_->spec;
   if (spec.kind == TargetSpec::Kind::Chessboard) {
     std::vector<Eigen::Vector2d> corners;
     if (!detectChessboard(image, spec, corners)) return std::nullopt;
     return estimateTargetPose(chessboardPoints(spec), corners, cam);
   }
-  if (visp_compatible) {
-    vpDetectorAprilTag detector(vpDetectorAprilTag::TAG_36h11);
-    detector.setAprilTagPoseEstimationMethod(vpDetectorAprilTag::HOMOGRAPHY_VIRTUAL_VS);
+  if (impl_->visp) {
     vpImage<unsigned char> I = image;
     std::vector<vpHomogeneousMatrix> poses;
-    detector.detect(I, spec.tag_size_m, cam, poses);
+    impl_->visp->detect(I, spec.tag_size_m, cam, poses);
     if (poses.empty()) return std::nullopt;
     TargetPose out;
     out.cMo = visp::fromVisp(poses.front());
-    const std::vector<std::vector<vpImagePoint>> corners = detector.getTagsCorners();
-    const std::vector<int> ids = detector.getTagsId();
-    const std::vector<std::vector<vpPoint>> pts = detector.getTagsPoints3D(ids, {{ids.front(), spec.tag_size_m}});
-    double sum = 0;
-    for (std::size_t k = 0; k < corners.front().size(); ++k) {
-      const Eigen::Vector3d Pc = out.cMo.act({pts.front()[k].get_oX(), pts.front()[k].get_oY(), pts.front()[k].get_oZ()});
-      double u = 0, v = 0;
-      vpMeterPixelConversion::convertPoint(cam, Pc.x() / Pc.z(), Pc.y() / Pc.z(), u, v);
-      sum += (Eigen::Vector2d(u, v) - Eigen::Vector2d(corners.front()[k].get_u(), corners.front()[k].get_v())).squaredNorm();
+    const std::vector<int> ids = impl_->visp->getTagsId();
+    const std::vector<vpImagePoint> corners = impl_->visp->getTagsCorners().front();
+    const std::vector<vpPoint> pts = impl_->visp->getTagsPoints3D(ids, {{ids.front(), spec.tag_size_m}}).front();
+    std::vector<Eigen::Vector3d> object;
+    std::vector<Eigen::Vector2d> pixels;
+    for (std::size_t k = 0; k < corners.size(); ++k) {
+      object.emplace_back(pts[k].get_oX(), pts[k].get_oY(), pts[k].get_oZ());
+      pixels.emplace_back(corners[k].get_u(), corners[k].get_v());
     }
-    out.reprojection_rms_px = std::sqrt(sum / static_cast<double>(corners.front().size()));
+    out.reprojection_rms_px = reprojectionRms(object, pixels, cam, out.cMo);
     return out;
   }
-  const std::vector<TagDetection> tags = detectAprilTags(image, spec, true);
+  const std::vector<TagDetection> tags = impl_->tags->detect(image);
   if (tags.empty()) return std::nullopt;
   return estimateTargetPose(tags.front().object, tags.front().corners, cam);
+}
+
+std::optional<TargetPose> targetPoseFromImage(const vpImage<unsigned char>& image, const TargetSpec& spec,
+                                              const vpCameraParameters& cam, bool visp_compatible) {
+  return TargetFinder(spec, visp_compatible).find(image, cam);
 }
 
 }  // namespace asv

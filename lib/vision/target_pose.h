@@ -24,6 +24,7 @@ TargetPose estimateTargetPose(const std::vector<Eigen::Vector3d>& object, const 
 
 }  // namespace asv
 
+#include <memory>
 #include <optional>
 #include <visp3/core/vpImage.h>
 
@@ -37,5 +38,20 @@ namespace asv {
 /// and estimateTargetPose. Chessboards take the same path either way.
 std::optional<TargetPose> targetPoseFromImage(const vpImage<unsigned char>& image, const TargetSpec& spec,
                                               const vpCameraParameters& cam, bool visp_compatible);
+
+/// The same for a stream of images: the AprilTag detector (whose decode tables cost far more to
+/// build than a detection) is made once.
+class TargetFinder {
+ public:
+  TargetFinder(const TargetSpec& spec, bool visp_compatible);
+  ~TargetFinder();
+  TargetFinder(const TargetFinder&) = delete;
+  TargetFinder& operator=(const TargetFinder&) = delete;
+  std::optional<TargetPose> find(const vpImage<unsigned char>& image, const vpCameraParameters& cam);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace asv

@@ -22,10 +22,11 @@ Recording load(const std::string& dir, const std::string& camera, const std::str
   const vpCameraParameters cam = readVispCameraXml(test::datasetPath(dir + "/" + camera)).parameters;
   const TargetSpec spec = parseTargetSpec(target);
   Recording r;
+  TargetFinder finder(spec, visp_compatible);
   for (int i = 1; i <= 8; ++i) {
     vpImage<unsigned char> I;
     vpImageIo::read(I, test::datasetPath(dir + "/franka_image-" + std::to_string(i) + ".png"));
-    const auto pose = targetPoseFromImage(I, spec, cam, visp_compatible);
+    const auto pose = finder.find(I, cam);
     EXPECT_TRUE(pose.has_value()) << dir << " image " << i;
     if (!pose) continue;
     EXPECT_LT(pose->reprojection_rms_px, 1.0);
@@ -169,6 +170,7 @@ TEST(StereoTagPose, AtLeastThreeTimesBetterThanViSPsMonocularPose) {
   const StereoRig rig(c1, c2, c2Mc1);
   std::mt19937_64 rng(52);
   AprilTagDetector detector(spec, true);
+  TargetFinder visp_finder(spec, true);
   double visp_mono = 0, asv_mono = 0, stereo = 0;
   for (int k = 0; k < 20; ++k) {
     const Pose c1Mo = randomTagPose(rng, 0.5);
@@ -176,7 +178,7 @@ TEST(StereoTagPose, AtLeastThreeTimesBetterThanViSPsMonocularPose) {
     const auto d1 = detector.detect(I1), d2 = detector.detect(I2);
     ASSERT_FALSE(d1.empty());
     ASSERT_FALSE(d2.empty());
-    const auto vm = targetPoseFromImage(I1, spec, c1.toVisp(), true);
+    const auto vm = visp_finder.find(I1, c1.toVisp());
     ASSERT_TRUE(vm.has_value());
     visp_mono += (vm->cMo.t - c1Mo.t).norm();
     asv_mono += (estimateTargetPose(d1[0].object, d1[0].corners, c1.toVisp()).cMo.t - c1Mo.t).norm();
