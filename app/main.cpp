@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // `asv`: the command-line front end. Each subcommand parses options, calls libasv, prints results.
 // Exit codes (ARCHITECTURE.md): 0 ok, 2 bad input, 3 degenerate problem, 1 anything else.
+#include <malloc.h>
+
 #include <iostream>
 
 #include "common.h"
@@ -18,6 +20,11 @@ int reportError(bool json, const std::string& kind, const std::string& message, 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Each camera frame allocates and frees megabyte buffers (renders, the AprilTag detector's
+  // copies); with glibc's defaults they are mmap'd and returned every time, and the page faults
+  // cost two thirds of a servo step on this machine (33 -> 91 steps/s with these two settings).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App root{"asv — Active Stereo Vision: hand-eye stereo calibration, reconstruction and servoing"};
   root.set_version_flag("--version", std::string("asv ") + ASV_VERSION);
   root.require_subcommand(1);

@@ -4,6 +4,7 @@
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -59,65 +60,103 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
   if (camera.width() <= 0 || camera.height() <= 0) throw InputError("TagRenderer: the camera needs an image size");
   if (o.supersample < 1 || o.supersample > 4) throw InputError("TagRenderer: supersample must be 1..4");
   const int s = o.supersample, W = camera.width(), H = camera.height();
-  // Pinhole render at s x s; with distortion on a canvas large enough for the undistorted extent.
   const bool distorted = camera.k() != 0.0;
-  double margin = 0.0;
-  if (distorted) {
-    for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0), Eigen::Vector2d(W, 0), Eigen::Vector2d(0, H), Eigen::Vector2d(W, H)}) {
-      const Eigen::Vector2d u = camera.undistortCentered(corner - Eigen::Vector2d(camera.u0(), camera.v0()));
-      margin = std::max({margin, std::abs(u.x()) - std::max(camera.u0(), W - camera.u0()), std::abs(u.y()) - std::max(camera.v0(), H - camera.v0())});
-    }
-    margin = std::ceil(std::max(margin, 0.0)) + 2.0;
+  // Only the part of the image the tag covers is rendered: the box of its projection in undistorted
+  // (pinhole) coordinates is the vpImageSimulator canvas, the box in distorted pixels the region
+  // remapped from it; the rest of the image is background. Coordinates below are low-res pixels
+  // from the principal point. The undistorted extent of the whole image bounds the canvas (the
+  // whole extent when the tag crosses the camera plane and its projection is unbounded).
+  Eigen::AlignedBox2d extent;
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(W, 0), Eigen::Vector2d(0, H), Eigen::Vector2d(W, H),
+                                   Eigen::Vector2d(0.5 * W, 0), Eigen::Vector2d(0.5 * W, H), Eigen::Vector2d(0, 0.5 * H), Eigen::Vector2d(W, 0.5 * H)}) {
+    const Eigen::Vector2d xi(p.x() - 0.5 - camera.u0(), p.y() - 0.5 - camera.v0());
+    extent.extend(distorted ? camera.undistortCentered(xi) : xi);
   }
-  const int mw = static_cast<int>(margin);
+  Eigen::AlignedBox2d box_u, box_d;  // the tag's projection, undistorted and distorted
+  bool bounded = true;
+  constexpr int kEdgeSamples = 16;   // a straight edge bends under distortion: sample it
+  for (int e = 0; e < 4 && bounded; ++e) {
+    const Eigen::Vector3d A(impl_->X[e][0], impl_->X[e][1], 0), B(impl_->X[(e + 1) % 4][0], impl_->X[(e + 1) % 4][1], 0);
+    for (int i = 0; i < kEdgeSamples; ++i) {
+      const Eigen::Vector3d P = cMo.act(A + (B - A) * (double(i) / kEdgeSamples));
+      if (!(P.z() > 1e-9)) {
+        bounded = false;
+        break;
+      }
+      const Eigen::Vector2d xu(camera.fx() * P.x() / P.z(), camera.fy() * P.y() / P.z());
+      box_u.extend(xu);
+      Eigen::Vector2d uv;
+      if (!camera.project(P, uv)) {
+        bounded = false;
+        break;
+      }
+      box_d.extend(Eigen::Vector2d(uv.x() - camera.u0(), uv.y() - camera.v0()));
+    }
+  }
+  if (!bounded) {
+    box_u = extent;
+    box_d = Eigen::AlignedBox2d(Eigen::Vector2d(-camera.u0() - 0.5, -camera.v0() - 0.5), Eigen::Vector2d(W - 0.5 - camera.u0(), H - 0.5 - camera.v0()));
+  }
+  box_u = box_u.intersection(extent);
+  // Output region in whole low-res pixels [x0, x1) x [y0, y1), 2 px of margin for the bilinear footprint.
+  const int x0 = std::max(0, static_cast<int>(std::floor(box_d.min().x() + camera.u0())) - 2);
+  const int y0 = std::max(0, static_cast<int>(std::floor(box_d.min().y() + camera.v0())) - 2);
+  const int x1 = std::min(W, static_cast<int>(std::ceil(box_d.max().x() + camera.u0())) + 3);
+  const int y1 = std::min(H, static_cast<int>(std::ceil(box_d.max().y() + camera.v0())) + 3);
+  const bool visible = !box_u.isEmpty() && x1 > x0 && y1 > y0;
+
   // Low-res coordinate x covers [x - 0.5, x + 0.5]; high-res index U has its centre at U / s - (s - 1) / (2 s).
   const double off = 0.5 * (s - 1);
-  const vpCameraParameters cam_hi(camera.fx() * s, camera.fy() * s, (camera.u0() + mw) * s + off, (camera.v0() + mw) * s + off);
-  vpImage<unsigned char> hi(static_cast<unsigned>((H + 2 * mw) * s), static_cast<unsigned>((W + 2 * mw) * s), o.background);
-  vpImageSimulator sim;
-  sim.setInterpolationType(vpImageSimulator::BILINEAR_INTERPOLATION);
-  sim.init(impl_->texture, const_cast<vpColVector*>(impl_->X));
-  sim.setCameraPosition(visp::toVisp(cMo));
-  sim.getImage(hi, cam_hi);
-
-  vpImage<unsigned char> hi_d;
-  const vpImage<unsigned char>* src = &hi;
-  if (distorted) {
-    // Each high-res pixel of the distorted image samples the pinhole render at its undistorted place.
-    hi_d.resize(static_cast<unsigned>(H * s), static_cast<unsigned>(W * s));
-    for (int V = 0; V < H * s; ++V) {
-      for (int U = 0; U < W * s; ++U) {
-        const Eigen::Vector2d xi((U - off) / s - camera.u0(), (V - off) / s - camera.v0());
-        const Eigen::Vector2d xu = camera.undistortCentered(xi);
-        const double fu = (xu.x() + camera.u0() + mw) * s + off, fv = (xu.y() + camera.v0() + mw) * s + off;
-        const int u0 = static_cast<int>(std::floor(fu)), v0 = static_cast<int>(std::floor(fv));
-        if (u0 < 0 || v0 < 0 || u0 + 1 >= static_cast<int>(hi.getWidth()) || v0 + 1 >= static_cast<int>(hi.getHeight())) {
+  const int rw = visible ? x1 - x0 : 0, rh = visible ? y1 - y0 : 0;
+  vpImage<unsigned char> hi_d(static_cast<unsigned>(rh * s), static_cast<unsigned>(rw * s));
+  if (visible) {
+    // Canvas: the undistorted box, 2 px of margin; canvas index C has low-res centred coordinate (C - off) / s + c0.
+    const double cu0 = std::floor(box_u.min().x()) - 2, cv0 = std::floor(box_u.min().y()) - 2;
+    const int cw = static_cast<int>(std::ceil(box_u.max().x()) + 2 - cu0), ch = static_cast<int>(std::ceil(box_u.max().y()) + 2 - cv0);
+    const vpCameraParameters cam_hi(camera.fx() * s, camera.fy() * s, -cu0 * s + off, -cv0 * s + off);
+    vpImage<unsigned char> hi(static_cast<unsigned>(ch * s), static_cast<unsigned>(cw * s), o.background);
+    vpImageSimulator sim;
+    sim.setInterpolationType(vpImageSimulator::BILINEAR_INTERPOLATION);
+    sim.init(impl_->texture, const_cast<vpColVector*>(impl_->X));
+    sim.setCameraPosition(visp::toVisp(cMo));
+    sim.getImage(hi, cam_hi);
+    // Each high-res output pixel samples the pinhole canvas at its undistorted place (bilinear).
+    const int hw = static_cast<int>(hi.getWidth()), hh = static_cast<int>(hi.getHeight());
+    for (int V = 0; V < rh * s; ++V) {
+      for (int U = 0; U < rw * s; ++U) {
+        const Eigen::Vector2d xi((U + x0 * s - off) / s - camera.u0(), (V + y0 * s - off) / s - camera.v0());
+        const Eigen::Vector2d xu = distorted ? camera.undistortCentered(xi) : xi;
+        const double fu = (xu.x() - cu0) * s + off, fv = (xu.y() - cv0) * s + off;
+        const int iu = static_cast<int>(std::floor(fu)), iv = static_cast<int>(std::floor(fv));
+        if (iu < 0 || iv < 0 || iu + 1 >= hw || iv + 1 >= hh) {
           hi_d[V][U] = o.background;
           continue;
         }
-        const double a = fu - u0, b = fv - v0;
-        const double val = (1 - a) * (1 - b) * hi[v0][u0] + a * (1 - b) * hi[v0][u0 + 1] + (1 - a) * b * hi[v0 + 1][u0] + a * b * hi[v0 + 1][u0 + 1];
-        hi_d[V][U] = static_cast<unsigned char>(std::lround(val));
+        const double a = fu - iu, b = fv - iv;
+        const double val = (1 - a) * (1 - b) * hi[iv][iu] + a * (1 - b) * hi[iv][iu + 1] + (1 - a) * b * hi[iv + 1][iu] + a * b * hi[iv + 1][iu + 1];
+        hi_d[V][U] = static_cast<unsigned char>(val + 0.5);  // val in [0, 255]
       }
     }
-    src = &hi_d;
   }
-  // Area average of s x s blocks and exposure; then blur and noise only when asked for.
-  vpImage<unsigned char> I(static_cast<unsigned>(H), static_cast<unsigned>(W));
+  // Area average of s x s blocks and exposure (the background outside the rendered region); then
+  // blur and noise only when asked for.
   const bool post = o.blur_sigma_px > 0 || o.noise_sigma > 0;
-  cv::Mat out;
-  if (post) out.create(H, W, CV_32F);
   const double scale = o.exposure / (s * s);
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
+  const double g_bg = o.background * o.exposure;
+  vpImage<unsigned char> I(static_cast<unsigned>(H), static_cast<unsigned>(W),
+                           static_cast<unsigned char>(std::lround(std::min(g_bg, 255.0))));
+  cv::Mat out;
+  if (post) out = cv::Mat(H, W, CV_32F, cv::Scalar(g_bg));
+  for (int v = 0; v < rh; ++v) {
+    for (int u = 0; u < rw; ++u) {
       int acc = 0;
       for (int dv = 0; dv < s; ++dv) {
-        const unsigned char* row = (*src)[v * s + dv] + u * s;  // no margin: mw = 0 without distortion
+        const unsigned char* row = hi_d[v * s + dv] + u * s;
         for (int du = 0; du < s; ++du) acc += row[du];
       }
       const double g = acc * scale;
-      if (post) out.at<float>(v, u) = static_cast<float>(g);
-      else I[v][u] = static_cast<unsigned char>(std::lround(std::min(g, 255.0)));
+      if (post) out.at<float>(v + y0, u + x0) = static_cast<float>(g);
+      else I[v + y0][u + x0] = static_cast<unsigned char>(std::min(g, 255.0) + 0.5);
     }
   }
   if (post) {
