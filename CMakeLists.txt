@@ -42,6 +42,7 @@ if(ASV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+add_subdirectory(lcm_types)
 add_subdirectory(lib)
 add_subdirectory(app)
 

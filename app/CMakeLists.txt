@@ -7,7 +7,8 @@ add_executable(asv_cli
   cmd_handeye.cpp
   cmd_poses.cpp
   cmd_sim.cpp
+  cmd_lcm.cpp
 )
 set_target_properties(asv_cli PROPERTIES OUTPUT_NAME asv RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_compile_definitions(asv_cli PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_VERSION="${PROJECT_VERSION}")
-target_link_libraries(asv_cli PRIVATE asv nlohmann_json::nlohmann_json asv_warnings)
+target_link_libraries(asv_cli PRIVATE asv asv_messaging nlohmann_json::nlohmann_json asv_warnings)

@@ -10,6 +10,7 @@
 
 #include "common.h"
 #include "geometry/error.h"
+#include "messaging/node.h"
 #include "servo/simulation.h"
 #include "vision/detector.h"
 
@@ -43,18 +44,34 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   struct Options {
     std::string config = defaultConfig("scenario/default.yaml");
     std::string out_dir = "out/sim";
+    std::string lcm_url;
+    bool lcm_images = false;
+    std::vector<std::string> channels;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("sim", "Dual-camera PBVS of the 6R arm on an AprilTag (renders, detects, stereo pose, vpServo)");
   state->app->add_option("--config", opt->config, "Scenario YAML")->capture_default_str();
   state->app->add_option("--out", opt->out_dir, "Report directory (report.md, summary.json, plots, frames)")->capture_default_str();
+  state->app->add_option("--lcm-url", opt->lcm_url,
+                          "Mirror every message of the run onto this LCM URL, on the nodes' channels (e.g. file://out/sim.lcmlog?mode=w)");
+  state->app->add_flag("--lcm-images", opt->lcm_images, "With --lcm-url: also publish the raw frames (image_t)");
+  state->app->add_option("--channel", opt->channels, "Override a channel name, KEY=NAME (see asv node --help)");
   state->app->add_flag("--json", state->json, "Print summary.json on stdout");
   state->run = [state, opt]() {
     const Scenario sc = loadScenario(opt->config);
+    msg::Channels channels;
+    for (const std::string& c : opt->channels) channels.set(c);
+    std::unique_ptr<lcm::LCM> lcm;
+    std::unique_ptr<msg::LcmMirror> mirror;
+    if (!opt->lcm_url.empty()) {
+      lcm = std::make_unique<lcm::LCM>(msg::receiveUrl(opt->lcm_url));
+      if (!lcm->good()) throw InputError("--lcm-url '" + opt->lcm_url + "': LCM cannot open it");
+      mirror = std::make_unique<msg::LcmMirror>(*lcm, channels, opt->lcm_images);
+    }
     SimulationResult r;
     {
       ProgressBar bar("sim", !state->json);
-      r = runSimulation(sc, [&](int d, int t) { bar.update(d, t); });
+      r = runSimulation(sc, [&](int d, int t) { bar.update(d, t); }, mirror.get());
     }
     const std::string dir = opt->out_dir;
     std::filesystem::create_directories(dir);

@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   asv::app::addCompare(root, commands);
   asv::app::addPoses(root, commands);
   asv::app::addSim(root, commands);
+  asv::app::addLcm(root, commands);
 
   try {
     root.parse(argc, argv);

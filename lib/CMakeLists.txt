@@ -29,6 +29,7 @@ add_library(asv STATIC
   vision/renderer.cpp
   stereo/absolute_orientation.cpp
   stereo/target_pose_stereo.cpp
+  servo/components.cpp
   servo/pbvs.cpp
   servo/simulation.cpp
   io/quiet_stdout.cpp
@@ -40,3 +41,13 @@ target_link_libraries(asv
 # The batch kernels are hot: full optimisation even in Debug-less builds.
 # -fno-math-errno / -fno-trapping-math let sqrt and guarded divisions vectorise; no reassociation.
 set_source_files_properties(stereo/batch.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+
+# LCM lives here only (ARCHITECTURE.md): message codecs, safe decoding and the nodes.
+add_library(asv_messaging STATIC
+  messaging/channels.cpp
+  messaging/wire.cpp
+  messaging/codec.cpp
+  messaging/node.cpp
+)
+target_include_directories(asv_messaging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(asv_messaging PUBLIC asv asv_lcm_types PRIVATE asv_warnings)

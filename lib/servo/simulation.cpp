@@ -27,16 +27,6 @@ Pose perturb(const Pose& p, double rotation_deg, double translation_mm, double s
 }
 }  // namespace
 
-const char* toString(ServoState s) {
-  switch (s) {
-    case ServoState::Servoing: return "SERVOING";
-    case ServoState::OneCamera: return "ONE_CAMERA";
-    case ServoState::TargetLost: return "TARGET_LOST";
-    case ServoState::Recovered: return "RECOVERED";
-  }
-  return "?";
-}
-
 Scenario loadScenario(const std::string& file) {
   const io::Field root = io::Field::load(file);
   const ScrewChain robot = loadRobot(io::resolveRelative(file, root["robot"].text()));
@@ -76,97 +66,82 @@ Scenario loadScenario(const std::string& file) {
   return s;
 }
 
-SimulationResult runSimulation(const Scenario& sc, const std::function<void(int, int)>& progress) {
+SceneSpec Scenario::scene() const {
+  SceneSpec s;
+  s.camera1 = camera1;
+  s.camera2 = camera2;
+  s.eMc1_true = eMc1_true;
+  s.eMc2_true = eMc2_true;
+  s.tag_id = tag_id;
+  s.tag_size_m = tag_size_m;
+  s.rMo = rMo;
+  s.render = render;
+  s.detector_decimate = detector_decimate;
+  return s;
+}
+
+SimulationResult runSimulation(const Scenario& sc, const std::function<void(int, int)>& progress, SimulationObserver* observer) {
   const auto wall0 = std::chrono::steady_clock::now();
-  TargetSpec spec;
-  spec.kind = TargetSpec::Kind::AprilTag;
-  spec.family = "36h11";
-  spec.tag_size_m = sc.tag_size_m;
-  const TagRenderer renderer(spec, sc.tag_id);
-  AprilTagDetector detector1(spec, true, sc.detector_decimate), detector2(spec, true, sc.detector_decimate);
-  const StereoRig rig_calibrated(sc.camera1, sc.camera2, sc.eMc2.inverse() * sc.eMc1);
-  const Pose c1Mc2_cal = sc.eMc1.inverse() * sc.eMc2;
-  PbvsController controller(sc.robot, sc.eMc1, sc.cdMo, sc.pbvs);
-  const vpCameraParameters vcam1 = sc.camera1.toVisp(), vcam2 = sc.camera2.toVisp();
+  SimulatedArm arm(sc.robot, sc.q0);
+  StereoCameraSim cameras(sc.scene());
+  const StereoPoseEstimator estimator(sc.camera1, sc.camera2, sc.eMc1, sc.eMc2, sc.tag_id, sc.tag_size_m);
+  ServoController controller(sc.robot, sc.eMc1, sc.cdMo, sc.pbvs, sc.converged_translation_mm, sc.converged_rotation_deg);
 
   SimulationResult out;
-  Eigen::VectorXd q = sc.q0;
-  bool was_lost = false;
   for (int step = 0; step < sc.max_steps; ++step) {
+    const auto utime = static_cast<std::int64_t>(std::llround(step * sc.dt_s * 1e6));
     StepLog log;
     log.time_s = step * sc.dt_s;
-    log.q = q;
-    const Pose rMe = sc.robot.forwardKinematics(q);
-    const Pose c1Mo_true = (rMe * sc.eMc1_true).inverse() * sc.rMo;
-    const Pose c2Mo_true = (rMe * sc.eMc2_true).inverse() * sc.rMo;
+    log.q = arm.q();
+    if (observer) observer->jointState(utime, step, arm.q(), arm.qdot());
+    const Pose rMe = arm.rMe();
     log.camera_position_m = (rMe * sc.eMc1_true).t;
     const bool occluded = step >= sc.occlusion_start && step < sc.occlusion_end;
-    const auto find = [&](AprilTagDetector& d, const vpImage<unsigned char>& I) {
-      if (occluded) return std::optional<TagDetection>();
-      for (const TagDetection& t : d.detect(I)) {
-        if (t.id == sc.tag_id) return std::optional<TagDetection>(t);
-      }
-      return std::optional<TagDetection>();
-    };
-    // The two cameras are independent: render and detect them on both cores.
-    RenderOptions ro1 = sc.render, ro2 = sc.render;
-    ro1.seed = sc.render.seed + static_cast<std::uint64_t>(step) * 2;
-    ro2.seed = ro1.seed + 1;
-    vpImage<unsigned char> I1, I2;
-    std::optional<TagDetection> d1, d2;
-    auto second = std::async(std::launch::async, [&] {
-      I2 = renderer.render(sc.camera2, c2Mo_true, ro2);
-      d2 = find(detector2, I2);
-    });
-    I1 = renderer.render(sc.camera1, c1Mo_true, ro1);
-    d1 = find(detector1, I1);
-    second.get();
+    const StereoCameraSim::Frame frame = cameras.capture(rMe, step, occluded);
     if (step == 0) {
-      out.first1 = I1;
-      out.first2 = I2;
+      out.first1 = frame.image1;
+      out.first2 = frame.image2;
     }
-    out.last1 = I1;
-    out.last2 = I2;
-    log.tags_seen = int(d1.has_value()) + int(d2.has_value());
-    std::optional<Pose> c1Mo_est;
-    try {
-      if (d1 && d2) {
-        c1Mo_est = stereoTargetPose(rig_calibrated, d1->object, d1->corners, d2->corners).c1Mo;
-      } else if (d1) {
-        c1Mo_est = estimateTargetPose(d1->object, d1->corners, vcam1).cMo;
-      } else if (d2) {
-        c1Mo_est = c1Mc2_cal * estimateTargetPose(d2->object, d2->corners, vcam2).cMo;
+    out.last1 = frame.image1;
+    out.last2 = frame.image2;
+    if (observer) {
+      observer->frame(utime, frame);
+      observer->features(utime, frame.features1);
+      observer->features(utime, frame.features2);
+    }
+    const TargetEstimate estimate = estimator.estimate(&frame.features1, &frame.features2);
+    if (observer) observer->targetPose(utime, step, estimate);
+    const auto seen = [&](const CameraFeatures& f) {
+      for (const TagDetection& d : f.detections) {
+        if (d.id == sc.tag_id) return 1;
       }
-    } catch (const Error&) {
-      c1Mo_est.reset();  // a degenerate measurement is treated as no measurement
-    }
-    const PoseDistance true_err = distance(sc.cdMo * c1Mo_true.inverse(), Pose());
+      return 0;
+    };
+    log.tags_seen = seen(frame.features1) + seen(frame.features2);
+    const PoseDistance true_err = distance(sc.cdMo * frame.c1Mo_true.inverse(), Pose());
     log.true_translation_mm = true_err.translation_m * 1e3;
     log.true_rotation_deg = true_err.rotation_rad / kDeg;
-    if (!c1Mo_est) {
-      log.state = ServoState::TargetLost;
-      log.qdot = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.robot.dof()));  // zero velocity, never a jump
-      was_lost = true;
-    } else {
-      log.state = log.tags_seen == 2 ? (was_lost ? ServoState::Recovered : ServoState::Servoing) : ServoState::OneCamera;
-      if (log.tags_seen == 2) was_lost = false;
-      const PoseDistance est = distance(controller.error(*c1Mo_est), Pose());
-      log.estimated_translation_mm = est.translation_m * 1e3;
-      log.estimated_rotation_deg = est.rotation_rad / kDeg;
-      if (log.estimated_translation_mm < sc.converged_translation_mm &&
-          log.estimated_rotation_deg < sc.converged_rotation_deg) {
-        log.qdot = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.robot.dof()));
-        out.log.push_back(log);
-        out.converged = true;
-        break;
-      }
-      log.v_c = controller.cameraVelocity(*c1Mo_est);
-      log.qdot = controller.jointVelocities(q, log.v_c, sc.dt_s);
+
+    const ServoController::Output control = controller.step(estimate, arm.q(), sc.dt_s);
+    log.state = control.state;
+    log.v_c = control.v_c;
+    log.qdot = control.qdot;
+    log.estimated_translation_mm = control.estimated_translation_mm;
+    log.estimated_rotation_deg = control.estimated_rotation_deg;
+    if (observer) {
+      observer->command(utime, step, utime, control.qdot);
+      observer->status(utime, step, control, controller.iterations());
     }
-    for (Eigen::Index i = 0; i < log.qdot.size(); ++i) {
-      out.max_joint_velocity_deg_s = std::max(out.max_joint_velocity_deg_s, std::abs(log.qdot[i]) / kDeg);
+    if (control.converged) {
+      out.log.push_back(log);
+      out.converged = true;
+      break;
     }
-    q += log.qdot * sc.dt_s;
+    arm.command(control.qdot);
+    for (Eigen::Index i = 0; i < arm.qdot().size(); ++i) {
+      out.max_joint_velocity_deg_s = std::max(out.max_joint_velocity_deg_s, std::abs(arm.qdot()[i]) / kDeg);
+    }
+    arm.step(sc.dt_s);
     out.log.push_back(log);
     if (progress) progress(step + 1, sc.max_steps);
   }

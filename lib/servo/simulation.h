@@ -11,13 +11,11 @@
 
 #include "camera/camera_model.h"
 #include "robot/screw_chain.h"
+#include "servo/components.h"
 #include "servo/pbvs.h"
 #include "vision/renderer.h"
 
 namespace asv {
-
-enum class ServoState { Servoing, OneCamera, TargetLost, Recovered };
-const char* toString(ServoState s);
 
 struct Scenario {
   explicit Scenario(ScrewChain arm) : robot(std::move(arm)) {}
@@ -38,6 +36,8 @@ struct Scenario {
   double detector_decimate = 2.0;
   PbvsOptions pbvs;
   int occlusion_start = -1, occlusion_end = -1;  ///< steps [start, end) where both views are blank (target occluded)
+
+  SceneSpec scene() const;  ///< what the renderer needs (TRUE rig)
 };
 
 /// Reads config/scenario/*.yaml (paths relative to it); throws asv::InputError naming file and field.
@@ -63,6 +63,20 @@ struct SimulationResult {
   vpImage<unsigned char> first1, first2, last1, last2;  ///< frames for the report
 };
 
-SimulationResult runSimulation(const Scenario& scenario, const std::function<void(int, int)>& progress = {});
+/// Sees every message of an in-process run as the LCM nodes would publish it (lib/messaging mirrors
+/// them onto an LCM URL). utime is the simulated time in microseconds.
+class SimulationObserver {
+ public:
+  virtual ~SimulationObserver() = default;
+  virtual void jointState(std::int64_t /*utime*/, std::int64_t /*seq*/, const Eigen::VectorXd& /*q*/, const Eigen::VectorXd& /*qdot*/) {}
+  virtual void features(std::int64_t /*utime*/, const CameraFeatures& /*f*/) {}
+  virtual void frame(std::int64_t /*utime*/, const StereoCameraSim::Frame& /*f*/) {}
+  virtual void targetPose(std::int64_t /*utime*/, std::int64_t /*seq*/, const TargetEstimate& /*e*/) {}
+  virtual void command(std::int64_t /*utime*/, std::int64_t /*seq*/, std::int64_t /*pose_utime*/, const Eigen::VectorXd& /*qdot*/) {}
+  virtual void status(std::int64_t /*utime*/, std::int64_t /*seq*/, const ServoController::Output& /*out*/, int /*iterations*/) {}
+};
+
+SimulationResult runSimulation(const Scenario& scenario, const std::function<void(int, int)>& progress = {},
+                               SimulationObserver* observer = nullptr);
 
 }  // namespace asv

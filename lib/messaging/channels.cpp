@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "messaging/channels.h"
+
+#include <cctype>
+
+#include "geometry/error.h"
+
+namespace asv::msg {
+
+std::vector<std::pair<std::string, std::string>> Channels::list() const {
+  return {{"joint_state", joint_state}, {"joint_command", joint_command}, {"features1", features1}, {"features2", features2},
+          {"image1", image1},           {"image2", image2},               {"target_pose", target_pose}, {"servo_status", servo_status}};
+}
+
+void Channels::set(const std::string& kv) {
+  const std::size_t eq = kv.find('=');
+  if (eq == std::string::npos) throw InputError("--channel '" + kv + "': expected KEY=NAME");
+  const std::string key = kv.substr(0, eq), name = kv.substr(eq + 1);
+  if (name.empty() || name.size() > 63) throw InputError("--channel " + key + ": a channel name of 1..63 characters, not '" + name + "'");
+  for (char c : name) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '/' || c == '.')) {
+      throw InputError("--channel " + key + ": '" + name + "' has a character other than letters, digits, _ - / .");
+    }
+  }
+  std::string* slot = key == "joint_state"     ? &joint_state
+                      : key == "joint_command" ? &joint_command
+                      : key == "features1"     ? &features1
+                      : key == "features2"     ? &features2
+                      : key == "image1"        ? &image1
+                      : key == "image2"        ? &image2
+                      : key == "target_pose"   ? &target_pose
+                      : key == "servo_status"  ? &servo_status
+                                               : nullptr;
+  if (!slot) {
+    std::string keys;
+    for (const auto& [k, v] : list()) keys += (keys.empty() ? "" : ", ") + k;
+    throw InputError("--channel: unknown key '" + key + "' (one of " + keys + ")");
+  }
+  *slot = name;
+}
+
+}  // namespace asv::msg

@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// LCM messages <-> libasv types. The from* functions validate what safeDecode() cannot: sizes that
+// must match the robot, finite numbers, unit quaternions, enumerations; they throw asv::InputError
+// naming the type, the field and the value.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <visp3/core/vpImage.h>
+
+#include "messaging/types.h"
+#include "servo/components.h"
+
+namespace asv::msg {
+
+struct JointState {
+  std::int64_t utime = 0, seq = 0;
+  Eigen::VectorXd q, qdot;
+  bool stopped = false;
+};
+struct JointCommand {
+  std::int64_t utime = 0, seq = 0, pose_utime = 0;
+  Eigen::VectorXd qdot;
+};
+struct PoseMessage {
+  std::int64_t utime = 0, seq = 0;
+  std::string parent, child;
+  TargetEstimate estimate;
+};
+
+asv::joint_state_t toMessage(const JointState& s);
+JointState fromMessage(const asv::joint_state_t& m, std::size_t dof);
+
+asv::joint_command_t toMessage(const JointCommand& c);
+JointCommand fromMessage(const asv::joint_command_t& m, std::size_t dof);
+
+asv::image_features_t toMessage(std::int64_t utime, const CameraFeatures& f);
+CameraFeatures fromMessage(const asv::image_features_t& m);
+
+asv::pose_t toMessage(const PoseMessage& p);
+/// Requires valid in {0, 1}, num_cameras in {0, 1, 2} (>= 1 when valid), a unit quaternion (1e-6).
+PoseMessage fromMessage(const asv::pose_t& m);
+
+asv::servo_status_t toMessage(std::int64_t utime, std::int64_t seq, std::int64_t pose_utime, const ServoController::Output& out,
+                              int iterations, int stale_poses, int decode_errors);
+/// Checks state and flags; the message itself is what callers use.
+void validate(const asv::servo_status_t& m);
+
+asv::image_t toMessage(std::int64_t utime, std::int64_t seq, int camera, const vpImage<unsigned char>& image);
+vpImage<unsigned char> fromMessage(const asv::image_t& m);
+
+}  // namespace asv::msg

@@ -1,0 +1,316 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "messaging/node.h"
+
+#include <sys/select.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+
+#include "geometry/error.h"
+
+namespace asv::msg {
+
+std::string receiveUrl(const std::string& url) {
+  if (url.empty()) return url;  // LCM_DEFAULT_URL, else LCM's default
+  const std::size_t colon = url.find("://");
+  const std::string scheme = colon == std::string::npos ? "" : url.substr(0, colon);
+  if (scheme != "udpm" && scheme != "memq" && scheme != "file") {
+    throw InputError("LCM URL '" + url + "': expected udpm://GROUP:PORT?ttl=0, memq:// or file://PATH (tcpq aborts without a hub)");
+  }
+  if (scheme != "udpm") return url;
+  std::string out = url;
+  const auto add = [&](const std::string& kv) { out += (out.find('?') == std::string::npos ? "?" : "&") + kv; };
+  if (out.find("recv_buf_size=") == std::string::npos) add("recv_buf_size=4194304");
+  if (out.find("ttl=") == std::string::npos) add("ttl=0");
+  return out;
+}
+
+std::int64_t wallMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+Node::~Node() {
+  // The subscriptions point into this node: LCM must not call them once it is gone.
+  for (const auto& s : subscriptions_) {
+    if (s->subscription) lcm_.unsubscribe(s->subscription);
+  }
+}
+
+namespace {
+// Waits up to timeout_us for a message and handles it: 1 if one was handled, 0 if none came, -1 on
+// an LCM failure. select() on LCM's descriptor gives microsecond waits (handleTimeout has ms).
+int handleWithin(lcm::LCM& lcm, std::int64_t timeout_us) {
+  const int fd = lcm.getFileno();
+  if (fd < 0) return lcm.handleTimeout(static_cast<int>((timeout_us + 999) / 1000));
+  fd_set fds;
+  FD_ZERO(&fds);
+  FD_SET(fd, &fds);
+  timeval tv{static_cast<time_t>(timeout_us / 1000000), static_cast<suseconds_t>(timeout_us % 1000000)};
+  const int r = select(fd + 1, &fds, nullptr, nullptr, &tv);
+  if (r < 0) return errno == EINTR ? 0 : -1;
+  if (r == 0) return 0;
+  return lcm.handle() == 0 ? 1 : -1;
+}
+}  // namespace
+
+bool spin(lcm::LCM& lcm, const std::vector<Node*>& nodes, const std::atomic<bool>& stop, std::int64_t until_us) {
+  std::vector<std::int64_t> next(nodes.size(), 0);
+  while (!stop.load()) {
+    std::int64_t now = wallMicros();
+    if (now >= until_us) return true;
+    std::int64_t wake = until_us;
+    for (std::int64_t n : next) wake = std::min(wake, n);
+    const int rc = handleWithin(lcm, std::clamp<std::int64_t>(wake - now, 0, 50000));
+    if (rc < 0) return false;
+    // Drain what is queued (bounded, so a flood cannot starve the periodic work), then tick.
+    for (int i = 0; rc > 0 && i < 1000; ++i) {
+      const int r = handleWithin(lcm, 0);
+      if (r < 0) return false;
+      if (r == 0) break;
+    }
+    now = wallMicros();
+    for (std::size_t k = 0; k < nodes.size(); ++k) next[k] = nodes[k]->tick(now);
+  }
+  return true;
+}
+
+// ---- robot -----------------------------------------------------------------------------------
+
+RobotNode::RobotNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, double rate_hz, double watchdog_s)
+    : Node(lcm, std::move(ch)), sc_(scenario), arm_(sc_.robot, sc_.q0) {
+  if (!(rate_hz >= 1 && rate_hz <= 10000)) throw InputError("robot node: --rate " + std::to_string(rate_hz) + " Hz, expected 1..10000");
+  if (!(watchdog_s > 0 && watchdog_s <= 10)) throw InputError("robot node: watchdog " + std::to_string(watchdog_s) + " s, expected (0, 10]");
+  period_us_ = static_cast<std::int64_t>(std::llround(1e6 / rate_hz));
+  watchdog_us_ = static_cast<std::int64_t>(std::llround(watchdog_s * 1e6));
+  subscribe<asv::joint_command_t>(ch_.joint_command, [this](const asv::joint_command_t& m, std::int64_t recv) {
+    const JointCommand c = fromMessage(m, sc_.robot.dof());
+    if (c.seq <= last_command_seq_) {
+      ++counters_.stale;
+      return;
+    }
+    arm_.command(c.qdot);
+    last_command_seq_ = c.seq;
+    last_command_recv_ = recv;
+    stopped_ = false;
+  });
+}
+
+std::int64_t RobotNode::tick(std::int64_t now) {
+  if (last_tick_ == 0) last_tick_ = next_publish_ = now;
+  if (now - last_command_recv_ > watchdog_us_) {
+    arm_.stop();
+    stopped_ = true;
+  }
+  arm_.step(static_cast<double>(now - last_tick_) * 1e-6);
+  last_tick_ = now;
+  if (now >= next_publish_) {
+    JointState s;
+    s.utime = now;
+    s.seq = seq_++;
+    s.q = arm_.q();
+    s.qdot = arm_.qdot();
+    s.stopped = stopped_;
+    publish(ch_.joint_state, toMessage(s));
+    next_publish_ += period_us_;
+    if (next_publish_ <= now) next_publish_ = now + period_us_;
+  }
+  std::int64_t wake = next_publish_;
+  const std::int64_t watchdog_at = last_command_recv_ + watchdog_us_ + 1;
+  if (watchdog_at > now) wake = std::min(wake, watchdog_at);
+  return wake;
+}
+
+// ---- cameras ---------------------------------------------------------------------------------
+
+CamerasNode::CamerasNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, bool images)
+    : Node(lcm, std::move(ch)), sc_(scenario), cameras_(sc_.scene()), images_(images) {
+  period_us_ = static_cast<std::int64_t>(std::llround(sc_.dt_s * 1e6));
+  subscribe<asv::joint_state_t>(ch_.joint_state, [this](const asv::joint_state_t& m, std::int64_t) {
+    const JointState s = fromMessage(m, sc_.robot.dof());
+    if (s.seq <= last_state_seq_) {
+      ++counters_.stale;
+      return;
+    }
+    last_state_seq_ = s.seq;
+    q_ = s.q;
+  }, 1000);
+}
+
+std::int64_t CamerasNode::tick(std::int64_t now) {
+  if (next_frame_ == 0) next_frame_ = now;
+  if (now < next_frame_) return next_frame_;
+  if (!q_) {
+    next_frame_ = now + period_us_;
+    return next_frame_;
+  }
+  const std::int64_t seq = seq_++;
+  const bool occluded = seq >= sc_.occlusion_start && seq < sc_.occlusion_end;
+  const StereoCameraSim::Frame f = cameras_.capture(sc_.robot.forwardKinematics(*q_), seq, occluded);
+  if (images_) {
+    publish(ch_.image1, toMessage(now, seq, 1, f.image1));
+    publish(ch_.image2, toMessage(now, seq, 2, f.image2));
+  }
+  publish(ch_.features1, toMessage(now, f.features1));
+  publish(ch_.features2, toMessage(now, f.features2));
+  next_frame_ += period_us_;
+  const std::int64_t done = wallMicros();
+  if (next_frame_ <= done) {  // could not keep the camera rate: skip, do not bunch frames
+    ++late_;
+    next_frame_ = done + period_us_;
+  }
+  return next_frame_;
+}
+
+// ---- estimator -------------------------------------------------------------------------------
+
+EstimatorNode::EstimatorNode(lcm::LCM& lcm, Channels ch, const Scenario& sc)
+    : Node(lcm, std::move(ch)), estimator_(sc.camera1, sc.camera2, sc.eMc1, sc.eMc2, sc.tag_id, sc.tag_size_m) {
+  subscribe<asv::image_features_t>(ch_.features1, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(0, m); }, 100);
+  subscribe<asv::image_features_t>(ch_.features2, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(1, m); }, 100);
+}
+
+void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m) {
+  CameraFeatures f = fromMessage(m);
+  if (f.camera != slot + 1) {
+    throw InputError("image_features_t.camera: " + std::to_string(f.camera) + " on camera " + std::to_string(slot + 1) + "'s channel");
+  }
+  if (f.frame <= last_seq_ || (pending_[slot] && f.frame <= pending_[slot]->f.frame)) {
+    ++counters_.stale;
+    return;
+  }
+  if (pending_[slot]) ++unpaired_;  // its partner never came
+  pending_[slot] = Pending{std::move(f), m.utime};
+  const int other = 1 - slot;
+  if (pending_[other] && pending_[other]->f.frame < pending_[slot]->f.frame) {
+    ++unpaired_;
+    pending_[other].reset();
+  }
+  if (!pending_[0] || !pending_[1] || pending_[0]->f.frame != pending_[1]->f.frame) return;
+  PoseMessage p;
+  p.utime = std::min(pending_[0]->utime, pending_[1]->utime);
+  p.seq = pending_[0]->f.frame;
+  p.parent = "c1";
+  p.child = "o";
+  p.estimate = estimator_.estimate(&pending_[0]->f, &pending_[1]->f);
+  publish(ch_.target_pose, toMessage(p));
+  ++poses_;
+  last_seq_ = p.seq;
+  pending_[0].reset();
+  pending_[1].reset();
+}
+
+// ---- controller ------------------------------------------------------------------------------
+
+ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario)
+    : Node(lcm, std::move(ch)),
+      sc_(scenario),
+      controller_(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.converged_translation_mm, sc_.converged_rotation_deg) {
+  period_us_ = static_cast<std::int64_t>(std::llround(sc_.dt_s * 1e6));
+  subscribe<asv::joint_state_t>(ch_.joint_state, [this](const asv::joint_state_t& m, std::int64_t) {
+    const JointState s = fromMessage(m, sc_.robot.dof());
+    if (s.seq <= last_state_seq_) {
+      ++counters_.stale;
+      return;
+    }
+    last_state_seq_ = s.seq;
+    q_ = s.q;
+  }, 1000);
+  subscribe<asv::pose_t>(ch_.target_pose, [this](const asv::pose_t& m, std::int64_t) {
+    PoseMessage p = fromMessage(m);
+    if (p.parent != "c1" || p.child != "o") {
+      throw InputError("pose_t frames '" + p.parent + "' -> '" + p.child + "', expected the target pose c1 -> o");
+    }
+    if (p.seq <= last_pose_seq_) {
+      ++counters_.stale;
+      return;
+    }
+    last_pose_seq_ = p.seq;
+    pending_ = std::move(p);  // only the newest is acted on
+  });
+}
+
+void ControllerNode::act(std::int64_t now, const ServoController::Output& out, std::int64_t pose_utime) {
+  converged_ = converged_ || out.converged;
+  JointCommand c;
+  c.utime = now;
+  c.seq = seq_;
+  c.pose_utime = pose_utime;
+  c.qdot = out.qdot;
+  publish(ch_.joint_command, toMessage(c));
+  const NodeCounters& k = counters_;
+  publish(ch_.servo_status, toMessage(now, seq_, pose_utime, out, controller_.iterations(), static_cast<int>(stale_poses_ + k.stale),
+                                      static_cast<int>(k.decode_errors + k.invalid)));
+  ++seq_;
+  last_action_ = now;
+}
+
+std::int64_t ControllerNode::tick(std::int64_t now) {
+  if (last_action_ == 0) last_action_ = now;
+  if (pending_) {
+    const PoseMessage p = std::move(*pending_);
+    pending_.reset();
+    if (now - p.utime > 2 * period_us_ || p.utime > now + period_us_) {
+      ++stale_poses_;
+      act(now, controller_.hold(ServoState::StalePose), p.utime);
+    } else if (!q_) {
+      act(now, controller_.hold(ServoState::TargetLost), p.utime);
+    } else {
+      act(now, controller_.step(p.estimate, *q_, sc_.dt_s), p.utime);
+    }
+  } else if (now - last_action_ > 2 * period_us_) {
+    act(now, controller_.hold(ServoState::StalePose), 0);  // no pose at all: hold the arm
+  }
+  return last_action_ + 2 * period_us_ + 1;
+}
+
+std::unique_ptr<Node> makeNode(const std::string& kind, lcm::LCM& lcm, const Channels& ch, const Scenario& scenario, double robot_rate_hz,
+                               bool images) {
+  if (kind == "robot") return std::make_unique<RobotNode>(lcm, ch, scenario, robot_rate_hz);
+  if (kind == "cameras") return std::make_unique<CamerasNode>(lcm, ch, scenario, images);
+  if (kind == "estimator") return std::make_unique<EstimatorNode>(lcm, ch, scenario);
+  if (kind == "controller") return std::make_unique<ControllerNode>(lcm, ch, scenario);
+  throw InputError("node '" + kind + "': expected robot, cameras, estimator or controller");
+}
+
+// ---- mirror of an in-process run -------------------------------------------------------------
+
+void LcmMirror::jointState(std::int64_t utime, std::int64_t seq, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+  JointState s;
+  s.utime = utime;
+  s.seq = seq;
+  s.q = q;
+  s.qdot = qdot;
+  send(ch_.joint_state, toMessage(s));
+}
+void LcmMirror::features(std::int64_t utime, const CameraFeatures& f) {
+  send(f.camera == 1 ? ch_.features1 : ch_.features2, toMessage(utime, f));
+}
+void LcmMirror::frame(std::int64_t utime, const StereoCameraSim::Frame& f) {
+  if (!images_) return;
+  send(ch_.image1, toMessage(utime, f.features1.frame, 1, f.image1));
+  send(ch_.image2, toMessage(utime, f.features2.frame, 2, f.image2));
+}
+void LcmMirror::targetPose(std::int64_t utime, std::int64_t seq, const TargetEstimate& e) {
+  PoseMessage p;
+  p.utime = utime;
+  p.seq = seq;
+  p.parent = "c1";
+  p.child = "o";
+  p.estimate = e;
+  send(ch_.target_pose, toMessage(p));
+}
+void LcmMirror::command(std::int64_t utime, std::int64_t seq, std::int64_t pose_utime, const Eigen::VectorXd& qdot) {
+  JointCommand c;
+  c.utime = utime;
+  c.seq = seq;
+  c.pose_utime = pose_utime;
+  c.qdot = qdot;
+  send(ch_.joint_command, toMessage(c));
+}
+void LcmMirror::status(std::int64_t utime, std::int64_t seq, const ServoController::Output& out, int iterations) {
+  send(ch_.servo_status, toMessage(utime, seq, utime, out, iterations, 0, 0));
+}
+
+}  // namespace asv::msg

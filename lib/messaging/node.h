@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// LCM nodes: each wraps one servo component (lib/servo/components.h), the same class the in-process
+// simulator calls directly. Subscriptions are raw: every buffer goes through safeDecode() and the
+// codec's validation, and a bad one is counted and dropped, never thrown out of handle() (LCM 1.3.1
+// leaves the lcm_t broken when a typed handler throws). Messages whose seq does not increase are
+// stale: ignored and counted.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <lcm/lcm-cpp.hpp>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geometry/error.h"
+#include "messaging/channels.h"
+#include "messaging/codec.h"
+#include "messaging/wire.h"
+#include "servo/simulation.h"
+
+namespace asv::msg {
+
+/// The URL as given, except that a udpm:// URL without recv_buf_size gets 4 MiB (LCM's default
+/// buffer loses most fragmented camera frames) and ttl=0 unless a ttl is given. Throws
+/// asv::InputError for a scheme other than udpm, memq, file.
+std::string receiveUrl(const std::string& url);
+
+/// Wall-clock microseconds since the Unix epoch (LCM's utime).
+std::int64_t wallMicros();
+
+struct NodeCounters {
+  std::int64_t received = 0;       ///< buffers that reached a handler
+  std::int64_t decode_errors = 0;  ///< rejected by safeDecode (size, counts, hash, truncation)
+  std::int64_t invalid = 0;        ///< decoded but rejected by validation (NaN, wrong sizes, enums)
+  std::int64_t stale = 0;          ///< out of order or repeated (seq), or too old to act on
+  std::int64_t published = 0;
+  std::string last_error;
+};
+
+class Node {
+ public:
+  Node(lcm::LCM& lcm, Channels channels) : lcm_(lcm), ch_(std::move(channels)) {}
+  virtual ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+  virtual const char* name() const = 0;
+  /// Does the work due at now_us; called after every batch of messages and at the latest at the
+  /// time it returns.
+  virtual std::int64_t tick(std::int64_t now_us) = 0;
+  const NodeCounters& counters() const { return counters_; }
+
+ protected:
+  template <class T>
+  void subscribe(const std::string& channel, std::function<void(const T&, std::int64_t)> handler, int queue_capacity = 0) {
+    auto sub = std::make_unique<RawSubscription>();
+    sub->fn = [this, handler, channel](const lcm::ReceiveBuffer* rb) {
+      ++counters_.received;
+      T m;
+      std::string why;
+      if (!safeDecode(rb->data, rb->data_size, m, why)) {
+        ++counters_.decode_errors;
+        counters_.last_error = channel + ": " + why;
+        return;
+      }
+      try {
+        handler(m, rb->recv_utime);
+      } catch (const std::exception& e) {
+        ++counters_.invalid;
+        counters_.last_error = channel + ": " + e.what();
+      }
+    };
+    sub->subscription = lcm_.subscribe(channel, &RawSubscription::handle, sub.get());
+    if (!sub->subscription) throw Error("LCM: cannot subscribe to " + channel);
+    if (queue_capacity > 0) sub->subscription->setQueueCapacity(queue_capacity);
+    subscriptions_.push_back(std::move(sub));
+  }
+  template <class T>
+  void publish(const std::string& channel, const T& m) {
+    if (lcm_.publish(channel, &m) == 0) ++counters_.published;
+  }
+
+  lcm::LCM& lcm_;
+  Channels ch_;
+  NodeCounters counters_;
+
+ private:
+  struct RawSubscription {
+    std::function<void(const lcm::ReceiveBuffer*)> fn;
+    lcm::Subscription* subscription = nullptr;
+    void handle(const lcm::ReceiveBuffer* rb, const std::string&) { fn(rb); }
+  };
+  std::vector<std::unique_ptr<RawSubscription>> subscriptions_;
+};
+
+/// Runs the nodes on one LCM until `stop` is set or until_us passes. Returns false if LCM fails
+/// (e.g. a file:// log reached its end).
+bool spin(lcm::LCM& lcm, const std::vector<Node*>& nodes, const std::atomic<bool>& stop,
+          std::int64_t until_us = INT64_MAX);
+
+/// The arm: integrates the newest joint command in real time, publishes joint_state_t at `rate_hz`,
+/// holds still (stopped = 1) when no command arrived for `watchdog_s`.
+class RobotNode : public Node {
+ public:
+  RobotNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, double rate_hz = 1000.0, double watchdog_s = 0.1);
+  const char* name() const override { return "robot"; }
+  std::int64_t tick(std::int64_t now_us) override;
+  const SimulatedArm& arm() const { return arm_; }
+
+ private:
+  Scenario sc_;
+  SimulatedArm arm_;
+  std::int64_t period_us_, watchdog_us_;
+  std::int64_t last_tick_ = 0, next_publish_ = 0, last_command_recv_ = INT64_MIN / 2, last_command_seq_ = -1, seq_ = 0;
+  bool stopped_ = true;
+};
+
+/// Both cameras: at the camera rate, render the tag at the newest joint state (TRUE rig), detect, and
+/// publish image_features_t per camera (and image_t with `images`).
+class CamerasNode : public Node {
+ public:
+  CamerasNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, bool images = false);
+  const char* name() const override { return "cameras"; }
+  std::int64_t tick(std::int64_t now_us) override;
+  std::int64_t frames() const { return seq_; }
+  std::int64_t lateFrames() const { return late_; }
+
+ private:
+  Scenario sc_;
+  StereoCameraSim cameras_;
+  bool images_;
+  std::int64_t period_us_, next_frame_ = 0, seq_ = 0, late_ = 0, last_state_seq_ = -1;
+  std::optional<Eigen::VectorXd> q_;
+};
+
+/// The stereo estimator (CALIBRATED rig): pairs the two cameras' features of a frame and publishes
+/// the target pose c1Mo (pose_t, valid = 0 when the tag was not seen).
+class EstimatorNode : public Node {
+ public:
+  EstimatorNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario);
+  const char* name() const override { return "estimator"; }
+  std::int64_t tick(std::int64_t now_us) override { return now_us + 1000000; }
+  std::int64_t poses() const { return poses_; }
+  std::int64_t unpaired() const { return unpaired_; }
+
+ private:
+  void onFeatures(int slot, const asv::image_features_t& m);
+  StereoPoseEstimator estimator_;
+  struct Pending {
+    CameraFeatures f;
+    std::int64_t utime;
+  };
+  std::optional<Pending> pending_[2];
+  std::int64_t last_seq_ = -1, poses_ = 0, unpaired_ = 0;
+};
+
+/// PBVS: acts on the newest pose (never a backlog), commands zero velocity when the pose is older than
+/// two camera periods or none arrives, publishes joint_command_t and servo_status_t.
+class ControllerNode : public Node {
+ public:
+  ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario);
+  const char* name() const override { return "controller"; }
+  std::int64_t tick(std::int64_t now_us) override;
+  bool converged() const { return converged_; }
+  std::int64_t stalePoses() const { return stale_poses_; }
+
+ private:
+  void act(std::int64_t now_us, const ServoController::Output& out, std::int64_t pose_utime);
+  Scenario sc_;
+  ServoController controller_;
+  std::int64_t period_us_;
+  std::optional<Eigen::VectorXd> q_;
+  std::optional<PoseMessage> pending_;
+  std::int64_t last_state_seq_ = -1, last_pose_seq_ = -1, last_action_ = 0, seq_ = 0, stale_poses_ = 0;
+  bool converged_ = false;
+};
+
+/// A node by name (robot, cameras, estimator, controller); throws asv::InputError for another name.
+std::unique_ptr<Node> makeNode(const std::string& kind, lcm::LCM& lcm, const Channels& ch, const Scenario& scenario,
+                               double robot_rate_hz = 1000.0, bool images = false);
+
+/// Mirrors an in-process run (runSimulation) onto LCM, on the nodes' channels, with simulated utimes.
+class LcmMirror : public SimulationObserver {
+ public:
+  LcmMirror(lcm::LCM& lcm, Channels ch, bool images = false) : lcm_(lcm), ch_(std::move(ch)), images_(images) {}
+  void jointState(std::int64_t utime, std::int64_t seq, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) override;
+  void features(std::int64_t utime, const CameraFeatures& f) override;
+  void frame(std::int64_t utime, const StereoCameraSim::Frame& f) override;
+  void targetPose(std::int64_t utime, std::int64_t seq, const TargetEstimate& e) override;
+  void command(std::int64_t utime, std::int64_t seq, std::int64_t pose_utime, const Eigen::VectorXd& qdot) override;
+  void status(std::int64_t utime, std::int64_t seq, const ServoController::Output& out, int iterations) override;
+  std::int64_t published() const { return published_; }
+
+ private:
+  template <class T>
+  void send(const std::string& channel, const T& m) {
+    if (lcm_.publish(channel, &m) == 0) ++published_;
+  }
+  lcm::LCM& lcm_;
+  Channels ch_;
+  bool images_;
+  std::int64_t published_ = 0;
+};
+
+}  // namespace asv::msg

@@ -1,0 +1,196 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "servo/components.h"
+
+#include <cmath>
+#include <future>
+#include <string>
+
+#include "geometry/error.h"
+#include "stereo/general_solution.h"
+#include "stereo/target_pose_stereo.h"
+#include "vision/target_pose.h"
+
+namespace asv {
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+void checkJoints(const ScrewChain& robot, const Eigen::VectorXd& v, const char* what) {
+  if (v.size() != static_cast<Eigen::Index>(robot.dof())) {
+    throw InputError(std::string(what) + ": " + std::to_string(v.size()) + " values for a " + std::to_string(robot.dof()) +
+                     "-joint robot");
+  }
+  if (!v.allFinite()) throw InputError(std::string(what) + ": a value is NaN or infinite");
+}
+}  // namespace
+
+const char* toString(ServoState s) {
+  switch (s) {
+    case ServoState::Servoing: return "SERVOING";
+    case ServoState::OneCamera: return "ONE_CAMERA";
+    case ServoState::TargetLost: return "TARGET_LOST";
+    case ServoState::Recovered: return "RECOVERED";
+    case ServoState::StalePose: return "STALE_POSE";
+  }
+  return "?";
+}
+
+// ---- arm -------------------------------------------------------------------------------------
+
+SimulatedArm::SimulatedArm(const ScrewChain& robot, const Eigen::VectorXd& q0) : robot_(robot), q_(q0) {
+  checkJoints(robot, q0, "initial joints");
+  if (!robot.positionLimitViolations(q0).empty()) throw InputError("initial joints: outside the robot's position limits");
+  qdot_ = Eigen::VectorXd::Zero(q0.size());
+}
+
+void SimulatedArm::command(const Eigen::VectorXd& qdot) {
+  checkJoints(robot_, qdot, "joint velocity command");
+  for (std::size_t i = 0; i < robot_.dof(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    const double vmax = robot_.joints()[i].limits.velocity_max;
+    qdot_[k] = std::clamp(qdot[k], -vmax, vmax);
+  }
+}
+
+void SimulatedArm::step(double dt) {
+  for (std::size_t i = 0; i < robot_.dof(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    const JointLimits& l = robot_.joints()[i].limits;
+    const double next = q_[k] + qdot_[k] * dt;
+    if (next > l.position_max || next < l.position_min) {
+      q_[k] = std::clamp(next, l.position_min, l.position_max);
+      qdot_[k] = 0.0;
+    } else {
+      q_[k] = next;
+    }
+  }
+}
+
+// ---- cameras ---------------------------------------------------------------------------------
+
+struct StereoCameraSim::Impl {
+  Impl(const SceneSpec& s, const TargetSpec& spec)
+      : renderer(spec, s.tag_id), detector1(spec, true, s.detector_decimate), detector2(spec, true, s.detector_decimate) {}
+  TagRenderer renderer;
+  AprilTagDetector detector1, detector2;
+};
+
+namespace {
+TargetSpec tagSpec(const SceneSpec& s) {
+  TargetSpec spec;
+  spec.kind = TargetSpec::Kind::AprilTag;
+  spec.family = "36h11";
+  spec.tag_size_m = s.tag_size_m;
+  return spec;
+}
+}  // namespace
+
+StereoCameraSim::StereoCameraSim(const SceneSpec& scene) : impl_(std::make_unique<Impl>(scene, tagSpec(scene))), scene_(scene) {}
+StereoCameraSim::~StereoCameraSim() = default;
+
+StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t frame, bool occluded) {
+  Frame f;
+  f.c1Mo_true = (rMe * scene_.eMc1_true).inverse() * scene_.rMo;
+  f.c2Mo_true = (rMe * scene_.eMc2_true).inverse() * scene_.rMo;
+  RenderOptions ro1 = scene_.render, ro2 = scene_.render;
+  ro1.seed = scene_.render.seed + static_cast<std::uint64_t>(frame) * 2;
+  ro2.seed = ro1.seed + 1;
+  const auto one = [&](int camera, const CameraModel& model, const Pose& cMo, const RenderOptions& ro, AprilTagDetector& detector,
+                       vpImage<unsigned char>& image, CameraFeatures& features) {
+    features.camera = camera;
+    features.frame = frame;
+    features.width = model.width();
+    features.height = model.height();
+    if (occluded) {
+      image = vpImage<unsigned char>(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), ro.background);
+      return;
+    }
+    image = impl_->renderer.render(model, cMo, ro);
+    features.detections = detector.detect(image);
+  };
+  // The two cameras are independent: render and detect them on both cores.
+  auto second = std::async(std::launch::async, [&] {
+    one(2, scene_.camera2, f.c2Mo_true, ro2, impl_->detector2, f.image2, f.features2);
+  });
+  one(1, scene_.camera1, f.c1Mo_true, ro1, impl_->detector1, f.image1, f.features1);
+  second.get();
+  return f;
+}
+
+// ---- estimator -------------------------------------------------------------------------------
+
+StereoPoseEstimator::StereoPoseEstimator(const CameraModel& camera1, const CameraModel& camera2, const Pose& eMc1, const Pose& eMc2,
+                                         int tag_id, double tag_size_m)
+    : camera1_(camera1), camera2_(camera2), eMc1_(eMc1), eMc2_(eMc2), tag_id_(tag_id) {
+  if (!(tag_size_m > 0) || !std::isfinite(tag_size_m)) throw InputError("estimator: tag size must be a positive length in m");
+  const double s = 0.5 * tag_size_m;  // ViSP's getTagsPoints3D order, as the detector reports corners
+  object_ = {{-s, -s, 0}, {s, -s, 0}, {s, s, 0}, {-s, s, 0}};
+}
+
+TargetEstimate StereoPoseEstimator::estimate(const CameraFeatures* f1, const CameraFeatures* f2) const {
+  const auto find = [&](const CameraFeatures* f) -> const TagDetection* {
+    if (!f) return nullptr;
+    for (const TagDetection& d : f->detections) {
+      if (d.id == tag_id_ && d.corners.size() == 4) return &d;
+    }
+    return nullptr;
+  };
+  const TagDetection* d1 = find(f1);
+  const TagDetection* d2 = find(f2);
+  TargetEstimate out;
+  try {
+    if (d1 && d2) {
+      const StereoRig rig(camera1_, camera2_, eMc2_.inverse() * eMc1_);
+      out.c1Mo = stereoTargetPose(rig, object_, d1->corners, d2->corners).c1Mo;
+      out.cameras = 2;
+    } else if (d1) {
+      out.c1Mo = estimateTargetPose(object_, d1->corners, camera1_.toVisp()).cMo;
+      out.cameras = 1;
+    } else if (d2) {
+      out.c1Mo = eMc1_.inverse() * eMc2_ * estimateTargetPose(object_, d2->corners, camera2_.toVisp()).cMo;
+      out.cameras = 1;
+    }
+  } catch (const Error&) {
+    out = TargetEstimate();  // a degenerate measurement is treated as no measurement
+  }
+  if (out.c1Mo && !(out.c1Mo->t.allFinite() && std::isfinite(out.c1Mo->q.w) && out.c1Mo->t.z() > 0)) out = TargetEstimate();
+  return out;
+}
+
+// ---- controller ------------------------------------------------------------------------------
+
+ServoController::ServoController(const ScrewChain& robot, const Pose& eMc1, const Pose& cdMo, const PbvsOptions& options,
+                                 double converged_translation_mm, double converged_rotation_deg)
+    : robot_(robot),
+      pbvs_(robot, eMc1, cdMo, options),
+      cdMo_(cdMo),
+      conv_t_mm_(converged_translation_mm),
+      conv_r_deg_(converged_rotation_deg) {}
+
+ServoController::Output ServoController::hold(ServoState state) {
+  Output out;
+  out.state = state;
+  out.qdot = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.dof()));
+  if (state == ServoState::TargetLost || state == ServoState::StalePose) was_lost_ = true;
+  return out;
+}
+
+ServoController::Output ServoController::step(const TargetEstimate& estimate, const Eigen::VectorXd& q, double dt) {
+  checkJoints(robot_, q, "controller joints");
+  if (!estimate.c1Mo) return hold(ServoState::TargetLost);
+  Output out = hold(ServoState::Servoing);
+  ++iterations_;
+  out.state = estimate.cameras == 2 ? (was_lost_ ? ServoState::Recovered : ServoState::Servoing) : ServoState::OneCamera;
+  if (estimate.cameras == 2) was_lost_ = false;
+  const PoseDistance e = distance(pbvs_.error(*estimate.c1Mo), Pose());
+  out.estimated_translation_mm = e.translation_m * 1e3;
+  out.estimated_rotation_deg = e.rotation_rad / kDeg;
+  if (out.estimated_translation_mm < conv_t_mm_ && out.estimated_rotation_deg < conv_r_deg_) {
+    out.converged = true;
+    return out;
+  }
+  out.v_c = pbvs_.cameraVelocity(*estimate.c1Mo);
+  out.qdot = pbvs_.jointVelocities(q, out.v_c, dt);
+  return out;
+}
+
+}  // namespace asv

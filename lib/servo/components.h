@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// The servo loop's four transport-free components, each with a step function: the simulated arm,
+// the simulated stereo camera (render + detect, TRUE rig), the stereo pose estimator (CALIBRATED
+// rig) and the PBVS controller. runSimulation() wires them by direct calls; the LCM nodes
+// (lib/messaging) wrap the same classes one per process.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+#include <visp3/core/vpImage.h>
+
+#include "camera/camera_model.h"
+#include "robot/screw_chain.h"
+#include "servo/pbvs.h"
+#include "vision/detector.h"
+#include "vision/renderer.h"
+
+namespace asv {
+
+enum class ServoState { Servoing, OneCamera, TargetLost, Recovered, StalePose };
+const char* toString(ServoState s);
+
+/// The integrated 6R arm: joint velocities in, joint positions out.
+class SimulatedArm {
+ public:
+  /// Throws asv::InputError if q0 has the wrong size, is not finite or violates a position limit.
+  SimulatedArm(const ScrewChain& robot, const Eigen::VectorXd& q0);
+  /// The velocity applied from now on, clamped to the velocity limits (each joint). Throws
+  /// asv::InputError for a wrong size or a non-finite value (the arm keeps its previous command).
+  void command(const Eigen::VectorXd& qdot);
+  void stop() { qdot_.setZero(); }
+  /// Integrates dt seconds; a joint reaching a position limit stops there.
+  void step(double dt);
+  const Eigen::VectorXd& q() const { return q_; }
+  const Eigen::VectorXd& qdot() const { return qdot_; }
+  Pose rMe() const { return robot_.forwardKinematics(q_); }
+  const ScrewChain& robot() const { return robot_; }
+
+ private:
+  const ScrewChain& robot_;
+  Eigen::VectorXd q_, qdot_;
+};
+
+/// What one camera found in one frame.
+struct CameraFeatures {
+  int camera = 1;            ///< 1 or 2
+  std::int64_t frame = 0;    ///< shared by the two cameras of a stereo frame
+  int width = 0, height = 0;
+  std::vector<TagDetection> detections;
+};
+
+/// The scene as the renderer sees it: cameras, TRUE hand-eye rig and the tag in the robot base.
+struct SceneSpec {
+  CameraModel camera1, camera2;
+  Pose eMc1_true, eMc2_true;
+  int tag_id = 0;
+  double tag_size_m = 0.1;
+  Pose rMo;
+  RenderOptions render;
+  double detector_decimate = 2.0;
+};
+
+/// Both hand-mounted cameras: render the tag at the arm's pose, detect it (the two cameras on two threads).
+class StereoCameraSim {
+ public:
+  explicit StereoCameraSim(const SceneSpec& scene);
+  ~StereoCameraSim();
+  StereoCameraSim(const StereoCameraSim&) = delete;
+  StereoCameraSim& operator=(const StereoCameraSim&) = delete;
+
+  struct Frame {
+    vpImage<unsigned char> image1, image2;
+    CameraFeatures features1, features2;
+    Pose c1Mo_true, c2Mo_true;
+  };
+  /// Renders (seeded by the frame number) and detects both cameras; `occluded` blanks the tag.
+  Frame capture(const Pose& rMe, std::int64_t frame, bool occluded = false);
+  const SceneSpec& scene() const { return scene_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  SceneSpec scene_;
+};
+
+struct TargetEstimate {
+  std::optional<Pose> c1Mo;  ///< empty: target not measured this frame
+  int cameras = 0;           ///< 2 stereo, 1 monocular, 0 none
+};
+
+/// The target pose in camera 1 from the two cameras' features, with the CALIBRATED rig: stereo when
+/// both see the tag, monocular (vpPose) when one does. Stateless.
+class StereoPoseEstimator {
+ public:
+  StereoPoseEstimator(const CameraModel& camera1, const CameraModel& camera2, const Pose& eMc1, const Pose& eMc2, int tag_id,
+                      double tag_size_m);
+  /// Either camera's features may be missing (nullptr). A degenerate measurement counts as none.
+  TargetEstimate estimate(const CameraFeatures* f1, const CameraFeatures* f2) const;
+  int tagId() const { return tag_id_; }
+
+ private:
+  CameraModel camera1_, camera2_;
+  Pose eMc1_, eMc2_;
+  int tag_id_;
+  std::vector<Eigen::Vector3d> object_;
+};
+
+/// PBVS with the CALIBRATED eMc1: a target estimate and the joints in, joint velocities out.
+class ServoController {
+ public:
+  ServoController(const ScrewChain& robot, const Pose& eMc1, const Pose& cdMo, const PbvsOptions& options,
+                  double converged_translation_mm, double converged_rotation_deg);
+  struct Output {
+    ServoState state = ServoState::TargetLost;
+    Eigen::VectorXd qdot;                                           ///< rad/s; zero when lost or converged
+    Eigen::Matrix<double, 6, 1> v_c = Eigen::Matrix<double, 6, 1>::Zero();  ///< camera 1 twist
+    double estimated_translation_mm = NAN, estimated_rotation_deg = NAN;
+    bool converged = false;
+  };
+  /// One control step. Target lost: zero velocity (never a jump); the next stereo measurement is RECOVERED.
+  Output step(const TargetEstimate& estimate, const Eigen::VectorXd& q, double dt);
+  /// A step without a usable measurement (e.g. a stale pose): zero velocity in the given state.
+  Output hold(ServoState state);
+  const Pose& cdMo() const { return cdMo_; }
+  int iterations() const { return iterations_; }
+
+ private:
+  const ScrewChain& robot_;
+  PbvsController pbvs_;
+  Pose cdMo_;
+  double conv_t_mm_, conv_r_deg_;
+  bool was_lost_ = false;
+  int iterations_ = 0;
+};
+
+}  // namespace asv
