@@ -38,6 +38,21 @@ Node::~Node() {
   }
 }
 
+bool SeqFilter::accept(std::int64_t seq) {
+  if (!have_ || seq > last_) {
+    have_ = true;
+    last_ = seq;
+    behind_run_ = 0;
+    return true;
+  }
+  behind_run_ = behind_run_ > 0 && seq > behind_last_ ? behind_run_ + 1 : 1;
+  behind_last_ = seq;
+  if (behind_run_ < 3) return false;
+  last_ = seq;  // a restarted publisher
+  behind_run_ = 0;
+  return true;
+}
+
 namespace {
 // Waits up to timeout_us for a message and handles it: 1 if one was handled, 0 if none came, -1 on
 // an LCM failure. select() on LCM's descriptor gives microsecond waits (handleTimeout has ms).
@@ -76,6 +91,22 @@ bool spin(lcm::LCM& lcm, const std::vector<Node*>& nodes, const std::atomic<bool
   return true;
 }
 
+namespace {
+// A measured joint state outside the robot's position limits is not one this robot can be in.
+JointState checkedState(const asv::joint_state_t& m, const ScrewChain& robot) {
+  JointState s = fromMessage(m, robot.dof());
+  for (std::size_t i = 0; i < robot.dof(); ++i) {
+    const JointLimits& l = robot.joints()[i].limits;
+    const double q = s.q[static_cast<Eigen::Index>(i)];
+    if (q < l.position_min - 1e-6 || q > l.position_max + 1e-6) {
+      throw InputError("joint_state_t.position[" + std::to_string(i) + "]: " + std::to_string(q) + " rad, outside the robot's limits [" +
+                       std::to_string(l.position_min) + ", " + std::to_string(l.position_max) + "]");
+    }
+  }
+  return s;
+}
+}  // namespace
+
 // ---- robot -----------------------------------------------------------------------------------
 
 RobotNode::RobotNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, double rate_hz, double watchdog_s)
@@ -86,15 +117,14 @@ RobotNode::RobotNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, doubl
   watchdog_us_ = static_cast<std::int64_t>(std::llround(watchdog_s * 1e6));
   subscribe<asv::joint_command_t>(ch_.joint_command, [this](const asv::joint_command_t& m, std::int64_t recv) {
     const JointCommand c = fromMessage(m, sc_.robot.dof());
-    if (c.seq <= last_command_seq_) {
+    if (!commands_.accept(c.seq)) {
       ++counters_.stale;
       return;
     }
     arm_.command(c.qdot);
-    last_command_seq_ = c.seq;
     last_command_recv_ = recv;
     stopped_ = false;
-  });
+  }, 300);
 }
 
 std::int64_t RobotNode::tick(std::int64_t now) {
@@ -128,12 +158,11 @@ CamerasNode::CamerasNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, b
     : Node(lcm, std::move(ch)), sc_(scenario), cameras_(sc_.scene()), images_(images) {
   period_us_ = static_cast<std::int64_t>(std::llround(sc_.dt_s * 1e6));
   subscribe<asv::joint_state_t>(ch_.joint_state, [this](const asv::joint_state_t& m, std::int64_t) {
-    const JointState s = fromMessage(m, sc_.robot.dof());
-    if (s.seq <= last_state_seq_) {
+    const JointState s = checkedState(m, sc_.robot);
+    if (!states_.accept(s.seq)) {
       ++counters_.stale;
       return;
     }
-    last_state_seq_ = s.seq;
     q_ = s.q;
   }, 1000);
 }
@@ -167,8 +196,8 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
 
 EstimatorNode::EstimatorNode(lcm::LCM& lcm, Channels ch, const Scenario& sc)
     : Node(lcm, std::move(ch)), estimator_(sc.camera1, sc.camera2, sc.eMc1, sc.eMc2, sc.tag_id, sc.tag_size_m) {
-  subscribe<asv::image_features_t>(ch_.features1, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(0, m); }, 100);
-  subscribe<asv::image_features_t>(ch_.features2, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(1, m); }, 100);
+  subscribe<asv::image_features_t>(ch_.features1, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(0, m); }, 300);
+  subscribe<asv::image_features_t>(ch_.features2, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(1, m); }, 300);
 }
 
 void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m) {
@@ -176,14 +205,14 @@ void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m) {
   if (f.camera != slot + 1) {
     throw InputError("image_features_t.camera: " + std::to_string(f.camera) + " on camera " + std::to_string(slot + 1) + "'s channel");
   }
-  if (f.frame <= last_seq_ || (pending_[slot] && f.frame <= pending_[slot]->f.frame)) {
+  if (!frames_[slot].accept(f.frame)) {
     ++counters_.stale;
     return;
   }
   if (pending_[slot]) ++unpaired_;  // its partner never came
   pending_[slot] = Pending{std::move(f), m.utime};
   const int other = 1 - slot;
-  if (pending_[other] && pending_[other]->f.frame < pending_[slot]->f.frame) {
+  if (pending_[other] && pending_[other]->f.frame != pending_[slot]->f.frame && pending_[other]->utime <= pending_[slot]->utime) {
     ++unpaired_;
     pending_[other].reset();
   }
@@ -196,7 +225,6 @@ void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m) {
   p.estimate = estimator_.estimate(&pending_[0]->f, &pending_[1]->f);
   publish(ch_.target_pose, toMessage(p));
   ++poses_;
-  last_seq_ = p.seq;
   pending_[0].reset();
   pending_[1].reset();
 }
@@ -209,12 +237,11 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
       controller_(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.converged_translation_mm, sc_.converged_rotation_deg) {
   period_us_ = static_cast<std::int64_t>(std::llround(sc_.dt_s * 1e6));
   subscribe<asv::joint_state_t>(ch_.joint_state, [this](const asv::joint_state_t& m, std::int64_t) {
-    const JointState s = fromMessage(m, sc_.robot.dof());
-    if (s.seq <= last_state_seq_) {
+    const JointState s = checkedState(m, sc_.robot);
+    if (!states_.accept(s.seq)) {
       ++counters_.stale;
       return;
     }
-    last_state_seq_ = s.seq;
     q_ = s.q;
   }, 1000);
   subscribe<asv::pose_t>(ch_.target_pose, [this](const asv::pose_t& m, std::int64_t) {
@@ -222,13 +249,12 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
     if (p.parent != "c1" || p.child != "o") {
       throw InputError("pose_t frames '" + p.parent + "' -> '" + p.child + "', expected the target pose c1 -> o");
     }
-    if (p.seq <= last_pose_seq_) {
+    if (!poses_.accept(p.seq)) {
       ++counters_.stale;
       return;
     }
-    last_pose_seq_ = p.seq;
     pending_ = std::move(p);  // only the newest is acted on
-  });
+  }, 300);
 }
 
 void ControllerNode::act(std::int64_t now, const ServoController::Output& out, std::int64_t pose_utime) {

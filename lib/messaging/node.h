@@ -28,6 +28,9 @@ namespace asv::msg {
 /// asv::InputError for a scheme other than udpm, memq, file.
 std::string receiveUrl(const std::string& url);
 
+/// A message stamped further than this in the future of its reception is refused (µs).
+constexpr std::int64_t kMaxClockSkewUs = 1000000;
+
 /// Wall-clock microseconds since the Unix epoch (LCM's utime).
 std::int64_t wallMicros();
 
@@ -38,6 +41,19 @@ struct NodeCounters {
   std::int64_t stale = 0;          ///< out of order or repeated (seq), or too old to act on
   std::int64_t published = 0;
   std::string last_error;
+};
+
+/// Accepts a stream's sequence numbers while they increase; an older or repeated one is stale. Three
+/// increasing numbers in a row below the newest mean the publisher restarted (or one forged number
+/// jumped ahead): the filter follows them, so a stray message cannot block a stream for good.
+class SeqFilter {
+ public:
+  bool accept(std::int64_t seq);
+
+ private:
+  bool have_ = false;
+  std::int64_t last_ = 0, behind_last_ = 0;
+  int behind_run_ = 0;
 };
 
 class Node {
@@ -63,6 +79,11 @@ class Node {
       if (!safeDecode(rb->data, rb->data_size, m, why)) {
         ++counters_.decode_errors;
         counters_.last_error = channel + ": " + why;
+        return;
+      }
+      if (m.utime > rb->recv_utime + kMaxClockSkewUs) {  // every type of ours starts with utime
+        ++counters_.invalid;
+        counters_.last_error = channel + ": utime " + std::to_string(m.utime) + " is in the future (clock skew or a forged message)";
         return;
       }
       try {
@@ -113,7 +134,8 @@ class RobotNode : public Node {
   Scenario sc_;
   SimulatedArm arm_;
   std::int64_t period_us_, watchdog_us_;
-  std::int64_t last_tick_ = 0, next_publish_ = 0, last_command_recv_ = INT64_MIN / 2, last_command_seq_ = -1, seq_ = 0;
+  SeqFilter commands_;
+  std::int64_t last_tick_ = 0, next_publish_ = 0, last_command_recv_ = INT64_MIN / 2, seq_ = 0;
   bool stopped_ = true;
 };
 
@@ -131,7 +153,8 @@ class CamerasNode : public Node {
   Scenario sc_;
   StereoCameraSim cameras_;
   bool images_;
-  std::int64_t period_us_, next_frame_ = 0, seq_ = 0, late_ = 0, last_state_seq_ = -1;
+  SeqFilter states_;
+  std::int64_t period_us_, next_frame_ = 0, seq_ = 0, late_ = 0;
   std::optional<Eigen::VectorXd> q_;
 };
 
@@ -153,7 +176,8 @@ class EstimatorNode : public Node {
     std::int64_t utime;
   };
   std::optional<Pending> pending_[2];
-  std::int64_t last_seq_ = -1, poses_ = 0, unpaired_ = 0;
+  SeqFilter frames_[2];
+  std::int64_t poses_ = 0, unpaired_ = 0;
 };
 
 /// PBVS: acts on the newest pose (never a backlog), commands zero velocity when the pose is older than
@@ -173,7 +197,8 @@ class ControllerNode : public Node {
   std::int64_t period_us_;
   std::optional<Eigen::VectorXd> q_;
   std::optional<PoseMessage> pending_;
-  std::int64_t last_state_seq_ = -1, last_pose_seq_ = -1, last_action_ = 0, seq_ = 0, stale_poses_ = 0;
+  SeqFilter states_, poses_;
+  std::int64_t last_action_ = 0, seq_ = 0, stale_poses_ = 0;
   bool converged_ = false;
 };
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "messaging/wire.h"
 
+#include <cstring>
 #include <map>
 
 #include "messaging/types.h"
@@ -78,8 +79,8 @@ long walkStruct(const StructSchema& schema, const std::uint8_t* buf, long len, s
                 " or past the end of the message";
           return -1;
         }
-        if (buf[pos + n - 1] != 0) {
-          why = where + ": string not NUL-terminated";
+        if (buf[pos + n - 1] != 0 || std::memchr(buf + pos, 0, static_cast<std::size_t>(n - 1)) != nullptr) {
+          why = where + ": string not NUL-terminated, or a NUL inside it";
           return -1;
         }
         pos += n;

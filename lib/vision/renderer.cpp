@@ -72,6 +72,11 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
     const Eigen::Vector2d xi(p.x() - 0.5 - camera.u0(), p.y() - 0.5 - camera.v0());
     extent.extend(distorted ? camera.undistortCentered(xi) : xi);
   }
+  // Nothing to draw when the printed face is turned away from the camera or the whole tag is behind
+  // it (vpImageSimulator 3.5 also crashes on some of those poses).
+  bool in_front = false;
+  for (int i = 0; i < 4; ++i) in_front = in_front || cMo.act(Eigen::Vector3d(impl_->X[i][0], impl_->X[i][1], 0)).z() > 0;
+  const bool facing = cMo.q.rotate(Eigen::Vector3d::UnitZ()).dot(-cMo.t) > 0;
   Eigen::AlignedBox2d box_u, box_d;  // the tag's projection, undistorted and distorted
   bool bounded = true;
   constexpr int kEdgeSamples = 16;   // a straight edge bends under distortion: sample it
@@ -103,7 +108,7 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
   const int y0 = std::max(0, static_cast<int>(std::floor(box_d.min().y() + camera.v0())) - 2);
   const int x1 = std::min(W, static_cast<int>(std::ceil(box_d.max().x() + camera.u0())) + 3);
   const int y1 = std::min(H, static_cast<int>(std::ceil(box_d.max().y() + camera.v0())) + 3);
-  const bool visible = !box_u.isEmpty() && x1 > x0 && y1 > y0;
+  const bool visible = in_front && facing && !box_u.isEmpty() && x1 > x0 && y1 > y0;
 
   // Low-res coordinate x covers [x - 0.5, x + 0.5]; high-res index U has its centre at U / s - (s - 1) / (2 s).
   const double off = 0.5 * (s - 1);

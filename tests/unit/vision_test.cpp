@@ -144,6 +144,36 @@ TEST(Renderer, DetectedCornersWithinATenthOfAPixelAfterTheHalfPixelFix) {
   }
 }
 
+TEST(Renderer, TagBehindTheCameraOrTurnedAwayIsBackground) {
+  // vpImageSimulator 3.5 segfaulted on the first of these poses (found by the LCM fuzz test).
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 0);
+  const CameraModel cam(800, 1.02, 640, 512, 2e-8, 1280, 1024);
+  RenderOptions o;
+  o.supersample = 1;
+  for (const Pose& cMo : {Pose(Quaternion(), Eigen::Vector3d(0, 0, -0.4)),                                      // behind, facing away
+                          Pose(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI), Eigen::Vector3d(0, 0, -0.4)),  // behind
+                          Pose(Quaternion(), Eigen::Vector3d(0, 0, 0.4))}) {                                     // in front, back side
+    const vpImage<unsigned char> I = renderer.render(cam, cMo, o);
+    ASSERT_EQ(I.getWidth(), 1280u);
+    unsigned differ = 0;
+    for (unsigned i = 0; i < I.getSize(); ++i) differ += I.bitmap[i] != o.background;
+    EXPECT_EQ(differ, 0u);
+  }
+  // The same tag turned towards the camera is drawn, and only around its projection.
+  const Pose seen(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI), Eigen::Vector3d(0.05, 0, 0.4));
+  const vpImage<unsigned char> I = renderer.render(cam, seen, o);
+  int umin = 1 << 30, umax = -1;
+  for (unsigned v = 0; v < I.getHeight(); ++v)
+    for (unsigned u = 0; u < I.getWidth(); ++u)
+      if (I[v][u] != o.background) umin = std::min(umin, int(u)), umax = std::max(umax, int(u));
+  Eigen::Vector2d a, b;
+  // The white border of the 10-cell texture spans 1.25 tag sizes: 0.125 m at 0.4 m, fx = 800: 250 px.
+  ASSERT_TRUE(cam.project(Eigen::Vector3d(0.05 - 0.0625, 0, 0.4), a) && cam.project(Eigen::Vector3d(0.05 + 0.0625, 0, 0.4), b));
+  EXPECT_NEAR(umin, a.x(), 2.0);
+  EXPECT_NEAR(umax, b.x(), 2.0);
+}
+
 TEST(Renderer, SeededNoiseIsDeterministic) {
   const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
   const TagRenderer renderer(spec, 0);

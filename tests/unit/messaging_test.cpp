@@ -1,0 +1,624 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// lib/messaging: the schemas against lcm-gen's encoder, hostile buffers, the codecs' validation, and
+// the four nodes over memq:// in one process (servo to convergence, watchdog, stale poses, fuzzing).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "geometry/error.h"
+#include "messaging/node.h"
+#include "support/test_util.h"
+
+namespace asv::msg {
+namespace {
+
+// ---- random valid messages of each type -------------------------------------------------------
+
+struct Gen {
+  std::mt19937_64 rng{42};
+  double real() { return std::uniform_real_distribution<double>(-10, 10)(rng); }
+  std::int64_t integer(std::int64_t lo, std::int64_t hi) { return std::uniform_int_distribution<std::int64_t>(lo, hi)(rng); }
+  std::string text() {
+    std::string s(static_cast<std::size_t>(integer(0, kMaxFrameName)), 'a');
+    for (char& c : s) c = static_cast<char>('a' + integer(0, 25));
+    return s;
+  }
+  std::vector<double> reals(std::size_t n) {
+    std::vector<double> v(n);
+    for (double& x : v) x = real();
+    return v;
+  }
+  asv::joint_state_t jointState() {
+    asv::joint_state_t m;
+    m.utime = integer(0, INT64_MAX / 2);
+    m.seq = integer(0, 1 << 30);
+    m.num_joints = static_cast<std::int32_t>(integer(0, kMaxJoints));
+    m.position = reals(static_cast<std::size_t>(m.num_joints));
+    m.velocity = reals(static_cast<std::size_t>(m.num_joints));
+    m.stopped = static_cast<std::int8_t>(integer(0, 1));
+    return m;
+  }
+  asv::joint_command_t jointCommand() {
+    asv::joint_command_t m;
+    m.utime = integer(0, INT64_MAX / 2);
+    m.seq = integer(0, 1 << 30);
+    m.pose_utime = integer(0, INT64_MAX / 2);
+    m.num_joints = static_cast<std::int32_t>(integer(0, kMaxJoints));
+    m.velocity = reals(static_cast<std::size_t>(m.num_joints));
+    return m;
+  }
+  asv::image_features_t features() {
+    asv::image_features_t m;
+    m.utime = integer(0, INT64_MAX / 2);
+    m.seq = integer(0, 1 << 30);
+    m.camera = static_cast<std::int8_t>(integer(1, 2));
+    m.width = 640;
+    m.height = 480;
+    m.num_detections = static_cast<std::int32_t>(integer(0, 5));
+    for (int i = 0; i < m.num_detections; ++i) {
+      asv::tag_detection_t t;
+      t.id = static_cast<std::int32_t>(integer(0, 586));
+      for (int k = 0; k < 4; ++k) {
+        t.corner_u[k] = real();
+        t.corner_v[k] = real();
+      }
+      t.center_u = real();
+      t.center_v = real();
+      m.detections.push_back(t);
+    }
+    return m;
+  }
+  asv::pose_t pose() {
+    asv::pose_t m;
+    m.utime = integer(0, INT64_MAX / 2);
+    m.seq = integer(0, 1 << 30);
+    m.parent_frame = text();
+    m.child_frame = text();
+    for (double& x : m.position) x = real();
+    const Quaternion q = test::randomQuaternion(rng);
+    m.orientation[0] = q.w;
+    m.orientation[1] = q.x;
+    m.orientation[2] = q.y;
+    m.orientation[3] = q.z;
+    m.valid = 1;
+    m.num_cameras = 2;
+    return m;
+  }
+  asv::servo_status_t status() {
+    asv::servo_status_t m;
+    m.utime = integer(0, INT64_MAX / 2);
+    m.seq = integer(0, 1 << 30);
+    m.pose_utime = m.utime;
+    m.state = static_cast<std::int8_t>(integer(0, 4));
+    m.converged = 0;
+    m.translation_error_m = real();
+    m.rotation_error_rad = real();
+    for (double& x : m.camera_velocity) x = real();
+    m.iterations = 3;
+    m.stale_poses = 1;
+    m.decode_errors = 2;
+    return m;
+  }
+  asv::image_t image() {
+    asv::image_t m;
+    m.utime = integer(0, INT64_MAX / 2);
+    m.seq = integer(0, 1 << 30);
+    m.camera = 1;
+    m.width = static_cast<std::int32_t>(integer(1, 64));
+    m.height = static_cast<std::int32_t>(integer(1, 64));
+    m.row_stride = m.width;
+    m.size = m.width * m.height;
+    m.data.resize(static_cast<std::size_t>(m.size));
+    for (auto& b : m.data) b = static_cast<std::uint8_t>(integer(0, 255));
+    return m;
+  }
+};
+
+template <class T>
+std::vector<std::uint8_t> encode(const T& m) {
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+  EXPECT_EQ(m.encode(b.data(), 0, static_cast<int>(b.size())), static_cast<int>(b.size()));
+  return b;
+}
+
+template <class T>
+void checkSchema(const std::function<T()>& make) {
+  for (int i = 0; i < 200; ++i) {
+    const T m = make();
+    const std::vector<std::uint8_t> b = encode(m);
+    std::string why;
+    // The schema spans exactly what lcm-gen's encoder wrote.
+    EXPECT_EQ(walkStruct(schemaOf<T>(), b.data() + 8, static_cast<long>(b.size()) - 8, why), static_cast<long>(b.size()) - 8) << why;
+    T back;
+    ASSERT_TRUE(safeDecode(b.data(), static_cast<long>(b.size()), back, why)) << why;
+    EXPECT_EQ(encode(back), b);
+    // Every truncation is refused, without an exception.
+    for (std::size_t n = 0; n < b.size(); n += 1 + b.size() / 50) {
+      T t;
+      EXPECT_FALSE(safeDecode(b.data(), static_cast<long>(n), t, why)) << n;
+    }
+    // A trailing byte too.
+    std::vector<std::uint8_t> longer = b;
+    longer.push_back(0);
+    EXPECT_FALSE(safeDecode(longer.data(), static_cast<long>(longer.size()), back, why));
+  }
+}
+
+TEST(MessagingWire, SchemasSpanExactlyWhatLcmGenEncodes) {
+  Gen g;
+  checkSchema<asv::joint_state_t>([&] { return g.jointState(); });
+  checkSchema<asv::joint_command_t>([&] { return g.jointCommand(); });
+  checkSchema<asv::image_features_t>([&] { return g.features(); });
+  checkSchema<asv::pose_t>([&] { return g.pose(); });
+  checkSchema<asv::servo_status_t>([&] { return g.status(); });
+  checkSchema<asv::image_t>([&] { return g.image(); });
+}
+
+void putInt32(std::vector<std::uint8_t>& b, std::size_t at, std::int32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(static_cast<std::uint32_t>(v) >> (24 - 8 * i));
+}
+
+TEST(MessagingWire, HostileCountsAndStringLengthsAreRefusedWithTheField) {
+  Gen g;
+  asv::joint_state_t js = g.jointState();
+  js.num_joints = 6;
+  js.position.assign(6, 0.1);
+  js.velocity.assign(6, 0.0);
+  std::vector<std::uint8_t> b = encode(js);
+  const std::size_t count_at = 8 + 8 + 8;  // hash, utime, seq
+  for (std::int32_t hostile : {-1, 17, 0x7fffffff, std::numeric_limits<std::int32_t>::min()}) {
+    std::vector<std::uint8_t> h = b;
+    putInt32(h, count_at, hostile);
+    asv::joint_state_t out;
+    std::string why;
+    EXPECT_FALSE(safeDecode(h.data(), static_cast<long>(h.size()), out, why));
+    EXPECT_NE(why.find("joint_state_t.position"), std::string::npos) << why;
+  }
+  // A count within the maximum but beyond the buffer: truncated.
+  {
+    std::vector<std::uint8_t> h = b;
+    putInt32(h, count_at, 16);
+    asv::joint_state_t out;
+    std::string why;
+    EXPECT_FALSE(safeDecode(h.data(), static_cast<long>(h.size()), out, why));
+  }
+  // Strings: LCM 1.3.1's own decode() throws on a zero or negative length; we refuse first.
+  asv::pose_t p = g.pose();
+  p.parent_frame = "c1";
+  std::vector<std::uint8_t> pb = encode(p);
+  const std::size_t len_at = 8 + 8 + 8;
+  for (std::int32_t hostile : {0, -5, 66, 1 << 30}) {
+    std::vector<std::uint8_t> h = pb;
+    putInt32(h, len_at, hostile);
+    if (hostile <= 0) {
+      asv::pose_t raw;
+      EXPECT_ANY_THROW(raw.decode(h.data(), 0, static_cast<int>(h.size())));  // the measured LCM flaw
+    }
+    asv::pose_t out;
+    std::string why;
+    EXPECT_FALSE(safeDecode(h.data(), static_cast<long>(h.size()), out, why));
+    EXPECT_NE(why.find("pose_t.parent_frame"), std::string::npos) << why;
+  }
+  // Another type on the channel: the hash says so.
+  asv::pose_t wrong;
+  std::string why;
+  const std::vector<std::uint8_t> jsb = encode(js);
+  EXPECT_FALSE(safeDecode(jsb.data(), static_cast<long>(jsb.size()), wrong, why));
+  EXPECT_NE(why.find("hash"), std::string::npos);
+}
+
+TEST(MessagingWire, TenThousandMutationsPerTypeNeverThrowAndAcceptOnlyWellFormedBuffers) {
+  Gen g;
+  std::mt19937_64 rng(7);
+  const auto mutate = [&](std::vector<std::uint8_t> b) {
+    std::uniform_int_distribution<int> kind(0, 3);
+    switch (kind(rng)) {
+      case 0:  // bit flips
+        for (int i = 0, n = 1 + static_cast<int>(rng() % 4); i < n; ++i) b[rng() % b.size()] ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+        break;
+      case 1:  // truncation
+        b.resize(rng() % b.size());
+        break;
+      case 2:  // a hostile 32-bit value anywhere after the hash
+        if (b.size() >= 12) putInt32(b, 8 + rng() % (b.size() - 11), static_cast<std::int32_t>(rng()));
+        break;
+      default:  // random bytes behind a valid hash
+        for (std::size_t i = 8; i < b.size(); ++i) b[i] = static_cast<std::uint8_t>(rng());
+        break;
+    }
+    return b;
+  };
+  const auto run = [&](auto make) {
+    using T = decltype(make());
+    int accepted = 0;
+    for (int i = 0; i < 10000; ++i) {
+      const std::vector<std::uint8_t> b = mutate(encode(make()));
+      T out;
+      std::string why;
+      bool ok = false;
+      EXPECT_NO_THROW(ok = safeDecode(b.data(), static_cast<long>(b.size()), out, why));
+      if (ok) {
+        ++accepted;
+        EXPECT_EQ(encode(out), b);  // accepted means it re-encodes to the very same bytes
+      }
+    }
+    return accepted;
+  };
+  // Most single-bit flips in a value still decode (LCM has no checksum); the codecs check values.
+  EXPECT_GT(run([&] { return g.jointState(); }), 0);
+  run([&] { return g.jointCommand(); });
+  run([&] { return g.features(); });
+  run([&] { return g.pose(); });
+  run([&] { return g.status(); });
+  run([&] { return g.image(); });
+}
+
+// ---- codecs --------------------------------------------------------------------------------------
+
+TEST(MessagingCodec, RoundTripsAndRefusesBadValuesNamingTheField) {
+  JointState s;
+  s.utime = 5;
+  s.seq = 9;
+  s.q = Eigen::VectorXd::LinSpaced(6, -1, 1);
+  s.qdot = Eigen::VectorXd::Constant(6, 0.25);
+  const JointState back = fromMessage(toMessage(s), 6);
+  EXPECT_EQ(back.seq, 9);
+  EXPECT_EQ((back.q - s.q).norm(), 0.0);
+  const auto expectThrowNaming = [](const std::function<void()>& f, const std::string& field) {
+    try {
+      f();
+      ADD_FAILURE() << "no error for " << field;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  expectThrowNaming([&] { fromMessage(toMessage(s), 7); }, "joint_state_t.num_joints");
+  asv::joint_state_t bad = toMessage(s);
+  bad.position[2] = std::nan("");
+  expectThrowNaming([&] { fromMessage(bad, 6); }, "joint_state_t.position[2]");
+
+  PoseMessage p;
+  p.parent = "c1";
+  p.child = "o";
+  p.estimate.c1Mo = Pose{Quaternion::fromAxisAngle(Eigen::Vector3d(1, 2, 3), 0.4), Eigen::Vector3d(0.1, -0.2, 0.5)};
+  p.estimate.cameras = 2;
+  const PoseMessage pb = fromMessage(toMessage(p));
+  EXPECT_LT(distance(*pb.estimate.c1Mo, *p.estimate.c1Mo).rotation_rad, 1e-15);
+  asv::pose_t m = toMessage(p);
+  EXPECT_DOUBLE_EQ(m.orientation[0], p.estimate.c1Mo->q.w);  // (w, x, y, z) on the wire
+  m.orientation[0] *= 1.5;
+  expectThrowNaming([&] { fromMessage(m); }, "pose_t.orientation");
+  m = toMessage(p);
+  m.num_cameras = 0;
+  expectThrowNaming([&] { fromMessage(m); }, "pose_t.num_cameras");
+
+  CameraFeatures f;
+  f.camera = 3;
+  f.width = 640;
+  f.height = 480;
+  expectThrowNaming([&] { fromMessage(toMessage(0, f)); }, "image_features_t.camera");
+
+  vpImage<unsigned char> I(3, 4);
+  for (unsigned i = 0; i < 12; ++i) I.bitmap[i] = static_cast<unsigned char>(i * 7);
+  asv::image_t im = toMessage(1, 2, 1, I);
+  EXPECT_TRUE(fromMessage(im) == I);
+  im.size = 11;
+  im.data.resize(11);
+  expectThrowNaming([&] { fromMessage(im); }, "image_t.size");
+}
+
+TEST(MessagingChannels, OverridesAndUrlsAreChecked) {
+  Channels c;
+  c.set("target_pose=MY_POSE");
+  EXPECT_EQ(c.target_pose, "MY_POSE");
+  EXPECT_THROW(c.set("posee=X"), InputError);
+  EXPECT_THROW(c.set("target_pose="), InputError);
+  EXPECT_THROW(c.set("target_pose=a b"), InputError);
+  EXPECT_EQ(receiveUrl("udpm://239.255.76.67:7667"), "udpm://239.255.76.67:7667?recv_buf_size=4194304&ttl=0");
+  EXPECT_EQ(receiveUrl("udpm://239.255.76.67:7667?ttl=1"), "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304");
+  EXPECT_EQ(receiveUrl("memq://"), "memq://");
+  EXPECT_THROW(receiveUrl("tcpq://localhost:7700"), InputError);
+}
+
+TEST(MessagingNodes, SeqFilterDropsStaleNumbersAndFollowsARestartedPublisher) {
+  SeqFilter f;
+  EXPECT_TRUE(f.accept(5));
+  EXPECT_TRUE(f.accept(6));
+  EXPECT_FALSE(f.accept(6));  // repeated
+  EXPECT_FALSE(f.accept(4));  // out of order
+  EXPECT_TRUE(f.accept(1000000000));  // a forged jump ahead...
+  EXPECT_FALSE(f.accept(7));
+  EXPECT_FALSE(f.accept(8));
+  EXPECT_TRUE(f.accept(9));  // ...costs two messages: three increasing ones resynchronise
+  EXPECT_TRUE(f.accept(10));
+  EXPECT_FALSE(f.accept(3));
+  EXPECT_FALSE(f.accept(2));  // not increasing: no resync
+  EXPECT_FALSE(f.accept(1));
+}
+
+// ---- nodes over memq:// in one process -----------------------------------------------------------
+
+template <class T>
+void pub(lcm::LCM& lcm, const std::string& channel, const T& m) {
+  ASSERT_EQ(lcm.publish(channel, &m), 0);
+}
+
+Scenario defaultScenario() { return loadScenario(test::sourcePath("config/scenario/default.yaml")); }
+
+long residentKiB() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return -1;
+}
+
+TEST(MessagingNodes, TheFourNodesServoToConvergenceOverMemq) {
+  const Scenario sc = defaultScenario();
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  const Channels ch;
+  RobotNode robot(lcm, ch, sc, 500.0);
+  CamerasNode cameras(lcm, ch, sc);
+  EstimatorNode estimator(lcm, ch, sc);
+  ControllerNode controller(lcm, ch, sc);
+  std::atomic<bool> stop{false};
+  const std::int64_t t0 = wallMicros();
+  // Stop as soon as the controller reports convergence.
+  struct Watch : Node {
+    Watch(lcm::LCM& l, const Channels& c, ControllerNode& k, std::atomic<bool>& s) : Node(l, c), ctl(k), stop(s) {}
+    const char* name() const override { return "watch"; }
+    std::int64_t tick(std::int64_t now) override {
+      if (ctl.converged()) stop = true;
+      return now + 10000;
+    }
+    ControllerNode& ctl;
+    std::atomic<bool>& stop;
+  } watch(lcm, ch, controller, stop);
+  ASSERT_TRUE(spin(lcm, {&robot, &cameras, &estimator, &controller, &watch}, stop, t0 + 40'000'000));
+  EXPECT_TRUE(controller.converged());
+  EXPECT_GT(estimator.poses(), 20);
+  for (const Node* n : std::vector<const Node*>{&robot, &cameras, &estimator, &controller}) {
+    EXPECT_EQ(n->counters().decode_errors, 0) << n->name();
+    EXPECT_EQ(n->counters().invalid, 0) << n->name() << ": " << n->counters().last_error;
+  }
+  // Where the arm ended: the TRUE camera pose is within a few mm / tenths of a degree of the goal.
+  const Pose c1Mo = (robot.arm().rMe() * sc.eMc1_true).inverse() * sc.rMo;
+  const PoseDistance e = distance(sc.cdMo * c1Mo.inverse(), Pose());
+  EXPECT_LT(e.translation_m, 5e-3);
+  EXPECT_LT(e.rotation_rad, 0.5 * M_PI / 180);
+}
+
+TEST(MessagingNodes, RobotStopsWithin100msOfTheLastCommandAndIgnoresStaleOnes) {
+  const Scenario sc = defaultScenario();
+  lcm::LCM lcm("memq://");
+  const Channels ch;
+  RobotNode robot(lcm, ch, sc, 1000.0, 0.1);
+  std::atomic<bool> stop{false};
+  JointCommand c;
+  c.seq = 10;
+  c.qdot = Eigen::VectorXd::Constant(6, 0.05);
+  c.utime = wallMicros();
+  const std::int64_t last_command = c.utime;  // memq delivers at once
+  pub(lcm, ch.joint_command, toMessage(c));
+  spin(lcm, {&robot}, stop, wallMicros() + 30000);
+  EXPECT_NEAR(robot.arm().qdot()[0], 0.05, 1e-12);
+  c.seq = 9;  // older: ignored
+  c.qdot = Eigen::VectorXd::Constant(6, -0.05);
+  pub(lcm, ch.joint_command, toMessage(c));
+  std::int64_t stopped_at = 0;
+  struct Probe : Node {
+    Probe(lcm::LCM& l, const Channels& k, const RobotNode& r, std::int64_t& at) : Node(l, k), robot(r), at(at) {}
+    const char* name() const override { return "probe"; }
+    std::int64_t tick(std::int64_t now) override {
+      if (!at && robot.arm().qdot().norm() == 0) at = now;
+      return now + 200;
+    }
+    const RobotNode& robot;
+    std::int64_t& at;
+  } probe(lcm, ch, robot, stopped_at);
+  spin(lcm, {&robot, &probe}, stop, wallMicros() + 300000);
+  EXPECT_EQ(robot.counters().stale, 1);
+  ASSERT_GT(stopped_at, 0);
+  EXPECT_GT(stopped_at - last_command, 95000);   // not before the watchdog period
+  EXPECT_LT(stopped_at - last_command, 105000);  // and within it (+ a robot period and scheduling)
+}
+
+TEST(MessagingNodes, ControllerCommandsZeroOnAStalePoseAndActsOnlyOnTheNewest) {
+  const Scenario sc = defaultScenario();
+  lcm::LCM lcm("memq://");
+  const Channels ch;
+  ControllerNode controller(lcm, ch, sc);
+  std::vector<asv::joint_command_t> commands;
+  std::vector<asv::servo_status_t> statuses;
+  struct Rec {
+    std::vector<asv::joint_command_t>* c;
+    std::vector<asv::servo_status_t>* s;
+    void cmd(const lcm::ReceiveBuffer*, const std::string&, const asv::joint_command_t* m) { c->push_back(*m); }
+    void st(const lcm::ReceiveBuffer*, const std::string&, const asv::servo_status_t* m) { s->push_back(*m); }
+  } rec{&commands, &statuses};
+  lcm.subscribe(ch.joint_command, &Rec::cmd, &rec);
+  lcm.subscribe(ch.servo_status, &Rec::st, &rec);
+  JointState js;
+  js.utime = wallMicros();
+  js.q = sc.q0;
+  js.qdot = Eigen::VectorXd::Zero(6);
+  pub(lcm, ch.joint_state, toMessage(js));
+  // Three poses queued at once: only the newest (seq 3) is acted on; a fresh one moves the arm.
+  const Pose c1Mo = (sc.robot.forwardKinematics(sc.q0) * sc.eMc1_true).inverse() * sc.rMo;
+  for (int seq = 1; seq <= 3; ++seq) {
+    PoseMessage p;
+    p.utime = wallMicros();
+    p.seq = seq;
+    p.parent = "c1";
+    p.child = "o";
+    p.estimate.c1Mo = c1Mo;
+    p.estimate.cameras = 2;
+    pub(lcm, ch.target_pose, toMessage(p));
+  }
+  std::atomic<bool> stop{false};
+  spin(lcm, {&controller}, stop, wallMicros() + 20000);
+  ASSERT_EQ(statuses.size(), 1u);
+  EXPECT_EQ(statuses[0].state, static_cast<int>(ServoState::Servoing));
+  EXPECT_GT(Eigen::Map<const Eigen::VectorXd>(commands[0].velocity.data(), 6).norm(), 1e-3);
+  // A pose captured three camera periods ago: zero velocity, STALE_POSE.
+  PoseMessage old;
+  old.utime = wallMicros() - static_cast<std::int64_t>(3 * sc.dt_s * 1e6);
+  old.seq = 4;
+  old.parent = "c1";
+  old.child = "o";
+  old.estimate.c1Mo = c1Mo;
+  old.estimate.cameras = 2;
+  pub(lcm, ch.target_pose, toMessage(old));
+  // And an out-of-order one (seq 2 again): ignored and counted.
+  old.seq = 2;
+  pub(lcm, ch.target_pose, toMessage(old));
+  spin(lcm, {&controller}, stop, wallMicros() + 20000);
+  ASSERT_GE(statuses.size(), 2u);
+  EXPECT_EQ(statuses[1].state, static_cast<int>(ServoState::StalePose));
+  EXPECT_EQ(Eigen::Map<const Eigen::VectorXd>(commands[1].velocity.data(), 6).norm(), 0.0);
+  EXPECT_EQ(controller.counters().stale, 1);
+  // No pose at all for longer than two camera periods: zero commands keep coming.
+  spin(lcm, {&controller}, stop, wallMicros() + static_cast<std::int64_t>(5 * sc.dt_s * 1e6));
+  EXPECT_GE(statuses.size(), 3u);
+  EXPECT_EQ(Eigen::Map<const Eigen::VectorXd>(commands.back().velocity.data(), 6).norm(), 0.0);
+}
+
+// The fuzzer publishes mutated copies of valid messages of every type on every channel of ours.
+struct Fuzzer : Node {
+  Fuzzer(lcm::LCM& l, const Channels& c) : Node(l, c) {}
+  const char* name() const override { return "fuzzer"; }
+  std::int64_t tick(std::int64_t now) override {
+    if (now < next) return next;  // ticks also come after every batch of messages
+    next = now + 5000;            // 2000 mutated messages per type and second
+    for (int burst = 0; burst < 10 && sent < kPerType; ++burst, ++sent) {
+      one(g.jointState(), ch_.joint_state);
+      one(g.jointCommand(), ch_.joint_command);
+      one(g.features(), rng() % 2 ? ch_.features1 : ch_.features2);
+      one(g.pose(), ch_.target_pose);
+      one(g.status(), ch_.servo_status);
+    }
+    return next;
+  }
+  template <class T>
+  void one(const T& m, const std::string& channel) {
+    std::vector<std::uint8_t> b = encode(m);
+    switch (rng() % 3) {
+      case 0: b.resize(rng() % b.size()); break;
+      case 1: if (b.size() >= 12) putInt32(b, 8 + rng() % (b.size() - 11), static_cast<std::int32_t>(rng())); break;
+      default: for (int i = 0; i < 3; ++i) b[8 + rng() % (b.size() - 8)] ^= static_cast<std::uint8_t>(1u << (rng() % 8)); break;
+    }
+    lcm_.publish(channel, b.data(), static_cast<unsigned>(b.size()));
+  }
+  static constexpr int kPerType = 10000;  // mutated messages per type
+  int sent = 0;
+  std::int64_t next = 0;
+  Gen g;
+  std::mt19937_64 rng{99};
+};
+
+TEST(MessagingNodes, FuzzingEveryChannelLeavesTheNodesServoingWithoutLeaks) {
+  const Scenario sc = defaultScenario();
+  lcm::LCM lcm("memq://");
+  const Channels ch;
+  RobotNode robot(lcm, ch, sc, 500.0);
+  CamerasNode cameras(lcm, ch, sc);
+  EstimatorNode estimator(lcm, ch, sc);
+  ControllerNode controller(lcm, ch, sc);
+  Fuzzer fuzzer(lcm, ch);
+  std::atomic<bool> stop{false};
+  const long rss0 = residentKiB();
+  const std::int64_t t0 = wallMicros();
+  // Phases: fuzzing (about 5 s), then 3 s of clean traffic. Counts of valid work at each boundary.
+  struct Watch : Node {
+    Watch(lcm::LCM& l, const Channels& c, const Fuzzer& f, const EstimatorNode& e, const ControllerNode& k, const RobotNode& r,
+          std::atomic<bool>& s)
+        : Node(l, c), fz(f), est(e), ctl(k), rob(r), stop(s) {}
+    const char* name() const override { return "watch"; }
+    std::int64_t tick(std::int64_t now) override {
+      if (fuzz_end == 0 && fz.sent >= Fuzzer::kPerType) {
+        fuzz_end = now;
+        poses_fuzz = est.poses();
+        commands_fuzz = ctl.counters().published;
+      }
+      if (fuzz_end && now - fuzz_end > 3000000) {
+        poses_end = est.poses();
+        commands_end = ctl.counters().published;
+        states_end = rob.counters().published;
+        stop = true;
+      }
+      return now + 10000;
+    }
+    const Fuzzer& fz;
+    const EstimatorNode& est;
+    const ControllerNode& ctl;
+    const RobotNode& rob;
+    std::atomic<bool>& stop;
+    std::int64_t fuzz_end = 0, poses_fuzz = 0, commands_fuzz = 0, poses_end = 0, commands_end = 0, states_end = 0;
+  } watch(lcm, ch, fuzzer, estimator, controller, robot, stop);
+  ASSERT_TRUE(spin(lcm, {&robot, &cameras, &estimator, &controller, &fuzzer, &watch}, stop, t0 + 60'000'000));
+  ASSERT_EQ(fuzzer.sent, Fuzzer::kPerType);
+  const double fuzz_s = static_cast<double>(watch.fuzz_end - t0) * 1e-6;
+  // Valid messages went on being processed while the fuzzer ran, and after it: frames paired into
+  // poses, poses into commands, commands into joint states (30 Hz camera, 500 Hz robot).
+  EXPECT_GT(static_cast<double>(watch.poses_fuzz), 0.3 * 30 * fuzz_s) << "fuzzing for " << fuzz_s << " s";
+  EXPECT_GT(watch.commands_fuzz, watch.poses_fuzz);
+  EXPECT_GT(watch.poses_end - watch.poses_fuzz, 0.5 * 30 * 3);
+  EXPECT_GT(watch.commands_end - watch.commands_fuzz, 2 * (watch.poses_end - watch.poses_fuzz) - 10);
+  // One thread runs all five nodes here, the renders included: the robot gets a fraction of its rate.
+  EXPECT_GT(static_cast<double>(watch.states_end), 0.2 * 500 * (fuzz_s + 3));
+  for (const Node* n : std::vector<const Node*>{&robot, &cameras, &estimator, &controller}) {
+    const NodeCounters& k = n->counters();
+    EXPECT_GT(k.decode_errors, 100) << n->name();  // the garbage was seen, counted and dropped
+    EXPECT_GT(k.invalid, 100) << n->name();
+  }
+  EXPECT_LT(residentKiB() - rss0, 200 * 1024);  // no runaway allocation from hostile counts
+}
+
+// ---- the in-process run mirrored onto LCM ------------------------------------------------------
+
+TEST(MessagingMirror, AnInProcessRunPublishesEveryMessageOnTheNodesChannels) {
+  Scenario sc = defaultScenario();
+  sc.max_steps = 12;
+  lcm::LCM lcm("memq://");
+  const Channels ch;
+  LcmMirror mirror(lcm, ch);
+  std::map<std::string, int> seen;
+  std::vector<asv::pose_t> poses;
+  struct Rec {
+    std::map<std::string, int>* seen;
+    std::vector<asv::pose_t>* poses;
+    void any(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+      ++(*seen)[channel];
+      asv::pose_t p;
+      std::string why;
+      if (channel == "ASV_TARGET_POSE" && safeDecode(rb->data, rb->data_size, p, why)) poses->push_back(p);
+    }
+  } rec{&seen, &poses};
+  lcm.subscribe("ASV_.*", &Rec::any, &rec);
+  const SimulationResult r = runSimulation(sc, {}, &mirror);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  const int n = r.iterations;
+  EXPECT_EQ(seen[ch.joint_state], n);
+  EXPECT_EQ(seen[ch.features1], n);
+  EXPECT_EQ(seen[ch.features2], n);
+  EXPECT_EQ(seen[ch.target_pose], n);
+  EXPECT_EQ(seen[ch.joint_command], n);
+  EXPECT_EQ(seen[ch.servo_status], n);
+  // The mirrored estimate is the one the loop used: its error matches the step log.
+  ASSERT_EQ(static_cast<int>(poses.size()), n);
+  for (int i = 0; i < n; ++i) {
+    if (!poses[static_cast<std::size_t>(i)].valid) continue;
+    const PoseMessage p = fromMessage(poses[static_cast<std::size_t>(i)]);
+    const PoseDistance e = distance(sc.cdMo * p.estimate.c1Mo->inverse(), Pose());
+    EXPECT_NEAR(e.translation_m * 1e3, r.log[static_cast<std::size_t>(i)].estimated_translation_mm, 1e-9);
+    EXPECT_EQ(poses[static_cast<std::size_t>(i)].utime, static_cast<std::int64_t>(std::llround(i * sc.dt_s * 1e6)));
+  }
+}
+
+}  // namespace
+}  // namespace asv::msg
