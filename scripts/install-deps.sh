@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config ninja-build
   libvisp-dev libopencv-dev libeigen3-dev libapriltag-dev
-  liblcm-dev liblcm-bin liblcm-java default-jre-headless libjchart2d-java
+  liblcm-dev liblcm-bin liblcm-java openjdk-17-jdk-headless libjchart2d-java python3
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   gnuplot-nox iproute2

@@ -4,3 +4,16 @@ target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(cli_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}" ASV_EXE="$<TARGET_FILE:asv_cli>")
 add_dependencies(cli_test asv_cli)
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
+
+# Four nodes as separate processes over udpm, inside network namespaces the script creates and
+# deletes (root and iproute2; never the host's interfaces). Serial: the 100 ms watchdog check and
+# the servo run want the two cores to themselves.
+add_test(NAME LcmMultiProcess.LaunchConvergesReplayIsIdenticalKillStopsTheRobot
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>
+                 ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns)
+set_tests_properties(LcmMultiProcess.LaunchConvergesReplayIsIdenticalKillStopsTheRobot PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
+
+# lcm-spy needs our Java types: the jar builds and holds every type with its LCM fingerprint.
+add_test(NAME LcmSpy.JavaTypesJarHasEveryType
+         COMMAND bash -c "jar=$(ASV_BUILD_DIR=${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}/scripts/lcm-spy.sh --jar-only) && for t in joint_state_t joint_command_t tag_detection_t image_features_t pose_t servo_status_t image_t; do javap -cp /usr/share/java/lcm.jar:$jar asv.$t | grep -q LCM_FINGERPRINT || { echo missing $t; exit 1; }; done")
+set_tests_properties(LcmSpy.JavaTypesJarHasEveryType PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)

@@ -534,18 +534,20 @@ TEST(MessagingNodes, FuzzingEveryChannelLeavesTheNodesServoingWithoutLeaks) {
   const std::int64_t t0 = wallMicros();
   // Phases: fuzzing (about 5 s), then 3 s of clean traffic. Counts of valid work at each boundary.
   struct Watch : Node {
-    Watch(lcm::LCM& l, const Channels& c, const Fuzzer& f, const EstimatorNode& e, const ControllerNode& k, const RobotNode& r,
-          std::atomic<bool>& s)
-        : Node(l, c), fz(f), est(e), ctl(k), rob(r), stop(s) {}
+    Watch(lcm::LCM& l, const Channels& c, const Fuzzer& f, const CamerasNode& m, const EstimatorNode& e, const ControllerNode& k,
+          const RobotNode& r, std::atomic<bool>& s)
+        : Node(l, c), fz(f), cam(m), est(e), ctl(k), rob(r), stop(s) {}
     const char* name() const override { return "watch"; }
     std::int64_t tick(std::int64_t now) override {
       if (fuzz_end == 0 && fz.sent >= Fuzzer::kPerType) {
         fuzz_end = now;
         poses_fuzz = est.poses();
+        frames_fuzz = cam.frames();
         commands_fuzz = ctl.counters().published;
       }
       if (fuzz_end && now - fuzz_end > 3000000) {
         poses_end = est.poses();
+        frames_end = cam.frames();
         commands_end = ctl.counters().published;
         states_end = rob.counters().published;
         stop = true;
@@ -553,20 +555,27 @@ TEST(MessagingNodes, FuzzingEveryChannelLeavesTheNodesServoingWithoutLeaks) {
       return now + 10000;
     }
     const Fuzzer& fz;
+    const CamerasNode& cam;
     const EstimatorNode& est;
     const ControllerNode& ctl;
     const RobotNode& rob;
     std::atomic<bool>& stop;
-    std::int64_t fuzz_end = 0, poses_fuzz = 0, commands_fuzz = 0, poses_end = 0, commands_end = 0, states_end = 0;
-  } watch(lcm, ch, fuzzer, estimator, controller, robot, stop);
+    std::int64_t fuzz_end = 0, poses_fuzz = 0, frames_fuzz = 0, commands_fuzz = 0, poses_end = 0, frames_end = 0, commands_end = 0,
+                 states_end = 0;
+  } watch(lcm, ch, fuzzer, cameras, estimator, controller, robot, stop);
   ASSERT_TRUE(spin(lcm, {&robot, &cameras, &estimator, &controller, &fuzzer, &watch}, stop, t0 + 60'000'000));
   ASSERT_EQ(fuzzer.sent, Fuzzer::kPerType);
   const double fuzz_s = static_cast<double>(watch.fuzz_end - t0) * 1e-6;
   // Valid messages went on being processed while the fuzzer ran, and after it: frames paired into
   // poses, poses into commands, commands into joint states (30 Hz camera, 500 Hz robot).
-  EXPECT_GT(static_cast<double>(watch.poses_fuzz), 0.3 * 30 * fuzz_s) << "fuzzing for " << fuzz_s << " s";
+  // The camera rate itself depends on the machine's load; what must hold is that frames keep
+  // becoming poses: most of them under fuzzing (queues shared with garbage drop some), all but a
+  // couple once it stops.
+  EXPECT_GT(watch.frames_fuzz, 15) << "fuzzing for " << fuzz_s << " s";
+  EXPECT_GT(static_cast<double>(watch.poses_fuzz), 0.5 * static_cast<double>(watch.frames_fuzz));
   EXPECT_GT(watch.commands_fuzz, watch.poses_fuzz);
-  EXPECT_GT(watch.poses_end - watch.poses_fuzz, 0.5 * 30 * 3);
+  EXPECT_GT(watch.frames_end - watch.frames_fuzz, 15);
+  EXPECT_GE(watch.poses_end - watch.poses_fuzz, watch.frames_end - watch.frames_fuzz - 2);
   EXPECT_GT(watch.commands_end - watch.commands_fuzz, 2 * (watch.poses_end - watch.poses_fuzz) - 10);
   // One thread runs all five nodes here, the renders included: the robot gets a fraction of its rate.
   EXPECT_GT(static_cast<double>(watch.states_end), 0.2 * 500 * (fuzz_s + 3));

@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# Multi-process LCM tests, inside network namespaces this script creates (never the host's
+# interfaces): (1) asv launch servos to convergence as four processes, recorded by lcm-logger;
+# (2) lcm-logplayer replays the recorded features into the estimator alone: the same poses;
+# (3) kill -9 of the controller mid-run: the robot stops within 100 ms.
+# Usage: lcm_netns_test.sh ASV_EXE CONFIG WORKDIR [part...]   (parts: launch replay kill; default all)
+set -euo pipefail
+asv="$1"; config="$2"; work="$3"; shift 3
+parts="${*:-launch replay kill}"
+mkdir -p "$work"
+url='udpm://239.255.76.67:7667?ttl=0'
+namespaces=()
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
+  for ns in "${namespaces[@]}"; do
+    ip netns pids "$ns" 2>/dev/null | xargs -r kill -9 2>/dev/null || true
+    ip netns del "$ns" 2>/dev/null || true
+  done
+}
+trap cleanup EXIT
+trap 'exit 143' TERM
+trap 'exit 130' INT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+newns() {
+  local ns="asvt$$_$1"
+  ip netns add "$ns"
+  namespaces+=("$ns")
+  ip -n "$ns" link set lo up
+  ip -n "$ns" route add 224.0.0.0/4 dev lo
+  ip netns exec "$ns" sysctl -q -w net.core.rmem_max=8388608 >/dev/null 2>&1 || true
+  echo "$ns"
+}
+command -v ip >/dev/null || fail "iproute2 missing"
+[ "$(id -u)" -eq 0 ] || fail "needs root for ip netns"
+
+if [[ " $parts " == *" launch "* || " $parts " == *" replay "* ]]; then
+  ns=$(newns a)
+  rm -f "$work/run.lcmlog"
+  ip netns exec "$ns" lcm-logger --lcm-url="$url" --quiet "$work/run.lcmlog" &
+  logger=$!
+  pids+=("$logger")
+  sleep 0.3
+  ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$config" --until-converged --timeout 60 --json > "$work/launch.json" \
+    || fail "asv launch did not converge: $(cat "$work/launch.json")"
+  sleep 0.3
+  kill -INT "$logger"; wait "$logger" || true
+  grep -q "\"converged\": true" "$work/launch.json" || fail "launch: $(cat "$work/launch.json")"
+  echo "launch: $(tr -d "\n " < "$work/launch.json")"
+  # Every message in the log decodes as ours.
+  "$asv" echo 'ASV_.*' --lcm-url "file://$work/run.lcmlog?speed=0" > "$work/run.jsonl"
+  if grep -q '"error"' "$work/run.jsonl"; then fail "undecodable messages in the log"; fi
+  for c in ASV_JOINT_STATE ASV_JOINT_COMMAND ASV_FEATURES_C1 ASV_FEATURES_C2 ASV_TARGET_POSE ASV_SERVO_STATUS; do
+    grep -q "\"channel\":\"$c\"" "$work/run.jsonl" || fail "no $c in the log"
+  done
+fi
+
+if [[ " $parts " == *" replay "* ]]; then
+  ns=$(newns r)
+  rm -f "$work/replay.lcmlog"
+  ip netns exec "$ns" lcm-logger --lcm-url="$url" --quiet "$work/replay.lcmlog" &
+  logger=$!; pids+=("$logger")
+  ip netns exec "$ns" "$asv" node estimator --lcm-url "$url" --config "$config" --json > "$work/estimator.json" &
+  est=$!; pids+=("$est")
+  sleep 0.5
+  ip netns exec "$ns" lcm-logplayer --lcm-url="$url" --regexp='ASV_FEATURES_C.' --speed=1 "$work/run.lcmlog"
+  sleep 0.5
+  kill -TERM "$est"; wait "$est" || fail "estimator exit code"
+  kill -INT "$logger"; wait "$logger" || true
+  "$asv" echo ASV_TARGET_POSE --lcm-url "file://$work/run.lcmlog?speed=0" > "$work/poses_run.jsonl"
+  "$asv" echo ASV_TARGET_POSE --lcm-url "file://$work/replay.lcmlog?speed=0" > "$work/poses_replay.jsonl"
+  python3 - "$work/poses_run.jsonl" "$work/poses_replay.jsonl" <<'PY'
+import json, sys
+def load(f):
+    out = {}
+    for line in open(f):
+        m = json.loads(line)
+        out[m["seq"]] = (m["valid"], m["num_cameras"], m["translation_m"], m["quaternion_wxyz"], m["utime"])
+    return out
+run, replay = load(sys.argv[1]), load(sys.argv[2])
+common = sorted(set(run) & set(replay))
+if len(common) < 0.95 * len(run) or len(run) < 20:
+    sys.exit(f"replay: {len(replay)} poses for {len(run)} recorded, {len(common)} in common")
+diff = [s for s in common if run[s] != replay[s]]
+if diff:
+    sys.exit(f"replay: {len(diff)} of {len(common)} poses differ, first seq {diff[0]}: {run[diff[0]]} vs {replay[diff[0]]}")
+print(f"replay: {len(common)} of {len(run)} poses identical bit for bit")
+PY
+fi
+
+if [[ " $parts " == *" kill "* ]]; then
+  ns=$(newns k)
+  ip netns exec "$ns" "$asv" echo ASV_JOINT_STATE --lcm-url "$url" > "$work/states.jsonl" &
+  echo_pid=$!; pids+=("$echo_pid")
+  node_pids=()
+  for kind in robot cameras estimator controller; do
+    ip netns exec "$ns" "$asv" node "$kind" --lcm-url "$url" --config "$config" 2>/dev/null &
+    node_pids+=("$!"); pids+=("$!")
+  done
+  controller=${node_pids[3]}
+  # Kill the controller while the arm moves (the servo takes ~3 s from the default start).
+  for _ in $(seq 100); do
+    sleep 0.05
+    if tail -n 1 "$work/states.jsonl" 2>/dev/null | grep -q '"stopped":0'; then break; fi
+  done
+  sleep 0.5
+  tail -n 1 "$work/states.jsonl" | grep -q '"stopped":0' || fail "the arm was not moving before the kill"
+  kill_us=$(date +%s%6N)
+  kill -9 "$controller"
+  sleep 0.4
+  for p in "${node_pids[@]}" "$echo_pid"; do kill -TERM "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  python3 - "$work/states.jsonl" "$kill_us" <<'PY'
+import json, sys
+kill = int(sys.argv[2])
+states = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+after = [s for s in states if s["utime"] >= kill]
+stop = next((s for s in after if s["stopped"] == 1 and not any(s["velocity_rad_s"])), None)
+if stop is None:
+    sys.exit(f"kill: the robot never stopped ({len(after)} states after the kill)")
+dt_ms = (stop["utime"] - kill) / 1000
+moving = [s for s in after if s["utime"] > stop["utime"] and any(s["velocity_rad_s"])]
+if moving:
+    sys.exit("kill: the robot moved again after stopping")
+if dt_ms > 105:
+    sys.exit(f"kill: the robot stopped {dt_ms:.1f} ms after kill -9 of the controller (limit 100 ms + a robot period)")
+print(f"kill: robot stopped {dt_ms:.1f} ms after kill -9 of the controller")
+PY
+fi
+echo "lcm_netns_test: ok ($parts)"
