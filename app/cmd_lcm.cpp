@@ -153,7 +153,8 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       const nlohmann::json j{{"node", node->name()}, {"counters", countersJson(node->counters())}};
       if (state->json) printJson(j);
       else std::cerr << (std::string("asv node ") + node->name() + ": " + j["counters"].dump() + "\n") << std::flush;
-      return ok ? 0 : 1;
+      // A file:// log that reached its end is a normal end, not a failure.
+      return ok || opt->lcm_url.rfind("file://", 0) == 0 ? 0 : 1;
     };
     out.push_back(std::move(cmd));
   }

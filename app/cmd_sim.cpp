@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <opencv2/imgproc.hpp>
 #include <visp3/core/vpImageConvert.h>
 #include <visp3/io/vpImageIo.h>
@@ -152,9 +153,16 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     if (state->json) {
       printJson(summary);
     } else {
+      std::ostringstream estimated;
+      estimated << std::setprecision(4);
+      if (std::isfinite(last.estimated_translation_mm)) {
+        estimated << last.estimated_translation_mm << " mm / " << last.estimated_rotation_deg << " deg";
+      } else {
+        estimated << "none (" << toString(last.state) << ": no camera sees the tag)";
+      }
       std::cout << std::setprecision(4) << (r.converged ? "converged" : "NOT converged") << " after " << r.iterations << " steps ("
-                << r.sim_time_s << " s); final estimated error " << last.estimated_translation_mm << " mm / " << last.estimated_rotation_deg
-                << " deg, true " << last.true_translation_mm << " mm / " << last.true_rotation_deg << " deg\nreport: " << dir << "/report.md\n";
+                << r.sim_time_s << " s); final estimated error " << estimated.str() << ", true " << last.true_translation_mm << " mm / "
+                << last.true_rotation_deg << " deg\nreport: " << dir << "/report.md\n";
     }
     return r.converged ? 0 : 3;
   };

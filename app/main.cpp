@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   // cost two thirds of a servo step on this machine (33 -> 91 steps/s with these two settings).
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  CLI::App root{"asv — Active Stereo Vision: hand-eye stereo calibration, reconstruction and servoing"};
+  CLI::App root{"asv — Active Stereo Vision: hand-eye stereo calibration, reconstruction and servoing", "asv"};
   root.set_version_flag("--version", std::string("asv ") + ASV_VERSION);
   root.require_subcommand(1);
   std::vector<std::unique_ptr<asv::app::Subcommand>> commands;

@@ -177,12 +177,14 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
   const std::int64_t seq = seq_++;
   const bool occluded = seq >= sc_.occlusion_start && seq < sc_.occlusion_end;
   const StereoCameraSim::Frame f = cameras_.capture(sc_.robot.forwardKinematics(*q_), seq, occluded);
+  // The image exists once rendered (the simulated exposure and read-out): that is its capture time.
+  const std::int64_t captured = now + static_cast<std::int64_t>(f.render_s * 1e6);
   if (images_) {
-    publish(ch_.image1, toMessage(now, seq, 1, f.image1));
-    publish(ch_.image2, toMessage(now, seq, 2, f.image2));
+    publish(ch_.image1, toMessage(captured, seq, 1, f.image1));
+    publish(ch_.image2, toMessage(captured, seq, 2, f.image2));
   }
-  publish(ch_.features1, toMessage(now, f.features1));
-  publish(ch_.features2, toMessage(now, f.features2));
+  publish(ch_.features1, toMessage(captured, f.features1));
+  publish(ch_.features2, toMessage(captured, f.features2));
   next_frame_ += period_us_;
   const std::int64_t done = wallMicros();
   if (next_frame_ <= done) {  // could not keep the camera rate: skip, do not bunch frames

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "servo/components.h"
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <future>
 #include <string>
@@ -72,6 +75,7 @@ struct StereoCameraSim::Impl {
       : renderer(spec, s.tag_id), detector1(spec, true, s.detector_decimate), detector2(spec, true, s.detector_decimate) {}
   TagRenderer renderer;
   AprilTagDetector detector1, detector2;
+  std::optional<Eigen::AlignedBox2d> last_box[2];  ///< where each camera saw the tag in its previous frame
 };
 
 namespace {
@@ -94,6 +98,7 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t fr
   RenderOptions ro1 = scene_.render, ro2 = scene_.render;
   ro1.seed = scene_.render.seed + static_cast<std::uint64_t>(frame) * 2;
   ro2.seed = ro1.seed + 1;
+  double render_s[2] = {0, 0};
   const auto one = [&](int camera, const CameraModel& model, const Pose& cMo, const RenderOptions& ro, AprilTagDetector& detector,
                        vpImage<unsigned char>& image, CameraFeatures& features) {
     features.camera = camera;
@@ -104,8 +109,31 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t fr
       image = vpImage<unsigned char>(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), ro.background);
       return;
     }
+    const auto t0 = std::chrono::steady_clock::now();
     image = impl_->renderer.render(model, cMo, ro);
-    features.detections = detector.detect(image);
+    render_s[camera - 1] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Track: look first where the tag was in the previous frame (a margin of half its size, at
+    // least 32 px, for the motion in between); the whole image when it is not found there.
+    std::optional<Eigen::AlignedBox2d>& box = impl_->last_box[camera - 1];
+    const auto hasTag = [&](const std::vector<TagDetection>& ds) {
+      return std::any_of(ds.begin(), ds.end(), [&](const TagDetection& d) { return d.id == scene_.tag_id; });
+    };
+    bool found = false;
+    if (box) {
+      const Eigen::Vector2d margin = (0.5 * box->sizes()).cwiseMax(Eigen::Vector2d(32, 32));
+      features.detections = detector.detect(image, static_cast<int>(std::floor(box->min().x() - margin.x())),
+                                            static_cast<int>(std::floor(box->min().y() - margin.y())),
+                                            static_cast<int>(std::ceil(box->max().x() + margin.x())) + 1,
+                                            static_cast<int>(std::ceil(box->max().y() + margin.y())) + 1);
+      found = hasTag(features.detections);
+    }
+    if (!found) features.detections = detector.detect(image);
+    box.reset();
+    for (const TagDetection& d : features.detections) {
+      if (d.id != scene_.tag_id) continue;
+      box = Eigen::AlignedBox2d();
+      for (const Eigen::Vector2d& c : d.corners) box->extend(c);
+    }
   };
   // The two cameras are independent: render and detect them on both cores.
   auto second = std::async(std::launch::async, [&] {
@@ -113,6 +141,7 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t fr
   });
   one(1, scene_.camera1, f.c1Mo_true, ro1, impl_->detector1, f.image1, f.features1);
   second.get();
+  f.render_s = std::max(render_s[0], render_s[1]);
   return f;
 }
 

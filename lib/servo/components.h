@@ -75,8 +75,10 @@ class StereoCameraSim {
     vpImage<unsigned char> image1, image2;
     CameraFeatures features1, features2;
     Pose c1Mo_true, c2Mo_true;
+    double render_s = 0;  ///< wall time the renders took (the simulated exposure): the image exists this long after capture starts
   };
-  /// Renders (seeded by the frame number) and detects both cameras; `occluded` blanks the tag.
+  /// Renders (seeded by the frame number) and detects both cameras; `occluded` blanks the tag. Each
+  /// camera looks for the tag first around where it saw it in the previous frame (tracking).
   Frame capture(const Pose& rMe, std::int64_t frame, bool occluded = false);
   const SceneSpec& scene() const { return scene_; }
 

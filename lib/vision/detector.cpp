@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "vision/detector.h"
 
+#include <algorithm>
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -46,7 +47,20 @@ AprilTagDetector::AprilTagDetector(const TargetSpec& spec, bool shift_half_pixel
 AprilTagDetector::~AprilTagDetector() = default;
 
 std::vector<TagDetection> AprilTagDetector::detect(const vpImage<unsigned char>& image) {
-  vpImage<unsigned char> I = image;
+  return detect(image, 0, 0, static_cast<int>(image.getWidth()), static_cast<int>(image.getHeight()));
+}
+
+std::vector<TagDetection> AprilTagDetector::detect(const vpImage<unsigned char>& image, int x0, int y0, int x1, int y1) {
+  const int W = static_cast<int>(image.getWidth()), H = static_cast<int>(image.getHeight());
+  // Region origin on a multiple of 8 px: the decimated grid and the thresholding tiles (4 decimated
+  // pixels) fall where they fall in the whole image, so a region finds the same corners.
+  x0 = std::clamp(x0 / 8 * 8, 0, W);
+  y0 = std::clamp(y0 / 8 * 8, 0, H);
+  x1 = std::clamp(x1, x0, W);
+  y1 = std::clamp(y1, y0, H);
+  if (x1 - x0 < 16 || y1 - y0 < 16) return {};
+  vpImage<unsigned char> I(static_cast<unsigned>(y1 - y0), static_cast<unsigned>(x1 - x0));
+  for (int r = y0; r < y1; ++r) std::copy(image[r] + x0, image[r] + x1, I[r - y0]);
   impl_->detector.detect(I);
   const std::vector<int> ids = impl_->detector.getTagsId();
   std::map<int, double> sizes;
@@ -59,7 +73,7 @@ std::vector<TagDetection> AprilTagDetector::detect(const vpImage<unsigned char>&
     TagDetection d;
     d.id = ids[i];
     for (std::size_t k = 0; k < corners[i].size(); ++k) {
-      d.corners.emplace_back(corners[i][k].get_u() + shift, corners[i][k].get_v() + shift);
+      d.corners.emplace_back(corners[i][k].get_u() + shift + x0, corners[i][k].get_v() + shift + y0);
       d.object.emplace_back(points[i][k].get_oX(), points[i][k].get_oY(), points[i][k].get_oZ());
     }
     out.push_back(d);

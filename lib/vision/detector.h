@@ -33,6 +33,9 @@ class AprilTagDetector {
   AprilTagDetector(const AprilTagDetector&) = delete;
   AprilTagDetector& operator=(const AprilTagDetector&) = delete;
   std::vector<TagDetection> detect(const vpImage<unsigned char>& image);
+  /// Detection in the region [x0, x1) x [y0, y1) only (clamped to the image; its origin moved down
+  /// to a multiple of 8 px so the detector's grid matches the whole image's); corners in image pixels.
+  std::vector<TagDetection> detect(const vpImage<unsigned char>& image, int x0, int y0, int x1, int y1);
 
  private:
   struct Impl;

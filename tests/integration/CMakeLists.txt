@@ -17,3 +17,10 @@ set_tests_properties(LcmMultiProcess.LaunchConvergesReplayIsIdenticalKillStopsTh
 add_test(NAME LcmSpy.JavaTypesJarHasEveryType
          COMMAND bash -c "jar=$(ASV_BUILD_DIR=${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}/scripts/lcm-spy.sh --jar-only) && for t in joint_state_t joint_command_t tag_detection_t image_features_t pose_t servo_status_t image_t; do javap -cp /usr/share/java/lcm.jar:$jar asv.$t | grep -q LCM_FINGERPRINT || { echo missing $t; exit 1; }; done")
 set_tests_properties(LcmSpy.JavaTypesJarHasEveryType PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+
+add_executable(reliability_test reliability_test.cpp)
+target_link_libraries(reliability_test PRIVATE asv_messaging GTest::gtest_main asv_warnings)
+target_include_directories(reliability_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(reliability_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}" ASV_EXE="$<TARGET_FILE:asv_cli>")
+add_dependencies(reliability_test asv_cli)
+gtest_discover_tests(reliability_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")

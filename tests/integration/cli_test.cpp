@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "paper/reference_setup.h"
 #include "stereo/general_solution.h"
@@ -57,10 +58,27 @@ void expectPoseLayout(const nlohmann::json& pose) {
 }  // namespace
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "fk", "reconstruct", "paper", "paper reconstruct", "paper sensitivity", "handeye", "compare", "poses", "sim"}) {
+  for (const char* sub : {"", "fk", "reconstruct", "paper", "paper reconstruct", "paper sensitivity", "handeye", "compare", "poses", "sim",
+                          "node", "launch", "echo"}) {
     const CommandResult r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.out.find("--"), std::string::npos) << sub;
+  }
+}
+
+TEST(Cli, ReferenceMatchesHelp) {
+  // docs/cli.md holds every subcommand's --help verbatim (scripts/gen-cli-docs.sh writes it).
+  std::ifstream f(asv::test::sourcePath("docs/cli.md"));
+  std::stringstream doc;
+  doc << f.rdbuf();
+  for (const char* sub : {"", "fk", "reconstruct", "paper reconstruct", "paper sensitivity", "handeye", "compare", "poses", "sim", "node",
+                          "launch", "echo"}) {
+    const CommandResult r = run(std::string(sub) + " --help");
+    ASSERT_EQ(r.code, 0) << sub;
+    std::string help = r.out;
+    for (std::size_t at; (at = help.find(ASV_SOURCE_DIR)) != std::string::npos;) help.replace(at, std::string(ASV_SOURCE_DIR).size(), "<source>");
+    EXPECT_NE(doc.str().find("```text\n" + help + "```"), std::string::npos)
+        << "docs/cli.md is out of date for 'asv " << sub << "': run scripts/gen-cli-docs.sh";
   }
 }
 

@@ -411,7 +411,7 @@ TEST(MessagingNodes, RobotStopsWithin100msOfTheLastCommandAndIgnoresStaleOnes) {
   pub(lcm, ch.joint_command, toMessage(c));
   std::int64_t stopped_at = 0;
   struct Probe : Node {
-    Probe(lcm::LCM& l, const Channels& k, const RobotNode& r, std::int64_t& at) : Node(l, k), robot(r), at(at) {}
+    Probe(lcm::LCM& l, const Channels& k, const RobotNode& r, std::int64_t& stopped) : Node(l, k), robot(r), at(stopped) {}
     const char* name() const override { return "probe"; }
     std::int64_t tick(std::int64_t now) override {
       if (!at && robot.arm().qdot().norm() == 0) at = now;
