@@ -15,8 +15,8 @@ set_tests_properties(LcmMultiProcess.LaunchConvergesReplayIsIdenticalKillStopsTh
 
 # lcm-spy needs our Java types: the jar builds and holds every type with its LCM fingerprint.
 add_test(NAME LcmSpy.JavaTypesJarHasEveryType
-         COMMAND bash -c "jar=$(ASV_BUILD_DIR=${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}/scripts/lcm-spy.sh --jar-only) && for t in joint_state_t joint_command_t tag_detection_t image_features_t pose_t servo_status_t image_t; do javap -cp /usr/share/java/lcm.jar:$jar asv.$t | grep -q LCM_FINGERPRINT || { echo missing $t; exit 1; }; done")
-set_tests_properties(LcmSpy.JavaTypesJarHasEveryType PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+         COMMAND bash -c "${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target asv_lcm_java >/dev/null && for t in joint_state_t joint_command_t tag_detection_t image_features_t pose_t servo_status_t image_t; do javap -cp /usr/share/java/lcm.jar:${CMAKE_BINARY_DIR}/asv_types.jar asv.$t | grep -q LCM_FINGERPRINT || { echo missing $t; exit 1; }; done")
+set_tests_properties(LcmSpy.JavaTypesJarHasEveryType PROPERTIES TIMEOUT 300)
 
 add_executable(reliability_test reliability_test.cpp)
 target_link_libraries(reliability_test PRIVATE asv_messaging GTest::gtest_main asv_warnings)

@@ -12,26 +12,13 @@
 
 #include "paper/reference_setup.h"
 #include "stereo/general_solution.h"
+#include "support/process.h"
 #include "support/test_util.h"
 
 namespace {
-struct CommandResult {
-  int code = -1;
-  std::string out;
-};
+using asv::test::CommandResult;
 
-CommandResult run(const std::string& args) {
-  const std::string cmd = std::string(ASV_EXE) + " " + args + " 2>/dev/null";
-  CommandResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CommandResult run(const std::string& args) { return asv::test::runShell(std::string(ASV_EXE) + " " + args + " 2>/dev/null"); }
 
 nlohmann::json json(const CommandResult& r) {
   try {

@@ -15,6 +15,7 @@
 
 #include "geometry/pose.h"
 #include "messaging/codec.h"
+#include "support/process.h"
 #include "support/test_util.h"
 
 namespace {
@@ -65,23 +66,6 @@ std::vector<Row> readTable(const std::string& file) {
     }
   }
   return rows;
-}
-
-struct Result {
-  int code = -1;
-  std::string out;
-};
-
-Result run(const std::string& shell) {
-  Result r;
-  FILE* p = popen((shell + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
 }
 
 void writeVispPose(const fs::path& file, const asv::Pose& p, double translation_scale = 1.0) {
@@ -204,7 +188,7 @@ TEST(Reliability, EveryRowOfTheBadInputTableHolds) {
     subst("$DATA", ASV_DATASETS_DIR);
     ASSERT_EQ(cmd.rfind("asv ", 0), 0u) << row.what;
     cmd = std::string(ASV_EXE) + cmd.substr(3);
-    const Result r = run("cd " + tmp.string() + " && " + cmd);
+    const asv::test::CommandResult r = asv::test::runShell("cd " + tmp.string() + " && " + cmd + " 2>&1");
     EXPECT_EQ(r.code, row.code) << row.what << "\n$ " << cmd << "\n" << r.out;
     EXPECT_NE(r.out.find(message), std::string::npos) << row.what << ": expected '" << message << "' in\n" << r.out;
   }
