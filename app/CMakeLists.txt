@@ -8,6 +8,7 @@ add_executable(asv_cli
   cmd_poses.cpp
   cmd_sim.cpp
   cmd_lcm.cpp
+  cmd_calibrate_sim.cpp
 )
 set_target_properties(asv_cli PROPERTIES OUTPUT_NAME asv RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_compile_definitions(asv_cli PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_VERSION="${PROJECT_VERSION}")

@@ -144,7 +144,8 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     state->app->add_flag("--json", state->json, "At exit, print the node's message counters as JSON");
     state->run = [state, opt]() {
       installSignalHandlers();
-      const Scenario sc = loadScenario(opt->config);
+      // The arm and the cameras use the true rig only: no calibration run for them.
+      const Scenario sc = loadScenario(opt->config, opt->kind == "estimator" || opt->kind == "controller");
       const msg::Channels ch = opt->parsedChannels();
       auto lcm = openLcm(opt->lcm_url);
       std::unique_ptr<msg::Node> node = msg::makeNode(opt->kind, *lcm, ch, sc, opt->rate_hz, opt->images);
@@ -179,7 +180,7 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
         throw InputError("--lcm-url memq:// is in-process only; separate processes need udpm://239.255.76.67:7667?ttl=0 (in a namespace)");
       }
       installSignalHandlers();
-      loadScenario(opt->config);  // fail here, not in four children
+      loadScenario(opt->config, false);  // fail here, not in four children
       const msg::Channels ch = opt->parsedChannels();
       auto lcm = openLcm(opt->lcm_url);
       bool converged = false;

@@ -88,7 +88,8 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
                                  {"final_true_error", err(last.true_translation_mm, last.true_rotation_deg)},
                                  {"max_joint_velocity_deg_s", r.max_joint_velocity_deg_s},
                                  {"steps_per_second", r.iterations / std::max(r.wall_time_s, 1e-9)},
-                                 {"states", states}};
+                                 {"states", states},
+                                 {"calibration", sc.calibration_note}};
     {
       std::ofstream f(dir + "/summary.json");
       f << std::setprecision(10) << summary.dump(2) << "\n";
@@ -139,7 +140,8 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
                                     "splot '" + log + "' using 14:15:16 with linespoints pt 7 ps 0.4 title 'camera 1'\n");
     std::ofstream md(dir + "/report.md");
     md << std::setprecision(4) << "# asv sim: " << sc.name << "\n\nScenario: `" << opt->config << "`. The renderer uses the TRUE rig, "
-       << "the controller the calibrated one; camera " << 1.0 / sc.dt_s << " Hz, control at camera rate.\n\n"
+       << "the controller the calibrated one (" << sc.calibration_note << "); camera " << 1.0 / sc.dt_s
+       << " Hz, control at camera rate.\n\n"
        << "| figure | value |\n|---|---|\n| converged | " << (r.converged ? "yes" : "no") << " |\n| iterations | " << r.iterations
        << " |\n| simulated time | " << r.sim_time_s << " s |\n| final estimated error | " << last.estimated_translation_mm << " mm, "
        << last.estimated_rotation_deg << " deg (thresholds " << sc.converged_translation_mm << " mm, " << sc.converged_rotation_deg

@@ -37,6 +37,7 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
+void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);  // node, launch, echo
 
 /// A progress bar on stderr, drawn only when stderr is a terminal (and never under --json).

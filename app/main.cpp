@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   asv::app::addHandEye(root, commands);
   asv::app::addCompare(root, commands);
   asv::app::addPoses(root, commands);
+  asv::app::addCalibrateSim(root, commands);
   asv::app::addSim(root, commands);
   asv::app::addLcm(root, commands);
 

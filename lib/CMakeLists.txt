@@ -32,6 +32,7 @@ add_library(asv STATIC
   servo/components.cpp
   servo/pbvs.cpp
   servo/simulation.cpp
+  servo/rig_calibration.cpp
   io/quiet_stdout.cpp
 )
 target_include_directories(asv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${VISP_INCLUDE_DIRS})

@@ -6,9 +6,16 @@ camera1: ../cameras/paper_c1.yaml
 camera2: ../cameras/paper_c2.yaml
 eMc1: {translation_mm: [-10.3, 60.3, 135.7], euler_xyz_deg: [-3.2, 1.3, 2.7]}   # true A_TC1
 eMc2: {translation_mm: [9.2, -58.3, 131.6],  euler_xyz_deg: [1.1, -2.4, 1.6]}   # true A_TC2
-# The controller's rig differs from the renderer's by this (deterministic): about what asv's robust
-# calibration chain reaches at 0.1 px image noise (asv paper sensitivity: eMc1 rotation error median 0.013 deg).
-calibration_error: {rotation_deg: 0.02, translation_mm: 0.1}
+# The controller's rig comes from asv's simulated calibration run (asv calibrate-sim): the arm
+# takes 15 views of a 6x6 AprilGrid (40 mm tags) with both cameras, rendered with the TRUE rig and
+# 1 gray level of noise; vpPose per image, hand-eye (refined) and eq 18 give eMc1, eMc2, c2Mc1.
+# Alternatives: calibration: {rig: FILE} (asv calibrate-sim --output-rig), or
+# calibration_error: {rotation_deg: R, translation_mm: T} (a fixed perturbation of the true rig).
+calibration:
+  target: aprilgrid:6x6:0.04:0.3
+  views: 15
+  seed: 1
+  noise_sigma: 1.0
 tag:
   id: 0
   size_m: 0.10

@@ -208,8 +208,9 @@ ServoController::Output ServoController::step(const TargetEstimate& estimate, co
   if (!estimate.c1Mo) return hold(ServoState::TargetLost);
   Output out = hold(ServoState::Servoing);
   ++iterations_;
-  out.state = estimate.cameras == 2 ? (was_lost_ ? ServoState::Recovered : ServoState::Servoing) : ServoState::OneCamera;
-  if (estimate.cameras == 2) was_lost_ = false;
+  // The first measured step after a loss is RECOVERED, whichever cameras see the tag again.
+  out.state = was_lost_ ? ServoState::Recovered : estimate.cameras == 2 ? ServoState::Servoing : ServoState::OneCamera;
+  was_lost_ = false;
   const PoseDistance e = distance(pbvs_.error(*estimate.c1Mo), Pose());
   out.estimated_translation_mm = e.translation_m * 1e3;
   out.estimated_rotation_deg = e.rotation_rad / kDeg;

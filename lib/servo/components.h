@@ -122,7 +122,7 @@ class ServoController {
     double estimated_translation_mm = NAN, estimated_rotation_deg = NAN;
     bool converged = false;
   };
-  /// One control step. Target lost: zero velocity (never a jump); the next stereo measurement is RECOVERED.
+  /// One control step. Target lost: zero velocity (never a jump); the next measured step is RECOVERED.
   Output step(const TargetEstimate& estimate, const Eigen::VectorXd& q, double dt);
   /// A step without a usable measurement (e.g. a stale pose): zero velocity in the given state.
   Output hold(ServoState state);

@@ -5,12 +5,15 @@
 #include <future>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "camera/camera_io.h"
 #include "geometry/error.h"
 #include "io/indexed_files.h"
 #include "io/yaml_fields.h"
 #include "robot/robot_io.h"
+#include "servo/rig_calibration.h"
+#include "stereo/rig_io.h"
 #include "stereo/target_pose_stereo.h"
 #include "vision/detector.h"
 #include "vision/target_pose.h"
@@ -27,7 +30,7 @@ Pose perturb(const Pose& p, double rotation_deg, double translation_mm, double s
 }
 }  // namespace
 
-Scenario loadScenario(const std::string& file) {
+Scenario loadScenario(const std::string& file, bool calibrate) {
   const io::Field root = io::Field::load(file);
   const ScrewChain robot = loadRobot(io::resolveRelative(file, root["robot"].text()));
   Scenario s(robot);
@@ -38,11 +41,15 @@ Scenario loadScenario(const std::string& file) {
   s.eMc2_true = root["eMc2"].pose();
   s.eMc1 = s.eMc1_true;
   s.eMc2 = s.eMc2_true;
+  if (root.has("calibration_error") && root.has("calibration")) {
+    root["calibration"].fail("either 'calibration' or 'calibration_error', not both");
+  }
   if (root.has("calibration_error")) {
     const io::Field e = root["calibration_error"];
     const double r = e["rotation_deg"].number(0, 10), t = e["translation_mm"].number(0, 100);
     s.eMc1 = perturb(s.eMc1_true, r, t, 1.0);
     s.eMc2 = perturb(s.eMc2_true, r, t, -1.0);
+    s.calibration_note = "the true rig perturbed by " + e["rotation_deg"].text() + " deg / " + e["translation_mm"].text() + " mm";
   }
   const io::Field tag = root["tag"];
   s.tag_id = static_cast<int>(tag["id"].number(0, 586));
@@ -62,6 +69,39 @@ Scenario loadScenario(const std::string& file) {
     if (!(w[0] >= 0 && w[1] >= w[0])) root["occlusion_steps"].fail("[start, end) with 0 <= start <= end");
     s.occlusion_start = static_cast<int>(w[0]);
     s.occlusion_end = static_cast<int>(w[1]);
+  }
+  if (root.has("calibration")) {
+    const io::Field c = root["calibration"];
+    if (c.has("rig")) {
+      const std::string rig_file = io::resolveRelative(file, c["rig"].text());
+      const RigFile rig = loadRig(rig_file);
+      if (!rig.eMc1 || !rig.eMc2) c["rig"].fail("a rig file with eMc1 and eMc2 (asv calibrate-sim --output-rig writes one)");
+      s.eMc1 = *rig.eMc1;
+      s.eMc2 = *rig.eMc2;
+      s.calibration_note = "from the rig file " + rig_file;
+    } else if (!calibrate) {
+      s.calibration_note = "not run (this component uses the true rig only)";
+    } else {
+      RigCalibrationOptions o;
+      if (c.has("target")) {
+        o.grid = parseTargetSpec(c["target"].text());
+        if (o.grid.kind != TargetSpec::Kind::AprilGrid) c["target"].fail("an AprilGrid (aprilgrid:COLSxROWS:TAG_M:SPACING or aprilgrid:FILE.yaml)");
+      }
+      if (c.has("views")) o.views = static_cast<int>(c["views"].number(3, 1000));
+      if (c.has("seed")) o.seed = static_cast<std::uint64_t>(c["seed"].number(0, 1e15));
+      if (c.has("noise_sigma")) o.render.noise_sigma = c["noise_sigma"].number(0, 50);
+      o.render.seed = o.seed;
+      s.calibration = std::make_shared<const RigCalibrationResult>(calibrateRigInSimulation(s, o));
+      s.eMc1 = s.calibration->eMc1;
+      s.eMc2 = s.calibration->eMc2;
+      std::ostringstream note;
+      note.precision(3);
+      note << "asv's simulated calibration run (" << s.calibration->views_used << " AprilGrid views, image noise " << o.render.noise_sigma
+           << " gray levels): eMc1 off by " << s.calibration->error_eMc1.rotation_rad * 180 / M_PI << " deg / "
+           << s.calibration->error_eMc1.translation_m * 1e3 << " mm, c2Mc1 by " << s.calibration->error_c2Mc1.rotation_rad * 180 / M_PI
+           << " deg / " << s.calibration->error_c2Mc1.translation_m * 1e3 << " mm";
+      s.calibration_note = note.str();
+    }
   }
   return s;
 }

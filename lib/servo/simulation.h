@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 #include <visp3/core/vpImage.h>
@@ -37,11 +38,16 @@ struct Scenario {
   PbvsOptions pbvs;
   int occlusion_start = -1, occlusion_end = -1;  ///< steps [start, end) where both views are blank (target occluded)
 
+  std::string calibration_note = "the true rig (no calibration error)";  ///< where eMc1 / eMc2 come from
+  std::shared_ptr<const struct RigCalibrationResult> calibration;        ///< the simulated calibration run, if one made them
+
   SceneSpec scene() const;  ///< what the renderer needs (TRUE rig)
 };
 
 /// Reads config/scenario/*.yaml (paths relative to it); throws asv::InputError naming file and field.
-Scenario loadScenario(const std::string& file);
+/// A `calibration:` block without `rig:` runs the simulated calibration (a few seconds) unless
+/// `calibrate` is false (for components that use only the true rig: the arm and the cameras).
+Scenario loadScenario(const std::string& file, bool calibrate = true);
 
 struct StepLog {
   double time_s = 0;

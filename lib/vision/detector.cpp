@@ -36,7 +36,9 @@ struct AprilTagDetector::Impl {
 };
 
 AprilTagDetector::AprilTagDetector(const TargetSpec& spec, bool shift_half_pixel, double decimate) : impl_(std::make_unique<Impl>()) {
-  if (spec.kind != TargetSpec::Kind::AprilTag) throw InputError("AprilTagDetector: the target is not an AprilTag");
+  if (spec.kind != TargetSpec::Kind::AprilTag && spec.kind != TargetSpec::Kind::AprilGrid) {
+    throw InputError("AprilTagDetector: the target is not an AprilTag or an AprilGrid");
+  }
   if (!(decimate >= 1.0)) throw InputError("AprilTagDetector: decimate must be >= 1");
   impl_->spec = spec;
   impl_->shift = shift_half_pixel;
@@ -70,6 +72,15 @@ std::vector<TagDetection> AprilTagDetector::detect(const vpImage<unsigned char>&
   std::vector<TagDetection> out;
   const double shift = impl_->shift ? -0.5 : 0.0;
   for (std::size_t i = 0; i < ids.size(); ++i) {
+    // A tag cut by the edge of the image (or of the region) can still decode with a corner moved onto
+    // the edge, several px from the true one: drop tags with a corner within kEdgeMargin px of it.
+    constexpr double kEdgeMargin = 3.0;
+    bool cut = false;
+    for (const vpImagePoint& c : corners[i]) {
+      cut = cut || c.get_u() < kEdgeMargin || c.get_v() < kEdgeMargin || c.get_u() > (x1 - x0) - 1 - kEdgeMargin ||
+            c.get_v() > (y1 - y0) - 1 - kEdgeMargin;
+    }
+    if (cut) continue;
     TagDetection d;
     d.id = ids[i];
     for (std::size_t k = 0; k < corners[i].size(); ++k) {

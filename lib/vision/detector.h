@@ -25,7 +25,9 @@ struct TagDetection {
 bool detectChessboard(const vpImage<unsigned char>& image, const TargetSpec& spec, std::vector<Eigen::Vector2d>& corners);
 
 /// AprilTag 36h11 detection (vpDetectorAprilTag). Keep one detector per image stream: building the
-/// family's decode tables costs far more than detecting.
+/// family's decode tables costs far more than detecting. Tags with a corner within 3 px of the
+/// image's (or the region's) edge are dropped: a tag cut by the edge can decode with a corner moved
+/// onto the edge, several px off (measured up to 7 px).
 class AprilTagDetector {
  public:
   AprilTagDetector(const TargetSpec& spec, bool shift_half_pixel = true, double decimate = 1.0);

@@ -7,7 +7,6 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
-#include <random>
 #include <visp3/core/vpImageConvert.h>
 #include <visp3/robot/vpImageSimulator.h>
 
@@ -21,37 +20,80 @@ struct TagRenderer::Impl {
   vpColVector X[4];
 };
 
-TagRenderer::TagRenderer(const TargetSpec& spec, int id) : impl_(std::make_unique<Impl>()) {
-  if (spec.kind != TargetSpec::Kind::AprilTag) throw InputError("TagRenderer: the target is not an AprilTag");
-  apriltag_family_t* family = tag36h11_create();
-  if (id < 0 || static_cast<std::uint32_t>(id) >= family->ncodes) {
-    tag36h11_destroy(family);
-    throw InputError("TagRenderer: tag id " + std::to_string(id) + " is not in the 36h11 family");
-  }
-  image_u8_t* bitmap = apriltag_to_image(family, id);
-  const int cells = bitmap->width;                      // total width, white border included
-  const int black_cells = family->width_at_border;      // the black square (ViSP's tag size)
-  constexpr int kScale = 16;                            // texture pixels per cell (sharp edges)
-  impl_->texture.resize(static_cast<unsigned>(cells * kScale), static_cast<unsigned>(cells * kScale));
-  for (int r = 0; r < cells * kScale; ++r)
-    for (int c = 0; c < cells * kScale; ++c) impl_->texture[r][c] = bitmap->buf[(r / kScale) * bitmap->stride + c / kScale];
-  image_u8_destroy(bitmap);
-  tag36h11_destroy(family);
-  // vpImageSimulator puts the corner points X at the centres of the texture's corner pixels, so the
-  // texture spans (cells * kScale - 1) pixel pitches; the black square's edges are black_cells *
-  // kScale pitches apart, centred.
-  const double h = 0.5 * spec.tag_size_m * (cells * kScale - 1.0) / (black_cells * kScale);
-  // ViSP's tag frame (vpDetectorAprilTag::getTagsPoints3D): z out of the printed face, towards the
-  // viewer, so the texture's rows run along -y: top-left, top-right, bottom-right, bottom-left.
-  const double xs[4] = {-h, h, h, -h}, ys[4] = {h, h, -h, -h};
+namespace {
+// The texture's corner points for vpImageSimulator: it puts them at the centres of the texture's
+// corner pixels (top-left, top-right, bottom-right, bottom-left; rows run along -y).
+void setCorners(vpColVector (&X)[4], double x_left, double x_right, double y_top, double y_bottom) {
+  const double xs[4] = {x_left, x_right, x_right, x_left}, ys[4] = {y_top, y_top, y_bottom, y_bottom};
   for (int i = 0; i < 4; ++i) {
-    impl_->X[i].resize(3);
-    impl_->X[i][0] = xs[i];
-    impl_->X[i][1] = ys[i];
-    impl_->X[i][2] = 0.0;
+    X[i].resize(3);
+    X[i][0] = xs[i];
+    X[i][1] = ys[i];
+    X[i][2] = 0.0;
   }
-  const double s = 0.5 * spec.tag_size_m;
-  corners_ = {{-s, s, 0}, {s, s, 0}, {s, -s, 0}, {-s, -s, 0}};
+}
+}  // namespace
+
+TagRenderer::TagRenderer(const TargetSpec& spec, int id) : impl_(std::make_unique<Impl>()) {
+  if (spec.kind != TargetSpec::Kind::AprilTag && spec.kind != TargetSpec::Kind::AprilGrid) {
+    throw InputError("TagRenderer: the target is not an AprilTag or an AprilGrid");
+  }
+  apriltag_family_t* family = tag36h11_create();
+  const int first = spec.kind == TargetSpec::Kind::AprilGrid ? 0 : id;
+  const int count = spec.kind == TargetSpec::Kind::AprilGrid ? spec.rows * spec.cols : 1;
+  if (first < 0 || static_cast<std::uint32_t>(first + count) > family->ncodes) {
+    tag36h11_destroy(family);
+    throw InputError("TagRenderer: tag id " + std::to_string(first + count - 1) + " is not in the 36h11 family");
+  }
+  const int black_cells = family->width_at_border;  // the black square (ViSP's tag size), 8 for 36h11
+  if (spec.kind == TargetSpec::Kind::AprilTag) {
+    image_u8_t* bitmap = apriltag_to_image(family, id);
+    const int cells = bitmap->width;  // total width, white border included
+    constexpr int kScale = 16;        // texture pixels per cell (sharp edges)
+    impl_->texture.resize(static_cast<unsigned>(cells * kScale), static_cast<unsigned>(cells * kScale));
+    for (int r = 0; r < cells * kScale; ++r)
+      for (int c = 0; c < cells * kScale; ++c) impl_->texture[r][c] = bitmap->buf[(r / kScale) * bitmap->stride + c / kScale];
+    image_u8_destroy(bitmap);
+    // The texture spans (cells * kScale - 1) pixel pitches between its corner pixel centres; the
+    // black square's edges are black_cells * kScale pitches apart, centred on the tag frame (ViSP's
+    // getTagsPoints3D: z out of the printed face).
+    const double h = 0.5 * spec.tag_size_m * (cells * kScale - 1.0) / (black_cells * kScale);
+    setCorners(impl_->X, -h, h, h, -h);
+    const double s = 0.5 * spec.tag_size_m;
+    corners_ = {{-s, s, 0}, {s, s, 0}, {s, -s, 0}, {-s, -s, 0}};
+  } else {
+    // AprilGrid: the gap must be a whole number of texture pixels; find a resolution where it is.
+    int ppc = 0;  // texture pixels per bit cell
+    for (int k = 8; k <= 64 && !ppc; ++k) {
+      const double gap = spec.tag_spacing * black_cells * k;
+      if (std::abs(gap - std::round(gap)) < 1e-6) ppc = k;
+    }
+    if (!ppc) {
+      tag36h11_destroy(family);
+      throw InputError("TagRenderer: AprilGrid spacing " + std::to_string(spec.tag_spacing) +
+                       " cannot be drawn exactly (use a multiple of 1/512 of the tag size, e.g. Kalibr's 0.3)");
+    }
+    const int gap_px = static_cast<int>(std::lround(spec.tag_spacing * black_cells * ppc)), tag_px = black_cells * ppc;
+    const int W = 2 * ppc + spec.cols * tag_px + (spec.cols - 1) * gap_px, H = 2 * ppc + spec.rows * tag_px + (spec.rows - 1) * gap_px;
+    impl_->texture.resize(static_cast<unsigned>(H), static_cast<unsigned>(W), 255);
+    for (int t = 0; t < count; ++t) {
+      image_u8_t* bitmap = apriltag_to_image(family, static_cast<std::uint32_t>(t));
+      const int border = (bitmap->width - black_cells) / 2;  // the white cells around the black square
+      const int col = t % spec.cols, row = t / spec.cols;    // row 0 at the bottom (y = 0)
+      const int x0 = ppc + col * (tag_px + gap_px), y0 = ppc + (spec.rows - 1 - row) * (tag_px + gap_px);
+      for (int r = 0; r < tag_px; ++r)
+        for (int c = 0; c < tag_px; ++c)
+          impl_->texture[y0 + r][x0 + c] = bitmap->buf[(border + r / ppc) * bitmap->stride + border + c / ppc];
+      image_u8_destroy(bitmap);
+    }
+    const double p = spec.tag_size_m / tag_px;  // metres per texture pixel
+    const double left = -ppc * p, top = (spec.rows * tag_px + (spec.rows - 1) * gap_px + ppc) * p;
+    setCorners(impl_->X, left + 0.5 * p, left + (W - 0.5) * p, top - 0.5 * p, top - (H - 0.5) * p);
+    for (int t = 0; t < count; ++t) {
+      for (const Eigen::Vector3d& c : aprilGridTagCorners(spec, t)) corners_.push_back(c);
+    }
+  }
+  tag36h11_destroy(family);
 }
 
 TagRenderer::~TagRenderer() = default;
@@ -166,14 +208,14 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
   }
   if (post) {
     if (o.blur_sigma_px > 0) cv::GaussianBlur(out, out, cv::Size(0, 0), o.blur_sigma_px);
-    std::mt19937_64 rng(o.seed);
-    std::normal_distribution<float> noise(0.0f, static_cast<float>(o.noise_sigma > 0 ? o.noise_sigma : 1.0));
-    for (int v = 0; v < H; ++v) {
-      for (int u = 0; u < W; ++u) {
-        const float g = out.at<float>(v, u) + (o.noise_sigma > 0 ? noise(rng) : 0.0f);
-        I[v][u] = static_cast<unsigned char>(std::lround(std::clamp(g, 0.0f, 255.0f)));
-      }
+    if (o.noise_sigma > 0) {
+      cv::RNG rng(o.seed);  // seeded: the same options give the same image
+      cv::Mat noise(H, W, CV_32F);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, o.noise_sigma);
+      out += noise;
     }
+    cv::Mat gray(H, W, CV_8U, I.bitmap);  // rounds to nearest and saturates to 0..255, in place in I
+    out.convertTo(gray, CV_8U);
   }
   return I;
 }

@@ -28,8 +28,10 @@ struct RenderOptions {
 
 class TagRenderer {
  public:
-  /// Throws asv::InputError for a non-AprilTag spec or an id outside the 36h11 family.
-  TagRenderer(const TargetSpec& spec, int id);
+  /// A single tag36h11 `id`, or an AprilGrid (ids 0 .. rows*cols-1, `id` unused). Throws
+  /// asv::InputError for another target, an id outside the family, or a grid spacing that the
+  /// texture cannot draw exactly.
+  TagRenderer(const TargetSpec& spec, int id = 0);
   ~TagRenderer();
   TagRenderer(const TagRenderer&) = delete;
   TagRenderer& operator=(const TagRenderer&) = delete;
@@ -37,7 +39,7 @@ class TagRenderer {
   /// Throws asv::InputError if the camera has no image size.
   vpImage<unsigned char> render(const CameraModel& camera, const Pose& cMo, const RenderOptions& options = {}) const;
 
-  /// The tag's black-square corners in the tag frame.
+  /// The black-square corners in the target frame (a grid: tag after tag, 4 each, in id order).
   const std::vector<Eigen::Vector3d>& corners() const { return corners_; }
 
  private:

@@ -5,6 +5,7 @@
 #include <regex>
 
 #include "geometry/error.h"
+#include "io/yaml_fields.h"
 
 namespace asv {
 
@@ -37,7 +38,53 @@ TargetSpec parseTargetSpec(const std::string& text) {
     s.tag_size_m = size(m[2].str(), "tag size");
     return s;
   }
-  throw InputError("target '" + text + "': expected chessboard:COLSxROWS:SQUARE_M or apriltag:36h11:SIZE_M");
+  if (std::regex_match(text, m, std::regex("aprilgrid:([0-9]+)x([0-9]+):([^:]+):([^:]+)"))) {
+    s.kind = TargetSpec::Kind::AprilGrid;
+    s.family = "36h11";
+    s.cols = std::stoi(m[1].str());
+    s.rows = std::stoi(m[2].str());
+    s.tag_size_m = size(m[3].str(), "tag size");
+    try {
+      s.tag_spacing = std::stod(m[4].str());
+    } catch (const std::exception&) {
+      throw InputError("target '" + text + "': spacing '" + m[4].str() + "' is not a number (a fraction of the tag size)");
+    }
+  } else if (std::regex_match(text, m, std::regex("aprilgrid:(.+\\.ya?ml)"))) {
+    const io::Field root = io::Field::load(m[1].str());
+    if (root.has("target_type") && root["target_type"].text() != "aprilgrid") {
+      root["target_type"].fail("'aprilgrid' (this reader takes Kalibr's AprilGrid targets)");
+    }
+    s.kind = TargetSpec::Kind::AprilGrid;
+    s.family = "36h11";
+    s.cols = static_cast<int>(root["tagCols"].number(1, 100));
+    s.rows = static_cast<int>(root["tagRows"].number(1, 100));
+    s.tag_size_m = root["tagSize"].number(1e-4, 2.0);
+    s.tag_spacing = root["tagSpacing"].number(0.0, 10.0);
+    if (root.has("tagFamily") && root["tagFamily"].text() != "t36h11" && root["tagFamily"].text() != "36h11") {
+      root["tagFamily"].fail("tag36h11 (the only family asv detects)");
+    }
+  } else {
+    throw InputError("target '" + text +
+                     "': expected chessboard:COLSxROWS:SQUARE_M, apriltag:36h11:SIZE_M, aprilgrid:COLSxROWS:SIZE_M:SPACING or aprilgrid:FILE.yaml");
+  }
+  if (s.cols < 1 || s.rows < 1 || s.cols * s.rows > 587) throw InputError("target '" + text + "': an AprilGrid of 1..587 tag36h11 tags");
+  if (!(s.tag_spacing >= 0.125) || s.tag_spacing > 10) {
+    throw InputError("target '" + text + "': tag spacing " + std::to_string(s.tag_spacing) +
+                     " of the tag size; at least 0.125 (one bit cell) keeps neighbouring tags apart for the detector");
+  }
+  return s;
+}
+
+std::vector<Eigen::Vector3d> aprilGridTagCorners(const TargetSpec& spec, int id) {
+  if (spec.kind != TargetSpec::Kind::AprilGrid || id < 0 || id >= spec.rows * spec.cols) return {};
+  const double s = spec.tag_size_m, pitch = s * (1.0 + spec.tag_spacing);
+  const double x = (id % spec.cols) * pitch, y = (id / spec.cols) * pitch;
+  return {{x, y, 0}, {x + s, y, 0}, {x + s, y + s, 0}, {x, y + s, 0}};
+}
+
+Eigen::Vector3d aprilGridCentre(const TargetSpec& spec) {
+  const double s = spec.tag_size_m, pitch = s * (1.0 + spec.tag_spacing);
+  return {0.5 * ((spec.cols - 1) * pitch + s), 0.5 * ((spec.rows - 1) * pitch + s), 0.0};
 }
 
 std::vector<Eigen::Vector3d> chessboardPoints(const TargetSpec& spec) {

@@ -79,8 +79,8 @@ struct TargetFinder::Impl {
 TargetFinder::TargetFinder(const TargetSpec& spec, bool visp_compatible) : impl_(std::make_unique<Impl>()) {
   impl_->spec = spec;
   impl_->visp_compatible = visp_compatible;
-  if (spec.kind != TargetSpec::Kind::AprilTag) return;
-  if (visp_compatible) {
+  if (spec.kind == TargetSpec::Kind::Chessboard) return;
+  if (visp_compatible && spec.kind == TargetSpec::Kind::AprilTag) {
     impl_->visp = std::make_unique<vpDetectorAprilTag>(vpDetectorAprilTag::TAG_36h11);
     impl_->visp->setAprilTagPoseEstimationMethod(vpDetectorAprilTag::HOMOGRAPHY_VIRTUAL_VS);
   } else {
@@ -117,6 +117,19 @@ std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image
     return out;
   }
   const std::vector<TagDetection> tags = impl_->tags->detect(image);
+  if (spec.kind == TargetSpec::Kind::AprilGrid) {
+    // Every grid tag seen: its four corners at their place on the grid (at least 2 tags).
+    std::vector<Eigen::Vector3d> object;
+    std::vector<Eigen::Vector2d> pixels;
+    for (const TagDetection& d : tags) {
+      const std::vector<Eigen::Vector3d> corners = aprilGridTagCorners(spec, d.id);
+      if (corners.empty() || d.corners.size() != 4) continue;
+      object.insert(object.end(), corners.begin(), corners.end());
+      pixels.insert(pixels.end(), d.corners.begin(), d.corners.end());
+    }
+    if (object.size() < 8) return std::nullopt;
+    return estimateTargetPose(object, pixels, cam);
+  }
   if (tags.empty()) return std::nullopt;
   return estimateTargetPose(tags.front().object, tags.front().corners, cam);
 }

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "geometry/error.h"
+#include "servo/rig_calibration.h"
 #include "servo/simulation.h"
 #include "support/test_util.h"
 
@@ -20,10 +21,13 @@ TEST(ServoSimulation, DefaultScenarioConvergesWithStereo) {
   const StepLog& last = r.log.back();
   EXPECT_LT(last.estimated_translation_mm, 0.5);  // ViSP's tutorial thresholds
   EXPECT_LT(last.estimated_rotation_deg, 0.5);
-  // The TRUE error is set by the deliberate 0.1 deg / 0.5 mm calibration error of the scenario:
-  // through the stereo depth (baseline 0.12 m at 0.35 m) it amounts to a few millimetres.
-  EXPECT_LT(last.true_translation_mm, 10.0);
-  EXPECT_LT(last.true_rotation_deg, 1.0);
+  // Issue 6's targets with the rig of the simulated calibration run (the scenario's default):
+  // converged within 150 iterations, TRUE final error <= 1 mm / 0.2 deg.
+  EXPECT_LE(r.iterations, 150);
+  EXPECT_LE(last.true_translation_mm, 1.0);
+  EXPECT_LE(last.true_rotation_deg, 0.2);
+  ASSERT_TRUE(sc.calibration);
+  EXPECT_EQ(sc.calibration->views_used, 15);
   EXPECT_LT(last.true_translation_mm, 0.1 * r.log.front().true_translation_mm);
   int stereo_steps = 0;
   for (const StepLog& l : r.log) {
@@ -114,5 +118,51 @@ TEST(ServoSimulation, WrongHandEyeRotationShowsInTheTrueError) {
       EXPECT_GT(err, 1.5 * previous);  // grows with the error
     }
     previous = err;
+  }
+}
+
+TEST(RigCalibration, InverseKinematicsReturnsToTheSamePose) {
+  const Scenario sc = defaultScenario();
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int i = 0; i < 20; ++i) {
+    Eigen::VectorXd q = sc.q0;
+    for (Eigen::Index j = 0; j < q.size(); ++j) q[j] += u(rng);
+    const Pose goal = sc.robot.forwardKinematics(q);
+    Eigen::VectorXd solved;
+    ASSERT_TRUE(inverseKinematics(sc.robot, goal, sc.q0, solved)) << i;
+    const PoseDistance d = distance(sc.robot.forwardKinematics(solved), goal);
+    EXPECT_LT(d.translation_m, 1e-9);
+    EXPECT_LT(d.rotation_rad, 1e-9);
+  }
+  Eigen::VectorXd out;
+  EXPECT_FALSE(inverseKinematics(sc.robot, Pose(Quaternion(), Eigen::Vector3d(5, 0, 0)), sc.q0, out));  // out of reach
+}
+
+TEST(RigCalibration, ImagesToRigChainRecoversTheTrueRig) {
+  // Scenario with the true rig (no calibration block needed): the run's result is compared to it.
+  const Scenario sc = defaultScenario();
+  RigCalibrationOptions o;
+  o.views = 10;
+  o.render.noise_sigma = 1.0;
+  const RigCalibrationResult r = calibrateRigInSimulation(sc, o);
+  EXPECT_EQ(r.views_used, 10);
+  EXPECT_LT(r.reprojection_rms_px[0], 0.2);
+  EXPECT_LT(r.reprojection_rms_px[1], 0.2);
+  for (const PoseDistance& e : {r.error_eMc1, r.error_eMc2, r.error_c2Mc1}) {
+    EXPECT_LT(e.rotation_rad * 180 / M_PI, 0.05);
+    EXPECT_LT(e.translation_m * 1e3, 0.5);
+  }
+  // The rig is consistent: c2Mc1 = eMc2^-1 eMc1.
+  EXPECT_LT(distance(r.c2Mc1, r.eMc2.inverse() * r.eMc1).translation_m, 1e-12);
+  // A grid the arm cannot reach: every view unreachable, a degenerate run that says so.
+  RigCalibrationOptions far = o;
+  far.grid_at_tag = false;
+  far.rMo = Pose(Quaternion(), Eigen::Vector3d(10, 0, 0));
+  try {
+    calibrateRigInSimulation(sc, far);
+    ADD_FAILURE() << "no error for an unreachable grid";
+  } catch (const DegenerateError& e) {
+    EXPECT_NE(std::string(e.what()).find("10 unreachable"), std::string::npos) << e.what();
   }
 }

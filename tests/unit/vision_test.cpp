@@ -2,6 +2,10 @@
 // The real ViSP recordings, images -> target poses -> hand-eye, against ViSP's published results.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
+#include <filesystem>
+
 #include <visp3/io/vpImageIo.h>
 
 #include "calibration/dataset_io.h"
@@ -172,6 +176,61 @@ TEST(Renderer, TagBehindTheCameraOrTurnedAwayIsBackground) {
   ASSERT_TRUE(cam.project(Eigen::Vector3d(0.05 - 0.0625, 0, 0.4), a) && cam.project(Eigen::Vector3d(0.05 + 0.0625, 0, 0.4), b));
   EXPECT_NEAR(umin, a.x(), 2.0);
   EXPECT_NEAR(umax, b.x(), 2.0);
+}
+
+TEST(AprilGrid, SpecsFromTextAndKalibrYaml) {
+  const TargetSpec g = parseTargetSpec("aprilgrid:6x4:0.04:0.3");
+  EXPECT_EQ(g.kind, TargetSpec::Kind::AprilGrid);
+  EXPECT_EQ(g.cols, 6);
+  EXPECT_EQ(g.rows, 4);
+  const std::string file = (std::filesystem::temp_directory_path() / "asv_kalibr_grid.yaml").string();
+  std::ofstream(file) << "target_type: 'aprilgrid'\ntagCols: 5\ntagRows: 7\ntagSize: 0.088\ntagSpacing: 0.3\n";
+  const TargetSpec k = parseTargetSpec("aprilgrid:" + file);
+  EXPECT_EQ(k.cols, 5);
+  EXPECT_EQ(k.rows, 7);
+  EXPECT_DOUBLE_EQ(k.tag_size_m, 0.088);
+  // Tag 7 of a 5-column grid: row 1, column 2; corners in ViSP's order, pitch = size (1 + spacing).
+  const auto c = aprilGridTagCorners(k, 7);
+  ASSERT_EQ(c.size(), 4u);
+  EXPECT_NEAR(c[0].x(), 2 * 0.088 * 1.3, 1e-15);
+  EXPECT_NEAR(c[0].y(), 1 * 0.088 * 1.3, 1e-15);
+  EXPECT_NEAR(c[2].x() - c[0].x(), 0.088, 1e-15);
+  EXPECT_TRUE(aprilGridTagCorners(k, 35).empty());
+  std::ofstream(file) << "target_type: 'checkerboard'\ntagCols: 5\n";
+  EXPECT_THROW(parseTargetSpec("aprilgrid:" + file), InputError);
+  EXPECT_THROW(parseTargetSpec("aprilgrid:6x6:40:0.3"), InputError);     // millimetres
+  EXPECT_THROW(parseTargetSpec("aprilgrid:6x6:0.04:0.05"), InputError);  // tags touching
+  EXPECT_THROW(TagRenderer(parseTargetSpec("aprilgrid:2x2:0.04:0.30001")), InputError);  // not drawable exactly
+}
+
+TEST(AprilGrid, RenderedGridIsDetectedTagByTagAtTheRightCorners) {
+  const TargetSpec spec = parseTargetSpec("aprilgrid:6x6:0.04:0.3");
+  const TagRenderer renderer(spec);
+  AprilTagDetector detector(spec, true);
+  const CameraModel cam(800, 1.02, 640, 512, 2e-8, 1280, 1024);
+  // Facing the camera, the grid's centre on the optical axis at 0.45 m.
+  const Eigen::Vector3d centre = aprilGridCentre(spec);
+  const Pose cMo(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI) * Quaternion::fromAxisAngle(Eigen::Vector3d(1, 1, 0), 0.2),
+                 Eigen::Vector3d(0, 0, 0.45));
+  const Pose cMo_c = cMo * Pose(Quaternion(), -centre);
+  const std::vector<TagDetection> found = detector.detect(renderer.render(cam, cMo_c));
+  ASSERT_EQ(found.size(), 36u);
+  double sq = 0;
+  for (const TagDetection& d : found) {
+    const auto corners = aprilGridTagCorners(spec, d.id);
+    ASSERT_EQ(corners.size(), 4u) << d.id;
+    for (int k = 0; k < 4; ++k) sq += (cam.project(cMo_c.act(corners[static_cast<std::size_t>(k)])) - d.corners[static_cast<std::size_t>(k)]).squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(sq / (4 * 36)), 0.15);
+  // Shifted so that the grid runs off the image: no tag cut by the edge survives with a bad corner.
+  const Pose off = Pose(Quaternion(), Eigen::Vector3d(0.22, 0.1, 0)) * cMo_c;
+  const std::vector<TagDetection> partial = detector.detect(renderer.render(cam, off));
+  ASSERT_GT(partial.size(), 4u);
+  ASSERT_LT(partial.size(), 36u);
+  for (const TagDetection& d : partial) {
+    const auto corners = aprilGridTagCorners(spec, d.id);
+    for (int k = 0; k < 4; ++k) EXPECT_LT((cam.project(off.act(corners[static_cast<std::size_t>(k)])) - d.corners[static_cast<std::size_t>(k)]).norm(), 0.6) << d.id;
+  }
 }
 
 TEST(Renderer, SeededNoiseIsDeterministic) {

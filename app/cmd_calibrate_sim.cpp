@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// asv calibrate-sim: the simulated calibration run (AprilGrid views by both cameras -> poses ->
+// hand-eye -> rig), with its error against the true rig.
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+
+#include "calibration/stereo_rig.h"
+#include "common.h"
+#include "geometry/error.h"
+#include "servo/rig_calibration.h"
+#include "stereo/rig_io.h"
+
+namespace asv::app {
+
+nlohmann::json rigCalibrationJson(const RigCalibrationResult& r) {
+  const auto err = [](const PoseDistance& d) {
+    return nlohmann::json{{"rotation_deg", d.rotation_rad * 180.0 / M_PI}, {"translation_mm", d.translation_m * 1e3}};
+  };
+  return {{"eMc1", poseJson(r.eMc1)},
+          {"eMc2", poseJson(r.eMc2)},
+          {"c2Mc1", poseJson(r.c2Mc1)},
+          {"error", {{"eMc1", err(r.error_eMc1)}, {"eMc2", err(r.error_eMc2)}, {"c2Mc1", err(r.error_c2Mc1)}}},
+          {"views_used", r.views_used},
+          {"views_unreachable", r.views_unreachable},
+          {"views_unseen", r.views_unseen},
+          {"reprojection_rms_px", {r.reprojection_rms_px[0], r.reprojection_rms_px[1]}},
+          {"hand_eye_residual", {{"camera1", {{"rotation_deg", r.hand_eye1.residual_rotation_deg}, {"translation_mm", r.hand_eye1.residual_translation_mm}}},
+                                 {"camera2", {{"rotation_deg", r.hand_eye2.residual_rotation_deg}, {"translation_mm", r.hand_eye2.residual_translation_mm}}}}}};
+}
+
+void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
+  auto cmd = std::make_unique<Subcommand>();
+  auto* state = cmd.get();
+  struct Options {
+    std::string config = defaultConfig("scenario/default.yaml");
+    std::string grid = "aprilgrid:6x6:0.04:0.3";
+    int views = 15;
+    std::uint64_t seed = 1;
+    double noise_sigma = 1.0;
+    std::string rig_out;
+  };
+  auto opt = std::make_shared<Options>();
+  state->app = root.add_subcommand("calibrate-sim", "Simulated calibration: AprilGrid views by both cameras -> poses -> hand-eye -> rig, error vs the truth");
+  state->app->add_option("--config", opt->config, "Scenario YAML (robot, cameras, TRUE rig, where the target is)")->capture_default_str();
+  state->app->add_option("--target", opt->grid, "aprilgrid:COLSxROWS:TAG_M:SPACING or aprilgrid:KALIBR.yaml")->capture_default_str();
+  state->app->add_option("--views", opt->views, "Robot poses to take views from")->capture_default_str();
+  state->app->add_option("--seed", opt->seed, "Seed of the views and the image noise")->capture_default_str();
+  state->app->add_option("--noise-sigma", opt->noise_sigma, "Gaussian image noise (gray levels)")->capture_default_str();
+  state->app->add_option("--output-rig", opt->rig_out, "Write the calibrated rig (lib/stereo's rig file, eMc1/eMc2 beside)");
+  state->app->add_flag("--json", state->json, "Print the result as JSON");
+  state->run = [state, opt]() {
+    const Scenario sc = loadScenario(opt->config);
+    RigCalibrationOptions o;
+    o.grid = parseTargetSpec(opt->grid);
+    if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("--target '" + opt->grid + "': an AprilGrid (aprilgrid:...)");
+    if (opt->views < 3 || opt->views > 1000) throw InputError("--views " + std::to_string(opt->views) + ": expected 3..1000");
+    if (!(opt->noise_sigma >= 0 && opt->noise_sigma <= 50)) throw InputError("--noise-sigma: expected 0..50 gray levels");
+    o.views = opt->views;
+    o.seed = opt->seed;
+    o.render.noise_sigma = opt->noise_sigma;
+    o.render.seed = opt->seed;
+    const RigCalibrationResult r = calibrateRigInSimulation(sc, o);
+    if (!opt->rig_out.empty()) saveRig(opt->rig_out, makeRigFile(sc.camera1, sc.camera2, r.eMc1, r.eMc2));
+    const nlohmann::json j = rigCalibrationJson(r);
+    if (state->json) {
+      printJson(j);
+    } else {
+      std::cout << std::setprecision(4) << "views used " << r.views_used << " of " << opt->views << " (" << r.views_unreachable
+                << " unreachable, " << r.views_unseen << " not seen by both cameras); reprojection RMS " << r.reprojection_rms_px[0]
+                << " / " << r.reprojection_rms_px[1] << " px\n";
+      for (const char* k : {"eMc1", "eMc2", "c2Mc1"}) {
+        std::cout << "  " << k << " error: " << j["error"][k]["rotation_deg"].get<double>() << " deg, "
+                  << j["error"][k]["translation_mm"].get<double>() << " mm\n";
+      }
+      if (!opt->rig_out.empty()) std::cout << "rig: " << opt->rig_out << "\n";
+    }
+    return 0;
+  };
+  out.push_back(std::move(cmd));
+}
+
+}  // namespace asv::app

@@ -1,0 +1,24 @@
+# Default servo scenario: the paper's 6R arm (Table 1) with its two hand-mounted cameras
+# (MATH.md §6 rig), a 0.10 m tag36h11 at the paper's A_RW, PBVS of camera 1 to 0.35 m above the tag.
+name: default
+robot: ../robots/staubli_6r.yaml
+camera1: ../cameras/paper_c1.yaml
+camera2: ../cameras/paper_c2.yaml
+eMc1: {translation_mm: [-10.3, 60.3, 135.7], euler_xyz_deg: [-3.2, 1.3, 2.7]}   # true A_TC1
+eMc2: {translation_mm: [9.2, -58.3, 131.6],  euler_xyz_deg: [1.1, -2.4, 1.6]}   # true A_TC2
+# The controller's rig differs from the renderer's by this (deterministic): about what asv's robust
+# calibration chain reaches at 0.1 px image noise (asv paper sensitivity: eMc1 rotation error median 0.013 deg).
+calibration_error: {rotation_deg: 0.02, translation_mm: 0.1}
+tag:
+  id: 0
+  size_m: 0.10
+  rMo: {translation_mm: [209.23, 208.37, -664.32], euler_xyz_deg: [0.14, 0.32, -0.45]}
+# Start near the paper's reconstruction pose P, offset on every joint.
+initial_joints_deg: [-40.1, -12.5, -58.6, 12, -6.9, -25.1]
+# Desired: camera 1 0.35 m above the tag, looking straight down, the tag 70 mm off its axis towards
+# camera 2 so that both cameras see all of it (stereo pose).
+cdMo: {translation_m: [0, -0.07, 0.35], quaternion_wxyz: [0, 1, 0, 0]}
+camera_rate_hz: 30
+max_steps: 200
+supersample: 1
+detector_decimate: 2
