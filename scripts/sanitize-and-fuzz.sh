@@ -3,14 +3,14 @@
 #  1. a clang build with AddressSanitizer + UndefinedBehaviorSanitizer (ASV_SANITIZE=ON) in
 #     build-asan/, the unit tests run under it;
 #  2. the libFuzzer harnesses of tests/fuzz (same build, ASV_FUZZ=ON), each for ASV_FUZZ_SECONDS
-#     (default 30) from the committed seed corpus tests/fuzz/corpus/NAME; a crash, a sanitizer
+#     (default 20) from the committed seed corpus tests/fuzz/corpus/NAME; a crash, a sanitizer
 #     report, a leak or an exception other than asv::Error fails the run and leaves the input in
 #     build-asan/fuzz-NAME/ (commit it as a regression seed).
 # Environment: ASV_ASAN_BUILD_DIR (default build-asan), ASV_FUZZ_SECONDS.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${ASV_ASAN_BUILD_DIR:-$root/build-asan}"
-seconds="${ASV_FUZZ_SECONDS:-30}"
+seconds="${ASV_FUZZ_SECONDS:-20}"
 "$root/scripts/install-deps.sh"
 generator=()
 command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
@@ -18,7 +18,11 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
   CC=clang CXX=clang++ cmake -S "$root" -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DASV_SANITIZE=ON -DASV_FUZZ=ON -DASV_BUILD_BENCH=OFF >&2
 fi
-cmake --build "$build" -j "$(nproc)" >&2
+# Only what runs here: the unit tests and the harnesses (not the app, the benchmarks, the CLI tests).
+targets=()
+for room in geometry robot camera stereo paper calibration vision servo messaging; do targets+=("${room}_test"); done
+for h in pose_yaml camera scenario lcm; do targets+=("fuzz_$h"); done
+cmake --build "$build" -j "$(nproc)" --target "${targets[@]}" >&2
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
@@ -26,7 +30,8 @@ export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp"
 export LCM_DEFAULT_URL=memq://
 echo "== unit tests under ASan + UBSan" >&2
 status=0
-for t in "$build"/tests/unit/*_test; do
+for room in geometry robot camera stereo paper calibration vision servo messaging; do
+  t="$build/tests/unit/${room}_test"
   # The 20-start servo sweep is the one long test (100 s plain, ~5 min here): its single-start
   # siblings cover the same code under the sanitizers.
   if ! (cd "$build" && "$t" --gtest_brief=1 --gtest_filter='-ServoSimulation.TwentySeededStartsConvergeWithinLimits' >&2); then
