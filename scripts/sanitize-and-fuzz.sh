@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The hardening half of the test suite (called by scripts/test.sh):
+# The hardening half of the test suite (called by scripts/test.sh): cppcheck on lib/ (warnings,
+# performance, portability), then
 #  1. a clang build with AddressSanitizer + UndefinedBehaviorSanitizer (ASV_SANITIZE=ON) in
 #     build-asan/, the unit tests run under it;
 #  2. the libFuzzer harnesses of tests/fuzz (same build, ASV_FUZZ=ON), each for ASV_FUZZ_SECONDS
@@ -15,7 +16,10 @@ seconds="${ASV_FUZZ_SECONDS:-20}"
 generator=()
 command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
 if [ ! -f "$build/CMakeCache.txt" ]; then
+  # -O1 with line tables only (readable reports, quicker to build than -O2 -g) and assertions on
+  # (Eigen's bounds checks).
   CC=clang CXX=clang++ cmake -S "$root" -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
     -DASV_SANITIZE=ON -DASV_FUZZ=ON -DASV_BUILD_BENCH=OFF >&2
 fi
 # Only what runs here: the unit tests and the harnesses (not the app, the benchmarks, the CLI tests).
@@ -23,6 +27,10 @@ targets=()
 for room in geometry robot camera stereo paper calibration vision servo messaging; do targets+=("${room}_test"); done
 for h in pose_yaml camera scenario lcm; do targets+=("fuzz_$h"); done
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}" >&2
+
+echo "== cppcheck on lib/" >&2
+cppcheck --std=c++17 --language=c++ --enable=warning,performance,portability --inline-suppr --quiet --error-exitcode=1 \
+  -I "$root/lib" --suppress=missingIncludeSystem "$root/lib" >&2
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

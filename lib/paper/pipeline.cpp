@@ -19,6 +19,9 @@ CalibratedRig calibrateChain(const ReferenceSetup& truth, const ChainOptions& op
   std::vector<Eigen::Vector2d> xy;
   for (const auto& P : grid) xy.emplace_back(P.x(), P.y());
 
+  if (truth.stations.size() < 3) {
+    throw InputError("paper pipeline: " + std::to_string(truth.stations.size()) + " stations, the chain needs at least 3 (S0..S3)");
+  }
   CalibratedRig out;
   std::vector<Pose> rMe, c1Mo, c2Mo;
   for (const Eigen::VectorXd& q : truth.stations) {
@@ -65,6 +68,7 @@ CalibratedRig calibrateChain(const ReferenceSetup& truth, const ChainOptions& op
   };
   out.camera1 = cameraFrom(out.tsai1, truth.camera1);
   out.camera2 = cameraFrom(out.tsai2, truth.camera2);
+  if (c1Mo.empty() || c2Mo.empty()) throw DegenerateError("paper pipeline: no camera poses");
   const SecondCameraResult second = options.chain == Chain::Paper
                                         ? calibrateSecondCamera(out.eMc1, {c1Mo.front()}, {c2Mo.front()})
                                         : calibrateSecondCamera(out.eMc1, c1Mo, c2Mo);
