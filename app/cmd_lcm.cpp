@@ -149,6 +149,9 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       const msg::Channels ch = opt->parsedChannels();
       auto lcm = openLcm(opt->lcm_url);
       std::unique_ptr<msg::Node> node = msg::makeNode(opt->kind, *lcm, ch, sc, opt->rate_hz, opt->images);
+      // Scripts wait for this line: the node is subscribed from here on (the estimator and the
+      // controller first run the scenario's calibration, which takes seconds).
+      std::cerr << (std::string("asv node ") + node->name() + ": ready\n") << std::flush;
       const std::int64_t until = opt->duration_s > 0 ? msg::wallMicros() + static_cast<std::int64_t>(opt->duration_s * 1e6) : INT64_MAX;
       const bool ok = msg::spin(*lcm, {node.get()}, g_stop, until);
       const nlohmann::json j{{"node", node->name()}, {"counters", countersJson(node->counters())}};

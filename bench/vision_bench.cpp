@@ -42,24 +42,39 @@ int main(int argc, char** argv) {
   const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
   const TagRenderer renderer(spec, 3);
   const CameraModel cam(600, 1.0, 319.5, 239.5, 0.0, 640, 480);
-  const Pose cMo(Quaternion::fromEulerXYZ({0.2, -0.1, 0.3}), Eigen::Vector3d(0.01, -0.02, 0.5));
-  RenderOptions plain, aa, noisy;
+  // The printed face towards the camera (its z against the optical axis), tilted.
+  const Pose cMo(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI) * Quaternion::fromEulerXYZ({0.2, -0.1, 0.3}),
+                 Eigen::Vector3d(0.01, -0.02, 0.5));
+  RenderOptions plain, aa, noisy, ref_plain, ref_aa;
   plain.supersample = 1;
   noisy.noise_sigma = 2.0;
-  const double t_plain = medianMs(frames, [&](int) { renderer.render(cam, cMo, plain); });
+  ref_plain = plain;
+  ref_plain.reference_simulator = true;
+  ref_aa = aa;
+  ref_aa.reference_simulator = true;
+  // The reference: ViSP's vpImageSimulator (the pinhole view, then the distortion remap).
+  const double t_plain = medianMs(frames, [&](int) { renderer.render(cam, cMo, ref_plain); });
+  const double t_ref_aa = medianMs(frames, [&](int) { renderer.render(cam, cMo, ref_aa); });
+  const double t_direct = medianMs(frames, [&](int) { renderer.render(cam, cMo, plain); });
   const double t_aa = medianMs(frames, [&](int) { renderer.render(cam, cMo, aa); });
   const vpImage<unsigned char> clean = renderer.render(cam, cMo, aa), noise = renderer.render(cam, cMo, noisy);
-  AprilTagDetector detector(spec, true), detector2(spec, true, 2.0);
+  AprilTagDetector detector(spec, true), detector2(spec, true, 2.0), detector2q(spec, true, 2.0, 0.8);
   const double t_det = medianMs(frames, [&](int) { detector.detect(clean); });
   const double t_det_noise = medianMs(frames, [&](int) { detector.detect(noise); });
   const double t_det2 = medianMs(frames, [&](int) { detector2.detect(clean); });
   const double t_det2_noise = medianMs(frames, [&](int) { detector2.detect(noise); });
+  const double t_det2q = medianMs(frames, [&](int) { detector2q.detect(clean); });
+  const double t_det2q_noise = medianMs(frames, [&](int) { detector2q.detect(noise); });
   std::cout << std::fixed << std::setprecision(2) << "| step (640x480, one core) | ms per frame | vs plain render |\n|---|---|---|\n"
-            << "| render, plain vpImageSimulator | " << t_plain << " | 1.00 |\n"
-            << "| render, 2x2 supersampled | " << t_aa << " | " << t_aa / t_plain << " |\n"
+            << "| render, vpImageSimulator (reference), no anti-aliasing | " << t_plain << " | 1.00 |\n"
+            << "| render, vpImageSimulator (reference), 2x2 supersampled | " << t_ref_aa << " | " << t_ref_aa / t_plain << " |\n"
+            << "| render, asv direct, no anti-aliasing | " << t_direct << " | " << t_direct / t_plain << " |\n"
+            << "| render, asv direct, 2x2 supersampled | " << t_aa << " | " << t_aa / t_plain << " |\n"
             << "| detect (decimate 1), clean | " << t_det << " | " << t_det / t_plain << " |\n"
             << "| detect (decimate 1), noise sigma 2 | " << t_det_noise << " | " << t_det_noise / t_plain << " |\n"
             << "| detect (decimate 2), clean | " << t_det2 << " | " << t_det2 / t_plain << " |\n"
-            << "| detect (decimate 2), noise sigma 2 | " << t_det2_noise << " | " << t_det2_noise / t_plain << " |\n";
+            << "| detect (decimate 2), noise sigma 2 | " << t_det2_noise << " | " << t_det2_noise / t_plain << " |\n"
+            << "| detect (decimate 2, quad_sigma 0.8), clean | " << t_det2q << " | " << t_det2q / t_plain << " |\n"
+            << "| detect (decimate 2, quad_sigma 0.8), noise sigma 2 | " << t_det2q_noise << " | " << t_det2q_noise / t_plain << " |\n";
   return 0;
 }

@@ -72,7 +72,9 @@ void SimulatedArm::step(double dt) {
 
 struct StereoCameraSim::Impl {
   Impl(const SceneSpec& s, const TargetSpec& spec)
-      : renderer(spec, s.tag_id), detector1(spec, true, s.detector_decimate), detector2(spec, true, s.detector_decimate) {}
+      : renderer(spec, s.tag_id),
+        detector1(spec, true, s.detector_decimate, s.detector_quad_sigma),
+        detector2(spec, true, s.detector_decimate, s.detector_quad_sigma) {}
   TagRenderer renderer;
   AprilTagDetector detector1, detector2;
   std::optional<Eigen::AlignedBox2d> last_box[2];  ///< where each camera saw the tag in its previous frame

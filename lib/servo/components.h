@@ -61,6 +61,7 @@ struct SceneSpec {
   Pose rMo;
   RenderOptions render;
   double detector_decimate = 2.0;
+  double detector_quad_sigma = 0.0;  ///< see AprilTagDetector (0.8 for noisy images)
 };
 
 /// Both hand-mounted cameras: render the tag at the arm's pose, detect it (the two cameras on two threads).

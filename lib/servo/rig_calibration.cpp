@@ -49,7 +49,9 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
   const Eigen::Vector3d normal_r = rMo.q.rotate(Eigen::Vector3d::UnitZ());  // out of the printed face
 
   const TagRenderer renderer(o.grid);
-  AprilTagDetector detector1(o.grid, true, 2.0), detector2(o.grid, true, 2.0);
+  // Noisy renders: segment quads on a blurred copy (corners refined on the original image).
+  const double quad_sigma = o.render.noise_sigma > 0 ? 0.8 : 0.0;
+  AprilTagDetector detector1(o.grid, true, 2.0, quad_sigma), detector2(o.grid, true, 2.0, quad_sigma);
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
 

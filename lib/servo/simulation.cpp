@@ -64,6 +64,7 @@ Scenario loadScenario(const std::string& file, bool calibrate) {
   if (root.has("supersample")) s.render.supersample = static_cast<int>(root["supersample"].number(1, 4));
   if (root.has("noise_sigma")) s.render.noise_sigma = root["noise_sigma"].number(0, 50);
   if (root.has("detector_decimate")) s.detector_decimate = root["detector_decimate"].number(1, 4);
+  if (root.has("detector_quad_sigma")) s.detector_quad_sigma = root["detector_quad_sigma"].number(0, 10);
   if (root.has("occlusion_steps")) {
     const Eigen::VectorXd w = root["occlusion_steps"].vector(2);
     if (!(w[0] >= 0 && w[1] >= w[0])) root["occlusion_steps"].fail("[start, end) with 0 <= start <= end");
@@ -117,6 +118,7 @@ SceneSpec Scenario::scene() const {
   s.rMo = rMo;
   s.render = render;
   s.detector_decimate = detector_decimate;
+  s.detector_quad_sigma = detector_quad_sigma;
   return s;
 }
 

@@ -35,6 +35,7 @@ struct Scenario {
   double converged_translation_mm = 0.5, converged_rotation_deg = 0.5;
   RenderOptions render;
   double detector_decimate = 2.0;
+  double detector_quad_sigma = 0.0;
   PbvsOptions pbvs;
   int occlusion_start = -1, occlusion_end = -1;  ///< steps [start, end) where both views are blank (target occluded)
 

@@ -53,6 +53,7 @@ struct StereoOptions {
   StereoMethod method = StereoMethod::Auto;
   /// A point is NearSingular when its conditioning falls below this (Auto then uses Lsq).
   double near_singular_threshold = 0.1;
+  bool refine = true;  ///< stereoTargetPose: refine the pose on the reprojection error in both images
 };
 
 struct StereoPoint {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // Target pose by stereo: the target's points seen by both cameras are triangulated (general
-// solution, `auto` by default) and c1Mo follows by absolute orientation (Horn 1987).
+// solution, `auto` by default), c1Mo follows by absolute orientation (Horn 1987), then (by default)
+// Levenberg-Marquardt refines it on the reprojection error in both images, the rig held fixed.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,6 +16,8 @@ struct StereoTargetPose {
   Pose c1Mo;
   double rms_m = 0.0;             ///< absolute-orientation residual
   std::size_t points_used = 0;    ///< points with a usable reconstruction
+  double initial_reprojection_rms_px = 0.0;  ///< of the absolute-orientation pose, over both images
+  double reprojection_rms_px = 0.0;          ///< after the refinement
 };
 
 /// `object` in the target frame, `pixels1` / `pixels2` the same points in each camera. Points whose

@@ -35,7 +35,8 @@ struct AprilTagDetector::Impl {
   bool shift = true;
 };
 
-AprilTagDetector::AprilTagDetector(const TargetSpec& spec, bool shift_half_pixel, double decimate) : impl_(std::make_unique<Impl>()) {
+AprilTagDetector::AprilTagDetector(const TargetSpec& spec, bool shift_half_pixel, double decimate, double quad_sigma)
+    : impl_(std::make_unique<Impl>()) {
   if (spec.kind != TargetSpec::Kind::AprilTag && spec.kind != TargetSpec::Kind::AprilGrid) {
     throw InputError("AprilTagDetector: the target is not an AprilTag or an AprilGrid");
   }
@@ -44,6 +45,8 @@ AprilTagDetector::AprilTagDetector(const TargetSpec& spec, bool shift_half_pixel
   impl_->shift = shift_half_pixel;
   impl_->detector.setAprilTagQuadDecimate(static_cast<float>(decimate));
   impl_->detector.setAprilTagNbThreads(1);
+  if (!(quad_sigma >= 0.0 && quad_sigma <= 10.0)) throw InputError("AprilTagDetector: quad_sigma must be 0..10 px");
+  impl_->detector.setAprilTagQuadSigma(static_cast<float>(quad_sigma));
 }
 
 AprilTagDetector::~AprilTagDetector() = default;

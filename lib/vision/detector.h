@@ -30,7 +30,10 @@ bool detectChessboard(const vpImage<unsigned char>& image, const TargetSpec& spe
 /// onto the edge, several px off (measured up to 7 px).
 class AprilTagDetector {
  public:
-  AprilTagDetector(const TargetSpec& spec, bool shift_half_pixel = true, double decimate = 1.0);
+  /// quad_sigma: Gaussian blur (px) of the image the quads are segmented in (corners are still
+  /// refined on the original). 0.8 makes noisy images several times faster (measured at sigma 2
+  /// gray levels, 640x480, decimate 2: 8.9 -> 2.2 ms) and clean ones slower (0.55 -> 1.3 ms).
+  AprilTagDetector(const TargetSpec& spec, bool shift_half_pixel = true, double decimate = 1.0, double quad_sigma = 0.0);
   ~AprilTagDetector();
   AprilTagDetector(const AprilTagDetector&) = delete;
   AprilTagDetector& operator=(const AprilTagDetector&) = delete;

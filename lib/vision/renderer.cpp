@@ -156,7 +156,37 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
   const double off = 0.5 * (s - 1);
   const int rw = visible ? x1 - x0 : 0, rh = visible ? y1 - y0 : 0;
   vpImage<unsigned char> hi_d(static_cast<unsigned>(rh * s), static_cast<unsigned>(rw * s));
-  if (visible) {
+  if (visible && !o.reference_simulator) {
+    // Direct: each high-res output pixel's ray (undistorted exactly) meets the target plane through
+    // the inverse of the plane's homography H = [r1 r2 t]; the texture is sampled bilinearly there.
+    const Eigen::Matrix3d R = cMo.rotation();
+    Eigen::Matrix3d Hm;
+    Hm << R.col(0), R.col(1), cMo.t;
+    const Eigen::Matrix3d Hinv = Hm.inverse();
+    const int tw = static_cast<int>(impl_->texture.getWidth()), th = static_cast<int>(impl_->texture.getHeight());
+    const double x_left = impl_->X[0][0], y_top = impl_->X[0][1];
+    const double pitch = (impl_->X[1][0] - impl_->X[0][0]) / (tw - 1);  // metres per texture pixel
+    const unsigned char* tex = impl_->texture.bitmap;
+    for (int V = 0; V < rh * s; ++V) {
+      unsigned char* row = hi_d[V];
+      for (int U = 0; U < rw * s; ++U) {
+        const Eigen::Vector2d xi((U + x0 * s - off) / s - camera.u0(), (V + y0 * s - off) / s - camera.v0());
+        const Eigen::Vector2d xu = distorted ? camera.undistortCentered(xi) : xi;
+        const Eigen::Vector3d w = Hinv * Eigen::Vector3d(xu.x() / camera.fx(), xu.y() / camera.fy(), 1.0);
+        row[U] = o.background;
+        if (!(w.z() > 0)) continue;  // the plane behind the camera along this ray
+        const double j = (w.x() / w.z() - x_left) / pitch, i = (y_top - w.y() / w.z()) / pitch;
+        if (!(j >= -0.5 && j <= tw - 0.5 && i >= -0.5 && i <= th - 0.5)) continue;
+        const double jc = std::clamp(j, 0.0, tw - 1.0), ic = std::clamp(i, 0.0, th - 1.0);
+        const int j0 = std::min(static_cast<int>(jc), tw - 2), i0 = std::min(static_cast<int>(ic), th - 2);
+        const double a = jc - j0, b = ic - i0;
+        const unsigned char* t0 = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
+        const double val = (1 - a) * (1 - b) * t0[0] + a * (1 - b) * t0[1] + (1 - a) * b * t0[tw] + a * b * t0[tw + 1];
+        row[U] = static_cast<unsigned char>(val + 0.5);  // val in [0, 255]
+      }
+    }
+  } else if (visible) {
+    // Reference: vpImageSimulator renders the pinhole view on a canvas, then the distortion remap.
     // Canvas: the undistorted box, 2 px of margin; canvas index C has low-res centred coordinate (C - off) / s + c0.
     const double cu0 = std::floor(box_u.min().x()) - 2, cv0 = std::floor(box_u.min().y()) - 2;
     const int cw = static_cast<int>(std::ceil(box_u.max().x()) + 2 - cu0), ch = static_cast<int>(std::ceil(box_u.max().y()) + 2 - cv0);

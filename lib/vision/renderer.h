@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // Renders an AprilTag 36h11 (bitmap from libapriltag's family, with its white border) seen by a
-// CameraModel at cMo, through vpImageSimulator: supersampled anti-aliasing (render at s x s and
+// CameraModel at cMo - directly (ray / plane homography and a bilinear texture lookup per pixel)
+// or, as the reference, through vpImageSimulator - with supersampled anti-aliasing (render at s x s and
 // area-average), the paper's radial distortion k (remap of the pinhole render), exposure, Gaussian
 // blur and noise. Seeded and deterministic. The tag frame is ViSP's (getTagsPoints3D): the black
 // square's corners at (+-size/2, +-size/2, 0), z out of the printed face (a camera sees the tag
@@ -24,6 +25,10 @@ struct RenderOptions {
   double exposure = 1.0;            ///< multiplies the gray levels (saturated at 255)
   unsigned char background = 128;   ///< gray level around the tag
   std::uint64_t seed = 1;
+  /// false (default): each pixel's ray meets the target plane directly (homography, bilinear
+  /// texture lookup, the distortion exact per pixel); true: vpImageSimulator renders the pinhole
+  /// view and it is remapped - the reference the direct path is tested against.
+  bool reference_simulator = false;
 };
 
 class TagRenderer {

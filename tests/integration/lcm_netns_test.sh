@@ -22,6 +22,13 @@ trap cleanup EXIT
 trap 'exit 143' TERM
 trap 'exit 130' INT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# Waits (up to 60 s) until every given stderr file of `asv node` says "ready".
+wait_ready() {
+  for f in "$@"; do
+    for _ in $(seq 600); do grep -q ': ready' "$f" 2>/dev/null && break; sleep 0.1; done
+    grep -q ': ready' "$f" || fail "node not ready after 60 s: $(cat "$f")"
+  done
+}
 newns() {
   local ns="asvt$$_$1"
   ip netns add "$ns"
@@ -60,9 +67,10 @@ if [[ " $parts " == *" replay "* ]]; then
   rm -f "$work/replay.lcmlog"
   ip netns exec "$ns" lcm-logger --lcm-url="$url" --quiet "$work/replay.lcmlog" &
   logger=$!; pids+=("$logger")
-  ip netns exec "$ns" "$asv" node estimator --lcm-url "$url" --config "$config" --json > "$work/estimator.json" &
+  ip netns exec "$ns" "$asv" node estimator --lcm-url "$url" --config "$config" --json > "$work/estimator.json" 2> "$work/estimator.err" &
   est=$!; pids+=("$est")
-  sleep 0.5
+  wait_ready "$work/estimator.err"
+  sleep 0.2
   ip netns exec "$ns" lcm-logplayer --lcm-url="$url" --regexp='ASV_FEATURES_C.' --speed=1 "$work/run.lcmlog"
   sleep 0.5
   kill -TERM "$est"; wait "$est" || fail "estimator exit code"
@@ -94,12 +102,13 @@ if [[ " $parts " == *" kill "* ]]; then
   echo_pid=$!; pids+=("$echo_pid")
   node_pids=()
   for kind in robot cameras estimator controller; do
-    ip netns exec "$ns" "$asv" node "$kind" --lcm-url "$url" --config "$config" 2>/dev/null &
+    ip netns exec "$ns" "$asv" node "$kind" --lcm-url "$url" --config "$config" 2> "$work/$kind.err" &
     node_pids+=("$!"); pids+=("$!")
   done
   controller=${node_pids[3]}
+  wait_ready "$work/robot.err" "$work/cameras.err" "$work/estimator.err" "$work/controller.err"
   # Kill the controller while the arm moves (the servo takes ~3 s from the default start).
-  for _ in $(seq 100); do
+  for _ in $(seq 200); do
     sleep 0.05
     if tail -n 1 "$work/states.jsonl" 2>/dev/null | grep -q '"stopped":0'; then break; fi
   done

@@ -233,6 +233,56 @@ TEST(AprilGrid, RenderedGridIsDetectedTagByTagAtTheRightCorners) {
   }
 }
 
+TEST(Renderer, DirectRenderMatchesVispImageSimulator) {
+  // The direct ray/plane renderer against the reference path (vpImageSimulator + distortion remap):
+  // same image up to interpolation, same detected corners within a few hundredths of a pixel.
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 3);
+  AprilTagDetector detector(spec, true);
+  std::mt19937_64 rng(77);
+  for (const CameraModel& cam : {CameraModel(800, 1.02, 640, 512, 2e-8, 1280, 1024), CameraModel(1000, 0.98, 640, 512, -1e-8, 1280, 1024)}) {
+    for (int k = 0; k < 4; ++k) {
+      const Pose cMo = randomTagPose(rng, 0.45);
+      RenderOptions direct, reference;
+      reference.reference_simulator = true;
+      const vpImage<unsigned char> a = renderer.render(cam, cMo, direct), b = renderer.render(cam, cMo, reference);
+      double diff = 0;
+      for (unsigned i = 0; i < a.getSize(); ++i) diff += std::abs(int(a.bitmap[i]) - int(b.bitmap[i]));
+      EXPECT_LT(diff / a.getSize(), 0.2);  // gray levels per pixel, over the whole image
+      const auto da = detector.detect(a), db = detector.detect(b);
+      ASSERT_EQ(da.size(), 1u);
+      ASSERT_EQ(db.size(), 1u);
+      for (int c = 0; c < 4; ++c) EXPECT_LT((da[0].corners[c] - db[0].corners[c]).norm(), 0.05) << c;
+    }
+  }
+}
+
+TEST(Detector, QuadSigmaKeepsCornersOnNoisyImages) {
+  // Segmenting on a blurred copy (quad_sigma 0.8) must not cost corner accuracy: corners are refined
+  // on the original image. Noise of 2 gray levels, decimate 2, against the true projection.
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 5);
+  AprilTagDetector blurred(spec, true, 2.0, 0.8);
+  const CameraModel cam(600, 1.0, 319.5, 239.5, 0.0, 640, 480);
+  std::mt19937_64 rng(8);
+  double sq = 0;
+  int n = 0;
+  for (int k = 0; k < 10; ++k) {
+    const Pose cMo = randomTagPose(rng, 0.5);
+    RenderOptions o;
+    o.noise_sigma = 2.0;
+    o.seed = static_cast<std::uint64_t>(k);
+    const auto found = blurred.detect(renderer.render(cam, cMo, o));
+    ASSERT_EQ(found.size(), 1u) << k;
+    std::vector<Eigen::Vector2d> truth;
+    for (const auto& P : renderer.corners()) truth.push_back(cam.project(cMo.act(P)));
+    sq += std::pow(cornerRms(found[0].corners, truth), 2);
+    ++n;
+  }
+  EXPECT_LT(std::sqrt(sq / n), 0.2);
+  EXPECT_THROW(AprilTagDetector(spec, true, 2.0, -1.0), InputError);
+}
+
 TEST(Renderer, SeededNoiseIsDeterministic) {
   const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
   const TagRenderer renderer(spec, 0);
