@@ -25,7 +25,9 @@ void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app = root.add_subcommand("poses", "Find the target in each image and write ViSP pose_cPo_%d.yaml files for asv handeye");
   state->app->add_option("--images", opt->images, "Images with one %d index, e.g. 'DIR/franka_image-%d.png'")->required();
   state->app->add_option("--camera", opt->camera, "ViSP camera XML (kud/kdu distortion honoured)")->required();
-  state->app->add_option("--target", opt->target, "chessboard:COLSxROWS:SQUARE_M | apriltag:36h11:SIZE_M")->required();
+  state->app->add_option("--target", opt->target,
+                         "chessboard:COLSxROWS:SQUARE_M | apriltag:36h11:SIZE_M | aprilgrid:COLSxROWS:TAG_M:SPACING | aprilgrid:KALIBR.yaml")
+      ->required();
   state->app->add_option("--output-dir", opt->output_dir, "Where pose_cPo_%d.yaml go (same index as the image)")->required();
   state->app->add_flag("--visp-compatible", opt->visp_compatible,
                        "AprilTag: ViSP's corners and vpDetectorAprilTag::getPose (reproduces ViSP's tutorials)");

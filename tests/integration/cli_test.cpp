@@ -10,7 +10,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <visp3/io/vpImageIo.h>
+
+#include "calibration/dataset_io.h"
+#include "camera/camera_io.h"
 #include "paper/reference_setup.h"
+#include "vision/renderer.h"
+#include "vision/target.h"
 #include "stereo/general_solution.h"
 #include "support/process.h"
 #include "support/test_util.h"
@@ -245,6 +251,53 @@ TEST(Cli, PosesThenHandEyeOnTheRealEyeInHandRecording) {
   const CommandResult mm = run("poses --images '" + d + "franka_image-%d.png' --camera " + d +
                                "franka_camera.xml --target chessboard:9x6:23.6 --output-dir " + out + " --json");
   EXPECT_EQ(mm.code, 2);
+}
+
+TEST(Cli, PosesFindsAnAprilGridFromKalibrsYaml) {
+  // Rendered views of a Kalibr-described AprilGrid, written as PNG with a ViSP camera XML: the
+  // poses asv writes are the rendering poses.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "asv_cli_grid";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "grid.yaml") << "target_type: 'aprilgrid'\ntagCols: 5\ntagRows: 4\ntagSize: 0.03\ntagSpacing: 0.3\n";
+  const asv::TargetSpec spec = asv::parseTargetSpec("aprilgrid:" + (dir / "grid.yaml").string());
+  const asv::CameraModel cam(700, 1.0, 320, 240, 0.0, 640, 480);
+  asv::writeVispCameraXml((dir / "camera.xml").string(), cam);
+  const asv::TagRenderer renderer(spec);
+  std::vector<asv::Pose> truth;
+  for (int i = 1; i <= 3; ++i) {
+    const asv::Pose cMo = asv::Pose(asv::Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI) *
+                                        asv::Quaternion::fromAxisAngle(Eigen::Vector3d(1, i, 0), 0.15 * i),
+                                    Eigen::Vector3d(0.0, 0.0, 0.45)) *
+                          asv::Pose(asv::Quaternion(), -asv::aprilGridCentre(spec));
+    truth.push_back(cMo);
+    vpImageIo::write(renderer.render(cam, cMo), (dir / ("img-" + std::to_string(i) + ".png")).string());
+  }
+  const CommandResult p = run("poses --images '" + (dir / "img-%d.png").string() + "' --camera " + (dir / "camera.xml").string() +
+                              " --target aprilgrid:" + (dir / "grid.yaml").string() + " --output-dir " + (dir / "out").string() + " --json");
+  ASSERT_EQ(p.code, 0) << p.out;
+  ASSERT_EQ(json(p)["poses"].size(), 3u);
+  for (int i = 1; i <= 3; ++i) {
+    const asv::Pose got = asv::readVispPoseYaml((dir / "out" / ("pose_cPo_" + std::to_string(i) + ".yaml")).string());
+    const asv::PoseDistance e = asv::distance(got, truth[static_cast<std::size_t>(i - 1)]);
+    EXPECT_LT(e.translation_m, 1e-3) << i;
+    EXPECT_LT(e.rotation_rad, 0.2 * M_PI / 180) << i;
+  }
+}
+
+TEST(Cli, CalibrateSimJsonLayoutAndAccuracy) {
+  const CommandResult r = run("calibrate-sim --views 8 --json --config " + asv::test::sourcePath("config/scenario/default.yaml"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  for (const char* k : {"eMc1", "eMc2", "c2Mc1"}) {
+    expectPoseLayout(j[k]);
+    EXPECT_LT(j["error"][k]["rotation_deg"].get<double>(), 0.05) << k;
+    EXPECT_LT(j["error"][k]["translation_mm"].get<double>(), 0.5) << k;
+  }
+  EXPECT_EQ(j["views_used"].get<int>(), 8);
+  EXPECT_EQ(run("calibrate-sim --views 2 --json").code, 2);
+  EXPECT_EQ(run("calibrate-sim --target apriltag:36h11:0.1 --json").code, 2);
 }
 
 TEST(Cli, SimWritesItsReport) {
