@@ -40,9 +40,11 @@ echo "== unit tests under ASan + UBSan" >&2
 status=0
 for room in geometry robot camera stereo paper calibration vision servo messaging; do
   t="$build/tests/unit/${room}_test"
-  # The 20-start servo sweep is the one long test (100 s plain, ~5 min here): its single-start
-  # siblings cover the same code under the sanitizers.
-  if ! (cd "$build" && "$t" --gtest_brief=1 --gtest_filter='-ServoSimulation.TwentySeededStartsConvergeWithinLimits' >&2); then
+  # Whole servo runs repeat the same code: under the sanitizers one run with the default scenario
+  # and the occlusion run cover it; the 20-start sweep, the wrong-hand-eye pair and the perfect
+  # calibration run are left to the plain build (each takes minutes here).
+  if ! (cd "$build" && "$t" --gtest_brief=1 \
+        --gtest_filter='-ServoSimulation.TwentySeededStartsConvergeWithinLimits:ServoSimulation.WrongHandEyeRotationShowsInTheTrueError:ServoSimulation.PerfectCalibrationReachesTheTrueGoal' >&2); then
     echo "FAILED under sanitizers: $(basename "$t")" >&2
     status=1
   fi

@@ -545,7 +545,9 @@ TEST(MessagingNodes, FuzzingEveryChannelLeavesTheNodesServoingWithoutLeaks) {
         frames_fuzz = cam.frames();
         commands_fuzz = ctl.counters().published;
       }
-      if (fuzz_end && now - fuzz_end > 3000000) {
+      // The clean phase lasts until 20 more frames were captured (its length in seconds depends on
+      // the machine and on sanitizers), at most 60 s.
+      if (fuzz_end && (cam.frames() - frames_fuzz >= 20 || now - fuzz_end > 60000000)) {
         poses_end = est.poses();
         frames_end = cam.frames();
         commands_end = ctl.counters().published;
@@ -563,7 +565,7 @@ TEST(MessagingNodes, FuzzingEveryChannelLeavesTheNodesServoingWithoutLeaks) {
     std::int64_t fuzz_end = 0, poses_fuzz = 0, frames_fuzz = 0, commands_fuzz = 0, poses_end = 0, frames_end = 0, commands_end = 0,
                  states_end = 0;
   } watch(lcm, ch, fuzzer, cameras, estimator, controller, robot, stop);
-  ASSERT_TRUE(spin(lcm, {&robot, &cameras, &estimator, &controller, &fuzzer, &watch}, stop, t0 + 60'000'000));
+  ASSERT_TRUE(spin(lcm, {&robot, &cameras, &estimator, &controller, &fuzzer, &watch}, stop, t0 + 300'000'000));
   ASSERT_EQ(fuzzer.sent, Fuzzer::kPerType);
   const double fuzz_s = static_cast<double>(watch.fuzz_end - t0) * 1e-6;
   // Valid messages went on being processed while the fuzzer ran, and after it: frames paired into
@@ -574,11 +576,12 @@ TEST(MessagingNodes, FuzzingEveryChannelLeavesTheNodesServoingWithoutLeaks) {
   EXPECT_GT(watch.frames_fuzz, 15) << "fuzzing for " << fuzz_s << " s";
   EXPECT_GT(static_cast<double>(watch.poses_fuzz), 0.5 * static_cast<double>(watch.frames_fuzz));
   EXPECT_GT(watch.commands_fuzz, watch.poses_fuzz);
-  EXPECT_GT(watch.frames_end - watch.frames_fuzz, 15);
+  EXPECT_GE(watch.frames_end - watch.frames_fuzz, 20);
   EXPECT_GE(watch.poses_end - watch.poses_fuzz, watch.frames_end - watch.frames_fuzz - 2);
   EXPECT_GT(watch.commands_end - watch.commands_fuzz, 2 * (watch.poses_end - watch.poses_fuzz) - 10);
-  // One thread runs all five nodes here, the renders included: the robot gets a fraction of its rate.
-  EXPECT_GT(static_cast<double>(watch.states_end), 0.2 * 500 * (fuzz_s + 3));
+  // The robot kept publishing its state (one thread runs all five nodes here, the renders included,
+  // so its rate is a fraction of 500 Hz): at least a few states per camera frame.
+  EXPECT_GT(watch.states_end, 3 * watch.frames_end);
   for (const Node* n : std::vector<const Node*>{&robot, &cameras, &estimator, &controller}) {
     const NodeCounters& k = n->counters();
     EXPECT_GT(k.decode_errors, 100) << n->name();  // the garbage was seen, counted and dropped
