@@ -29,20 +29,20 @@ wait_ready() {
     grep -q ': ready' "$f" || fail "node not ready after 60 s: $(cat "$f")"
   done
 }
+# Creates namespace asvt<pid>_<suffix> into $ns (not in a subshell: the cleanup list must see it).
 newns() {
-  local ns="asvt$$_$1"
+  ns="asvt$$_$1"
   ip netns add "$ns"
   namespaces+=("$ns")
   ip -n "$ns" link set lo up
   ip -n "$ns" route add 224.0.0.0/4 dev lo
   ip netns exec "$ns" sysctl -q -w net.core.rmem_max=8388608 >/dev/null 2>&1 || true
-  echo "$ns"
 }
 command -v ip >/dev/null || fail "iproute2 missing"
 [ "$(id -u)" -eq 0 ] || fail "needs root for ip netns"
 
 if [[ " $parts " == *" launch "* || " $parts " == *" replay "* ]]; then
-  ns=$(newns a)
+  newns a
   rm -f "$work/run.lcmlog"
   ip netns exec "$ns" lcm-logger --lcm-url="$url" --quiet "$work/run.lcmlog" &
   logger=$!
@@ -63,7 +63,7 @@ if [[ " $parts " == *" launch "* || " $parts " == *" replay "* ]]; then
 fi
 
 if [[ " $parts " == *" replay "* ]]; then
-  ns=$(newns r)
+  newns r
   rm -f "$work/replay.lcmlog"
   ip netns exec "$ns" lcm-logger --lcm-url="$url" --quiet "$work/replay.lcmlog" &
   logger=$!; pids+=("$logger")
@@ -97,7 +97,7 @@ PY
 fi
 
 if [[ " $parts " == *" kill "* ]]; then
-  ns=$(newns k)
+  newns k
   ip netns exec "$ns" "$asv" echo ASV_JOINT_STATE --lcm-url "$url" > "$work/states.jsonl" &
   echo_pid=$!; pids+=("$echo_pid")
   node_pids=()
@@ -136,4 +136,8 @@ if dt_ms > 105:
 print(f"kill: robot stopped {dt_ms:.1f} ms after kill -9 of the controller")
 PY
 fi
+# The namespaces must be gone once the test is (the trap does the same on failure and signals).
+cleanup
+trap - EXIT
+if ip netns list | grep -q "asvt$$_"; then fail "namespaces left behind: $(ip netns list | grep "asvt$$_" | tr '\n' ' ')"; fi
 echo "lcm_netns_test: ok ($parts)"
