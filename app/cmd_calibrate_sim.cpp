@@ -50,7 +50,8 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
   state->app->add_option("--output-rig", opt->rig_out, "Write the calibrated rig (lib/stereo's rig file, eMc1/eMc2 beside)");
   state->app->add_flag("--json", state->json, "Print the result as JSON");
   state->run = [state, opt]() {
-    const Scenario sc = loadScenario(opt->config);
+    // Only the truth is needed: the scenario's own calibration block (if any) is not run.
+    const Scenario sc = loadScenario(opt->config, false);
     RigCalibrationOptions o;
     o.grid = parseTargetSpec(opt->grid);
     if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("--target '" + opt->grid + "': an AprilGrid (aprilgrid:...)");

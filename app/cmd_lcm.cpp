@@ -49,13 +49,7 @@ std::vector<double> arr(const A& a, int n) {
 // One of our messages as JSON, recognised by its type hash; {"error": ...} when it is malformed.
 nlohmann::json messageJson(const void* data, long size) {
   std::string why;
-  const auto hashOf = [&]() -> std::int64_t {
-    if (size < 8) return 0;
-    std::uint64_t h = 0;
-    for (int i = 0; i < 8; ++i) h = (h << 8) | static_cast<const std::uint8_t*>(data)[i];
-    return static_cast<std::int64_t>(h);
-  };
-  const std::int64_t hash = hashOf();
+  const std::int64_t hash = msg::typeHash(data, size);
   const auto fail = [&](const char* type) { return nlohmann::json{{"type", type}, {"error", why}, {"bytes", size}}; };
   if (hash == asv::joint_state_t::getHash()) {
     asv::joint_state_t m;

@@ -107,6 +107,17 @@ JointState checkedState(const asv::joint_state_t& m, const ScrewChain& robot) {
 }
 }  // namespace
 
+void Node::followJointState(const ScrewChain& robot, std::optional<Eigen::VectorXd>& q) {
+  subscribe<asv::joint_state_t>(ch_.joint_state, [this, &robot, &q, states = SeqFilter()](const asv::joint_state_t& m, std::int64_t) mutable {
+    const JointState s = checkedState(m, robot);
+    if (!states.accept(s.seq)) {
+      ++counters_.stale;
+      return;
+    }
+    q = s.q;
+  }, 1000);
+}
+
 // ---- robot -----------------------------------------------------------------------------------
 
 RobotNode::RobotNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, double rate_hz, double watchdog_s)
@@ -157,14 +168,7 @@ std::int64_t RobotNode::tick(std::int64_t now) {
 CamerasNode::CamerasNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, bool images)
     : Node(lcm, std::move(ch)), sc_(scenario), cameras_(sc_.scene()), images_(images) {
   period_us_ = static_cast<std::int64_t>(std::llround(sc_.dt_s * 1e6));
-  subscribe<asv::joint_state_t>(ch_.joint_state, [this](const asv::joint_state_t& m, std::int64_t) {
-    const JointState s = checkedState(m, sc_.robot);
-    if (!states_.accept(s.seq)) {
-      ++counters_.stale;
-      return;
-    }
-    q_ = s.q;
-  }, 1000);
+  followJointState(sc_.robot, q_);
 }
 
 std::int64_t CamerasNode::tick(std::int64_t now) {
@@ -238,14 +242,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
       sc_(scenario),
       controller_(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.converged_translation_mm, sc_.converged_rotation_deg) {
   period_us_ = static_cast<std::int64_t>(std::llround(sc_.dt_s * 1e6));
-  subscribe<asv::joint_state_t>(ch_.joint_state, [this](const asv::joint_state_t& m, std::int64_t) {
-    const JointState s = checkedState(m, sc_.robot);
-    if (!states_.accept(s.seq)) {
-      ++counters_.stale;
-      return;
-    }
-    q_ = s.q;
-  }, 1000);
+  followJointState(sc_.robot, q_);
   subscribe<asv::pose_t>(ch_.target_pose, [this](const asv::pose_t& m, std::int64_t) {
     PoseMessage p = fromMessage(m);
     if (p.parent != "c1" || p.child != "o") {

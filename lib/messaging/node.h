@@ -98,6 +98,10 @@ class Node {
     if (queue_capacity > 0) sub->subscription->setQueueCapacity(queue_capacity);
     subscriptions_.push_back(std::move(sub));
   }
+  /// Keeps `q` at the newest joint state of `robot` on the joint_state channel (checked against its
+  /// joint count and position limits; stale seq dropped and counted).
+  void followJointState(const ScrewChain& robot, std::optional<Eigen::VectorXd>& q);
+
   template <class T>
   void publish(const std::string& channel, const T& m) {
     if (lcm_.publish(channel, &m) == 0) ++counters_.published;
@@ -153,7 +157,6 @@ class CamerasNode : public Node {
   Scenario sc_;
   StereoCameraSim cameras_;
   bool images_;
-  SeqFilter states_;
   std::int64_t period_us_, next_frame_ = 0, seq_ = 0, late_ = 0;
   std::optional<Eigen::VectorXd> q_;
 };
@@ -197,7 +200,7 @@ class ControllerNode : public Node {
   std::int64_t period_us_;
   std::optional<Eigen::VectorXd> q_;
   std::optional<PoseMessage> pending_;
-  SeqFilter states_, poses_;
+  SeqFilter poses_;
   std::int64_t last_action_ = 0, seq_ = 0, stale_poses_ = 0;
   bool converged_ = false;
 };

@@ -39,6 +39,14 @@ long walkStruct(const StructSchema& schema, const std::uint8_t* buf, long len, s
 template <class T>
 const StructSchema& schemaOf();
 
+/// The type hash an LCM buffer starts with (8 bytes, big-endian); 0 for a buffer shorter than that.
+inline std::int64_t typeHash(const void* data, long size) {
+  if (!data || size < 8) return 0;
+  std::uint64_t hash = 0;
+  for (int i = 0; i < 8; ++i) hash = (hash << 8) | static_cast<const std::uint8_t*>(data)[i];
+  return static_cast<std::int64_t>(hash);
+}
+
 /// Validates and decodes `size` bytes into `out`. Never throws; false with `why` on any defect.
 template <class T>
 bool safeDecode(const void* data, long size, T& out, std::string& why) {
@@ -47,9 +55,7 @@ bool safeDecode(const void* data, long size, T& out, std::string& why) {
     why = std::string(schemaOf<T>().name) + ": " + std::to_string(size) + " bytes, shorter than the type hash";
     return false;
   }
-  std::uint64_t hash = 0;
-  for (int i = 0; i < 8; ++i) hash = (hash << 8) | b[i];
-  if (static_cast<std::int64_t>(hash) != T::getHash()) {
+  if (typeHash(data, size) != T::getHash()) {
     why = std::string(schemaOf<T>().name) + ": wrong type hash (another type on this channel?)";
     return false;
   }

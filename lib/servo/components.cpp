@@ -151,7 +151,7 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t fr
 
 StereoPoseEstimator::StereoPoseEstimator(const CameraModel& camera1, const CameraModel& camera2, const Pose& eMc1, const Pose& eMc2,
                                          int tag_id, double tag_size_m)
-    : camera1_(camera1), camera2_(camera2), eMc1_(eMc1), eMc2_(eMc2), tag_id_(tag_id) {
+    : camera1_(camera1), camera2_(camera2), eMc1_(eMc1), eMc2_(eMc2), rig_(camera1, camera2, eMc2.inverse() * eMc1), tag_id_(tag_id) {
   if (!(tag_size_m > 0) || !std::isfinite(tag_size_m)) throw InputError("estimator: tag size must be a positive length in m");
   const double s = 0.5 * tag_size_m;  // ViSP's getTagsPoints3D order, as the detector reports corners
   object_ = {{-s, -s, 0}, {s, -s, 0}, {s, s, 0}, {-s, s, 0}};
@@ -170,8 +170,7 @@ TargetEstimate StereoPoseEstimator::estimate(const CameraFeatures* f1, const Cam
   TargetEstimate out;
   try {
     if (d1 && d2) {
-      const StereoRig rig(camera1_, camera2_, eMc2_.inverse() * eMc1_);
-      out.c1Mo = stereoTargetPose(rig, object_, d1->corners, d2->corners).c1Mo;
+      out.c1Mo = stereoTargetPose(rig_, object_, d1->corners, d2->corners).c1Mo;
       out.cameras = 2;
     } else if (d1) {
       out.c1Mo = estimateTargetPose(object_, d1->corners, camera1_.toVisp()).cMo;

@@ -15,6 +15,7 @@
 #include "camera/camera_model.h"
 #include "robot/screw_chain.h"
 #include "servo/pbvs.h"
+#include "stereo/general_solution.h"
 #include "vision/detector.h"
 #include "vision/renderer.h"
 
@@ -107,6 +108,7 @@ class StereoPoseEstimator {
  private:
   CameraModel camera1_, camera2_;
   Pose eMc1_, eMc2_;
+  StereoRig rig_;  ///< camera1_, camera2_ and c2Mc1 = eMc2^-1 eMc1
   int tag_id_;
   std::vector<Eigen::Vector3d> object_;
 };

@@ -94,19 +94,9 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
       const Pose cMo_true = (rMe * eMc).inverse() * rMo;
       const vpImage<unsigned char> I = renderer.render(cam, cMo_true, ro);
       std::vector<Eigen::Vector3d> object;
-      std::vector<Eigen::Vector2d> normalised, pixels;
-      int tags = 0;
-      for (const TagDetection& d : det.detect(I)) {
-        const std::vector<Eigen::Vector3d> corners = aprilGridTagCorners(o.grid, d.id);
-        if (corners.empty() || d.corners.size() != 4) continue;
-        ++tags;
-        for (int c = 0; c < 4; ++c) {
-          object.push_back(corners[static_cast<std::size_t>(c)]);
-          pixels.push_back(d.corners[static_cast<std::size_t>(c)]);
-          normalised.push_back(cam.undistortToNormalized(pixels.back()));
-        }
-      }
-      if (tags < 4) return;
+      std::vector<Eigen::Vector2d> pixels, normalised;
+      if (aprilGridCorrespondences(o.grid, det.detect(I), object, pixels) < 4) return;
+      for (const Eigen::Vector2d& p : pixels) normalised.push_back(cam.undistortToNormalized(p));
       // vpPose in normalised coordinates (a unit pinhole): the paper's distortion model is exact here.
       const TargetPose tp = estimateTargetPose(object, normalised, vpCameraParameters(1.0, 1.0, 0.0, 0.0));
       cMo[k] = tp.cMo;

@@ -95,6 +95,19 @@ std::vector<TagDetection> AprilTagDetector::detect(const vpImage<unsigned char>&
   return out;
 }
 
+int aprilGridCorrespondences(const TargetSpec& grid, const std::vector<TagDetection>& detections, std::vector<Eigen::Vector3d>& object,
+                             std::vector<Eigen::Vector2d>& pixels) {
+  int tags = 0;
+  for (const TagDetection& d : detections) {
+    const std::vector<Eigen::Vector3d> corners = aprilGridTagCorners(grid, d.id);
+    if (corners.empty() || d.corners.size() != 4) continue;
+    object.insert(object.end(), corners.begin(), corners.end());
+    pixels.insert(pixels.end(), d.corners.begin(), d.corners.end());
+    ++tags;
+  }
+  return tags;
+}
+
 std::vector<TagDetection> detectAprilTags(const vpImage<unsigned char>& image, const TargetSpec& spec, bool shift_half_pixel) {
   AprilTagDetector detector(spec, shift_half_pixel);
   return detector.detect(image);

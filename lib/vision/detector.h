@@ -47,6 +47,12 @@ class AprilTagDetector {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The AprilGrid tags among `detections`: each one's four corners on the grid (`object`, see
+/// aprilGridTagCorners) and in the image (`pixels`), appended in ViSP's corner order. Detections
+/// outside the grid are skipped. Returns the number of grid tags found.
+int aprilGridCorrespondences(const TargetSpec& grid, const std::vector<TagDetection>& detections, std::vector<Eigen::Vector3d>& object,
+                             std::vector<Eigen::Vector2d>& pixels);
+
 /// One-off detection with a temporary AprilTagDetector.
 std::vector<TagDetection> detectAprilTags(const vpImage<unsigned char>& image, const TargetSpec& spec, bool shift_half_pixel);
 

@@ -121,13 +121,7 @@ std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image
     // Every grid tag seen: its four corners at their place on the grid (at least 2 tags).
     std::vector<Eigen::Vector3d> object;
     std::vector<Eigen::Vector2d> pixels;
-    for (const TagDetection& d : tags) {
-      const std::vector<Eigen::Vector3d> corners = aprilGridTagCorners(spec, d.id);
-      if (corners.empty() || d.corners.size() != 4) continue;
-      object.insert(object.end(), corners.begin(), corners.end());
-      pixels.insert(pixels.end(), d.corners.begin(), d.corners.end());
-    }
-    if (object.size() < 8) return std::nullopt;
+    if (aprilGridCorrespondences(spec, tags, object, pixels) < 2) return std::nullopt;
     return estimateTargetPose(object, pixels, cam);
   }
   if (tags.empty()) return std::nullopt;
