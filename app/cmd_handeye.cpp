@@ -64,8 +64,9 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--method", opt->method, "paper (eq 14-17) | robust (quaternion null vector) | refined (absolute chain)")
       ->check(CLI::IsMember({"paper", "robust", "refined"}))
       ->capture_default_str();
-  state->app->add_option("--noise-model", opt->noise_model, "refined: auto (maximum likelihood) | isotropic")
-      ->check(CLI::IsMember({"auto", "isotropic"}))
+  state->app->add_option("--noise-model", opt->noise_model,
+                         "refined: auto (maximum likelihood) | isotropic | rotation-first (the smallest ViSP rotation residual, then translation)")
+      ->check(CLI::IsMember({"auto", "isotropic", "rotation-first"}))
       ->capture_default_str();
   state->app->add_option("--rotation-noise-deg", opt->rotation_noise_deg, "refined: known rotation noise (default: estimated)");
   state->app->add_option("--translation-noise-mm", opt->translation_noise_mm, "refined: known translation noise (default: estimated)");
@@ -76,7 +77,7 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     const PosePairs pairs = loadPairs(opt->in, state->json);
     HandEyeOptions o;
     o.method = parseHandEyeMethod(opt->method);
-    o.noise_model = opt->noise_model == "isotropic" ? HandEyeNoiseModel::Isotropic : HandEyeNoiseModel::Auto;
+    o.noise_model = parseHandEyeNoiseModel(opt->noise_model);
     o.all_pairs = !opt->consecutive;
     if ((opt->rotation_noise_deg > 0) != (opt->translation_noise_mm > 0)) {
       throw InputError("--rotation-noise-deg and --translation-noise-mm go together (both > 0)");

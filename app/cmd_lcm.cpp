@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // asv node | launch | echo: the servo loop as separate LCM processes, and a decoder for our messages.
+#include <sched.h>
 #include <signal.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -34,6 +37,34 @@ std::unique_ptr<lcm::LCM> openLcm(const std::string& url) {
   auto lcm = std::make_unique<lcm::LCM>(msg::receiveUrl(url));
   if (!lcm->good()) throw InputError("--lcm-url '" + url + "': LCM cannot open it");
   return lcm;
+}
+
+/// SCHED_FIFO at `priority` (1..99) for this process and the threads it starts later, its memory
+/// locked (no page fault in the loop) and a 1 us timer slack. Throws when the system refuses: a
+/// node asked to run real-time must not quietly run without it.
+void enterRealtime(int priority, const std::string& who) {
+  if (priority < 1 || priority > 99) {
+    throw InputError(who + ": --rt-priority " + std::to_string(priority) + ", expected 1..99 (0: normal scheduling)");
+  }
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    throw Error(who + ": --rt-priority " + std::to_string(priority) + ": sched_setscheduler(SCHED_FIFO) failed: " + std::strerror(errno) +
+                " (needs root, CAP_SYS_NICE or an rtprio limit, see ulimit -r)");
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    throw Error(who + ": --rt-priority: mlockall failed: " + std::strerror(errno) + " (needs CAP_IPC_LOCK or a memlock limit, see ulimit -l)");
+  }
+  prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
+}
+
+/// The priorities `asv launch --realtime` gives: the robot's 1 kHz loop above everything, then the
+/// pipeline from its end (controller, estimator) to its start (the cameras, which compute most).
+int launchPriority(const std::string& kind) {
+  if (kind == "robot") return 80;
+  if (kind == "controller") return 70;
+  if (kind == "estimator") return 60;
+  return 50;
 }
 
 nlohmann::json countersJson(const msg::NodeCounters& c) {
@@ -127,6 +158,7 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       double rate_hz = 1000.0;
       bool images = false;
       double duration_s = 0;
+      int rt_priority = 0;
     };
     auto opt = std::make_shared<Options>();
     state->app = root.add_subcommand("node", "Run one component of the servo loop as an LCM node (until SIGINT/SIGTERM)");
@@ -135,12 +167,18 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     state->app->add_option("--rate", opt->rate_hz, "robot: joint_state rate (Hz)")->capture_default_str();
     state->app->add_flag("--images", opt->images, "cameras: also publish the raw frames (image_t)");
     state->app->add_option("--duration", opt->duration_s, "Stop after this many seconds (0: run until a signal)");
+    state->app->add_option("--rt-priority", opt->rt_priority,
+                           "Run SCHED_FIFO at this priority (1..99) with memory locked; 0: normal scheduling. Needs root or CAP_SYS_NICE")
+        ->capture_default_str();
     state->app->add_flag("--json", state->json, "At exit, print the node's message counters as JSON");
     state->run = [state, opt]() {
       installSignalHandlers();
       // The arm and the cameras use the true rig only: no calibration run for them.
       const Scenario sc = loadScenario(opt->config, opt->kind == "estimator" || opt->kind == "controller");
       const msg::Channels ch = opt->parsedChannels();
+      // Real-time from here: the node's subscriptions start queueing when it is made, so nothing
+      // slow (mlockall faults every mapped page in) may come between them and the loop.
+      if (opt->rt_priority != 0) enterRealtime(opt->rt_priority, "asv node " + opt->kind);
       auto lcm = openLcm(opt->lcm_url);
       std::unique_ptr<msg::Node> node = msg::makeNode(opt->kind, *lcm, ch, sc, opt->rate_hz, opt->images);
       // Scripts wait for this line: the node is subscribed from here on (the estimator and the
@@ -164,6 +202,7 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       bool until_converged = false;
       double timeout_s = 0;
       double rate_hz = 1000.0;
+      bool realtime = false;
     };
     auto opt = std::make_shared<Options>();
     state->app = root.add_subcommand("launch", "Start the four nodes as separate processes; stop them on SIGINT/SIGTERM");
@@ -171,6 +210,8 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     state->app->add_flag("--until-converged", opt->until_converged, "Exit 0 once the controller reports convergence");
     state->app->add_option("--timeout", opt->timeout_s, "Give up after this many seconds (exit 1); 0: no limit");
     state->app->add_option("--rate", opt->rate_hz, "robot node: joint_state rate (Hz)")->capture_default_str();
+    state->app->add_flag("--realtime", opt->realtime,
+                         "Run the nodes SCHED_FIFO (--rt-priority robot 80, controller 70, estimator 60, cameras 50); needs root or CAP_SYS_NICE");
     state->app->add_flag("--json", state->json, "Print the outcome as JSON");
     state->run = [state, opt]() {
       if (opt->lcm_url.rfind("memq", 0) == 0) {
@@ -205,6 +246,7 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
         std::vector<std::string> args = {"/proc/self/exe", "node", kind, "--config", opt->config, "--rate", std::to_string(opt->rate_hz)};
         if (!opt->lcm_url.empty()) args.insert(args.end(), {"--lcm-url", opt->lcm_url});
         for (const std::string& kv : opt->channels) args.insert(args.end(), {"--channel", kv});
+        if (opt->realtime && launchPriority(kind) > 0) args.insert(args.end(), {"--rt-priority", std::to_string(launchPriority(kind))});
         const pid_t pid = fork();
         if (pid < 0) throw Error(std::string("launch: fork failed: ") + std::strerror(errno));
         if (pid == 0) {

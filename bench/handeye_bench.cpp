@@ -4,7 +4,8 @@
 //  1. accuracy: median eMc error over T trials per cell of views x noise x hand-eye rotation;
 //  2. the Panda recording: ViSP's rMo residual for every method;
 //  3. speed at N = 20: median time per solve, as ratios to OpenCV TSAI and ViSP.
-// Usage: asv_bench_handeye [--trials T] [--markdown FILE]
+// Usage: asv_bench_handeye [--trials T] [--markdown FILE] [--csv FILE]
+//   --csv: one row per cell and method (median errors), the data of bench/plots.sh
 #include <algorithm>
 #include <fstream>
 #include <iomanip>
@@ -27,13 +28,14 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   int trials = 20;
-  std::string markdown;
+  std::string markdown, csv_file;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--trials" && i + 1 < argc) trials = std::max(1, std::atoi(argv[++i]));
     else if (a == "--markdown" && i + 1 < argc) markdown = argv[++i];
+    else if (a == "--csv" && i + 1 < argc) csv_file = argv[++i];
     else {
-      std::cerr << "usage: asv_bench_handeye [--trials T] [--markdown FILE]\n";
+      std::cerr << "usage: asv_bench_handeye [--trials T] [--markdown FILE] [--csv FILE]\n";
       return a == "--help" ? 0 : 2;
     }
   }
@@ -42,8 +44,10 @@ int main(int argc, char** argv) {
   md << "### Accuracy (median eMc error over " << trials
      << " seeded trials; synthetic views on a hemisphere 0.4-0.6 m from the target, consecutive relative rotations 10-40 deg, "
         "Gaussian noise of the given sigma per axis on every rMe and cMo)\n\n"
-     << "| eMc rotation | N | noise (deg / mm) | asv refined (deg / mm) | best peer rotation | best peer translation | asv robust | at or below both |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+     << "| eMc rotation | N | noise (deg / mm) | asv refined (deg / mm) | best peer rotation | best peer translation | asv robust | at or below both | paired: trials refined <= that peer (rot / trans) |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  std::ostringstream csv;
+  csv << "emc_rotation_deg,views,noise_deg,noise_mm,method,median_rotation_deg,median_translation_mm\n";
   int cells = 0, wins = 0;
   for (double angle : {5.0, 170.0, 180.0}) {
     for (int n : {5, 10, 20, 50}) {
@@ -62,6 +66,10 @@ int main(int argc, char** argv) {
             et[r.name].push_back(r.ok ? *r.error_translation_mm : 1e4);
           }
         }
+        for (const auto& [name, v] : er) {
+          csv << angle << "," << n << "," << noise.first << "," << noise.second << "," << name << "," << median(v) << ","
+              << median(et[name]) << "\n";
+        }
         std::string best_r_name, best_t_name;
         double best_r = INFINITY, best_t = INFINITY;
         for (const auto& [name, v] : er) {
@@ -71,12 +79,17 @@ int main(int argc, char** argv) {
         }
         const double ar = median(er["asv refined"]), at = median(et["asv refined"]);
         const bool win = ar <= best_r && at <= best_t;
+        int paired_r = 0, paired_t = 0;  // same data for every method: count the trials asv wins
+        for (int t = 0; t < trials; ++t) {
+          paired_r += er["asv refined"][static_cast<std::size_t>(t)] <= er[best_r_name][static_cast<std::size_t>(t)];
+          paired_t += et["asv refined"][static_cast<std::size_t>(t)] <= et[best_t_name][static_cast<std::size_t>(t)];
+        }
         ++cells;
         wins += win;
         md << "| " << std::setprecision(0) << angle << " | " << n << " | " << std::setprecision(2) << noise.first << " / " << noise.second
            << " | " << std::setprecision(4) << ar << " / " << at << " | " << best_r << " (" << best_r_name << ") | " << best_t << " ("
            << best_t_name << ") | " << median(er["asv robust"]) << " / " << median(et["asv robust"]) << " | " << (win ? "yes" : "no")
-           << " |\n";
+           << " | " << paired_r << " / " << paired_t << " of " << trials << " |\n";
         std::cerr << "." << std::flush;
       }
     }
@@ -91,10 +104,14 @@ int main(int argc, char** argv) {
     for (const MethodRun& r : compareHandEye(p.rMe, p.cMo, HandEyeSetup::EyeInHand, 1)) {
       md << "| " << r.name << " | " << std::setprecision(4) << r.residual_rotation_deg << " | " << r.residual_translation_mm << " |\n";
     }
-    HandEyeOptions iso;
-    iso.noise_model = HandEyeNoiseModel::Isotropic;
-    const HandEyeResult r = calibrateHandEye(p.rMe, p.cMo, HandEyeSetup::EyeInHand, iso);
-    md << "| asv refined, isotropic noise model | " << r.residual_rotation_deg << " | " << r.residual_translation_mm << " |\n\n";
+    for (HandEyeNoiseModel m : {HandEyeNoiseModel::Isotropic, HandEyeNoiseModel::RotationFirst}) {
+      HandEyeOptions o;
+      o.noise_model = m;
+      const HandEyeResult r = calibrateHandEye(p.rMe, p.cMo, HandEyeSetup::EyeInHand, o);
+      md << "| asv refined, " << toString(m) << " noise model | " << std::setprecision(6) << r.residual_rotation_deg << " | "
+         << std::setprecision(4) << r.residual_translation_mm << " |\n";
+    }
+    md << "\n";
   } catch (const std::exception& e) {
     md << "Panda recording not found (" << e.what() << ")\n\n";
   }
@@ -118,5 +135,6 @@ int main(int argc, char** argv) {
   std::cerr << "\n";
   std::cout << md.str();
   if (!markdown.empty()) std::ofstream(markdown) << md.str();
+  if (!csv_file.empty()) std::ofstream(csv_file) << csv.str();
   return 0;
 }

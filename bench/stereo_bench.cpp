@@ -2,7 +2,9 @@
 // Batch stereo reconstruction, side by side in one process: asv's methods against
 // cv::triangulatePoints and a plain memory stream of the same bytes (4 doubles in, 3 out per
 // point). Reports throughput as ratios and the relative 3D error distribution at a given pixel
-// noise. Usage: asv_bench_stereo [--points N] [--repeat R] [--noise-px S] [--seed K] [--markdown FILE]
+// noise. Usage: asv_bench_stereo [--points N] [--repeat R] [--noise-px S] [--seed K] [--markdown FILE] [--csv FILE]
+//   --csv: the tail of each method's error distribution (exceedance probability, relative error),
+//   the data of bench/plots.sh
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -82,6 +84,7 @@ __attribute__((noinline, target_clones("arch=x86-64-v4", "arch=x86-64-v3", "defa
 struct ErrorStats {
   double p50 = 0, p99 = 0, p9999 = 0, max = 0;
   std::size_t not_finite = 0;
+  std::vector<std::pair<double, double>> tail;  // (P(error > e), e), 1/2 down to 1/n
 };
 
 ErrorStats stats(const Data& d, const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z) {
@@ -101,6 +104,11 @@ ErrorStats stats(const Data& d, const std::vector<double>& x, const std::vector<
   s.p99 = q(0.99);
   s.p9999 = q(0.9999);
   s.max = e.back();
+  const double n = static_cast<double>(e.size());
+  for (double k = 0; k <= 60; ++k) {  // 60 points log-spaced in the exceedance probability
+    const double exceed = std::pow(0.5, 1.0 + k * (std::log2(n) - 1.0) / 60.0);
+    s.tail.emplace_back(exceed, q(1.0 - exceed));
+  }
   return s;
 }
 
@@ -120,7 +128,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 7;
   int repeat = 5;
   double noise_px = 0.1;
-  std::string markdown;
+  std::string markdown, csv_file;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto next = [&]() -> std::string {
@@ -134,9 +142,10 @@ int main(int argc, char** argv) {
     else if (a == "--repeat") repeat = std::stoi(next());
     else if (a == "--noise-px") noise_px = std::stod(next());
     else if (a == "--markdown") markdown = next();
+    else if (a == "--csv") csv_file = next();
     else if (a == "--seed") seed = std::stoull(next());
     else {
-      std::cerr << "usage: asv_bench_stereo [--points N] [--repeat R] [--noise-px S] [--seed K] [--markdown FILE]\n";
+      std::cerr << "usage: asv_bench_stereo [--points N] [--repeat R] [--noise-px S] [--seed K] [--markdown FILE] [--csv FILE]\n";
       return a == "--help" ? 0 : 2;
     }
   }
@@ -254,6 +263,14 @@ int main(int argc, char** argv) {
          << paper_row.err.max / cv_row.err.max << "x cv's) | - |\n";
   md << checks.str();
   std::cout << head.str() << md.str();
+  if (!csv_file.empty()) {
+    std::ofstream f(csv_file);
+    f << "method,exceedance_probability,relative_error\n" << std::setprecision(6);
+    for (const Row& r : rows) {
+      if (!r.has_err || r.name.find("threads") != std::string::npos) continue;
+      for (const auto& [p, e] : r.err.tail) f << r.name << "," << p << "," << e << "\n";
+    }
+  }
   if (!markdown.empty()) {
     std::ofstream f(markdown);
     f << head.str() << md.str();

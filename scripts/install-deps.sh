@@ -10,7 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   gnuplot-nox iproute2
-  clang libclang-rt-14-dev libomp-dev cppcheck
+  clang libclang-rt-14-dev libomp-dev cppcheck clang-tidy
 )
 
 missing=()

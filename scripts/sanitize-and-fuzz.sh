@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The hardening half of the test suite (called by scripts/test.sh): cppcheck on lib/ (warnings,
-# performance, portability), then
+# performance, portability) and clang-tidy on lib/ (.clang-tidy), then
 #  1. a clang build with AddressSanitizer + UndefinedBehaviorSanitizer (ASV_SANITIZE=ON) in
 #     build-asan/, the unit tests run under it;
 #  2. the libFuzzer harnesses of tests/fuzz (same build, ASV_FUZZ=ON), each for ASV_FUZZ_SECONDS
@@ -31,6 +31,15 @@ cmake --build "$build" -j "$(nproc)" --target "${targets[@]}" >&2
 echo "== cppcheck on lib/" >&2
 cppcheck --std=c++17 --language=c++ --enable=warning,performance,portability --inline-suppr --quiet --error-exitcode=1 \
   -I "$root/lib" --suppress=missingIncludeSystem "$root/lib" >&2
+
+# clang-tidy on every lib/ source with the checks of .clang-tidy (warnings are errors), in the
+# clang build's compile database (after the build: the LCM headers are generated).
+echo "== clang-tidy on lib/" >&2
+if ! run-clang-tidy -quiet -j "$(nproc)" -p "$build" "$root/lib/.*\.cpp\$" > "$build/clang-tidy.log" 2>&1; then
+  grep -E "(error|warning):" "$build/clang-tidy.log" | sort -u >&2 || true
+  echo "FAILED: clang-tidy on lib/, see $build/clang-tidy.log" >&2
+  exit 1
+fi
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

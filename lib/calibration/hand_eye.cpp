@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-#include <visp3/core/vpRotationMatrix.h>
 
 #include "geometry/error.h"
 #include "geometry/visp_bridge.h"
@@ -68,15 +67,20 @@ std::vector<Motion> makeMotions(const std::vector<Pose>& A, const std::vector<Po
 }
 
 /// Largest angle between the first motion's rotation axis and any other: all axes are parallel
-/// (within twice this angle of each other) when it is small. O(motions).
+/// (within twice this angle of each other) when it is small. O(motions); the angle is monotonic
+/// in |a x b| / |a . b|, so one atan2 at the end.
 double maxAxisSpread(const std::vector<Motion>& motions) {
   const Eigen::Vector3d a = motions.front().G.q.vec().normalized();
-  double best = 0.0;
+  double best_sin = 0.0, best_cos = 1.0;  // of the widest angle so far
   for (std::size_t j = 1; j < motions.size(); ++j) {
-    const Eigen::Vector3d b = motions[j].G.q.vec().normalized();
-    best = std::max(best, std::atan2(a.cross(b).norm(), std::abs(a.dot(b))));
+    const Eigen::Vector3d b = motions[j].G.q.vec();  // |b| scales sin and cos alike
+    const double s = a.cross(b).norm(), c = std::abs(a.dot(b));
+    if (s * best_cos > best_sin * c) {
+      best_sin = s;
+      best_cos = c;
+    }
   }
-  return best;
+  return std::atan2(best_sin, best_cos);
 }
 
 Quaternion rotationPaper(const std::vector<Motion>& motions, double& condition) {
@@ -92,7 +96,7 @@ Quaternion rotationPaper(const std::vector<Motion>& motions, double& condition) 
     rhs += b.cross(v);
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
-  const Eigen::Vector3d ev = es.eigenvalues();
+  const Eigen::Vector3d& ev = es.eigenvalues();
   condition = ev[0] > 0 ? std::sqrt(ev[2] / ev[0]) : INFINITY;
   const Eigen::Vector3d Z = es.eigenvectors() * ((es.eigenvectors().transpose() * rhs).cwiseQuotient(ev));
   if (!Z.allFinite()) throw DegenerateError("hand-eye (paper): eq 15 has no finite solution (hand-eye rotation of 180 deg?)");
@@ -113,16 +117,18 @@ Quaternion rotationRobust(const std::vector<Motion>& motions, double& condition)
 }
 
 Eigen::Vector3d translationLinear(const std::vector<Motion>& motions, const Quaternion& qX, double& condition) {
-  // eq 17: [R_G - I] T_X = R_X T_H - T_G, normal equations.
-  Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+  // eq 17: [R_G - I] T_X = R_X T_H - T_G by normal equations, (R - I)^T (R - I) = 2I - R - R^T
+  // and (R - I)^T v = R^T v - v.
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
   for (const Motion& m : motions) {
-    const Eigen::Matrix3d R = m.G.rotation();
-    N += 2.0 * Eigen::Matrix3d::Identity() - R - R.transpose();  // (R - I)^T (R - I)
-    rhs.noalias() += R.transpose() * (qX.rotate(m.H.t) - m.G.t) - (qX.rotate(m.H.t) - m.G.t);
+    S += m.G.rotation();
+    const Eigen::Vector3d v = qX.rotate(m.H.t) - m.G.t;
+    rhs += m.G.q.conjugate().rotate(v) - v;
   }
+  const Eigen::Matrix3d N = 2.0 * static_cast<double>(motions.size()) * Eigen::Matrix3d::Identity() - S - S.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
-  const Eigen::Vector3d ev = es.eigenvalues();
+  const Eigen::Vector3d& ev = es.eigenvalues();
   condition = ev[0] > 0 ? std::sqrt(ev[2] / ev[0]) : INFINITY;
   return es.eigenvectors() * ((es.eigenvectors().transpose() * rhs).cwiseQuotient(ev));
 }
@@ -251,6 +257,22 @@ const char* toString(HandEyeMethod m) {
   return "?";
 }
 
+const char* toString(HandEyeNoiseModel m) {
+  switch (m) {
+    case HandEyeNoiseModel::Auto: return "auto";
+    case HandEyeNoiseModel::Isotropic: return "isotropic";
+    case HandEyeNoiseModel::RotationFirst: return "rotation-first";
+  }
+  return "?";
+}
+
+HandEyeNoiseModel parseHandEyeNoiseModel(const std::string& name) {
+  for (HandEyeNoiseModel m : {HandEyeNoiseModel::Auto, HandEyeNoiseModel::Isotropic, HandEyeNoiseModel::RotationFirst}) {
+    if (name == toString(m)) return m;
+  }
+  throw InputError("unknown hand-eye noise model '" + name + "' (expected auto, isotropic or rotation-first)");
+}
+
 HandEyeMethod parseHandEyeMethod(const std::string& name) {
   for (HandEyeMethod m : {HandEyeMethod::Paper, HandEyeMethod::Robust, HandEyeMethod::Refined}) {
     if (name == toString(m)) return m;
@@ -258,21 +280,32 @@ HandEyeMethod parseHandEyeMethod(const std::string& name) {
   throw InputError("unknown hand-eye method '" + name + "' (expected paper, robust or refined)");
 }
 
+Quaternion chordalMeanRotation(const std::vector<Pose>& poses) {
+  // vpRotationMatrix::mean: the rotation nearest (Frobenius) to the arithmetic mean of the
+  // matrices, R = U diag(1, 1, det(U V^T)) V^T from its SVD.
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  for (const Pose& p : poses) M += p.rotation();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d V = svd.matrixV();
+  if ((svd.matrixU() * V.transpose()).determinant() < 0) V.col(2) = -V.col(2);
+  return Quaternion::fromRotationMatrix(svd.matrixU() * V.transpose());
+}
+
 void computeChainResidual(const std::vector<Pose>& A, const Pose& X, const std::vector<Pose>& B, HandEyeResult& result) {
-  // Exactly ViSP's check: rMo_i = rMe_i eMc cMo_i, rotation mean by vpRotationMatrix::mean,
+  // Exactly ViSP's check: rMo_i = rMe_i eMc cMo_i, rotation mean as vpRotationMatrix::mean,
   // arithmetic translation mean, RMS over the views of the angle and of the distance.
-  std::vector<vpHomogeneousMatrix> chain;
   std::vector<Pose> poses;
+  poses.reserve(A.size());
   Eigen::Vector3d t_mean = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < A.size(); ++i) {
     poses.push_back(A[i] * X * B[i]);
-    chain.push_back(visp::toVisp(poses.back()));
     t_mean += poses.back().t;
   }
   t_mean /= static_cast<double>(poses.size());
-  const Quaternion q_mean = visp::fromVisp(vpRotationMatrix::mean(chain));
+  const Quaternion q_mean = chordalMeanRotation(poses);
   double sr = 0, st = 0;
   result.per_view.clear();
+  result.per_view.reserve(poses.size());
   for (const Pose& p : poses) {
     ViewResidual v{angularDistance(q_mean, p.q) / kDeg, (p.t - t_mean).norm() * 1e3};
     sr += v.rotation_deg * v.rotation_deg;
@@ -336,7 +369,11 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
   if (options.method == HandEyeMethod::Refined) {
     double s_t = 1e-6, s_r = 1e-6, s_h = 0.0;  // variances (m^2, rad^2, rad^2), see residualCovariance
     const bool user = options.rotation_noise_rad > 0.0 && options.translation_noise_m > 0.0;
-    if (user) {
+    const bool fixed = user || options.noise_model == HandEyeNoiseModel::RotationFirst;  // no re-estimation
+    if (!user && options.noise_model == HandEyeNoiseModel::RotationFirst) {
+      s_t = 1.0;   // m^2
+      s_r = 1e-8;  // rad^2: the rotations outweigh the translations by 1e8
+    } else if (user) {
       s_t = options.translation_noise_m * options.translation_noise_m;
       s_r = options.rotation_noise_rad * options.rotation_noise_rad;
       s_h = options.hand_rotation_noise_rad * options.hand_rotation_noise_rad;
@@ -345,14 +382,14 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
     std::vector<Matrix6> W2(n_views);
     std::vector<Vector6> r(n_views);
     std::vector<Eigen::Vector3d> p(n_views);  // the hand in the target frame: lever arm of hand noise
-    const int passes = user ? 2 : 3;
+    const int passes = fixed ? 2 : 3;
     for (int pass = 0; pass < passes; ++pass) {
       for (std::size_t i = 0; i < n_views; ++i) {
         p[i] = (B[i].inverse() * out.X.inverse()).t;
         W2[i] = Eigen::LDLT<Matrix6>(residualCovariance(p[i], s_t, s_r, s_h)).solve(Matrix6::Identity());
       }
       out.iterations += refineChain(A, B, out.X, out.F, W2, options.max_iterations);
-      if (user) continue;
+      if (fixed) continue;
       // Re-estimate the noise from the residuals: E|r_rot|^2 = 3 (s_r + s_h) fixes the rotational
       // total, E|r_trans|^2 = 3 s_t + 2 |p|^2 s_h gives s_t once the split is known; the split is
       // the one (of 9) with the highest Gaussian likelihood of the residuals.

@@ -30,9 +30,15 @@ enum class HandEyeNoiseModel {
   Auto,
   /// One sigma for translation, one for rotation: minimises (a weighted form of) ViSP's rMo spread.
   Isotropic,
+  /// Rotation first: the chain's rotations alone fix the rotations of X and F (weighted 1e8 above
+  /// the translations, sigma_r = 1e-4 rad per metre of sigma_t), then the translations follow by
+  /// least squares. The lexicographic minimum of ViSP's (rotation, translation) rMo spread.
+  RotationFirst,
 };
 
 const char* toString(HandEyeMethod m);
+const char* toString(HandEyeNoiseModel m);
+HandEyeNoiseModel parseHandEyeNoiseModel(const std::string& name);  ///< auto | isotropic | rotation-first
 HandEyeMethod parseHandEyeMethod(const std::string& name);  ///< paper | robust | refined
 
 struct HandEyeOptions {
@@ -80,6 +86,10 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
 /// The spread of the chain A_i X B_i (as ViSP computes its residual): fills residual_* and
 /// per_view of `result`.
 void computeChainResidual(const std::vector<Pose>& A, const Pose& X, const std::vector<Pose>& B, HandEyeResult& result);
+
+/// The rotation mean ViSP's residual uses (vpRotationMatrix::mean): the rotation nearest, in the
+/// Frobenius norm, to the arithmetic mean of the rotation matrices of `poses` (not empty).
+Quaternion chordalMeanRotation(const std::vector<Pose>& poses);
 
 /// ViSP's published residual for either set-up: eye-in-hand, the spread of rMo_i = rMe_i eMc cMo_i;
 /// eye-to-hand (ViSP 3.7), the spread of the fixed camera's estimates rMc_i = rMe_i eMo cMo_i^-1

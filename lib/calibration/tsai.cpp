@@ -20,7 +20,7 @@ Eigen::VectorXd scaledLeastSquares(const Eigen::MatrixXd& A, const Eigen::Vector
   }
   const Eigen::MatrixXd As = A * norms.cwiseInverse().asDiagonal();
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(As, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::VectorXd s = svd.singularValues();
+  const Eigen::VectorXd& s = svd.singularValues();
   condition = s[s.size() - 1] > 0.0 ? s[0] / s[s.size() - 1] : INFINITY;
   return svd.solve(b).cwiseQuotient(norms);
 }

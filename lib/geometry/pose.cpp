@@ -37,20 +37,6 @@ Pose Pose::fromMatrix(const Eigen::Matrix4d& M) {
   return {Quaternion::fromRotationMatrix(M.topLeftCorner<3, 3>()), M.topRightCorner<3, 1>()};
 }
 
-Pose Pose::operator*(const Pose& jk) const {
-  Pose ik;
-  ik.q = q * jk.q;
-  ik.t = q.rotate(jk.t) + t;
-  return ik;
-}
-
-Pose Pose::inverse() const {
-  Pose inv;
-  inv.q = q.conjugate();
-  inv.t = -inv.q.rotate(t);
-  return inv;
-}
-
 Eigen::Matrix4d Pose::matrix() const {
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
   M.topLeftCorner<3, 3>() = rotation();

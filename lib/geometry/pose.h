@@ -29,9 +29,19 @@ class Pose {
   static Pose fromMatrix(const Eigen::Matrix4d& M);
 
   /// A_ik = A_ij A_jk: Q = Q_ij o Q_jk, T = Q_ij T_jk Q_ij* + T_ij.
-  Pose operator*(const Pose& jk) const;
+  Pose operator*(const Pose& jk) const {  // unchecked, unlike the constructor
+    Pose ik;
+    ik.q = q * jk.q;
+    ik.t = q.rotate(jk.t) + t;
+    return ik;
+  }
   /// A^-1 = [Q*, -Q* T Q].
-  Pose inverse() const;
+  Pose inverse() const {
+    Pose inv;
+    inv.q = q.conjugate();
+    inv.t = -inv.q.rotate(t);
+    return inv;
+  }
   /// p_i = Q p_j Q* + T.
   Eigen::Vector3d act(const Eigen::Vector3d& p_j) const { return q.rotate(p_j) + t; }
   Eigen::Matrix3d rotation() const { return q.toRotationMatrix(); }

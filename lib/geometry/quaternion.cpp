@@ -73,14 +73,6 @@ Quaternion Quaternion::fromEulerXYZ(const EulerXYZ& e) {
   return qz * qy * qx;
 }
 
-Quaternion Quaternion::operator*(const Quaternion& b) const {
-  // (A1)
-  return {w * b.w - x * b.x - y * b.y - z * b.z,  //
-          w * b.x + b.w * x + (y * b.z - z * b.y),  //
-          w * b.y + b.w * y + (z * b.x - x * b.z),  //
-          w * b.z + b.w * z + (x * b.y - y * b.x)};
-}
-
 double Quaternion::norm() const { return std::sqrt(squaredNorm()); }
 
 Quaternion Quaternion::inverse() const {
@@ -103,13 +95,6 @@ Quaternion Quaternion::canonical() const {
   if (x != 0.0) return x > 0.0 ? *this : -*this;
   if (y != 0.0) return y > 0.0 ? *this : -*this;
   return z >= 0.0 ? *this : -*this;
-}
-
-Eigen::Vector3d Quaternion::rotate(const Eigen::Vector3d& v) const {
-  // Q o [0,v] o Q* = v + 2w (q x v) + 2 q x (q x v) for unit Q.
-  const Eigen::Vector3d q = vec();
-  const Eigen::Vector3d t = 2.0 * q.cross(v);
-  return v + w * t + q.cross(t);
 }
 
 Eigen::Matrix3d Quaternion::toRotationMatrix() const {

@@ -51,7 +51,12 @@ class Quaternion {
   Eigen::Vector4d wxyz() const { return {w, x, y, z}; }
 
   /// (A1): a o b = [a0 b0 - a.b, a0 b + b0 a + a x b].
-  Quaternion operator*(const Quaternion& b) const;
+  Quaternion operator*(const Quaternion& b) const {
+    return {w * b.w - x * b.x - y * b.y - z * b.z,  //
+            w * b.x + b.w * x + (y * b.z - z * b.y),  //
+            w * b.y + b.w * y + (z * b.x - x * b.z),  //
+            w * b.z + b.w * z + (x * b.y - y * b.x)};
+  }
   Quaternion operator-() const { return {-w, -x, -y, -z}; }
   /// Q* = [q0, -q].
   Quaternion conjugate() const { return {w, -x, -y, -z}; }
@@ -64,8 +69,13 @@ class Quaternion {
   /// The representative of the same rotation with w >= 0 (for w == 0, first nonzero of x,y,z > 0).
   Quaternion canonical() const;
 
-  /// Q o [0, v] o Q* for a unit Q, evaluated without building the products.
-  Eigen::Vector3d rotate(const Eigen::Vector3d& v) const;
+  /// Q o [0, v] o Q* for a unit Q, evaluated without building the products:
+  /// v + 2w (q x v) + 2 q x (q x v).
+  Eigen::Vector3d rotate(const Eigen::Vector3d& v) const {
+    const Eigen::Vector3d q = vec();
+    const Eigen::Vector3d t = 2.0 * q.cross(v);
+    return v + w * t + q.cross(t);
+  }
   /// The matrix of MATH.md §0 (r_ij row by row); Q must be unit.
   Eigen::Matrix3d toRotationMatrix() const;
   /// Screw axis and angle in [0, pi], via atan2 (accurate near 0 and near pi). Unit Q required.

@@ -42,7 +42,7 @@ Quaternion fromVisp(const vpRotationMatrix& R) { return Quaternion::fromRotation
 Quaternion fromVisp(const vpThetaUVector& tu) { return Quaternion::fromRotationVector({tu[0], tu[1], tu[2]}); }
 
 Eigen::Vector3d fromVisp(const vpTranslationVector& t) {
-  const Eigen::Vector3d out(t[0], t[1], t[2]);
+  Eigen::Vector3d out(t[0], t[1], t[2]);
   if (!out.allFinite()) throw InputError("vpTranslationVector is not finite");
   return out;
 }

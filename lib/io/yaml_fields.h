@@ -14,7 +14,7 @@ namespace asv::io {
 /// A YAML node with the file and the path that led to it, for error messages.
 class Field {
  public:
-  Field(YAML::Node node, std::string file, std::string path) : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
+  Field(const YAML::Node& node, std::string file, std::string path) : node_(node), file_(std::move(file)), path_(std::move(path)) {}
 
   /// Parses `file`; throws asv::InputError if it is missing, empty or not valid YAML.
   static Field load(const std::string& file);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "messaging/channels.h"
 
+#include <algorithm>
 #include <cctype>
 
 #include "geometry/error.h"
@@ -17,11 +18,10 @@ void Channels::set(const std::string& kv) {
   if (eq == std::string::npos) throw InputError("--channel '" + kv + "': expected KEY=NAME");
   const std::string key = kv.substr(0, eq), name = kv.substr(eq + 1);
   if (name.empty() || name.size() > 63) throw InputError("--channel " + key + ": a channel name of 1..63 characters, not '" + name + "'");
-  for (char c : name) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '/' || c == '.')) {
-      throw InputError("--channel " + key + ": '" + name + "' has a character other than letters, digits, _ - / .");
-    }
-  }
+  const auto bad = std::find_if(name.begin(), name.end(), [](char c) {
+    return !(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '/' || c == '.');
+  });
+  if (bad != name.end()) throw InputError("--channel " + key + ": '" + name + "' has a character other than letters, digits, _ - / .");
   std::string* slot = key == "joint_state"     ? &joint_state
                       : key == "joint_command" ? &joint_command
                       : key == "features1"     ? &features1

@@ -168,6 +168,7 @@ std::int64_t RobotNode::tick(std::int64_t now) {
 CamerasNode::CamerasNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, bool images)
     : Node(lcm, std::move(ch)), sc_(scenario), cameras_(sc_.scene()), images_(images) {
   period_us_ = static_cast<std::int64_t>(std::llround(sc_.dt_s * 1e6));
+  cameras_.warmUp(sc_.robot.forwardKinematics(sc_.q0));
   followJointState(sc_.robot, q_);
 }
 
@@ -189,6 +190,7 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
   }
   publish(ch_.features1, toMessage(captured, f.features1));
   publish(ch_.features2, toMessage(captured, f.features2));
+  cameras_.reacquire(f);  // after the features are out: not on the loop's critical path
   next_frame_ += period_us_;
   const std::int64_t done = wallMicros();
   if (next_frame_ <= done) {  // could not keep the camera rate: skip, do not bunch frames
@@ -202,6 +204,7 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
 
 EstimatorNode::EstimatorNode(lcm::LCM& lcm, Channels ch, const Scenario& sc)
     : Node(lcm, std::move(ch)), estimator_(sc.camera1, sc.camera2, sc.eMc1, sc.eMc2, sc.tag_id, sc.tag_size_m) {
+  estimator_.warmUp(sc.cdMo);  // the first real frame without the cold-start cost
   subscribe<asv::image_features_t>(ch_.features1, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(0, m); }, 300);
   subscribe<asv::image_features_t>(ch_.features2, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(1, m); }, 300);
 }
@@ -242,6 +245,13 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
       sc_(scenario),
       controller_(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.converged_translation_mm, sc_.converged_rotation_deg) {
   period_us_ = static_cast<std::int64_t>(std::llround(sc_.dt_s * 1e6));
+  {  // one step of a throwaway controller: the first real pose without the cold-start cost
+    ServoController warm(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.converged_translation_mm, sc_.converged_rotation_deg);
+    TargetEstimate e;
+    e.c1Mo = Pose(sc_.cdMo.q, sc_.cdMo.t + Eigen::Vector3d(0.01, 0.0, 0.02));
+    e.cameras = 2;
+    warm.step(e, sc_.q0, sc_.dt_s);
+  }
   followJointState(sc_.robot, q_);
   subscribe<asv::pose_t>(ch_.target_pose, [this](const asv::pose_t& m, std::int64_t) {
     PoseMessage p = fromMessage(m);

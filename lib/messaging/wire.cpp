@@ -23,7 +23,7 @@ std::int64_t readInt(const std::uint8_t* p, int bytes) {
   std::uint64_t v = 0;
   for (int i = 0; i < bytes; ++i) v = (v << 8) | p[i];
   const int bits = 8 * bytes;
-  if (bits < 64 && (v >> (bits - 1)) & 1u) v |= ~((std::uint64_t(1) << bits) - 1);  // sign-extend
+  if (bits > 0 && bits < 64 && (v >> (bits - 1)) & 1u) v |= ~((std::uint64_t(1) << bits) - 1);  // sign-extend
   return static_cast<std::int64_t>(v);
 }
 

@@ -17,6 +17,7 @@ CalibratedRig calibrateChain(const ReferenceSetup& truth, const ChainOptions& op
   std::normal_distribution<double> noise(0.0, options.pixel_noise_px > 0 ? options.pixel_noise_px : 1.0);
   const std::vector<Eigen::Vector3d> grid = truth.gridPoints();
   std::vector<Eigen::Vector2d> xy;
+  xy.reserve(grid.size());
   for (const auto& P : grid) xy.emplace_back(P.x(), P.y());
 
   if (truth.stations.size() < 3) {

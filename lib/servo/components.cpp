@@ -74,10 +74,14 @@ struct StereoCameraSim::Impl {
   Impl(const SceneSpec& s, const TargetSpec& spec)
       : renderer(spec, s.tag_id),
         detector1(spec, true, s.detector_decimate, s.detector_quad_sigma),
-        detector2(spec, true, s.detector_decimate, s.detector_quad_sigma) {}
+        detector2(spec, true, s.detector_decimate, s.detector_quad_sigma),
+        coarse1(spec, true, 2.0 * std::max(1.0, s.detector_decimate), s.detector_quad_sigma),
+        coarse2(spec, true, 2.0 * std::max(1.0, s.detector_decimate), s.detector_quad_sigma) {}
   TagRenderer renderer;
   AprilTagDetector detector1, detector2;
+  AprilTagDetector coarse1, coarse2;               ///< twice the decimation: where is the tag at all?
   std::optional<Eigen::AlignedBox2d> last_box[2];  ///< where each camera saw the tag in its previous frame
+  int blind[2] = {0, 0};                           ///< consecutive frames without the tag
 };
 
 namespace {
@@ -102,7 +106,7 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t fr
   ro2.seed = ro1.seed + 1;
   double render_s[2] = {0, 0};
   const auto one = [&](int camera, const CameraModel& model, const Pose& cMo, const RenderOptions& ro, AprilTagDetector& detector,
-                       vpImage<unsigned char>& image, CameraFeatures& features) {
+                       AprilTagDetector& coarse, vpImage<unsigned char>& image, CameraFeatures& features) {
     features.camera = camera;
     features.frame = frame;
     features.width = model.width();
@@ -115,36 +119,77 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t fr
     image = impl_->renderer.render(model, cMo, ro);
     render_s[camera - 1] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // Track: look first where the tag was in the previous frame (a margin of half its size, at
-    // least 32 px, for the motion in between); the whole image when it is not found there.
+    // least 32 px, for the motion in between). Lost: find it at twice the decimation over the whole
+    // image (a quarter of the cost) and detect it at full precision in that region. A tag too small
+    // for the coarse pass is left to reacquire(), off the frame's critical path.
     std::optional<Eigen::AlignedBox2d>& box = impl_->last_box[camera - 1];
+    int& blind = impl_->blind[camera - 1];
     const auto hasTag = [&](const std::vector<TagDetection>& ds) {
       return std::any_of(ds.begin(), ds.end(), [&](const TagDetection& d) { return d.id == scene_.tag_id; });
     };
-    bool found = false;
-    if (box) {
-      const Eigen::Vector2d margin = (0.5 * box->sizes()).cwiseMax(Eigen::Vector2d(32, 32));
-      features.detections = detector.detect(image, static_cast<int>(std::floor(box->min().x() - margin.x())),
-                                            static_cast<int>(std::floor(box->min().y() - margin.y())),
-                                            static_cast<int>(std::ceil(box->max().x() + margin.x())) + 1,
-                                            static_cast<int>(std::ceil(box->max().y() + margin.y())) + 1);
-      found = hasTag(features.detections);
+    const auto boxOf = [&](const std::vector<TagDetection>& ds) {
+      std::optional<Eigen::AlignedBox2d> b;
+      for (const TagDetection& d : ds) {
+        if (d.id != scene_.tag_id) continue;
+        b = Eigen::AlignedBox2d();
+        for (const Eigen::Vector2d& c : d.corners) b->extend(c);
+      }
+      return b;
+    };
+    const auto inRegion = [&](const Eigen::AlignedBox2d& b) {
+      const Eigen::Vector2d margin = (0.5 * b.sizes()).cwiseMax(Eigen::Vector2d(32, 32));
+      features.detections = detector.detect(image, static_cast<int>(std::floor(b.min().x() - margin.x())),
+                                            static_cast<int>(std::floor(b.min().y() - margin.y())),
+                                            static_cast<int>(std::ceil(b.max().x() + margin.x())) + 1,
+                                            static_cast<int>(std::ceil(b.max().y() + margin.y())) + 1);
+      return hasTag(features.detections);
+    };
+    bool found = box && inRegion(*box);
+    if (!found) {
+      const std::optional<Eigen::AlignedBox2d> seen = boxOf(coarse.detect(image));
+      found = seen && inRegion(*seen);
     }
-    if (!found) features.detections = detector.detect(image);
-    box.reset();
-    for (const TagDetection& d : features.detections) {
-      if (d.id != scene_.tag_id) continue;
-      box = Eigen::AlignedBox2d();
-      for (const Eigen::Vector2d& c : d.corners) box->extend(c);
-    }
+    if (!found) features.detections.clear();
+    blind = found ? 0 : blind + 1;
+    box = boxOf(features.detections);
   };
   // The two cameras are independent: render and detect them on both cores.
   auto second = std::async(std::launch::async, [&] {
-    one(2, scene_.camera2, f.c2Mo_true, ro2, impl_->detector2, f.image2, f.features2);
+    one(2, scene_.camera2, f.c2Mo_true, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2);
   });
-  one(1, scene_.camera1, f.c1Mo_true, ro1, impl_->detector1, f.image1, f.features1);
+  one(1, scene_.camera1, f.c1Mo_true, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1);
   second.get();
   f.render_s = std::max(render_s[0], render_s[1]);
   return f;
+}
+
+bool StereoCameraSim::reacquire(const Frame& frame) {
+  bool any = false;
+  AprilTagDetector* detectors[2] = {&impl_->detector1, &impl_->detector2};
+  const vpImage<unsigned char>* images[2] = {&frame.image1, &frame.image2};
+  for (int k = 0; k < 2; ++k) {
+    // Every 4th frame without the tag, so a small tag is found within 4 frames at a quarter of the
+    // cost of searching every frame.
+    if (impl_->last_box[k] || impl_->blind[k] % 4 != 1 || images[k]->getSize() == 0) continue;
+    for (const TagDetection& d : detectors[k]->detect(*images[k])) {
+      if (d.id != scene_.tag_id) continue;
+      Eigen::AlignedBox2d b;
+      for (const Eigen::Vector2d& c : d.corners) b.extend(c);
+      impl_->last_box[k] = b;
+      any = true;
+    }
+  }
+  return any;
+}
+
+void StereoCameraSim::warmUp(const Pose& rMe) {
+  const Frame f = capture(rMe, -1);
+  impl_->detector1.detect(f.image1);  // the whole-image pass too, whichever path the capture took
+  impl_->detector2.detect(f.image2);
+  for (int k = 0; k < 2; ++k) {
+    impl_->last_box[k].reset();
+    impl_->blind[k] = 0;
+  }
 }
 
 // ---- estimator -------------------------------------------------------------------------------
@@ -184,6 +229,23 @@ TargetEstimate StereoPoseEstimator::estimate(const CameraFeatures* f1, const Cam
   }
   if (out.c1Mo && !(out.c1Mo->t.allFinite() && std::isfinite(out.c1Mo->q.w) && out.c1Mo->t.z() > 0)) out = TargetEstimate();
   return out;
+}
+
+TargetEstimate StereoPoseEstimator::warmUp(const Pose& c1Mo) const {
+  const Pose c2Mo = eMc2_.inverse() * eMc1_ * c1Mo;
+  CameraFeatures f[2];
+  const CameraModel* models[2] = {&camera1_, &camera2_};
+  const Pose* poses[2] = {&c1Mo, &c2Mo};
+  for (int k = 0; k < 2; ++k) {
+    f[k].camera = k + 1;
+    f[k].width = models[k]->width();
+    f[k].height = models[k]->height();
+    TagDetection d;
+    d.id = tag_id_;
+    for (const Eigen::Vector3d& P : object_) d.corners.push_back(models[k]->project(poses[k]->act(P)));
+    f[k].detections.push_back(d);
+  }
+  return estimate(&f[0], &f[1]);
 }
 
 // ---- controller ------------------------------------------------------------------------------

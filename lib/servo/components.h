@@ -82,6 +82,14 @@ class StereoCameraSim {
   /// Renders (seeded by the frame number) and detects both cameras; `occluded` blanks the tag. Each
   /// camera looks for the tag first around where it saw it in the previous frame (tracking).
   Frame capture(const Pose& rMe, std::int64_t frame, bool occluded = false);
+  /// After a capture (and after its features went out): for a camera that has not seen the tag for
+  /// a while, search `frame`'s whole image at the full decimation, for a tag too small for
+  /// capture's coarse pass; the next capture then tracks it. True if it found one.
+  bool reacquire(const Frame& frame);
+  /// Renders and detects once at `rMe`, then forgets the tag's whereabouts: a camera that has run
+  /// before its first frame (buffers allocated, code paged in), as a driver started ahead of the
+  /// loop. The next capture behaves as the first would, only without the cold-start cost.
+  void warmUp(const Pose& rMe);
   const SceneSpec& scene() const { return scene_; }
 
  private:
@@ -103,6 +111,9 @@ class StereoPoseEstimator {
                       double tag_size_m);
   /// Either camera's features may be missing (nullptr). A degenerate measurement counts as none.
   TargetEstimate estimate(const CameraFeatures* f1, const CameraFeatures* f2) const;
+  /// One stereo estimate of the tag's corners projected at `c1Mo` (code and buffers warmed before
+  /// the first real frame); returns its result, which a caller may check against `c1Mo`.
+  TargetEstimate warmUp(const Pose& c1Mo) const;
   int tagId() const { return tag_id_; }
 
  private:

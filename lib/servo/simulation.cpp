@@ -140,6 +140,7 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
     log.camera_position_m = (rMe * sc.eMc1_true).t;
     const bool occluded = step >= sc.occlusion_start && step < sc.occlusion_end;
     const StereoCameraSim::Frame frame = cameras.capture(rMe, step, occluded);
+    cameras.reacquire(frame);
     if (step == 0) {
       out.first1 = frame.image1;
       out.first2 = frame.image2;

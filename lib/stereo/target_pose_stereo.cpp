@@ -51,7 +51,7 @@ StereoTargetPose stereoTargetPose(const StereoRig& rig, const std::vector<Eigen:
   };
   Eigen::VectorXd r0;
   residuals(Eigen::VectorXd::Zero(6), r0, nullptr);
-  out.initial_reprojection_rms_px = std::sqrt(r0.squaredNorm() / static_cast<double>(r0.size() / 2));
+  out.initial_reprojection_rms_px = std::sqrt(r0.squaredNorm() / (0.5 * static_cast<double>(r0.size())));
   if (!options.refine || !r0.allFinite() || r0.maxCoeff() >= 1e6) {
     out.reprojection_rms_px = out.initial_reprojection_rms_px;
     return out;
@@ -62,7 +62,7 @@ StereoTargetPose stereoTargetPose(const StereoRig& rig, const std::vector<Eigen:
   const LmResult fit = levenbergMarquardt(residuals, Eigen::VectorXd::Zero(6), false, lm);
   const Pose refined(Quaternion::fromRotationVector(fit.x.head<3>()) * start.q, start.t + fit.x.tail<3>());
   if (fit.final_cost <= fit.initial_cost && refined.t.allFinite()) out.c1Mo = Pose(refined.q.normalized(), refined.t);
-  out.reprojection_rms_px = std::sqrt(2.0 * std::min(fit.final_cost, fit.initial_cost) / static_cast<double>(r0.size() / 2));
+  out.reprojection_rms_px = std::sqrt(2.0 * std::min(fit.final_cost, fit.initial_cost) / (0.5 * static_cast<double>(r0.size())));
   return out;
 }
 

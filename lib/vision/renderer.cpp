@@ -77,7 +77,7 @@ TagRenderer::TagRenderer(const TargetSpec& spec, int id) : impl_(std::make_uniqu
     const int W = 2 * ppc + spec.cols * tag_px + (spec.cols - 1) * gap_px, H = 2 * ppc + spec.rows * tag_px + (spec.rows - 1) * gap_px;
     impl_->texture.resize(static_cast<unsigned>(H), static_cast<unsigned>(W), 255);
     for (int t = 0; t < count; ++t) {
-      image_u8_t* bitmap = apriltag_to_image(family, static_cast<std::uint32_t>(t));
+      image_u8_t* bitmap = apriltag_to_image(family, t);
       const int border = (bitmap->width - black_cells) / 2;  // the white cells around the black square
       const int col = t % spec.cols, row = t / spec.cols;    // row 0 at the bottom (y = 0)
       const int x0 = ppc + col * (tag_px + gap_px), y0 = ppc + (spec.rows - 1 - row) * (tag_px + gap_px);
@@ -182,7 +182,7 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
         const double a = jc - j0, b = ic - i0;
         const unsigned char* t0 = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
         const double val = (1 - a) * (1 - b) * t0[0] + a * (1 - b) * t0[1] + (1 - a) * b * t0[tw] + a * b * t0[tw + 1];
-        row[U] = static_cast<unsigned char>(val + 0.5);  // val in [0, 255]
+        row[U] = static_cast<unsigned char>(val + 0.5);  // NOLINT(bugprone-incorrect-roundings): val in [0, 255]
       }
     }
   } else if (visible) {
@@ -211,7 +211,7 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
         }
         const double a = fu - iu, b = fv - iv;
         const double val = (1 - a) * (1 - b) * hi[iv][iu] + a * (1 - b) * hi[iv][iu + 1] + (1 - a) * b * hi[iv + 1][iu] + a * b * hi[iv + 1][iu + 1];
-        hi_d[V][U] = static_cast<unsigned char>(val + 0.5);  // val in [0, 255]
+        hi_d[V][U] = static_cast<unsigned char>(val + 0.5);  // NOLINT(bugprone-incorrect-roundings): val in [0, 255]
       }
     }
   }
@@ -228,12 +228,12 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
     for (int u = 0; u < rw; ++u) {
       int acc = 0;
       for (int dv = 0; dv < s; ++dv) {
-        const unsigned char* row = hi_d[v * s + dv] + u * s;
+        const unsigned char* row = hi_d[v * s + dv] + static_cast<std::ptrdiff_t>(u) * s;
         for (int du = 0; du < s; ++du) acc += row[du];
       }
       const double g = acc * scale;
       if (post) out.at<float>(v + y0, u + x0) = static_cast<float>(g);
-      else I[v + y0][u + x0] = static_cast<unsigned char>(std::min(g, 255.0) + 0.5);
+      else I[v + y0][u + x0] = static_cast<unsigned char>(std::min(g, 255.0) + 0.5);  // NOLINT(bugprone-incorrect-roundings): g >= 0
     }
   }
   if (post) {

@@ -78,7 +78,8 @@ TargetSpec parseTargetSpec(const std::string& text) {
 std::vector<Eigen::Vector3d> aprilGridTagCorners(const TargetSpec& spec, int id) {
   if (spec.kind != TargetSpec::Kind::AprilGrid || id < 0 || id >= spec.rows * spec.cols) return {};
   const double s = spec.tag_size_m, pitch = s * (1.0 + spec.tag_spacing);
-  const double x = (id % spec.cols) * pitch, y = (id / spec.cols) * pitch;
+  const int col = id % spec.cols, row = id / spec.cols;  // Kalibr order: row-major from the origin
+  const double x = col * pitch, y = row * pitch;
   return {{x, y, 0}, {x + s, y, 0}, {x + s, y + s, 0}, {x, y + s, 0}};
 }
 

@@ -98,9 +98,8 @@ std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image
     return estimateTargetPose(chessboardPoints(spec), corners, cam);
   }
   if (impl_->visp) {
-    vpImage<unsigned char> I = image;
     std::vector<vpHomogeneousMatrix> poses;
-    impl_->visp->detect(I, spec.tag_size_m, cam, poses);
+    impl_->visp->detect(image, spec.tag_size_m, cam, poses);
     if (poses.empty()) return std::nullopt;
     TargetPose out;
     out.cMo = visp::fromVisp(poses.front());

@@ -4,6 +4,7 @@
 # (2) lcm-logplayer replays the recorded features into the estimator alone: the same poses;
 # (3) kill -9 of the controller mid-run: the robot stops within 100 ms.
 # Usage: lcm_netns_test.sh ASV_EXE CONFIG WORKDIR [part...]   (parts: launch replay kill; default all)
+# Environment: ASV_LAUNCH_ARGS, extra arguments for asv launch (e.g. --realtime).
 set -euo pipefail
 asv="$1"; config="$2"; work="$3"; shift 3
 parts="${*:-launch replay kill}"
@@ -48,7 +49,9 @@ if [[ " $parts " == *" launch "* || " $parts " == *" replay "* ]]; then
   logger=$!
   pids+=("$logger")
   sleep 0.3
-  ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$config" --until-converged --timeout 60 --json > "$work/launch.json" \
+  # shellcheck disable=SC2086
+  ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$config" --until-converged --timeout 60 --json ${ASV_LAUNCH_ARGS:-} \
+    > "$work/launch.json" \
     || fail "asv launch did not converge: $(cat "$work/launch.json")"
   sleep 0.3
   kill -INT "$logger"; wait "$logger" || true

@@ -13,6 +13,9 @@
 #include "geometry/error.h"
 #include "paper/reference_setup.h"
 #include "support/test_util.h"
+#include "geometry/visp_bridge.h"
+#include <random>
+#include <visp3/core/vpRotationMatrix.h>
 
 using namespace asv;
 
@@ -220,6 +223,44 @@ TEST(HandEye, DegenerateMotionsAreExplained) {
   EXPECT_THROW(calibrateHandEye(d.rMe, {d.cMo[0]}, HandEyeSetup::EyeInHand), InputError);
 }
 
+TEST(HandEye, ChordalMeanIsViSPsRotationMean) {
+  // Our Eigen version of the mean the residual uses, against vpRotationMatrix::mean itself, and
+  // against its definition: no rotation is nearer (Frobenius) to the mean matrix, i.e. none has a
+  // larger trace(R^T M). For rotations spread over the whole group ViSP 3.5 can return a
+  // reflection (det -1); ours stays a rotation.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int visp_reflections = 0;
+  for (double spread : {1e-3, 0.05, 0.5, 2.0}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const Quaternion centre = Quaternion::fromRotationVector(Eigen::Vector3d(g(rng), g(rng), g(rng)));
+      std::vector<Pose> poses;
+      std::vector<vpHomogeneousMatrix> visp_poses;
+      Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+      for (int i = 0; i < 3 + trial; ++i) {
+        const Eigen::Vector3d w = spread * Eigen::Vector3d(g(rng), g(rng), g(rng));
+        poses.emplace_back(centre * Quaternion::fromRotationVector(w), Eigen::Vector3d(g(rng), g(rng), g(rng)));
+        visp_poses.push_back(visp::toVisp(poses.back()));
+        M += poses.back().rotation();
+      }
+      const Quaternion ours = chordalMeanRotation(poses);
+      const double best = (ours.toRotationMatrix().transpose() * M).trace();
+      for (int k = 0; k < 50; ++k) {
+        const Quaternion other = ours * Quaternion::fromRotationVector(0.05 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+        EXPECT_LE((other.toRotationMatrix().transpose() * M).trace(), best + 1e-12);
+      }
+      const Eigen::Matrix3d R = visp::toEigen(vpRotationMatrix::mean(visp_poses));
+      if (R.determinant() < 0) {
+        ++visp_reflections;
+        EXPECT_GE(spread, 0.5) << "ViSP returned a reflection for a tight cluster";
+        continue;
+      }
+      EXPECT_LT(angularDistance(ours, Quaternion::fromRotationMatrix(R)), 1e-9) << "spread " << spread << " trial " << trial;
+    }
+  }
+  EXPECT_LT(visp_reflections, 20);
+}
+
 TEST(HandEye, PandaRealDataAgainstViSPAndOpenCV) {
   const std::string dir = test::datasetPath("visp-3.5-panda-poses/");
   const PosePairs pairs = readPosePairs(dir + "pose_fPe_%d.yaml", dir + "pose_cPo_%d.yaml");
@@ -250,6 +291,22 @@ TEST(HandEye, PandaRealDataAgainstViSPAndOpenCV) {
   const HandEyeResult asv_iso = calibrateHandEye(pairs.rMe, pairs.cMo, HandEyeSetup::EyeInHand, iso);
   EXPECT_LT(asv_iso.residual_rotation_deg, visp_res.residual_rotation_deg);
   EXPECT_LT(asv_iso.residual_translation_mm, cv_best_t);
+  // Rotation first: ViSP's rotation residual at its smallest (OpenCV's best rotation, to 1e-9 deg),
+  // then a translation residual below ViSP's and OpenCV's best.
+  double cv_best_r = INFINITY;
+  for (peers::Peer p : peers::allPeers()) {
+    if (p == peers::Peer::Visp) continue;
+    HandEyeResult res;
+    computeChainResidual(pairs.rMe, peers::solve(p, pairs.rMe, pairs.cMo, HandEyeSetup::EyeInHand).X, pairs.cMo, res);
+    cv_best_r = std::min(cv_best_r, res.residual_rotation_deg);
+  }
+  HandEyeOptions rf;
+  rf.noise_model = HandEyeNoiseModel::RotationFirst;
+  const HandEyeResult asv_rf = calibrateHandEye(pairs.rMe, pairs.cMo, HandEyeSetup::EyeInHand, rf);
+  EXPECT_LE(asv_rf.residual_rotation_deg, cv_best_r + 1e-9);
+  EXPECT_LT(asv_rf.residual_rotation_deg, visp_res.residual_rotation_deg);
+  EXPECT_LT(asv_rf.residual_translation_mm, cv_best_t);
+  EXPECT_LT(asv_rf.residual_translation_mm, visp_res.residual_translation_mm);
   // And they agree with ViSP's eMc to about the data's noise.
   EXPECT_LT(distance(asv_auto.X, visp.X).translation_m, 3e-3);
   EXPECT_LT(distance(asv_auto.X, visp.X).rotation_rad, 0.3 * kDeg);

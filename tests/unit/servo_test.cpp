@@ -4,6 +4,7 @@
 #include <random>
 
 #include "geometry/error.h"
+#include "servo/components.h"
 #include "servo/rig_calibration.h"
 #include "servo/simulation.h"
 #include "support/test_util.h"
@@ -63,6 +64,28 @@ TEST(ServoSimulation, TargetLostMeansZeroVelocityNeverNaN) {
     EXPECT_EQ(l.qdot.norm(), 0.0);
     EXPECT_EQ(l.q, sc.q0);
   }
+}
+
+TEST(ServoComponents, WarmUpsChangeNoResult) {
+  const Scenario sc = loadScenario(test::sourcePath("config/scenario/default.yaml"), false);
+  // The cameras: a warmed-up simulator's first frame is the cold one's, corner for corner.
+  const Pose rMe = sc.robot.forwardKinematics(sc.q0);
+  StereoCameraSim cold(sc.scene()), warm(sc.scene());
+  warm.warmUp(sc.robot.forwardKinematics(sc.q0 * 0.9));  // somewhere else: tracking must be forgotten
+  const StereoCameraSim::Frame a = cold.capture(rMe, 0), b = warm.capture(rMe, 0);
+  ASSERT_EQ(a.features1.detections.size(), b.features1.detections.size());
+  ASSERT_EQ(a.features2.detections.size(), b.features2.detections.size());
+  ASSERT_FALSE(a.features1.detections.empty());
+  for (std::size_t k = 0; k < a.features1.detections.size(); ++k) {
+    for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features1.detections[k].corners[c], b.features1.detections[k].corners[c]);
+  }
+  // The estimator: the warm-up's own estimate of exactly projected corners is the pose it was given.
+  const StereoPoseEstimator est(sc.camera1, sc.camera2, sc.eMc1, sc.eMc2, sc.tag_id, sc.tag_size_m);
+  const TargetEstimate e = est.warmUp(sc.cdMo);
+  ASSERT_TRUE(e.c1Mo.has_value());
+  EXPECT_EQ(e.cameras, 2);
+  EXPECT_LT(distance(*e.c1Mo, sc.cdMo).translation_m, 1e-9);
+  EXPECT_LT(distance(*e.c1Mo, sc.cdMo).rotation_rad, 1e-9);
 }
 
 TEST(ServoScenario, BadFilesAreRejected) {

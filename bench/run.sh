@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# Every benchmark in one go, side by side with the references, then the plots of docs/benchmarks.md:
+#   OUT/stereo.md, OUT/handeye.md, OUT/vision.txt, OUT/lcm_latency.md and their CSV data,
+#   OUT/stereo_tail.png, OUT/handeye_accuracy.png, OUT/lcm_latency.png (gnuplot).
+# Usage: bench/run.sh [OUT_DIR] [BUILD_DIR]   (default out/bench, build). The LCM part needs root
+# (network namespace, SCHED_FIFO); without it that part is skipped and says so.
+# Environment: ASV_BENCH_TRIALS (hand-eye trials per cell, default 20), ASV_BENCH_ONLY (plots only:
+# skip the runs and plot the CSV files already in OUT_DIR).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+out="${1:-$root/out/bench}"
+build="${2:-$root/build}"
+mkdir -p "$out"
+out="$(cd "$out" && pwd)"
+trials="${ASV_BENCH_TRIALS:-20}"
+command -v gnuplot >/dev/null || { echo "bench/run.sh: gnuplot not found (scripts/install-deps.sh installs gnuplot-nox)" >&2; exit 2; }
+
+if [ -z "${ASV_BENCH_ONLY:-}" ]; then
+  for exe in asv_bench_stereo asv_bench_handeye asv_bench_vision; do
+    [ -x "$build/bin/$exe" ] || { echo "bench/run.sh: $build/bin/$exe missing: build first (scripts/build.sh)" >&2; exit 2; }
+  done
+  echo "== stereo" >&2
+  "$build/bin/asv_bench_stereo" --markdown "$out/stereo.md" --csv "$out/stereo_tail.csv" > /dev/null
+  echo "== hand-eye ($trials trials per cell)" >&2
+  "$build/bin/asv_bench_handeye" --trials "$trials" --markdown "$out/handeye.md" --csv "$out/handeye.csv" > /dev/null
+  echo "== vision" >&2
+  "$build/bin/asv_bench_vision" > "$out/vision.txt"
+  if [ "$(id -u)" -eq 0 ]; then
+    echo "== LCM (namespaces)" >&2
+    bash "$root/bench/lcm_latency.sh" "$build" "$out" > "$out/lcm_latency.md"
+  else
+    echo "== LCM skipped: needs root (ip netns, SCHED_FIFO)" >&2
+  fi
+fi
+
+plot() {  # NAME GNUPLOT-BODY
+  printf 'set terminal pngcairo size 1100,650 font ",11"\nset output "%s/%s.png"\nset datafile separator ","\nset grid\n%s\n' \
+    "$out" "$1" "$2" > "$out/$1.gp"
+  gnuplot "$out/$1.gp"
+  echo "$out/$1.png" >&2
+}
+
+if [ -f "$out/stereo_tail.csv" ]; then
+  body='set title "Relative 3D error tail, 1e6 points at 0.1 px noise (one thread)"
+set logscale xy
+set xrange [*:*] reverse
+set xlabel "exceedance probability P(error > e)"
+set ylabel "relative 3D error e"
+set key top left
+plot'
+  sep=""
+  while IFS= read -r m; do
+    body+="$sep '< grep \"^$m,\" $out/stereo_tail.csv' using 2:3 with linespoints title \"$m\""
+    sep=","
+  done < <(tail -n +2 "$out/stereo_tail.csv" | cut -d, -f1 | awk '!seen[$0]++')
+  plot stereo_tail "$body"
+fi
+
+if [ -f "$out/handeye.csv" ]; then
+  # Median errors against the number of views at 0.2 deg / 0.5 mm noise, for a small hand-eye
+  # rotation and for 180 deg; asv and every peer.
+  methods=$(tail -n +2 "$out/handeye.csv" | cut -d, -f5 | awk '!seen[$0]++')
+  body='set multiplot layout 2,2 title "Hand-eye: median eMc error over the trials, noise 0.2 deg / 0.5 mm"
+set logscale xy
+set xlabel "views N"
+set key font ",8" top right'
+  for angle in 5 180; do
+    for col in 6 7; do
+      unit=$([ "$col" = 6 ] && echo "rotation error (deg)" || echo "translation error (mm)")
+      body+="
+set title \"eMc rotation $angle deg\"
+set ylabel \"$unit\"
+plot"
+      sep=""
+      while IFS= read -r m; do
+        [ "$m" = "OpenCV ANDREFF" ] || [ "$m" = "OpenCV RWHE LI" ] && [ "$col" = 7 ] && continue  # off the scale
+        lw=1; case "$m" in "asv refined") lw=3;; esac
+        body+="$sep '< grep \"^$angle,[0-9]*,0.2,0.5,$m,\" $out/handeye.csv' using 2:$col with linespoints lw $lw title \"$m\""
+        sep=","
+      done <<< "$methods"
+    done
+  done
+  body+="
+unset multiplot"
+  plot handeye_accuracy "$body"
+fi
+
+if ls "$out"/lcm_latency_*.csv > /dev/null 2>&1; then
+  body='set title "Image capture -> joint command latency, four processes over udpm (2 cores)"
+set xlabel "latency (ms)"
+set ylabel "fraction of frames"
+set key bottom right
+set yrange [0:1.02]
+set arrow from 5,0 to 5,1 nohead dt 2 lc "black"
+set label "goal: p99 <= 5 ms" at 5.1,0.1
+plot'
+  sep=""
+  for f in "$out"/lcm_latency_*.csv; do
+    mode=$(basename "$f" .csv)
+    mode=${mode#lcm_latency_}
+    body+="$sep '$f' every ::1 using 1:2 with steps lw 2 title \"$mode scheduling\""
+    sep=","
+  done
+  plot lcm_latency "$body"
+fi
