@@ -39,21 +39,28 @@ std::unique_ptr<lcm::LCM> openLcm(const std::string& url) {
   return lcm;
 }
 
-/// SCHED_FIFO at `priority` (1..99) for this process and the threads it starts later, its memory
-/// locked (no page fault in the loop) and a 1 us timer slack. Throws when the system refuses: a
-/// node asked to run real-time must not quietly run without it.
-void enterRealtime(int priority, const std::string& who) {
+/// Real-time in two steps. First the memory, locked while the node is still at normal priority
+/// (mlockall faults every mapped page in, a fraction of a second of kernel work that must not run
+/// at a real-time priority: it would starve ksoftirqd, which delivers loopback packets, and the
+/// other nodes' packets would be dropped); throws when the system refuses, a node asked to run
+/// real-time must not quietly run without it.
+void lockMemory(int priority, const std::string& who) {
   if (priority < 1 || priority > 99) {
     throw InputError(who + ": --rt-priority " + std::to_string(priority) + ", expected 1..99 (0: normal scheduling)");
   }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    throw Error(who + ": --rt-priority: mlockall failed: " + std::strerror(errno) + " (needs CAP_IPC_LOCK or a memlock limit, see ulimit -l)");
+  }
+}
+
+/// Then SCHED_FIFO at `priority` for this process and the threads it starts later, and a 1 us
+/// timer slack.
+void enterFifo(int priority, const std::string& who) {
   sched_param sp{};
   sp.sched_priority = priority;
   if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
     throw Error(who + ": --rt-priority " + std::to_string(priority) + ": sched_setscheduler(SCHED_FIFO) failed: " + std::strerror(errno) +
                 " (needs root, CAP_SYS_NICE or an rtprio limit, see ulimit -r)");
-  }
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-    throw Error(who + ": --rt-priority: mlockall failed: " + std::strerror(errno) + " (needs CAP_IPC_LOCK or a memlock limit, see ulimit -l)");
   }
   prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
 }
@@ -176,11 +183,14 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       // The arm and the cameras use the true rig only: no calibration run for them.
       const Scenario sc = loadScenario(opt->config, opt->kind == "estimator" || opt->kind == "controller");
       const msg::Channels ch = opt->parsedChannels();
-      // Real-time from here: the node's subscriptions start queueing when it is made, so nothing
-      // slow (mlockall faults every mapped page in) may come between them and the loop.
-      if (opt->rt_priority != 0) enterRealtime(opt->rt_priority, "asv node " + opt->kind);
+      // Real-time: memory locked before the node is made (its subscriptions start queueing then,
+      // so nothing slow may come between them and the loop), the node made and warmed up at normal
+      // priority, then SCHED_FIFO.
+      const std::string who = "asv node " + opt->kind;
+      if (opt->rt_priority != 0) lockMemory(opt->rt_priority, who);
       auto lcm = openLcm(opt->lcm_url);
       std::unique_ptr<msg::Node> node = msg::makeNode(opt->kind, *lcm, ch, sc, opt->rate_hz, opt->images);
+      if (opt->rt_priority != 0) enterFifo(opt->rt_priority, who);
       // Scripts wait for this line: the node is subscribed from here on (the estimator and the
       // controller first run the scenario's calibration, which takes seconds).
       std::cerr << (std::string("asv node ") + node->name() + ": ready\n") << std::flush;

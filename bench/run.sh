@@ -34,7 +34,7 @@ if [ -z "${ASV_BENCH_ONLY:-}" ]; then
 fi
 
 plot() {  # NAME GNUPLOT-BODY
-  printf 'set terminal pngcairo size 1100,650 font ",11"\nset output "%s/%s.png"\nset datafile separator ","\nset grid\n%s\n' \
+  printf 'set terminal pngcairo size 1200,700 font ",11"\nset output "%s/%s.png"\nset datafile separator ","\nset grid\n%s\n' \
     "$out" "$1" "$2" > "$out/$1.gp"
   gnuplot "$out/$1.gp"
   echo "$out/$1.png" >&2
@@ -63,7 +63,7 @@ if [ -f "$out/handeye.csv" ]; then
   body='set multiplot layout 2,2 title "Hand-eye: median eMc error over the trials, noise 0.2 deg / 0.5 mm"
 set logscale xy
 set xlabel "views N"
-set key font ",8" top right'
+set key font ",7" outside right top'
   for angle in 5 180; do
     for col in 6 7; do
       unit=$([ "$col" = 6 ] && echo "rotation error (deg)" || echo "translation error (mm)")
@@ -92,7 +92,7 @@ set ylabel "fraction of frames"
 set key bottom right
 set yrange [0:1.02]
 set arrow from 5,0 to 5,1 nohead dt 2 lc "black"
-set label "goal: p99 <= 5 ms" at 5.1,0.1
+set label "goal: p99 <= 5 ms" at 5.05,0.5
 plot'
   sep=""
   for f in "$out"/lcm_latency_*.csv; do

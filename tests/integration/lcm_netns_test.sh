@@ -2,7 +2,8 @@
 # Multi-process LCM tests, inside network namespaces this script creates (never the host's
 # interfaces): (1) asv launch servos to convergence as four processes, recorded by lcm-logger;
 # (2) lcm-logplayer replays the recorded features into the estimator alone: the same poses;
-# (3) kill -9 of the controller mid-run: the robot stops within 100 ms.
+# (3) kill -9 of the controller mid-run: the robot stops within 100 ms (nodes real-time, as
+# asv launch --realtime runs them; their SCHED_FIFO priorities are checked).
 # Usage: lcm_netns_test.sh ASV_EXE CONFIG WORKDIR [part...]   (parts: launch replay kill; default all)
 # Environment: ASV_LAUNCH_ARGS, extra arguments for asv launch (e.g. --realtime).
 set -euo pipefail
@@ -45,7 +46,7 @@ command -v ip >/dev/null || fail "iproute2 missing"
 if [[ " $parts " == *" launch "* || " $parts " == *" replay "* ]]; then
   newns a
   rm -f "$work/run.lcmlog"
-  ip netns exec "$ns" lcm-logger --lcm-url="$url" --quiet "$work/run.lcmlog" &
+  ip netns exec "$ns" lcm-logger --lcm-url="$url&recv_buf_size=8388608" --quiet "$work/run.lcmlog" &
   logger=$!
   pids+=("$logger")
   sleep 0.3
@@ -68,7 +69,7 @@ fi
 if [[ " $parts " == *" replay "* ]]; then
   newns r
   rm -f "$work/replay.lcmlog"
-  ip netns exec "$ns" lcm-logger --lcm-url="$url" --quiet "$work/replay.lcmlog" &
+  ip netns exec "$ns" lcm-logger --lcm-url="$url&recv_buf_size=8388608" --quiet "$work/replay.lcmlog" &
   logger=$!; pids+=("$logger")
   ip netns exec "$ns" "$asv" node estimator --lcm-url "$url" --config "$config" --json > "$work/estimator.json" 2> "$work/estimator.err" &
   est=$!; pids+=("$est")
@@ -104,12 +105,21 @@ if [[ " $parts " == *" kill "* ]]; then
   ip netns exec "$ns" "$asv" echo ASV_JOINT_STATE --lcm-url "$url" > "$work/states.jsonl" &
   echo_pid=$!; pids+=("$echo_pid")
   node_pids=()
+  declare -A prio=([robot]=80 [cameras]=50 [estimator]=60 [controller]=70)
   for kind in robot cameras estimator controller; do
-    ip netns exec "$ns" "$asv" node "$kind" --lcm-url "$url" --config "$config" 2> "$work/$kind.err" &
+    ip netns exec "$ns" "$asv" node "$kind" --lcm-url "$url" --config "$config" --rt-priority "${prio[$kind]}" 2> "$work/$kind.err" &
     node_pids+=("$!"); pids+=("$!")
   done
   controller=${node_pids[3]}
   wait_ready "$work/robot.err" "$work/cameras.err" "$work/estimator.err" "$work/controller.err"
+  k=0
+  for kind in robot cameras estimator controller; do
+    policy=$(chrt -p "${node_pids[$k]}")
+    k=$((k + 1))
+    grep -q "SCHED_FIFO" <<< "$policy" && grep -q "priority: ${prio[$kind]}\$" <<< "$policy" \
+      || fail "node $kind is not SCHED_FIFO ${prio[$kind]}: $policy"
+  done
+  echo "kill: the four nodes run SCHED_FIFO (robot 80, controller 70, estimator 60, cameras 50)"
   # Kill the controller while the arm moves (the servo takes ~3 s from the default start).
   for _ in $(seq 200); do
     sleep 0.05
