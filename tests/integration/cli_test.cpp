@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 
 #include <visp3/io/vpImageIo.h>
@@ -59,20 +60,69 @@ TEST(Cli, HelpOnEverySubcommand) {
   }
 }
 
+/// The subcommand names a --help lists under "Subcommands:".
+std::vector<std::string> subcommandsOf(const std::string& help) {
+  std::vector<std::string> out;
+  std::istringstream in(help.substr(std::min(help.size(), help.find("Subcommands:"))));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    if (line.size() > 2 && line.rfind("  ", 0) == 0 && std::islower(static_cast<unsigned char>(line[2]))) {
+      out.push_back(line.substr(2, line.find(' ', 2) - 2));
+    }
+  }
+  return out;
+}
+
 TEST(Cli, ReferenceMatchesHelp) {
-  // docs/cli.md holds every subcommand's --help verbatim (scripts/gen-cli-docs.sh writes it).
+  // docs/cli.md holds every subcommand's --help verbatim (scripts/gen-cli-docs.sh writes it); the
+  // subcommands are the ones `asv --help` lists (and theirs), so a new one cannot be missed.
   std::ifstream f(asv::test::sourcePath("docs/cli.md"));
   std::stringstream doc;
   doc << f.rdbuf();
-  for (const char* sub : {"", "fk", "reconstruct", "paper reconstruct", "paper sensitivity", "handeye", "compare", "poses", "sim", "node",
-                          "launch", "echo"}) {
-    const CommandResult r = run(std::string(sub) + " --help");
+  std::vector<std::string> all = {""};
+  for (const std::string& s1 : subcommandsOf(run("--help").out)) {
+    const std::vector<std::string> nested = subcommandsOf(run(s1 + " --help").out);
+    if (nested.empty()) all.push_back(s1);
+    for (const std::string& s2 : nested) all.push_back(s1 + " " + s2);
+  }
+  EXPECT_GE(all.size(), 13u) << "asv --help lists fewer subcommands than expected";
+  for (const std::string& sub : all) {
+    const CommandResult r = run(sub + " --help");
     ASSERT_EQ(r.code, 0) << sub;
     std::string help = r.out;
     for (std::size_t at; (at = help.find(ASV_SOURCE_DIR)) != std::string::npos;) help.replace(at, std::string(ASV_SOURCE_DIR).size(), "<source>");
-    EXPECT_NE(doc.str().find("```text\n" + help + "```"), std::string::npos)
+    EXPECT_NE(doc.str().find("## asv" + (sub.empty() ? "" : " " + sub) + "\n\n```text\n" + help + "```"), std::string::npos)
         << "docs/cli.md is out of date for 'asv " << sub << "': run scripts/gen-cli-docs.sh";
   }
+}
+
+TEST(Docs, MessageReferenceNamesEveryLcmTypeAndField) {
+  // docs/messages.md's table names every type of lcm_types/ and each of its fields (utime and seq
+  // are described once for all).
+  std::ifstream f(asv::test::sourcePath("docs/messages.md"));
+  std::stringstream doc;
+  doc << f.rdbuf();
+  int types = 0;
+  for (const auto& e : std::filesystem::directory_iterator(asv::test::sourcePath("lcm_types"))) {
+    if (e.path().extension() != ".lcm") continue;
+    std::ifstream t(e.path());
+    std::stringstream text;
+    text << t.rdbuf();
+    std::smatch m;
+    const std::string body = text.str();
+    ASSERT_TRUE(std::regex_search(body, m, std::regex("struct\\s+(\\w+)"))) << e.path();
+    const std::string type = m[1];
+    ++types;
+    EXPECT_NE(doc.str().find("`" + type + "`"), std::string::npos) << "docs/messages.md does not name " << type;
+    const std::regex field(R"(\n\s*[\w.]+\s+(\w+)\s*(\[[^\]]*\])?\s*;)");
+    for (auto it = std::sregex_iterator(body.begin(), body.end(), field); it != std::sregex_iterator(); ++it) {
+      const std::string name = (*it)[1];
+      if (name == "utime" || name == "seq") continue;
+      EXPECT_NE(doc.str().find("`" + name), std::string::npos) << "docs/messages.md: " << type << "." << name << " is not described";
+    }
+  }
+  EXPECT_EQ(types, 7);
 }
 
 TEST(Cli, FkJson) {
