@@ -10,8 +10,14 @@ gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_D
 # the servo run want the two cores to themselves.
 add_test(NAME LcmMultiProcess.LaunchConvergesReplayIsIdenticalKillStopsTheRobot
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>
-                 ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns)
+                 ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns launch replay kill)
 set_tests_properties(LcmMultiProcess.LaunchConvergesReplayIsIdenticalKillStopsTheRobot PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
+# A hostile client below LCM's API: raw datagrams (garbage, forged messages and fragments) on the
+# group while the four nodes servo.
+add_test(NAME LcmMultiProcess.HostileUdpDatagramsLeaveTheNodesServoing
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>
+                 ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns_hostile hostile)
+set_tests_properties(LcmMultiProcess.HostileUdpDatagramsLeaveTheNodesServoing PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
 
 # lcm-spy needs our Java types: the jar builds and holds every type with its LCM fingerprint.
 add_test(NAME LcmSpy.JavaTypesJarHasEveryType

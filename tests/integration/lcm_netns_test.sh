@@ -3,12 +3,15 @@
 # interfaces): (1) asv launch servos to convergence as four processes, recorded by lcm-logger;
 # (2) lcm-logplayer replays the recorded features into the estimator alone: the same poses;
 # (3) kill -9 of the controller mid-run: the robot stops within 100 ms (nodes real-time, as
-# asv launch --realtime runs them; their SCHED_FIFO priorities are checked).
-# Usage: lcm_netns_test.sh ASV_EXE CONFIG WORKDIR [part...]   (parts: launch replay kill; default all)
+# asv launch --realtime runs them; their SCHED_FIFO priorities are checked); (4) hostile: raw UDP
+# datagrams below LCM's API (lcm_udp_fuzz.py: garbage, forged short messages and fragments) while
+# the four nodes servo: they converge and none dies.
+# Usage: lcm_netns_test.sh ASV_EXE CONFIG WORKDIR [part...]   (parts: launch replay kill hostile; default all)
 # Environment: ASV_LAUNCH_ARGS, extra arguments for asv launch (e.g. --realtime).
 set -euo pipefail
 asv="$1"; config="$2"; work="$3"; shift 3
-parts="${*:-launch replay kill}"
+parts="${*:-launch replay kill hostile}"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 mkdir -p "$work"
 url='udpm://239.255.76.67:7667?ttl=0'
 namespaces=()
@@ -148,6 +151,17 @@ if dt_ms > 105:
     sys.exit(f"kill: the robot stopped {dt_ms:.1f} ms after kill -9 of the controller (limit 100 ms + a robot period)")
 print(f"kill: robot stopped {dt_ms:.1f} ms after kill -9 of the controller")
 PY
+fi
+if [[ " $parts " == *" hostile "* ]]; then
+  newns h
+  # 45,000 datagrams at 6,000 a second (7.5 s: the nodes start, calibrate and servo under them).
+  ip netns exec "$ns" python3 "$here/lcm_udp_fuzz.py" 239.255.76.67 7667 45000 6000 7 > "$work/udp_fuzz.txt" 2>&1 &
+  fuzz=$!; pids+=("$fuzz")
+  ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$config" --until-converged --timeout 90 --json > "$work/hostile.json" \
+    || fail "asv launch under hostile datagrams: $(cat "$work/hostile.json")"
+  wait "$fuzz" || fail "the UDP fuzzer failed: $(cat "$work/udp_fuzz.txt")"
+  grep -q "\"converged\": true" "$work/hostile.json" || fail "hostile: $(cat "$work/hostile.json")"
+  echo "hostile: $(cat "$work/udp_fuzz.txt"); launch $(tr -d "\n " < "$work/hostile.json")"
 fi
 # The namespaces must be gone once the test is (the trap does the same on failure and signals).
 cleanup
