@@ -11,12 +11,14 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <dirent.h>
 #include <iostream>
 #include <thread>
 
 #include "common.h"
 #include "geometry/error.h"
 #include "messaging/node.h"
+#include "messaging/udpm_guard.h"
 
 namespace asv::app {
 namespace {
@@ -53,15 +55,29 @@ void lockMemory(int priority, const std::string& who) {
   }
 }
 
-/// Then SCHED_FIFO at `priority` for this process and the threads it starts later, and a 1 us
-/// timer slack.
+/// Then SCHED_FIFO at `priority` for every thread of the process - LCM's receive thread, started
+/// by the first subscription, included: it delivers every message - and for the threads started
+/// later (they inherit it); a 1 us timer slack.
 void enterFifo(int priority, const std::string& who) {
   sched_param sp{};
   sp.sched_priority = priority;
-  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
-    throw Error(who + ": --rt-priority " + std::to_string(priority) + ": sched_setscheduler(SCHED_FIFO) failed: " + std::strerror(errno) +
-                " (needs root, CAP_SYS_NICE or an rtprio limit, see ulimit -r)");
+  DIR* dir = opendir("/proc/self/task");
+  if (!dir) throw Error(who + ": cannot list /proc/self/task: " + std::strerror(errno));
+  int threads = 0;
+  while (const dirent* e = readdir(dir)) {
+    char* end = nullptr;
+    const long tid = std::strtol(e->d_name, &end, 10);
+    if (end == e->d_name || *end != '\0') continue;
+    if (sched_setscheduler(static_cast<pid_t>(tid), SCHED_FIFO, &sp) != 0) {
+      const int err = errno;
+      closedir(dir);
+      throw Error(who + ": --rt-priority " + std::to_string(priority) + ": sched_setscheduler(SCHED_FIFO) failed: " + std::strerror(err) +
+                  " (needs root, CAP_SYS_NICE or an rtprio limit, see ulimit -r)");
+    }
+    ++threads;
   }
+  closedir(dir);
+  if (threads == 0) throw Error(who + ": /proc/self/task lists no thread");
   prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
 }
 
@@ -190,6 +206,7 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       if (opt->rt_priority != 0) lockMemory(opt->rt_priority, who);
       auto lcm = openLcm(opt->lcm_url);
       std::unique_ptr<msg::Node> node = msg::makeNode(opt->kind, *lcm, ch, sc, opt->rate_hz, opt->images);
+      msg::guardUdpmReceive(opt->lcm_url);  // LCM 1.3.1's fragment overflow (messaging/udpm_guard.h)
       if (opt->rt_priority != 0) enterFifo(opt->rt_priority, who);
       // Scripts wait for this line: the node is subscribed from here on (the estimator and the
       // controller first run the scenario's calibration, which takes seconds).
@@ -248,6 +265,7 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
         }
       } sub{&converged, &counters};
       lcm->subscribe(ch.servo_status, &Sub::handle, &sub);
+      msg::guardUdpmReceive(opt->lcm_url);
 
       const std::vector<std::string> kinds = {"robot", "cameras", "estimator", "controller"};
       std::vector<pid_t> pids;
@@ -353,6 +371,7 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
         }
       } sub{&n};
       lcm->subscribe(opt->channel, &Sub::handle, &sub);
+      msg::guardUdpmReceive(opt->lcm_url);
       const auto start = std::chrono::steady_clock::now();
       while (!g_stop.load() && (opt->count <= 0 || n < opt->count)) {
         if (opt->timeout_s > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > opt->timeout_s) break;

@@ -5,7 +5,7 @@
 //  2. the Panda recording: ViSP's rMo residual for every method;
 //  3. speed at N = 20: median time per solve, as ratios to OpenCV TSAI and ViSP.
 // Usage: asv_bench_handeye [--trials T] [--markdown FILE] [--csv FILE]
-//   --csv: one row per cell and method (median errors), the data of bench/plots.sh
+//   --csv: one row per cell and method (median errors), the data of bench/run.sh's plot
 #include <algorithm>
 #include <fstream>
 #include <iomanip>
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
         const double ar = median(er["asv refined"]), at = median(et["asv refined"]);
         const bool win = ar <= best_r && at <= best_t;
         int paired_r = 0, paired_t = 0;  // same data for every method: count the trials asv wins
-        for (int t = 0; t < trials; ++t) {
+        for (int t = 0; t < trials && !best_r_name.empty() && !best_t_name.empty(); ++t) {
           paired_r += er["asv refined"][static_cast<std::size_t>(t)] <= er[best_r_name][static_cast<std::size_t>(t)];
           paired_t += et["asv refined"][static_cast<std::size_t>(t)] <= et[best_t_name][static_cast<std::size_t>(t)];
         }

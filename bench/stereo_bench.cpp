@@ -4,7 +4,7 @@
 // point). Reports throughput as ratios and the relative 3D error distribution at a given pixel
 // noise. Usage: asv_bench_stereo [--points N] [--repeat R] [--noise-px S] [--seed K] [--markdown FILE] [--csv FILE]
 //   --csv: the tail of each method's error distribution (exceedance probability, relative error),
-//   the data of bench/plots.sh
+//   the data of bench/run.sh's plot
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -49,6 +49,7 @@ add_library(asv_messaging STATIC
   messaging/wire.cpp
   messaging/codec.cpp
   messaging/node.cpp
+  messaging/udpm_guard.cpp
 )
 target_include_directories(asv_messaging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(asv_messaging PUBLIC asv asv_lcm_types PRIVATE asv_warnings)

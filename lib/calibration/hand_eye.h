@@ -73,7 +73,7 @@ struct HandEyeResult {
   double condition_rotation = 0.0;     ///< of the linear rotation system (sigma_max / sigma_rank)
   double condition_translation = 0.0;  ///< of the linear translation system
   int iterations = 0;                  ///< refinement iterations (0 for the linear methods)
-  double rotation_noise_rad = 0.0, translation_noise_m = 0.0;  ///< used by the refinement
+  double rotation_noise_rad = 0.0, translation_noise_m = 0.0;  ///< used by the refinement (0: rotation-first, no levels)
   double hand_rotation_noise_rad = 0.0;                          ///< ... (lever-armed part)
 };
 

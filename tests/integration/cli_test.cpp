@@ -119,7 +119,8 @@ TEST(Docs, MessageReferenceNamesEveryLcmTypeAndField) {
     for (auto it = std::sregex_iterator(body.begin(), body.end(), field); it != std::sregex_iterator(); ++it) {
       const std::string name = (*it)[1];
       if (name == "utime" || name == "seq") continue;
-      EXPECT_NE(doc.str().find("`" + name), std::string::npos) << "docs/messages.md: " << type << "." << name << " is not described";
+      const bool named = doc.str().find("`" + name + "`") != std::string::npos || doc.str().find("`" + name + "[") != std::string::npos;
+      EXPECT_TRUE(named) << "docs/messages.md: " << type << "." << name << " is not described";
     }
   }
   EXPECT_EQ(types, 7);

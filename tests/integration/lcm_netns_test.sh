@@ -109,20 +109,31 @@ if [[ " $parts " == *" kill "* ]]; then
   echo_pid=$!; pids+=("$echo_pid")
   node_pids=()
   declare -A prio=([robot]=80 [cameras]=50 [estimator]=60 [controller]=70)
+  rt=1
+  chrt -f 1 true 2>/dev/null || rt=0  # root without a real-time budget (a container, cgroup v1)
   for kind in robot cameras estimator controller; do
-    ip netns exec "$ns" "$asv" node "$kind" --lcm-url "$url" --config "$config" --rt-priority "${prio[$kind]}" 2> "$work/$kind.err" &
+    rt_args=()
+    [ "$rt" = 1 ] && rt_args=(--rt-priority "${prio[$kind]}")
+    ip netns exec "$ns" "$asv" node "$kind" --lcm-url "$url" --config "$config" "${rt_args[@]}" 2> "$work/$kind.err" &
     node_pids+=("$!"); pids+=("$!")
   done
   controller=${node_pids[3]}
   wait_ready "$work/robot.err" "$work/cameras.err" "$work/estimator.err" "$work/controller.err"
-  k=0
-  for kind in robot cameras estimator controller; do
-    policy=$(chrt -p "${node_pids[$k]}")
-    k=$((k + 1))
-    grep -q "SCHED_FIFO" <<< "$policy" && grep -q "priority: ${prio[$kind]}\$" <<< "$policy" \
-      || fail "node $kind is not SCHED_FIFO ${prio[$kind]}: $policy"
-  done
-  echo "kill: the four nodes run SCHED_FIFO (robot 80, controller 70, estimator 60, cameras 50)"
+  if [ "$rt" = 1 ]; then
+    # Every thread of every node (LCM's receive thread too: it delivers the messages).
+    k=0
+    for kind in robot cameras estimator controller; do
+      for task in /proc/"${node_pids[$k]}"/task/*; do
+        policy=$(chrt -p "$(basename "$task")" 2>/dev/null) || continue  # a thread that has just ended
+        grep -q "SCHED_FIFO" <<< "$policy" && grep -q "priority: ${prio[$kind]}\$" <<< "$policy" \
+          || fail "node $kind, thread $(basename "$task"), is not SCHED_FIFO ${prio[$kind]}: $policy"
+      done
+      k=$((k + 1))
+    done
+    echo "kill: every thread of the four nodes runs SCHED_FIFO (robot 80, controller 70, estimator 60, cameras 50)"
+  else
+    echo "kill: real-time scheduling not permitted here (chrt -f 1 true fails): the nodes run without --rt-priority"
+  fi
   # Kill the controller while the arm moves (the servo takes ~3 s from the default start).
   for _ in $(seq 200); do
     sleep 0.05
@@ -154,13 +165,22 @@ PY
 fi
 if [[ " $parts " == *" hostile "* ]]; then
   newns h
-  # 45,000 datagrams at 6,000 a second (7.5 s: the nodes start, calibrate and servo under them).
-  ip netns exec "$ns" python3 "$here/lcm_udp_fuzz.py" 239.255.76.67 7667 45000 6000 7 > "$work/udp_fuzz.txt" 2>&1 &
+  # Datagrams at 6,000 a second from before the nodes start until they have converged: they start,
+  # calibrate and servo under them.
+  ip netns exec "$ns" python3 "$here/lcm_udp_fuzz.py" 239.255.76.67 7667 0 6000 7 > "$work/udp_fuzz.txt" 2>&1 &
   fuzz=$!; pids+=("$fuzz")
+  sleep 0.3
   ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$config" --until-converged --timeout 90 --json > "$work/hostile.json" \
-    || fail "asv launch under hostile datagrams: $(cat "$work/hostile.json")"
-  wait "$fuzz" || fail "the UDP fuzzer failed: $(cat "$work/udp_fuzz.txt")"
+    2> "$work/hostile.err" || fail "asv launch under hostile datagrams: $(cat "$work/hostile.json" "$work/hostile.err")"
+  kill -0 "$fuzz" 2>/dev/null || fail "the UDP fuzzer stopped before the servo converged: $(cat "$work/udp_fuzz.txt")"
+  kill -TERM "$fuzz"; wait "$fuzz" || true
   grep -q "\"converged\": true" "$work/hostile.json" || fail "hostile: $(cat "$work/hostile.json")"
+  # Every node saw forged messages and counted them (they reached it: the transport passed them).
+  for kind in robot cameras estimator controller; do
+    line=$(grep "asv node $kind: {" "$work/hostile.err" || true)
+    n=$(sed -n 's/.*"decode_errors":\([0-9]*\).*/\1/p' <<< "$line")
+    [ -n "$n" ] && [ "$n" -gt 0 ] || fail "hostile: node $kind counted no decode error: ${line:-no counters}"
+  done
   echo "hostile: $(cat "$work/udp_fuzz.txt"); launch $(tr -d "\n " < "$work/hostile.json")"
 fi
 # The namespaces must be gone once the test is (the trap does the same on failure and signals).

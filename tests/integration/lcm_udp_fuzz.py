@@ -3,7 +3,7 @@
 """A hostile client on the LCM wire itself: raw UDP datagrams to the udpm group, below LCM's API.
 
 Run only inside a network namespace (lcm_netns_test.sh does): it sends to the multicast group with
-TTL 0. Usage: lcm_udp_fuzz.py GROUP PORT COUNT RATE_HZ SEED
+TTL 0. Usage: lcm_udp_fuzz.py GROUP PORT COUNT RATE_HZ SEED   (COUNT 0: until SIGTERM)
 
 The datagrams, in turn:
   - random bytes of random length (0..1400);
@@ -11,10 +11,13 @@ The datagrams, in turn:
     and with the channel name not terminated;
   - LCM fragments ('LC03', seqno, msg_size, fragment_offset, fragment_no, n_fragments, [channel
     NUL] data) with hostile sizes: msg_size 0 / huge, n_fragments 0 / 65535, fragment_no beyond
-    n_fragments, offsets beyond msg_size, a first fragment without the channel's NUL, and
-    fragment streams that never complete.
+    n_fragments, offsets beyond msg_size, a first fragment without the channel's NUL, fragment
+    streams that never complete, and first fragments whose offset near 2^32 wraps LCM 1.3.1's
+    32-bit bounds check (lcm-proj/lcm PR #628: unguarded, one such datagram kills a subscriber;
+    asv's udpm guard drops them).
 """
 import random
+import signal
 import socket
 import struct
 import sys
@@ -29,7 +32,7 @@ def datagrams(rng):
     seq = 0
     while True:
         seq += 1
-        kind = rng.randrange(9)
+        kind = rng.randrange(10)
         ch = rng.choice(CHANNELS)
         if kind == 0:
             yield bytes(rng.getrandbits(8) for _ in range(rng.randrange(0, 1400)))
@@ -56,6 +59,10 @@ def datagrams(rng):
             n = (size + 1399) // 1400
             yield (struct.pack(">IIIIHH", FRAG, seq, size, 0, 0, n) + ch + b"\0"
                    + bytes(rng.getrandbits(8) for _ in range(1000)))
+        elif kind == 9:  # fragment 0 whose offset wraps offset + size in 32 bits
+            yield (struct.pack(">IIIIHH", FRAG, seq, rng.choice([1000, 65536, 0xFFFFFFFF]),
+                               rng.choice([0xFFFFFFF0, 0xFFFFFC00, 0x80000000]), 0, 2)
+                   + ch + b"\0" + bytes(rng.getrandbits(8) for _ in range(rng.randrange(16, 1200))))
         else:  # a complete two-fragment message with a random body
             body = bytes(rng.getrandbits(8) for _ in range(rng.randrange(1500, 2600)))
             first = 1400 - len(ch) - 1
@@ -71,20 +78,27 @@ def main():
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     s.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_TTL, 0)
     s.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_LOOP, 1)
-    sent = 0
+    sent = attempts = 0
     start = time.monotonic()
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(report(sent, attempts, start)))
     for d in datagrams(rng):
-        if sent >= count:
+        if count and attempts >= count:
             break
+        attempts += 1
         try:
             s.sendto(d, (group, port))
+            sent += 1
         except OSError:
-            pass  # a datagram the kernel refuses (too long) is not sent
-        sent += 1
-        ahead = sent / rate - (time.monotonic() - start)
+            pass  # a datagram the kernel refuses is not counted as sent
+        ahead = attempts / rate - (time.monotonic() - start)
         if ahead > 0:
             time.sleep(ahead)
-    print(f"lcm_udp_fuzz: sent {sent} datagrams in {time.monotonic() - start:.1f} s")
+    report(sent, attempts, start)
+
+
+def report(sent, attempts, start):
+    print(f"lcm_udp_fuzz: sent {sent} of {attempts} datagrams in {time.monotonic() - start:.1f} s", flush=True)
+    return 0
 
 
 if __name__ == "__main__":

@@ -3,12 +3,20 @@
 // the four nodes over memq:// in one process (servo to convergence, watchdog, stale poses, fuzzing).
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <thread>
 
 #include "geometry/error.h"
 #include "messaging/node.h"
+#include "messaging/udpm_guard.h"
 #include "support/test_util.h"
 
 namespace asv::msg {
@@ -320,6 +328,104 @@ TEST(MessagingChannels, OverridesAndUrlsAreChecked) {
   EXPECT_EQ(receiveUrl("udpm://239.255.76.67:7667?ttl=1"), "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304");
   EXPECT_EQ(receiveUrl("memq://"), "memq://");
   EXPECT_THROW(receiveUrl("tcpq://localhost:7700"), InputError);
+}
+
+namespace {
+/// A UDP socket on 127.0.0.1 (loopback only), bound to `port` (0: any).
+int loopbackSocket(int port, sockaddr_in& addr) {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  addr = sockaddr_in{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) return -1;
+  socklen_t len = sizeof(addr);
+  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  return fd;
+}
+
+std::string lcmHeader(std::uint32_t magic, std::uint32_t seqno) {
+  std::string out(8, '\0');
+  const std::uint32_t be[2] = {htonl(magic), htonl(seqno)};
+  std::memcpy(out.data(), be, 8);
+  return out;
+}
+
+std::string fragment(std::uint32_t msg_size, std::uint32_t offset, std::uint16_t no, std::uint16_t n, const std::string& rest) {
+  std::string out = lcmHeader(0x4C433033, 9);
+  const std::uint32_t be[2] = {htonl(msg_size), htonl(offset)};
+  const std::uint16_t be16[2] = {htons(no), htons(n)};
+  out.append(reinterpret_cast<const char*>(be), 8);
+  out.append(reinterpret_cast<const char*>(be16), 4);
+  return out + rest;
+}
+
+/// Sends each datagram to `to`, then an end marker, and returns the datagrams `fd` received before it.
+std::vector<std::string> throughFilter(int fd, const sockaddr_in& to, const std::vector<std::string>& datagrams) {
+  const int tx = socket(AF_INET, SOCK_DGRAM, 0);
+  const std::string end = lcmHeader(0x4C433032, 0) + "END";
+  for (const std::string& d : datagrams) sendto(tx, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof(to));
+  sendto(tx, end.data(), end.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof(to));
+  close(tx);
+  std::vector<std::string> got;
+  char buf[2048];
+  for (;;) {
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, 2000) != 1) break;  // the end marker always passes the filter: 2 s is a failure
+    const ssize_t n = recv(fd, buf, sizeof(buf), 0);
+    if (n < 0) break;
+    const std::string d(buf, static_cast<std::size_t>(n));
+    if (d == end) return got;
+    got.push_back(d);
+  }
+  ADD_FAILURE() << "the end marker never arrived";
+  return got;
+}
+}  // namespace
+
+TEST(MessagingUdpmGuard, DropsTheFragmentsThatOverflowLcm131AndPassesEverythingElse) {
+  // Over 127.0.0.1 unicast (no multicast): the filter's verdict on each kind of datagram.
+  sockaddr_in addr{};
+  const int fd = loopbackSocket(0, addr);
+  ASSERT_GE(fd, 0);
+  // bind() itself attached it (udpm_guard.cpp defines the process's bind, which liblcm calls too):
+  // SO_GET_FILTER with a zero length reports the program's length, 9 instructions.
+  socklen_t filter_len = 0;
+  ASSERT_EQ(getsockopt(fd, SOL_SOCKET, SO_GET_FILTER, nullptr, &filter_len), 0);
+  EXPECT_EQ(filter_len, 9u);
+  const std::string ch = std::string("ASV_JOINT_COMMAND") + '\0';
+  const std::string shortMsg = lcmHeader(0x4C433032, 1) + ch + "payload";
+  const std::string goodFirst = fragment(2000, 0, 0, 2, ch + std::string(1000, 'a'));
+  const std::string goodSecond = fragment(2000, 1000 - static_cast<std::uint32_t>(ch.size()), 1, 2, std::string(1000, 'b'));
+  const std::string garbage = "not an LCM datagram at all";
+  const std::vector<std::string> pass = {shortMsg, goodFirst, goodSecond, garbage, fragment(kMaxWireMessageBytes, kMaxWireMessageBytes, 1, 2, "x")};
+  const std::vector<std::string> drop = {
+      fragment(1000, 0xFFFFFFF0u, 0, 2, ch + std::string(32, 'x')),  // the LCM 1.3.1 overflow: SIGSEGV unfiltered
+      fragment(1000, 1001, 1, 2, "x"),                               // offset beyond the message
+      fragment(0xFFFFFFFFu, 0xFFFFFFF0u, 0, 2, ch + "x"),            // offset within a 4 GiB "message"
+      fragment(kMaxWireMessageBytes + 1, 0, 0, 2, ch + "x"),         // larger than any asv message
+      fragment(1000, 0, 0, 2, "").substr(0, 14),                     // truncated header
+  };
+  std::vector<std::string> all = pass;
+  all.insert(all.end(), drop.begin(), drop.end());
+  const std::vector<std::string> got = throughFilter(fd, addr, all);
+  EXPECT_EQ(got, pass);
+  close(fd);
+}
+
+TEST(MessagingUdpmGuard, GuardsTheSocketBoundToTheUrlsPortAndRefusesToRunUnguarded) {
+  sockaddr_in addr{};
+  const int fd = loopbackSocket(0, addr);
+  ASSERT_GE(fd, 0);
+  const int port = ntohs(addr.sin_port);
+  EXPECT_EQ(guardUdpmReceive("memq://"), 0);
+  EXPECT_EQ(guardUdpmReceive("file:///tmp/x.lcmlog"), 0);
+  EXPECT_EQ(guardUdpmReceive("udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0"), 1);
+  const std::vector<std::string> got = throughFilter(fd, addr, {fragment(1000, 0xFFFFFFF0u, 0, 2, "ch")});
+  EXPECT_TRUE(got.empty()) << "the guarded socket let the overflowing fragment through";
+  close(fd);
+  // A udpm URL whose port no socket of this process is bound to: no guard, so an error.
+  EXPECT_THROW(guardUdpmReceive("udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0"), Error);
 }
 
 TEST(MessagingNodes, SeqFilterDropsStaleNumbersAndFollowsARestartedPublisher) {

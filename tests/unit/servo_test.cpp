@@ -79,6 +79,20 @@ TEST(ServoComponents, WarmUpsChangeNoResult) {
   for (std::size_t k = 0; k < a.features1.detections.size(); ++k) {
     for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features1.detections[k].corners[c], b.features1.detections[k].corners[c]);
   }
+  for (std::size_t k = 0; k < a.features2.detections.size(); ++k) {
+    for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features2.detections[k].corners[c], b.features2.detections[k].corners[c]);
+  }
+  // And the frames after: the same tracking from there on (the warm-up's state is gone).
+  for (int frame = 1; frame < 4; ++frame) {
+    const StereoCameraSim::Frame c = cold.capture(rMe, frame), w = warm.capture(rMe, frame);
+    cold.reacquire(c);
+    warm.reacquire(w);
+    ASSERT_EQ(c.features1.detections.size(), w.features1.detections.size());
+    ASSERT_EQ(c.features2.detections.size(), w.features2.detections.size());
+    for (std::size_t k = 0; k < c.features2.detections.size(); ++k) {
+      for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(c.features2.detections[k].corners[i], w.features2.detections[k].corners[i]);
+    }
+  }
   // The estimator: the warm-up's own estimate of exactly projected corners is the pose it was given.
   const StereoPoseEstimator est(sc.camera1, sc.camera2, sc.eMc1, sc.eMc2, sc.tag_id, sc.tag_size_m);
   const TargetEstimate e = est.warmUp(sc.cdMo);
