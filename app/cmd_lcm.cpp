@@ -274,7 +274,7 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
         std::vector<std::string> args = {"/proc/self/exe", "node", kind, "--config", opt->config, "--rate", std::to_string(opt->rate_hz)};
         if (!opt->lcm_url.empty()) args.insert(args.end(), {"--lcm-url", opt->lcm_url});
         for (const std::string& kv : opt->channels) args.insert(args.end(), {"--channel", kv});
-        if (opt->realtime && launchPriority(kind) > 0) args.insert(args.end(), {"--rt-priority", std::to_string(launchPriority(kind))});
+        if (opt->realtime) args.insert(args.end(), {"--rt-priority", std::to_string(launchPriority(kind))});
         const pid_t pid = fork();
         if (pid < 0) throw Error(std::string("launch: fork failed: ") + std::strerror(errno));
         if (pid == 0) {

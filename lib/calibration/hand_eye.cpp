@@ -369,11 +369,12 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
   if (options.method == HandEyeMethod::Refined) {
     double s_t = 1e-6, s_r = 1e-6, s_h = 0.0;  // variances (m^2, rad^2, rad^2), see residualCovariance
     const bool user = options.rotation_noise_rad > 0.0 && options.translation_noise_m > 0.0;
-    if (user && options.noise_model == HandEyeNoiseModel::RotationFirst) {
+    const bool rotation_first = options.noise_model == HandEyeNoiseModel::RotationFirst;
+    if (user && rotation_first) {
       throw InputError("hand-eye: the rotation-first noise model fixes its own weights; give no noise levels with it");
     }
-    const bool fixed = user || options.noise_model == HandEyeNoiseModel::RotationFirst;  // no re-estimation
-    if (!user && options.noise_model == HandEyeNoiseModel::RotationFirst) {
+    const bool fixed = user || rotation_first;  // no re-estimation
+    if (rotation_first) {
       s_t = 1.0;   // m^2
       s_r = 1e-8;  // rad^2: the rotations outweigh the translations by 1e8
     } else if (user) {
@@ -428,7 +429,7 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
         }
       }
     }
-    if (options.noise_model != HandEyeNoiseModel::RotationFirst || user) {  // rotation-first has weights, not noise levels
+    if (!rotation_first) {  // rotation-first has weights, not noise levels
       out.rotation_noise_rad = std::sqrt(s_r);
       out.translation_noise_m = std::sqrt(s_t);
       out.hand_rotation_noise_rad = std::sqrt(s_h);

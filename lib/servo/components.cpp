@@ -85,6 +85,17 @@ struct StereoCameraSim::Impl {
 };
 
 namespace {
+/// The bounding box of tag `id`'s corners among `detections` (the last one with that id), if any.
+std::optional<Eigen::AlignedBox2d> tagBox(const std::vector<TagDetection>& detections, int id) {
+  std::optional<Eigen::AlignedBox2d> box;
+  for (const TagDetection& d : detections) {
+    if (d.id != id) continue;
+    box = Eigen::AlignedBox2d();
+    for (const Eigen::Vector2d& c : d.corners) box->extend(c);
+  }
+  return box;
+}
+
 TargetSpec tagSpec(const SceneSpec& s) {
   TargetSpec spec;
   spec.kind = TargetSpec::Kind::AprilTag;
@@ -124,34 +135,22 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t fr
     // for the coarse pass is left to reacquire(), off the frame's critical path.
     std::optional<Eigen::AlignedBox2d>& box = impl_->last_box[camera - 1];
     int& blind = impl_->blind[camera - 1];
-    const auto hasTag = [&](const std::vector<TagDetection>& ds) {
-      return std::any_of(ds.begin(), ds.end(), [&](const TagDetection& d) { return d.id == scene_.tag_id; });
-    };
-    const auto boxOf = [&](const std::vector<TagDetection>& ds) {
-      std::optional<Eigen::AlignedBox2d> b;
-      for (const TagDetection& d : ds) {
-        if (d.id != scene_.tag_id) continue;
-        b = Eigen::AlignedBox2d();
-        for (const Eigen::Vector2d& c : d.corners) b->extend(c);
-      }
-      return b;
-    };
     const auto inRegion = [&](const Eigen::AlignedBox2d& b) {
       const Eigen::Vector2d margin = (0.5 * b.sizes()).cwiseMax(Eigen::Vector2d(32, 32));
       features.detections = detector.detect(image, static_cast<int>(std::floor(b.min().x() - margin.x())),
                                             static_cast<int>(std::floor(b.min().y() - margin.y())),
                                             static_cast<int>(std::ceil(b.max().x() + margin.x())) + 1,
                                             static_cast<int>(std::ceil(b.max().y() + margin.y())) + 1);
-      return hasTag(features.detections);
+      return tagBox(features.detections, scene_.tag_id).has_value();
     };
     bool found = box && inRegion(*box);
     if (!found) {
-      const std::optional<Eigen::AlignedBox2d> seen = boxOf(coarse.detect(image));
+      const std::optional<Eigen::AlignedBox2d> seen = tagBox(coarse.detect(image), scene_.tag_id);
       found = seen && inRegion(*seen);
     }
     if (!found) features.detections.clear();
     blind = found ? 0 : blind + 1;
-    box = boxOf(features.detections);
+    box = tagBox(features.detections, scene_.tag_id);
   };
   // The two cameras are independent: render and detect them on both cores.
   auto second = std::async(std::launch::async, [&] {
@@ -171,13 +170,8 @@ bool StereoCameraSim::reacquire(const Frame& frame) {
     // Every 4th frame without the tag, so a small tag is found within 4 frames at a quarter of the
     // cost of searching every frame.
     if (impl_->last_box[k] || impl_->blind[k] % 4 != 1 || images[k]->getSize() == 0) continue;
-    for (const TagDetection& d : detectors[k]->detect(*images[k])) {
-      if (d.id != scene_.tag_id) continue;
-      Eigen::AlignedBox2d b;
-      for (const Eigen::Vector2d& c : d.corners) b.extend(c);
-      impl_->last_box[k] = b;
-      any = true;
-    }
+    impl_->last_box[k] = tagBox(detectors[k]->detect(*images[k]), scene_.tag_id);
+    any = any || impl_->last_box[k].has_value();
   }
   return any;
 }
