@@ -48,6 +48,7 @@ add_library(asv_messaging STATIC
   messaging/channels.cpp
   messaging/wire.cpp
   messaging/codec.cpp
+  messaging/lcm_url.cpp
   messaging/node.cpp
   messaging/udpm_guard.cpp
 )

@@ -9,21 +9,17 @@
 #include <cmath>
 
 #include "geometry/error.h"
+#include "messaging/lcm_url.h"
 
 namespace asv::msg {
 
 std::string receiveUrl(const std::string& url) {
-  if (url.empty()) return url;  // LCM_DEFAULT_URL, else LCM's default
-  const std::size_t colon = url.find("://");
-  const std::string scheme = colon == std::string::npos ? "" : url.substr(0, colon);
-  if (scheme != "udpm" && scheme != "memq" && scheme != "file") {
-    throw InputError("LCM URL '" + url + "': expected udpm://GROUP:PORT?ttl=0, memq:// or file://PATH (tcpq aborts without a hub)");
-  }
-  if (scheme != "udpm") return url;
-  std::string out = url;
+  const LcmUrl u = parseLcmUrl(url);
+  if (u.scheme != "udpm") return u.url;
+  std::string out = u.url;
   const auto add = [&](const std::string& kv) { out += (out.find('?') == std::string::npos ? "?" : "&") + kv; };
-  if (out.find("recv_buf_size=") == std::string::npos) add("recv_buf_size=4194304");
-  if (out.find("ttl=") == std::string::npos) add("ttl=0");
+  if (!u.hasOption("recv_buf_size")) add("recv_buf_size=4194304");
+  if (!u.hasOption("ttl")) add("ttl=0");
   return out;
 }
 

@@ -23,9 +23,9 @@
 
 namespace asv::msg {
 
-/// The URL as given, except that a udpm:// URL without recv_buf_size gets 4 MiB (LCM's default
-/// buffer loses most fragmented camera frames) and ttl=0 unless a ttl is given. Throws
-/// asv::InputError for a scheme other than udpm, memq, file.
+/// The URL as given (an empty one: $LCM_DEFAULT_URL, else LCM's default), except that a udpm://
+/// URL without recv_buf_size gets 4 MiB (LCM's default buffer loses most fragmented camera frames)
+/// and ttl=0 unless a ttl is given. Throws asv::InputError as parseLcmUrl does.
 std::string receiveUrl(const std::string& url);
 
 /// A message stamped further than this in the future of its reception is refused (µs).

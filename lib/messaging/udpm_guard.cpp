@@ -14,26 +14,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
-#include <regex>
 
 #include "geometry/error.h"
+#include "messaging/lcm_url.h"
 
 namespace asv::msg {
 namespace {
 constexpr std::uint32_t kFragmentMagic = 0x4C433033;  // "LC03"
 constexpr unsigned short kFilterLength = 9;
-
-/// The udpm port of an LCM URL; 0 when the URL is not udpm.
-int udpmPort(std::string url) {
-  if (url.empty()) {
-    const char* env = std::getenv("LCM_DEFAULT_URL");
-    url = env && *env ? env : "udpm://239.255.76.67:7667";
-  }
-  if (url.rfind("udpm://", 0) != 0) return 0;
-  std::smatch m;
-  if (std::regex_search(url, m, std::regex("^udpm://[^:/?]*:([0-9]+)"))) return std::stoi(m[1]);
-  return 7667;  // LCM's default port
-}
 
 /// True if `fd` carries a filter of our program's length (SO_GET_FILTER with a zero length returns
 /// the attached program's length, Linux >= 3.8).
@@ -75,8 +63,9 @@ void attachUdpmFilter(int fd) {
 }
 
 int guardUdpmReceive(const std::string& url) {
-  const int port = udpmPort(url);
-  if (port == 0) return 0;
+  const LcmUrl u = parseLcmUrl(url);
+  if (u.scheme != "udpm") return 0;
+  const int port = u.port;
   DIR* dir = opendir("/proc/self/fd");
   if (!dir) throw Error(std::string("LCM udpm guard: cannot list /proc/self/fd: ") + std::strerror(errno));
   int guarded = 0;

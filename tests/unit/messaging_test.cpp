@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "geometry/error.h"
+#include "messaging/lcm_url.h"
 #include "messaging/node.h"
 #include "messaging/udpm_guard.h"
 #include "support/test_util.h"
@@ -328,6 +329,48 @@ TEST(MessagingChannels, OverridesAndUrlsAreChecked) {
   EXPECT_EQ(receiveUrl("udpm://239.255.76.67:7667?ttl=1"), "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304");
   EXPECT_EQ(receiveUrl("memq://"), "memq://");
   EXPECT_THROW(receiveUrl("tcpq://localhost:7700"), InputError);
+  EXPECT_EQ(receiveUrl(""), "memq://");  // the tests' LCM_DEFAULT_URL
+}
+
+TEST(MessagingLcmUrl, UdpmGroupPortAndOptionsAreParsedAndChecked) {
+  const LcmUrl d = parseLcmUrl("udpm://");
+  EXPECT_EQ(d.group, "239.255.76.67");
+  EXPECT_EQ(d.port, 7667);
+  const LcmUrl u = parseLcmUrl("udpm://239.255.1.2:7700?ttl=0&recv_buf_size=8388608&transmit_only=false");
+  EXPECT_EQ(u.group, "239.255.1.2");
+  EXPECT_EQ(u.port, 7700);
+  ASSERT_EQ(u.options.size(), 3U);
+  EXPECT_TRUE(u.hasOption("recv_buf_size"));
+  EXPECT_FALSE(u.hasOption("recv_buf"));
+  EXPECT_EQ(parseLcmUrl("udpm://224.0.0.1").port, 7667);
+  EXPECT_EQ(receiveUrl("udpm://239.255.76.67:7667?recv_buf_size=65536"), "udpm://239.255.76.67:7667?recv_buf_size=65536&ttl=0");
+  EXPECT_EQ(parseLcmUrl("file:///tmp/x.log?mode=r").scheme, "file");  // options of other providers are LCM's
+  const std::pair<const char*, const char*> bad[] = {
+      {"udpm://10.0.0.1:7667", "not a multicast address"},
+      {"udpm://239.255.76:7667", "not an IPv4 address"},
+      {"udpm://239.255.76.67:0", "port '0'"},
+      {"udpm://239.255.76.67:70000", "port '70000'"},
+      {"udpm://239.255.76.67:76x", "port '76x'"},
+      {"udpm://239.255.76.67:", "port ''"},
+      {"udpm://239.255.76.67:7667?ttl=300", "ttl '300'"},
+      {"udpm://239.255.76.67:7667?ttl=-1", "ttl '-1'"},
+      {"udpm://239.255.76.67:7667?recv_buf_size=0", "recv_buf_size '0'"},
+      {"udpm://239.255.76.67:7667?ttl", "'ttl' is not key=value"},
+      {"udpm://239.255.76.67:7667?ttl=0&", "'' is not key=value"},
+      {"udpm://239.255.76.67:7667?ttl=0&ttl=1", "'ttl' given twice"},
+      {"udpm://239.255.76.67:7667?recvbufsize=1", "unknown option 'recvbufsize'"},
+      {"udpm://239.255.76.67:7667?transmit_only=yes", "transmit_only 'yes'"},
+      {"239.255.76.67:7667", "expected udpm://"},
+  };
+  for (const auto& [url, what] : bad) {
+    try {
+      parseLcmUrl(url);
+      ADD_FAILURE() << url << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(url), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << url << ": " << e.what();
+    }
+  }
 }
 
 namespace {
