@@ -4,8 +4,14 @@
 //  1. accuracy: median eMc error over T trials per cell of views x noise x hand-eye rotation;
 //  2. the Panda recording: ViSP's rMo residual for every method;
 //  3. speed at N = 20: median time per solve, as ratios to OpenCV TSAI and ViSP.
+// Every cell also runs "asv refined" given the true noise levels ("ideal weights"): the maximum-
+// likelihood estimate of the generating model, the accuracy no estimator beats systematically,
+// and with T > 20 the trials are split into blocks of 20 to count how often each would meet the
+// "at or below the best peer in every cell" goal at 20 trials.
 // Usage: asv_bench_handeye [--trials T] [--markdown FILE] [--csv FILE]
 //   --csv: one row per cell and method (median errors), the data of bench/run.sh's plot
+#include <malloc.h>
+
 #include <algorithm>
 #include <fstream>
 #include <iomanip>
@@ -24,9 +30,33 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? NAN : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
 }
+
+const char* const kIdeal = "ideal weights";  // asv refined with the true noise levels: a reference, not a peer
+
+struct Cell {
+  std::map<std::string, std::vector<double>> er, et;  // per method, per trial
+};
+
+std::vector<double> slice(const std::vector<double>& v, std::size_t begin, std::size_t count) {
+  return {v.begin() + static_cast<std::ptrdiff_t>(begin), v.begin() + static_cast<std::ptrdiff_t>(begin + count)};
+}
+
+/// Whether `method`'s medians over trials [begin, begin + count) are at or below every peer's.
+bool atOrBelowBestPeer(const Cell& c, const std::string& method, std::size_t begin, std::size_t count) {
+  const double r = median(slice(c.er.at(method), begin, count)), t = median(slice(c.et.at(method), begin, count));
+  for (const auto& [name, v] : c.er) {
+    if (name.rfind("asv", 0) == 0 || name == kIdeal) continue;
+    if (median(slice(v, begin, count)) < r || median(slice(c.et.at(name), begin, count)) < t) return false;
+  }
+  return true;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The asv executable's allocator settings (app/main.cpp): without them glibc returns and re-faults
+  // the peers' large buffers on every solve, and their times depend on what ran before.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   int trials = 20;
   std::string markdown, csv_file;
   for (int i = 1; i < argc; ++i) {
@@ -44,15 +74,18 @@ int main(int argc, char** argv) {
   md << "### Accuracy (median eMc error over " << trials
      << " seeded trials; synthetic views on a hemisphere 0.4-0.6 m from the target, consecutive relative rotations 10-40 deg, "
         "Gaussian noise of the given sigma per axis on every rMe and cMo)\n\n"
-     << "| eMc rotation | N | noise (deg / mm) | asv refined (deg / mm) | best peer rotation | best peer translation | asv robust | at or below both | paired: trials refined <= that peer (rot / trans) |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+     << "| eMc rotation | N | noise (deg / mm) | asv refined (deg / mm) | best peer rotation | best peer translation | asv robust | ideal weights | at or below both | paired: trials refined <= that peer (rot / trans) |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream csv;
   csv << "emc_rotation_deg,views,noise_deg,noise_mm,method,median_rotation_deg,median_translation_mm\n";
-  int cells = 0, wins = 0;
+  int cells = 0, wins = 0, ideal_wins = 0;
+  std::vector<Cell> all_cells;
   for (double angle : {5.0, 170.0, 180.0}) {
     for (int n : {5, 10, 20, 50}) {
       for (const auto& noise : {std::pair<double, double>{0.05, 0.05}, {0.2, 0.5}, {1.0, 2.0}}) {
-        std::map<std::string, std::vector<double>> er, et;
+        Cell cell;
+        auto& er = cell.er;
+        auto& et = cell.et;
         for (int t = 0; t < trials; ++t) {
           SyntheticHandEyeOptions o = defaultSyntheticOptions();
           o.views = n;
@@ -65,6 +98,12 @@ int main(int argc, char** argv) {
             er[r.name].push_back(r.ok ? *r.error_rotation_deg : 180.0);
             et[r.name].push_back(r.ok ? *r.error_translation_mm : 1e4);
           }
+          HandEyeOptions ideal;  // the generating model: s_t = 2 sigma_t^2 (rMe and cMo), s_r = s_h = sigma_r^2
+          ideal.rotation_noise_rad = ideal.hand_rotation_noise_rad = noise.first * M_PI / 180.0;
+          ideal.translation_noise_m = std::sqrt(2.0) * noise.second * 1e-3;
+          const HandEyeResult r = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, ideal);
+          er[kIdeal].push_back(angularDistance(r.X.q, d.eMc.q) * 180.0 / M_PI);
+          et[kIdeal].push_back((r.X.t - d.eMc.t).norm() * 1e3);
         }
         for (const auto& [name, v] : er) {
           csv << angle << "," << n << "," << noise.first << "," << noise.second << "," << name << "," << median(v) << ","
@@ -73,7 +112,7 @@ int main(int argc, char** argv) {
         std::string best_r_name, best_t_name;
         double best_r = INFINITY, best_t = INFINITY;
         for (const auto& [name, v] : er) {
-          if (name.rfind("asv", 0) == 0) continue;
+          if (name.rfind("asv", 0) == 0 || name == kIdeal) continue;
           if (median(v) < best_r) { best_r = median(v); best_r_name = name; }
           if (median(et[name]) < best_t) { best_t = median(et[name]); best_t_name = name; }
         }
@@ -86,15 +125,38 @@ int main(int argc, char** argv) {
         }
         ++cells;
         wins += win;
+        ideal_wins += atOrBelowBestPeer(cell, kIdeal, 0, static_cast<std::size_t>(trials));
         md << "| " << std::setprecision(0) << angle << " | " << n << " | " << std::setprecision(2) << noise.first << " / " << noise.second
            << " | " << std::setprecision(4) << ar << " / " << at << " | " << best_r << " (" << best_r_name << ") | " << best_t << " ("
-           << best_t_name << ") | " << median(er["asv robust"]) << " / " << median(et["asv robust"]) << " | " << (win ? "yes" : "no")
+           << best_t_name << ") | " << median(er["asv robust"]) << " / " << median(et["asv robust"]) << " | " << median(er[kIdeal]) << " / "
+           << median(et[kIdeal]) << " | " << (win ? "yes" : "no")
            << " | " << paired_r << " / " << paired_t << " of " << trials << " |\n";
+        all_cells.push_back(std::move(cell));
         std::cerr << "." << std::flush;
       }
     }
   }
-  md << "\nasv refined at or below the best peer in both rotation and translation: " << wins << " of " << cells << " cells.\n\n";
+  md << "\nasv refined at or below the best peer in both rotation and translation: " << wins << " of " << cells
+     << " cells (ideal weights: " << ideal_wins << " of " << cells << ").\n\n";
+  constexpr int kBlock = 20;
+  if (trials > kBlock && trials % kBlock == 0) {
+    // The goal as stated, at 20 trials per cell, on each of trials / 20 disjoint sets of trials.
+    md << "#### The same trials as " << trials / kBlock << " disjoint runs of " << kBlock << " trials per cell\n\n"
+       << "| run (trials) | asv refined: cells at or below the best peer | ideal weights: cells at or below the best peer |\n|---|---|---|\n";
+    int refined_all = 0, ideal_all = 0;
+    for (int b = 0; b < trials / kBlock; ++b) {
+      int nr = 0, ni = 0;
+      for (const Cell& c : all_cells) {
+        nr += atOrBelowBestPeer(c, "asv refined", static_cast<std::size_t>(b * kBlock), kBlock);
+        ni += atOrBelowBestPeer(c, kIdeal, static_cast<std::size_t>(b * kBlock), kBlock);
+      }
+      refined_all += nr == cells;
+      ideal_all += ni == cells;
+      md << "| " << b * kBlock << "-" << (b + 1) * kBlock - 1 << " | " << nr << " of " << cells << " | " << ni << " of " << cells << " |\n";
+    }
+    md << "\nAll " << cells << " cells met in " << refined_all << " of " << trials / kBlock << " runs (asv refined) and "
+       << ideal_all << " of " << trials / kBlock << " (ideal weights).\n\n";
+  }
 
   const std::string dir = std::string(ASV_DATASETS_DIR) + "/visp-3.5-panda-poses/";
   try {

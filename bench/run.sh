@@ -58,7 +58,7 @@ fi
 
 if [ -f "$out/handeye.csv" ]; then
   # Median errors against the number of views at 0.2 deg / 0.5 mm noise, for a small hand-eye
-  # rotation and for 180 deg; asv and every peer.
+  # rotation and for 180 deg; asv, every peer, and the ideal weights (true noise levels) dashed.
   methods=$(tail -n +2 "$out/handeye.csv" | cut -d, -f5 | awk '!seen[$0]++')
   body='set multiplot layout 2,2 title "Hand-eye: median eMc error over the trials, noise 0.2 deg / 0.5 mm"
 set logscale xy
@@ -74,8 +74,8 @@ plot"
       sep=""
       while IFS= read -r m; do
         [ "$m" = "OpenCV ANDREFF" ] || [ "$m" = "OpenCV RWHE LI" ] && [ "$col" = 7 ] && continue  # off the scale
-        lw=1; case "$m" in "asv refined") lw=3;; esac
-        body+="$sep '< grep \"^$angle,[0-9]*,0.2,0.5,$m,\" $out/handeye.csv' using 2:$col with linespoints lw $lw title \"$m\""
+        style="lw 1"; case "$m" in "asv refined") style="lw 3";; "ideal weights") style="lw 2 dt 2 lc rgb \"black\"";; esac
+        body+="$sep '< grep \"^$angle,[0-9]*,0.2,0.5,$m,\" $out/handeye.csv' using 2:$col with linespoints $style title \"$m\""
         sep=","
       done <<< "$methods"
     done
