@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "geometry/error.h"
@@ -183,6 +184,97 @@ Matrix6 residualCovariance(const Eigen::Vector3d& p, double s_t, double s_r, dou
   C.bottomLeftCorner<3, 3>() = s_h * P.transpose();
   C.bottomRightCorner<3, 3>() = (s_r + s_h) * Eigen::Matrix3d::Identity();
   return C;
+}
+
+struct NoiseLevels {
+  double s_t, s_r, s_h;  // variances as in residualCovariance
+};
+
+/// Maximum-likelihood noise levels of the residuals r_i ~ N(0, C_i(s_t, s_r, s_h)). Per view the
+/// covariance splits exactly along u = p / |p| and across it: with a = r_trans, b = r_rot,
+///   a.u ~ N(0, s_t),  b.u ~ N(0, s_r + s_h),
+///   and the two perpendicular components of (a x u, b) ~ N(0, [[L^2 s_h + s_t, L s_h], [L s_h, s_h + s_r]]),
+/// L = |p| (the lever arm rotates a rotation alpha into p x alpha). So the likelihood costs a few
+/// flops per view. The overall scale is profiled out in closed form; the two ratios
+/// f = s_h / (s_r + s_h) and rho = s_t / (s_r + s_h) are searched on a grid (or start from the
+/// previous pass's levels), then refined by a compass search. The scale is corrected for the 12
+/// fitted parameters (6n - 12 degrees of freedom), which does not change the weights.
+NoiseLevels estimateNoiseLevels(const std::vector<Vector6>& r, const std::vector<Eigen::Vector3d>& p, bool isotropic,
+                                const std::optional<NoiseLevels>& start) {
+  struct ViewStats {
+    double scc, sbb, scb, L;  // the perpendicular plane's sums and the lever arm
+  };
+  const std::size_t n_views = r.size();
+  const double n = static_cast<double>(n_views);
+  std::vector<ViewStats> v(n_views);
+  double along_t = 0.0, along_r = 0.0, total_t = 0.0, total_r = 0.0;
+  for (std::size_t i = 0; i < n_views; ++i) {
+    const double L = p[i].norm();
+    const Eigen::Vector3d u = L > 0.0 ? Eigen::Vector3d(p[i] / L) : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d a = r[i].head<3>(), b = r[i].tail<3>(), c = a.cross(u);
+    const double au = a.dot(u), bu = b.dot(u);
+    along_t += au * au;
+    along_r += bu * bu;
+    total_t += a.squaredNorm();
+    total_r += b.squaredNorm();
+    v[i] = {c.squaredNorm(), b.squaredNorm() - bu * bu, c.dot(b), L};
+  }
+  const double dof_scale = n / std::max(1.0, n - 2.0);  // 12 parameters over 6 residuals per view
+  if (!(total_t > 1e-300 && total_r > 1e-300)) {  // exact data: any weights; keep them finite
+    return {std::max(total_t / (3.0 * n), 1e-30), std::max(total_r / (3.0 * n), 1e-30), 0.0};
+  }
+  // -2 log L with the scale profiled out (up to a constant), and the sum of squares at scale 1.
+  const auto nll = [&](double f, double rho, double& q) {
+    q = along_t / rho + along_r;
+    double log_det = 0.0;
+    for (const ViewStats& s : v) {
+      const double det = s.L * s.L * f * (1.0 - f) + rho;
+      q += (s.scc - 2.0 * s.L * f * s.scb + (s.L * s.L * f + rho) * s.sbb) / det;
+      log_det += std::log(det);
+    }
+    return 6.0 * n * std::log(q) + n * std::log(rho) + 2.0 * log_det;
+  };
+  const double rho0 = total_t / total_r;  // the isotropic model's maximum (closed form)
+  double best_f = 0.0, best_lr = 0.0, best_q = 0.0;  // lr = log10(rho / rho0)
+  double best = nll(0.0, rho0, best_q);
+  if (!isotropic) {
+    const auto consider = [&](double f, double lr) {
+      f = std::clamp(f, 0.0, 1.0 - 1e-9);
+      double q = 0.0;
+      const double c = nll(f, rho0 * std::pow(10.0, lr), q);
+      if (c < best) {
+        best = c;
+        best_f = f;
+        best_lr = lr;
+        best_q = q;
+      }
+    };
+    if (start && start->s_r + start->s_h > 0.0 && start->s_t > 0.0) {  // the previous pass's levels
+      consider(start->s_h / (start->s_r + start->s_h), std::log10(start->s_t / (start->s_r + start->s_h) / rho0));
+    } else {  // rho <= rho0 up to noise: the lever-armed rotation adds to the translation residuals only
+      for (double f : {0.0, 0.02, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 0.98, 1.0}) {
+        for (int j = -16; j <= 2; ++j) consider(f, 0.25 * j);
+      }
+    }
+    // Compass search: move to the best of the 8 neighbours while one improves, else halve the steps
+    // (f and rho are coupled: the valley runs diagonally near f = 1).
+    double df = 1.0 / 16.0, dl = 0.125;
+    for (int moves = 0; df > 1.0 / 512.0 && moves < 200; ++moves) {  // ratios to about 1%
+      const double f0 = best_f, l0 = best_lr;
+      for (int i = -1; i <= 1; ++i) {
+        for (int j = -1; j <= 1; ++j) {
+          if (i != 0 || j != 0) consider(f0 + i * df, l0 + j * dl);
+        }
+      }
+      if (best_f == f0 && best_lr == l0) {
+        df *= 0.5;
+        dl *= 0.5;
+      }
+    }
+  }
+  const double rho = rho0 * std::pow(10.0, best_lr);
+  const double scale = std::max(best_q / (6.0 * n) * dof_scale, 1e-30);
+  return {rho * scale, (1.0 - best_f) * scale, best_f * scale};
 }
 
 int refineChain(const std::vector<Pose>& A, const std::vector<Pose>& B, Pose& X, Pose& F,
@@ -387,6 +479,7 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
     std::vector<Vector6> r(n_views);
     std::vector<Eigen::Vector3d> p(n_views);  // the hand in the target frame: lever arm of hand noise
     const int passes = fixed ? 2 : 3;
+    std::optional<NoiseLevels> levels;  // estimated by the previous pass
     for (int pass = 0; pass < passes; ++pass) {
       for (std::size_t i = 0; i < n_views; ++i) {
         p[i] = (B[i].inverse() * out.X.inverse()).t;
@@ -394,40 +487,15 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
       }
       out.iterations += refineChain(A, B, out.X, out.F, W2, options.max_iterations);
       if (fixed) continue;
-      // Re-estimate the noise from the residuals: E|r_rot|^2 = 3 (s_r + s_h) fixes the rotational
-      // total, E|r_trans|^2 = 3 s_t + 2 |p|^2 s_h gives s_t once the split is known; the split is
-      // the one (of 9) with the highest Gaussian likelihood of the residuals.
       const Pose Finv = out.F.inverse();
-      double rr = 0.0, rt = 0.0, pp = 0.0;
       for (std::size_t i = 0; i < n_views; ++i) {
         p[i] = (B[i].inverse() * out.X.inverse()).t;
         r[i] = chainResidual(Finv, A[i], out.X, B[i]);
-        rr += r[i].tail<3>().squaredNorm();
-        rt += r[i].head<3>().squaredNorm();
-        pp += p[i].squaredNorm();
       }
-      const double n = static_cast<double>(n_views);
-      const double dof_scale = n / std::max(1.0, n - 2.0);  // 12 parameters over 6 residuals per view
-      const double total_r = std::max(rr / (3.0 * n) * dof_scale, 1e-30);
-      const double iso_t = std::max(rt / (3.0 * n) * dof_scale, 1e-30);
-      const double mean_p2 = pp / n;
-      double best = INFINITY;
-      for (double f : {0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0}) {
-        if (options.noise_model == HandEyeNoiseModel::Isotropic && f > 0.0) break;
-        const double h = f * total_r;
-        const double t = std::max(iso_t - 2.0 / 3.0 * mean_p2 * h, 0.02 * iso_t);
-        double nll = 0.0;  // -2 log L up to a constant
-        for (std::size_t i = 0; i < n_views; ++i) {
-          const Eigen::LDLT<Matrix6> ldlt(residualCovariance(p[i], t, total_r - h, h));
-          nll += ldlt.vectorD().array().log().sum() + r[i].dot(ldlt.solve(r[i]));
-        }
-        if (nll < best) {
-          best = nll;
-          s_h = h;
-          s_t = t;
-          s_r = total_r - h;
-        }
-      }
+      levels = estimateNoiseLevels(r, p, options.noise_model == HandEyeNoiseModel::Isotropic, levels);
+      s_t = levels->s_t;
+      s_r = levels->s_r;
+      s_h = levels->s_h;
     }
     if (!rotation_first) {  // rotation-first has weights, not noise levels
       out.rotation_noise_rad = std::sqrt(s_r);

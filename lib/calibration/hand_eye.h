@@ -26,7 +26,8 @@ enum class HandEyeSetup { EyeInHand, EyeToHand };
 enum class HandEyeNoiseModel {
   /// Per-view covariance r_i ~ N(0, C_i): isotropic translation and rotation noise plus rotation
   /// noise at the hand whose lever arm (the hand's position in the target frame) couples it into
-  /// translation; the split is chosen by maximum likelihood of the residuals. Best on synthetic data.
+  /// translation; the three levels are estimated by maximum likelihood of the residuals (exact per
+  /// view, see estimateNoiseLevels in hand_eye.cpp) and reported. Best on synthetic data.
   Auto,
   /// One sigma for translation, one for rotation: minimises (a weighted form of) ViSP's rMo spread.
   Isotropic,

@@ -194,6 +194,47 @@ TEST(HandEye, RefinedBeatsTheLinearSolutionUnderNoise) {
   EXPECT_LT(ref[7], lin[7]);
 }
 
+TEST(HandEye, EstimatedNoiseLevelsRecoverTheGeneratingOnes) {
+  // Noise drawn here, independently of the synthetic generator: rotation sigma_h on the hand
+  // (right-multiplied on rMe, so lever-armed into the chain's translation), sigma_r on the target
+  // in the camera (right-multiplied on cMo), translation sigma_t on each. The model's levels are
+  // then s_h = sigma_h^2, s_r = sigma_r^2, s_t = 2 sigma_t^2. Two different splits, 40 views,
+  // medians over 15 seeds within 10%.
+  struct Case {
+    double hand_deg, target_deg, t_mm;
+  };
+  for (const Case c : {Case{0.3, 0.05, 0.2}, Case{0.1, 0.3, 0.5}}) {
+    std::vector<double> sh, sr, st;
+    for (int seed = 0; seed < 15; ++seed) {
+      SyntheticHandEyeOptions o = defaultSyntheticOptions();
+      o.views = 40;
+      o.seed = 900 + seed;
+      const SyntheticHandEye d = makeSyntheticHandEye(o);  // noise-free: rMe_true, cMo_true
+      std::mt19937_64 rng(77 + seed);
+      std::normal_distribution<double> g(0.0, 1.0);
+      const auto noise = [&](double sigma) -> Eigen::Vector3d {
+        const double x = g(rng), y = g(rng), z = g(rng);
+        return Eigen::Vector3d(x, y, z) * sigma;
+      };
+      std::vector<Pose> rMe, cMo;
+      for (std::size_t i = 0; i < d.rMe_true.size(); ++i) {
+        const Pose& a = d.rMe_true[i];
+        const Pose& b = d.cMo_true[i];
+        rMe.emplace_back(a.q * Quaternion::fromRotationVector(noise(c.hand_deg * M_PI / 180)), a.t + noise(c.t_mm * 1e-3));
+        cMo.emplace_back(b.q * Quaternion::fromRotationVector(noise(c.target_deg * M_PI / 180)), b.t + noise(c.t_mm * 1e-3));
+      }
+      const HandEyeResult r = calibrateHandEye(rMe, cMo, HandEyeSetup::EyeInHand, HandEyeOptions{});
+      sh.push_back(r.hand_rotation_noise_rad * 180 / M_PI);
+      sr.push_back(r.rotation_noise_rad * 180 / M_PI);
+      st.push_back(r.translation_noise_m * 1e3);
+    }
+    for (auto* v : {&sh, &sr, &st}) std::sort(v->begin(), v->end());
+    EXPECT_NEAR(sh[7], c.hand_deg, 0.1 * c.hand_deg) << "hand rotation noise, case " << c.hand_deg;
+    EXPECT_NEAR(sr[7], c.target_deg, 0.1 * c.target_deg) << "target rotation noise, case " << c.hand_deg;
+    EXPECT_NEAR(st[7], std::sqrt(2.0) * c.t_mm, 0.1 * std::sqrt(2.0) * c.t_mm) << "translation noise, case " << c.hand_deg;
+  }
+}
+
 TEST(HandEye, DegenerateMotionsAreExplained) {
   SyntheticHandEyeOptions o = defaultSyntheticOptions();
   const SyntheticHandEye d = makeSyntheticHandEye(o);
