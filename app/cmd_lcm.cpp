@@ -17,6 +17,7 @@
 
 #include "common.h"
 #include "geometry/error.h"
+#include "messaging/lcm_url.h"
 #include "messaging/node.h"
 #include "messaging/udpm_guard.h"
 
@@ -241,8 +242,10 @@ void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
                          "Run the nodes SCHED_FIFO (--rt-priority robot 80, controller 70, estimator 60, cameras 50); needs root or CAP_SYS_NICE");
     state->app->add_flag("--json", state->json, "Print the outcome as JSON");
     state->run = [state, opt]() {
-      if (opt->lcm_url.rfind("memq", 0) == 0) {
-        throw InputError("--lcm-url memq:// is in-process only; separate processes need udpm://239.255.76.67:7667?ttl=0 (in a namespace)");
+      const msg::LcmUrl url = msg::parseLcmUrl(opt->lcm_url);  // an empty --lcm-url is $LCM_DEFAULT_URL
+      if (url.scheme == "memq") {
+        throw InputError("LCM URL " + url.url + " is in-process only" + (opt->lcm_url.empty() ? " (it is $LCM_DEFAULT_URL)" : "") +
+                         "; separate processes need udpm://239.255.76.67:7667?ttl=0 (in a namespace)");
       }
       installSignalHandlers();
       loadScenario(opt->config, false);  // fail here, not in four children

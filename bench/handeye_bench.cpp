@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
           if (median(et[name]) < best_t) { best_t = median(et[name]); best_t_name = name; }
         }
         const double ar = median(er["asv refined"]), at = median(et["asv refined"]);
-        const bool win = ar <= best_r && at <= best_t;
+        const bool win = atOrBelowBestPeer(cell, "asv refined", 0, static_cast<std::size_t>(trials));
         int paired_r = 0, paired_t = 0;  // same data for every method: count the trials asv wins
         for (int t = 0; t < trials && !best_r_name.empty() && !best_t_name.empty(); ++t) {
           paired_r += er["asv refined"][static_cast<std::size_t>(t)] <= er[best_r_name][static_cast<std::size_t>(t)];

@@ -219,7 +219,6 @@ NoiseLevels estimateNoiseLevels(const std::vector<Vector6>& r, const std::vector
     total_r += b.squaredNorm();
     v[i] = {c.squaredNorm(), b.squaredNorm() - bu * bu, c.dot(b), L};
   }
-  const double dof_scale = n / std::max(1.0, n - 2.0);  // 12 parameters over 6 residuals per view
   if (!(total_t > 1e-300 && total_r > 1e-300)) {  // exact data: any weights; keep them finite
     return {std::max(total_t / (3.0 * n), 1e-30), std::max(total_r / (3.0 * n), 1e-30), 0.0};
   }
@@ -273,6 +272,7 @@ NoiseLevels estimateNoiseLevels(const std::vector<Vector6>& r, const std::vector
     }
   }
   const double rho = rho0 * std::pow(10.0, best_lr);
+  const double dof_scale = n / std::max(1.0, n - 2.0);  // 12 parameters over 6 residuals per view
   const double scale = std::max(best_q / (6.0 * n) * dof_scale, 1e-30);
   return {rho * scale, (1.0 - best_f) * scale, best_f * scale};
 }
@@ -480,18 +480,19 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
     std::vector<Eigen::Vector3d> p(n_views);  // the hand in the target frame: lever arm of hand noise
     const int passes = fixed ? 2 : 3;
     std::optional<NoiseLevels> levels;  // estimated by the previous pass
+    const auto leverArms = [&] {
+      for (std::size_t i = 0; i < n_views; ++i) p[i] = (B[i].inverse() * out.X.inverse()).t;
+    };
+    leverArms();
     for (int pass = 0; pass < passes; ++pass) {
       for (std::size_t i = 0; i < n_views; ++i) {
-        p[i] = (B[i].inverse() * out.X.inverse()).t;
         W2[i] = Eigen::LDLT<Matrix6>(residualCovariance(p[i], s_t, s_r, s_h)).solve(Matrix6::Identity());
       }
       out.iterations += refineChain(A, B, out.X, out.F, W2, options.max_iterations);
+      leverArms();  // at the new X: for the noise estimate and the next pass's weights
       if (fixed) continue;
       const Pose Finv = out.F.inverse();
-      for (std::size_t i = 0; i < n_views; ++i) {
-        p[i] = (B[i].inverse() * out.X.inverse()).t;
-        r[i] = chainResidual(Finv, A[i], out.X, B[i]);
-      }
+      for (std::size_t i = 0; i < n_views; ++i) r[i] = chainResidual(Finv, A[i], out.X, B[i]);
       levels = estimateNoiseLevels(r, p, options.noise_model == HandEyeNoiseModel::Isotropic, levels);
       s_t = levels->s_t;
       s_r = levels->s_r;
