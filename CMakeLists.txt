@@ -6,8 +6,8 @@ option(ASV_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(ASV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ASV_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(ASV_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang; instruments everything for coverage)" OFF)
-set(ASV_DATASETS_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets" CACHE PATH
-    "ViSP's real hand-eye recordings (external test cases), shared/datasets beside the checkout")
+# ViSP's real hand-eye recordings, shipped in the repository (data/visp/README.md: provenance).
+set(ASV_DATASETS_DIR "${PROJECT_SOURCE_DIR}/data/visp")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -7,9 +7,15 @@ add_executable(asv_cli
   cmd_handeye.cpp
   cmd_poses.cpp
   cmd_sim.cpp
-  cmd_lcm.cpp
+  cmd_node.cpp
+  cmd_launch.cpp
+  cmd_echo.cpp
   cmd_calibrate_sim.cpp
+  report/plot.cpp
+  report/paper_report.cpp
+  report/sim_report.cpp
 )
 set_target_properties(asv_cli PROPERTIES OUTPUT_NAME asv RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_compile_definitions(asv_cli PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_VERSION="${PROJECT_VERSION}")
+target_include_directories(asv_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(asv_cli PRIVATE asv asv_messaging nlohmann_json::nlohmann_json asv_warnings)

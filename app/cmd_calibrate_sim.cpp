@@ -5,17 +5,17 @@
 #include <iomanip>
 #include <iostream>
 
-#include "calibration/stereo_rig.h"
 #include "common.h"
 #include "geometry/error.h"
 #include "servo/rig_calibration.h"
 #include "stereo/rig_io.h"
+#include "geometry/units.h"
 
 namespace asv::app {
 
 nlohmann::json rigCalibrationJson(const RigCalibrationResult& r) {
   const auto err = [](const PoseDistance& d) {
-    return nlohmann::json{{"rotation_deg", d.rotation_rad * 180.0 / M_PI}, {"translation_mm", d.translation_m * 1e3}};
+    return nlohmann::json{{"rotation_deg", d.rotation_rad * kDegPerRad}, {"translation_mm", d.translation_m * 1e3}};
   };
   return {{"eMc1", poseJson(r.eMc1)},
           {"eMc2", poseJson(r.eMc2)},
@@ -51,7 +51,7 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
   state->app->add_flag("--json", state->json, "Print the result as JSON");
   state->run = [state, opt]() {
     // Only the truth is needed: the scenario's own calibration block (if any) is not run.
-    const Scenario sc = loadScenario(opt->config, false);
+    const Scenario sc = loadScenario(opt->config);
     RigCalibrationOptions o;
     o.grid = parseTargetSpec(opt->grid);
     if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("--target '" + opt->grid + "': an AprilGrid (aprilgrid:...)");

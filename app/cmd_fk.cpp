@@ -6,6 +6,7 @@
 #include "common.h"
 #include "geometry/error.h"
 #include "robot/robot_io.h"
+#include "geometry/units.h"
 
 namespace asv::app {
 
@@ -26,7 +27,7 @@ void addFk(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
                        std::to_string(q_deg.size()) + " values");
     }
     Eigen::VectorXd q(static_cast<Eigen::Index>(q_deg.size()));
-    for (std::size_t i = 0; i < q_deg.size(); ++i) q[static_cast<Eigen::Index>(i)] = q_deg[i] * M_PI / 180.0;
+    for (std::size_t i = 0; i < q_deg.size(); ++i) q[static_cast<Eigen::Index>(i)] = q_deg[i] * kRadPerDeg;
     const Pose rMe = robot.forwardKinematics(q);
     const std::vector<std::size_t> outside = robot.positionLimitViolations(q);
     if (state->json) {
@@ -41,7 +42,7 @@ void addFk(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     const Quaternion qc = rMe.q.canonical();
     std::cout << std::fixed << std::setprecision(6) << "rMe translation_mm: " << (rMe.t * 1e3).transpose() << "\n"
               << "rMe quaternion_wxyz: " << qc.w << " " << qc.x << " " << qc.y << " " << qc.z << "\n"
-              << "rMe theta_u_deg: " << (tu * 180.0 / M_PI).transpose() << "\n"
+              << "rMe theta_u_deg: " << (tu * kDegPerRad).transpose() << "\n"
               << "rMe matrix:\n" << rMe.matrix() << "\n";
     for (std::size_t i : outside) std::cerr << "asv: warning: joint " << robot.joints()[i].name << " is outside its limits\n";
     return 0;

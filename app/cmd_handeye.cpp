@@ -10,6 +10,7 @@
 #include "calibration/synthetic.h"
 #include "common.h"
 #include "geometry/error.h"
+#include "geometry/units.h"
 
 namespace asv::app {
 namespace {
@@ -82,7 +83,7 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     if ((opt->rotation_noise_deg > 0) != (opt->translation_noise_mm > 0)) {
       throw InputError("--rotation-noise-deg and --translation-noise-mm go together (both > 0)");
     }
-    o.rotation_noise_rad = opt->rotation_noise_deg * M_PI / 180.0;
+    o.rotation_noise_rad = opt->rotation_noise_deg * kRadPerDeg;
     o.translation_noise_m = opt->translation_noise_mm * 1e-3;
     const HandEyeSetup setup = opt->in.eye_to_hand ? HandEyeSetup::EyeToHand : HandEyeSetup::EyeInHand;
     const HandEyeResult r = calibrateHandEye(pairs.rMe, pairs.cMo, setup, o);
@@ -106,8 +107,8 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
                  {"condition_rotation", r.condition_rotation},
                  {"condition_translation", r.condition_translation},
                  {"iterations", r.iterations},
-                 {"noise", {{"rotation_deg", r.rotation_noise_rad * 180 / M_PI}, {"translation_mm", r.translation_noise_m * 1e3},
-                            {"hand_rotation_deg", r.hand_rotation_noise_rad * 180 / M_PI}}},
+                 {"noise", {{"rotation_deg", r.rotation_noise_rad * kDegPerRad}, {"translation_mm", r.translation_noise_m * 1e3},
+                            {"hand_rotation_deg", r.hand_rotation_noise_rad * kDegPerRad}}},
                  {"indices", pairs.indices},
                  {"skipped_indices", {{"no_camera_pose", pairs.only_first}, {"no_robot_pose", pairs.only_second}}}});
       return 0;
@@ -219,7 +220,7 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
         md << "failed: " << r.note << " |" << " |" << (truth ? " |" : "") << " | " << std::fixed << std::setprecision(1) << r.time_us << " |\n";
         continue;
       }
-      const Eigen::Vector3d tu = r.X.q.canonical().toRotationVector() * 180.0 / M_PI;
+      const Eigen::Vector3d tu = r.X.q.canonical().toRotationVector() * kDegPerRad;
       md << std::fixed << std::setprecision(2) << r.X.t.x() * 1e3 << ", " << r.X.t.y() * 1e3 << ", " << r.X.t.z() * 1e3 << " | "
          << std::setprecision(3) << tu.x() << ", " << tu.y() << ", " << tu.z() << " | ";
       if (truth) md << std::setprecision(4) << *r.error_rotation_deg << " / " << *r.error_translation_mm << " | ";

@@ -10,7 +10,7 @@
 #include "common.h"
 #include "geometry/error.h"
 #include "io/indexed_files.h"
-#include "vision/target_pose.h"
+#include "vision/target_finder.h"
 
 namespace asv::app {
 

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "geometry/error.h"
+#include <signal.h>
 #include <unistd.h>
 
 namespace asv::app {
@@ -28,7 +29,52 @@ std::string defaultConfig(const std::string& relative) {
   return (std::filesystem::path(ASV_SOURCE_DIR) / "config" / relative).string();
 }
 
-void printJson(const nlohmann::json& j) { std::cout << std::setprecision(17) << j.dump(2) << std::endl; }
+std::string dumpJson(const nlohmann::json& j, int indent) {
+  // Strings may quote bytes of a user's file: invalid UTF-8 becomes U+FFFD instead of throwing.
+  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+void printJson(const nlohmann::json& j) { std::cout << std::setprecision(17) << dumpJson(j, 2) << std::endl; }
+
+std::string printableText(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  bool escaped = false;
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+  for (std::size_t i = 0; i < text.size();) {
+    const unsigned char c = byte(i);
+    // Length of a well-formed UTF-8 sequence starting at i (RFC 3629: no overlongs, no surrogates).
+    std::size_t n = 0;
+    if (c >= 0x20 && c < 0x7f) n = 1;
+    else if (c == '\n' || c == '\t') n = 1;
+    else if (c >= 0xc2 && c <= 0xdf) n = 2;
+    else if (c >= 0xe0 && c <= 0xef) n = 3;
+    else if (c >= 0xf0 && c <= 0xf4) n = 4;
+    bool ok = n > 0 && i + n <= text.size();
+    for (std::size_t k = 1; ok && k < n; ++k) ok = (byte(i + k) & 0xc0) == 0x80;
+    if (ok && n == 3) {
+      const unsigned char c1 = byte(i + 1);
+      ok = !(c == 0xe0 && c1 < 0xa0) && !(c == 0xed && c1 >= 0xa0);
+    }
+    if (ok && n == 4) {
+      const unsigned char c1 = byte(i + 1);
+      ok = !(c == 0xf0 && c1 < 0x90) && !(c == 0xf4 && c1 >= 0x90);
+    }
+    if (ok) {
+      out.append(text, i, n);
+      i += n;
+    } else {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+      escaped = true;
+      ++i;
+    }
+  }
+  if (escaped) out += " (bytes that are not printable UTF-8 shown as \\xNN)";
+  return out;
+}
 
 std::vector<double> parseList(const std::string& text, const std::string& what) {
   std::vector<double> out;
@@ -67,24 +113,26 @@ ProgressBar::~ProgressBar() {
   if (enabled_ && last_percent_ >= 0) std::cerr << "\n";
 }
 
-bool runGnuplot(const std::string& script_file, const std::string& script, std::string& reason) {
-  {
-    std::ofstream f(script_file);
-    if (!f || !(f << script)) {
-      reason = "cannot write " + script_file;
-      return false;
-    }
-  }
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
-    reason = "gnuplot not found (install gnuplot-nox); the CSV files hold the data";
-    return false;
-  }
-  const std::string cmd = "gnuplot '" + script_file + "' 2>'" + script_file + ".log'";
-  if (std::system(cmd.c_str()) != 0) {
-    reason = "gnuplot failed, see " + script_file + ".log";
-    return false;
-  }
-  return true;
+void addLcmOptions(CLI::App* app, LcmOptions& c) {
+  app->add_option("--lcm-url", c.lcm_url, "LCM URL (default: $LCM_DEFAULT_URL); udpm gets ttl=0 and a 4 MiB receive buffer");
+  app->add_option("--config", c.config, "Scenario YAML (robot, cameras, rig, tag, desired pose)")->capture_default_str();
+  app->add_option("--channel", c.channels,
+                  "Override a channel, KEY=NAME; keys: joint_state joint_command features1 features2 image1 image2 target_pose servo_status");
+}
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void onStopSignal(int) { g_stop.store(true); }
+}  // namespace
+
+const std::atomic<bool>& installStopSignals() {
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+  return g_stop;
 }
 
 }  // namespace asv::app

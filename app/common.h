@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -11,7 +12,7 @@
 
 namespace asv::app {
 
-/// {"translation_m": [...], "quaternion_wxyz": [...], "theta_u_rad": [...]} (ARCHITECTURE.md).
+/// {"translation_m": [...], "quaternion_wxyz": [...], "theta_u_rad": [...]} (docs/architecture.md).
 nlohmann::json poseJson(const Pose& p);
 
 /// `relative` under ./config/ if it exists there, else under the source tree's config/.
@@ -19,6 +20,13 @@ std::string defaultConfig(const std::string& relative);
 
 /// Prints `j` as the one JSON object on stdout.
 void printJson(const nlohmann::json& j);
+
+/// `j` as text; never throws on strings that are not UTF-8 (they get U+FFFD).
+std::string dumpJson(const nlohmann::json& j, int indent = -1);
+
+/// `text` with every byte that is not printable UTF-8 (control characters, invalid or truncated
+/// sequences) written as \xNN, and a note saying so: error messages quote the user's bytes.
+std::string printableText(const std::string& text);
 
 /// Parses "a,b,c" into doubles; throws asv::InputError naming `what` on a bad element.
 std::vector<double> parseList(const std::string& text, const std::string& what);
@@ -38,7 +46,20 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
-void addLcm(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);  // node, launch, echo
+void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
+void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
+void addEcho(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
+
+/// The options every LCM command shares: the URL, the scenario, channel overrides.
+struct LcmOptions {
+  std::string lcm_url;
+  std::string config = defaultConfig("scenario/default.yaml");
+  std::vector<std::string> channels;  ///< KEY=NAME (msg::Channels::withOverrides)
+};
+void addLcmOptions(CLI::App* app, LcmOptions& options);
+
+/// Installs SIGINT/SIGTERM handlers (and ignores SIGPIPE); the flag they set.
+const std::atomic<bool>& installStopSignals();
 
 /// A progress bar on stderr, drawn only when stderr is a terminal (and never under --json).
 class ProgressBar {
@@ -52,9 +73,5 @@ class ProgressBar {
   bool enabled_;
   int last_percent_ = -1;
 };
-
-/// Runs gnuplot on `script` (written to `script_file`); returns false, with a reason, if gnuplot is
-/// missing or fails. Plots are a convenience: the CSV/JSON beside them hold the figures.
-bool runGnuplot(const std::string& script_file, const std::string& script, std::string& reason);
 
 }  // namespace asv::app

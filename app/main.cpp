@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // `asv`: the command-line front end. Each subcommand parses options, calls libasv, prints results.
-// Exit codes (ARCHITECTURE.md): 0 ok, 2 bad input, 3 degenerate problem, 1 anything else.
+// Exit codes (docs/architecture.md): 0 ok, 2 bad input, 3 degenerate problem, 1 anything else.
 #include <malloc.h>
 
 #include <iostream>
@@ -9,11 +9,17 @@
 #include "geometry/error.h"
 
 namespace {
-int reportError(bool json, const std::string& kind, const std::string& message, int code) {
-  if (json) {
-    asv::app::printJson({{"error", message}, {"kind", kind}});
-  } else {
-    std::cerr << "asv: error: " << message << std::endl;
+/// The one writer of errors: never throws, whatever bytes of the input the message quotes.
+int reportError(bool json, const std::string& kind, const std::string& message, int code) noexcept {
+  try {
+    const std::string text = asv::app::printableText(message);
+    if (json) {
+      asv::app::printJson({{"error", text}, {"kind", kind}});
+    } else {
+      std::cerr << "asv: error: " << text << std::endl;
+    }
+  } catch (...) {
+    // Out of memory or a closed stream: nothing left to say it with; the exit code still tells.
   }
   return code;
 }
@@ -37,7 +43,9 @@ int main(int argc, char** argv) {
   asv::app::addPoses(root, commands);
   asv::app::addCalibrateSim(root, commands);
   asv::app::addSim(root, commands);
-  asv::app::addLcm(root, commands);
+  asv::app::addNode(root, commands);
+  asv::app::addLaunch(root, commands);
+  asv::app::addEcho(root, commands);
 
   try {
     root.parse(argc, argv);

@@ -1,10 +1,12 @@
-# libasv: one folder per room (see ../shared/design/ARCHITECTURE.md); public headers beside sources.
+# libasv: one folder per room (docs/architecture.md); public headers beside sources.
 add_library(asv STATIC
   geometry/quaternion.cpp
   geometry/pose.cpp
   geometry/visp_bridge.cpp
   robot/screw_chain.cpp
   robot/robot_io.cpp
+  robot/simulated_arm.cpp
+  robot/inverse_kinematics.cpp
   camera/camera_model.cpp
   camera/camera_io.cpp
   stereo/general_solution.cpp
@@ -13,24 +15,27 @@ add_library(asv STATIC
   paper/reference_setup.cpp
   paper/pipeline.cpp
   paper/sensitivity.cpp
-  calibration/least_squares.cpp
+  paper/study.cpp
+  numerics/least_squares.cpp
   calibration/tsai.cpp
   calibration/hand_eye.cpp
   calibration/dataset_io.cpp
   calibration/peers.cpp
   calibration/synthetic.cpp
-  calibration/stereo_rig.cpp
+  calibration/second_camera.cpp
   calibration/compare.cpp
   io/yaml_fields.cpp
   io/indexed_files.cpp
   vision/target.cpp
   vision/detector.cpp
   vision/target_pose.cpp
+  vision/target_finder.cpp
   vision/renderer.cpp
   stereo/absolute_orientation.cpp
   stereo/target_pose_stereo.cpp
   servo/components.cpp
   servo/pbvs.cpp
+  servo/scenario.cpp
   servo/simulation.cpp
   servo/rig_calibration.cpp
   io/quiet_stdout.cpp
@@ -43,7 +48,7 @@ target_link_libraries(asv
 # -fno-math-errno / -fno-trapping-math let sqrt and guarded divisions vectorise; no reassociation.
 set_source_files_properties(stereo/batch.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
 
-# LCM lives here only (ARCHITECTURE.md): message codecs, safe decoding and the nodes.
+# LCM lives here only (docs/architecture.md): message codecs, safe decoding and the nodes.
 add_library(asv_messaging STATIC
   messaging/channels.cpp
   messaging/wire.cpp
@@ -51,6 +56,9 @@ add_library(asv_messaging STATIC
   messaging/lcm_url.cpp
   messaging/node.cpp
   messaging/udpm_guard.cpp
+  messaging/message_json.cpp
+  messaging/realtime.cpp
+  messaging/launcher.cpp
 )
 target_include_directories(asv_messaging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(asv_messaging PUBLIC asv asv_lcm_types PRIVATE asv_warnings)
+target_link_libraries(asv_messaging PUBLIC asv asv_lcm_types nlohmann_json::nlohmann_json PRIVATE asv_warnings)

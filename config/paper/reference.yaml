@@ -1,4 +1,4 @@
-# The reference set-up of the paper's section 5 simulation, exactly as MATH.md §6 fixes it.
+# The reference set-up of the paper's section 5 simulation, exactly as docs/math.md §6 fixes it.
 # Paths are relative to this file. Rotations are fixed-axis XYZ Euler angles, R = Rz Ry Rx.
 robot: ../robots/staubli_6r.yaml
 camera1: ../cameras/paper_c1.yaml

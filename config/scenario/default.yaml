@@ -1,5 +1,5 @@
 # Default servo scenario: the paper's 6R arm (Table 1) with its two hand-mounted cameras
-# (MATH.md §6 rig), a 0.10 m tag36h11 at the paper's A_RW, PBVS of camera 1 to 0.35 m above the tag.
+# (docs/math.md §6 rig), a 0.10 m tag36h11 at the paper's A_RW, PBVS of camera 1 to 0.35 m above the tag.
 name: default
 robot: ../robots/staubli_6r.yaml
 camera1: ../cameras/paper_c1.yaml

@@ -7,21 +7,11 @@
 
 #include "calibration/peers.h"
 #include "geometry/error.h"
+#include "geometry/units.h"
+#include "numerics/timing.h"
 
 namespace asv {
 namespace {
-template <typename F>
-double medianMicroseconds(int repeat, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < repeat; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    t.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
-
 void finish(MethodRun& run, const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
             const std::optional<Pose>& truth) {
   if (!run.ok) return;
@@ -31,7 +21,7 @@ void finish(MethodRun& run, const std::vector<Pose>& rMe, const std::vector<Pose
   run.residual_translation_mm = res.residual_translation_mm;
   if (truth) {
     const PoseDistance d = distance(run.X, *truth);
-    run.error_rotation_deg = d.rotation_rad * 180.0 / M_PI;
+    run.error_rotation_deg = d.rotation_rad * kDegPerRad;
     run.error_translation_mm = d.translation_m * 1e3;
   }
 }
@@ -48,7 +38,7 @@ std::vector<MethodRun> compareHandEye(const std::vector<Pose>& rMe, const std::v
     o.method = m;
     try {
       HandEyeResult r;
-      run.time_us = medianMicroseconds(repeat, [&] { r = calibrateHandEye(rMe, cMo, setup, o); });
+      run.time_us = 1e6 * medianSeconds(repeat, [&](int) { r = calibrateHandEye(rMe, cMo, setup, o); });
       run.X = r.X;
       run.ok = true;
     } catch (const Error& e) {
@@ -61,7 +51,7 @@ std::vector<MethodRun> compareHandEye(const std::vector<Pose>& rMe, const std::v
     MethodRun run;
     run.name = peers::toString(p);
     peers::PeerResult r;
-    run.time_us = medianMicroseconds(repeat, [&] { r = peers::solve(p, rMe, cMo, setup); });
+    run.time_us = 1e6 * medianSeconds(repeat, [&](int) { r = peers::solve(p, rMe, cMo, setup); });
     run.ok = r.ok;
     run.note = r.note;
     run.X = r.X;

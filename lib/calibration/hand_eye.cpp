@@ -9,20 +9,14 @@
 
 #include "geometry/error.h"
 #include "geometry/visp_bridge.h"
+#include "geometry/units.h"
 
 namespace asv {
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 struct Motion {
   Pose G, H;  // G X = X H
 };
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
 
 /// a o b = L(a) b
 Eigen::Matrix4d leftMatrix(const Quaternion& a) {
@@ -48,7 +42,7 @@ std::vector<Motion> makeMotions(const std::vector<Pose>& A, const std::vector<Po
     B_inv[i] = B[i].inverse();
   }
   // theta < min  <=>  |w| > cos(min/2);  theta > max  <=>  |w| < cos(max/2)
-  const double w_small = std::cos(0.5 * o.min_rotation_deg * kDeg), w_large = std::cos(0.5 * o.max_rotation_deg * kDeg);
+  const double w_small = std::cos(0.5 * o.min_rotation_deg * kRadPerDeg), w_large = std::cos(0.5 * o.max_rotation_deg * kRadPerDeg);
   out.reserve(o.all_pairs ? n * (n - 1) / 2 : n - 1);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
@@ -329,13 +323,15 @@ void checkInputs(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo) {
     throw InputError("hand-eye: " + std::to_string(rMe.size()) + " robot poses but " + std::to_string(cMo.size()) +
                      " camera poses (they are paired by index)");
   }
-  if (rMe.size() < 3) {
-    throw InputError("hand-eye: at least 3 views (2 motions) are needed, got " + std::to_string(rMe.size()));
-  }
+  if (rMe.empty()) throw InputError("hand-eye: no views");
   for (std::size_t i = 0; i < rMe.size(); ++i) {
     if (!rMe[i].q.allFinite() || !rMe[i].t.allFinite() || !cMo[i].q.allFinite() || !cMo[i].t.allFinite()) {
       throw InputError("hand-eye: view " + std::to_string(i) + " has a non-finite pose");
     }
+  }
+  // Well-formed but undetermined: one motion leaves the rotation about its axis free.
+  if (rMe.size() < 3) {
+    throw DegenerateError("hand-eye: at least 3 views (2 motions) are needed, got " + std::to_string(rMe.size()));
   }
 }
 }  // namespace
@@ -383,6 +379,23 @@ Quaternion chordalMeanRotation(const std::vector<Pose>& poses) {
   return Quaternion::fromRotationMatrix(svd.matrixU() * V.transpose());
 }
 
+Spread spreadAbout(const Pose& mean, const std::vector<Pose>& poses) {
+  if (poses.empty()) throw InputError("spread about a mean: no poses");
+  Spread out;
+  out.per_view.reserve(poses.size());
+  double sr = 0, st = 0;
+  for (const Pose& p : poses) {
+    const PoseDistance d = distance(mean, p);
+    const ViewResidual v{d.rotation_rad * kDegPerRad, d.translation_m * 1e3};
+    sr += v.rotation_deg * v.rotation_deg;
+    st += v.translation_mm * v.translation_mm;
+    out.per_view.push_back(v);
+  }
+  out.rotation_rms_deg = std::sqrt(sr / static_cast<double>(poses.size()));
+  out.translation_rms_mm = std::sqrt(st / static_cast<double>(poses.size()));
+  return out;
+}
+
 void computeChainResidual(const std::vector<Pose>& A, const Pose& X, const std::vector<Pose>& B, HandEyeResult& result) {
   // Exactly ViSP's check: rMo_i = rMe_i eMc cMo_i, rotation mean as vpRotationMatrix::mean,
   // arithmetic translation mean, RMS over the views of the angle and of the distance.
@@ -394,18 +407,10 @@ void computeChainResidual(const std::vector<Pose>& A, const Pose& X, const std::
     t_mean += poses.back().t;
   }
   t_mean /= static_cast<double>(poses.size());
-  const Quaternion q_mean = chordalMeanRotation(poses);
-  double sr = 0, st = 0;
-  result.per_view.clear();
-  result.per_view.reserve(poses.size());
-  for (const Pose& p : poses) {
-    ViewResidual v{angularDistance(q_mean, p.q) / kDeg, (p.t - t_mean).norm() * 1e3};
-    sr += v.rotation_deg * v.rotation_deg;
-    st += v.translation_mm * v.translation_mm;
-    result.per_view.push_back(v);
-  }
-  result.residual_rotation_deg = std::sqrt(sr / static_cast<double>(poses.size()));
-  result.residual_translation_mm = std::sqrt(st / static_cast<double>(poses.size()));
+  const Spread spread = spreadAbout(Pose(chordalMeanRotation(poses), t_mean), poses);
+  result.per_view = spread.per_view;
+  result.residual_rotation_deg = spread.rotation_rms_deg;
+  result.residual_translation_mm = spread.translation_rms_mm;
 }
 
 void computeVispResidual(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup, const Pose& X,
@@ -443,9 +448,9 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
     throw DegenerateError(msg.str());
   }
   const double spread = maxAxisSpread(motions);
-  if (spread < 1.0 * kDeg) {
+  if (spread < 1.0 * kRadPerDeg) {
     std::ostringstream msg;
-    msg << "hand-eye: all motion rotation axes are parallel (largest angle between them " << spread / kDeg
+    msg << "hand-eye: all motion rotation axes are parallel (largest angle between them " << spread * kDegPerRad
         << " deg); the rotation about that axis and the translation along it are unobservable. Rotate the hand about "
            "at least two different axes";
     throw DegenerateError(msg.str());

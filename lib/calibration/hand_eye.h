@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// Hand-eye calibration AX = XB in quaternion form (MATH.md §3, eq 10-17) and beyond.
+// Hand-eye calibration AX = XB in quaternion form (docs/math.md §3, eq 10-17) and beyond.
 //
 // Both set-ups are one problem: a chain A_i X B_i = F that holds for every view i.
 //   eye-in-hand:  rMe_i * eMc * cMo_i = rMo   (A = rMe, X = eMc, B = cMo, F = rMo)
@@ -61,6 +61,14 @@ struct ViewResidual {
   double translation_mm = 0.0;  ///< distance between the translations of F_i and the mean
 };
 
+/// Each pose's rotation angle and translation distance from `mean`, and the RMS of each over the
+/// poses (ViSP's "mean residual" figure when `mean` is the poses' mean). Throws asv::InputError for no poses.
+struct Spread {
+  std::vector<ViewResidual> per_view;
+  double rotation_rms_deg = 0.0, translation_rms_mm = 0.0;
+};
+Spread spreadAbout(const Pose& mean, const std::vector<Pose>& poses);
+
 struct HandEyeResult {
   Pose X;  ///< eMc (eye-in-hand) or rMc (eye-to-hand)
   Pose F;  ///< rMo (eye-in-hand) or eMo (eye-to-hand)
@@ -78,9 +86,9 @@ struct HandEyeResult {
   double hand_rotation_noise_rad = 0.0;                          ///< ... (lever-armed part)
 };
 
-/// Throws asv::InputError for fewer than 3 views, mismatched counts or non-finite poses, and
-/// asv::DegenerateError (with the reason) for fewer than two informative motions or parallel
-/// rotation axes.
+/// Throws asv::InputError for no views, mismatched counts or non-finite poses, and
+/// asv::DegenerateError (with the reason) for fewer than 3 views, fewer than two informative
+/// motions or parallel rotation axes.
 HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
                                const HandEyeOptions& options = {});
 

@@ -5,10 +5,10 @@
 #include <random>
 
 #include "geometry/error.h"
+#include "geometry/units.h"
 
 namespace asv {
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 Pose perturb(const Pose& p, std::mt19937_64& rng, double sr, double st) {
   std::normal_distribution<double> nr(0.0, sr > 0 ? sr : 1.0), nt(0.0, st > 0 ? st : 1.0);
@@ -34,7 +34,7 @@ Pose lookAt(const Eigen::Vector3d& eye, double roll) {
 }  // namespace
 
 Pose syntheticEMc(double angle_deg) {
-  return {Quaternion::fromAxisAngle(Eigen::Vector3d(0.3, -0.5, 0.81), angle_deg * kDeg), Eigen::Vector3d(0.05, -0.03, 0.1)};
+  return {Quaternion::fromAxisAngle(Eigen::Vector3d(0.3, -0.5, 0.81), angle_deg * kRadPerDeg), Eigen::Vector3d(0.05, -0.03, 0.1)};
 }
 
 SyntheticHandEyeOptions defaultSyntheticOptions() {
@@ -60,12 +60,12 @@ SyntheticHandEye makeSyntheticHandEye(const SyntheticHandEyeOptions& o) {
   while (static_cast<int>(out.rMe_true.size()) < o.views) {
     if (++attempts > 100000) throw InputError("synthetic hand-eye: cannot place the views with the requested spacing");
     // Hemisphere above the target: polar angle 0-60 deg, distance 0.4-0.6 m, roll +-90 deg.
-    const double polar = 60.0 * kDeg * std::sqrt(u(rng)), azimuth = 2 * M_PI * u(rng), dist = 0.4 + 0.2 * u(rng);
+    const double polar = 60.0 * kRadPerDeg * std::sqrt(u(rng)), azimuth = 2 * M_PI * u(rng), dist = 0.4 + 0.2 * u(rng);
     const Eigen::Vector3d eye(dist * std::sin(polar) * std::cos(azimuth), dist * std::sin(polar) * std::sin(azimuth),
                               dist * std::cos(polar));
     const Pose oMc = lookAt(eye, (u(rng) - 0.5) * M_PI);
     if (have_previous) {
-      const double rel = angularDistance(previous.q, oMc.q) / kDeg;
+      const double rel = angularDistance(previous.q, oMc.q) * kDegPerRad;
       if (rel < 10.0 || rel > 40.0) continue;
     }
     previous = oMc;
@@ -74,8 +74,8 @@ SyntheticHandEye makeSyntheticHandEye(const SyntheticHandEyeOptions& o) {
     const Pose rMe = o.rMo * oMc * cMe;
     out.rMe_true.push_back(rMe);
     out.cMo_true.push_back(cMo);
-    out.rMe.push_back(perturb(rMe, rng, o.rotation_noise_deg * kDeg, o.translation_noise_mm * 1e-3));
-    out.cMo.push_back(perturb(cMo, rng, o.rotation_noise_deg * kDeg, o.translation_noise_mm * 1e-3));
+    out.rMe.push_back(perturb(rMe, rng, o.rotation_noise_deg * kRadPerDeg, o.translation_noise_mm * 1e-3));
+    out.cMo.push_back(perturb(cMo, rng, o.rotation_noise_deg * kRadPerDeg, o.translation_noise_mm * 1e-3));
   }
   return out;
 }

@@ -5,13 +5,14 @@
 #include <cmath>
 #include <sstream>
 
-#include "calibration/least_squares.h"
+#include "numerics/least_squares.h"
 #include "geometry/error.h"
+#include "geometry/units.h"
 
 namespace asv {
 namespace {
 
-/// Least squares with each column scaled to unit norm (MATH.md §2: column 3 of eq 9 is ~1e5 x
+/// Least squares with each column scaled to unit norm (docs/math.md §2: column 3 of eq 9 is ~1e5 x
 /// column 1; unscaled, the final reconstruction error is ~6e-8 mm instead of ~1e-11 mm).
 Eigen::VectorXd scaledLeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double& condition) {
   const Eigen::VectorXd norms = A.colwise().norm();
@@ -82,7 +83,7 @@ Linear solveLinear(const std::vector<Eigen::Vector2d>& xy, const std::vector<Eig
     const double tilt = std::hypot(R(2, 0), R(2, 1));
     if (tilt < 1e-4) {
       std::ostringstream msg;
-      msg << "tsai: the target is parallel to the image plane (tilt " << std::asin(std::min(1.0, tilt)) * 180.0 / M_PI
+      msg << "tsai: the target is parallel to the image plane (tilt " << std::asin(std::min(1.0, tilt)) * kDegPerRad
           << " deg): only fx/tz is observable; tilt the target by 10 deg or more";
       throw DegenerateError(msg.str());
     }
@@ -168,7 +169,7 @@ TsaiResult calibrateTsai(const std::vector<Eigen::Vector2d>& target_xy, const st
   }
 
   TsaiResult out;
-  // t_y ~ 0 (the {W} origin in the camera's x-z plane) makes eq 7 divide by ~0. MATH.md says to
+  // t_y ~ 0 (the {W} origin in the camera's x-z plane) makes eq 7 divide by ~0. docs/math.md says to
   // swap x and y; equivalently, and without changing handedness, we also solve with the target
   // origin moved to the point imaged farthest from that plane (t = t' - R p0) and keep that
   // solution when the direct one fails or reprojects at least twice as badly.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// Tsai-style camera-to-target calibration from one view of a coplanar target (MATH.md §2, eq 3-9):
+// Tsai-style camera-to-target calibration from one view of a coplanar target (docs/math.md §2, eq 3-9):
 // cMo, fx (fy = mu fx) and the paper's radial k, with the principal point and mu known.
 #pragma once
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// Pinhole camera with the paper's one-parameter radial distortion (MATH.md §2, eq 4-5).
+// Pinhole camera with the paper's one-parameter radial distortion (docs/math.md §2, eq 4-5).
 //
 // Pixels follow ViSP's convention: (u, v) with the centre of the top-left pixel at (0, 0).
 // The paper's image coordinates are pixels measured from the principal point:

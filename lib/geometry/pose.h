@@ -20,7 +20,7 @@ class Pose {
 
   static Pose identity() { return {}; }
   /// The screw displacement D = [Q, s - Q s Q*] of a rotation by theta about the line through
-  /// `point` along `axis` (MATH.md §1).
+  /// `point` along `axis` (docs/math.md §1).
   static Pose screwDisplacement(const Eigen::Vector3d& axis, const Eigen::Vector3d& point, double theta);
   /// From fixed-axis XYZ Euler angles (rad) and a translation (m).
   static Pose fromEulerXYZ(const EulerXYZ& e, const Eigen::Vector3d& translation);
@@ -54,5 +54,12 @@ struct PoseDistance {
   double translation_m = 0.0;
 };
 PoseDistance distance(const Pose& a, const Pose& b);
+
+/// [v]x, the matrix with [v]x w = v x w.
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
 
 }  // namespace asv

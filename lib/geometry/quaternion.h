@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// Quaternion algebra of the paper (MATH.md §0): Q = (w, x, y, z) = q0 + q, product (A1),
+// Quaternion algebra of the paper (docs/math.md §0): Q = (w, x, y, z) = q0 + q, product (A1),
 // conjugate, rotation of vectors, screw axis + angle, rotation matrix (Shepperd), fixed-axis XYZ
 // Euler angles. Scalar first everywhere in asv; ViSP's (x, y, z, w) appears only in visp_bridge.
 #pragma once
@@ -16,7 +16,7 @@ struct AxisAngle {
   double angle = 0.0;                   ///< theta in [0, pi]
 };
 
-/// Fixed-axis XYZ Euler angles (rad): R = Rz(gamma) Ry(beta) Rx(alpha) (MATH.md §0).
+/// Fixed-axis XYZ Euler angles (rad): R = Rz(gamma) Ry(beta) Rx(alpha) (docs/math.md §0).
 struct EulerXYZ {
   double alpha = 0.0;  ///< about fixed x
   double beta = 0.0;   ///< about fixed y
@@ -76,7 +76,7 @@ class Quaternion {
     const Eigen::Vector3d t = 2.0 * q.cross(v);
     return v + w * t + q.cross(t);
   }
-  /// The matrix of MATH.md §0 (r_ij row by row); Q must be unit.
+  /// The matrix of docs/math.md §0 (r_ij row by row); Q must be unit.
   Eigen::Matrix3d toRotationMatrix() const;
   /// Screw axis and angle in [0, pi], via atan2 (accurate near 0 and near pi). Unit Q required.
   AxisAngle toAxisAngle() const;

@@ -2,7 +2,6 @@
 #include "io/indexed_files.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
 #include <regex>
 #include <vector>
@@ -42,15 +41,6 @@ std::string resolveRelative(const std::string& base_file, const std::string& pat
   std::filesystem::path p(path);
   if (p.is_relative()) p = std::filesystem::path(base_file).parent_path() / p;
   return p.string();
-}
-
-std::string formatIndexedPattern(const std::string& pattern, int index) {
-  const std::regex field("%(0?[0-9]*)d");
-  std::smatch m;
-  if (!std::regex_search(pattern, m, field)) throw InputError("pattern '" + pattern + "' has no integer field");
-  std::vector<char> buf(m.str().size() + 16);
-  std::snprintf(buf.data(), buf.size(), m.str().c_str(), index);
-  return m.prefix().str() + buf.data() + m.suffix().str();
 }
 
 }  // namespace asv::io

@@ -14,7 +14,4 @@ std::map<int, std::string> expandIndexedPattern(const std::string& pattern);
 /// `path` as written in `base_file`: relative paths are taken from the folder of `base_file`.
 std::string resolveRelative(const std::string& base_file, const std::string& path);
 
-/// The file name for `index` (printf semantics for the one integer field).
-std::string formatIndexedPattern(const std::string& pattern, int index);
-
 }  // namespace asv::io

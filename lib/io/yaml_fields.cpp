@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "geometry/error.h"
+#include "geometry/units.h"
 
 namespace asv::io {
 
@@ -89,7 +90,6 @@ Eigen::VectorXd Field::vector(std::size_t n) const {
 Eigen::Vector3d Field::vector3() const { return vector(3); }
 
 Pose Field::pose() const {
-  constexpr double kDeg = M_PI / 180.0;
   Eigen::Vector3d t;
   if (has("translation_m")) {
     t = (*this)["translation_m"].vector3();
@@ -106,7 +106,7 @@ Pose Field::pose() const {
   }
   if (has("theta_u_rad")) return {Quaternion::fromRotationVector((*this)["theta_u_rad"].vector3()), t};
   if (has("euler_xyz_deg")) {
-    const Eigen::Vector3d e = (*this)["euler_xyz_deg"].vector3() * kDeg;
+    const Eigen::Vector3d e = (*this)["euler_xyz_deg"].vector3() * kRadPerDeg;
     return Pose::fromEulerXYZ({e.x(), e.y(), e.z()}, t);
   }
   fail("a rotation as 'quaternion_wxyz', 'theta_u_rad' or 'euler_xyz_deg'");

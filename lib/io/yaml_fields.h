@@ -30,7 +30,7 @@ class Field {
   Eigen::Vector3d vector3() const;                      ///< sequence of 3 finite numbers
   Eigen::VectorXd vector(std::size_t n) const;          ///< sequence of n finite numbers
   /// {translation_m: [x,y,z], quaternion_wxyz: [w,x,y,z]} or {translation_m, theta_u_rad} or
-  /// {translation_mm, euler_xyz_deg} (fixed-axis XYZ, MATH.md §0).
+  /// {translation_mm, euler_xyz_deg} (fixed-axis XYZ, docs/math.md §0).
   Pose pose() const;
 
   [[noreturn]] void fail(const std::string& expected) const;

@@ -39,4 +39,10 @@ void Channels::set(const std::string& kv) {
   *slot = name;
 }
 
+Channels Channels::withOverrides(const std::vector<std::string>& overrides) {
+  Channels c;
+  for (const std::string& kv : overrides) c.set(kv);
+  return c;
+}
+
 }  // namespace asv::msg

@@ -21,6 +21,8 @@ struct Channels {
   /// Applies "KEY=NAME" (KEY one of the member names above); throws asv::InputError naming the
   /// key or the value when it is unknown or not a valid channel name.
   void set(const std::string& key_equals_name);
+  /// The default channels with each "KEY=NAME" of `overrides` applied, as set() does.
+  static Channels withOverrides(const std::vector<std::string>& overrides);
   std::vector<std::pair<std::string, std::string>> list() const;
 };
 

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "geometry/error.h"
+#include "geometry/units.h"
 
 namespace asv::msg {
 namespace {
@@ -167,20 +168,20 @@ PoseMessage fromMessage(const asv::pose_t& m) {
   return p;
 }
 
-asv::servo_status_t toMessage(std::int64_t utime, std::int64_t seq, std::int64_t pose_utime, const ServoController::Output& out,
-                              int iterations, int stale_poses, int decode_errors) {
+asv::servo_status_t toMessage(const ServoStatus& s) {
+  const ServoController::Output& out = s.out;
   asv::servo_status_t m;
-  m.utime = utime;
-  m.seq = seq;
-  m.pose_utime = pose_utime;
+  m.utime = s.utime;
+  m.seq = s.seq;
+  m.pose_utime = s.pose_utime;
   m.state = static_cast<std::int8_t>(out.state);
   m.converged = out.converged ? 1 : 0;
   m.translation_error_m = out.estimated_translation_mm * 1e-3;
-  m.rotation_error_rad = out.estimated_rotation_deg * M_PI / 180.0;
+  m.rotation_error_rad = out.estimated_rotation_deg * kRadPerDeg;
   for (int i = 0; i < 6; ++i) m.camera_velocity[i] = out.v_c[i];
-  m.iterations = iterations;
-  m.stale_poses = stale_poses;
-  m.decode_errors = decode_errors;
+  m.iterations = s.iterations;
+  m.stale_poses = s.stale_poses;
+  m.decode_errors = s.decode_errors;
   return m;
 }
 

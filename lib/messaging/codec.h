@@ -23,6 +23,14 @@ struct JointCommand {
   std::int64_t utime = 0, seq = 0, pose_utime = 0;
   Eigen::VectorXd qdot;
 };
+struct ServoStatus {
+  std::int64_t utime = 0, seq = 0;
+  std::int64_t pose_utime = 0;  ///< the pose the controller acted on (its own host's clock: it echoes the pose's utime)
+  ServoController::Output out;
+  int iterations = 0;
+  int stale_poses = 0;    ///< poses refused as stale so far
+  int decode_errors = 0;  ///< messages refused as malformed or invalid so far
+};
 struct PoseMessage {
   std::int64_t utime = 0, seq = 0;
   std::string parent, child;
@@ -42,8 +50,7 @@ asv::pose_t toMessage(const PoseMessage& p);
 /// Requires valid in {0, 1}, num_cameras in {0, 1, 2} (>= 1 when valid), a unit quaternion (1e-6).
 PoseMessage fromMessage(const asv::pose_t& m);
 
-asv::servo_status_t toMessage(std::int64_t utime, std::int64_t seq, std::int64_t pose_utime, const ServoController::Output& out,
-                              int iterations, int stale_poses, int decode_errors);
+asv::servo_status_t toMessage(const ServoStatus& s);
 /// Checks state and flags; the message itself is what callers use.
 void validate(const asv::servo_status_t& m);
 

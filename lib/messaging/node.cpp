@@ -23,6 +23,12 @@ std::string receiveUrl(const std::string& url) {
   return out;
 }
 
+std::unique_ptr<lcm::LCM> openLcm(const std::string& url) {
+  auto lcm = std::make_unique<lcm::LCM>(receiveUrl(url));
+  if (!lcm->good()) throw InputError("LCM URL '" + url + "': LCM cannot open it");
+  return lcm;
+}
+
 std::int64_t wallMicros() {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
@@ -199,7 +205,7 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
 // ---- estimator -------------------------------------------------------------------------------
 
 EstimatorNode::EstimatorNode(lcm::LCM& lcm, Channels ch, const Scenario& sc)
-    : Node(lcm, std::move(ch)), estimator_(sc.camera1, sc.camera2, sc.eMc1, sc.eMc2, sc.tag_id, sc.tag_size_m) {
+    : Node(lcm, std::move(ch)), estimator_(sc.makeEstimator()) {
   estimator_.warmUp(sc.cdMo);  // the first real frame without the cold-start cost
   subscribe<asv::image_features_t>(ch_.features1, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(0, m); }, 300);
   subscribe<asv::image_features_t>(ch_.features2, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(1, m); }, 300);
@@ -239,10 +245,10 @@ void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m) {
 ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario)
     : Node(lcm, std::move(ch)),
       sc_(scenario),
-      controller_(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.converged_translation_mm, sc_.converged_rotation_deg) {
+      controller_(sc_.makeController()) {
   period_us_ = static_cast<std::int64_t>(std::llround(sc_.dt_s * 1e6));
   {  // one step of a throwaway controller: the first real pose without the cold-start cost
-    ServoController warm(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.converged_translation_mm, sc_.converged_rotation_deg);
+    ServoController warm = sc_.makeController();
     TargetEstimate e;
     e.c1Mo = Pose(sc_.cdMo.q, sc_.cdMo.t + Eigen::Vector3d(0.01, 0.0, 0.02));
     e.cameras = 2;
@@ -271,8 +277,15 @@ void ControllerNode::act(std::int64_t now, const ServoController::Output& out, s
   c.qdot = out.qdot;
   publish(ch_.joint_command, toMessage(c));
   const NodeCounters& k = counters_;
-  publish(ch_.servo_status, toMessage(now, seq_, pose_utime, out, controller_.iterations(), static_cast<int>(stale_poses_ + k.stale),
-                                      static_cast<int>(k.decode_errors + k.invalid)));
+  ServoStatus status;
+  status.utime = now;
+  status.seq = seq_;
+  status.pose_utime = pose_utime;
+  status.out = out;
+  status.iterations = controller_.iterations();
+  status.stale_poses = static_cast<int>(stale_poses_ + k.stale);
+  status.decode_errors = static_cast<int>(k.decode_errors + k.invalid);
+  publish(ch_.servo_status, toMessage(status));
   ++seq_;
   last_action_ = now;
 }
@@ -341,7 +354,13 @@ void LcmMirror::command(std::int64_t utime, std::int64_t seq, std::int64_t pose_
   send(ch_.joint_command, toMessage(c));
 }
 void LcmMirror::status(std::int64_t utime, std::int64_t seq, const ServoController::Output& out, int iterations) {
-  send(ch_.servo_status, toMessage(utime, seq, utime, out, iterations, 0, 0));
+  ServoStatus status;  // in-process: the pose acted on is this step's, and nothing is lost or refused
+  status.utime = utime;
+  status.seq = seq;
+  status.pose_utime = utime;
+  status.out = out;
+  status.iterations = iterations;
+  send(ch_.servo_status, toMessage(status));
 }
 
 }  // namespace asv::msg

@@ -28,6 +28,9 @@ namespace asv::msg {
 /// and ttl=0 unless a ttl is given. Throws asv::InputError as parseLcmUrl does.
 std::string receiveUrl(const std::string& url);
 
+/// LCM opened on receiveUrl(url); throws asv::InputError naming the URL when LCM cannot open it.
+std::unique_ptr<lcm::LCM> openLcm(const std::string& url);
+
 /// A message stamped further than this in the future of its reception is refused (µs).
 constexpr std::int64_t kMaxClockSkewUs = 1000000;
 

@@ -3,7 +3,7 @@
 
 #include <random>
 
-#include "calibration/stereo_rig.h"
+#include "calibration/second_camera.h"
 #include "geometry/error.h"
 
 namespace asv::paper {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// The paper's section 5.1 chain on the reference set-up (MATH.md §6): views of the planar grid at
+// The paper's section 5.1 chain on the reference set-up (docs/math.md §6): views of the planar grid at
 // stations S0-S3 in both cameras -> Tsai per camera and station (eq 7-9) -> hand-eye from the
 // motions (eq 14-17) -> camera 2 by eq 18 -> the hemisphere at pose P by eq 21 -> {R}.
 // And asv's robust chain on the same images, for the comparisons beyond the paper.

@@ -9,10 +9,10 @@
 #include "io/indexed_files.h"
 #include "io/yaml_fields.h"
 #include "robot/robot_io.h"
+#include "geometry/units.h"
 
 namespace asv::paper {
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 }  // namespace
 
@@ -29,9 +29,9 @@ std::vector<Eigen::Vector3d> ReferenceSetup::hemispherePoints() const {
   const int n_lat = static_cast<int>(std::floor(latitude_max_deg / latitude_step_deg + 1e-9)) + 1;
   const int n_lon = static_cast<int>(std::round(360.0 / longitude_step_deg));
   for (int i = 0; i < n_lat; ++i) {
-    const double lat = i * latitude_step_deg * kDeg;
+    const double lat = i * latitude_step_deg * kRadPerDeg;
     for (int j = 0; j < n_lon; ++j) {
-      const double lon = j * longitude_step_deg * kDeg;
+      const double lon = j * longitude_step_deg * kRadPerDeg;
       pts.emplace_back(hemisphere_radius_m * std::cos(lat) * std::cos(lon), hemisphere_radius_m * std::cos(lat) * std::sin(lon),
                        hemisphere_radius_m * std::sin(lat));
     }
@@ -44,7 +44,7 @@ ReferenceSetup loadReferenceSetup(const std::string& file) {
   const io::Field root = io::Field::load(file);
   ScrewChain robot = loadRobot(io::resolveRelative(file, root["robot"].text()));
   const auto joints = [&](const io::Field& f) {
-    Eigen::VectorXd q = f.vector(robot.dof()) * kDeg;
+    Eigen::VectorXd q = f.vector(robot.dof()) * kRadPerDeg;
     return q;
   };
   ReferenceSetup s{robot,

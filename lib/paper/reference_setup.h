@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// The paper's section 5 simulation set-up (MATH.md §6) and the reconstruction of its hemisphere.
+// The paper's section 5 simulation set-up (docs/math.md §6) and the reconstruction of its hemisphere.
 // This room sits above robot, camera and stereo (and, later, calibration): it wires them the way
 // the paper's experiment does.
 #pragma once

@@ -6,10 +6,10 @@
 
 #include "geometry/error.h"
 #include "paper/pipeline.h"
+#include "geometry/units.h"
 
 namespace asv::paper {
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 Quaternion addToEuler(const Quaternion& q, double delta_rad) {
   EulerXYZ e = q.toEulerXYZ();
@@ -68,14 +68,14 @@ void perturbed(const ReferenceSetup& truth, Sweep s, double delta, StereoRig& ri
   switch (s) {
     case Sweep::HandEyeRotation:
       // eq 18's A_C2C1 does not depend on X1: only the mapping into {R} changes.
-      eMc1 = Pose(addToEuler(truth.eMc1.q, delta * kDeg), truth.eMc1.t);
+      eMc1 = Pose(addToEuler(truth.eMc1.q, delta * kRadPerDeg), truth.eMc1.t);
       break;
     case Sweep::FocalLength:
       c1 = addFocal(truth.camera1, delta);
       c2 = addFocal(truth.camera2, delta);
       break;
     case Sweep::InterCameraRotation:
-      c2Mc1 = Pose(addToEuler(c2Mc1.q, delta * kDeg), c2Mc1.t);
+      c2Mc1 = Pose(addToEuler(c2Mc1.q, delta * kRadPerDeg), c2Mc1.t);
       break;
   }
   rig = StereoRig(c1, c2, c2Mc1);
@@ -106,9 +106,9 @@ std::vector<LatitudeSample> latitudeCircle(const ReferenceSetup& truth, double l
   const double r = truth.hemisphere_radius_m;
   for (std::size_t i = 0; i < exact.points.size(); ++i) {
     const Eigen::Vector3d& P = exact.points[i].P_w;
-    const double lat = std::asin(std::clamp(P.z() / r, -1.0, 1.0)) / kDeg;
+    const double lat = std::asin(std::clamp(P.z() / r, -1.0, 1.0)) * kDegPerRad;
     if (std::abs(lat - latitude_deg) > 1e-6 || std::abs(lat) > 89.999) continue;
-    double lon = std::atan2(P.y(), P.x()) / kDeg;
+    double lon = std::atan2(P.y(), P.x()) * kDegPerRad;
     if (lon < 0) lon += 360.0;
     const auto& e = exact.points[i].stereo;
     const auto& w = wrong.points[i].stereo;
@@ -207,7 +207,7 @@ std::vector<MonteCarloTrial> runMonteCarlo(const ReferenceSetup& truth, const st
         try {
           const CalibratedRig c = calibrateChain(truth, {chain, sigmas_px[si], s});
           const PoseDistance d = distance(c.eMc1, truth.eMc1);
-          rot = d.rotation_rad * 180.0 / M_PI;
+          rot = d.rotation_rad * kDegPerRad;
           trans = d.translation_m * 1e3;
           const ErrorStats e = errorStats(reconstructHemisphere(truth, c.rig(), c.eMc1, {depthMethod(chain)}));
           mx = e.max_mm;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// The paper's section 5.2 error-sensitivity study (MATH.md §6): perturb one true parameter, keep
+// The paper's section 5.2 error-sensitivity study (docs/math.md §6): perturb one true parameter, keep
 // the exact images, and measure the 3D error over the 325 hemisphere points, for eq 21 and for the
 // two-equation least-squares depth. Plus the Fig. 10 analogue (a and b - c).
 #pragma once
@@ -30,7 +30,7 @@ struct SweepStep {
   ErrorStats paper, robust;
 };
 
-/// The reference deltas of MATH.md §6 (-1..1 deg step 0.2, or -10..10 px step 2.5).
+/// The reference deltas of docs/math.md §6 (-1..1 deg step 0.2, or -10..10 px step 2.5).
 std::vector<double> referenceDeltas(Sweep s);
 /// Reconstructs the hemisphere with the perturbed parameter for each delta.
 std::vector<SweepStep> runSweep(const ReferenceSetup& truth, Sweep s, const std::vector<double>& deltas);

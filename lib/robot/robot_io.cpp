@@ -3,11 +3,11 @@
 
 #include "geometry/error.h"
 #include "io/yaml_fields.h"
+#include "geometry/units.h"
 
 namespace asv {
 
 ScrewChain loadRobot(const std::string& file) {
-  constexpr double kDeg = M_PI / 180.0;
   const io::Field root = io::Field::load(file);
   const io::Field joints = root["joints"];
   if (joints.size() == 0) joints.fail("a non-empty list of joints");
@@ -22,10 +22,10 @@ ScrewChain loadRobot(const std::string& file) {
     if (sj.axis.norm() < 1e-12) j["axis"].fail("a nonzero axis vector");
     sj.point = j["point_m"].vector3();
     if (sj.point.cwiseAbs().maxCoeff() > kMaxLength) j["point_m"].fail("metres (a value above 100 m looks like millimetres)");
-    sj.limits.position_min = j["position_min_deg"].number(-3600, 3600) * kDeg;
-    sj.limits.position_max = j["position_max_deg"].number(-3600, 3600) * kDeg;
+    sj.limits.position_min = j["position_min_deg"].number(-3600, 3600) * kRadPerDeg;
+    sj.limits.position_max = j["position_max_deg"].number(-3600, 3600) * kRadPerDeg;
     if (sj.limits.position_min >= sj.limits.position_max) j["position_max_deg"].fail("a value above position_min_deg");
-    sj.limits.velocity_max = j["velocity_max_deg_s"].number(1e-6, 1e5) * kDeg;
+    sj.limits.velocity_max = j["velocity_max_deg_s"].number(1e-6, 1e5) * kRadPerDeg;
     chain.push_back(sj);
   }
   const Pose M = root["tool"].pose();

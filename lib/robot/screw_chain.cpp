@@ -25,14 +25,12 @@ ScrewChain::ScrewChain(std::vector<ScrewJoint> joints, const Pose& tool_M, std::
   }
 }
 
-void ScrewChain::checkJoints(const Eigen::VectorXd& q) const {
-  if (static_cast<std::size_t>(q.size()) != joints_.size()) {
-    std::ostringstream msg;
-    msg << "ScrewChain" << (name_.empty() ? "" : " '" + name_ + "'") << ": expected " << joints_.size()
-        << " joint values, got " << q.size();
-    throw InputError(msg.str());
+void ScrewChain::checkJoints(const Eigen::VectorXd& v, const std::string& what) const {
+  const std::string robot = name_.empty() ? "" : " '" + name_ + "'";
+  if (static_cast<std::size_t>(v.size()) != joints_.size()) {
+    throw InputError(what + ": " + std::to_string(v.size()) + " values for the " + std::to_string(joints_.size()) + "-joint robot" + robot);
   }
-  if (!q.allFinite()) throw InputError("ScrewChain: joint values must be finite");
+  if (!v.allFinite()) throw InputError(what + ": a value is NaN or infinite");
 }
 
 Pose ScrewChain::forwardKinematics(const Eigen::VectorXd& q) const {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// Serial arm described by screw axes (MATH.md §1, eq 2): joint i rotates about the line through
+// Serial arm described by screw axes (docs/math.md §1, eq 2): joint i rotates about the line through
 // s_o,i along S_i (both in {R} at the zero pose); the tool pose is A_RT(q) = D_1 ... D_n M.
 #pragma once
 
@@ -50,8 +50,10 @@ class ScrewChain {
   /// Indices of joints outside their position limits.
   std::vector<std::size_t> positionLimitViolations(const Eigen::VectorXd& q) const;
 
+  /// Throws asv::InputError, naming `what`, unless `v` has one finite value per joint.
+  void checkJoints(const Eigen::VectorXd& v, const std::string& what = "joint values") const;
+
  private:
-  void checkJoints(const Eigen::VectorXd& q) const;
   Jacobian jacobianBase(const Eigen::VectorXd& q, Pose* rMe) const;
 
   std::vector<ScrewJoint> joints_;

@@ -12,20 +12,9 @@
 #include "stereo/general_solution.h"
 #include "stereo/target_pose_stereo.h"
 #include "vision/target_pose.h"
+#include "geometry/units.h"
 
 namespace asv {
-namespace {
-constexpr double kDeg = M_PI / 180.0;
-
-void checkJoints(const ScrewChain& robot, const Eigen::VectorXd& v, const char* what) {
-  if (v.size() != static_cast<Eigen::Index>(robot.dof())) {
-    throw InputError(std::string(what) + ": " + std::to_string(v.size()) + " values for a " + std::to_string(robot.dof()) +
-                     "-joint robot");
-  }
-  if (!v.allFinite()) throw InputError(std::string(what) + ": a value is NaN or infinite");
-}
-}  // namespace
-
 const char* toString(ServoState s) {
   switch (s) {
     case ServoState::Servoing: return "SERVOING";
@@ -35,37 +24,6 @@ const char* toString(ServoState s) {
     case ServoState::StalePose: return "STALE_POSE";
   }
   return "?";
-}
-
-// ---- arm -------------------------------------------------------------------------------------
-
-SimulatedArm::SimulatedArm(const ScrewChain& robot, const Eigen::VectorXd& q0) : robot_(robot), q_(q0) {
-  checkJoints(robot, q0, "initial joints");
-  if (!robot.positionLimitViolations(q0).empty()) throw InputError("initial joints: outside the robot's position limits");
-  qdot_ = Eigen::VectorXd::Zero(q0.size());
-}
-
-void SimulatedArm::command(const Eigen::VectorXd& qdot) {
-  checkJoints(robot_, qdot, "joint velocity command");
-  for (std::size_t i = 0; i < robot_.dof(); ++i) {
-    const auto k = static_cast<Eigen::Index>(i);
-    const double vmax = robot_.joints()[i].limits.velocity_max;
-    qdot_[k] = std::clamp(qdot[k], -vmax, vmax);
-  }
-}
-
-void SimulatedArm::step(double dt) {
-  for (std::size_t i = 0; i < robot_.dof(); ++i) {
-    const auto k = static_cast<Eigen::Index>(i);
-    const JointLimits& l = robot_.joints()[i].limits;
-    const double next = q_[k] + qdot_[k] * dt;
-    if (next > l.position_max || next < l.position_min) {
-      q_[k] = std::clamp(next, l.position_min, l.position_max);
-      qdot_[k] = 0.0;
-    } else {
-      q_[k] = next;
-    }
-  }
 }
 
 // ---- cameras ---------------------------------------------------------------------------------
@@ -96,16 +54,17 @@ std::optional<Eigen::AlignedBox2d> tagBox(const std::vector<TagDetection>& detec
   return box;
 }
 
-TargetSpec tagSpec(const SceneSpec& s) {
+}  // namespace
+
+TargetSpec SceneSpec::tagSpec() const {
   TargetSpec spec;
   spec.kind = TargetSpec::Kind::AprilTag;
   spec.family = "36h11";
-  spec.tag_size_m = s.tag_size_m;
+  spec.tag_size_m = tag_size_m;
   return spec;
 }
-}  // namespace
 
-StereoCameraSim::StereoCameraSim(const SceneSpec& scene) : impl_(std::make_unique<Impl>(scene, tagSpec(scene))), scene_(scene) {}
+StereoCameraSim::StereoCameraSim(const SceneSpec& scene) : impl_(std::make_unique<Impl>(scene, scene.tagSpec())), scene_(scene) {}
 StereoCameraSim::~StereoCameraSim() = default;
 
 StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t frame, bool occluded) {
@@ -261,7 +220,7 @@ ServoController::Output ServoController::hold(ServoState state) {
 }
 
 ServoController::Output ServoController::step(const TargetEstimate& estimate, const Eigen::VectorXd& q, double dt) {
-  checkJoints(robot_, q, "controller joints");
+  robot_.checkJoints(q, "controller joints");
   if (!estimate.c1Mo) return hold(ServoState::TargetLost);
   Output out = hold(ServoState::Servoing);
   ++iterations_;
@@ -270,7 +229,7 @@ ServoController::Output ServoController::step(const TargetEstimate& estimate, co
   was_lost_ = false;
   const PoseDistance e = distance(pbvs_.error(*estimate.c1Mo), Pose());
   out.estimated_translation_mm = e.translation_m * 1e3;
-  out.estimated_rotation_deg = e.rotation_rad / kDeg;
+  out.estimated_rotation_deg = e.rotation_rad * kDegPerRad;
   if (out.estimated_translation_mm < conv_t_mm_ && out.estimated_rotation_deg < conv_r_deg_) {
     out.converged = true;
     return out;

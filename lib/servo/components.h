@@ -14,6 +14,7 @@
 
 #include "camera/camera_model.h"
 #include "robot/screw_chain.h"
+#include "robot/simulated_arm.h"
 #include "servo/pbvs.h"
 #include "stereo/general_solution.h"
 #include "vision/detector.h"
@@ -23,27 +24,6 @@ namespace asv {
 
 enum class ServoState { Servoing, OneCamera, TargetLost, Recovered, StalePose };
 const char* toString(ServoState s);
-
-/// The integrated 6R arm: joint velocities in, joint positions out.
-class SimulatedArm {
- public:
-  /// Throws asv::InputError if q0 has the wrong size, is not finite or violates a position limit.
-  SimulatedArm(const ScrewChain& robot, const Eigen::VectorXd& q0);
-  /// The velocity applied from now on, clamped to the velocity limits (each joint). Throws
-  /// asv::InputError for a wrong size or a non-finite value (the arm keeps its previous command).
-  void command(const Eigen::VectorXd& qdot);
-  void stop() { qdot_.setZero(); }
-  /// Integrates dt seconds; a joint reaching a position limit stops there.
-  void step(double dt);
-  const Eigen::VectorXd& q() const { return q_; }
-  const Eigen::VectorXd& qdot() const { return qdot_; }
-  Pose rMe() const { return robot_.forwardKinematics(q_); }
-  const ScrewChain& robot() const { return robot_; }
-
- private:
-  const ScrewChain& robot_;
-  Eigen::VectorXd q_, qdot_;
-};
 
 /// What one camera found in one frame.
 struct CameraFeatures {
@@ -63,6 +43,7 @@ struct SceneSpec {
   RenderOptions render;
   double detector_decimate = 2.0;
   double detector_quad_sigma = 0.0;  ///< see AprilTagDetector (0.8 for noisy images)
+  TargetSpec tagSpec() const;         ///< the tag as the detector looks for it (tag36h11 of tag_size_m)
 };
 
 /// Both hand-mounted cameras: render the tag at the arm's pose, detect it (the two cameras on two threads).
@@ -114,7 +95,6 @@ class StereoPoseEstimator {
   /// One stereo estimate of the tag's corners projected at `c1Mo` (code and buffers warmed before
   /// the first real frame); returns its result, which a caller may check against `c1Mo`.
   TargetEstimate warmUp(const Pose& c1Mo) const;
-  int tagId() const { return tag_id_; }
 
  private:
   CameraModel camera1_, camera2_;

@@ -11,6 +11,7 @@
 
 #include "geometry/error.h"
 #include "geometry/visp_bridge.h"
+#include "geometry/units.h"
 
 namespace asv {
 
@@ -37,7 +38,7 @@ Eigen::Matrix<double, 6, 1> PbvsController::cameraVelocity(const Pose& cMo_measu
   Pose cdMc = error(cMo_measured);
   // Guard (ViSP's PBVS tutorial): theta-u flips near pi; shorten the rotation so the sign is stable.
   const AxisAngle aa = cdMc.q.toAxisAngle();
-  const double max_angle = options_.max_rotation_deg * M_PI / 180.0;
+  const double max_angle = options_.max_rotation_deg * kRadPerDeg;
   if (aa.angle > max_angle) cdMc.q = Quaternion::fromAxisAngle(aa.axis, max_angle);
   const vpHomogeneousMatrix M = visp::toVisp(cdMc);
   impl_->t.buildFrom(M);

@@ -5,40 +5,16 @@
 #include <cmath>
 #include <future>
 #include <random>
+#include <sstream>
 
-#include "calibration/stereo_rig.h"
+#include "calibration/second_camera.h"
 #include "geometry/error.h"
+#include "robot/inverse_kinematics.h"
 #include "vision/detector.h"
 #include "vision/target_pose.h"
+#include "geometry/units.h"
 
 namespace asv {
-namespace {
-constexpr double kDeg = M_PI / 180.0;
-
-// The twist (v, theta u) in the tool frame that takes the current tool pose to the goal.
-Eigen::Matrix<double, 6, 1> toolError(const Pose& rMe, const Pose& rMe_goal) {
-  const Pose eMg = rMe.inverse() * rMe_goal;
-  Eigen::Matrix<double, 6, 1> e;
-  e << eMg.t, eMg.q.toRotationVector();
-  return e;
-}
-}  // namespace
-
-bool inverseKinematics(const ScrewChain& robot, const Pose& rMe, const Eigen::VectorXd& q_start, Eigen::VectorXd& q) {
-  q = q_start;
-  for (int it = 0; it < 200; ++it) {
-    const Eigen::Matrix<double, 6, 1> e = toolError(robot.forwardKinematics(q), rMe);
-    if (e.head<3>().norm() < 1e-9 && e.tail<3>().norm() < 1e-9) return robot.positionLimitViolations(q).empty();
-    const Eigen::MatrixXd J = robot.jacobianTool(q);
-    const double lambda = 1e-4;
-    Eigen::VectorXd dq = J.transpose() * (J * J.transpose() + lambda * Eigen::MatrixXd::Identity(6, 6)).ldlt().solve(e);
-    const double n = dq.norm();
-    if (n > 0.3) dq *= 0.3 / n;  // small steps keep it on one branch
-    q += dq;
-  }
-  return false;
-}
-
 RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalibrationOptions& o) {
   if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("rig calibration: the target must be an AprilGrid");
   if (o.views < 3) throw InputError("rig calibration: at least 3 views, got " + std::to_string(o.views));
@@ -62,7 +38,7 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
   Eigen::VectorXd q = sc.q0;
   for (int v = 0; v < o.views; ++v) {
     // A camera-1 pose looking at the grid centre from the printed side.
-    const double tilt = o.tilt_max_deg * kDeg * std::sqrt(u(rng)), azimuth = 2 * M_PI * u(rng);
+    const double tilt = o.tilt_max_deg * kRadPerDeg * std::sqrt(u(rng)), azimuth = 2 * M_PI * u(rng);
     const double dist = o.distance_min_m + (o.distance_max_m - o.distance_min_m) * u(rng);
     const Eigen::Vector3d any = std::abs(normal_r.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     const Eigen::Vector3d e1 = normal_r.cross(any).normalized(), e2 = normal_r.cross(e1);
@@ -72,7 +48,7 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
     const Eigen::Vector3d z = -dir;
     const Eigen::Vector3d x_ref = (rMo.q * sc.cdMo.q.conjugate()).rotate(Eigen::Vector3d::UnitX());  // camera x at the goal
     Eigen::Vector3d x = (x_ref - x_ref.dot(z) * z).normalized();
-    const double roll = o.roll_max_deg * kDeg * (2 * u(rng) - 1);
+    const double roll = o.roll_max_deg * kRadPerDeg * (2 * u(rng) - 1);
     x = Quaternion::fromAxisAngle(z, roll).rotate(x);
     Eigen::Matrix3d R;
     R << x, z.cross(x), z;
@@ -137,6 +113,28 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
   out.error_eMc2 = distance(out.eMc2, sc.eMc2_true);
   out.error_c2Mc1 = distance(out.c2Mc1, sc.eMc2_true.inverse() * sc.eMc1_true);
   return out;
+}
+
+void runScenarioCalibration(Scenario& s) {
+  if (!s.calibration_to_run) return;
+  const RigCalibrationOptions o = *s.calibration_to_run;
+  RigCalibrationResult r = calibrateRigInSimulation(s, o);
+  s.eMc1 = r.eMc1;
+  s.eMc2 = r.eMc2;
+  std::ostringstream note;
+  note.precision(3);
+  note << "asv's simulated calibration run (" << r.views_used << " AprilGrid views, image noise " << o.render.noise_sigma
+       << " gray levels): eMc1 off by " << r.error_eMc1.rotation_rad * kDegPerRad << " deg / " << r.error_eMc1.translation_m * 1e3
+       << " mm, c2Mc1 by " << r.error_c2Mc1.rotation_rad * kDegPerRad << " deg / " << r.error_c2Mc1.translation_m * 1e3 << " mm";
+  s.calibration_note = note.str();
+  s.calibration = std::move(r);
+  s.calibration_to_run.reset();
+}
+
+Scenario loadCalibratedScenario(const std::string& file) {
+  Scenario s = loadScenario(file);
+  runScenarioCalibration(s);
+  return s;
 }
 
 }  // namespace asv

@@ -10,45 +10,10 @@
 #include <vector>
 #include <visp3/core/vpImage.h>
 
-#include "camera/camera_model.h"
-#include "robot/screw_chain.h"
 #include "servo/components.h"
-#include "servo/pbvs.h"
-#include "vision/renderer.h"
+#include "servo/scenario.h"
 
 namespace asv {
-
-struct Scenario {
-  explicit Scenario(ScrewChain arm) : robot(std::move(arm)) {}
-  std::string name;
-  ScrewChain robot;
-  CameraModel camera1, camera2;
-  Pose eMc1_true, eMc2_true;  ///< what the renderer uses
-  Pose eMc1, eMc2;            ///< what the controller believes (calibrated)
-  int tag_id = 0;
-  double tag_size_m = 0.1;
-  Pose rMo;                   ///< the tag in the robot base
-  Eigen::VectorXd q0;         ///< initial joints (rad)
-  Pose cdMo;                  ///< desired tag pose in camera 1
-  double dt_s = 1.0 / 30.0;   ///< camera period = control period
-  int max_steps = 600;
-  double converged_translation_mm = 0.5, converged_rotation_deg = 0.5;
-  RenderOptions render;
-  double detector_decimate = 2.0;
-  double detector_quad_sigma = 0.0;
-  PbvsOptions pbvs;
-  int occlusion_start = -1, occlusion_end = -1;  ///< steps [start, end) where both views are blank (target occluded)
-
-  std::string calibration_note = "the true rig (no calibration error)";  ///< where eMc1 / eMc2 come from
-  std::shared_ptr<const struct RigCalibrationResult> calibration;        ///< the simulated calibration run, if one made them
-
-  SceneSpec scene() const;  ///< what the renderer needs (TRUE rig)
-};
-
-/// Reads config/scenario/*.yaml (paths relative to it); throws asv::InputError naming file and field.
-/// A `calibration:` block without `rig:` runs the simulated calibration (a few seconds) unless
-/// `calibrate` is false (for components that use only the true rig: the arm and the cameras).
-Scenario loadScenario(const std::string& file, bool calibrate = true);
 
 struct StepLog {
   double time_s = 0;
@@ -83,6 +48,8 @@ class SimulationObserver {
   virtual void status(std::int64_t /*utime*/, std::int64_t /*seq*/, const ServoController::Output& /*out*/, int /*iterations*/) {}
 };
 
+/// The loop, to convergence or `max_steps`. Throws asv::InputError if the scenario's calibration
+/// has not been run (see runScenarioCalibration).
 SimulationResult runSimulation(const Scenario& scenario, const std::function<void(int, int)>& progress = {},
                                SimulationObserver* observer = nullptr);
 

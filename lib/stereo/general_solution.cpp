@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "geometry/error.h"
+#include "geometry/units.h"
 #include "stereo/kernel.h"
 
 namespace asv {
@@ -67,8 +68,7 @@ RigConstants makeConstants(const StereoRig& rig, double near_singular_threshold)
     r.t[i] = t[i];
     for (int j = 0; j < 3; ++j) r.R[3 * i + j] = R(i, j);
   }
-  Eigen::Matrix3d tx;
-  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  const Eigen::Matrix3d tx = skew(t);
   const Eigen::Matrix3d K1inv = Eigen::Vector3d(1.0 / r.fx1, 1.0 / r.fy1, 1.0).asDiagonal();
   const Eigen::Matrix3d K2inv = Eigen::Vector3d(1.0 / r.fx2, 1.0 / r.fy2, 1.0).asDiagonal();
   Eigen::Matrix3d F = K2inv.transpose() * tx * R * K1inv;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// The general active-stereo solution (MATH.md §5, eq 19-21) for two non-parallel cameras with
+// The general active-stereo solution (docs/math.md §5, eq 19-21) for two non-parallel cameras with
 // different focal lengths, its singularity measure, and the methods that go beyond the paper.
 #pragma once
 
@@ -15,7 +15,7 @@ namespace asv {
 /// How the depth along camera 1's ray is found.
 enum class StereoMethod : std::uint8_t {
   Paper,    ///< eq 21: z = a / (b - c), the ratio form of eq 19 (singular on a plane, see below)
-  Lsq,      ///< both equations of eq 19 solved for z by least squares (MATH.md §5); camera 1 exact
+  Lsq,      ///< both equations of eq 19 solved for z by least squares (docs/math.md §5); camera 1 exact
   Optimal,  ///< minimal reprojection error (Lindstrom 2010, niter2) in undistorted pixels, then depth
   Auto,     ///< optimal correction, then eq 21 where it is well conditioned and Lsq elsewhere
 };
@@ -60,7 +60,7 @@ struct StereoPoint {
   Eigen::Vector3d P_c1 = Eigen::Vector3d::Zero();  ///< reconstructed point in C1 (m)
   double a = 0.0, b = 0.0, c = 0.0;                  ///< eq 21's terms on the pixels given (z = a / (b - c))
   /// Depth sensitivity to camera-2 pixel noise of Lsq divided by that of eq 21, in [0, 1]:
-  /// 1 where eq 21 loses nothing, 0 on its singular plane t_x y_c2 = t_y x_c2 (MATH.md §5).
+  /// 1 where eq 21 loses nothing, 0 on its singular plane t_x y_c2 = t_y x_c2 (docs/math.md §5).
   double conditioning = 0.0;
   PointStatus status = PointStatus::Ok;
   StereoMethod method = StereoMethod::Auto;  ///< the method actually used for the depth

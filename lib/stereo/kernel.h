@@ -120,7 +120,7 @@ ASV_KERNEL_INLINE KernelOut solvePoint(const RigConstants& r, double u1, double 
   const double a_h = r.fx2 * y2 * tx - r.fy2 * x2 * ty;
   const double b_h = r.fy2 * x2 * m1, c_h = r.fx2 * y2 * m0;
   const double den_h = b_h - c_h;
-  // Both equations of eq 19 (MATH.md §5) scaled by d1 d2: z A' = d1 B'; z = d1 (A'.B') / (A'.A').
+  // Both equations of eq 19 (docs/math.md §5) scaled by d1 d2: z A' = d1 B'; z = d1 (A'.B') / (A'.A').
   const double A0 = x2 * m2 - r.fx2 * d2 * m0, A1 = y2 * m2 - r.fy2 * d2 * m1;
   const double B0 = r.fx2 * d2 * tx - x2 * tz, B1 = r.fy2 * d2 * ty - y2 * tz;
   const double num_l = A0 * B0 + A1 * B1, den_l = A0 * A0 + A1 * A1;

@@ -54,4 +54,8 @@ void saveRig(const std::string& file, const RigFile& rig) {
   if (!f || !(f << out.c_str() << "\n")) throw InputError(file + ": cannot write rig file");
 }
 
+RigFile makeRigFile(const CameraModel& camera1, const CameraModel& camera2, const Pose& eMc1, const Pose& eMc2) {
+  return {StereoRig(camera1, camera2, eMc2.inverse() * eMc1), eMc1, eMc2};
+}
+
 }  // namespace asv

@@ -21,4 +21,7 @@ struct RigFile {
 RigFile loadRig(const std::string& file);
 void saveRig(const std::string& file, const RigFile& rig);
 
+/// The rig of two hand-mounted cameras, c2Mc1 = eMc2^-1 eMc1, with the hand-eye poses kept beside it.
+RigFile makeRigFile(const CameraModel& camera1, const CameraModel& camera2, const Pose& eMc1, const Pose& eMc2);
+
 }  // namespace asv

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "calibration/least_squares.h"
+#include "numerics/least_squares.h"
 
 #include "geometry/error.h"
 

@@ -108,9 +108,4 @@ int aprilGridCorrespondences(const TargetSpec& grid, const std::vector<TagDetect
   return tags;
 }
 
-std::vector<TagDetection> detectAprilTags(const vpImage<unsigned char>& image, const TargetSpec& spec, bool shift_half_pixel) {
-  AprilTagDetector detector(spec, shift_half_pixel);
-  return detector.detect(image);
-}
-
 }  // namespace asv

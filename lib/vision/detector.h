@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // Target detection in gray images. Pixel convention: ViSP's, the centre of the top-left pixel at
 // (0, 0); OpenCV's chessboard corners use the same convention. AprilTag corners from the detector
-// sit about (+0.5, +0.5) px off the true projection in that convention (PLATFORM.md); with
+// sit about (+0.5, +0.5) px off the true projection in that convention (docs/conventions.md, Units); with
 // `shift_half_pixel` they are moved back by (-0.5, -0.5).
 #pragma once
 
@@ -52,8 +52,5 @@ class AprilTagDetector {
 /// outside the grid are skipped. Returns the number of grid tags found.
 int aprilGridCorrespondences(const TargetSpec& grid, const std::vector<TagDetection>& detections, std::vector<Eigen::Vector3d>& object,
                              std::vector<Eigen::Vector2d>& pixels);
-
-/// One-off detection with a temporary AprilTagDetector.
-std::vector<TagDetection> detectAprilTags(const vpImage<unsigned char>& image, const TargetSpec& spec, bool shift_half_pixel);
 
 }  // namespace asv

@@ -12,7 +12,6 @@
 
 namespace asv {
 
-namespace {
 double reprojectionRms(const std::vector<Eigen::Vector3d>& object, const std::vector<Eigen::Vector2d>& pixels,
                        const vpCameraParameters& cam, const Pose& cMo) {
   double sum = 0;
@@ -24,7 +23,6 @@ double reprojectionRms(const std::vector<Eigen::Vector3d>& object, const std::ve
   }
   return std::sqrt(sum / static_cast<double>(object.size()));
 }
-}  // namespace
 
 TargetPose estimateTargetPose(const std::vector<Eigen::Vector3d>& object, const std::vector<Eigen::Vector2d>& pixels,
                               const vpCameraParameters& cam) {
@@ -59,77 +57,6 @@ TargetPose estimateTargetPose(const std::vector<Eigen::Vector3d>& object, const 
   out.cMo = visp::fromVisp(cMo);
   out.reprojection_rms_px = reprojectionRms(object, pixels, cam, out.cMo);
   return out;
-}
-
-}  // namespace asv
-
-#include <visp3/detection/vpDetectorAprilTag.h>
-
-#include "vision/detector.h"
-
-namespace asv {
-
-struct TargetFinder::Impl {
-  TargetSpec spec;
-  bool visp_compatible = false;
-  std::unique_ptr<AprilTagDetector> tags;       // asv: corners shifted by -0.5 px
-  std::unique_ptr<vpDetectorAprilTag> visp;     // ViSP's tutorials: getPose, HOMOGRAPHY_VIRTUAL_VS
-};
-
-TargetFinder::TargetFinder(const TargetSpec& spec, bool visp_compatible) : impl_(std::make_unique<Impl>()) {
-  impl_->spec = spec;
-  impl_->visp_compatible = visp_compatible;
-  if (spec.kind == TargetSpec::Kind::Chessboard) return;
-  if (visp_compatible && spec.kind == TargetSpec::Kind::AprilTag) {
-    impl_->visp = std::make_unique<vpDetectorAprilTag>(vpDetectorAprilTag::TAG_36h11);
-    impl_->visp->setAprilTagPoseEstimationMethod(vpDetectorAprilTag::HOMOGRAPHY_VIRTUAL_VS);
-  } else {
-    impl_->tags = std::make_unique<AprilTagDetector>(spec, true);
-  }
-}
-
-TargetFinder::~TargetFinder() = default;
-
-std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image, const vpCameraParameters& cam) {
-  const TargetSpec& spec = impl_->spec;
-  if (spec.kind == TargetSpec::Kind::Chessboard) {
-    std::vector<Eigen::Vector2d> corners;
-    if (!detectChessboard(image, spec, corners)) return std::nullopt;
-    return estimateTargetPose(chessboardPoints(spec), corners, cam);
-  }
-  if (impl_->visp) {
-    std::vector<vpHomogeneousMatrix> poses;
-    impl_->visp->detect(image, spec.tag_size_m, cam, poses);
-    if (poses.empty()) return std::nullopt;
-    TargetPose out;
-    out.cMo = visp::fromVisp(poses.front());
-    const std::vector<int> ids = impl_->visp->getTagsId();
-    const std::vector<vpImagePoint> corners = impl_->visp->getTagsCorners().front();
-    const std::vector<vpPoint> pts = impl_->visp->getTagsPoints3D(ids, {{ids.front(), spec.tag_size_m}}).front();
-    std::vector<Eigen::Vector3d> object;
-    std::vector<Eigen::Vector2d> pixels;
-    for (std::size_t k = 0; k < corners.size(); ++k) {
-      object.emplace_back(pts[k].get_oX(), pts[k].get_oY(), pts[k].get_oZ());
-      pixels.emplace_back(corners[k].get_u(), corners[k].get_v());
-    }
-    out.reprojection_rms_px = reprojectionRms(object, pixels, cam, out.cMo);
-    return out;
-  }
-  const std::vector<TagDetection> tags = impl_->tags->detect(image);
-  if (spec.kind == TargetSpec::Kind::AprilGrid) {
-    // Every grid tag seen: its four corners at their place on the grid (at least 2 tags).
-    std::vector<Eigen::Vector3d> object;
-    std::vector<Eigen::Vector2d> pixels;
-    if (aprilGridCorrespondences(spec, tags, object, pixels) < 2) return std::nullopt;
-    return estimateTargetPose(object, pixels, cam);
-  }
-  if (tags.empty()) return std::nullopt;
-  return estimateTargetPose(tags.front().object, tags.front().corners, cam);
-}
-
-std::optional<TargetPose> targetPoseFromImage(const vpImage<unsigned char>& image, const TargetSpec& spec,
-                                              const vpCameraParameters& cam, bool visp_compatible) {
-  return TargetFinder(spec, visp_compatible).find(image, cam);
 }
 
 }  // namespace asv

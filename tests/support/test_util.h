@@ -13,7 +13,7 @@
 namespace asv::test {
 
 inline std::string sourcePath(const std::string& relative) { return std::string(ASV_SOURCE_DIR) + "/" + relative; }
-/// A file of ../shared/datasets (ViSP's real recordings); the CMake cache variable ASV_DATASETS_DIR moves it.
+/// A file of data/visp (ViSP's real recordings shipped with the repository, see data/visp/README.md).
 inline std::string datasetPath(const std::string& relative) { return std::string(ASV_DATASETS_DIR) + "/" + relative; }
 
 /// Uniformly random unit quaternion (Shoemake), seeded by the caller's engine.

@@ -7,11 +7,12 @@
 #include "calibration/dataset_io.h"
 #include "calibration/hand_eye.h"
 #include "calibration/peers.h"
-#include "calibration/stereo_rig.h"
+#include "calibration/second_camera.h"
 #include "calibration/synthetic.h"
 #include "calibration/tsai.h"
 #include "geometry/error.h"
 #include "paper/reference_setup.h"
+#include "stereo/rig_io.h"
 #include "support/test_util.h"
 #include "geometry/visp_bridge.h"
 #include <random>
@@ -90,7 +91,7 @@ TEST(Tsai, NoisyViewWithRefinement) {
 }
 
 TEST(Tsai, OriginInTheCameraXZPlaneIsHandled) {
-  // t_y = 0: eq 7 divides by t_y; the solver moves the target origin (MATH.md: swap axes).
+  // t_y = 0: eq 7 divides by t_y; the solver moves the target origin (docs/math.md: swap axes).
   const CameraModel cam(900, 1.0, 320, 240, 1e-8, 640, 480);
   const Pose cMo(Quaternion::fromEulerXYZ({25 * kDeg, -10 * kDeg, 5 * kDeg}), Eigen::Vector3d(0.03, 0.0, 0.6));
   std::vector<Eigen::Vector3d> grid;
@@ -148,7 +149,7 @@ TEST(HandEye, NoiseFreeRecoveryAllMethodsAndTheSingularity) {
     if (angle < 175.0) {
       EXPECT_LT(distance(p.X, d.eMc).rotation_rad, 1e-9) << angle;
     } else {
-      // tan(omega/2) diverges at 180 deg (MATH.md §3): the paper's form loses the rotation.
+      // tan(omega/2) diverges at 180 deg (docs/math.md §3): the paper's form loses the rotation.
       EXPECT_GT(distance(p.X, d.eMc).rotation_rad, 1.0 * kDeg);
     }
   }
@@ -260,7 +261,8 @@ TEST(HandEye, DegenerateMotionsAreExplained) {
     cMo.push_back((r * d.eMc).inverse() * d.rMo);
   }
   EXPECT_THROW(calibrateHandEye(rMe, cMo, HandEyeSetup::EyeInHand), DegenerateError);
-  EXPECT_THROW(calibrateHandEye({d.rMe[0], d.rMe[1]}, {d.cMo[0], d.cMo[1]}, HandEyeSetup::EyeInHand), InputError);
+  EXPECT_THROW(calibrateHandEye({d.rMe[0], d.rMe[1]}, {d.cMo[0], d.cMo[1]}, HandEyeSetup::EyeInHand), DegenerateError);
+  EXPECT_THROW(calibrateHandEye({}, {}, HandEyeSetup::EyeInHand), InputError);
   EXPECT_THROW(calibrateHandEye(d.rMe, {d.cMo[0]}, HandEyeSetup::EyeInHand), InputError);
 }
 

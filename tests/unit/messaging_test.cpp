@@ -18,6 +18,7 @@
 #include "messaging/lcm_url.h"
 #include "messaging/node.h"
 #include "messaging/udpm_guard.h"
+#include "servo/rig_calibration.h"
 #include "support/test_util.h"
 
 namespace asv::msg {
@@ -494,7 +495,7 @@ void pub(lcm::LCM& lcm, const std::string& channel, const T& m) {
   ASSERT_EQ(lcm.publish(channel, &m), 0);
 }
 
-Scenario defaultScenario() { return loadScenario(test::sourcePath("config/scenario/default.yaml")); }
+Scenario defaultScenario() { return loadCalibratedScenario(test::sourcePath("config/scenario/default.yaml")); }
 
 long residentKiB() {
   std::ifstream f("/proc/self/status");

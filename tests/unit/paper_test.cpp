@@ -3,6 +3,8 @@
 
 #include "paper/reference_setup.h"
 #include "support/test_util.h"
+#include "paper/pipeline.h"
+#include "paper/sensitivity.h"
 
 using namespace asv;
 
@@ -11,7 +13,7 @@ paper::ReferenceSetup setup() { return paper::loadReferenceSetup(test::sourcePat
 }  // namespace
 
 TEST(PaperSetup, ReconstructionPoseMatchesThePaper) {
-  // MATH.md §6: at P the tool is at (209.45, 208.72, -14.46) mm with z_T pointing straight down.
+  // docs/math.md §6: at P the tool is at (209.45, 208.72, -14.46) mm with z_T pointing straight down.
   const paper::ReferenceSetup s = setup();
   const Pose rMe = s.robot.forwardKinematics(s.reconstruction_pose);
   EXPECT_NEAR(rMe.t.x() * 1e3, 209.45, 0.01);
@@ -31,7 +33,7 @@ TEST(PaperSetup, StationsAimAtTheTargetFromAbout650mm) {
     // z_T points at the {W} origin within 1 deg.
     EXPECT_GT(rMe.rotation().col(2).dot(to_target.normalized()), std::cos(1.0 * M_PI / 180.0));
   }
-  // The motions' rotation angles theta_G of MATH.md §6: 49.4, 34.5, 64.3 deg.
+  // The motions' rotation angles theta_G of docs/math.md §6: 49.4, 34.5, 64.3 deg.
   const double expected[] = {49.4, 34.5, 64.3};
   for (int k = 0; k < 3; ++k) {
     const Pose G = s.robot.forwardKinematics(s.stations[k + 1]).inverse() * s.robot.forwardKinematics(s.stations[k]);
@@ -45,7 +47,7 @@ TEST(PaperReconstruct, TrueRigRecoversTheHemisphereToRoundoff) {
   ASSERT_EQ(r.points.size(), 325u);
   // The paper reports errors within -2e-11 .. 8e-11 mm; the issue's bound is 1e-9 mm.
   EXPECT_LE(r.max_error_m * 1e3, 1e-9);
-  // z_c1 spans 310..523 mm (MATH.md §6).
+  // z_c1 spans 310..523 mm (docs/math.md §6).
   double zmin = 1e9, zmax = 0;
   for (const auto& p : r.points) {
     zmin = std::min(zmin, p.stereo.P_c1.z());
@@ -59,7 +61,7 @@ TEST(PaperReconstruct, TrueRigRecoversTheHemisphereToRoundoff) {
 }
 
 TEST(PaperReconstruct, SingularPlaneCutsThroughTheHemisphere) {
-  // MATH.md §5: "in an ordinary rig this plane cuts through the middle of the scene": some
+  // docs/math.md §5: "in an ordinary rig this plane cuts through the middle of the scene": some
   // hemisphere points are near-singular for eq 21, and most are not.
   const paper::ReferenceSetup s = setup();
   const paper::ReconstructionReport r = paper::reconstructHemisphere(s, s.rig(), s.eMc1, {StereoMethod::Paper});
@@ -69,11 +71,9 @@ TEST(PaperReconstruct, SingularPlaneCutsThroughTheHemisphere) {
   EXPECT_LT(near, r.points.size() / 4);
 }
 
-#include "paper/pipeline.h"
-#include "paper/sensitivity.h"
 
 TEST(PaperChain, CalibratedReconstructionReachesThePapersAccuracy) {
-  // MATH.md §6 / issue 4: Tsai -> eq 14-17 -> eq 18 -> eq 21 on noise-free views: max <= 1e-9 mm
+  // docs/math.md §6 / issue 4: Tsai -> eq 14-17 -> eq 18 -> eq 21 on noise-free views: max <= 1e-9 mm
   // (the paper reports errors within -2e-11 .. 8e-11 mm).
   const paper::ReferenceSetup s = setup();
   const paper::CalibratedRig c = paper::calibrateChain(s, {paper::Chain::Paper, 0.0, 1});
@@ -106,7 +106,7 @@ TEST(PaperSensitivity, InterCameraSweepMaxLinearOnlyWithTheRobustDepth) {
   EXPECT_GE(paper::sidedLinearity(steps, true, true), 0.99);
   EXPECT_LT(paper::sidedLinearity(steps, false, true), 0.9);
   EXPECT_GE(paper::sidedLinearity(steps, false, false), 0.99);  // eq 21's median is linear
-  // Eq 21's maximum blows up on both signs of the error (MATH.md §6), by orders of magnitude.
+  // Eq 21's maximum blows up on both signs of the error (docs/math.md §6), by orders of magnitude.
   EXPECT_GT(steps.front().paper.max_mm, 10 * steps.front().robust.max_mm);
   EXPECT_GT(steps.back().paper.max_mm, 10 * steps.back().robust.max_mm);
 }

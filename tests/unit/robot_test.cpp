@@ -55,7 +55,7 @@ std::string writeTemp(const std::string& name, const std::string& text) {
 TEST(ScrewChain, PaperZeroPoseAndShoulderChecks) {
   const ScrewChain robot = staubli();
   ASSERT_EQ(robot.dof(), 6u);
-  // MATH.md §1: theta = 0 -> T = (0, 625, 625) mm; theta2 = 90 deg -> T = (0, -625, 625) mm.
+  // docs/math.md §1: theta = 0 -> T = (0, 625, 625) mm; theta2 = 90 deg -> T = (0, -625, 625) mm.
   EXPECT_LT(maxAbsDiff(robot.forwardKinematics(deg({0, 0, 0, 0, 0, 0})).t, Eigen::Vector3d(0, 0.625, 0.625)), 1e-15);
   EXPECT_LT(maxAbsDiff(robot.forwardKinematics(deg({0, 90, 0, 0, 0, 0})).t, Eigen::Vector3d(0, -0.625, 0.625)), 1e-15);
   // At the zero pose z_T is +y_R, x_T = +x_R.

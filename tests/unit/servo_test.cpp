@@ -5,6 +5,7 @@
 
 #include "geometry/error.h"
 #include "servo/components.h"
+#include "robot/inverse_kinematics.h"
 #include "servo/rig_calibration.h"
 #include "servo/simulation.h"
 #include "support/test_util.h"
@@ -12,7 +13,7 @@
 using namespace asv;
 
 namespace {
-Scenario defaultScenario() { return loadScenario(test::sourcePath("config/scenario/default.yaml")); }
+Scenario defaultScenario() { return loadCalibratedScenario(test::sourcePath("config/scenario/default.yaml")); }
 }  // namespace
 
 TEST(ServoSimulation, DefaultScenarioConvergesWithStereo) {
@@ -67,7 +68,7 @@ TEST(ServoSimulation, TargetLostMeansZeroVelocityNeverNaN) {
 }
 
 TEST(ServoComponents, WarmUpsChangeNoResult) {
-  const Scenario sc = loadScenario(test::sourcePath("config/scenario/default.yaml"), false);
+  const Scenario sc = loadScenario(test::sourcePath("config/scenario/default.yaml"));
   // The cameras: a warmed-up simulator's first frame is the cold one's, corner for corner.
   const Pose rMe = sc.robot.forwardKinematics(sc.q0);
   StereoCameraSim cold(sc.scene()), warm(sc.scene());
@@ -177,8 +178,8 @@ TEST(RigCalibration, InverseKinematicsReturnsToTheSamePose) {
 }
 
 TEST(RigCalibration, ImagesToRigChainRecoversTheTrueRig) {
-  // Scenario with the true rig (no calibration block needed): the run's result is compared to it.
-  const Scenario sc = defaultScenario();
+  // The scenario as read (its own calibration not run): only its TRUE rig is used.
+  const Scenario sc = loadScenario(test::sourcePath("config/scenario/default.yaml"));
   RigCalibrationOptions o;
   o.views = 10;
   o.render.noise_sigma = 1.0;
@@ -190,8 +191,14 @@ TEST(RigCalibration, ImagesToRigChainRecoversTheTrueRig) {
     EXPECT_LT(e.rotation_rad * 180 / M_PI, 0.05);
     EXPECT_LT(e.translation_m * 1e3, 0.5);
   }
-  // The rig is consistent: c2Mc1 = eMc2^-1 eMc1.
-  EXPECT_LT(distance(r.c2Mc1, r.eMc2.inverse() * r.eMc1).translation_m, 1e-12);
+  // The same against the true rig taken from the scenario here, not from the run's own figures:
+  // eq 18's c2Mc1 (averaged over the views) and both hand-eye results.
+  const Pose c2Mc1_true = sc.eMc2_true.inverse() * sc.eMc1_true;
+  for (const auto& [found, truth] : {std::pair{r.c2Mc1, c2Mc1_true}, std::pair{r.eMc1, sc.eMc1_true}, std::pair{r.eMc2, sc.eMc2_true}}) {
+    const PoseDistance d = distance(found, truth);
+    EXPECT_LT(d.rotation_rad * 180 / M_PI, 0.05);
+    EXPECT_LT(d.translation_m * 1e3, 0.5);
+  }
   // A grid the arm cannot reach: every view unreachable, a degenerate run that says so.
   RigCalibrationOptions far = o;
   far.grid_at_tag = false;

@@ -49,7 +49,7 @@ std::vector<Sample> visiblePoints(const StereoRig& rig, std::mt19937_64& rng, in
 
 double relError(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return (a - b).norm() / b.norm(); }
 
-/// A point of C1 on the singular plane t_x y_c2 = t_y x_c2 (MATH.md §5), offset by `off` (m) across it.
+/// A point of C1 on the singular plane t_x y_c2 = t_y x_c2 (docs/math.md §5), offset by `off` (m) across it.
 Eigen::Vector3d pointNearSingularPlane(const StereoRig& rig, double lambda, double z_c2, double off) {
   const Eigen::Vector3d t = rig.c2Mc1().t;
   const Eigen::Vector3d across = Eigen::Vector3d(-t.y(), t.x(), 0).normalized();
@@ -160,7 +160,7 @@ TEST(Stereo, SingularPlaneIsFlaggedAndLsqStaysExact) {
 }
 
 TEST(Stereo, AutoStaysBoundedWhereEq21BlowsUp) {
-  // Pixels from the true rig, reconstruction with c2Mc1 rotated by 0.3 deg (MATH.md §5: an error
+  // Pixels from the true rig, reconstruction with c2Mc1 rotated by 0.3 deg (docs/math.md §5: an error
   // in R moves the zero of b - c away from the zero of a).
   std::mt19937_64 rng(34);
   const StereoRig truth = randomRig(rng);

@@ -13,7 +13,10 @@
 #include "camera/camera_io.h"
 #include "geometry/error.h"
 #include "support/test_util.h"
-#include "vision/target_pose.h"
+#include "vision/target_finder.h"
+#include "stereo/target_pose_stereo.h"
+#include "vision/detector.h"
+#include "vision/renderer.h"
 
 using namespace asv;
 
@@ -96,9 +99,6 @@ TEST(Vision, TargetSpecsAndMissingTargets) {
   EXPECT_THROW(estimateTargetPose({{0, 0, 0}}, {{1, 1}}, cam), InputError);
 }
 
-#include "stereo/target_pose_stereo.h"
-#include "vision/detector.h"
-#include "vision/renderer.h"
 
 namespace {
 double cornerRms(const std::vector<Eigen::Vector2d>& detected, const std::vector<Eigen::Vector2d>& truth) {

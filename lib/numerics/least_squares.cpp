@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-#include "calibration/least_squares.h"
+#include "numerics/least_squares.h"
 
 #include <Eigen/Dense>
 #include <cmath>

@@ -1,7 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-#include "calibration/stereo_rig.h"
-
-#include <cmath>
+#include "calibration/second_camera.h"
 
 #include "geometry/error.h"
 
@@ -23,20 +21,11 @@ SecondCameraResult calibrateSecondCamera(const Pose& eMc1, const std::vector<Pos
   SecondCameraResult out;
   out.c2Mc1 = Pose(meanRotation(qs), t / static_cast<double>(each.size()));
   out.eMc2 = eMc1 * out.c2Mc1.inverse();  // A_TC2 = A_TC1 A_C1W A_C2W^-1
-  double sr = 0, st = 0;
-  for (const Pose& p : each) {
-    const PoseDistance d = distance(p, out.c2Mc1);
-    out.per_view.push_back({d.rotation_rad * 180.0 / M_PI, d.translation_m * 1e3});
-    sr += out.per_view.back().rotation_deg * out.per_view.back().rotation_deg;
-    st += out.per_view.back().translation_mm * out.per_view.back().translation_mm;
-  }
-  out.rotation_rms_deg = std::sqrt(sr / static_cast<double>(each.size()));
-  out.translation_rms_mm = std::sqrt(st / static_cast<double>(each.size()));
+  const Spread spread = spreadAbout(out.c2Mc1, each);
+  out.per_view = spread.per_view;
+  out.rotation_rms_deg = spread.rotation_rms_deg;
+  out.translation_rms_mm = spread.translation_rms_mm;
   return out;
-}
-
-RigFile makeRigFile(const CameraModel& camera1, const CameraModel& camera2, const Pose& eMc1, const Pose& eMc2) {
-  return {StereoRig(camera1, camera2, eMc2.inverse() * eMc1), eMc1, eMc2};
 }
 
 }  // namespace asv

@@ -1,13 +1,11 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// The second camera from a common target (MATH.md §4, eq 18): eMc2 = eMc1 c1Mo c2Mo^-1 and
+// The second camera from a common target (docs/math.md §4, eq 18): eMc2 = eMc1 c1Mo c2Mo^-1 and
 // c2Mc1 = c2Mo c1Mo^-1, from one view or averaged over all views where both cameras see the target.
 #pragma once
 
 #include <vector>
 
 #include "calibration/hand_eye.h"
-#include "camera/camera_model.h"
-#include "stereo/rig_io.h"
 
 namespace asv {
 
@@ -21,8 +19,5 @@ struct SecondCameraResult {
 /// sum q q^T; translation: arithmetic mean), then eMc2 = eMc1 c2Mc1^-1. Throws asv::InputError for
 /// no views or mismatched counts.
 SecondCameraResult calibrateSecondCamera(const Pose& eMc1, const std::vector<Pose>& c1Mo, const std::vector<Pose>& c2Mo);
-
-/// The rig file lib/stereo reads, with the hand-eye poses kept beside it.
-RigFile makeRigFile(const CameraModel& camera1, const CameraModel& camera2, const Pose& eMc1, const Pose& eMc2);
 
 }  // namespace asv

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// asv launch: the four nodes of the servo loop as separate processes (lib/messaging/launcher.h).
+#include <iostream>
+
+#include "common.h"
+#include "messaging/launcher.h"
+
+namespace asv::app {
+
+void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
+  auto cmd = std::make_unique<Subcommand>();
+  auto* state = cmd.get();
+  struct Options : LcmOptions {
+    bool until_converged = false;
+    double timeout_s = 0;
+    double rate_hz = 1000.0;
+    bool realtime = false;
+  };
+  auto opt = std::make_shared<Options>();
+  state->app = root.add_subcommand("launch", "Start the four nodes as separate processes; stop them on SIGINT/SIGTERM");
+  addLcmOptions(state->app, *opt);
+  state->app->add_flag("--until-converged", opt->until_converged, "Exit 0 once the controller reports convergence");
+  state->app->add_option("--timeout", opt->timeout_s, "Give up after this many seconds (exit 1); 0: no limit");
+  state->app->add_option("--rate", opt->rate_hz, "robot node: joint_state rate (Hz)")->capture_default_str();
+  state->app->add_flag("--realtime", opt->realtime,
+                       "Run the nodes SCHED_FIFO (--rt-priority robot 80, controller 70, estimator 60, cameras 50); needs root or CAP_SYS_NICE");
+  state->app->add_flag("--json", state->json, "Print the outcome as JSON");
+  state->run = [state, opt]() {
+    msg::LaunchOptions o;
+    o.config = opt->config;
+    o.lcm_url = opt->lcm_url;
+    o.channel_overrides = opt->channels;
+    o.robot_rate_hz = opt->rate_hz;
+    o.realtime = opt->realtime;
+    o.until_converged = opt->until_converged;
+    o.timeout_s = opt->timeout_s;
+    const msg::LaunchResult r = msg::launchNodes(o, installStopSignals());
+    if (state->json) {
+      printJson({{"outcome", r.outcome}, {"converged", r.converged}, {"elapsed_s", r.elapsed_s}, {"status_messages", r.status_messages}});
+    } else {
+      std::cout << "asv launch: " << r.outcome << " (" << r.elapsed_s << " s, converged: " << (r.converged ? "yes" : "no") << ")\n";
+    }
+    return r.exit_code;
+  };
+  out.push_back(std::move(cmd));
+}
+
+}  // namespace asv::app

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// asv node KIND: one component of the servo loop as an LCM process.
+#include <climits>
+#include <iostream>
+
+#include "common.h"
+#include "messaging/message_json.h"
+#include "messaging/node.h"
+#include "messaging/realtime.h"
+#include "messaging/udpm_guard.h"
+#include "servo/rig_calibration.h"
+
+namespace asv::app {
+
+void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
+  auto cmd = std::make_unique<Subcommand>();
+  auto* state = cmd.get();
+  struct Options : LcmOptions {
+    std::string kind;
+    double rate_hz = 1000.0;
+    bool images = false;
+    double duration_s = 0;
+    int rt_priority = 0;
+  };
+  auto opt = std::make_shared<Options>();
+  state->app = root.add_subcommand("node", "Run one component of the servo loop as an LCM node (until SIGINT/SIGTERM)");
+  state->app->add_option("kind", opt->kind, "robot | cameras | estimator | controller")->required();
+  addLcmOptions(state->app, *opt);
+  state->app->add_option("--rate", opt->rate_hz, "robot: joint_state rate (Hz)")->capture_default_str();
+  state->app->add_flag("--images", opt->images, "cameras: also publish the raw frames (image_t)");
+  state->app->add_option("--duration", opt->duration_s, "Stop after this many seconds (0: run until a signal)");
+  state->app->add_option("--rt-priority", opt->rt_priority,
+                         "Run SCHED_FIFO at this priority (1..99) with memory locked; 0: normal scheduling. Needs root or CAP_SYS_NICE")
+      ->capture_default_str();
+  state->app->add_flag("--json", state->json, "At exit, print the node's message counters as JSON");
+  state->run = [state, opt]() {
+    const std::atomic<bool>& stop = installStopSignals();
+    // The arm and the cameras use the true rig only: no calibration run for them.
+    Scenario sc = loadScenario(opt->config);
+    if (opt->kind == "estimator" || opt->kind == "controller") runScenarioCalibration(sc);
+    const msg::Channels ch = msg::Channels::withOverrides(opt->channels);
+    // Real-time: memory locked before the node is made (its subscriptions start queueing then,
+    // so nothing slow may come between them and the loop), the node made and warmed up at normal
+    // priority, then SCHED_FIFO.
+    const std::string who = "asv node " + opt->kind;
+    if (opt->rt_priority != 0) msg::lockMemory(opt->rt_priority, who);
+    auto lcm = msg::openLcm(opt->lcm_url);
+    std::unique_ptr<msg::Node> node = msg::makeNode(opt->kind, *lcm, ch, sc, opt->rate_hz, opt->images);
+    msg::guardUdpmReceive(opt->lcm_url);  // LCM 1.3.1's fragment overflow (messaging/udpm_guard.h)
+    if (opt->rt_priority != 0) msg::enterFifo(opt->rt_priority, who);
+    // Scripts wait for this line: the node is subscribed from here on (the estimator and the
+    // controller first run the scenario's calibration, which takes seconds).
+    std::cerr << (std::string("asv node ") + node->name() + ": ready\n") << std::flush;
+    const std::int64_t until = opt->duration_s > 0 ? msg::wallMicros() + static_cast<std::int64_t>(opt->duration_s * 1e6) : INT64_MAX;
+    const bool ok = msg::spin(*lcm, {node.get()}, stop, until);
+    const nlohmann::json j{{"node", node->name()}, {"counters", msg::countersJson(node->counters())}};
+    if (state->json) printJson(j);
+    else std::cerr << (std::string("asv node ") + node->name() + ": " + dumpJson(j["counters"]) + "\n") << std::flush;
+    // A file:// log that reached its end is a normal end, not a failure.
+    return ok || opt->lcm_url.rfind("file://", 0) == 0 ? 0 : 1;
+  };
+  out.push_back(std::move(cmd));
+}
+
+}  // namespace asv::app

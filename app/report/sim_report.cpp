@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "report/sim_report.h"
+
+#include <filesystem>
+#include <iomanip>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <visp3/core/vpImageConvert.h>
+#include <visp3/io/vpImageIo.h>
+
+#include "common.h"
+#include "geometry/units.h"
+#include "report/plot.h"
+#include "vision/detector.h"
+
+namespace asv::app::report {
+namespace {
+
+void writeFrame(const std::string& file, const vpImage<unsigned char>& I, const TargetSpec& spec) {
+  cv::Mat gray, color;
+  vpImageConvert::convert(I, gray);
+  cv::cvtColor(gray, color, cv::COLOR_GRAY2BGR);
+  AprilTagDetector detector(spec, true);
+  for (const TagDetection& d : detector.detect(I)) {
+    for (std::size_t k = 0; k < d.corners.size(); ++k) {
+      const auto& a = d.corners[k];
+      const auto& b = d.corners[(k + 1) % d.corners.size()];
+      cv::line(color, cv::Point2d(a.x(), a.y()), cv::Point2d(b.x(), b.y()), cv::Scalar(0, 0, 255), 2);
+    }
+    cv::putText(color, "id " + std::to_string(d.id), cv::Point2d(d.corners[0].x(), d.corners[0].y()), cv::FONT_HERSHEY_SIMPLEX, 1.0,
+                cv::Scalar(0, 255, 0), 2);
+  }
+  vpImage<vpRGBa> out;
+  vpImageConvert::convert(color, out);
+  vpImageIo::write(out, file);
+}
+
+std::map<std::string, int> stateCounts(const SimulationResult& r) {
+  std::map<std::string, int> states;
+  for (const StepLog& l : r.log) ++states[toString(l.state)];
+  return states;
+}
+
+/// log.csv: one row a step; the joint columns follow the camera position, one per joint.
+constexpr int kFirstVelocityColumn = 8, kFirstCameraColumn = 14, kFirstJointColumn = 17;
+
+void writeLogs(const std::string& dir, const Scenario& sc, const SimulationResult& r) {
+  std::ofstream c = openOut(dir + "/log.csv");
+  c << std::setprecision(10) << "time_s,state,tags_seen,est_t_mm,est_r_deg,true_t_mm,true_r_deg,vx,vy,vz,wx,wy,wz,cam_x_m,cam_y_m,cam_z_m";
+  for (std::size_t j = 0; j < sc.robot.dof(); ++j) c << ",q" << j + 1 << "_deg";
+  c << "\n";
+  for (const StepLog& l : r.log) {
+    c << l.time_s << "," << toString(l.state) << "," << l.tags_seen << "," << l.estimated_translation_mm << "," << l.estimated_rotation_deg << ","
+      << l.true_translation_mm << "," << l.true_rotation_deg;
+    for (int k = 0; k < 6; ++k) c << "," << l.v_c[k];
+    c << "," << l.camera_position_m.x() << "," << l.camera_position_m.y() << "," << l.camera_position_m.z();
+    for (Eigen::Index j = 0; j < l.q.size(); ++j) c << "," << l.q[j] * kDegPerRad;
+    c << "\n";
+  }
+  std::ofstream lim = openOut(dir + "/limits.csv");
+  lim << std::setprecision(10) << "joint,min_deg,max_deg\n";
+  for (std::size_t j = 0; j < sc.robot.dof(); ++j) {
+    lim << j + 1 << "," << sc.robot.joints()[j].limits.position_min * kDegPerRad << "," << sc.robot.joints()[j].limits.position_max * kDegPerRad
+        << "\n";
+  }
+}
+
+}  // namespace
+
+nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
+  const StepLog& last = r.log.back();
+  const auto err = [](double t_mm, double r_deg) { return nlohmann::json{{"translation_mm", t_mm}, {"rotation_deg", r_deg}}; };
+  return {{"scenario", sc.name},
+          {"converged", r.converged},
+          {"iterations", r.iterations},
+          {"sim_time_s", r.sim_time_s},
+          {"final_estimated_error", err(last.estimated_translation_mm, last.estimated_rotation_deg)},
+          {"final_true_error", err(last.true_translation_mm, last.true_rotation_deg)},
+          {"max_joint_velocity_deg_s", r.max_joint_velocity_deg_s},
+          {"steps_per_second", r.iterations / std::max(r.wall_time_s, 1e-9)},
+          {"states", stateCounts(r)},
+          {"calibration", sc.calibration_note}};
+}
+
+void writeSimReport(const std::string& dir, const std::string& config, const Scenario& sc, const SimulationResult& r) {
+  std::filesystem::create_directories(dir);
+  const nlohmann::json summary = simSummary(sc, r);
+  openOut(dir + "/summary.json") << dumpJson(summary, 2) << "\n";
+  writeLogs(dir, sc, r);
+  const TargetSpec spec = sc.scene().tagSpec();
+  writeFrame(dir + "/frame_first_camera1.png", r.first1, spec);
+  writeFrame(dir + "/frame_first_camera2.png", r.first2, spec);
+  writeFrame(dir + "/frame_last_camera1.png", r.last1, spec);
+  writeFrame(dir + "/frame_last_camera2.png", r.last2, spec);
+
+  Plotter plots(dir);
+  const std::string log = dir + "/log.csv";
+  const auto columns = [](int first, int count) {
+    return "[k=" + std::to_string(first) + ":" + std::to_string(first + count - 1) + "]";
+  };
+  const std::string p_err = plots.plot("error", "set title 'PBVS error'\nset xlabel 'time (s)'\nset ylabel 'translation (mm)'\nset y2label 'rotation (deg)'\n"
+                                                "set y2tics\nset logscale y\nset logscale y2\n"
+                                                "plot '" + log + "' using 1:4 with lines lw 2 title 'estimated |t|', '' using 1:6 with lines dt 2 lw 2 title 'true |t|', "
+                                                "'' using 1:5 axes x1y2 with lines lw 2 title 'estimated theta', '' using 1:7 axes x1y2 with lines dt 2 lw 2 title 'true theta'\n");
+  const std::string p_vel = plots.plot("velocity", "set title 'Camera velocity (camera 1 frame)'\nset xlabel 'time (s)'\nset ylabel 'm/s, rad/s'\n"
+                                                   "plot for " + columns(kFirstVelocityColumn, 6) + " '" + log + "' using 1:k with lines lw 2\n");
+  const std::string p_q = plots.plot("joints", "set title 'Joint positions (limits: see limits.csv)'\nset xlabel 'time (s)'\nset ylabel 'deg'\n"
+                                               "plot for " + columns(kFirstJointColumn, static_cast<int>(sc.robot.dof())) + " '" + log +
+                                               "' using 1:k with lines lw 2\n");
+  const std::string p_path = plots.plot("path", "set title 'Camera 1 path in {R} (PBVS: a straight line expected)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
+                                                "set zlabel 'z (m)'\nset view 60,30\nsplot '" + log + "' using " + std::to_string(kFirstCameraColumn) + ":" +
+                                                std::to_string(kFirstCameraColumn + 1) + ":" + std::to_string(kFirstCameraColumn + 2) +
+                                                " with linespoints pt 7 ps 0.4 title 'camera 1'\n");
+  const StepLog& last = r.log.back();
+  std::ofstream md = openOut(dir + "/report.md");
+  md << std::setprecision(4) << "# asv sim: " << sc.name << "\n\nScenario: `" << config << "`. The renderer uses the TRUE rig, "
+     << "the controller the calibrated one (" << sc.calibration_note << "); camera " << 1.0 / sc.dt_s << " Hz, control at camera rate.\n\n"
+     << "| figure | value |\n|---|---|\n| converged | " << (r.converged ? "yes" : "no") << " |\n| iterations | " << r.iterations
+     << " |\n| simulated time | " << r.sim_time_s << " s |\n| final estimated error | " << last.estimated_translation_mm << " mm, "
+     << last.estimated_rotation_deg << " deg (thresholds " << sc.converged_translation_mm << " mm, " << sc.converged_rotation_deg << " deg) |\n"
+     << "| final TRUE error | " << last.true_translation_mm << " mm, " << last.true_rotation_deg << " deg |\n"
+     << "| max joint velocity | " << r.max_joint_velocity_deg_s << " deg/s |\n| steps per second | " << summary["steps_per_second"].get<double>()
+     << " |\n| states | " << dumpJson(summary["states"]) << " |\n\n"
+     << p_err << "\n\n" << p_vel << "\n\n" << p_q << "\n\n" << p_path << "\n\n"
+     << "First frames (detections in red):\n\n![c1](frame_first_camera1.png) ![c2](frame_first_camera2.png)\n\n"
+     << "Last frames:\n\n![c1](frame_last_camera1.png) ![c2](frame_last_camera2.png)\n\nData: `log.csv`, `summary.json`, `limits.csv`.\n"
+     << plots.failuresMarkdown();
+}
+
+}  // namespace asv::app::report

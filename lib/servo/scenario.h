@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// A servo scenario (config/scenario/*.yaml): the arm, both cameras, the TRUE rig the renderer uses,
+// the rig the controller believes, the tag, the desired pose and the loop's settings. Reading one
+// is quick; a scenario whose rig comes from the simulated calibration run says so
+// (calibration_to_run), and runScenarioCalibration (servo/rig_calibration.h) performs it.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "calibration/hand_eye.h"
+#include "camera/camera_model.h"
+#include "robot/screw_chain.h"
+#include "servo/components.h"
+#include "servo/pbvs.h"
+#include "vision/renderer.h"
+#include "vision/target.h"
+
+namespace asv {
+
+/// How the simulated calibration run takes its views (servo/rig_calibration.h).
+struct RigCalibrationOptions {
+  TargetSpec grid = parseTargetSpec("aprilgrid:6x6:0.04:0.3");
+  Pose rMo;                           ///< the grid in {R}; identity: centred where the scenario's tag is, same orientation
+  bool grid_at_tag = true;            ///< use the scenario's tag pose for the grid centre (ignores rMo)
+  int views = 15;
+  std::uint64_t seed = 1;
+  double distance_min_m = 0.40, distance_max_m = 0.55;  ///< camera 1 to the grid centre
+  double tilt_max_deg = 25.0;         ///< viewing direction from the grid normal
+  double roll_max_deg = 20.0;         ///< about the optical axis
+  RenderOptions render = [] { RenderOptions r; r.supersample = 1; return r; }();  ///< noise, blur...
+  HandEyeOptions hand_eye;
+};
+
+/// What the simulated calibration run found, against the TRUE rig.
+struct RigCalibrationResult {
+  Pose eMc1, eMc2, c2Mc1;
+  PoseDistance error_eMc1, error_eMc2, error_c2Mc1;  ///< against the TRUE rig
+  int views_used = 0;
+  int views_unreachable = 0;   ///< no inverse kinematics solution within the joint limits
+  int views_unseen = 0;        ///< a camera saw fewer than 4 tags
+  double reprojection_rms_px[2] = {0, 0};
+  HandEyeResult hand_eye1, hand_eye2;
+};
+
+struct Scenario {
+  explicit Scenario(ScrewChain arm) : robot(std::move(arm)) {}
+  std::string name;
+  ScrewChain robot;
+  CameraModel camera1, camera2;
+  Pose eMc1_true, eMc2_true;  ///< what the renderer uses
+  Pose eMc1, eMc2;            ///< what the controller believes (calibrated)
+  int tag_id = 0;
+  double tag_size_m = 0.1;
+  Pose rMo;                   ///< the tag in the robot base
+  Eigen::VectorXd q0;         ///< initial joints (rad)
+  Pose cdMo;                  ///< desired tag pose in camera 1
+  double dt_s = 1.0 / 30.0;   ///< camera period = control period
+  int max_steps = 600;
+  double converged_translation_mm = 0.5, converged_rotation_deg = 0.5;
+  RenderOptions render;
+  double detector_decimate = 2.0;
+  double detector_quad_sigma = 0.0;
+  PbvsOptions pbvs;
+  int occlusion_start = -1, occlusion_end = -1;  ///< steps [start, end) where both views are blank (target occluded)
+
+  std::string calibration_note = "the true rig (no calibration error)";  ///< where eMc1 / eMc2 come from
+  /// Set while the scenario's `calibration:` block (without `rig:`) has not been run: eMc1 / eMc2
+  /// are then still the true rig, and the estimator and the controller refuse the scenario.
+  std::optional<RigCalibrationOptions> calibration_to_run;
+  std::optional<RigCalibrationResult> calibration;  ///< the simulated calibration run, once it made eMc1 / eMc2
+
+  SceneSpec scene() const;  ///< what the renderer needs (TRUE rig)
+  /// The estimator and the controller with the CALIBRATED rig; throw asv::InputError while
+  /// calibration_to_run is set.
+  StereoPoseEstimator makeEstimator() const;
+  ServoController makeController() const;  ///< refers to `robot`: the scenario must outlive it
+};
+
+/// Reads config/scenario/*.yaml (paths relative to it); throws asv::InputError naming file and field.
+/// Runs nothing: a `calibration:` block without `rig:` only sets calibration_to_run.
+Scenario loadScenario(const std::string& file);
+
+}  // namespace asv

@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// The target (chessboard, AprilTag, AprilGrid) found in an image and its pose cMo.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <visp3/core/vpImage.h>
+
+#include "vision/target.h"
+#include "vision/target_pose.h"
+
+namespace asv {
+
+/// Finds the target in a gray image and estimates cMo (nullopt if not found). `visp_compatible`:
+/// AprilTag corners as the detector gives them and vpDetectorAprilTag::getPose
+/// (HOMOGRAPHY_VIRTUAL_VS), i.e. ViSP's tutorials; otherwise corners shifted by -0.5 px (docs/conventions.md)
+/// and estimateTargetPose. Chessboards take the same path either way.
+std::optional<TargetPose> targetPoseFromImage(const vpImage<unsigned char>& image, const TargetSpec& spec,
+                                              const vpCameraParameters& cam, bool visp_compatible);
+
+/// The same for a stream of images: the AprilTag detector (whose decode tables cost far more to
+/// build than a detection) is made once.
+class TargetFinder {
+ public:
+  TargetFinder(const TargetSpec& spec, bool visp_compatible);
+  ~TargetFinder();
+  TargetFinder(const TargetFinder&) = delete;
+  TargetFinder& operator=(const TargetFinder&) = delete;
+  std::optional<TargetPose> find(const vpImage<unsigned char>& image, const vpCameraParameters& cam);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace asv
