@@ -3,6 +3,7 @@ project(asv VERSION 0.1.0 DESCRIPTION "Active Stereo Vision with hand-eye calibr
 
 option(ASV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ASV_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(ASV_BUILD_PYTHON "Build the Python module in python/ (when pybind11-dev is installed)" ON)
 option(ASV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ASV_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(ASV_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang; instruments everything for coverage)" OFF)
@@ -52,6 +53,9 @@ endif()
 add_subdirectory(lcm_types)
 add_subdirectory(lib)
 add_subdirectory(app)
+if(ASV_BUILD_PYTHON AND NOT ASV_SANITIZE AND NOT ASV_FUZZ)
+  add_subdirectory(python)
+endif()
 
 if(ASV_BUILD_TESTS)
   enable_testing()

@@ -17,9 +17,9 @@ nlohmann::json rigCalibrationJson(const RigCalibrationResult& r) {
   const auto err = [](const PoseDistance& d) {
     return nlohmann::json{{"rotation_deg", d.rotation_rad * kDegPerRad}, {"translation_mm", d.translation_m * 1e3}};
   };
-  return {{"eMc1", poseJson(r.eMc1)},
-          {"eMc2", poseJson(r.eMc2)},
-          {"c2Mc1", poseJson(r.c2Mc1)},
+  return {{"eMc1", json::pose(r.eMc1)},
+          {"eMc2", json::pose(r.eMc2)},
+          {"c2Mc1", json::pose(r.c2Mc1)},
           {"error", {{"eMc1", err(r.error_eMc1)}, {"eMc2", err(r.error_eMc2)}, {"c2Mc1", err(r.error_c2Mc1)}}},
           {"views_used", r.views_used},
           {"views_unreachable", r.views_unreachable},

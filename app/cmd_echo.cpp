@@ -33,7 +33,7 @@ void addEcho(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
         nlohmann::json j = msg::messageJson(rb->data, rb->data_size);
         j["channel"] = channel;
         j["recv_utime"] = rb->recv_utime;
-        std::cout << dumpJson(j) << "\n" << std::flush;
+        std::cout << json::dump(j) << "\n" << std::flush;
         ++*n;
       }
     } sub{&n};

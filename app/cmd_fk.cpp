@@ -31,7 +31,7 @@ void addFk(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     const Pose rMe = robot.forwardKinematics(q);
     const std::vector<std::size_t> outside = robot.positionLimitViolations(q);
     if (state->json) {
-      nlohmann::json j{{"rMe", poseJson(rMe)}};
+      nlohmann::json j{{"rMe", json::pose(rMe)}};
       nlohmann::json lim = nlohmann::json::array();
       for (std::size_t i : outside) lim.push_back(robot.joints()[i].name);
       j["joints_outside_limits"] = lim;

@@ -92,25 +92,7 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       writeVispPoseYaml(opt->output, r.X, x_name + " estimated by asv handeye --method " + opt->method);
     }
     if (state->json) {
-      nlohmann::json views = nlohmann::json::array();
-      for (std::size_t i = 0; i < r.per_view.size(); ++i) {
-        views.push_back({{"index", pairs.indices[i]}, {"rotation_deg", r.per_view[i].rotation_deg},
-                         {"translation_mm", r.per_view[i].translation_mm}});
-      }
-      printJson({{x_name, poseJson(r.X)},
-                 {f_name, poseJson(r.F)},
-                 {"method", opt->method},
-                 {"residual", {{"rotation_deg", r.residual_rotation_deg}, {"translation_mm", r.residual_translation_mm}}},
-                 {"per_view", views},
-                 {"pairs_used", r.pairs_used},
-                 {"pairs_rejected", r.pairs_rejected},
-                 {"condition_rotation", r.condition_rotation},
-                 {"condition_translation", r.condition_translation},
-                 {"iterations", r.iterations},
-                 {"noise", {{"rotation_deg", r.rotation_noise_rad * kDegPerRad}, {"translation_mm", r.translation_noise_m * 1e3},
-                            {"hand_rotation_deg", r.hand_rotation_noise_rad * kDegPerRad}}},
-                 {"indices", pairs.indices},
-                 {"skipped_indices", {{"no_camera_pose", pairs.only_first}, {"no_robot_pose", pairs.only_second}}}});
+      printJson(json::handEye(r, setup, o.method, {pairs.indices, pairs.only_first, pairs.only_second}));
       return 0;
     }
     const auto print = [](const std::string& name, const Pose& p) {
@@ -197,17 +179,7 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     const std::string x_name = setup == HandEyeSetup::EyeToHand ? "rMc" : "eMc";
     if (state->json) {
       nlohmann::json rows = nlohmann::json::array();
-      for (const MethodRun& r : runs) {
-        nlohmann::json row{{"method", r.name}, {"ok", r.ok}, {"time_us", r.time_us}};
-        if (r.ok) {
-          row[x_name] = poseJson(r.X);
-          row["residual"] = {{"rotation_deg", r.residual_rotation_deg}, {"translation_mm", r.residual_translation_mm}};
-          if (r.error_rotation_deg) row["error"] = {{"rotation_deg", *r.error_rotation_deg}, {"translation_mm", *r.error_translation_mm}};
-        } else {
-          row["note"] = r.note;
-        }
-        rows.push_back(row);
-      }
+      for (const MethodRun& r : runs) rows.push_back(json::methodRun(r, setup));
       printJson({{"source", source}, {"methods", rows}});
     }
     std::ostringstream md;

@@ -55,7 +55,7 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     const bool ok = msg::spin(*lcm, {node.get()}, stop, until);
     const nlohmann::json j{{"node", node->name()}, {"counters", msg::countersJson(node->counters())}};
     if (state->json) printJson(j);
-    else std::cerr << (std::string("asv node ") + node->name() + ": " + dumpJson(j["counters"]) + "\n") << std::flush;
+    else std::cerr << (std::string("asv node ") + node->name() + ": " + json::dump(j["counters"]) + "\n") << std::flush;
     // A file:// log that reached its end is a normal end, not a failure.
     return ok || opt->lcm_url.rfind("file://", 0) == 0 ? 0 : 1;
   };

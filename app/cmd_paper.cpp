@@ -83,7 +83,7 @@ void addPaperReconstruct(CLI::App* paper, std::vector<std::unique_ptr<Subcommand
               << ", depth: " << opt->method << "\npoints: " << r.points.size() << "\nmax 3D error in {R}: " << r.max_error_m * 1e3
               << " mm (paper: within -2e-11 .. 8e-11 mm)\nmax |error| x, y, z: " << m.x() << ", " << m.y() << ", " << m.z()
               << " mm\npoints not ok: " << r.not_ok << "\n";
-    if (!opt->truth) std::cout << "parameter errors: " << dumpJson(params) << "\n";
+    if (!opt->truth) std::cout << "parameter errors: " << json::dump(params) << "\n";
     if (!opt->out_dir.empty()) std::cout << "report: " << opt->out_dir << "/report.md\n";
     return 0;
   };

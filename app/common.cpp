@@ -15,26 +15,13 @@
 
 namespace asv::app {
 
-nlohmann::json poseJson(const Pose& p) {
-  const Quaternion q = p.q.canonical();
-  const Eigen::Vector3d tu = q.toRotationVector();
-  return {{"translation_m", {p.t.x(), p.t.y(), p.t.z()}},
-          {"quaternion_wxyz", {q.w, q.x, q.y, q.z}},
-          {"theta_u_rad", {tu.x(), tu.y(), tu.z()}}};
-}
-
 std::string defaultConfig(const std::string& relative) {
   const std::filesystem::path local = std::filesystem::path("config") / relative;
   if (std::filesystem::exists(local)) return local.string();
   return (std::filesystem::path(ASV_SOURCE_DIR) / "config" / relative).string();
 }
 
-std::string dumpJson(const nlohmann::json& j, int indent) {
-  // Strings may quote bytes of a user's file: invalid UTF-8 becomes U+FFFD instead of throwing.
-  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
-}
-
-void printJson(const nlohmann::json& j) { std::cout << std::setprecision(17) << dumpJson(j, 2) << std::endl; }
+void printJson(const nlohmann::json& j) { std::cout << std::setprecision(17) << json::dump(j, 2) << std::endl; }
 
 std::string printableText(const std::string& text) {
   std::string out;

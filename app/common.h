@@ -9,20 +9,15 @@
 #include <vector>
 
 #include "geometry/pose.h"
+#include "json/json.h"
 
 namespace asv::app {
-
-/// {"translation_m": [...], "quaternion_wxyz": [...], "theta_u_rad": [...]} (docs/architecture.md).
-nlohmann::json poseJson(const Pose& p);
 
 /// `relative` under ./config/ if it exists there, else under the source tree's config/.
 std::string defaultConfig(const std::string& relative);
 
 /// Prints `j` as the one JSON object on stdout.
 void printJson(const nlohmann::json& j);
-
-/// `j` as text; never throws on strings that are not UTF-8 (they get U+FFFD).
-std::string dumpJson(const nlohmann::json& j, int indent = -1);
 
 /// `text` with every byte that is not printable UTF-8 (control characters, invalid or truncated
 /// sequences) written as \xNN, and a note saying so: error messages quote the user's bytes.

@@ -33,6 +33,7 @@ add_library(asv STATIC
   vision/renderer.cpp
   stereo/absolute_orientation.cpp
   stereo/target_pose_stereo.cpp
+  json/json.cpp
   servo/components.cpp
   servo/pbvs.cpp
   servo/scenario.cpp
@@ -42,7 +43,7 @@ add_library(asv STATIC
 )
 target_include_directories(asv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${VISP_INCLUDE_DIRS})
 target_link_libraries(asv
-  PUBLIC ${VISP_LIBRARIES} Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads yaml-cpp
+  PUBLIC ${VISP_LIBRARIES} Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::APRILTAG ${APRILTAG_UTILS_LIBRARY} asv_warnings)
 # The batch kernels are hot: full optimisation even in Debug-less builds.
 # -fno-math-errno / -fno-trapping-math let sqrt and guarded divisions vectorise; no reassociation.

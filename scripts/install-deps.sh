@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   gnuplot-nox iproute2
+  pybind11-dev python3-dev python3-numpy python3-pytest
   clang libclang-rt-14-dev libomp-dev cppcheck clang-tidy
 )
 

@@ -9,3 +9,11 @@ add_test(NAME Architecture.RoomsIncludeOnlyRoomsBelow COMMAND python3 ${CMAKE_CU
 # The README's commands run as written from a clone's layout (build/bin/asv, config/, data/).
 add_test(NAME Docs.ReadmeCommandsRunAsWritten COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands_test.sh $<TARGET_FILE:asv_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(Docs.ReadmeCommandsRunAsWritten PROPERTIES TIMEOUT 300 ENVIRONMENT "LCM_DEFAULT_URL=memq://")
+
+# The Python module (python/), against the CLI on the same data (Debian's python3-pytest).
+if(TARGET asv_python)
+  add_test(NAME Python.ModuleAgainstTheCliAndGroundTruth
+           COMMAND ${ASV_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.ModuleAgainstTheCliAndGroundTruth PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${ASV_PYTHON_DIR};ASV_EXE=$<TARGET_FILE:asv_cli>;ASV_SOURCE_DIR=${PROJECT_SOURCE_DIR};LCM_DEFAULT_URL=memq://")
+endif()

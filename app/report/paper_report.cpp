@@ -73,7 +73,7 @@ void writeReconstructionReport(const std::string& dir, const paper::Reconstructi
         << e.y() << "," << e.z() << "\n";
     }
   }
-  openOut(dir + "/summary.json") << dumpJson(summary, 2) << "\n";
+  openOut(dir + "/summary.json") << json::dump(summary, 2) << "\n";
   Plotter plots(dir);
   const std::string fig5 = plots.plot("fig5_reconstruction",
                                 "set title 'Reconstructed hemisphere in {R} (" + rig_name + " rig), paper Fig. 5'\n"
@@ -135,7 +135,7 @@ void writeStudyReport(const std::string& dir, const paper::Study& study, const p
         << "," << t.robust_median_mm << "\n";
     }
     writeMonteCarloSummary(dir + "/monte_carlo_summary.csv", study.monte_carlo);
-    openOut(dir + "/summary.json") << dumpJson(studyJson(study), 2) << "\n";
+    openOut(dir + "/summary.json") << json::dump(studyJson(study), 2) << "\n";
   }
   Plotter plots(dir);
   const auto sweepPlot = [&](paper::Sweep s, const std::string& name, const std::string& title, const std::string& unit, bool log) {
@@ -223,8 +223,8 @@ void printStudy(std::ostream& out, const paper::Study& study) {
           << st.robust.median_mm << "\n";
     }
   }
-  out << "checks: " << dumpJson(checksJson(study.checks)) << "\n";
-  if (!study.monte_carlo.empty()) out << "monte carlo: " << dumpJson(monteCarloJson(study)) << "\n";
+  out << "checks: " << json::dump(checksJson(study.checks)) << "\n";
+  if (!study.monte_carlo.empty()) out << "monte carlo: " << json::dump(monteCarloJson(study)) << "\n";
 }
 
 }  // namespace asv::app::report

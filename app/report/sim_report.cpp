@@ -85,7 +85,7 @@ nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
 void writeSimReport(const std::string& dir, const std::string& config, const Scenario& sc, const SimulationResult& r) {
   std::filesystem::create_directories(dir);
   const nlohmann::json summary = simSummary(sc, r);
-  openOut(dir + "/summary.json") << dumpJson(summary, 2) << "\n";
+  openOut(dir + "/summary.json") << json::dump(summary, 2) << "\n";
   writeLogs(dir, sc, r);
   const TargetSpec spec = sc.scene().tagSpec();
   writeFrame(dir + "/frame_first_camera1.png", r.first1, spec);
@@ -120,7 +120,7 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
      << last.estimated_rotation_deg << " deg (thresholds " << sc.converged_translation_mm << " mm, " << sc.converged_rotation_deg << " deg) |\n"
      << "| final TRUE error | " << last.true_translation_mm << " mm, " << last.true_rotation_deg << " deg |\n"
      << "| max joint velocity | " << r.max_joint_velocity_deg_s << " deg/s |\n| steps per second | " << summary["steps_per_second"].get<double>()
-     << " |\n| states | " << dumpJson(summary["states"]) << " |\n\n"
+     << " |\n| states | " << json::dump(summary["states"]) << " |\n\n"
      << p_err << "\n\n" << p_vel << "\n\n" << p_q << "\n\n" << p_path << "\n\n"
      << "First frames (detections in red):\n\n![c1](frame_first_camera1.png) ![c2](frame_first_camera2.png)\n\n"
      << "Last frames:\n\n![c1](frame_last_camera1.png) ![c2](frame_last_camera2.png)\n\nData: `log.csv`, `summary.json`, `limits.csv`.\n"

@@ -14,57 +14,65 @@ using stereo_detail::solvePoint;
 // Plain loops over the shared kernel, cloned for x86-64-v4 (AVX-512), x86-64-v3 (AVX2 + FMA)
 // and a baseline, so one binary runs everywhere and vectorises where it can. The constants are
 // copied to the stack so that stores to the outputs cannot alias them.
-template <StereoMethod M>
+// Strided: the strides are those of the views; dense: both are the constant 1, so that the
+// compiler sees contiguous loads and stores.
+template <StereoMethod M, bool Strided>
 ASV_KERNEL_INLINE void loopBody(const RigConstants& constants, const double* __restrict u1, const double* __restrict v1,
                      const double* __restrict u2, const double* __restrict v2, double* __restrict x,
                      double* __restrict y, double* __restrict z, std::uint8_t* __restrict status,
-                     double* __restrict cond, std::size_t begin, std::size_t end) {
+                     double* __restrict cond, std::size_t begin, std::size_t end, std::size_t in_stride, std::size_t out_stride) {
   const RigConstants r = constants;
+  const std::size_t si = Strided ? in_stride : 1, so = Strided ? out_stride : 1;
   if (status == nullptr && cond == nullptr) {
     for (std::size_t i = begin; i < end; ++i) {
-      const auto o = solvePoint<M, false>(r, u1[i], v1[i], u2[i], v2[i]);
-      x[i] = o.X;
-      y[i] = o.Y;
-      z[i] = o.Z;
+      const auto o = solvePoint<M, false>(r, u1[i * si], v1[i * si], u2[i * si], v2[i * si]);
+      x[i * so] = o.X;
+      y[i * so] = o.Y;
+      z[i * so] = o.Z;
     }
     return;
   }
   std::uint8_t st_scratch = 0;
   double cond_scratch = 0.0;
   for (std::size_t i = begin; i < end; ++i) {
-    const auto o = solvePoint<M, true>(r, u1[i], v1[i], u2[i], v2[i]);
-    x[i] = o.X;
-    y[i] = o.Y;
-    z[i] = o.Z;
+    const auto o = solvePoint<M, true>(r, u1[i * si], v1[i * si], u2[i * si], v2[i * si]);
+    x[i * so] = o.X;
+    y[i * so] = o.Y;
+    z[i * so] = o.Z;
     (status ? status[i] : st_scratch) = o.status;
     (cond ? cond[i] : cond_scratch) = o.conditioning;
   }
 }
 
-#define ASV_BATCH_LOOP(NAME, METHOD)                                                                               \
+#define ASV_BATCH_LOOP(NAME, METHOD, STRIDED)                                                                      \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void NAME(                       \
       const RigConstants& r, const double* u1, const double* v1, const double* u2, const double* v2, double* x,   \
-      double* y, double* z, std::uint8_t* status, double* cond, std::size_t begin, std::size_t end) {            \
-    loopBody<METHOD>(r, u1, v1, u2, v2, x, y, z, status, cond, begin, end);                                       \
+      double* y, double* z, std::uint8_t* status, double* cond, std::size_t begin, std::size_t end,              \
+      std::size_t in_stride, std::size_t out_stride) {                                                           \
+    loopBody<METHOD, STRIDED>(r, u1, v1, u2, v2, x, y, z, status, cond, begin, end, in_stride, out_stride);       \
   }
 
-ASV_BATCH_LOOP(loopPaper, StereoMethod::Paper)
-ASV_BATCH_LOOP(loopLsq, StereoMethod::Lsq)
-ASV_BATCH_LOOP(loopOptimal, StereoMethod::Optimal)
-ASV_BATCH_LOOP(loopAuto, StereoMethod::Auto)
+ASV_BATCH_LOOP(loopPaper, StereoMethod::Paper, false)
+ASV_BATCH_LOOP(loopLsq, StereoMethod::Lsq, false)
+ASV_BATCH_LOOP(loopOptimal, StereoMethod::Optimal, false)
+ASV_BATCH_LOOP(loopAuto, StereoMethod::Auto, false)
+ASV_BATCH_LOOP(loopPaperStrided, StereoMethod::Paper, true)
+ASV_BATCH_LOOP(loopLsqStrided, StereoMethod::Lsq, true)
+ASV_BATCH_LOOP(loopOptimalStrided, StereoMethod::Optimal, true)
+ASV_BATCH_LOOP(loopAutoStrided, StereoMethod::Auto, true)
 #undef ASV_BATCH_LOOP
 
 using LoopFn = void (*)(const RigConstants&, const double*, const double*, const double*, const double*, double*, double*,
-                        double*, std::uint8_t*, double*, std::size_t, std::size_t);
+                        double*, std::uint8_t*, double*, std::size_t, std::size_t, std::size_t, std::size_t);
 
-LoopFn pick(StereoMethod m) {
+LoopFn pick(StereoMethod m, bool strided) {
   switch (m) {
-    case StereoMethod::Paper: return loopPaper;
-    case StereoMethod::Lsq: return loopLsq;
-    case StereoMethod::Optimal: return loopOptimal;
-    case StereoMethod::Auto: return loopAuto;
+    case StereoMethod::Paper: return strided ? loopPaperStrided : loopPaper;
+    case StereoMethod::Lsq: return strided ? loopLsqStrided : loopLsq;
+    case StereoMethod::Optimal: return strided ? loopOptimalStrided : loopOptimal;
+    case StereoMethod::Auto: return strided ? loopAutoStrided : loopAuto;
   }
-  return loopAuto;
+  return strided ? loopAutoStrided : loopAuto;
 }
 }  // namespace
 
@@ -72,13 +80,14 @@ void reconstructBatch(const StereoRig& rig, const PixelPairsView& in, const Poin
   if (in.size > 0 && (!in.u1 || !in.v1 || !in.u2 || !in.v2 || !out.x || !out.y || !out.z)) {
     throw InputError("reconstructBatch: input and output coordinate buffers must not be null");
   }
+  if (in.stride == 0 || out.stride == 0) throw InputError("reconstructBatch: strides must be >= 1");
   if (options.threads < 1 || options.threads > 2) {
     throw InputError("reconstructBatch: threads must be 1 or 2, got " + std::to_string(options.threads));
   }
   const RigConstants r = stereo_detail::makeConstants(rig, options.stereo.near_singular_threshold);
-  const LoopFn loop = pick(options.stereo.method);
+  const LoopFn loop = pick(options.stereo.method, in.stride != 1 || out.stride != 1);
   const auto run = [&](std::size_t b, std::size_t e) {
-    loop(r, in.u1, in.v1, in.u2, in.v2, out.x, out.y, out.z, out.status, out.conditioning, b, e);
+    loop(r, in.u1, in.v1, in.u2, in.v2, out.x, out.y, out.z, out.status, out.conditioning, b, e, in.stride, out.stride);
   };
   if (options.threads == 1 || in.size < 4096) {
     run(0, in.size);

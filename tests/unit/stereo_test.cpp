@@ -265,6 +265,37 @@ TEST(StereoBatch, MatchesScalarAndThreadsAgree) {
                InputError);
 }
 
+TEST(StereoBatch, StridedRowsMatchTheScalarSolution) {
+  // (N, 4) rows in, (N, 3) rows out (the Python module's layout): the strided loop against the
+  // scalar reconstruct(), with both thread counts and every method.
+  std::mt19937_64 rng(38);
+  const StereoRig rig = randomRig(rng);
+  const std::vector<Sample> pts = visiblePoints(rig, rng, 6000);
+  const std::size_t n = pts.size();
+  std::vector<double> rows(4 * n), out(3 * n), out2(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    rows[4 * i] = pts[i].uv1.x(); rows[4 * i + 1] = pts[i].uv1.y(); rows[4 * i + 2] = pts[i].uv2.x(); rows[4 * i + 3] = pts[i].uv2.y();
+  }
+  for (StereoMethod m : {StereoMethod::Paper, StereoMethod::Lsq, StereoMethod::Optimal, StereoMethod::Auto}) {
+    std::vector<std::uint8_t> st(n);
+    BatchOptions opt;
+    opt.stereo.method = m;
+    const PixelPairsView in{rows.data(), rows.data() + 1, rows.data() + 2, rows.data() + 3, n, 4};
+    reconstructBatch(rig, in, {out.data(), out.data() + 1, out.data() + 2, st.data(), nullptr, 3}, opt);
+    opt.threads = 2;
+    reconstructBatch(rig, in, {out2.data(), out2.data() + 1, out2.data() + 2, nullptr, nullptr, 3}, opt);
+    for (std::size_t i = 0; i < n; ++i) {
+      const StereoPoint p = reconstruct(rig, pts[i].uv1, pts[i].uv2, {m});
+      const double tol = 1e-12 * std::max(1.0, 1.0 / p.conditioning);
+      ASSERT_LE(relError(Eigen::Vector3d(out[3 * i], out[3 * i + 1], out[3 * i + 2]), p.P_c1), tol) << toString(m) << " point " << i;
+      ASSERT_EQ(st[i], std::uint8_t(p.status));
+      ASSERT_EQ(out[3 * i + 2], out2[3 * i + 2]);
+    }
+  }
+  const PixelPairsView zero{rows.data(), rows.data() + 1, rows.data() + 2, rows.data() + 3, n, 0};
+  EXPECT_THROW(reconstructBatch(rig, zero, {out.data(), out.data() + 1, out.data() + 2, nullptr, nullptr, 3}), InputError);
+}
+
 TEST(RigIo, RoundTripAndErrors) {
   std::mt19937_64 rng(37);
   const StereoRig rig = randomRig(rng);

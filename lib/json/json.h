@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// asv's results as JSON, the one layout every edge prints (the CLI's --json, the Python module's
+// to_dict): a pose is {"translation_m", "quaternion_wxyz" (w >= 0), "theta_u_rad"}, figures carry
+// their unit in the key.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "calibration/compare.h"
+#include "calibration/hand_eye.h"
+#include "geometry/pose.h"
+
+namespace asv::json {
+
+/// {"translation_m": [...], "quaternion_wxyz": [...], "theta_u_rad": [...]}, the quaternion with w >= 0.
+nlohmann::json pose(const Pose& p);
+
+/// `j` as text; never throws on strings that are not UTF-8 (they get U+FFFD).
+std::string dump(const nlohmann::json& j, int indent = -1);
+
+/// Where the views of a hand-eye solve came from: the file index of each view and the indices
+/// that had only one of the two pose files (empty when the poses did not come from files).
+struct ViewIndices {
+  std::vector<int> indices;
+  std::vector<int> no_camera_pose, no_robot_pose;
+};
+
+/// The object `asv handeye --json` prints: X and F under their monograms (eMc, rMo; rMc, eMo
+/// eye-to-hand), method, residual, per_view, pairs_used / rejected, condition numbers, iterations,
+/// noise, indices and skipped_indices.
+nlohmann::json handEye(const HandEyeResult& r, HandEyeSetup setup, HandEyeMethod method, const ViewIndices& views);
+
+/// One row of `asv compare --json`: {"method", "ok", "time_us", X's monogram, "residual", "error"}
+/// or {"method", "ok": false, "time_us", "note"}.
+nlohmann::json methodRun(const MethodRun& r, HandEyeSetup setup);
+
+}  // namespace asv::json

@@ -1,0 +1,21 @@
+# The `asv` Python module (pybind11 from Debian's pybind11-dev): build/python/asv/ holds the package
+# (`PYTHONPATH=build/python python3 -c "import asv"`). Built for Debian's python3 (/usr/bin/python3,
+# where python3-numpy lives) unless Python_EXECUTABLE says otherwise.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  message(STATUS "asv: pybind11 not found (apt install pybind11-dev python3-dev): the Python module is not built")
+  return()
+endif()
+set(ASV_PYTHON_EXECUTABLE ${Python_EXECUTABLE} PARENT_SCOPE)
+set(ASV_PYTHON_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
+pybind11_add_module(asv_python MODULE NO_EXTRAS asv_module.cpp)
+set_target_properties(asv_python PROPERTIES OUTPUT_NAME _asv LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/asv)
+target_link_libraries(asv_python PRIVATE asv asv_messaging asv_warnings)
+foreach(f __init__.py __init__.pyi)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/asv/${f} ${CMAKE_BINARY_DIR}/python/asv/${f} COPYONLY)
+endforeach()
+file(WRITE ${CMAKE_BINARY_DIR}/python/asv/py.typed "")
