@@ -17,3 +17,6 @@ if(TARGET asv_python)
   set_tests_properties(Python.ModuleAgainstTheCliAndGroundTruth PROPERTIES TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${ASV_PYTHON_DIR};ASV_EXE=$<TARGET_FILE:asv_cli>;ASV_SOURCE_DIR=${PROJECT_SOURCE_DIR};LCM_DEFAULT_URL=memq://")
 endif()
+
+# docs/math.md: every equation with the code that implements it, and that code exists.
+add_test(NAME Docs.MathNamesCodeThatExists COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/math_doc_test.py ${PROJECT_SOURCE_DIR})
