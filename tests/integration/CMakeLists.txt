@@ -5,6 +5,14 @@ target_compile_definitions(cli_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR
 add_dependencies(cli_test asv_cli)
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
 
+# Every input file (robot, camera, rig, scenario, paper, pose YAML, camera XML, points CSV, PNG,
+# Kalibr grid, LCM log) corrupted byte-wise through every subcommand that reads it, with and without
+# --json: exit 0, 2 or 3, never a signal or 1, and one strict-UTF-8 JSON object with --json.
+# About 300 runs, ~2 min on two cores; ASV_CORRUPT_FULL=1 runs every corruption (~2600 runs).
+add_test(NAME Cli.CorruptedInputFilesNeverCrash
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/corrupt_inputs_test.py $<TARGET_FILE:asv_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(Cli.CorruptedInputFilesNeverCrash PROPERTIES TIMEOUT 600 ENVIRONMENT "LCM_DEFAULT_URL=memq://")
+
 # Four nodes as separate processes over udpm, inside network namespaces the script creates and
 # deletes (root and iproute2; never the host's interfaces). Serial: the 100 ms watchdog check and
 # the servo run want the two cores to themselves.
