@@ -110,6 +110,18 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       std::cout << "  view " << pairs.indices[i] << ": " << r.per_view[i].rotation_deg << " deg, " << r.per_view[i].translation_mm
                 << " mm\n";
     }
+    if (r.uncertainty) {
+      const HandEyeUncertainty& u = *r.uncertainty;
+      const auto sigmas = [](const Eigen::Vector3d& v) {
+        std::ostringstream s;
+        s << std::setprecision(3) << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+        return s.str();
+      };
+      std::cout << "1 sigma " << x_name << ": rotation " << sigmas(u.X_rotation_deg) << " deg, translation " << sigmas(u.X_translation_mm)
+                << " mm\n1 sigma " << f_name << ": rotation " << sigmas(u.F_rotation_deg) << " deg, translation "
+                << sigmas(u.F_translation_mm) << " mm\n";
+      for (const std::string& w : u.warnings) std::cout << "warning: " << w << "\n";
+    }
     std::cout << "condition numbers: rotation " << r.condition_rotation << ", translation " << r.condition_translation;
     if (r.iterations) std::cout << "; refinement iterations " << r.iterations;
     std::cout << "\n";

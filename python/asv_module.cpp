@@ -354,6 +354,14 @@ PYBIND11_MODULE(_asv, m) {
             return d;
           },
           "each view's residual: {'rotation_deg': (N,), 'translation_mm': (N,)}")
+      .def_property_readonly(
+          "uncertainty", [](const PyHandEye& h) -> py::object {
+            const nlohmann::json j = h.json();
+            return j.contains("uncertainty") ? toPython(j["uncertainty"]) : py::none();
+          },
+          "1 sigma per axis of X and F ({'eMc': {'rotation_deg', 'translation_mm'}, 'rMo': ..., 'correlation',\n"
+          "'warnings'}; rotations of theta-u(X_true^-1 X) in X's child frame, translations in its parent frame),\n"
+          "from the refined problem's information matrix at the fitted noise levels; None without noise levels")
       .def("to_dict", [](const PyHandEye& h) { return toPython(h.json()); }, "the object `asv handeye --json` prints")
       .def("__repr__", [](const PyHandEye& h) {
         return "<asv.HandEyeResult " + std::string(asv::toString(h.method)) + ", residual " + std::to_string(h.r.residual_rotation_deg) +

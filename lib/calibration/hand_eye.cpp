@@ -271,10 +271,83 @@ NoiseLevels estimateNoiseLevels(const std::vector<Vector6>& r, const std::vector
   return {rho * scale, (1.0 - best_f) * scale, best_f * scale};
 }
 
+using Matrix12 = Eigen::Matrix<double, 12, 12>;
+using Vector12 = Eigen::Matrix<double, 12, 1>;
+
+/// The Gauss-Newton normal equations N dx = -g of the weighted chain residuals at (X, F), in the
+/// coordinates (v_X, w_X, v_F, w_F) of X <- X exp(dx_X), F <- F exp(dx_F). N is the information
+/// matrix of the estimate when W2 are the inverse covariances of the residuals.
+void normalEquations(const std::vector<Pose>& A, const std::vector<Pose>& B, const std::vector<Matrix6>& adB, const Pose& X,
+                     const Pose& F, const std::vector<Matrix6>& W2, Matrix12& N, Vector12& g) {
+  N.setZero();
+  g.setZero();
+  const Pose Finv = F.inverse();
+  for (std::size_t i = 0; i < A.size(); ++i) {
+    const Vector6 r = chainResidual(Finv, A[i], X, B[i]);
+    const Matrix6& Jx = adB[i];  // unweighted; weights via W2
+    const Matrix6 JtW = Jx.transpose() * W2[i];
+    N.topLeftCorner<6, 6>().noalias() += JtW * Jx;
+    N.topRightCorner<6, 6>() -= JtW;
+    N.bottomRightCorner<6, 6>() += W2[i];
+    g.head<6>().noalias() += JtW * r;
+    g.tail<6>().noalias() -= W2[i] * r;
+  }
+  N.bottomLeftCorner<6, 6>() = N.topRightCorner<6, 6>().transpose();
+}
+
+std::vector<Matrix6> adjointsOfInverses(const std::vector<Pose>& B) {
+  std::vector<Matrix6> adB(B.size());
+  for (std::size_t i = 0; i < B.size(); ++i) adB[i] = adjoint(B[i].inverse());
+  return adB;
+}
+
+/// The uncertainty of (X, F) at the solution: the inverse of the information matrix with the
+/// residuals' inverse covariances W2, mapped to the reported axes; warnings name the directions of
+/// X the data barely determine. `x_name` / `parent` name X and its parent frame in the messages.
+HandEyeUncertainty uncertaintyOf(const std::vector<Pose>& A, const std::vector<Pose>& B, const Pose& X, const Pose& F,
+                                 const std::vector<Matrix6>& W2, const std::string& x_name, const std::string& parent) {
+  Matrix12 N;
+  Vector12 g;
+  normalEquations(A, B, adjointsOfInverses(B), X, F, W2, N, g);
+  HandEyeUncertainty u;
+  const Eigen::SelfAdjointEigenSolver<Matrix12> eig(N);
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues().minCoeff() > 0.0)) {
+    throw DegenerateError("hand-eye: the information matrix of the refined solution is singular: " + x_name + " is not determined");
+  }
+  u.covariance = eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  // Translations into the parent frames: t = t_0 + R v.
+  Matrix12 T = Matrix12::Identity();
+  T.block<3, 3>(0, 0) = X.rotation();
+  T.block<3, 3>(6, 6) = F.rotation();
+  const Matrix12 C = T * u.covariance * T.transpose();
+  const Vector12 sigma = C.diagonal().cwiseSqrt();
+  u.X_translation_mm = sigma.segment<3>(0) * 1e3;
+  u.X_rotation_deg = sigma.segment<3>(3) * kDegPerRad;
+  u.F_translation_mm = sigma.segment<3>(6) * 1e3;
+  u.F_rotation_deg = sigma.segment<3>(9) * kDegPerRad;
+  u.correlation_XF = C.block<6, 6>(0, 6).cwiseQuotient(sigma.head<6>() * sigma.tail<6>().transpose());
+  const auto check = [&](const Eigen::Matrix3d& block, double unit, const char* what, const char* unit_name, const std::string& axes) {
+    // what: "translation along" or "rotation about"
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> e(block);
+    const double worst = std::sqrt(std::max(e.eigenvalues()[2], 0.0)), best = std::sqrt(std::max(e.eigenvalues()[0], 0.0));
+    if (!(worst > 5.0 * best)) return;
+    Eigen::Vector3d d = e.eigenvectors().col(2);
+    if (d.cwiseAbs().maxCoeff() == -d.minCoeff()) d = -d;
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << x_name << " " << what << " (" << d.x() << ", " << d.y() << ", " << d.z() << ") of " << axes
+        << " is barely determined: 1 sigma " << worst * unit << " " << unit_name << ", against " << best * unit
+        << " in the best direction. The motions rotate mostly about that axis; add views rotating about axes across it";
+    u.warnings.push_back(msg.str());
+  };
+  check(C.block<3, 3>(0, 0), 1e3, "translation along", "mm", parent);
+  check(C.block<3, 3>(3, 3), kDegPerRad, "rotation about", "deg", "its own frame");
+  return u;
+}
+
 int refineChain(const std::vector<Pose>& A, const std::vector<Pose>& B, Pose& X, Pose& F,
                 const std::vector<Matrix6>& W2, int max_iterations) {
-  std::vector<Eigen::Matrix<double, 6, 6>> adB(B.size());
-  for (std::size_t i = 0; i < B.size(); ++i) adB[i] = adjoint(B[i].inverse());
+  const std::vector<Matrix6> adB = adjointsOfInverses(B);
   const auto cost = [&](const Pose& x, const Pose& f) {
     const Pose fi = f.inverse();
     double c = 0;
@@ -287,21 +360,10 @@ int refineChain(const std::vector<Pose>& A, const std::vector<Pose>& B, Pose& X,
   double c = cost(X, F);
   int it = 0;
   for (; it < max_iterations; ++it) {
-    Eigen::Matrix<double, 12, 12> N = Eigen::Matrix<double, 12, 12>::Zero();
-    Eigen::Matrix<double, 12, 1> g = Eigen::Matrix<double, 12, 1>::Zero();
-    const Pose Finv = F.inverse();
-    for (std::size_t i = 0; i < A.size(); ++i) {
-      const Vector6 r = chainResidual(Finv, A[i], X, B[i]);
-      const Eigen::Matrix<double, 6, 6>& Jx = adB[i];  // unweighted; weights via W2
-      const Matrix6 JtW = Jx.transpose() * W2[i];
-      N.topLeftCorner<6, 6>().noalias() += JtW * Jx;
-      N.topRightCorner<6, 6>() -= JtW;
-      N.bottomRightCorner<6, 6>() += W2[i];
-      g.head<6>().noalias() += JtW * r;
-      g.tail<6>().noalias() -= W2[i] * r;
-    }
-    N.bottomLeftCorner<6, 6>() = N.topRightCorner<6, 6>().transpose();
-    const Eigen::Matrix<double, 12, 1> dx = N.ldlt().solve(-g);
+    Matrix12 N;
+    Vector12 g;
+    normalEquations(A, B, adB, X, F, W2, N, g);
+    const Vector12 dx = N.ldlt().solve(-g);
     if (!dx.allFinite()) throw DegenerateError("hand-eye refinement: singular normal equations");
     const Pose X_new = retract(X, dx.head<6>()), F_new = retract(F, dx.tail<6>());
     const double c_new = cost(X_new, F_new);
@@ -507,6 +569,11 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
       out.rotation_noise_rad = std::sqrt(s_r);
       out.translation_noise_m = std::sqrt(s_t);
       out.hand_rotation_noise_rad = std::sqrt(s_h);
+      for (std::size_t i = 0; i < n_views; ++i) {  // the final levels at the final lever arms
+        W2[i] = Eigen::LDLT<Matrix6>(residualCovariance(p[i], s_t, s_r, s_h)).solve(Matrix6::Identity());
+      }
+      const bool eth = setup == HandEyeSetup::EyeToHand;
+      out.uncertainty = uncertaintyOf(A, B, out.X, out.F, W2, eth ? "rMc" : "eMc", eth ? "{R}" : "{E}");
     }
   }
   computeVispResidual(rMe, cMo, setup, out.X, out);

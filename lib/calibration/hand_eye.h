@@ -9,6 +9,8 @@
 #pragma once
 
 #include <string>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "geometry/pose.h"
@@ -69,6 +71,22 @@ struct Spread {
 };
 Spread spreadAbout(const Pose& mean, const std::vector<Pose>& poses);
 
+/// First-order 1-sigma uncertainty of a refined result, from the information matrix of the chain
+/// rMe_i X cMo_i = F at the fitted noise levels (its inverse is the estimate's covariance).
+struct HandEyeUncertainty {
+  /// Covariance of (v_X, w_X, v_F, w_F), with X <- X exp([v, w]): w is theta-u of X_true^-1 X in
+  /// X's child frame (the camera for eMc), v the translation in the same axes; F likewise.
+  Eigen::Matrix<double, 12, 12> covariance = Eigen::Matrix<double, 12, 12>::Zero();
+  /// 1 sigma per axis: rotations of theta-u(X_true^-1 X) in X's child frame, translations of X's
+  /// translation in its parent frame ({E} for eMc, {R} for rMc); F likewise (rMo: {o}, {R}).
+  Eigen::Vector3d X_rotation_deg = Eigen::Vector3d::Zero(), X_translation_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d F_rotation_deg = Eigen::Vector3d::Zero(), F_translation_mm = Eigen::Vector3d::Zero();
+  /// Correlation of X's (translation, rotation) with F's, in the axes of the sigmas above.
+  Eigen::Matrix<double, 6, 6> correlation_XF = Eigen::Matrix<double, 6, 6>::Zero();
+  /// A direction the motions barely determine (its sigma more than 5x the best-determined one), named.
+  std::vector<std::string> warnings;
+};
+
 struct HandEyeResult {
   Pose X;  ///< eMc (eye-in-hand) or rMc (eye-to-hand)
   Pose F;  ///< rMo (eye-in-hand) or eMo (eye-to-hand)
@@ -84,6 +102,9 @@ struct HandEyeResult {
   int iterations = 0;                  ///< refinement iterations (0 for the linear methods)
   double rotation_noise_rad = 0.0, translation_noise_m = 0.0;  ///< used by the refinement (0: rotation-first, no levels)
   double hand_rotation_noise_rad = 0.0;                          ///< ... (lever-armed part)
+  /// The refined method with noise levels (estimated or given); none for the linear methods and
+  /// for rotation-first, whose weights are not noise levels.
+  std::optional<HandEyeUncertainty> uncertainty;
 };
 
 /// Throws asv::InputError for no views, mismatched counts or non-finite poses, and

@@ -24,11 +24,12 @@ nlohmann::json handEye(const HandEyeResult& r, HandEyeSetup setup, HandEyeMethod
     const int index = i < v.indices.size() ? v.indices[i] : static_cast<int>(i);
     views.push_back({{"index", index}, {"rotation_deg", r.per_view[i].rotation_deg}, {"translation_mm", r.per_view[i].translation_mm}});
   }
+  nlohmann::json out;
   std::vector<int> indices = v.indices;
   if (indices.empty()) {
     for (std::size_t i = 0; i < r.per_view.size(); ++i) indices.push_back(static_cast<int>(i));
   }
-  return {{eth ? "rMc" : "eMc", pose(r.X)},
+  out = {{eth ? "rMc" : "eMc", pose(r.X)},
           {eth ? "eMo" : "rMo", pose(r.F)},
           {"method", toString(method)},
           {"residual", {{"rotation_deg", r.residual_rotation_deg}, {"translation_mm", r.residual_translation_mm}}},
@@ -42,6 +43,21 @@ nlohmann::json handEye(const HandEyeResult& r, HandEyeSetup setup, HandEyeMethod
                      {"hand_rotation_deg", r.hand_rotation_noise_rad * kDegPerRad}}},
           {"indices", indices},
           {"skipped_indices", {{"no_camera_pose", v.no_camera_pose}, {"no_robot_pose", v.no_robot_pose}}}};
+  if (r.uncertainty) {
+    const HandEyeUncertainty& u = *r.uncertainty;
+    const auto vec = [](const Eigen::Vector3d& x) { return std::vector<double>{x.x(), x.y(), x.z()}; };
+    nlohmann::json correlation = nlohmann::json::array();
+    for (int i = 0; i < 6; ++i) {
+      std::vector<double> row(6);
+      for (int j = 0; j < 6; ++j) row[static_cast<std::size_t>(j)] = u.correlation_XF(i, j);
+      correlation.push_back(row);
+    }
+    out["uncertainty"] = {{eth ? "rMc" : "eMc", {{"rotation_deg", vec(u.X_rotation_deg)}, {"translation_mm", vec(u.X_translation_mm)}}},
+                          {eth ? "eMo" : "rMo", {{"rotation_deg", vec(u.F_rotation_deg)}, {"translation_mm", vec(u.F_translation_mm)}}},
+                          {"correlation", correlation},
+                          {"warnings", u.warnings}};
+  }
+  return out;
 }
 
 nlohmann::json methodRun(const MethodRun& r, HandEyeSetup setup) {

@@ -30,6 +30,7 @@ class HandEyeResult:
     pairs_rejected: int
     noise: dict[str, float]
     per_view: dict[str, Array]
+    uncertainty: Optional[dict[str, Any]]
     def to_dict(self) -> dict[str, Any]: """The object `asv handeye --json` prints."""
 
 def hand_eye(rMe: Array, cMo: Array, method: str = "refined", eye_to_hand: bool = False, noise_model: str = "auto",

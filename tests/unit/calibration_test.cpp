@@ -236,6 +236,90 @@ TEST(HandEye, EstimatedNoiseLevelsRecoverTheGeneratingOnes) {
   }
 }
 
+TEST(HandEye, UncertaintyCoversTheTrueError) {
+  // The reported 1-sigma of eMc and rMo against the true error over seeded synthetic sets with
+  // known noise (0.2 deg / 0.5 mm on every rMe and cMo): per axis, |error| <= 1 sigma about 68% of
+  // the time and <= 2 sigma about 95%.
+  for (int views : {5, 10, 20, 50}) {
+    int in1 = 0, in2 = 0, total = 0;
+    for (int seed = 0; seed < 60; ++seed) {
+      SyntheticHandEyeOptions o = defaultSyntheticOptions();
+      o.views = views;
+      o.rotation_noise_deg = 0.2;
+      o.translation_noise_mm = 0.5;
+      o.seed = 5000 + static_cast<std::uint64_t>(seed);
+      const SyntheticHandEye d = makeSyntheticHandEye(o);
+      const HandEyeResult r = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand);
+      ASSERT_TRUE(r.uncertainty.has_value());
+      const HandEyeUncertainty& u = *r.uncertainty;
+      // Errors in the axes the sigmas are given in: theta-u of X_true^-1 X, translation in the parent frame.
+      const Eigen::Vector3d eX_rot = (d.eMc.q.conjugate() * r.X.q).toRotationVector() * 180 / M_PI;
+      const Eigen::Vector3d eX_t = (r.X.t - d.eMc.t) * 1e3;
+      const Eigen::Vector3d eF_rot = (d.rMo.q.conjugate() * r.F.q).toRotationVector() * 180 / M_PI;
+      const Eigen::Vector3d eF_t = (r.F.t - d.rMo.t) * 1e3;
+      for (const auto& [e, sigma] : {std::pair{eX_rot, u.X_rotation_deg}, std::pair{eX_t, u.X_translation_mm},
+                                     std::pair{eF_rot, u.F_rotation_deg}, std::pair{eF_t, u.F_translation_mm}}) {
+        for (int k = 0; k < 3; ++k) {
+          ASSERT_GT(sigma[k], 0.0);
+          in1 += std::abs(e[k]) <= sigma[k];
+          in2 += std::abs(e[k]) <= 2 * sigma[k];
+          ++total;
+        }
+      }
+    }
+    const double c1 = double(in1) / total, c2 = double(in2) / total;
+    std::cout << "views " << views << ": inside 1 sigma " << 100 * c1 << "%, inside 2 sigma " << 100 * c2 << "% of " << total << "\n";
+    EXPECT_GT(c1, 0.55) << views << " views";
+    EXPECT_LT(c1, 0.80) << views << " views";
+    EXPECT_GT(c2, 0.85) << views << " views";
+    EXPECT_LT(c2, 0.99) << views << " views";
+  }
+}
+
+TEST(HandEye, UncertaintyNamesADirectionTheMotionsBarelyExcite) {
+  // Every motion rotates mostly about the camera's z axis (at most 2 deg about anything else):
+  // eMc's translation along that axis is barely determined, and the result says so.
+  const Pose eMc = syntheticEMc(5.0), rMo(Quaternion(), Eigen::Vector3d(0.6, 0.1, -0.2));
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Pose> rMe, cMo;
+  for (int i = 0; i < 12; ++i) {
+    const Quaternion spin = Quaternion::fromRotationVector(Eigen::Vector3d(0.035 * u(rng), 0.035 * u(rng), 1.2 * u(rng)));
+    const Pose oMc(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI) * spin, Eigen::Vector3d(0.02 * u(rng), 0.02 * u(rng), 0.5));
+    const Pose c = oMc.inverse();
+    const Pose e = rMo * oMc * eMc.inverse();
+    const auto noisy = [&](const Pose& p) {
+      return Pose(p.q * Quaternion::fromRotationVector(Eigen::Vector3d(g(rng), g(rng), g(rng)) * 0.05 * M_PI / 180),
+                  p.t + Eigen::Vector3d(g(rng), g(rng), g(rng)) * 2e-4);
+    };
+    rMe.push_back(noisy(e));
+    cMo.push_back(noisy(c));
+  }
+  const HandEyeResult r = calibrateHandEye(rMe, cMo, HandEyeSetup::EyeInHand);
+  ASSERT_TRUE(r.uncertainty.has_value());
+  const HandEyeUncertainty& un = *r.uncertainty;
+  ASSERT_FALSE(un.warnings.empty());
+  EXPECT_NE(un.warnings.front().find("eMc translation"), std::string::npos) << un.warnings.front();
+  // The camera's z axis in {E}: eMc's third column.
+  const Eigen::Vector3d z_e = eMc.rotation().col(2);
+  std::cout << un.warnings.front() << "\n";
+  const Eigen::Vector3d s = un.X_translation_mm;
+  EXPECT_GT(std::abs(z_e.dot(s.normalized())), 0.9) << s.transpose();
+  // A well-spread set warns of nothing.
+  SyntheticHandEyeOptions o = defaultSyntheticOptions();
+  o.rotation_noise_deg = 0.2;
+  o.translation_noise_mm = 0.5;
+  const SyntheticHandEye d = makeSyntheticHandEye(o);
+  const HandEyeResult good = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand);
+  ASSERT_TRUE(good.uncertainty.has_value());
+  EXPECT_TRUE(good.uncertainty->warnings.empty()) << good.uncertainty->warnings.front();
+  // No noise levels, no uncertainty: the linear methods and rotation-first.
+  HandEyeOptions robust;
+  robust.method = HandEyeMethod::Robust;
+  EXPECT_FALSE(calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, robust).uncertainty.has_value());
+}
+
 TEST(HandEye, DegenerateMotionsAreExplained) {
   SyntheticHandEyeOptions o = defaultSyntheticOptions();
   const SyntheticHandEye d = makeSyntheticHandEye(o);
