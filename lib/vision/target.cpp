@@ -8,25 +8,37 @@
 #include "io/yaml_fields.h"
 
 namespace asv {
+namespace {
+/// The whole of `v` as a number; false for anything else (trailing text, out of range).
+bool wholeNumber(const std::string& v, double& x) {
+  std::size_t used = 0;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used == v.size();
+}
+}  // namespace
 
 TargetSpec parseTargetSpec(const std::string& text) {
   std::smatch m;
   TargetSpec s;
+  const auto count = [&](const std::string& v) {
+    if (v.size() > 4) throw InputError("target '" + text + "': " + v + " rows or columns, expected at most 9999");
+    return std::stoi(v);
+  };
   const auto size = [&](const std::string& v, const std::string& what) {
     double x = 0;
-    try {
-      x = std::stod(v);
-    } catch (const std::exception&) {
-      throw InputError("target '" + text + "': " + what + " '" + v + "' is not a number (metres)");
-    }
+    if (!wholeNumber(v, x)) throw InputError("target '" + text + "': " + what + " '" + v + "' is not a number (metres)");
     if (!(x > 0) || !std::isfinite(x)) throw InputError("target '" + text + "': " + what + " must be > 0 (metres)");
     if (x > 2.0) throw InputError("target '" + text + "': " + what + " " + v + " m looks like millimetres; give metres");
     return x;
   };
   if (std::regex_match(text, m, std::regex("chessboard:([0-9]+)x([0-9]+):([^:]+)"))) {
     s.kind = TargetSpec::Kind::Chessboard;
-    s.cols = std::stoi(m[1].str());
-    s.rows = std::stoi(m[2].str());
+    s.cols = count(m[1].str());
+    s.rows = count(m[2].str());
     if (s.cols < 2 || s.rows < 2) throw InputError("target '" + text + "': a chessboard needs at least 2x2 inner corners");
     s.square_m = size(m[3].str(), "square size");
     return s;
@@ -41,12 +53,10 @@ TargetSpec parseTargetSpec(const std::string& text) {
   if (std::regex_match(text, m, std::regex("aprilgrid:([0-9]+)x([0-9]+):([^:]+):([^:]+)"))) {
     s.kind = TargetSpec::Kind::AprilGrid;
     s.family = "36h11";
-    s.cols = std::stoi(m[1].str());
-    s.rows = std::stoi(m[2].str());
+    s.cols = count(m[1].str());
+    s.rows = count(m[2].str());
     s.tag_size_m = size(m[3].str(), "tag size");
-    try {
-      s.tag_spacing = std::stod(m[4].str());
-    } catch (const std::exception&) {
+    if (!wholeNumber(m[4].str(), s.tag_spacing)) {
       throw InputError("target '" + text + "': spacing '" + m[4].str() + "' is not a number (a fraction of the tag size)");
     }
   } else if (std::regex_match(text, m, std::regex("aprilgrid:(.+\\.ya?ml)"))) {

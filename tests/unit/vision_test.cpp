@@ -200,6 +200,11 @@ TEST(AprilGrid, SpecsFromTextAndKalibrYaml) {
   EXPECT_THROW(parseTargetSpec("aprilgrid:" + file), InputError);
   EXPECT_THROW(parseTargetSpec("aprilgrid:6x6:40:0.3"), InputError);     // millimetres
   EXPECT_THROW(parseTargetSpec("aprilgrid:6x6:0.04:0.05"), InputError);  // tags touching
+  // Trailing text and out-of-range counts are refused, not cut off or thrown as std::out_of_range.
+  for (const char* bad : {"aprilgrid:6x6:0.04:0.3garbage", "aprilgrid:6x6:0.04garbage:0.3", "apriltag:36h11:0.048mm",
+                          "chessboard:9x6:0.0236 m", "chessboard:99999999999x6:0.02", "aprilgrid:6x123456789012:0.04:0.3"}) {
+    EXPECT_THROW(parseTargetSpec(bad), InputError) << bad;
+  }
   EXPECT_THROW(TagRenderer(parseTargetSpec("aprilgrid:2x2:0.04:0.30001")), InputError);  // not drawable exactly
 }
 
