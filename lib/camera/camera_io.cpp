@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "camera/camera_io.h"
 
+#include <cmath>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -19,13 +20,33 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 VispCamera readVispCameraXml(const std::string& file, const std::string& requested_name) {
   std::ifstream in(file);
   if (!in) throw InputError(file + ": cannot open camera file (missing or unreadable)");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string content = text.str();
+  // ViSP's parser reads numbers as atof does: "abc" is 0, "321.4xyz" is 321.4, "inf" and "nan"
+  // pass. Every numeric element must be one finite number (image sizes: a whole number of pixels).
+  static const std::regex numeric("<(px|py|u0|v0|kud|kdu|image_width|image_height)>([^<]*)</\\1>");
+  for (auto it = std::sregex_iterator(content.begin(), content.end(), numeric); it != std::sregex_iterator(); ++it) {
+    const std::string tag = (*it)[1].str(), raw = (*it)[2].str();
+    const std::size_t b = raw.find_first_not_of(" \t\r\n"), e = raw.find_last_not_of(" \t\r\n");
+    const std::string v = b == std::string::npos ? "" : raw.substr(b, e - b + 1);
+    std::size_t used = 0;
+    double x = NAN;
+    try {
+      x = std::stod(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    const bool size = tag == "image_width" || tag == "image_height";
+    if (used == 0 || used != v.size() || !std::isfinite(x) || (size && (x < 0 || x > 1e6 || x != std::floor(x)))) {
+      throw InputError(file + ": <" + tag + ">" + v + "</" + tag + ">: expected " +
+                       (size ? "a whole number of pixels (0 .. 1000000)" : "a finite number"));
+    }
+  }
   // ViSP 3.5's parser finds nothing when given an empty name: take the first <name> ourselves.
   std::string camera_name = requested_name;
   if (camera_name.empty()) {
-    std::stringstream text;
-    text << in.rdbuf();
     std::smatch m;
-    const std::string content = text.str();
     if (!std::regex_search(content, m, std::regex("<camera>[\\s\\S]*?<name>\\s*([^<]*?)\\s*</name>"))) {
       throw InputError(file + ": no <camera> with a <name> found (not a ViSP camera XML?)");
     }

@@ -126,6 +126,26 @@ TEST(CameraIo, VispXmlRoundTripAndRealDataset) {
   EXPECT_NEAR(real.parameters.get_kud(), 0.05663697965, 1e-11);
   EXPECT_NEAR(real.parameters.get_kdu(), -0.05584121348, 1e-11);
   EXPECT_EQ(real.height, 480u);
+  // Numbers ViSP's parser would read as atof does (0, a prefix, inf, nan) are refused, named.
+  std::ifstream original(test::datasetPath("visp-3.7-franka-eye-to-hand/franka_camera_visp.xml"));
+  const std::string text((std::istreambuf_iterator<char>(original)), std::istreambuf_iterator<char>());
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{{"<u0>321.3921431</u0>", "<u0>abc</u0>"},
+                                                                                {"<u0>321.3921431</u0>", "<u0>321.39xyz</u0>"},
+                                                                                {"<px>601.0670294</px>", "<px>inf</px>"},
+                                                                                {"<kdu>-0.05584121348</kdu>", "<kdu>.nan</kdu>"},
+                                                                                {"<image_width>640</image_width>", "<image_width>0x7fffffffffffffff</image_width>"}}) {
+    std::string bad = text;
+    ASSERT_NE(bad.find(from), std::string::npos) << from;
+    bad.replace(bad.find(from), from.size(), to);
+    const std::string file = tempPath("asv_camera_bad.xml");
+    std::ofstream(file) << bad;
+    try {
+      readVispCameraXml(file);
+      ADD_FAILURE() << "accepted " << to;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(to), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(CameraIo, YamlRoundTripAndErrors) {
