@@ -15,6 +15,25 @@ namespace {
 bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
+
+/// Throws asv::InputError naming `file` and the element unless `raw` is one finite number (a whole
+/// number of pixels for the image sizes).
+void checkXmlNumber(const std::string& file, const std::string& tag, const std::string& raw) {
+  const std::size_t b = raw.find_first_not_of(" \t\r\n"), e = raw.find_last_not_of(" \t\r\n");
+  const std::string v = b == std::string::npos ? "" : raw.substr(b, e - b + 1);
+  std::size_t used = 0;
+  double x = NAN;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  const bool size = tag == "image_width" || tag == "image_height";
+  if (used == 0 || used != v.size() || !std::isfinite(x) || (size && (x < 0 || x > 1e6 || x != std::floor(x)))) {
+    throw InputError(file + ": <" + tag + ">" + v + "</" + tag + ">: expected " +
+                     (size ? "a whole number of pixels (0 .. 1000000)" : "a finite number"));
+  }
+}
 }  // namespace
 
 VispCamera readVispCameraXml(const std::string& file, const std::string& requested_name) {
@@ -27,21 +46,7 @@ VispCamera readVispCameraXml(const std::string& file, const std::string& request
   // pass. Every numeric element must be one finite number (image sizes: a whole number of pixels).
   static const std::regex numeric("<(px|py|u0|v0|kud|kdu|image_width|image_height)>([^<]*)</\\1>");
   for (auto it = std::sregex_iterator(content.begin(), content.end(), numeric); it != std::sregex_iterator(); ++it) {
-    const std::string tag = (*it)[1].str(), raw = (*it)[2].str();
-    const std::size_t b = raw.find_first_not_of(" \t\r\n"), e = raw.find_last_not_of(" \t\r\n");
-    const std::string v = b == std::string::npos ? "" : raw.substr(b, e - b + 1);
-    std::size_t used = 0;
-    double x = NAN;
-    try {
-      x = std::stod(v, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    const bool size = tag == "image_width" || tag == "image_height";
-    if (used == 0 || used != v.size() || !std::isfinite(x) || (size && (x < 0 || x > 1e6 || x != std::floor(x)))) {
-      throw InputError(file + ": <" + tag + ">" + v + "</" + tag + ">: expected " +
-                       (size ? "a whole number of pixels (0 .. 1000000)" : "a finite number"));
-    }
+    checkXmlNumber(file, (*it)[1].str(), (*it)[2].str());
   }
   // ViSP 3.5's parser finds nothing when given an empty name: take the first <name> ourselves.
   std::string camera_name = requested_name;

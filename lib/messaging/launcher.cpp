@@ -22,6 +22,7 @@ ProcessGroup::~ProcessGroup() { terminate(); }
 void ProcessGroup::spawn(const std::string& name, const std::vector<std::string>& args) {
   std::vector<std::string> copy = args;
   std::vector<char*> argv;
+  argv.reserve(copy.size() + 1);
   for (std::string& a : copy) argv.push_back(a.data());
   argv.push_back(nullptr);
   const pid_t pid = fork();

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "geometry/error.h"
 #include "numerics/statistics.h"
@@ -56,7 +57,7 @@ Study runStudy(const ReferenceSetup& setup, const StudyOptions& o) {
   std::vector<double> deltas;
   for (int i = -50; i <= 50; ++i) deltas.push_back(0.02 * i);
   st.point = pointStudy(setup, deltas);
-  double a_min = INFINITY, a_max = -INFINITY;
+  double a_min = std::numeric_limits<double>::infinity(), a_max = -std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < st.point.samples.size(); ++k) {
     a_min = std::min(a_min, st.point.samples[k].a);
     a_max = std::max(a_max, st.point.samples[k].a);
