@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <visp3/core/vpXmlParserCamera.h>
 
@@ -14,6 +13,10 @@ namespace asv {
 namespace {
 bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+[[noreturn]] void unclosed(const std::string& file, const std::string& tag) {
+  throw InputError(file + ": <" + tag + "> is not closed by </" + tag + ">");
 }
 
 /// Throws asv::InputError naming `file` and the element unless `raw` is one finite number (a whole
@@ -44,18 +47,29 @@ VispCamera readVispCameraXml(const std::string& file, const std::string& request
   const std::string content = text.str();
   // ViSP's parser reads numbers as atof does: "abc" is 0, "321.4xyz" is 321.4, "inf" and "nan"
   // pass. Every numeric element must be one finite number (image sizes: a whole number of pixels).
-  static const std::regex numeric("<(px|py|u0|v0|kud|kdu|image_width|image_height)>([^<]*)</\\1>");
-  for (auto it = std::sregex_iterator(content.begin(), content.end(), numeric); it != std::sregex_iterator(); ++it) {
-    checkXmlNumber(file, (*it)[1].str(), (*it)[2].str());
+  // (Plain searches, not std::regex: libstdc++'s regex recurses per character and overflows the
+  // stack on a long element.)
+  for (const std::string tag : {"px", "py", "u0", "v0", "kud", "kdu", "image_width", "image_height"}) {
+    const std::string open = "<" + tag + ">", close = "</" + tag + ">";
+    for (std::size_t at = content.find(open); at != std::string::npos; at = content.find(open, at + 1)) {
+      const std::size_t begin = at + open.size(), end = content.find('<', begin);
+      if (end == std::string::npos || content.compare(end, close.size(), close) != 0) {
+        unclosed(file, tag);
+      }
+      checkXmlNumber(file, tag, content.substr(begin, end - begin));
+    }
   }
   // ViSP 3.5's parser finds nothing when given an empty name: take the first <name> ourselves.
   std::string camera_name = requested_name;
   if (camera_name.empty()) {
-    std::smatch m;
-    if (!std::regex_search(content, m, std::regex("<camera>[\\s\\S]*?<name>\\s*([^<]*?)\\s*</name>"))) {
-      throw InputError(file + ": no <camera> with a <name> found (not a ViSP camera XML?)");
-    }
-    camera_name = m[1].str();
+    const std::size_t camera = content.find("<camera>");
+    const std::size_t name = camera == std::string::npos ? camera : content.find("<name>", camera);
+    const std::size_t name_end = name == std::string::npos ? name : content.find("</name>", name);
+    if (name_end == std::string::npos) throw InputError(file + ": no <camera> with a <name> found (not a ViSP camera XML?)");
+    const std::string raw = content.substr(name + 6, name_end - name - 6);
+    const std::size_t b = raw.find_first_not_of(" \t\r\n"), e = raw.find_last_not_of(" \t\r\n");
+    camera_name = b == std::string::npos ? "" : raw.substr(b, e - b + 1);
+    if (camera_name.find('<') != std::string::npos) throw InputError(file + ": the camera's <name> is not closed");
   }
   VispCamera out;
   for (const auto model : {vpCameraParameters::perspectiveProjWithDistortion, vpCameraParameters::perspectiveProjWithoutDistortion}) {
