@@ -22,6 +22,8 @@ bool wholeNumber(const std::string& v, double& x) {
 }  // namespace
 
 TargetSpec parseTargetSpec(const std::string& text) {
+  // libstdc++'s std::regex recurses per character: a long text would overflow the stack.
+  if (text.size() > 4096) throw InputError("target spec of " + std::to_string(text.size()) + " characters: expected at most 4096");
   std::smatch m;
   TargetSpec s;
   const auto count = [&](const std::string& v) {
