@@ -12,3 +12,9 @@ target_compile_definitions(asv_bench_handeye PRIVATE ASV_DATASETS_DIR="${ASV_DAT
 add_executable(asv_bench_vision vision_bench.cpp)
 set_target_properties(asv_bench_vision PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(asv_bench_vision PRIVATE asv asv_warnings)
+target_compile_definitions(asv_bench_vision PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The C++ reference of bench/python_bench.py (the Python module's reconstruct against the batch).
+add_executable(asv_bench_batch batch_timing.cpp)
+set_target_properties(asv_bench_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(asv_bench_batch PRIVATE asv asv_warnings)

@@ -3,16 +3,21 @@
 // vpHandEyeCalibration and OpenCV's calibrateHandEye / calibrateRobotWorldHandEye.
 //  1. accuracy: median eMc error over T trials per cell of views x noise x hand-eye rotation;
 //  2. the Panda recording: ViSP's rMo residual for every method;
-//  3. speed at N = 20: median time per solve, as ratios to OpenCV TSAI and ViSP.
+//  3. speed at N = 20: median time per solve, as ratios to OpenCV TSAI and ViSP, on one thread
+//     (OpenCV, OpenMP, Eigen and OpenBLAS set to one thread first; the setting is printed).
+// The peers: ViSP's calibrate and OpenCV's seven (five calibrateHandEye methods, two
+// calibrateRobotWorldHandEye): eight (lib/calibration/peers.h), the bench prints the count.
 // Every cell also runs "asv refined" given the true noise levels ("ideal weights"): the maximum-
 // likelihood estimate of the generating model, the accuracy no estimator beats systematically,
 // and with T > 20 the trials are split into blocks of 20 to count how often each would meet the
 // "at or below the best peer in every cell" goal at 20 trials.
-// Usage: asv_bench_handeye [--trials T] [--markdown FILE] [--csv FILE]
+// Usage: asv_bench_handeye [--trials T] [--markdown FILE] [--csv FILE] [--no-mallopt]
 //   --csv: one row per cell and method (median errors), the data of bench/run.sh's plot
+//   --no-mallopt: glibc's default allocator settings instead of the asv executable's
 #include <malloc.h>
 
 #include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -21,7 +26,10 @@
 
 #include "calibration/compare.h"
 #include "calibration/dataset_io.h"
+#include "calibration/peers.h"
 #include "calibration/synthetic.h"
+#include "geometry/units.h"
+#include "one_thread.h"
 
 using namespace asv;
 
@@ -53,22 +61,32 @@ bool atOrBelowBestPeer(const Cell& c, const std::string& method, std::size_t beg
 }  // namespace
 
 int main(int argc, char** argv) {
-  // The asv executable's allocator settings (app/main.cpp): without them glibc returns and re-faults
-  // the peers' large buffers on every solve, and their times depend on what ran before.
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  const auto start = std::chrono::steady_clock::now();
+  const std::string threads = bench::useOneThread();
   int trials = 20;
+  bool use_mallopt = true;
   std::string markdown, csv_file;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--trials" && i + 1 < argc) trials = std::max(1, std::atoi(argv[++i]));
     else if (a == "--markdown" && i + 1 < argc) markdown = argv[++i];
     else if (a == "--csv" && i + 1 < argc) csv_file = argv[++i];
+    else if (a == "--no-mallopt") use_mallopt = false;
     else {
-      std::cerr << "usage: asv_bench_handeye [--trials T] [--markdown FILE] [--csv FILE]\n";
+      std::cerr << "usage: asv_bench_handeye [--trials T] [--markdown FILE] [--csv FILE] [--no-mallopt]\n";
       return a == "--help" ? 0 : 2;
     }
   }
+  if (use_mallopt) {
+    // The asv executable's allocator settings (app/main.cpp): without them glibc returns and re-faults
+    // the peers' large buffers on every solve, and their times depend on what ran before.
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  }
+  std::cerr << "asv_bench_handeye: " << threads << "\n";
+  const std::size_t n_peers = peers::allPeers().size();
+  const auto n_opencv = std::count_if(peers::allPeers().begin(), peers::allPeers().end(),
+                                      [](peers::Peer p) { return std::string(peers::toString(p)).rfind("OpenCV", 0) == 0; });
   std::ostringstream md;
   md << std::fixed;
   md << "### Accuracy (median eMc error over " << trials
@@ -79,6 +97,8 @@ int main(int argc, char** argv) {
   std::ostringstream csv;
   csv << "emc_rotation_deg,views,noise_deg,noise_mm,method,median_rotation_deg,median_translation_mm\n";
   int cells = 0, wins = 0, ideal_wins = 0;
+  // The ideal weights' margin below the best peer's median, 1 - ideal / best peer, per cell.
+  double margin_r_min = INFINITY, margin_r_max = -INFINITY, margin_t_min = INFINITY, margin_t_max = -INFINITY;
   std::vector<Cell> all_cells;
   for (double angle : {5.0, 170.0, 180.0}) {
     for (int n : {5, 10, 20, 50}) {
@@ -102,7 +122,7 @@ int main(int argc, char** argv) {
           ideal.rotation_noise_rad = ideal.hand_rotation_noise_rad = noise.first * M_PI / 180.0;
           ideal.translation_noise_m = std::sqrt(2.0) * noise.second * 1e-3;
           const HandEyeResult r = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, ideal);
-          er[kIdeal].push_back(angularDistance(r.X.q, d.eMc.q) * 180.0 / M_PI);
+          er[kIdeal].push_back(angularDistance(r.X.q, d.eMc.q) * kDegPerRad);
           et[kIdeal].push_back((r.X.t - d.eMc.t).norm() * 1e3);
         }
         for (const auto& [name, v] : er) {
@@ -117,6 +137,10 @@ int main(int argc, char** argv) {
           if (median(et[name]) < best_t) { best_t = median(et[name]); best_t_name = name; }
         }
         const double ar = median(er["asv refined"]), at = median(et["asv refined"]);
+        margin_r_min = std::min(margin_r_min, 1.0 - median(er[kIdeal]) / best_r);
+        margin_r_max = std::max(margin_r_max, 1.0 - median(er[kIdeal]) / best_r);
+        margin_t_min = std::min(margin_t_min, 1.0 - median(et[kIdeal]) / best_t);
+        margin_t_max = std::max(margin_t_max, 1.0 - median(et[kIdeal]) / best_t);
         const bool win = atOrBelowBestPeer(cell, "asv refined", 0, static_cast<std::size_t>(trials));
         int paired_r = 0, paired_t = 0;  // same data for every method: count the trials asv wins
         for (int t = 0; t < trials && !best_r_name.empty() && !best_t_name.empty(); ++t) {
@@ -136,8 +160,12 @@ int main(int argc, char** argv) {
       }
     }
   }
-  md << "\nasv refined at or below the best peer in both rotation and translation: " << wins << " of " << cells
-     << " cells (ideal weights: " << ideal_wins << " of " << cells << ").\n\n";
+  md << "\nPeers: " << n_peers << " (" << n_peers - static_cast<std::size_t>(n_opencv) << " ViSP, " << n_opencv << " OpenCV); the best peer of a cell is the smallest of their "
+     << n_peers << " medians.\n\n"
+     << "asv refined at or below the best peer in both rotation and translation: " << wins << " of " << cells
+     << " cells (ideal weights: " << ideal_wins << " of " << cells << ").\n\n"
+     << std::setprecision(1) << "Ideal weights below the best peer (1 - ideal / best peer, over the cells): rotation " << 100 * margin_r_min
+     << "% to " << 100 * margin_r_max << "%, translation " << 100 * margin_t_min << "% to " << 100 * margin_t_max << "%.\n\n";
   constexpr int kBlock = 20;
   if (trials > kBlock && trials % kBlock == 0) {
     // The goal as stated, at 20 trials per cell, on each of trials / 20 disjoint sets of trials.
@@ -163,17 +191,34 @@ int main(int argc, char** argv) {
     const PosePairs p = readPosePairs(dir + "pose_fPe_%d.yaml", dir + "pose_cPo_%d.yaml");
     md << "### Panda recording (ViSP 3.5 tutorial data, " << p.indices.size() << " views): mean rMo residual as ViSP computes it\n\n"
        << "| method | rotation (deg) | translation (mm) |\n|---|---|---|\n";
-    for (const MethodRun& r : compareHandEye(p.rMe, p.cMo, HandEyeSetup::EyeInHand, 1)) {
+    const MethodRun* best_r = nullptr;  // the peers' smallest residuals
+    const MethodRun* best_t = nullptr;
+    const std::vector<MethodRun> panda = compareHandEye(p.rMe, p.cMo, HandEyeSetup::EyeInHand, 1);
+    for (const MethodRun& r : panda) {
       md << "| " << r.name << " | " << std::setprecision(4) << r.residual_rotation_deg << " | " << r.residual_translation_mm << " |\n";
+      if (r.name.rfind("asv", 0) == 0 || !r.ok) continue;
+      if (!best_r || r.residual_rotation_deg < best_r->residual_rotation_deg) best_r = &r;
+      if (!best_t || r.residual_translation_mm < best_t->residual_translation_mm) best_t = &r;
     }
-    for (HandEyeNoiseModel m : {HandEyeNoiseModel::Isotropic, HandEyeNoiseModel::RotationFirst}) {
+    std::ostringstream vs_best;
+    // The default (auto: maximum likelihood) is the table's "asv refined"; the other two are added.
+    for (HandEyeNoiseModel m : {HandEyeNoiseModel::Auto, HandEyeNoiseModel::Isotropic, HandEyeNoiseModel::RotationFirst}) {
       HandEyeOptions o;
       o.noise_model = m;
       const HandEyeResult r = calibrateHandEye(p.rMe, p.cMo, HandEyeSetup::EyeInHand, o);
-      md << "| asv refined, " << toString(m) << " noise model | " << std::setprecision(6) << r.residual_rotation_deg << " | "
-         << std::setprecision(4) << r.residual_translation_mm << " |\n";
+      if (m != HandEyeNoiseModel::Auto) {
+        md << "| asv refined, " << toString(m) << " noise model | " << std::setprecision(6) << r.residual_rotation_deg << " | "
+           << std::setprecision(4) << r.residual_translation_mm << " |\n";
+      }
+      if (best_r && best_t) {
+        vs_best << "asv refined, " << toString(m) << " noise model, minus the best peer: rotation " << std::scientific << std::setprecision(2)
+                << r.residual_rotation_deg - best_r->residual_rotation_deg << " deg (" << best_r->name << " "
+                << std::fixed << std::setprecision(6) << best_r->residual_rotation_deg << "), translation " << std::setprecision(4)
+                << r.residual_translation_mm - best_t->residual_translation_mm << " mm (" << best_t->name << " "
+                << best_t->residual_translation_mm << ").\n\n";
+      }
     }
-    md << "\n";
+    md << "\n" << vs_best.str();
   } catch (const std::exception& e) {
     md << "Panda recording not found (" << e.what() << ")\n\n";
   }
@@ -189,12 +234,15 @@ int main(int argc, char** argv) {
     if (r.name == "OpenCV TSAI") t_tsai = r.time_us;
     if (r.name == "ViSP calibrate") t_visp = r.time_us;
   }
-  md << "### Speed at N = 20 (median of 31 solves, one thread)\n\n| method | time per solve (us) | vs OpenCV TSAI | vs ViSP |\n|---|---|---|---|\n";
+  md << "### Speed at N = 20 (median of 31 solves, one thread)\n\n"
+     << "Run with " << threads << "; allocator: " << (use_mallopt ? "the asv executable's mallopt settings" : "glibc defaults (--no-mallopt)")
+     << ".\n\n| method | time per solve (us) | vs OpenCV TSAI | vs ViSP |\n|---|---|---|---|\n";
   for (const MethodRun& r : runs) {
     md << "| " << r.name << " | " << std::setprecision(1) << r.time_us << " | " << std::setprecision(3) << r.time_us / t_tsai << " | "
        << std::setprecision(4) << r.time_us / t_visp << " |\n";
   }
-  std::cerr << "\n";
+  std::cerr << "\nasv_bench_handeye: " << std::fixed << std::setprecision(0)
+            << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s\n";
   std::cout << md.str();
   if (!markdown.empty()) std::ofstream(markdown) << md.str();
   if (!csv_file.empty()) std::ofstream(csv_file) << csv.str();

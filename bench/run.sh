@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
 # Every benchmark in one go, side by side with the references, then the plots of docs/benchmarks.md:
-#   OUT/stereo.md, OUT/handeye.md, OUT/vision.txt, OUT/lcm_latency.md and their CSV data,
-#   OUT/stereo_tail.png, OUT/handeye_accuracy.png, OUT/lcm_latency.png (gnuplot).
-# Usage: bench/run.sh [OUT_DIR] [BUILD_DIR]   (default out/bench, build). The LCM part needs root
-# (network namespace, SCHED_FIFO); without it that part is skipped and says so.
-# Environment: ASV_BENCH_TRIALS (hand-eye trials per cell, default 20), ASV_BENCH_ONLY (plots only:
-# skip the runs and plot the CSV files already in OUT_DIR).
+#   OUT/stereo.md, OUT/handeye.md, OUT/vision.txt, OUT/servo.md, OUT/lcm_latency.md, OUT/lcm_images.md
+#   and their CSV data, OUT/stereo_tail.png, OUT/handeye_accuracy.png, OUT/lcm_latency.png (gnuplot).
+# Prints how long each part took. The hand-eye and vision benches run on one thread: they set
+# OpenCV, OpenMP, Eigen (and OpenBLAS, if loaded) to one thread themselves and print the setting;
+# OMP_NUM_THREADS / OPENBLAS_NUM_THREADS = 1 are exported to them too, so the libraries start that way.
+# Usage: bench/run.sh [OUT_DIR] [BUILD_DIR]   (default out/bench, build). The servo and LCM parts need
+# the asv executable; the LCM part needs root (network namespace, SCHED_FIFO): without them those parts
+# are skipped and say so.
+# Environment: ASV_BENCH_TRIALS (hand-eye trials per cell, default 20), ASV_LCM_RUNS (LCM latency runs
+# per scheduling mode, default 1; see bench/lcm_latency.sh), ASV_BENCH_ONLY (plots only: skip the runs
+# and plot the CSV files already in OUT_DIR).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 out="${1:-$root/out/bench}"
@@ -15,22 +20,36 @@ out="$(cd "$out" && pwd)"
 trials="${ASV_BENCH_TRIALS:-20}"
 command -v gnuplot >/dev/null || { echo "bench/run.sh: gnuplot not found (scripts/install-deps.sh installs gnuplot-nox)" >&2; exit 2; }
 
+started=$SECONDS
+part() {  # NAME COMMAND...: runs it and prints how long it took
+  local name="$1" t0=$SECONDS
+  shift
+  echo "== $name" >&2
+  "$@"
+  echo "== $name: $((SECONDS - t0)) s" >&2
+}
+one_thread() { OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 "$@"; }
+
 if [ -z "${ASV_BENCH_ONLY:-}" ]; then
   for exe in asv_bench_stereo asv_bench_handeye asv_bench_vision; do
     [ -x "$build/bin/$exe" ] || { echo "bench/run.sh: $build/bin/$exe missing: build first (scripts/build.sh)" >&2; exit 2; }
   done
-  echo "== stereo" >&2
-  "$build/bin/asv_bench_stereo" --markdown "$out/stereo.md" --csv "$out/stereo_tail.csv" > /dev/null
-  echo "== hand-eye ($trials trials per cell)" >&2
-  "$build/bin/asv_bench_handeye" --trials "$trials" --markdown "$out/handeye.md" --csv "$out/handeye.csv" > /dev/null
-  echo "== vision" >&2
-  "$build/bin/asv_bench_vision" > "$out/vision.txt"
-  if [ "$(id -u)" -eq 0 ]; then
-    echo "== LCM (namespaces)" >&2
-    bash "$root/bench/lcm_latency.sh" "$build" "$out" > "$out/lcm_latency.md"
+  part stereo "$build/bin/asv_bench_stereo" --markdown "$out/stereo.md" --csv "$out/stereo_tail.csv" > /dev/null
+  part "hand-eye ($trials trials per cell)" \
+    one_thread "$build/bin/asv_bench_handeye" --trials "$trials" --markdown "$out/handeye.md" --csv "$out/handeye.csv" > /dev/null
+  part vision one_thread "$build/bin/asv_bench_vision" > "$out/vision.txt"
+  if [ -x "$build/bin/asv" ]; then
+    part servo bash "$root/bench/servo.sh" "$build" > "$out/servo.md"
+    if [ "$(id -u)" -eq 0 ]; then
+      part "LCM latency (namespaces)" bash "$root/bench/lcm_latency.sh" "$build" "$out" > "$out/lcm_latency.md"
+      part "LCM images (namespaces)" bash "$root/bench/lcm_images.sh" "$build" > "$out/lcm_images.md"
+    else
+      echo "== LCM skipped: needs root (ip netns, SCHED_FIFO)" >&2
+    fi
   else
-    echo "== LCM skipped: needs root (ip netns, SCHED_FIFO)" >&2
+    echo "== servo and LCM skipped: $build/bin/asv missing" >&2
   fi
+  echo "== all benchmarks: $((SECONDS - started)) s" >&2
 fi
 
 plot() {  # NAME GNUPLOT-BODY

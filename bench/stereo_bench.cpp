@@ -2,7 +2,12 @@
 // Batch stereo reconstruction, side by side in one process: asv's methods against
 // cv::triangulatePoints and a plain memory stream of the same bytes (4 doubles in, 3 out per
 // point). Reports throughput as ratios and the relative 3D error distribution at a given pixel
-// noise. Usage: asv_bench_stereo [--points N] [--repeat R] [--noise-px S] [--seed K] [--markdown FILE] [--csv FILE]
+// noise. Every timed method is the best of R runs (the memory stream: of R before and R after the
+// kernels); OpenCV's and the libraries' own thread pools are set to one thread (the setting is
+// printed), asv's "2 threads" rows run their own second std::thread.
+// Usage: asv_bench_stereo [--points N] [--repeat R] [--noise-px S] [--seed K] [--error-seeds LIST] [--markdown FILE] [--csv FILE]
+//   --error-seeds: comma-separated seeds (default 1,2,3,7; "" for none) on which auto's error tail is
+//     compared with cv::triangulatePoints' (errors only, nothing timed)
 //   --csv: the tail of each method's error distribution (exceedance probability, relative error),
 //   the data of bench/run.sh's plot
 #include <algorithm>
@@ -18,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "one_thread.h"
 #include "paper/reference_setup.h"
 #include "stereo/batch.h"
 
@@ -31,7 +37,7 @@ struct Data {
   std::vector<double> X, Y, Z;              // truth in C1
 };
 
-/// Points in the paper's scene volume (MATH.md §6: z_c1 ~ 0.3-0.55 m) in front of both cameras.
+/// Points in the paper's scene volume (docs/math.md §6: z_c1 ~ 0.3-0.55 m) in front of both cameras.
 Data makeData(const StereoRig& rig, std::size_t n, double noise_px, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uu(0.0, 1.0), depth(0.30, 0.55);
@@ -112,6 +118,41 @@ ErrorStats stats(const Data& d, const std::vector<double>& x, const std::vector<
   return s;
 }
 
+/// cv::triangulatePoints on undistorted pixels (OpenCV has no model of the paper's k); the best time
+/// of `repeat` runs, the points (dehomogenised) in x, y, z.
+double triangulateCv(const StereoRig& rig, const Data& noisy, std::vector<double>& x, std::vector<double>& y, std::vector<double>& z,
+                     int repeat) {
+  const std::size_t n = noisy.u1.size();
+  const auto K = [](const CameraModel& c) -> cv::Mat {
+    return cv::Mat((cv::Mat_<double>(3, 3) << c.fx(), 0, c.u0(), 0, c.fy(), c.v0(), 0, 0, 1));
+  };
+  const Eigen::Matrix3d R = rig.c2Mc1().rotation();
+  const Eigen::Vector3d t = rig.c2Mc1().t;
+  const cv::Mat Rt = cv::Mat((cv::Mat_<double>(3, 4) << R(0, 0), R(0, 1), R(0, 2), t.x(), R(1, 0), R(1, 1), R(1, 2), t.y(),
+                              R(2, 0), R(2, 1), R(2, 2), t.z()));
+  const cv::Mat P1 = K(rig.camera1()) * cv::Mat::eye(3, 4, CV_64F), P2 = K(rig.camera2()) * Rt;
+  cv::Mat x1(2, static_cast<int>(n), CV_64F), x2(2, static_cast<int>(n), CV_64F), X;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto und = [](const CameraModel& c, double u, double v) {
+      const Eigen::Vector2d m = c.undistortToNormalized({u, v});
+      return Eigen::Vector2d(c.u0() + c.fx() * m.x(), c.v0() + c.fy() * m.y());
+    };
+    const Eigen::Vector2d a = und(rig.camera1(), noisy.u1[i], noisy.v1[i]), b = und(rig.camera2(), noisy.u2[i], noisy.v2[i]);
+    const int c = static_cast<int>(i);
+    x1.at<double>(0, c) = a.x(); x1.at<double>(1, c) = a.y();
+    x2.at<double>(0, c) = b.x(); x2.at<double>(1, c) = b.y();
+  }
+  const double seconds = bestSeconds(repeat, [&] { cv::triangulatePoints(P1, P2, x1, x2, X); });
+  for (std::size_t i = 0; i < n; ++i) {
+    const int c = static_cast<int>(i);
+    const double w = X.at<double>(3, c);
+    x[i] = X.at<double>(0, c) / w;
+    y[i] = X.at<double>(1, c) / w;
+    z[i] = X.at<double>(2, c) / w;
+  }
+  return seconds;
+}
+
 std::string cpuModel() {
   std::ifstream f("/proc/cpuinfo");
   std::string line;
@@ -124,10 +165,12 @@ std::string cpuModel() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const std::string library_threads = bench::useOneThread();
   std::size_t n = 1000000;
   std::uint64_t seed = 7;
   int repeat = 5;
   double noise_px = 0.1;
+  std::vector<std::uint64_t> error_seeds{1, 2, 3, 7};
   std::string markdown, csv_file;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -144,8 +187,14 @@ int main(int argc, char** argv) {
     else if (a == "--markdown") markdown = next();
     else if (a == "--csv") csv_file = next();
     else if (a == "--seed") seed = std::stoull(next());
-    else {
-      std::cerr << "usage: asv_bench_stereo [--points N] [--repeat R] [--noise-px S] [--seed K] [--markdown FILE] [--csv FILE]\n";
+    else if (a == "--error-seeds") {
+      error_seeds.clear();
+      std::istringstream list(next());
+      for (std::string item; std::getline(list, item, ',');) {
+        if (!item.empty()) error_seeds.push_back(std::stoull(item));
+      }
+    } else {
+      std::cerr << "usage: asv_bench_stereo [--points N] [--repeat R] [--noise-px S] [--seed K] [--error-seeds LIST] [--markdown FILE] [--csv FILE]\n";
       return a == "--help" ? 0 : 2;
     }
   }
@@ -186,34 +235,9 @@ int main(int argc, char** argv) {
     }
   }
 
-  // cv::triangulatePoints on undistorted pixels (OpenCV has no model of the paper's k).
-  const auto K = [](const CameraModel& c) -> cv::Mat {
-    return cv::Mat((cv::Mat_<double>(3, 3) << c.fx(), 0, c.u0(), 0, c.fy(), c.v0(), 0, 0, 1));
-  };
-  const Eigen::Matrix3d R = rig.c2Mc1().rotation();
-  const Eigen::Vector3d t = rig.c2Mc1().t;
-  const cv::Mat Rt = cv::Mat((cv::Mat_<double>(3, 4) << R(0, 0), R(0, 1), R(0, 2), t.x(), R(1, 0), R(1, 1), R(1, 2), t.y(),
-                              R(2, 0), R(2, 1), R(2, 2), t.z()));
-  const cv::Mat P1 = K(rig.camera1()) * cv::Mat::eye(3, 4, CV_64F), P2 = K(rig.camera2()) * Rt;
-  cv::Mat x1(2, static_cast<int>(n), CV_64F), x2(2, static_cast<int>(n), CV_64F), X;
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto und = [](const CameraModel& c, double u, double v) {
-      const Eigen::Vector2d m = c.undistortToNormalized({u, v});
-      return Eigen::Vector2d(c.u0() + c.fx() * m.x(), c.v0() + c.fy() * m.y());
-    };
-    const Eigen::Vector2d a = und(rig.camera1(), noisy.u1[i], noisy.v1[i]), b = und(rig.camera2(), noisy.u2[i], noisy.v2[i]);
-    const int c = static_cast<int>(i);
-    x1.at<double>(0, c) = a.x(); x1.at<double>(1, c) = a.y();
-    x2.at<double>(0, c) = b.x(); x2.at<double>(1, c) = b.y();
-  }
-  const double t_cv = bestSeconds(std::max(1, repeat / 2), [&] { cv::triangulatePoints(P1, P2, x1, x2, X); });
-  for (std::size_t i = 0; i < n; ++i) {
-    const int c = static_cast<int>(i);
-    const double w = X.at<double>(3, c);
-    x[i] = X.at<double>(0, c) / w;
-    y[i] = X.at<double>(1, c) / w;
-    z[i] = X.at<double>(2, c) / w;
-  }
+  // cv::triangulatePoints on undistorted pixels (OpenCV has no model of the paper's k), best of
+  // `repeat` runs like every other row.
+  const double t_cv = triangulateCv(rig, noisy, x, y, z, repeat);
   rows.push_back({"cv::triangulatePoints", t_cv, stats(noisy, x, y, z), true});
   // The bound again at the end (clock ramp-up, page faults): the best of both passes.
   t_stream = std::min(t_stream, bestSeconds(repeat, stream));
@@ -237,8 +261,9 @@ int main(int argc, char** argv) {
   }
   std::ostringstream head;
   head << "Machine: " << cpuModel() << ", " << std::thread::hardware_concurrency() << " hardware threads. "
-       << n << " points in the paper's scene (MATH.md §6 rig, z_c1 0.30-0.55 m), best of " << repeat
-       << " runs, seed " << seed << "; errors at " << noise_px << " px Gaussian noise in both images, relative to |P|.\n\n";
+       << n << " points in the paper's scene (docs/math.md §6 rig, z_c1 0.30-0.55 m), every method best of " << repeat
+       << " runs (the memory stream: of " << repeat << " before and " << repeat << " after the kernels), seed " << seed << "; errors at "
+       << noise_px << " px Gaussian noise in both images, relative to |P|. Library " << library_threads << ".\n\n";
   const auto find = [&](const std::string& name) -> const Row& {
     return *std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.name == name; });
   };
@@ -261,6 +286,44 @@ int main(int argc, char** argv) {
          << (auto_row.err.max <= cv_row.err.max ? "yes" : "no") << " |\n"
          << "| eq 21 alone (paper) max rel. error | " << paper_row.err.max << " (" << std::fixed << std::setprecision(0)
          << paper_row.err.max / cv_row.err.max << "x cv's) | - |\n";
+  // Each method's error quantiles against cv::triangulatePoints', in percent (method / cv - 1).
+  checks << "\nError quantiles against cv::triangulatePoints (method / cv - 1, seed " << seed << "):\n\n"
+         << "| method | p50 | p99 | p99.99 | max |\n|---|---|---|---|---|\n" << std::fixed;
+  for (const Row& r : rows) {
+    if (!r.has_err || &r == &cv_row || r.name.find("threads") != std::string::npos) continue;
+    const auto gap = [](double a, double b) {
+      std::ostringstream g;
+      g << std::fixed << std::showpos << std::setprecision(std::fabs(a / b - 1) < 0.1 ? 3 : 0) << 100.0 * (a / b - 1) << "%";
+      return g.str();
+    };
+    checks << "| " << r.name << " | " << gap(r.err.p50, cv_row.err.p50) << " | " << gap(r.err.p99, cv_row.err.p99) << " | "
+           << gap(r.err.p9999, cv_row.err.p9999) << " | " << gap(r.err.max, cv_row.err.max) << " |\n";
+  }
+  if (!error_seeds.empty()) {
+    // auto against cv::triangulatePoints on other data sets: errors only.
+    checks << "\nauto against cv::triangulatePoints on other seeds (errors only, same scene and noise):\n\n"
+           << "| seed | auto p99.99 | cv p99.99 | auto / cv - 1 | auto max | cv max | auto / cv - 1 |\n|---|---|---|---|---|---|---|\n";
+    int p_ok = 0, max_ok = 0;
+    double largest_gap = 0;
+    for (std::uint64_t s : error_seeds) {
+      const Data d = makeData(rig, n, noise_px, s);
+      BatchOptions opt;
+      opt.stereo.method = StereoMethod::Auto;
+      reconstructBatch(rig, PixelPairsView{d.u1.data(), d.v1.data(), d.u2.data(), d.v2.data(), n}, PointsView{x.data(), y.data(), z.data()}, opt);
+      const ErrorStats a = stats(d, x, y, z);
+      triangulateCv(rig, d, x, y, z, 1);
+      const ErrorStats c = stats(d, x, y, z);
+      p_ok += a.p9999 <= c.p9999;
+      max_ok += a.max <= c.max;
+      largest_gap = std::max({largest_gap, a.p9999 / c.p9999 - 1, a.max / c.max - 1});
+      checks << "| " << s << " | " << std::scientific << std::setprecision(4) << a.p9999 << " | " << c.p9999 << " | " << std::fixed
+             << std::showpos << std::setprecision(4) << 100.0 * (a.p9999 / c.p9999 - 1) << "% | " << std::noshowpos << std::scientific
+             << std::setprecision(4) << a.max << " | " << c.max << " | " << std::fixed << std::showpos << std::setprecision(4)
+             << 100.0 * (a.max / c.max - 1) << "% |\n" << std::noshowpos;
+    }
+    checks << "\nauto at or below cv: p99.99 on " << p_ok << " of " << error_seeds.size() << " seeds, max on " << max_ok << " of "
+           << error_seeds.size() << "; auto's largest excess over cv: " << std::setprecision(3) << 100.0 * largest_gap << "%.\n";
+  }
   md << checks.str();
   std::cout << head.str() << md.str();
   if (!csv_file.empty()) {

@@ -1,41 +1,86 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// Rendering and AprilTag detection at 640x480, one core, side by side: plain vpImageSimulator
-// (asv renderer with supersample 1) against the anti-aliased render, and detection on clean and
-// noisy (sigma = 2 gray levels) frames. Median of R frames. Usage: asv_bench_vision [--frames R]
+// Rendering and AprilTag detection, one thread (OpenCV, OpenMP, Eigen set to one thread first; the
+// setting is printed):
+//  1. speed at 640x480, median of R frames: the reference vpImageSimulator and asv's direct renderer,
+//     without and with 2x2 anti-aliasing, and detection on clean and noisy (sigma = 2 gray levels)
+//     frames, with each detection's corner RMS against the true projection;
+//  2. corner accuracy: the tag rendered by each renderer (default options: 2x2 supersampled) at P
+//     seeded poses about 0.35 m away in both 1280x1024 paper cameras, detected by the project's
+//     detector (decimate 1), the detected corners against the true projections of the tag's corners:
+//     mean bias in u and v, RMS and max of the corner error; and the two renders against each other.
+// Usage: asv_bench_vision [--frames R] [--poses P]
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <iomanip>
 #include <iostream>
 #include <random>
+#include <sstream>
 #include <string>
 
+#include "one_thread.h"
+#include "paper/reference_setup.h"
 #include "vision/detector.h"
 #include "vision/renderer.h"
+#include "numerics/timing.h"
 
 using namespace asv;
 
 namespace {
+/// Median wall time of n calls f(i), in ms (lib/numerics/timing.h).
 template <typename F>
 double medianMs(int n, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < n; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f(i);
-    t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
+  return 1e3 * medianSeconds(n, std::forward<F>(f));
 }
+
+/// The detected corners against the true projections of the same corners (the detector's own
+/// correspondence, TagDetection::object): RMS of the error's length (px); NAN if not exactly one tag.
+double cornerRms(const std::vector<TagDetection>& found, const CameraModel& cam, const Pose& cMo) {
+  if (found.size() != 1) return NAN;
+  double sq = 0;
+  for (std::size_t k = 0; k < found[0].corners.size(); ++k) sq += (found[0].corners[k] - cam.project(cMo.act(found[0].object[k]))).squaredNorm();
+  return std::sqrt(sq / static_cast<double>(found[0].corners.size()));
+}
+
+/// A tag facing the camera (R_x(pi) times a tilt of up to 0.3 rad about x and y, up to 1 rad about
+/// z), up to 3 cm off the optical axis, `depth` +- 5 cm away.
+Pose randomTagPose(std::mt19937_64& rng, double depth) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Quaternion facing = Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI);
+  return {(facing * Quaternion::fromEulerXYZ({0.3 * u(rng), 0.3 * u(rng), u(rng)})).normalized(),
+          Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), depth + 0.05 * u(rng))};
+}
+
+struct CornerStats {
+  int tags = 0, detected = 0;
+  double sum_u = 0, sum_v = 0, sum_sq = 0, max = 0;
+  int corners = 0;
+  void add(const std::vector<TagDetection>& found, const CameraModel& cam, const Pose& cMo) {
+    ++tags;
+    if (found.size() != 1) return;
+    ++detected;
+    for (std::size_t k = 0; k < found[0].corners.size(); ++k) {
+      const Eigen::Vector2d e = found[0].corners[k] - cam.project(cMo.act(found[0].object[k]));
+      sum_u += e.x();
+      sum_v += e.y();
+      sum_sq += e.squaredNorm();
+      max = std::max(max, e.norm());
+      ++corners;
+    }
+  }
+};
 }  // namespace
 
 int main(int argc, char** argv) {
-  int frames = 30;
+  const std::string threads = bench::useOneThread();
+  int frames = 30, poses = 20;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc) frames = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--poses" && i + 1 < argc) poses = std::max(1, std::atoi(argv[++i]));
     else {
-      std::cerr << "usage: asv_bench_vision [--frames R]\n";
+      std::cerr << "usage: asv_bench_vision [--frames R] [--poses P]\n";
       return a == "--help" ? 0 : 2;
     }
   }
@@ -65,16 +110,65 @@ int main(int argc, char** argv) {
   const double t_det2_noise = medianMs(frames, [&](int) { detector2.detect(noise); });
   const double t_det2q = medianMs(frames, [&](int) { detector2q.detect(clean); });
   const double t_det2q_noise = medianMs(frames, [&](int) { detector2q.detect(noise); });
-  std::cout << std::fixed << std::setprecision(2) << "| step (640x480, one core) | ms per frame | vs plain render |\n|---|---|---|\n"
-            << "| render, vpImageSimulator (reference), no anti-aliasing | " << t_plain << " | 1.00 |\n"
-            << "| render, vpImageSimulator (reference), 2x2 supersampled | " << t_ref_aa << " | " << t_ref_aa / t_plain << " |\n"
-            << "| render, asv direct, no anti-aliasing | " << t_direct << " | " << t_direct / t_plain << " |\n"
-            << "| render, asv direct, 2x2 supersampled | " << t_aa << " | " << t_aa / t_plain << " |\n"
-            << "| detect (decimate 1), clean | " << t_det << " | " << t_det / t_plain << " |\n"
-            << "| detect (decimate 1), noise sigma 2 | " << t_det_noise << " | " << t_det_noise / t_plain << " |\n"
-            << "| detect (decimate 2), clean | " << t_det2 << " | " << t_det2 / t_plain << " |\n"
-            << "| detect (decimate 2), noise sigma 2 | " << t_det2_noise << " | " << t_det2_noise / t_plain << " |\n"
-            << "| detect (decimate 2, quad_sigma 0.8), clean | " << t_det2q << " | " << t_det2q / t_plain << " |\n"
-            << "| detect (decimate 2, quad_sigma 0.8), noise sigma 2 | " << t_det2q_noise << " | " << t_det2q_noise / t_plain << " |\n";
+  const auto rms = [&](AprilTagDetector& d, const vpImage<unsigned char>& I) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(3) << cornerRms(d.detect(I), cam, cMo);
+    return s.str();
+  };
+  std::cout << "Run with " << threads << ".\n\n"
+            << std::fixed << std::setprecision(2)
+            << "| step (640x480, one thread) | ms per frame | vs vpImageSimulator, no AA | corner RMS vs the true projection (px) |\n|---|---|---|---|\n"
+            << "| render, vpImageSimulator (reference), no anti-aliasing | " << t_plain << " | 1.00 | - |\n"
+            << "| render, vpImageSimulator (reference), 2x2 supersampled | " << t_ref_aa << " | " << t_ref_aa / t_plain << " | - |\n"
+            << "| render, asv direct, no anti-aliasing | " << t_direct << " | " << t_direct / t_plain << " | - |\n"
+            << "| render, asv direct, 2x2 supersampled | " << t_aa << " | " << t_aa / t_plain << " | - |\n"
+            << "| detect (decimate 1), clean | " << t_det << " | " << t_det / t_plain << " | " << rms(detector, clean) << " |\n"
+            << "| detect (decimate 1), noise sigma 2 | " << t_det_noise << " | " << t_det_noise / t_plain << " | " << rms(detector, noise) << " |\n"
+            << "| detect (decimate 2), clean | " << t_det2 << " | " << t_det2 / t_plain << " | " << rms(detector2, clean) << " |\n"
+            << "| detect (decimate 2), noise sigma 2 | " << t_det2_noise << " | " << t_det2_noise / t_plain << " | " << rms(detector2, noise) << " |\n"
+            << "| detect (decimate 2, quad_sigma 0.8), clean | " << t_det2q << " | " << t_det2q / t_plain << " | " << rms(detector2q, clean) << " |\n"
+            << "| detect (decimate 2, quad_sigma 0.8), noise sigma 2 | " << t_det2q_noise << " | " << t_det2q_noise / t_plain << " | "
+            << rms(detector2q, noise) << " |\n";
+
+  // 2. Corner accuracy in the paper's cameras, both renderers on the same poses.
+  const paper::ReferenceSetup setup = paper::loadReferenceSetup(std::string(ASV_SOURCE_DIR) + "/config/paper/reference.yaml");
+  constexpr double kDepth = 0.35;
+  constexpr std::uint64_t kSeed = 35;
+  std::mt19937_64 rng(kSeed);
+  RenderOptions direct, reference;  // the defaults: 2x2 supersampled, no noise
+  reference.reference_simulator = true;
+  CornerStats s_direct, s_reference;
+  double gray_sum = 0, gray_max = 0, apart_max = 0;
+  int frames_compared = 0;
+  for (const CameraModel& c : {setup.camera1, setup.camera2}) {
+    for (int k = 0; k < poses; ++k) {
+      const Pose pose = randomTagPose(rng, kDepth);
+      const vpImage<unsigned char> a = renderer.render(c, pose, direct), b = renderer.render(c, pose, reference);
+      const std::vector<TagDetection> da = detector.detect(a), db = detector.detect(b);
+      s_direct.add(da, c, pose);
+      s_reference.add(db, c, pose);
+      double diff = 0;
+      for (unsigned i = 0; i < a.getSize(); ++i) diff += std::abs(int(a.bitmap[i]) - int(b.bitmap[i]));
+      diff /= a.getSize();
+      gray_sum += diff;
+      gray_max = std::max(gray_max, diff);
+      ++frames_compared;
+      if (da.size() == 1 && db.size() == 1) {
+        for (std::size_t j = 0; j < da[0].corners.size(); ++j) apart_max = std::max(apart_max, (da[0].corners[j] - db[0].corners[j]).norm());
+      }
+    }
+  }
+  std::cout << "\nCorner accuracy: tag36h11 0.10 m at " << kDepth << " m (+-0.05 m, seed " << kSeed << "), " << poses
+            << " poses in each 1280x1024 paper camera (config/paper/reference.yaml), rendered 2x2 supersampled by each renderer, "
+               "detected at decimate 1; error = detected corner - true projection:\n\n"
+            << "| renderer | tags detected | mean bias u (px) | mean bias v (px) | RMS (px) | max (px) |\n|---|---|---|---|---|---|\n";
+  for (const auto& [name, st] : {std::pair<const char*, const CornerStats&>{"asv direct", s_direct}, {"vpImageSimulator (reference)", s_reference}}) {
+    const double n = std::max(1, st.corners);
+    std::cout << "| " << name << " | " << st.detected << " of " << st.tags << " | " << std::showpos << std::setprecision(3) << st.sum_u / n
+              << " | " << st.sum_v / n << std::noshowpos << " | " << std::sqrt(st.sum_sq / n) << " | " << st.max << " |\n";
+  }
+  std::cout << "\nasv direct against vpImageSimulator on the same " << frames_compared << " frames: mean |gray difference| per pixel "
+            << std::setprecision(3) << gray_sum / frames_compared << " (largest frame " << gray_max << "), detected corners at most "
+            << apart_max << " px apart.\n";
   return 0;
 }

@@ -409,8 +409,9 @@ TEST(HandEye, PandaRealDataAgainstViSPAndOpenCV) {
     computeChainResidual(pairs.rMe, r.X, pairs.cMo, res);
     cv_best_t = std::min(cv_best_t, res.residual_translation_mm);
   }
-  // asv refined: translation spread below ViSP's and OpenCV's best; with the isotropic noise model
-  // (which minimises the spread itself) also the rotation below ViSP's.
+  // asv refined (default noise model): translation spread below ViSP's (it is 0.007 mm above
+  // OpenCV's best here, docs/benchmarks.md); with the isotropic noise model (which minimises the
+  // spread itself) the rotation below ViSP's and the translation below OpenCV's best.
   const HandEyeResult asv_auto = calibrateHandEye(pairs.rMe, pairs.cMo, HandEyeSetup::EyeInHand);
   EXPECT_LT(asv_auto.residual_translation_mm, visp_res.residual_translation_mm);
   HandEyeOptions iso;
