@@ -15,6 +15,12 @@ bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+/// `raw` without leading and trailing white space.
+std::string trimmed(const std::string& raw) {
+  const std::size_t b = raw.find_first_not_of(" \t\r\n"), e = raw.find_last_not_of(" \t\r\n");
+  return b == std::string::npos ? "" : raw.substr(b, e - b + 1);
+}
+
 [[noreturn]] void unclosed(const std::string& file, const std::string& tag) {
   throw InputError(file + ": <" + tag + "> is not closed by </" + tag + ">");
 }
@@ -22,8 +28,7 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 /// Throws asv::InputError naming `file` and the element unless `raw` is one finite number (a whole
 /// number of pixels for the image sizes).
 void checkXmlNumber(const std::string& file, const std::string& tag, const std::string& raw) {
-  const std::size_t b = raw.find_first_not_of(" \t\r\n"), e = raw.find_last_not_of(" \t\r\n");
-  const std::string v = b == std::string::npos ? "" : raw.substr(b, e - b + 1);
+  const std::string v = trimmed(raw);
   std::size_t used = 0;
   double x = NAN;
   try {
@@ -66,9 +71,7 @@ VispCamera readVispCameraXml(const std::string& file, const std::string& request
     const std::size_t name = camera == std::string::npos ? camera : content.find("<name>", camera);
     const std::size_t name_end = name == std::string::npos ? name : content.find("</name>", name);
     if (name_end == std::string::npos) throw InputError(file + ": no <camera> with a <name> found (not a ViSP camera XML?)");
-    const std::string raw = content.substr(name + 6, name_end - name - 6);
-    const std::size_t b = raw.find_first_not_of(" \t\r\n"), e = raw.find_last_not_of(" \t\r\n");
-    camera_name = b == std::string::npos ? "" : raw.substr(b, e - b + 1);
+    camera_name = trimmed(content.substr(name + 6, name_end - name - 6));
     if (camera_name.find('<') != std::string::npos) throw InputError(file + ": the camera's <name> is not closed");
   }
   VispCamera out;

@@ -19,16 +19,13 @@ std::string dump(const nlohmann::json& j, int indent) {
 
 nlohmann::json handEye(const HandEyeResult& r, HandEyeSetup setup, HandEyeMethod method, const ViewIndices& v) {
   const bool eth = setup == HandEyeSetup::EyeToHand;
+  std::vector<int> indices = v.indices;  // none given: the views' positions
+  for (std::size_t i = indices.size(); i < r.per_view.size(); ++i) indices.push_back(static_cast<int>(i));
   nlohmann::json views = nlohmann::json::array();
   for (std::size_t i = 0; i < r.per_view.size(); ++i) {
-    const int index = i < v.indices.size() ? v.indices[i] : static_cast<int>(i);
-    views.push_back({{"index", index}, {"rotation_deg", r.per_view[i].rotation_deg}, {"translation_mm", r.per_view[i].translation_mm}});
+    views.push_back({{"index", indices[i]}, {"rotation_deg", r.per_view[i].rotation_deg}, {"translation_mm", r.per_view[i].translation_mm}});
   }
   nlohmann::json out;
-  std::vector<int> indices = v.indices;
-  if (indices.empty()) {
-    for (std::size_t i = 0; i < r.per_view.size(); ++i) indices.push_back(static_cast<int>(i));
-  }
   out = {{eth ? "rMc" : "eMc", pose(r.X)},
           {eth ? "eMo" : "rMo", pose(r.F)},
           {"method", toString(method)},
