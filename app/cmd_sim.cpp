@@ -20,6 +20,8 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     std::string lcm_url;
     bool lcm_images = false;
     std::vector<std::string> channels;
+    std::string controller, cameras;
+    double duration_s = 0;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("sim", "Dual-camera PBVS of the 6R arm on an AprilTag (renders, detects, stereo pose, vpServo)");
@@ -29,9 +31,22 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
                           "Mirror every message of the run onto this LCM URL, on the nodes' channels (e.g. file://out/sim.lcmlog?mode=w)");
   state->app->add_flag("--lcm-images", opt->lcm_images, "With --lcm-url: also publish the raw frames (image_t)");
   state->app->add_option("--channel", opt->channels, "Override a channel name, KEY=NAME (see asv node --help)");
+  state->app->add_option("--controller", opt->controller, "pbvs (ViSP's vpServo law on the latest pose) or tracking (filter, prediction, "
+                                                        "feed-forward of the target's motion); default: the scenario's, else tracking")
+      ->check(CLI::IsMember({"pbvs", "tracking"}));
+  state->app->add_option("--cameras", opt->cameras, "stereo, or mono (camera 1 alone, vpPose); default: the scenario's, else stereo")
+      ->check(CLI::IsMember({"stereo", "mono"}));
+  state->app->add_option("--duration", opt->duration_s, "Simulated seconds to run (a moving target runs exactly this long); default: the scenario's")
+      ->check(CLI::Range(1e-3, 1e5));
   state->app->add_flag("--json", state->json, "Print summary.json on stdout");
   state->run = [state, opt]() {
-    const Scenario sc = loadCalibratedScenario(opt->config);
+    Scenario sc = loadCalibratedScenario(opt->config);
+    if (!opt->controller.empty()) sc.controller = opt->controller == "pbvs" ? ControllerKind::Pbvs : ControllerKind::Tracking;
+    if (!opt->cameras.empty()) sc.cameras = opt->cameras == "mono" ? CameraMode::Mono : CameraMode::Stereo;
+    if (opt->duration_s > 0) {
+      sc.duration_s = opt->duration_s;
+      checkReach(sc);
+    }
     const msg::Channels channels = msg::Channels::withOverrides(opt->channels);
     std::unique_ptr<lcm::LCM> lcm;
     std::unique_ptr<msg::LcmMirror> mirror;
@@ -48,6 +63,12 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     const StepLog& last = r.log.back();
     if (state->json) {
       printJson(report::simSummary(sc, r));
+    } else if (r.moving) {
+      const TrackingFigures& f = r.tracking;
+      std::cout << std::setprecision(4) << (f.tracked ? "tracked" : "NOT tracked") << " a target moving at " << f.target_speed_m_s
+                << " m/s for " << r.sim_time_s << " s; TRUE error from " << f.from_s << " s: RMS " << f.rms_translation_mm << " mm / "
+                << f.rms_rotation_deg << " deg, max " << f.max_translation_mm << " mm / " << f.max_rotation_deg << " deg; lost "
+                << f.lost_steps << " frames\nreport: " << opt->out_dir << "/report.md\n";
     } else {
       std::ostringstream estimated;
       estimated << std::setprecision(4);
@@ -60,7 +81,7 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
                 << r.sim_time_s << " s); final estimated error " << estimated.str() << ", true " << last.true_translation_mm << " mm / "
                 << last.true_rotation_deg << " deg\nreport: " << opt->out_dir << "/report.md\n";
     }
-    return r.converged ? 0 : 3;
+    return r.succeeded() ? 0 : 3;
   };
   out.push_back(std::move(cmd));
 }

@@ -7,7 +7,10 @@
 //  2. corner accuracy: the tag rendered by each renderer (default options: 2x2 supersampled) at P
 //     seeded poses about 0.35 m away in both 1280x1024 paper cameras, detected by the project's
 //     detector (decimate 1), the detected corners against the true projections of the tag's corners:
-//     mean bias in u and v, RMS and max of the corner error; and the two renders against each other.
+//     mean bias in u and v, RMS and max of the corner error; and the two renders against each other;
+//  3. motion blur: the direct render (2x2 supersampled) of one pose against the motion-blurred render
+//     of a 3 px image motion during the exposure, in the servo's default camera
+//     (config/cameras/paper_c1.yaml) at 0.35 m, median of R frames each.
 // Usage: asv_bench_vision [--frames R] [--poses P]
 #include <algorithm>
 #include <chrono>
@@ -19,6 +22,7 @@
 #include <sstream>
 #include <string>
 
+#include "camera/camera_io.h"
 #include "one_thread.h"
 #include "paper/reference_setup.h"
 #include "vision/detector.h"
@@ -170,5 +174,20 @@ int main(int argc, char** argv) {
   std::cout << "\nasv direct against vpImageSimulator on the same " << frames_compared << " frames: mean |gray difference| per pixel "
             << std::setprecision(3) << gray_sum / frames_compared << " (largest frame " << gray_max << "), detected corners at most "
             << apart_max << " px apart.\n";
+
+  // 3. Motion blur: one pose against the time average over a 3 px sideways motion (the tag centre's
+  // image moves 3 px along u), the same tilted tag in the servo's camera at 0.35 m.
+  const CameraModel servo_cam = readCamera(std::string(ASV_SOURCE_DIR) + "/config/cameras/paper_c1.yaml");
+  const Pose open(cMo.q, Eigen::Vector3d(0.0, 0.0, kDepth));
+  const Pose close = Pose(Quaternion(), Eigen::Vector3d(3.0 * kDepth / servo_cam.fx(), 0.0, 0.0)) * open;
+  const std::size_t samples = renderer.motionSamples(servo_cam, open, close, direct).size();
+  const double t_single = medianMs(frames, [&](int) { renderer.render(servo_cam, open, direct); });
+  const double t_blurred = medianMs(frames, [&](int) { renderer.render(servo_cam, open, close, direct); });
+  std::cout << std::setprecision(2) << "\nMotion blur: tag36h11 0.10 m at " << kDepth << " m in config/cameras/paper_c1.yaml (" << servo_cam.width() << "x"
+            << servo_cam.height() << "), asv direct, 2x2 supersampled, median of " << frames << " frames; the blurred frame averages "
+            << samples << " time samples over a 3 px motion (motion_step_px " << direct.motion_step_px << ", the tilted tag's farthest-moving corner a little over 3 px):\n\n"
+            << "| render (one thread) | us per frame | vs single pose |\n|---|---|---|\n"
+            << std::setprecision(0) << "| single pose | " << 1e3 * t_single << " | 1.00 |\n"
+            << "| motion-blurred, 3 px | " << 1e3 * t_blurred << " | " << std::setprecision(2) << t_blurred / t_single << " |\n";
   return 0;
 }

@@ -38,6 +38,9 @@ add_library(asv STATIC
   servo/pbvs.cpp
   servo/scenario.cpp
   servo/simulation.cpp
+  servo/target_filter.cpp
+  servo/target_motion.cpp
+  servo/tracking.cpp
   servo/rig_calibration.cpp
   io/quiet_stdout.cpp
 )

@@ -67,10 +67,34 @@ void writeLogs(const std::string& dir, const Scenario& sc, const SimulationResul
 
 }  // namespace
 
+nlohmann::json trackingJson(const TrackingFigures& f) {
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"from_s", f.from_s},
+          {"to_s", f.to_s},
+          {"frames", f.frames},
+          {"rms_translation_mm", num(f.rms_translation_mm)},
+          {"max_translation_mm", num(f.max_translation_mm)},
+          {"rms_rotation_deg", num(f.rms_rotation_deg)},
+          {"max_rotation_deg", num(f.max_rotation_deg)},
+          {"lost_steps", f.lost_steps},
+          {"unseen_steps", f.unseen_steps},
+          {"target_speed_m_s", f.target_speed_m_s},
+          {"estimate_rms_depth_mm", num(f.estimate_rms_depth_mm)},
+          {"estimate_rms_lateral_mm", num(f.estimate_rms_lateral_mm)},
+          {"estimate_frames", f.estimate_frames},
+          {"velocity_rms_error_m_s", num(f.velocity_rms_error_m_s)},
+          {"reacquired_after_frames", num(f.reacquired_after_frames)},
+          {"back_in_tolerance_after_s", num(f.back_in_tolerance_after_s)},
+          {"tracked", f.tracked}};
+}
+
 nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
   const StepLog& last = r.log.back();
-  const auto err = [](double t_mm, double r_deg) { return nlohmann::json{{"translation_mm", t_mm}, {"rotation_deg", r_deg}}; };
-  return {{"scenario", sc.name},
+  const auto err = [](double t_mm, double r_deg) {
+    const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    return nlohmann::json{{"translation_mm", num(t_mm)}, {"rotation_deg", num(r_deg)}};
+  };
+  nlohmann::json j = {{"scenario", sc.name},
           {"converged", r.converged},
           {"iterations", r.iterations},
           {"sim_time_s", r.sim_time_s},
@@ -79,7 +103,18 @@ nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
           {"max_joint_velocity_deg_s", r.max_joint_velocity_deg_s},
           {"steps_per_second", r.iterations / std::max(r.wall_time_s, 1e-9)},
           {"states", stateCounts(r)},
-          {"calibration", sc.calibration_note}};
+          {"calibration", sc.calibration_note},
+          {"controller", toString(r.controller)},
+          {"cameras", toString(r.cameras)},
+          {"timing", {{"control_rate_hz", r.timing.control_rate_hz > 0 ? r.timing.control_rate_hz : 1.0 / sc.dt_s},
+                      {"camera_rate_hz", 1.0 / sc.dt_s},
+                      {"exposure_ms", r.timing.exposure_s * 1e3},
+                      {"processing_ms", r.timing.processing_s * 1e3},
+                      {"command_delay_ms", r.timing.command_delay_s * 1e3},
+                      {"motion_blur", sc.motion_blur}}},
+          {"succeeded", r.succeeded()}};
+  if (r.moving) j["tracking"] = trackingJson(r.tracking);
+  return j;
 }
 
 void writeSimReport(const std::string& dir, const std::string& config, const Scenario& sc, const SimulationResult& r) {

@@ -48,4 +48,13 @@ PoseDistance distance(const Pose& a, const Pose& b) {
   return {angularDistance(a.q, b.q), (a.t - b.t).norm()};
 }
 
+Pose interpolate(const Pose& a, const Pose& b, double s) {
+  if (s == 0.0 || (a.t == b.t && a.q.wxyz() == b.q.wxyz())) return a;  // exactly a: a still scene stays bit-identical
+  if (s == 1.0) return b;
+  Pose out;
+  out.q = (a.q * Quaternion::fromRotationVector(s * (a.q.conjugate() * b.q).toRotationVector())).normalized();
+  out.t = (1.0 - s) * a.t + s * b.t;
+  return out;
+}
+
 }  // namespace asv

@@ -55,6 +55,10 @@ struct PoseDistance {
 };
 PoseDistance distance(const Pose& a, const Pose& b);
 
+/// The pose a fraction s in [0, 1] of the way from a to b: the translation linearly, the rotation
+/// along the shorter geodesic (slerp, a.q exp(s log(a.q^-1 b.q))). s = 0 gives a, s = 1 gives b.
+Pose interpolate(const Pose& a, const Pose& b, double s);
+
 /// [v]x, the matrix with [v]x w = v x w.
 inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d S;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "io/yaml_fields.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -30,6 +31,17 @@ void Field::fail(const std::string& expected) const {
   msg << file_ << ": field '" << (path_.empty() ? "<root>" : path_) << "': expected " << expected;
   if (node_.IsDefined() && node_.IsScalar()) msg << ", got '" << node_.Scalar() << "'";
   throw InputError(msg.str());
+}
+
+void Field::allowOnly(const std::vector<std::string>& allowed) const {
+  if (!node_.IsMap()) fail("a mapping");
+  for (const auto& kv : node_) {
+    const std::string key = kv.first.as<std::string>();
+    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    std::string list;
+    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;  // NOLINT(performance-inefficient-string-concatenation)
+    Field(kv.second, file_, path_.empty() ? key : path_ + "." + key).fail("a known key (unknown key '" + key + "'; allowed: " + list + ")");
+  }
 }
 
 bool Field::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }

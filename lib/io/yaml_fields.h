@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "geometry/pose.h"
 
@@ -33,6 +34,9 @@ class Field {
   /// {translation_mm, euler_xyz_deg} (fixed-axis XYZ, docs/math.md §0).
   Pose pose() const;
 
+  /// Throws asv::InputError naming the first key of this mapping that is not in `allowed` (a
+  /// misspelt option must not be silently ignored), and listing the allowed ones.
+  void allowOnly(const std::vector<std::string>& allowed) const;
   [[noreturn]] void fail(const std::string& expected) const;
   const std::string& path() const { return path_; }
   const YAML::Node& node() const { return node_; }

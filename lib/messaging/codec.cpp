@@ -186,7 +186,7 @@ asv::servo_status_t toMessage(const ServoStatus& s) {
 }
 
 void validate(const asv::servo_status_t& m) {
-  if (m.state < 0 || m.state > static_cast<int>(ServoState::StalePose)) bad("servo_status_t.state", std::to_string(m.state) + ", expected 0..4");
+  if (m.state < 0 || m.state > static_cast<int>(ServoState::Predicting)) bad("servo_status_t.state", std::to_string(m.state) + ", expected 0..5");
   if (m.converged != 0 && m.converged != 1) bad("servo_status_t.converged", std::to_string(m.converged) + ", expected 0 or 1");
 }
 

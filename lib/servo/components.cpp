@@ -22,6 +22,7 @@ const char* toString(ServoState s) {
     case ServoState::TargetLost: return "TARGET_LOST";
     case ServoState::Recovered: return "RECOVERED";
     case ServoState::StalePose: return "STALE_POSE";
+    case ServoState::Predicting: return "PREDICTING";
   }
   return "?";
 }
@@ -68,14 +69,21 @@ StereoCameraSim::StereoCameraSim(const SceneSpec& scene) : impl_(std::make_uniqu
 StereoCameraSim::~StereoCameraSim() = default;
 
 StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t frame, bool occluded) {
+  return capture(Exposure{rMe, rMe, scene_.rMo, scene_.rMo}, frame, occluded, false);
+}
+
+StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t frame, bool occluded, bool motion_blur) {
   Frame f;
-  f.c1Mo_true = (rMe * scene_.eMc1_true).inverse() * scene_.rMo;
-  f.c2Mo_true = (rMe * scene_.eMc2_true).inverse() * scene_.rMo;
+  const auto cMo = [&](const Pose& eMc, double s) { return (interpolate(x.rMe_open, x.rMe_close, s) * eMc).inverse() * interpolate(x.rMo_open, x.rMo_close, s); };
+  f.c1Mo_true = cMo(scene_.eMc1_true, 0.5);
+  f.c2Mo_true = cMo(scene_.eMc2_true, 0.5);
+  const Pose open1 = motion_blur ? cMo(scene_.eMc1_true, 0.0) : f.c1Mo_true, close1 = motion_blur ? cMo(scene_.eMc1_true, 1.0) : f.c1Mo_true;
+  const Pose open2 = motion_blur ? cMo(scene_.eMc2_true, 0.0) : f.c2Mo_true, close2 = motion_blur ? cMo(scene_.eMc2_true, 1.0) : f.c2Mo_true;
   RenderOptions ro1 = scene_.render, ro2 = scene_.render;
   ro1.seed = scene_.render.seed + static_cast<std::uint64_t>(frame) * 2;
   ro2.seed = ro1.seed + 1;
   double render_s[2] = {0, 0};
-  const auto one = [&](int camera, const CameraModel& model, const Pose& cMo, const RenderOptions& ro, AprilTagDetector& detector,
+  const auto one = [&](int camera, const CameraModel& model, const Pose& cMo_open, const Pose& cMo_close, const RenderOptions& ro, AprilTagDetector& detector,
                        AprilTagDetector& coarse, vpImage<unsigned char>& image, CameraFeatures& features) {
     features.camera = camera;
     features.frame = frame;
@@ -86,7 +94,7 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t fr
       return;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    image = impl_->renderer.render(model, cMo, ro);
+    image = impl_->renderer.render(model, cMo_open, ro);  // BLUR: cMo_close
     render_s[camera - 1] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // Track: look first where the tag was in the previous frame (a margin of half its size, at
     // least 32 px, for the motion in between). Lost: find it at twice the decimation over the whole
@@ -113,9 +121,9 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t fr
   };
   // The two cameras are independent: render and detect them on both cores.
   auto second = std::async(std::launch::async, [&] {
-    one(2, scene_.camera2, f.c2Mo_true, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2);
+    one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2);
   });
-  one(1, scene_.camera1, f.c1Mo_true, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1);
+  one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1);
   second.get();
   f.render_s = std::max(render_s[0], render_s[1]);
   return f;

@@ -22,7 +22,8 @@
 
 namespace asv {
 
-enum class ServoState { Servoing, OneCamera, TargetLost, Recovered, StalePose };
+/// PREDICTING: the target is unseen and the tracking controller follows its predicted motion.
+enum class ServoState { Servoing, OneCamera, TargetLost, Recovered, StalePose, Predicting };
 const char* toString(ServoState s);
 
 /// What one camera found in one frame.
@@ -63,6 +64,14 @@ class StereoCameraSim {
   /// Renders (seeded by the frame number) and detects both cameras; `occluded` blanks the tag. Each
   /// camera looks for the tag first around where it saw it in the previous frame (tracking).
   Frame capture(const Pose& rMe, std::int64_t frame, bool occluded = false);
+  /// The shutter open while the hand moves from rMe_open to rMe_close and the target from rMo_open to
+  /// rMo_close (a moving target: scene().rMo is then unused). With `motion_blur` the image is the
+  /// exposure's time average (TagRenderer's motion blur); without, the pose at mid-exposure. The
+  /// true poses of the frame are those at mid-exposure.
+  struct Exposure {
+    Pose rMe_open, rMe_close, rMo_open, rMo_close;
+  };
+  Frame capture(const Exposure& exposure, std::int64_t frame, bool occluded, bool motion_blur);
   /// After a capture (and after its features went out): for a camera that has not seen the tag for
   /// a while, search `frame`'s whole image at the full decimation, for a tag too small for
   /// capture's coarse pass; the next capture then tracks it. True if it found one.

@@ -2,12 +2,15 @@
 #include "servo/scenario.h"
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "camera/camera_io.h"
 #include "geometry/error.h"
 #include "geometry/units.h"
 #include "io/indexed_files.h"
 #include "io/yaml_fields.h"
+#include "robot/inverse_kinematics.h"
 #include "robot/robot_io.h"
 #include "stereo/rig_io.h"
 
@@ -26,10 +29,86 @@ void requireCalibrated(const Scenario& s, const char* who) {
                      "(runScenarioCalibration, or loadCalibratedScenario)");
   }
 }
+LoopTiming readTiming(const io::Field& f) {
+  f.allowOnly({"control_rate_hz", "exposure_ms", "processing_ms", "command_delay_ms"});
+  LoopTiming t;
+  if (f.has("control_rate_hz")) t.control_rate_hz = f["control_rate_hz"].number(1, 1e5);
+  if (f.has("exposure_ms")) t.exposure_s = f["exposure_ms"].number(0, 1000) * 1e-3;
+  if (f.has("processing_ms")) t.processing_s = f["processing_ms"].number(0, 10000) * 1e-3;
+  if (f.has("command_delay_ms")) t.command_delay_s = f["command_delay_ms"].number(0, 1000) * 1e-3;
+  return t;
+}
+
+void readTracking(const io::Field& f, TrackingOptions& o) {
+  f.allowOnly({"acceleration_sigma_m_s2", "angular_acceleration_sigma_deg_s2", "stereo_lateral_mm", "stereo_depth_mm", "stereo_rotation_deg",
+               "mono_lateral_mm", "mono_depth_mm", "mono_rotation_deg", "feedforward", "feedforward_decay_s", "max_speed_unseen_m_s",
+               "max_position_sigma_mm"});
+  const auto num = [&](const char* key, double& v, double lo, double hi) {
+    if (f.has(key)) v = f[key].number(lo, hi);
+  };
+  num("acceleration_sigma_m_s2", o.filter.acceleration_sigma_m_s2, 1e-6, 1e3);
+  double ang_deg = o.filter.angular_acceleration_sigma_rad_s2 * kDegPerRad;
+  num("angular_acceleration_sigma_deg_s2", ang_deg, 1e-6, 1e5);
+  o.filter.angular_acceleration_sigma_rad_s2 = ang_deg * kRadPerDeg;
+  num("stereo_lateral_mm", o.stereo_lateral_mm, 1e-6, 1e3);
+  num("stereo_depth_mm", o.stereo_depth_mm, 1e-6, 1e3);
+  num("stereo_rotation_deg", o.stereo_rotation_deg, 1e-6, 90);
+  num("mono_lateral_mm", o.mono_lateral_mm, 1e-6, 1e3);
+  num("mono_depth_mm", o.mono_depth_mm, 1e-6, 1e3);
+  num("mono_rotation_deg", o.mono_rotation_deg, 1e-6, 90);
+  num("feedforward_decay_s", o.feedforward_decay_s, 1e-3, 1e3);
+  num("max_speed_unseen_m_s", o.max_speed_unseen_m_s, 1e-6, 10);
+  num("max_position_sigma_mm", o.max_position_sigma_mm, 1e-3, 1e4);
+  if (f.has("feedforward")) {
+    const std::string v = f["feedforward"].text();
+    if (v != "true" && v != "false") f["feedforward"].fail("true or false");
+    o.feedforward = v == "true";
+  }
+}
 }  // namespace
+
+const char* toString(ControllerKind k) { return k == ControllerKind::Pbvs ? "pbvs" : "tracking"; }
+const char* toString(CameraMode m) { return m == CameraMode::Stereo ? "stereo" : "mono"; }
+
+LoopTiming movingTargetTiming() {
+  LoopTiming t;
+  t.control_rate_hz = 1000;
+  t.exposure_s = 4e-3;
+  t.processing_s = 15e-3;
+  t.command_delay_s = 1e-3;
+  return t;
+}
+
+int Scenario::frames() const {
+  if (duration_s > 0) return std::max(1, static_cast<int>(std::ceil(duration_s / dt_s - 1e-9)));
+  return max_steps;
+}
+
+void checkReach(const Scenario& s) {
+  if (!s.moving()) return;
+  const double end = s.duration_s > 0 ? s.duration_s : s.max_steps * s.dt_s;
+  Eigen::VectorXd q = s.q0, next;
+  const Pose c1Md = s.cdMo.inverse(), c1Me = s.eMc1_true.inverse();
+  constexpr double kStep = 0.1;
+  for (double t = 0; t <= end + 1e-9; t += kStep) {
+    const Pose rMe = s.rMoAt(t) * c1Md * c1Me;
+    if (!inverseKinematics(s.robot, rMe, q, next)) {
+      std::ostringstream msg;
+      msg << s.name << ": target_motion: at simulated time t = " << std::fixed << std::setprecision(1) << t
+          << " s the desired camera pose (cdMo relative to the moving tag) is out of the arm's reach (no inverse kinematics solution "
+             "within the joint limits); shorten duration_s or the motion";
+      throw InputError(msg.str());
+    }
+    q = next;
+  }
+}
 
 Scenario loadScenario(const std::string& file) {
   const io::Field root = io::Field::load(file);
+  root.allowOnly({"name", "robot", "camera1", "camera2", "eMc1", "eMc2", "calibration", "calibration_error", "tag", "initial_joints_deg", "cdMo",
+                  "camera_rate_hz", "max_steps", "supersample", "noise_sigma", "detector_decimate", "detector_quad_sigma", "occlusion_steps",
+                  "occlusion_s", "target_motion", "duration_s", "tracking_settle_s", "tracking_tolerance_mm", "tracking_tolerance_deg", "timing",
+                  "motion_blur", "controller", "cameras", "tracking"});
   const ScrewChain robot = loadRobot(io::resolveRelative(file, root["robot"].text()));
   Scenario s(robot);
   s.name = root.has("name") ? root["name"].text() : file;
@@ -68,6 +147,45 @@ Scenario loadScenario(const std::string& file) {
     if (!(w[0] >= 0 && w[1] >= w[0])) root["occlusion_steps"].fail("[start, end) with 0 <= start <= end");
     s.occlusion_start = static_cast<int>(w[0]);
     s.occlusion_end = static_cast<int>(w[1]);
+  }
+  if (root.has("occlusion_s")) {
+    if (root.has("occlusion_steps")) root["occlusion_s"].fail("either occlusion_steps or occlusion_s, not both");
+    const Eigen::VectorXd w = root["occlusion_s"].vector(2);
+    if (!(w[0] >= 0 && w[1] >= w[0])) root["occlusion_s"].fail("[start, end) in s with 0 <= start <= end");
+    // Frames whose exposure starts inside the window.
+    s.occlusion_start = static_cast<int>(std::ceil(w[0] / s.dt_s - 1e-9));
+    s.occlusion_end = static_cast<int>(std::ceil(w[1] / s.dt_s - 1e-9));
+  }
+  if (root.has("target_motion")) s.target_motion = readTargetMotion(root["target_motion"]);
+  if (root.has("duration_s")) s.duration_s = root["duration_s"].number(1e-3, 1e5);
+  if (s.moving() && s.duration_s == 0) root["target_motion"].fail("a duration_s beside a moving target (it runs that long, without stopping at convergence)");
+  if (root.has("tracking_settle_s")) s.tracking_settle_s = root["tracking_settle_s"].number(0, 1e5);
+  if (root.has("tracking_tolerance_mm")) s.tracking_tolerance_mm = root["tracking_tolerance_mm"].number(1e-3, 1e4);
+  if (root.has("tracking_tolerance_deg")) s.tracking_tolerance_deg = root["tracking_tolerance_deg"].number(1e-3, 180);
+  if (s.moving()) s.timing = movingTargetTiming();
+  if (root.has("timing")) s.timing = readTiming(root["timing"]);
+  if (s.timing.control_rate_hz > 0 && s.timing.control_rate_hz < 1.0 / s.dt_s - 1e-9) root["timing"]["control_rate_hz"].fail("a control rate at least the camera rate");
+  if (s.timing.exposure_s >= s.dt_s) root["timing"]["exposure_ms"].fail("an exposure shorter than the camera period");
+  if (root.has("motion_blur")) {
+    const std::string v = root["motion_blur"].text();
+    if (v != "true" && v != "false") root["motion_blur"].fail("true or false");
+    s.motion_blur = v == "true";
+  }
+  if (root.has("controller")) {
+    const std::string v = root["controller"].text();
+    if (v != "pbvs" && v != "tracking") root["controller"].fail("pbvs or tracking");
+    s.controller = v == "pbvs" ? ControllerKind::Pbvs : ControllerKind::Tracking;
+  }
+  if (root.has("cameras")) {
+    const std::string v = root["cameras"].text();
+    if (v != "stereo" && v != "mono") root["cameras"].fail("stereo or mono");
+    s.cameras = v == "mono" ? CameraMode::Mono : CameraMode::Stereo;
+  }
+  if (root.has("tracking")) readTracking(root["tracking"], s.tracking);
+  try {
+    checkReach(s);
+  } catch (const InputError& e) {
+    throw InputError(file + ": " + e.what());
   }
   if (root.has("calibration")) {
     const io::Field c = root["calibration"];
@@ -113,6 +231,11 @@ SceneSpec Scenario::scene() const {
 StereoPoseEstimator Scenario::makeEstimator() const {
   requireCalibrated(*this, "the stereo pose estimator");
   return StereoPoseEstimator(camera1, camera2, eMc1, eMc2, tag_id, tag_size_m);
+}
+
+TrackingController Scenario::makeTrackingController() const {
+  requireCalibrated(*this, "the tracking controller");
+  return TrackingController(robot, eMc1, cdMo, pbvs, tracking, converged_translation_mm, converged_rotation_deg);
 }
 
 ServoController Scenario::makeController() const {

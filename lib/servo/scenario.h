@@ -15,6 +15,8 @@
 #include "robot/screw_chain.h"
 #include "servo/components.h"
 #include "servo/pbvs.h"
+#include "servo/target_motion.h"
+#include "servo/tracking.h"
 #include "vision/renderer.h"
 #include "vision/target.h"
 
@@ -45,6 +47,21 @@ struct RigCalibrationResult {
   HandEyeResult hand_eye1, hand_eye2;
 };
 
+/// The loop's clock (docs/tracking.md §3): frames at the camera rate, each exposed for exposure_s
+/// and turned into a pose processing_s after its exposure ends; commands at control_rate_hz, each
+/// acting command_delay_s after it was computed. All zero and control at the camera rate: the
+/// frame-synchronous loop (a static target's default).
+struct LoopTiming {
+  double control_rate_hz = 0;  ///< 0: one command per frame, at the frame
+  double exposure_s = 0, processing_s = 0, command_delay_s = 0;
+  bool synchronous() const { return control_rate_hz == 0 && exposure_s == 0 && processing_s == 0 && command_delay_s == 0; }
+};
+
+enum class ControllerKind { Pbvs, Tracking };
+enum class CameraMode { Stereo, Mono };
+const char* toString(ControllerKind k);
+const char* toString(CameraMode m);
+
 struct Scenario {
   explicit Scenario(ScrewChain arm) : robot(std::move(arm)) {}
   std::string name;
@@ -66,6 +83,21 @@ struct Scenario {
   PbvsOptions pbvs;
   int occlusion_start = -1, occlusion_end = -1;  ///< steps [start, end) where both views are blank (target occluded)
 
+  TargetMotion target_motion;        ///< `target_motion:`; static by default
+  double duration_s = 0;             ///< > 0: run this long (a moving target never stops at convergence)
+  double tracking_settle_s = 2.0;    ///< tracking figures from target_motion.start_s + this to the end
+  double tracking_tolerance_mm = 5.0, tracking_tolerance_deg = 1.0;  ///< "tracked": the estimated error within these
+  LoopTiming timing;                 ///< `timing:`; a moving target without it gets movingTargetTiming()
+  bool motion_blur = false;          ///< render the exposure's motion blur
+  ControllerKind controller = ControllerKind::Tracking;
+  CameraMode cameras = CameraMode::Stereo;
+  TrackingOptions tracking;          ///< `tracking:`: the filter's and controller's settings
+  /// The number of frames the run takes at most: duration_s at the camera rate, else max_steps.
+  int frames() const;
+  bool moving() const { return target_motion.moves(); }
+  /// The truth of the target at simulated time t.
+  Pose rMoAt(double t) const { return target_motion.at(rMo, t); }
+
   std::string calibration_note = "the true rig (no calibration error)";  ///< where eMc1 / eMc2 come from
   /// Set while the scenario's `calibration:` block (without `rig:`) has not been run: eMc1 / eMc2
   /// are then still the true rig, and the estimator and the controller refuse the scenario.
@@ -77,10 +109,20 @@ struct Scenario {
   /// calibration_to_run is set.
   StereoPoseEstimator makeEstimator() const;
   ServoController makeController() const;  ///< refers to `robot`: the scenario must outlive it
+  TrackingController makeTrackingController() const;  ///< the same, for ControllerKind::Tracking
 };
 
+/// The timing of a moving target's loop when the scenario gives none: 1 kHz commands, 4 ms exposure,
+/// 15 ms from the exposure's end to the pose, 1 ms for a command to reach the arm.
+LoopTiming movingTargetTiming();
+
 /// Reads config/scenario/*.yaml (paths relative to it); throws asv::InputError naming file and field.
-/// Runs nothing: a `calibration:` block without `rig:` only sets calibration_to_run.
+/// Runs nothing: a `calibration:` block without `rig:` only sets calibration_to_run. A moving
+/// target's path is checked against the arm's reach (inverse kinematics of the desired camera
+/// pose every 0.1 s of the run): the error says when it leaves it.
 Scenario loadScenario(const std::string& file);
+/// The reach check alone (after changing a scenario in code): throws asv::InputError naming the
+/// simulated time at which the desired camera pose has no inverse kinematics solution.
+void checkReach(const Scenario& s);
 
 }  // namespace asv

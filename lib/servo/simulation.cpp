@@ -2,83 +2,299 @@
 #include "servo/simulation.h"
 
 #include <chrono>
-#include <future>
 #include <cmath>
-#include <filesystem>
-#include <sstream>
+#include <deque>
+#include <optional>
 
 #include "geometry/error.h"
 #include "geometry/units.h"
 
 namespace asv {
+namespace {
+
+/// The controller the scenario asks for, behind one interface: measurements in at the camera
+/// rate, commands out at the control rate.
+class LoopController {
+ public:
+  explicit LoopController(const Scenario& sc) {
+    // The controllers can be neither copied nor moved: build them in place from the factories'
+    // results (a conversion to the prvalue is elided).
+    struct Make {
+      const Scenario& sc;
+      operator ServoController() const { return sc.makeController(); }  // NOLINT(google-explicit-constructor)
+      operator TrackingController() const { return sc.makeTrackingController(); }  // NOLINT(google-explicit-constructor)
+    };
+    if (sc.controller == ControllerKind::Pbvs) pbvs_.emplace(Make{sc});
+    else tracking_.emplace(Make{sc});
+  }
+  void measurement(double t_capture, const Eigen::VectorXd& q_capture, const TargetEstimate& e) {
+    if (tracking_) tracking_->measurement(t_capture, q_capture, e);
+    else fresh_ = e;
+  }
+  /// The command for this tick, or none: PBVS computes one per measurement (the command then holds
+  /// until the next), the tracking controller one per tick. `fresh` says whether it used a
+  /// measurement that no earlier command had.
+  std::optional<ServoController::Output> command(double t_act, const Eigen::VectorXd& q, double dt, double frame_dt) {
+    if (tracking_) return tracking_->command(t_act, q, dt);
+    if (!fresh_) return std::nullopt;
+    const TargetEstimate e = *fresh_;
+    fresh_.reset();
+    return pbvs_->step(e, q, frame_dt);
+  }
+  int iterations() const { return tracking_ ? tracking_->iterations() : pbvs_->iterations(); }
+  /// The target as the controller believes it after its last command: position, velocity.
+  std::optional<TargetFilter::State> belief() const {
+    if (tracking_ && tracking_->filter().initialized()) return tracking_->lastPrediction();
+    return std::nullopt;
+  }
+
+ private:
+  std::optional<ServoController> pbvs_;
+  std::optional<TrackingController> tracking_;
+  std::optional<TargetEstimate> fresh_;
+};
+
+double rms(double sum_sq, int n) { return n > 0 ? std::sqrt(sum_sq / n) : NAN; }
+
+TrackingFigures trackingFigures(const Scenario& sc, const SimulationResult& r) {
+  TrackingFigures f;
+  f.from_s = sc.target_motion.start_s + sc.tracking_settle_s;
+  f.to_s = r.sim_time_s;
+  f.target_speed_m_s = sc.target_motion.speed();
+  double st = 0, sr = 0, sz = 0, sl = 0, sv = 0;
+  int nv = 0;
+  bool inside = false;
+  f.max_translation_mm = f.max_rotation_deg = 0;
+  for (const StepLog& l : r.log) {
+    if (l.capture_s < f.from_s) continue;
+    ++f.frames;
+    st += l.true_translation_mm * l.true_translation_mm;
+    sr += l.true_rotation_deg * l.true_rotation_deg;
+    f.max_translation_mm = std::max(f.max_translation_mm, l.true_translation_mm);
+    f.max_rotation_deg = std::max(f.max_rotation_deg, l.true_rotation_deg);
+    f.lost_steps += l.state == ServoState::TargetLost;
+    f.unseen_steps += l.cameras_used == 0;
+    inside = inside || (l.estimated_translation_mm <= sc.tracking_tolerance_mm && l.estimated_rotation_deg <= sc.tracking_tolerance_deg);
+    if (l.estimate_error_c1_mm.allFinite()) {
+      ++f.estimate_frames;
+      sz += l.estimate_error_c1_mm.z() * l.estimate_error_c1_mm.z();
+      sl += l.estimate_error_c1_mm.head<2>().squaredNorm();
+    }
+    if (l.target_velocity_estimated_m_s.allFinite()) {
+      ++nv;
+      sv += (l.target_velocity_estimated_m_s - l.target_velocity_true_m_s).squaredNorm();
+    }
+  }
+  f.rms_translation_mm = rms(st, f.frames);
+  f.rms_rotation_deg = rms(sr, f.frames);
+  if (f.frames == 0) f.max_translation_mm = f.max_rotation_deg = NAN;
+  f.estimate_rms_depth_mm = rms(sz, f.estimate_frames);
+  f.estimate_rms_lateral_mm = rms(sl, f.estimate_frames);
+  f.velocity_rms_error_m_s = rms(sv, nv);
+  if (sc.occlusion_end > sc.occlusion_start && sc.occlusion_start >= 0) {
+    for (std::size_t k = static_cast<std::size_t>(sc.occlusion_end); k < r.log.size(); ++k) {
+      const StepLog& l = r.log[k];
+      if (std::isnan(f.reacquired_after_frames) && l.cameras_used > 0) f.reacquired_after_frames = static_cast<double>(k) - sc.occlusion_end;
+      if (l.true_translation_mm <= sc.tracking_tolerance_mm && l.true_rotation_deg <= sc.tracking_tolerance_deg) {
+        f.back_in_tolerance_after_s = l.capture_s - sc.occlusion_end * sc.dt_s;
+        break;
+      }
+    }
+  }
+  const StepLog* last = r.log.empty() ? nullptr : &r.log.back();
+  f.tracked = last && f.frames > 0 && inside && last->cameras_used > 0 && last->state != ServoState::TargetLost;
+  return f;
+}
+
+}  // namespace
+
 SimulationResult runSimulation(const Scenario& sc, const std::function<void(int, int)>& progress, SimulationObserver* observer) {
   const auto wall0 = std::chrono::steady_clock::now();
   const StereoPoseEstimator estimator = sc.makeEstimator();
-  ServoController controller = sc.makeController();
+  LoopController controller(sc);
   SimulatedArm arm(sc.robot, sc.q0);
   StereoCameraSim cameras(sc.scene());
+  const LoopTiming& timing = sc.timing;
+  const double frame_dt = sc.dt_s;
+  const double control_dt = timing.control_rate_hz > 0 ? 1.0 / timing.control_rate_hz : frame_dt;
+  const int frames = sc.frames();
+  const double end_s = frames * frame_dt;
+  const bool stop_at_convergence = !sc.moving();
+  const auto utimeOf = [](double t) { return static_cast<std::int64_t>(std::llround(t * 1e6)); };
 
   SimulationResult out;
-  for (int step = 0; step < sc.max_steps; ++step) {
-    const auto utime = static_cast<std::int64_t>(std::llround(step * sc.dt_s * 1e6));
-    StepLog log;
-    log.time_s = step * sc.dt_s;
-    log.q = arm.q();
-    if (observer) observer->jointState(utime, step, arm.q(), arm.qdot());
-    const Pose rMe = arm.rMe();
-    log.camera_position_m = (rMe * sc.eMc1_true).t;
-    const bool occluded = step >= sc.occlusion_start && step < sc.occlusion_end;
-    const StereoCameraSim::Frame frame = cameras.capture(rMe, step, occluded);
-    cameras.reacquire(frame);
-    if (step == 0) {
-      out.first1 = frame.image1;
-      out.first2 = frame.image2;
-    }
-    out.last1 = frame.image1;
-    out.last2 = frame.image2;
-    if (observer) {
-      observer->frame(utime, frame);
-      observer->features(utime, frame.features1);
-      observer->features(utime, frame.features2);
-    }
-    const TargetEstimate estimate = estimator.estimate(&frame.features1, &frame.features2);
-    if (observer) observer->targetPose(utime, step, estimate);
-    const auto seen = [&](const CameraFeatures& f) {
-      for (const TagDetection& d : f.detections) {
-        if (d.id == sc.tag_id) return 1;
-      }
-      return 0;
-    };
-    log.tags_seen = seen(frame.features1) + seen(frame.features2);
-    const PoseDistance true_err = distance(sc.cdMo * frame.c1Mo_true.inverse(), Pose());
-    log.true_translation_mm = true_err.translation_m * 1e3;
-    log.true_rotation_deg = true_err.rotation_rad * kDegPerRad;
+  out.moving = sc.moving();
+  out.timing = timing;
+  out.controller = sc.controller;
+  out.cameras = sc.cameras;
+  out.log.reserve(static_cast<std::size_t>(frames));
 
-    const ServoController::Output control = controller.step(estimate, arm.q(), sc.dt_s);
-    log.state = control.state;
-    log.v_c = control.v_c;
-    log.qdot = control.qdot;
-    log.estimated_translation_mm = control.estimated_translation_mm;
-    log.estimated_rotation_deg = control.estimated_rotation_deg;
-    if (observer) {
-      observer->command(utime, step, utime, control.qdot);
-      observer->status(utime, step, control, controller.iterations());
+  // The event clock. Events at the same instant run in this order: a frame opens, it closes
+  // (render, detect, estimate), a pose reaches the controller, the controller runs, a command
+  // reaches the arm. With no delays and one command per frame this is the frame-synchronous loop.
+  double t = 0;  // the arm is integrated up to t
+  const auto advance = [&](double to) {
+    if (to > t) {
+      arm.step(to - t);
+      t = to;
     }
-    if (control.converged) {
+  };
+  struct Open {
+    int frame;
+    Pose rMe;
+    Eigen::VectorXd q;
+  };
+  struct Pending {
+    double at;
+    int frame;
+    double capture_s;
+    Eigen::VectorXd q_capture;
+    TargetEstimate estimate;
+  };
+  std::optional<Open> open;
+  std::deque<Pending> poses;
+  std::deque<std::pair<double, Eigen::VectorXd>> commands;
+  std::deque<int> awaiting;  // frames whose pose reached the controller and no command used yet
+  int next_frame = 0;
+  long tick = 0;
+  bool stop = false;
+  const auto seen = [&](const CameraFeatures& f) {
+    for (const TagDetection& d : f.detections) {
+      if (d.id == sc.tag_id) return 1;
+    }
+    return 0;
+  };
+
+  while (!stop) {
+    const double t_open = next_frame < frames ? next_frame * frame_dt : INFINITY;
+    const double t_close = open ? open->frame * frame_dt + timing.exposure_s : INFINITY;
+    const double t_pose = poses.empty() ? INFINITY : poses.front().at;
+    const double t_tick = static_cast<double>(tick) * control_dt;
+    const double t_cmd = commands.empty() ? INFINITY : commands.front().first;
+    const double t_next = std::min({t_open, t_close, t_pose, t_tick, t_cmd});
+    if (!(t_next < end_s - 1e-12)) break;
+    advance(t_next);
+    if (t_next == t_open && !open) {
+      open = Open{next_frame, arm.rMe(), arm.q()};
+      StepLog log;
+      log.time_s = t_open;
+      log.q = arm.q();
+      log.camera_position_m = (open->rMe * sc.eMc1_true).t;
+      if (observer) observer->jointState(utimeOf(t_open), next_frame, arm.q(), arm.qdot());
       out.log.push_back(log);
-      out.converged = true;
-      break;
+      ++next_frame;
+      if (progress) progress(next_frame, frames);
+      continue;
     }
-    arm.command(control.qdot);
-    for (Eigen::Index i = 0; i < arm.qdot().size(); ++i) {
-      out.max_joint_velocity_deg_s = std::max(out.max_joint_velocity_deg_s, std::abs(arm.qdot()[i]) * kDegPerRad);
+    if (t_next == t_close && open) {
+      const int k = open->frame;
+      StepLog& log = out.log[static_cast<std::size_t>(k)];
+      log.capture_s = log.time_s + 0.5 * timing.exposure_s;
+      const bool occluded = k >= sc.occlusion_start && k < sc.occlusion_end;
+      const StereoCameraSim::Exposure x{open->rMe, arm.rMe(), sc.rMoAt(log.time_s), sc.rMoAt(t)};
+      const StereoCameraSim::Frame frame = cameras.capture(x, k, occluded, sc.motion_blur);
+      cameras.reacquire(frame);
+      log.render_wall_s = frame.render_s;
+      if (k == 0) {
+        out.first1 = frame.image1;
+        out.first2 = frame.image2;
+      }
+      out.last1 = frame.image1;
+      out.last2 = frame.image2;
+      const std::int64_t capture_utime = utimeOf(log.capture_s);
+      if (observer) {
+        observer->frame(capture_utime, frame);
+        observer->features(capture_utime, frame.features1);
+        observer->features(capture_utime, frame.features2);
+      }
+      const bool mono = sc.cameras == CameraMode::Mono;
+      const TargetEstimate estimate = estimator.estimate(&frame.features1, mono ? nullptr : &frame.features2);
+      if (observer) observer->targetPose(capture_utime, k, estimate);
+      log.tags_seen = seen(frame.features1) + seen(frame.features2);
+      log.cameras_used = estimate.cameras;
+      const PoseDistance true_err = distance(sc.cdMo * frame.c1Mo_true.inverse(), Pose());
+      log.true_translation_mm = true_err.translation_m * 1e3;
+      log.true_rotation_deg = true_err.rotation_rad * kDegPerRad;
+      const Pose rMo_true = sc.rMoAt(log.capture_s);
+      log.target_true_m = rMo_true.t;
+      log.target_velocity_true_m_s = sc.target_motion.twist(sc.rMo, log.capture_s).v;
+      if (estimate.c1Mo) {
+        log.estimate_error_c1_mm = (estimate.c1Mo->t - frame.c1Mo_true.t) * 1e3;
+        log.estimate_rotation_error_deg = angularDistance(estimate.c1Mo->q, frame.c1Mo_true.q) * kDegPerRad;
+      }
+      // The joints at mid-exposure, as a driver interpolates its encoder stream to the image's stamp.
+      const Eigen::VectorXd q_capture = 0.5 * (open->q + arm.q());
+      log.available_s = t + timing.processing_s;
+      poses.push_back({log.available_s, k, log.capture_s, q_capture, estimate});
+      open.reset();
+      continue;
     }
-    arm.step(sc.dt_s);
-    out.log.push_back(log);
-    if (progress) progress(step + 1, sc.max_steps);
+    if (t_next == t_pose) {
+      const Pending p = poses.front();
+      poses.pop_front();
+      controller.measurement(p.capture_s, p.q_capture, p.estimate);
+      awaiting.push_back(p.frame);
+      continue;
+    }
+    if (t_next == t_tick) {
+      const long seq = tick++;
+      const double t_act = t + timing.command_delay_s;
+      const Eigen::VectorXd q_act = arm.q() + arm.qdot() * timing.command_delay_s;
+      std::optional<ServoController::Output> control;
+      try {
+        control = controller.command(t_act, sc.robot.positionLimitViolations(q_act).empty() ? q_act : arm.q(), control_dt, frame_dt);
+      } catch (const DegenerateError&) {
+        control = ServoController::Output();  // a singular step commands zero, never a jump
+        control->qdot = Eigen::VectorXd::Zero(arm.q().size());
+      }
+      if (!control) continue;
+      if (observer) {
+        observer->command(utimeOf(t), seq, utimeOf(t), control->qdot);
+        observer->status(utimeOf(t), seq, *control, controller.iterations());
+      }
+      const std::optional<TargetFilter::State> belief = controller.belief();
+      for (int k : awaiting) {
+        StepLog& log = out.log[static_cast<std::size_t>(k)];
+        log.state = control->state;
+        log.v_c = control->v_c;
+        log.qdot = control->qdot;
+        log.estimated_translation_mm = control->estimated_translation_mm;
+        log.estimated_rotation_deg = control->estimated_rotation_deg;
+        log.command_s = t_act;
+        if (belief) {
+          log.target_estimated_m = belief->rMo.t;
+          log.target_velocity_estimated_m_s = belief->v;
+        }
+      }
+      const bool consumed = !awaiting.empty();
+      awaiting.clear();
+      if (consumed && control->converged && stop_at_convergence) {
+        out.converged = true;
+        out.log.resize(static_cast<std::size_t>(next_frame));
+        stop = true;
+        continue;
+      }
+      commands.emplace_back(t_act, control->qdot);
+      continue;
+    }
+    if (t_next == t_cmd) {
+      arm.command(commands.front().second);
+      commands.pop_front();
+      for (Eigen::Index i = 0; i < arm.qdot().size(); ++i) {
+        out.max_joint_velocity_deg_s = std::max(out.max_joint_velocity_deg_s, std::abs(arm.qdot()[i]) * kDegPerRad);
+      }
+      continue;
+    }
+  }
+  if (!stop) advance(end_s);
+  // A frame still exposed when the run ended has no picture: it is not part of the run.
+  if (open) out.log.pop_back();
+  for (StepLog& l : out.log) {
+    if (l.qdot.size() == 0) l.qdot = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.robot.dof()));
   }
   out.iterations = static_cast<int>(out.log.size());
-  out.sim_time_s = out.iterations * sc.dt_s;
+  out.sim_time_s = stop ? out.iterations * sc.dt_s : end_s;
+  if (out.moving) out.tracking = trackingFigures(sc, out);
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return out;
 }

@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // The deterministic in-process servo loop: the 6R arm carrying both cameras, an AprilTag in the
-// scene, each step rendering both cameras (TRUE rig), detecting, estimating the target pose by
-// stereo (CALIBRATED rig), and running PBVS at the camera rate.
+// scene (still or moving), each frame rendering both cameras (TRUE rig), detecting, estimating the
+// target pose by stereo (CALIBRATED rig), and the controller (PBVS, or tracking with a filter and
+// feed-forward). A static target runs frame-synchronously (one command per frame, no delays); a
+// moving one on the scenario's LoopTiming: exposure, processing and command delays, commands at the
+// arm's rate between frames (docs/tracking.md §3).
 #pragma once
 
 #include <functional>
@@ -24,11 +27,49 @@ struct StepLog {
   double true_translation_mm = 0, true_rotation_deg = 0;
   Eigen::Vector3d camera_position_m = Eigen::Vector3d::Zero();  ///< true camera 1 in {R}
   int tags_seen = 0;  ///< cameras that detected the tag (0..2)
+  int cameras_used = 0;  ///< cameras the pose estimate came from (0: none; mono mode ignores camera 2)
+  // The frame's clock (simulated s): exposure [time_s, time_s + exposure], its pose refers to
+  // capture_s (mid-exposure), reaches the controller at available_s; the first command computed
+  // from it acts at command_s (NaN: none did, e.g. the run ended first).
+  double capture_s = 0, available_s = 0, command_s = NAN;
+  double render_wall_s = 0;  ///< measured wall time of the frame's render (the slower camera)
+  // The target in {R}: truth at capture_s, and what the controller believed at its first command.
+  Eigen::Vector3d target_true_m = Eigen::Vector3d::Zero(), target_velocity_true_m_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target_estimated_m = Eigen::Vector3d::Constant(NAN), target_velocity_estimated_m_s = Eigen::Vector3d::Constant(NAN);
+  /// The frame's pose estimate c1Mo minus the truth at capture_s, camera 1 axes (z: optical axis); NaN if none.
+  Eigen::Vector3d estimate_error_c1_mm = Eigen::Vector3d::Constant(NAN);
+  double estimate_rotation_error_deg = NAN;
+};
+
+/// How well a moving target was followed, over [from_s, to_s] (docs/tracking.md §4). The TRUE
+/// error of camera 1 against the desired pose relative to the target, at each frame's capture.
+struct TrackingFigures {
+  double from_s = 0, to_s = 0;
+  int frames = 0;  ///< in the window
+  double rms_translation_mm = NAN, max_translation_mm = NAN, rms_rotation_deg = NAN, max_rotation_deg = NAN;
+  int lost_steps = 0;     ///< frames of the window with the controller TARGET_LOST
+  int unseen_steps = 0;   ///< frames of the window in which no camera used saw the tag
+  double target_speed_m_s = 0;
+  /// The pose estimate's error against the truth (every frame of the window with an estimate).
+  double estimate_rms_depth_mm = NAN, estimate_rms_lateral_mm = NAN;
+  int estimate_frames = 0;
+  double velocity_rms_error_m_s = NAN;  ///< the estimated target velocity against the truth (tracking controller)
+  /// Occlusion: frames from the tag's reappearance to its first detection, and seconds until the
+  /// TRUE error is back within the tracking tolerance (NaN: no occlusion, or never).
+  double reacquired_after_frames = NAN, back_in_tolerance_after_s = NAN;
+  bool tracked = false;   ///< ends in view and not lost, with the estimated error inside the tolerance at some frame of the window
 };
 
 struct SimulationResult {
   std::vector<StepLog> log;
   bool converged = false;
+  bool moving = false;                ///< a moving target: `tracking` holds the figures
+  TrackingFigures tracking;
+  LoopTiming timing;                  ///< the clock the run used
+  ControllerKind controller = ControllerKind::Tracking;
+  CameraMode cameras = CameraMode::Stereo;
+  /// The run's verdict: a static target converged; a moving target tracked.
+  bool succeeded() const { return moving ? tracking.tracked : converged; }
   int iterations = 0;
   double sim_time_s = 0, wall_time_s = 0;
   double max_joint_velocity_deg_s = 0;

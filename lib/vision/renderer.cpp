@@ -5,7 +5,10 @@
 #include <apriltag/tag36h11.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 #include <opencv2/imgproc.hpp>
 #include <visp3/core/vpImageConvert.h>
 #include <visp3/robot/vpImageSimulator.h>
@@ -18,6 +21,8 @@ namespace asv {
 struct TagRenderer::Impl {
   vpImage<unsigned char> texture;
   vpColVector X[4];
+  /// The time average of the renders at `poses` (one pose: the plain render), post-processed once.
+  vpImage<unsigned char> render(const CameraModel& camera, const std::vector<Pose>& poses, const RenderOptions& o) const;
 };
 
 namespace {
@@ -98,32 +103,30 @@ TagRenderer::TagRenderer(const TargetSpec& spec, int id) : impl_(std::make_uniqu
 
 TagRenderer::~TagRenderer() = default;
 
-vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose& cMo, const RenderOptions& o) const {
-  if (camera.width() <= 0 || camera.height() <= 0) throw InputError("TagRenderer: the camera needs an image size");
-  if (o.supersample < 1 || o.supersample > 4) throw InputError("TagRenderer: supersample must be 1..4");
-  const int s = o.supersample, W = camera.width(), H = camera.height();
-  const bool distorted = camera.k() != 0.0;
-  // Only the part of the image the tag covers is rendered: the box of its projection in undistorted
-  // (pinhole) coordinates is the vpImageSimulator canvas, the box in distorted pixels the region
-  // remapped from it; the rest of the image is background. Coordinates below are low-res pixels
-  // from the principal point. The undistorted extent of the whole image bounds the canvas (the
-  // whole extent when the tag crosses the camera plane and its projection is unbounded).
-  Eigen::AlignedBox2d extent;
-  for (const Eigen::Vector2d& p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(W, 0), Eigen::Vector2d(0, H), Eigen::Vector2d(W, H),
-                                   Eigen::Vector2d(0.5 * W, 0), Eigen::Vector2d(0.5 * W, H), Eigen::Vector2d(0, 0.5 * H), Eigen::Vector2d(W, 0.5 * H)}) {
-    const Eigen::Vector2d xi(p.x() - 0.5 - camera.u0(), p.y() - 0.5 - camera.v0());
-    extent.extend(distorted ? camera.undistortCentered(xi) : xi);
-  }
+namespace {
+// Where one pose's tag lands: its output region in whole low-res pixels [x0, x1) x [y0, y1) and its
+// undistorted (pinhole) box, the vpImageSimulator canvas.
+struct View {
+  bool visible = false;
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  Eigen::AlignedBox2d box_u;
+};
+
+// `extent`: the undistorted extent of the whole image, which bounds the canvas (the whole extent
+// when the tag crosses the camera plane and its projection is unbounded). Coordinates are low-res
+// pixels from the principal point.
+View viewOf(const CameraModel& camera, const vpColVector (&X)[4], const Eigen::AlignedBox2d& extent, const Pose& cMo) {
+  const int W = camera.width(), H = camera.height();
   // Nothing to draw when the printed face is turned away from the camera or the whole tag is behind
   // it (vpImageSimulator 3.5 also crashes on some of those poses).
   bool in_front = false;
-  for (int i = 0; i < 4; ++i) in_front = in_front || cMo.act(Eigen::Vector3d(impl_->X[i][0], impl_->X[i][1], 0)).z() > 0;
+  for (int i = 0; i < 4; ++i) in_front = in_front || cMo.act(Eigen::Vector3d(X[i][0], X[i][1], 0)).z() > 0;
   const bool facing = cMo.q.rotate(Eigen::Vector3d::UnitZ()).dot(-cMo.t) > 0;
   Eigen::AlignedBox2d box_u, box_d;  // the tag's projection, undistorted and distorted
   bool bounded = true;
   constexpr int kEdgeSamples = 16;   // a straight edge bends under distortion: sample it
   for (int e = 0; e < 4 && bounded; ++e) {
-    const Eigen::Vector3d A(impl_->X[e][0], impl_->X[e][1], 0), B(impl_->X[(e + 1) % 4][0], impl_->X[(e + 1) % 4][1], 0);
+    const Eigen::Vector3d A(X[e][0], X[e][1], 0), B(X[(e + 1) % 4][0], X[(e + 1) % 4][1], 0);
     for (int i = 0; i < kEdgeSamples; ++i) {
       const Eigen::Vector3d P = cMo.act(A + (B - A) * (double(i) / kEdgeSamples));
       if (!(P.z() > 1e-9)) {
@@ -144,81 +147,213 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
     box_u = extent;
     box_d = Eigen::AlignedBox2d(Eigen::Vector2d(-camera.u0() - 0.5, -camera.v0() - 0.5), Eigen::Vector2d(W - 0.5 - camera.u0(), H - 0.5 - camera.v0()));
   }
-  box_u = box_u.intersection(extent);
-  // Output region in whole low-res pixels [x0, x1) x [y0, y1), 2 px of margin for the bilinear footprint.
-  const int x0 = std::max(0, static_cast<int>(std::floor(box_d.min().x() + camera.u0())) - 2);
-  const int y0 = std::max(0, static_cast<int>(std::floor(box_d.min().y() + camera.v0())) - 2);
-  const int x1 = std::min(W, static_cast<int>(std::ceil(box_d.max().x() + camera.u0())) + 3);
-  const int y1 = std::min(H, static_cast<int>(std::ceil(box_d.max().y() + camera.v0())) + 3);
-  const bool visible = in_front && facing && !box_u.isEmpty() && x1 > x0 && y1 > y0;
+  View v;
+  v.box_u = box_u.intersection(extent);
+  // 2 px of margin for the bilinear footprint.
+  v.x0 = std::max(0, static_cast<int>(std::floor(box_d.min().x() + camera.u0())) - 2);
+  v.y0 = std::max(0, static_cast<int>(std::floor(box_d.min().y() + camera.v0())) - 2);
+  v.x1 = std::min(W, static_cast<int>(std::ceil(box_d.max().x() + camera.u0())) + 3);
+  v.y1 = std::min(H, static_cast<int>(std::ceil(box_d.max().y() + camera.v0())) + 3);
+  v.visible = in_front && facing && !v.box_u.isEmpty() && v.x1 > v.x0 && v.y1 > v.y0;
+  return v;
+}
+
+// The pose a fraction t of the way from a to b: the translation linearly, the rotation along the
+// shorter arc (slerp, as the rotation vector of a^-1 b, whose angle is in [0, pi], scaled by t).
+Pose slerpPose(const Pose& a, const Pose& b, double t) {
+  const Eigen::Vector3d omega = (a.q.conjugate() * b.q).toRotationVector();
+  Pose p;
+  p.q = (a.q * Quaternion::fromRotationVector(t * omega)).normalized();
+  p.t = (1.0 - t) * a.t + t * b.t;
+  return p;
+}
+
+void checkMotionOptions(const RenderOptions& o) {
+  if (!std::isfinite(o.motion_step_px) || !(o.motion_step_px > 0)) {
+    throw InputError("TagRenderer: motion_step_px must be a finite number of pixels > 0, got " + std::to_string(o.motion_step_px));
+  }
+  if (o.motion_samples_max < 1 || o.motion_samples_max > 64) {
+    throw InputError("TagRenderer: motion_samples_max must be 1..64, got " + std::to_string(o.motion_samples_max));
+  }
+}
+}  // namespace
+
+vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose& cMo, const RenderOptions& o) const {
+  return impl_->render(camera, {cMo}, o);
+}
+
+vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose& cMo_open, const Pose& cMo_close, const RenderOptions& o) const {
+  return impl_->render(camera, motionSamples(camera, cMo_open, cMo_close, o), o);
+}
+
+std::vector<Pose> TagRenderer::motionSamples(const CameraModel& camera, const Pose& cMo_open, const Pose& cMo_close, const RenderOptions& o) const {
+  checkMotionOptions(o);
+  const bool same = cMo_open.q.wxyz() == cMo_close.q.wxyz() && cMo_open.t == cMo_close.t;
+  int n = 1;
+  if (!same) {
+    double d = 0;
+    bool projected = true;
+    for (int i = 0; i < 4 && projected; ++i) {
+      const Eigen::Vector3d P(impl_->X[i][0], impl_->X[i][1], 0);
+      Eigen::Vector2d a, b;
+      projected = camera.project(cMo_open.act(P), a) && camera.project(cMo_close.act(P), b);
+      if (projected) d = std::max(d, (b - a).norm());
+    }
+    if (!projected) n = o.motion_samples_max;
+    else if (d > o.motion_step_px) n = static_cast<int>(std::min(std::ceil(d / o.motion_step_px) + 1, double(o.motion_samples_max)));
+  }
+  std::vector<Pose> poses;
+  poses.reserve(static_cast<std::size_t>(n));
+  poses.push_back(cMo_open);
+  // The ends exactly as given; the samples between evenly spaced in time.
+  for (int k = 1; k + 1 < n; ++k) poses.push_back(slerpPose(cMo_open, cMo_close, double(k) / (n - 1)));
+  if (n > 1) poses.push_back(cMo_close);
+  return poses;
+}
+
+vpImage<unsigned char> TagRenderer::Impl::render(const CameraModel& camera, const std::vector<Pose>& poses, const RenderOptions& o) const {
+  if (camera.width() <= 0 || camera.height() <= 0) throw InputError("TagRenderer: the camera needs an image size");
+  if (o.supersample < 1 || o.supersample > 4) throw InputError("TagRenderer: supersample must be 1..4");
+  const int s = o.supersample, W = camera.width(), H = camera.height(), n = static_cast<int>(poses.size());
+  // Time weights: the trapezoid rule over samples that include both ends (half weight at each end),
+  // so that the smear spans exactly the motion; equal weights would widen it by n / (n - 1).
+  const auto weight = [n](int k) { return n == 1 || k == 0 || k == n - 1 ? 1 : 2; };
+  const int total_weight = n == 1 ? 1 : 2 * (n - 1);
+  const bool distorted = camera.k() != 0.0;
+  // Only the part of the image the tag covers is rendered, for a motion the union of the samples'
+  // regions; the rest of the image is background.
+  Eigen::AlignedBox2d extent;
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(W, 0), Eigen::Vector2d(0, H), Eigen::Vector2d(W, H),
+                                   Eigen::Vector2d(0.5 * W, 0), Eigen::Vector2d(0.5 * W, H), Eigen::Vector2d(0, 0.5 * H), Eigen::Vector2d(W, 0.5 * H)}) {
+    const Eigen::Vector2d xi(p.x() - 0.5 - camera.u0(), p.y() - 0.5 - camera.v0());
+    extent.extend(distorted ? camera.undistortCentered(xi) : xi);
+  }
+  std::vector<View> views;
+  views.reserve(poses.size());
+  int x0 = W, y0 = H, x1 = 0, y1 = 0;
+  for (const Pose& cMo : poses) {
+    views.push_back(viewOf(camera, X, extent, cMo));
+    const View& v = views.back();
+    if (!v.visible) continue;
+    x0 = std::min(x0, v.x0), y0 = std::min(y0, v.y0), x1 = std::max(x1, v.x1), y1 = std::max(y1, v.y1);
+  }
+  const bool visible = x1 > x0 && y1 > y0;
 
   // Low-res coordinate x covers [x - 0.5, x + 0.5]; high-res index U has its centre at U / s - (s - 1) / (2 s).
+  // The accumulator holds, per high-res pixel of the region, the weighted sum over the samples of
+  // their rounded texture values: it starts at the background (times the total weight) and each
+  // sample adds its difference to the background inside its own region, so a sample costs only its
+  // own region and one sample gives exactly the single-pose render's values.
   const double off = 0.5 * (s - 1);
-  const int rw = visible ? x1 - x0 : 0, rh = visible ? y1 - y0 : 0;
-  vpImage<unsigned char> hi_d(static_cast<unsigned>(rh * s), static_cast<unsigned>(rw * s));
+  const int rw = visible ? x1 - x0 : 0, rh = visible ? y1 - y0 : 0, hw = rw * s, hh = rh * s;
+  std::vector<int> acc(static_cast<std::size_t>(hw) * static_cast<std::size_t>(hh), total_weight * o.background);
+  const auto accRow = [&](int V) { return acc.data() + static_cast<std::ptrdiff_t>(V) * hw; };
   if (visible && !o.reference_simulator) {
-    // Direct: each high-res output pixel's ray (undistorted exactly) meets the target plane through
-    // the inverse of the plane's homography H = [r1 r2 t]; the texture is sampled bilinearly there.
-    const Eigen::Matrix3d R = cMo.rotation();
-    Eigen::Matrix3d Hm;
-    Hm << R.col(0), R.col(1), cMo.t;
-    const Eigen::Matrix3d Hinv = Hm.inverse();
-    const int tw = static_cast<int>(impl_->texture.getWidth()), th = static_cast<int>(impl_->texture.getHeight());
-    const double x_left = impl_->X[0][0], y_top = impl_->X[0][1];
-    const double pitch = (impl_->X[1][0] - impl_->X[0][0]) / (tw - 1);  // metres per texture pixel
-    const unsigned char* tex = impl_->texture.bitmap;
-    for (int V = 0; V < rh * s; ++V) {
-      unsigned char* row = hi_d[V];
-      for (int U = 0; U < rw * s; ++U) {
+    // Direct: each high-res output pixel's ray (undistorted exactly, once for all samples) meets the
+    // target plane through the inverse of the plane's homography H = [r1 r2 t]; the texture is
+    // sampled bilinearly there. A single pose keeps the plane-to-texel division of the original
+    // single-pose renderer, so that its output stays bit-identical; several samples fold the texel
+    // pitch and origin into the homography, one division per sample and pixel instead of four
+    // (a fifth off a 3 px blur's time). Both give the same w.z (the fold leaves the third row alone).
+    const int tw = static_cast<int>(texture.getWidth()), th = static_cast<int>(texture.getHeight());
+    const double x_left = X[0][0], y_top = X[0][1];
+    const double pitch = (X[1][0] - X[0][0]) / (tw - 1);  // metres per texture pixel
+    const unsigned char* tex = texture.bitmap;
+    const bool exact = n == 1;
+    Eigen::Matrix3d to_texel;  // plane (x, y, 1) -> texel (j, i, 1)
+    to_texel << 1 / pitch, 0, -x_left / pitch, 0, -1 / pitch, y_top / pitch, 0, 0, 1;
+    struct Plane {
+      Eigen::Matrix3d Hinv;  // camera ray -> plane point, or with `exact` false -> texel
+      int U0, U1, V0, V1;    // the sample's region in high-res pixels of the accumulator
+      int weight;
+    };
+    std::vector<Plane> planes;
+    planes.reserve(poses.size());
+    for (int k = 0; k < n; ++k) {
+      const View& v = views[static_cast<std::size_t>(k)];
+      if (!v.visible) continue;
+      const Pose& cMo = poses[static_cast<std::size_t>(k)];
+      const Eigen::Matrix3d R = cMo.rotation();
+      Eigen::Matrix3d Hm;
+      Hm << R.col(0), R.col(1), cMo.t;
+      const Eigen::Matrix3d Hinv = Hm.inverse();
+      planes.push_back({exact ? Hinv : Eigen::Matrix3d(to_texel * Hinv), (v.x0 - x0) * s, (v.x1 - x0) * s, (v.y0 - y0) * s, (v.y1 - y0) * s, weight(k)});
+    }
+    std::vector<const Plane*> active;  // the samples whose region holds the current row
+    active.reserve(planes.size());
+    for (int V = 0; V < hh; ++V) {
+      active.clear();
+      int U_begin = hw, U_end = 0;
+      for (const Plane& p : planes) {
+        if (V < p.V0 || V >= p.V1) continue;
+        active.push_back(&p);
+        U_begin = std::min(U_begin, p.U0), U_end = std::max(U_end, p.U1);
+      }
+      int* row = accRow(V);
+      for (int U = U_begin; U < U_end; ++U) {
         const Eigen::Vector2d xi((U + x0 * s - off) / s - camera.u0(), (V + y0 * s - off) / s - camera.v0());
         const Eigen::Vector2d xu = distorted ? camera.undistortCentered(xi) : xi;
-        const Eigen::Vector3d w = Hinv * Eigen::Vector3d(xu.x() / camera.fx(), xu.y() / camera.fy(), 1.0);
-        row[U] = o.background;
-        if (!(w.z() > 0)) continue;  // the plane behind the camera along this ray
-        const double j = (w.x() / w.z() - x_left) / pitch, i = (y_top - w.y() / w.z()) / pitch;
-        if (!(j >= -0.5 && j <= tw - 0.5 && i >= -0.5 && i <= th - 0.5)) continue;
-        const double jc = std::clamp(j, 0.0, tw - 1.0), ic = std::clamp(i, 0.0, th - 1.0);
-        const int j0 = std::min(static_cast<int>(jc), tw - 2), i0 = std::min(static_cast<int>(ic), th - 2);
-        const double a = jc - j0, b = ic - i0;
-        const unsigned char* t0 = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
-        const double val = (1 - a) * (1 - b) * t0[0] + a * (1 - b) * t0[1] + (1 - a) * b * t0[tw] + a * b * t0[tw + 1];
-        row[U] = static_cast<unsigned char>(val + 0.5);  // NOLINT(bugprone-incorrect-roundings): val in [0, 255]
+        const Eigen::Vector3d ray(xu.x() / camera.fx(), xu.y() / camera.fy(), 1.0);
+        for (const Plane* p : active) {
+          if (U < p->U0 || U >= p->U1) continue;
+          const Eigen::Vector3d w = p->Hinv * ray;
+          if (!(w.z() > 0)) continue;  // the plane behind the camera along this ray: background
+          double j, i;
+          if (exact) {
+            j = (w.x() / w.z() - x_left) / pitch;
+            i = (y_top - w.y() / w.z()) / pitch;
+          } else {
+            const double iz = 1.0 / w.z();
+            j = w.x() * iz;
+            i = w.y() * iz;
+          }
+          if (!(j >= -0.5 && j <= tw - 0.5 && i >= -0.5 && i <= th - 0.5)) continue;
+          const double jc = std::clamp(j, 0.0, tw - 1.0), ic = std::clamp(i, 0.0, th - 1.0);
+          const int j0 = std::min(static_cast<int>(jc), tw - 2), i0 = std::min(static_cast<int>(ic), th - 2);
+          const double a = jc - j0, b = ic - i0;
+          const unsigned char* t0 = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
+          const double val = (1 - a) * (1 - b) * t0[0] + a * (1 - b) * t0[1] + (1 - a) * b * t0[tw] + a * b * t0[tw + 1];
+          row[U] += p->weight * (static_cast<int>(val + 0.5) - o.background);  // NOLINT(bugprone-incorrect-roundings): val in [0, 255]
+        }
       }
     }
   } else if (visible) {
-    // Reference: vpImageSimulator renders the pinhole view on a canvas, then the distortion remap.
-    // Canvas: the undistorted box, 2 px of margin; canvas index C has low-res centred coordinate (C - off) / s + c0.
-    const double cu0 = std::floor(box_u.min().x()) - 2, cv0 = std::floor(box_u.min().y()) - 2;
-    const int cw = static_cast<int>(std::ceil(box_u.max().x()) + 2 - cu0), ch = static_cast<int>(std::ceil(box_u.max().y()) + 2 - cv0);
-    const vpCameraParameters cam_hi(camera.fx() * s, camera.fy() * s, -cu0 * s + off, -cv0 * s + off);
-    vpImage<unsigned char> hi(static_cast<unsigned>(ch * s), static_cast<unsigned>(cw * s), o.background);
+    // Reference: per sample, vpImageSimulator renders the pinhole view on a canvas, then the
+    // distortion remap. Canvas: the sample's undistorted box, 2 px of margin; canvas index C has
+    // low-res centred coordinate (C - off) / s + c0.
     vpImageSimulator sim;
     sim.setInterpolationType(vpImageSimulator::BILINEAR_INTERPOLATION);
-    sim.init(impl_->texture, const_cast<vpColVector*>(impl_->X));
-    sim.setCameraPosition(visp::toVisp(cMo));
-    sim.getImage(hi, cam_hi);
-    // Each high-res output pixel samples the pinhole canvas at its undistorted place (bilinear).
-    const int hw = static_cast<int>(hi.getWidth()), hh = static_cast<int>(hi.getHeight());
-    for (int V = 0; V < rh * s; ++V) {
-      for (int U = 0; U < rw * s; ++U) {
-        const Eigen::Vector2d xi((U + x0 * s - off) / s - camera.u0(), (V + y0 * s - off) / s - camera.v0());
-        const Eigen::Vector2d xu = distorted ? camera.undistortCentered(xi) : xi;
-        const double fu = (xu.x() - cu0) * s + off, fv = (xu.y() - cv0) * s + off;
-        const int iu = static_cast<int>(std::floor(fu)), iv = static_cast<int>(std::floor(fv));
-        if (iu < 0 || iv < 0 || iu + 1 >= hw || iv + 1 >= hh) {
-          hi_d[V][U] = o.background;
-          continue;
+    sim.init(texture, const_cast<vpColVector*>(X));
+    for (int k = 0; k < n; ++k) {
+      const View& v = views[static_cast<std::size_t>(k)];
+      if (!v.visible) continue;
+      const double cu0 = std::floor(v.box_u.min().x()) - 2, cv0 = std::floor(v.box_u.min().y()) - 2;
+      const int cw = static_cast<int>(std::ceil(v.box_u.max().x()) + 2 - cu0), ch = static_cast<int>(std::ceil(v.box_u.max().y()) + 2 - cv0);
+      const vpCameraParameters cam_hi(camera.fx() * s, camera.fy() * s, -cu0 * s + off, -cv0 * s + off);
+      vpImage<unsigned char> hi(static_cast<unsigned>(ch * s), static_cast<unsigned>(cw * s), o.background);
+      sim.setCameraPosition(visp::toVisp(poses[static_cast<std::size_t>(k)]));
+      sim.getImage(hi, cam_hi);
+      // Each high-res pixel of the sample's region samples the pinhole canvas at its undistorted place (bilinear).
+      const int cw_hi = static_cast<int>(hi.getWidth()), ch_hi = static_cast<int>(hi.getHeight()), w = weight(k);
+      for (int V = v.y0 * s; V < v.y1 * s; ++V) {
+        int* row = accRow(V - y0 * s);
+        for (int U = v.x0 * s; U < v.x1 * s; ++U) {  // the image's high-res index
+          const Eigen::Vector2d xi((U - off) / s - camera.u0(), (V - off) / s - camera.v0());
+          const Eigen::Vector2d xu = distorted ? camera.undistortCentered(xi) : xi;
+          const double fu = (xu.x() - cu0) * s + off, fv = (xu.y() - cv0) * s + off;
+          const int iu = static_cast<int>(std::floor(fu)), iv = static_cast<int>(std::floor(fv));
+          if (iu < 0 || iv < 0 || iu + 1 >= cw_hi || iv + 1 >= ch_hi) continue;  // background
+          const double a = fu - iu, b = fv - iv;
+          const double val = (1 - a) * (1 - b) * hi[iv][iu] + a * (1 - b) * hi[iv][iu + 1] + (1 - a) * b * hi[iv + 1][iu] + a * b * hi[iv + 1][iu + 1];
+          row[U - x0 * s] += w * (static_cast<int>(val + 0.5) - o.background);  // NOLINT(bugprone-incorrect-roundings): val in [0, 255]
         }
-        const double a = fu - iu, b = fv - iv;
-        const double val = (1 - a) * (1 - b) * hi[iv][iu] + a * (1 - b) * hi[iv][iu + 1] + (1 - a) * b * hi[iv + 1][iu] + a * b * hi[iv + 1][iu + 1];
-        hi_d[V][U] = static_cast<unsigned char>(val + 0.5);  // NOLINT(bugprone-incorrect-roundings): val in [0, 255]
       }
     }
   }
-  // Area average of s x s blocks and exposure (the background outside the rendered region); then
-  // blur and noise only when asked for.
+  // Area average of s x s blocks and of the samples, and exposure (the background outside the
+  // rendered region); then blur and noise only when asked for.
   const bool post = o.blur_sigma_px > 0 || o.noise_sigma > 0;
-  const double scale = o.exposure / (s * s);
+  const double scale = o.exposure / (s * s * total_weight);
   const double g_bg = o.background * o.exposure;
   vpImage<unsigned char> I(static_cast<unsigned>(H), static_cast<unsigned>(W),
                            static_cast<unsigned char>(std::lround(std::min(g_bg, 255.0))));
@@ -226,12 +361,12 @@ vpImage<unsigned char> TagRenderer::render(const CameraModel& camera, const Pose
   if (post) out = cv::Mat(H, W, CV_32F, cv::Scalar(g_bg));
   for (int v = 0; v < rh; ++v) {
     for (int u = 0; u < rw; ++u) {
-      int acc = 0;
+      int sum = 0;
       for (int dv = 0; dv < s; ++dv) {
-        const unsigned char* row = hi_d[v * s + dv] + static_cast<std::ptrdiff_t>(u) * s;
-        for (int du = 0; du < s; ++du) acc += row[du];
+        const int* row = accRow(v * s + dv) + static_cast<std::ptrdiff_t>(u) * s;
+        for (int du = 0; du < s; ++du) sum += row[du];
       }
-      const double g = acc * scale;
+      const double g = sum * scale;
       if (post) out.at<float>(v + y0, u + x0) = static_cast<float>(g);
       else I[v + y0][u + x0] = static_cast<unsigned char>(std::min(g, 255.0) + 0.5);  // NOLINT(bugprone-incorrect-roundings): g >= 0
     }

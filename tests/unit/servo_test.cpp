@@ -122,7 +122,10 @@ TEST(ServoSimulation, TwentySeededStartsConvergeWithinLimits) {
 }
 
 TEST(ServoSimulation, OcclusionStopsWithinOneStepAndRecovers) {
+  // Plain PBVS has no model of the target: blind, it stops. (The tracking controller follows its
+  // prediction instead: Tracking.OcclusionOfAMovingTarget.)
   Scenario sc = defaultScenario();
+  sc.controller = ControllerKind::Pbvs;
   sc.occlusion_start = 20;
   sc.occlusion_end = 30;
   const SimulationResult r = runSimulation(sc);

@@ -305,6 +305,218 @@ TEST(Renderer, SeededNoiseIsDeterministic) {
   EXPECT_THROW(renderer.render(CameraModel(600, 1.0, 0, 0), cMo), InputError);
 }
 
+namespace {
+/// The distance between the points where a profile (px along it from its first value) crosses 10 %
+/// and 90 % of the way from its first value to its last, linearly interpolated between pixels.
+double riseWidth1090(const std::vector<double>& p) {
+  const double a = p.front(), b = p.back();
+  const auto crossing = [&](double f) {
+    const double level = a + f * (b - a);
+    for (std::size_t i = 1; i < p.size(); ++i) {
+      if ((p[i - 1] - level) * (p[i] - level) <= 0 && p[i] != p[i - 1]) return double(i - 1) + (level - p[i - 1]) / (p[i] - p[i - 1]);
+    }
+    return double(NAN);
+  };
+  return std::abs(crossing(0.9) - crossing(0.1));
+}
+
+/// Mean gray level of I over [u0, u1) x [v0, v1).
+double meanOver(const vpImage<unsigned char>& I, int u0, int v0, int u1, int v1) {
+  double sum = 0;
+  for (int v = v0; v < v1; ++v)
+    for (int u = u0; u < u1; ++u) sum += I[v][u];
+  return sum / ((u1 - u0) * (v1 - v0));
+}
+
+/// The tag seen square-on (its z against the optical axis) with its centre at (x, y, z) in the camera.
+Pose squareOn(double x, double y, double z) { return {Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI), Eigen::Vector3d(x, y, z)}; }
+}  // namespace
+
+TEST(MotionBlur, NoMotionIsTheSinglePoseRenderByteForByte) {
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 4);
+  std::mt19937_64 rng(91);
+  for (const CameraModel& cam : {CameraModel(600, 1.0, 319.5, 239.5, 0.0, 640, 480), CameraModel(800, 1.02, 640, 512, 2e-8, 1280, 1024)}) {
+    for (int m = 0; m < 4; ++m) {
+      const Pose cMo = randomTagPose(rng, 0.4);
+      RenderOptions o;
+      o.supersample = 1 + m;
+      o.noise_sigma = m == 1 ? 2.0 : 0.0;
+      o.blur_sigma_px = m == 2 ? 0.7 : 0.0;
+      o.exposure = m == 3 ? 1.2 : 1.0;
+      o.reference_simulator = m == 3;
+      const vpImage<unsigned char> single = renderer.render(cam, cMo, o);
+      EXPECT_TRUE(renderer.render(cam, cMo, cMo, o) == single) << m;
+      // An image motion below motion_step_px is one render at the opening pose too.
+      const Pose nudged = Pose(Quaternion(), Eigen::Vector3d(0.3 * cMo.t.z() / cam.fx(), 0, 0)) * cMo;
+      ASSERT_EQ(renderer.motionSamples(cam, cMo, nudged, o).size(), 1u);
+      EXPECT_TRUE(renderer.render(cam, cMo, nudged, o) == single) << m;
+    }
+  }
+}
+
+TEST(MotionBlur, SidewaysMotionSmearsEdgesAlongItOnly) {
+  // The tag square-on at 0.35 m moves N px along u during the exposure. Across the black square's
+  // left (vertical) edge the row profile becomes a ramp N px wide; a linear ramp rises from 10 % to
+  // 90 % over 0.8 of its width, so that rise / 0.8 is the width compared with N. The top
+  // (horizontal) edge slides along itself and keeps the static profile. Measured: rise / 0.8 = 4.39 px
+  // for N = 4, 8.04 px for N = 8.
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 0);
+  const CameraModel cam(600, 1.0, 319.5, 239.5, 0.0, 640, 480);
+  const double z = 0.35;
+  const vpImage<unsigned char> still = renderer.render(cam, squareOn(0, 0, z));
+  const double left = cam.project(Eigen::Vector3d(-0.05, 0, z)).x(), top = cam.project(Eigen::Vector3d(0, -0.05, z)).y();
+  // A cell is 21 px here: +-11 px around an edge stays within the white border and the black ring.
+  const auto rowProfile = [&](const vpImage<unsigned char>& I) {
+    std::vector<double> p;
+    for (int u = static_cast<int>(std::lround(left)) - 11; u <= static_cast<int>(std::lround(left)) + 11; ++u) p.push_back(I[239][u]);
+    return p;
+  };
+  const auto columnProfile = [&](const vpImage<unsigned char>& I) {
+    std::vector<double> p;
+    for (int v = static_cast<int>(std::lround(top)) - 11; v <= static_cast<int>(std::lround(top)) + 11; ++v) p.push_back(I[v][300]);
+    return p;
+  };
+  const double still_row = riseWidth1090(rowProfile(still)), still_column = riseWidth1090(columnProfile(still));
+  // Not quite a one-pixel step: the bilinear texture lookup spreads it over one texel, 1.34 px here (1.63 px).
+  EXPECT_LT(still_row, 2.0);
+  EXPECT_LT(still_column, 2.0);
+  for (const double N : {4.0, 8.0}) {
+    const double dx = N * z / cam.fx();
+    const vpImage<unsigned char> I = renderer.render(cam, squareOn(-0.5 * dx, 0, z), squareOn(0.5 * dx, 0, z));
+    EXPECT_NEAR(riseWidth1090(rowProfile(I)) / 0.8, N, 1.0) << "N = " << N;
+    EXPECT_NEAR(riseWidth1090(columnProfile(I)), still_column, 0.1) << "N = " << N;
+  }
+}
+
+TEST(MotionBlur, AverageOfTheSampleRenders) {
+  // The blurred frame is the time average of its samples: same mean gray level over the region they
+  // cover, to rounding. The samples are evenly spaced, at most motion_step_px apart in the image.
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 2);
+  std::mt19937_64 rng(93);
+  for (const CameraModel& cam : {CameraModel(600, 1.0, 319.5, 239.5, 0.0, 640, 480), CameraModel(800, 1.02, 640, 512, 2e-8, 1280, 1024)}) {
+    const Pose open = randomTagPose(rng, 0.4);
+    // 2 mm sideways, 1.5 mm nearer and 1 deg about the tag's normal: 3-6 px of image motion.
+    const Pose close = Pose(Quaternion(), Eigen::Vector3d(0.002, -0.001, -0.0015)) * open * Pose(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitZ(), 0.0175), Eigen::Vector3d::Zero());
+    RenderOptions o;
+    const std::vector<Pose> samples = renderer.motionSamples(cam, open, close, o);
+    ASSERT_GE(samples.size(), 7u);
+    ASSERT_LT(samples.size(), 16u);  // not capped: the spacing below holds
+    EXPECT_EQ(distance(samples.front(), open).translation_m, 0.0);
+    EXPECT_EQ(distance(samples.back(), close).translation_m, 0.0);
+    for (std::size_t k = 1; k < samples.size(); ++k) {
+      for (const Eigen::Vector3d& P : renderer.corners()) {
+        EXPECT_LT((cam.project(samples[k].act(P)) - cam.project(samples[k - 1].act(P))).norm(), o.motion_step_px + 1e-9);
+      }
+    }
+    int u0 = cam.width(), v0 = cam.height(), u1 = 0, v1 = 0;
+    std::vector<vpImage<unsigned char>> renders;
+    renders.reserve(samples.size());
+    for (const Pose& p : samples) {
+      renders.push_back(renderer.render(cam, p, o));
+      const vpImage<unsigned char>& I = renders.back();
+      for (int v = 0; v < cam.height(); ++v)
+        for (int u = 0; u < cam.width(); ++u)
+          if (I[v][u] != o.background) u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u + 1), v1 = std::max(v1, v + 1);
+    }
+    ASSERT_GT(u1, u0);
+    // The plain mean of the sample renders, and the trapezoid-weighted one the renderer computes.
+    double mean_of_samples = 0, trapezoid = 0;
+    for (std::size_t k = 0; k < renders.size(); ++k) {
+      const double m = meanOver(renders[k], u0, v0, u1, v1);
+      mean_of_samples += m / static_cast<double>(renders.size());
+      trapezoid += (k == 0 || k + 1 == renders.size() ? 0.5 : 1.0) * m / static_cast<double>(renders.size() - 1);
+    }
+    vpImage<unsigned char> blurred = renderer.render(cam, open, close, o);  // not const: vpImage::operator== is not
+    EXPECT_NEAR(meanOver(blurred, u0, v0, u1, v1), mean_of_samples, 0.5);
+    EXPECT_NEAR(meanOver(blurred, u0, v0, u1, v1), trapezoid, 0.05);
+    EXPECT_FALSE(blurred == renders.front());
+    // The reference path averages vpImageSimulator renders of the same samples: the same image up to
+    // interpolation, as for a single pose.
+    RenderOptions reference = o;
+    reference.reference_simulator = true;
+    const vpImage<unsigned char> b = renderer.render(cam, open, close, reference);
+    double diff = 0;
+    for (unsigned i = 0; i < b.getSize(); ++i) diff += std::abs(int(blurred.bitmap[i]) - int(b.bitmap[i]));
+    vpImage<unsigned char> single = renderer.render(cam, open, o);
+    const vpImage<unsigned char> single_reference = renderer.render(cam, open, reference);
+    double single_diff = 0;
+    for (unsigned i = 0; i < b.getSize(); ++i) single_diff += std::abs(int(single.bitmap[i]) - int(single_reference.bitmap[i]));
+    // Per pixel of the whole frame, so the figure grows with the tag's share of it (0.28 at 640x480).
+    EXPECT_LT(diff / b.getSize(), single_diff / b.getSize() + 0.02);
+    EXPECT_LT(single_diff / b.getSize(), 0.3);
+  }
+}
+
+TEST(MotionBlur, DetectorFindsTheMidExposureCorners) {
+  // A blur of 3 px, symmetric in time: the detected corners are the mid-exposure pose's projections.
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 6);
+  AprilTagDetector detector(spec, true);
+  const CameraModel cam(600, 1.0, 319.5, 239.5, 0.0, 640, 480);
+  std::mt19937_64 rng(94);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  double worst = 0;
+  for (int k = 0; k < 8; ++k) {
+    const Pose open = randomTagPose(rng, 0.5);
+    Pose close, mid;
+    if (k % 2 == 0) {  // sideways, in a random direction of the image plane
+      const double a = angle(rng), step = 3.0 * open.t.z() / cam.fx();
+      const Pose shift(Quaternion(), step * Eigen::Vector3d(std::cos(a), std::sin(a), 0));
+      close = shift * open;
+      mid = Pose(Quaternion(), 0.5 * shift.t) * open;
+    } else {  // turning about the tag's normal: its texture corners (0.088 m from the centre) move 3 px
+      const double alpha = 3.0 * open.t.z() / (cam.fx() * 0.0625 * std::sqrt(2.0));
+      close = open * Pose(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitZ(), alpha), Eigen::Vector3d::Zero());
+      mid = open * Pose(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitZ(), 0.5 * alpha), Eigen::Vector3d::Zero());
+    }
+    const auto found = detector.detect(renderer.render(cam, open, close));
+    ASSERT_EQ(found.size(), 1u) << k;
+    EXPECT_EQ(found[0].id, 6);
+    for (std::size_t c = 0; c < found[0].corners.size(); ++c) {
+      const double e = (found[0].corners[c] - cam.project(mid.act(found[0].object[c]))).norm();
+      EXPECT_LT(e, 0.5) << k << " corner " << c;
+      worst = std::max(worst, e);
+    }
+  }
+  RecordProperty("worst_corner_error_px", std::to_string(worst));
+}
+
+TEST(MotionBlur, BadMotionOptionsAreRefusedByName) {
+  const TagRenderer renderer(parseTargetSpec("apriltag:36h11:0.1"), 0);
+  const CameraModel cam(600, 1.0, 319.5, 239.5, 0.0, 640, 480);
+  const Pose a = squareOn(0, 0, 0.4), b = squareOn(0.0101, 0, 0.4);  // 15.15 px to the right
+  const auto refusedNaming = [&](const RenderOptions& o, const std::string& field) {
+    try {
+      renderer.render(cam, a, b, o);
+    } catch (const InputError& e) {
+      return std::string(e.what()).find(field) != std::string::npos;
+    }
+    return false;
+  };
+  for (const double step : {0.0, -0.5, double(NAN), double(INFINITY)}) {
+    RenderOptions o;
+    o.motion_step_px = step;
+    EXPECT_TRUE(refusedNaming(o, "motion_step_px")) << step;
+    EXPECT_THROW(renderer.motionSamples(cam, a, a, o), InputError) << step;
+  }
+  for (const int max : {0, -3, 65}) {
+    RenderOptions o;
+    o.motion_samples_max = max;
+    EXPECT_TRUE(refusedNaming(o, "motion_samples_max")) << max;
+  }
+  // The bounds themselves are fine: one sample is the opening pose's render.
+  RenderOptions one;
+  one.motion_samples_max = 1;
+  EXPECT_TRUE(renderer.render(cam, a, b, one) == renderer.render(cam, a, one));
+  RenderOptions many;
+  many.motion_samples_max = 64;
+  EXPECT_EQ(renderer.motionSamples(cam, a, b, many).size(), 32u);  // ceil(15.15 / 0.5) + 1
+  EXPECT_EQ(renderer.motionSamples(cam, a, b).size(), 16u);        // the default cap
+}
+
 TEST(StereoTagPose, AtLeastThreeTimesBetterThanViSPsMonocularPose) {
   // issue 5: stereo tag-pose translation error at 0.5 m <= 1/3 of monocular getPose's.
   const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
