@@ -14,8 +14,8 @@
 namespace asv {
 
 struct TargetFilterOptions {
-  double acceleration_sigma_m_s2 = 0.5;        ///< process noise: white acceleration density sqrt(q) (m s^-1.5)
-  double angular_acceleration_sigma_rad_s2 = 1.0;  ///< the same for the rotation (rad s^-1.5)
+  double acceleration_sigma_m_s2 = 0.1;        ///< process noise: white acceleration density sqrt(q) (m s^-1.5)
+  double angular_acceleration_sigma_rad_s2 = 0.2;  ///< the same for the rotation (rad s^-1.5)
   double initial_velocity_sigma_m_s = 0.3;     ///< prior on the speed when the filter starts
   double initial_angular_velocity_sigma_rad_s = 1.0;
   double gate_chi2 = 16.27;                    ///< chi-square, 3 degrees of freedom, 0.999

@@ -40,7 +40,6 @@ PoseCovariance TrackingController::measurementCovariance(int cameras, const Pose
 void TrackingController::measurement(double t, const Eigen::VectorXd& q, const TargetEstimate& estimate) {
   robot_.checkJoints(q, "tracking controller joints");
   if (!estimate.c1Mo) {
-    if (seen_ || !was_unseen_) unseen_since_ = t;
     seen_ = false;
     was_unseen_ = true;
     return;
@@ -57,12 +56,21 @@ ServoController::Output TrackingController::command(double t, const Eigen::Vecto
   out.qdot = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.dof()));
   out.state = ServoState::TargetLost;
   if (!filter_.initialized()) return out;
-  prediction_ = filter_.predict(std::max(t, filter_.state().t));
-  // Unseen: follow the prediction while it is good enough, then stop (zero velocity, as PBVS does).
-  if (!seen_ && prediction_.positionSigma() * 1e3 > options_.max_position_sigma_mm) {
+  const double t_last = filter_.state().t, t_now = std::max(t, t_last);
+  // Unseen: the prediction's uncertainty grows with the time since the last measurement; past the
+  // limit, stop (zero velocity, as PBVS does).
+  if (!seen_ && filter_.predict(t_now).positionSigma() * 1e3 > options_.max_position_sigma_mm) {
     was_unseen_ = true;
     return out;
   }
+  // Unseen and still trusted: follow a prediction whose motion fades, exp(-age / tau), so that the
+  // camera slows down the longer it is blind: the constant-velocity path on a warped clock,
+  // t_last + tau (1 - exp(-age / tau)), and its velocity faded alike.
+  const double fade = seen_ ? 1.0 : std::exp(-(t_now - t_last) / options_.feedforward_decay_s);
+  const double t_pred = seen_ ? t_now : t_last + options_.feedforward_decay_s * (1.0 - fade);
+  prediction_ = filter_.predict(t_pred);
+  prediction_.v *= fade;
+  prediction_.w *= fade;
   ++iterations_;
   out.state = !seen_ ? ServoState::Predicting : was_unseen_ ? ServoState::Recovered : last_cameras_ == 2 ? ServoState::Servoing : ServoState::OneCamera;
   const Pose rMc1 = robot_.forwardKinematics(q) * eMc1_;
@@ -75,11 +83,10 @@ ServoController::Output TrackingController::command(double t, const Eigen::Vecto
   if (options_.feedforward) {
     // The twist of the frame that moves rigidly with the target and is at camera 1 now: camera 1
     // moving so keeps c1Mo constant; PBVS removes the remaining error.
-    const double fade = seen_ ? 1.0 : std::exp(-(t - unseen_since_) / options_.feedforward_decay_s);
     const Eigen::Vector3d v_point = prediction_.v + prediction_.w.cross(rMc1.t - prediction_.rMo.t);
     const Eigen::Matrix3d cRr = rMc1.rotation().transpose();
-    out.v_c.head<3>() += fade * (cRr * v_point);
-    out.v_c.tail<3>() += fade * (cRr * prediction_.w);
+    out.v_c.head<3>() += cRr * v_point;
+    out.v_c.tail<3>() += cRr * prediction_.w;
   }
   if (!seen_) {
     const double speed = out.v_c.head<3>().norm();

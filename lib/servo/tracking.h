@@ -21,9 +21,9 @@ struct TrackingOptions {
   double stereo_lateral_mm = 0.3, stereo_depth_mm = 0.5, stereo_rotation_deg = 0.15;
   double mono_lateral_mm = 0.3, mono_depth_mm = 1.5, mono_rotation_deg = 0.4;
   bool feedforward = true;            ///< false: the prediction only (an ablation)
-  double feedforward_decay_s = 0.5;   ///< target unseen: the fed-forward motion fades with this time constant
+  double feedforward_decay_s = 0.5;   ///< target unseen: the predicted motion fades with this time constant
   double max_speed_unseen_m_s = 0.2;  ///< target unseen: camera 1's speed is capped at this
-  double max_position_sigma_mm = 10;  ///< the prediction is followed while its worst 1 sigma stays below this; then stop
+  double max_position_sigma_mm = 25;  ///< the prediction is followed while its worst 1 sigma stays below this; then stop
 };
 
 class TrackingController {
@@ -58,7 +58,6 @@ class TrackingController {
   bool seen_ = false;          ///< the newest frame had the target
   bool was_unseen_ = false;    ///< since the last seen frame, a frame without it
   int last_cameras_ = 0;
-  double unseen_since_ = 0;
   int iterations_ = 0;
 };
 

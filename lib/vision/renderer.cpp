@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 #include <opencv2/imgproc.hpp>
 #include <visp3/core/vpImageConvert.h>
@@ -118,10 +119,12 @@ struct View {
 View viewOf(const CameraModel& camera, const vpColVector (&X)[4], const Eigen::AlignedBox2d& extent, const Pose& cMo) {
   const int W = camera.width(), H = camera.height();
   // Nothing to draw when the printed face is turned away from the camera or the whole tag is behind
-  // it (vpImageSimulator 3.5 also crashes on some of those poses).
+  // it (vpImageSimulator 3.5 also crashes on some of those poses), nor when its plane passes within
+  // a nanometre of the camera centre: seen edge-on it has no area, and its homography is singular
+  // (a motion through that plane has a sample there; it drew garbage).
   bool in_front = false;
   for (int i = 0; i < 4; ++i) in_front = in_front || cMo.act(Eigen::Vector3d(X[i][0], X[i][1], 0)).z() > 0;
-  const bool facing = cMo.q.rotate(Eigen::Vector3d::UnitZ()).dot(-cMo.t) > 0;
+  const bool facing = cMo.q.rotate(Eigen::Vector3d::UnitZ()).dot(-cMo.t) > 1e-9;
   Eigen::AlignedBox2d box_u, box_d;  // the tag's projection, undistorted and distorted
   bool bounded = true;
   constexpr int kEdgeSamples = 16;   // a straight edge bends under distortion: sample it
@@ -246,7 +249,10 @@ vpImage<unsigned char> TagRenderer::Impl::render(const CameraModel& camera, cons
   // own region and one sample gives exactly the single-pose render's values.
   const double off = 0.5 * (s - 1);
   const int rw = visible ? x1 - x0 : 0, rh = visible ? y1 - y0 : 0, hw = rw * s, hh = rh * s;
-  std::vector<int> acc(static_cast<std::size_t>(hw) * static_cast<std::size_t>(hh), total_weight * o.background);
+  // 16 bits hold it: at most 2 (64 - 1) x 255, and every partial sum lies between 0 and that (a sample
+  // replaces a background by a value in 0..255); half the memory traffic of int.
+  using Acc = std::uint16_t;
+  std::vector<Acc> acc(static_cast<std::size_t>(hw) * static_cast<std::size_t>(hh), static_cast<Acc>(total_weight * o.background));
   const auto accRow = [&](int V) { return acc.data() + static_cast<std::ptrdiff_t>(V) * hw; };
   if (visible && !o.reference_simulator) {
     // Direct: each high-res output pixel's ray (undistorted exactly, once for all samples) meets the
@@ -279,44 +285,59 @@ vpImage<unsigned char> TagRenderer::Impl::render(const CameraModel& camera, cons
       const Eigen::Matrix3d Hinv = Hm.inverse();
       planes.push_back({exact ? Hinv : Eigen::Matrix3d(to_texel * Hinv), (v.x0 - x0) * s, (v.x1 - x0) * s, (v.y0 - y0) * s, (v.y1 - y0) * s, weight(k)});
     }
-    std::vector<const Plane*> active;  // the samples whose region holds the current row
-    active.reserve(planes.size());
-    for (int V = 0; V < hh; ++V) {
-      active.clear();
-      int U_begin = hw, U_end = 0;
-      for (const Plane& p : planes) {
-        if (V < p.V0 || V >= p.V1) continue;
-        active.push_back(&p);
-        U_begin = std::min(U_begin, p.U0), U_end = std::max(U_end, p.U1);
+    // One sample's contribution at one pixel: its weight times the texture value less the background.
+    const auto lookup = [&](const Plane& p, const Eigen::Vector3d& ray, auto single) -> int {
+      const Eigen::Vector3d w = p.Hinv * ray;
+      if (!(w.z() > 0)) return 0;  // the plane behind the camera along this ray: background
+      double j, i;
+      if constexpr (decltype(single)::value) {
+        j = (w.x() / w.z() - x_left) / pitch;
+        i = (y_top - w.y() / w.z()) / pitch;
+      } else {
+        const double iz = 1.0 / w.z();
+        j = w.x() * iz;
+        i = w.y() * iz;
       }
-      int* row = accRow(V);
-      for (int U = U_begin; U < U_end; ++U) {
-        const Eigen::Vector2d xi((U + x0 * s - off) / s - camera.u0(), (V + y0 * s - off) / s - camera.v0());
-        const Eigen::Vector2d xu = distorted ? camera.undistortCentered(xi) : xi;
-        const Eigen::Vector3d ray(xu.x() / camera.fx(), xu.y() / camera.fy(), 1.0);
-        for (const Plane* p : active) {
-          if (U < p->U0 || U >= p->U1) continue;
-          const Eigen::Vector3d w = p->Hinv * ray;
-          if (!(w.z() > 0)) continue;  // the plane behind the camera along this ray: background
-          double j, i;
-          if (exact) {
-            j = (w.x() / w.z() - x_left) / pitch;
-            i = (y_top - w.y() / w.z()) / pitch;
+      if (!(j >= -0.5 && j <= tw - 0.5 && i >= -0.5 && i <= th - 0.5)) return 0;
+      const double jc = std::clamp(j, 0.0, tw - 1.0), ic = std::clamp(i, 0.0, th - 1.0);
+      const int j0 = std::min(static_cast<int>(jc), tw - 2), i0 = std::min(static_cast<int>(ic), th - 2);
+      const double a = jc - j0, b = ic - i0;
+      const unsigned char* t0 = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
+      const double val = (1 - a) * (1 - b) * t0[0] + a * (1 - b) * t0[1] + (1 - a) * b * t0[tw] + a * b * t0[tw + 1];
+      return p.weight * (static_cast<int>(val + 0.5) - o.background);  // NOLINT(bugprone-incorrect-roundings): val in [0, 255]
+    };
+    // The sweep is compiled for one pose apart (its region is the whole accumulator, no per-sample
+    // bookkeeping): the single-pose render keeps its speed.
+    const auto sweep = [&](auto single) {
+      std::vector<const Plane*> active;  // the samples whose region holds the current row
+      active.reserve(planes.size());
+      for (int V = 0; V < hh; ++V) {
+        active.clear();
+        int U_begin = hw, U_end = 0;
+        for (const Plane& p : planes) {
+          if (V < p.V0 || V >= p.V1) continue;
+          active.push_back(&p);
+          U_begin = std::min(U_begin, p.U0), U_end = std::max(U_end, p.U1);
+        }
+        Acc* row = accRow(V);
+        for (int U = U_begin; U < U_end; ++U) {
+          const Eigen::Vector2d xi((U + x0 * s - off) / s - camera.u0(), (V + y0 * s - off) / s - camera.v0());
+          const Eigen::Vector2d xu = distorted ? camera.undistortCentered(xi) : xi;
+          const Eigen::Vector3d ray(xu.x() / camera.fx(), xu.y() / camera.fy(), 1.0);
+          int sum = row[U];
+          if constexpr (decltype(single)::value) {
+            sum += lookup(planes.front(), ray, single);
           } else {
-            const double iz = 1.0 / w.z();
-            j = w.x() * iz;
-            i = w.y() * iz;
+            for (const Plane* p : active) {
+              if (U >= p->U0 && U < p->U1) sum += lookup(*p, ray, single);
+            }
           }
-          if (!(j >= -0.5 && j <= tw - 0.5 && i >= -0.5 && i <= th - 0.5)) continue;
-          const double jc = std::clamp(j, 0.0, tw - 1.0), ic = std::clamp(i, 0.0, th - 1.0);
-          const int j0 = std::min(static_cast<int>(jc), tw - 2), i0 = std::min(static_cast<int>(ic), th - 2);
-          const double a = jc - j0, b = ic - i0;
-          const unsigned char* t0 = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
-          const double val = (1 - a) * (1 - b) * t0[0] + a * (1 - b) * t0[1] + (1 - a) * b * t0[tw] + a * b * t0[tw + 1];
-          row[U] += p->weight * (static_cast<int>(val + 0.5) - o.background);  // NOLINT(bugprone-incorrect-roundings): val in [0, 255]
+          row[U] = static_cast<Acc>(sum);
         }
       }
-    }
+    };
+    if (exact) sweep(std::true_type{});
+    else sweep(std::false_type{});
   } else if (visible) {
     // Reference: per sample, vpImageSimulator renders the pinhole view on a canvas, then the
     // distortion remap. Canvas: the sample's undistorted box, 2 px of margin; canvas index C has
@@ -336,7 +357,7 @@ vpImage<unsigned char> TagRenderer::Impl::render(const CameraModel& camera, cons
       // Each high-res pixel of the sample's region samples the pinhole canvas at its undistorted place (bilinear).
       const int cw_hi = static_cast<int>(hi.getWidth()), ch_hi = static_cast<int>(hi.getHeight()), w = weight(k);
       for (int V = v.y0 * s; V < v.y1 * s; ++V) {
-        int* row = accRow(V - y0 * s);
+        Acc* row = accRow(V - y0 * s);
         for (int U = v.x0 * s; U < v.x1 * s; ++U) {  // the image's high-res index
           const Eigen::Vector2d xi((U - off) / s - camera.u0(), (V - off) / s - camera.v0());
           const Eigen::Vector2d xu = distorted ? camera.undistortCentered(xi) : xi;
@@ -345,7 +366,7 @@ vpImage<unsigned char> TagRenderer::Impl::render(const CameraModel& camera, cons
           if (iu < 0 || iv < 0 || iu + 1 >= cw_hi || iv + 1 >= ch_hi) continue;  // background
           const double a = fu - iu, b = fv - iv;
           const double val = (1 - a) * (1 - b) * hi[iv][iu] + a * (1 - b) * hi[iv][iu + 1] + (1 - a) * b * hi[iv + 1][iu] + a * b * hi[iv + 1][iu + 1];
-          row[U - x0 * s] += w * (static_cast<int>(val + 0.5) - o.background);  // NOLINT(bugprone-incorrect-roundings): val in [0, 255]
+          row[U - x0 * s] = static_cast<Acc>(row[U - x0 * s] + w * (static_cast<int>(val + 0.5) - o.background));  // NOLINT(bugprone-incorrect-roundings): val in [0, 255]
         }
       }
     }
@@ -363,7 +384,7 @@ vpImage<unsigned char> TagRenderer::Impl::render(const CameraModel& camera, cons
     for (int u = 0; u < rw; ++u) {
       int sum = 0;
       for (int dv = 0; dv < s; ++dv) {
-        const int* row = accRow(v * s + dv) + static_cast<std::ptrdiff_t>(u) * s;
+        const Acc* row = accRow(v * s + dv) + static_cast<std::ptrdiff_t>(u) * s;
         for (int du = 0; du < s; ++du) sum += row[du];
       }
       const double g = sum * scale;

@@ -33,8 +33,8 @@ struct RenderOptions {
   /// With motion blur the reference averages one vpImageSimulator render per time sample.
   bool reference_simulator = false;
   /// Motion blur (the two-pose render): the most the tag's image may move between consecutive time
-  /// samples (px), > 0. Half a pixel keeps the average of shifted copies indistinguishable from the
-  /// continuous smear once the renders are area-averaged over whole pixels.
+  /// samples (px), > 0. At half a pixel every output pixel's area average spans two shifted copies,
+  /// which turns their staircase into the continuous smear's linear ramp.
   double motion_step_px = 0.5;
   /// Motion blur: at most this many time samples (1..64); a longer motion is sampled more coarsely.
   int motion_samples_max = 16;

@@ -6,6 +6,12 @@ foreach(room geometry robot camera stereo paper calibration vision servo)
   gtest_discover_tests(${room}_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
 endforeach()
 
+add_executable(tracking_test tracking_test.cpp)
+target_link_libraries(tracking_test PRIVATE asv GTest::gtest_main asv_warnings)
+target_include_directories(tracking_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(tracking_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}")
+gtest_discover_tests(tracking_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
+
 add_executable(messaging_test messaging_test.cpp)
 target_link_libraries(messaging_test PRIVATE asv_messaging GTest::gtest_main asv_warnings)
 target_include_directories(messaging_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)

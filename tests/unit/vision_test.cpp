@@ -484,6 +484,39 @@ TEST(MotionBlur, DetectorFindsTheMidExposureCorners) {
   RecordProperty("worst_corner_error_px", std::to_string(worst));
 }
 
+TEST(MotionBlur, SamplesTurnedAwayOrBehindTheCameraAreBackground) {
+  // A tag that turns its back to the camera during the exposure, or ends it behind the camera: the
+  // samples that cannot be seen count as background in the average, the others as drawn. The second
+  // motion has a sample with the camera centre in the tag plane (z = 3e-17 m), which drew a white frame.
+  const TagRenderer renderer(parseTargetSpec("apriltag:36h11:0.1"), 1);
+  const CameraModel cam(800, 1.02, 640, 512, 2e-8, 1280, 1024);
+  const Pose open = squareOn(0.02, 0, 0.4);
+  for (const Pose& close : {open * Pose(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitY(), 2.5), Eigen::Vector3d::Zero()),
+                            squareOn(0.02, 0, -0.2)}) {
+    // Pixel by pixel: without supersampling the sample renders are the values averaged, so the frame
+    // is their trapezoid average rounded once (0.5), give or take one sample's value flipped at a
+    // rounding boundary by the texel arithmetic (1/15). Not the mean over the frame: large uniform
+    // areas share one rounding error, up to 0.15 gray level here.
+    RenderOptions o;
+    o.supersample = 1;
+    const std::vector<Pose> samples = renderer.motionSamples(cam, open, close, o);
+    ASSERT_EQ(samples.size(), 16u);  // capped (the second: the closing corners do not project)
+    std::vector<double> weighted(1280 * 1024, 0.0);
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const vpImage<unsigned char> S = renderer.render(cam, samples[k], o);
+      for (unsigned i = 0; i < S.getSize(); ++i) weighted[i] += (k == 0 || k + 1 == samples.size() ? 0.5 : 1.0) * S.bitmap[i] / 15.0;
+    }
+    vpImage<unsigned char> I = renderer.render(cam, open, close, o);
+    double worst = 0;
+    for (unsigned i = 0; i < I.getSize(); ++i) worst = std::max(worst, std::abs(I.bitmap[i] - weighted[i]));
+    EXPECT_LE(worst, 0.5 + 1.0 / 15 + 1e-9);
+    // The visible part of the exposure is drawn (a tag averages about the background's gray: count).
+    unsigned drawn = 0;
+    for (unsigned i = 0; i < I.getSize(); ++i) drawn += I.bitmap[i] != 128;
+    EXPECT_GT(drawn, 10000u);
+  }
+}
+
 TEST(MotionBlur, BadMotionOptionsAreRefusedByName) {
   const TagRenderer renderer(parseTargetSpec("apriltag:36h11:0.1"), 0);
   const CameraModel cam(600, 1.0, 319.5, 239.5, 0.0, 640, 480);

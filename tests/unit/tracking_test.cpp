@@ -1,0 +1,324 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// Tracking a moving target (docs/tracking.md): the motion model, the filter, the scenario schema
+// and the closed loop against trajectories of the tests' own (other directions, speeds up to
+// 0.15 m/s, rotation about other axes), PBVS and mono in the same runs.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <unistd.h>
+
+#include "geometry/error.h"
+#include "geometry/units.h"
+#include "servo/rig_calibration.h"
+#include "servo/simulation.h"
+#include "servo/target_filter.h"
+#include "servo/target_motion.h"
+#include "support/test_util.h"
+
+using namespace asv;
+
+namespace {
+
+const Scenario& calibratedDefault() {
+  static const Scenario sc = loadCalibratedScenario(test::sourcePath("config/scenario/default.yaml"));
+  return sc;
+}
+
+/// The default scenario with the tag moving from 3 s on (the arm has servoed onto it by then).
+Scenario moving(const TargetMotion& m, double duration_s, ControllerKind controller = ControllerKind::Tracking) {
+  Scenario sc = calibratedDefault();
+  sc.target_motion = m;
+  sc.duration_s = duration_s;
+  sc.timing = movingTargetTiming();
+  sc.motion_blur = true;
+  sc.controller = controller;
+  checkReach(sc);
+  return sc;
+}
+
+TargetMotion linear(const Eigen::Vector3d& v, const Eigen::Vector3d& w_deg_s = Eigen::Vector3d::Zero()) {
+  TargetMotion m;
+  m.type = TargetMotion::Type::Linear;
+  m.start_s = 3.0;
+  m.velocity_m_s = v;
+  m.angular_velocity_rad_s = w_deg_s * kRadPerDeg;
+  return m;
+}
+
+/// default.yaml with its relative paths made absolute and `extra` appended, in a temporary file.
+std::string variant(const std::string& extra) {
+  std::ifstream in(test::sourcePath("config/scenario/default.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string body = text.str();
+  const std::string config = test::sourcePath("config/");
+  for (std::size_t at = body.find("../"); at != std::string::npos; at = body.find("../", at)) body.replace(at, 3, config);
+  static int n = 0;
+  const std::string file = "/tmp/asv_tracking_test_" + std::to_string(getpid()) + "_" + std::to_string(n++) + ".yaml";
+  std::ofstream(file) << body << extra;
+  return file;
+}
+
+std::string loadError(const std::string& extra) {
+  const std::string file = variant(extra);
+  try {
+    loadScenario(file);
+  } catch (const InputError& e) {
+    std::remove(file.c_str());
+    return e.what();
+  }
+  std::remove(file.c_str());
+  return "";
+}
+
+}  // namespace
+
+TEST(TargetMotion, TwistIsTheDerivativeOfThePath) {
+  const Pose rMo0(Quaternion::fromAxisAngle(Eigen::Vector3d(1, -2, 0.5), 0.7), Eigen::Vector3d(0.2, 0.3, -0.6));
+  TargetMotion lin = linear(Eigen::Vector3d(0.05, -0.1, 0.02), Eigen::Vector3d(3, -7, 10));
+  TargetMotion circ;
+  circ.type = TargetMotion::Type::Circle;
+  circ.start_s = 1.0;
+  circ.radius_m = 0.12;
+  circ.period_s = 5.0;
+  for (const TargetMotion& m : {lin, circ}) {
+    EXPECT_LT(distance(m.at(rMo0, 0.5), rMo0).translation_m, 1e-15);  // still before start_s
+    for (double t : {3.2, 4.7, 6.1}) {
+      const double h = 1e-5;
+      const Pose a = m.at(rMo0, t - h), b = m.at(rMo0, t + h);
+      const TargetMotion::Twist tw = m.twist(rMo0, t);
+      EXPECT_LT(((b.t - a.t) / (2 * h) - tw.v).norm(), 1e-7) << toString(m.type) << " t=" << t;
+      const Eigen::Vector3d w = (b.q * a.q.conjugate()).toRotationVector() / (2 * h);  // axes of {R}
+      EXPECT_LT((w - tw.w).norm(), 1e-7) << toString(m.type) << " t=" << t;
+    }
+  }
+  // The circle: its centre is the start minus [r, 0, 0], the radius stays r, the orientation fixed.
+  for (double t : {1.3, 2.9, 5.5}) {
+    const Pose p = circ.at(rMo0, t);
+    EXPECT_NEAR((p.t - (rMo0.t - Eigen::Vector3d(0.12, 0, 0))).norm(), 0.12, 1e-12);
+    EXPECT_NEAR(p.t.z(), rMo0.t.z(), 1e-15);
+    EXPECT_LT(angularDistance(p.q, rMo0.q), 1e-15);
+  }
+  EXPECT_NEAR(circ.speed(), 2 * M_PI * 0.12 / 5.0, 1e-15);
+  EXPECT_LT(distance(circ.at(rMo0, 1.0 + 5.0), rMo0).translation_m, 1e-12);  // one period: back at the start
+}
+
+TEST(TargetFilter, EstimatesTheTwistWithinItsOwnCovariance) {
+  // The truth follows the filter's own model: a velocity and an angular velocity that random-walk
+  // with the process noise's density. Then the errors lie within the filter's covariance and the
+  // normalised innovation squared averages 3 (3 degrees of freedom).
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n(0, 1);
+  const TargetFilterOptions o;
+  const double dt = 1.0 / 30, sp = 0.5e-3, sr = 0.2 * kRadPerDeg;
+  Eigen::Vector3d v(0.08, -0.05, 0.03), w(0.1, 0.0, -0.2);
+  Pose truth(Quaternion::fromAxisAngle(Eigen::Vector3d(0, 1, 1), 0.4), Eigen::Vector3d(0.3, 0.1, -0.5));
+  TargetFilter f(o);
+  PoseCovariance R;
+  R.position = sp * sp * Eigen::Matrix3d::Identity();
+  R.rotation = sr * sr * Eigen::Matrix3d::Identity();
+  double nis_sum = 0;
+  int nis_n = 0, v_inside = 0, w_inside = 0, checked = 0;
+  const auto randn = [&] { return Eigen::Vector3d(n(rng), n(rng), n(rng)); };
+  constexpr int kSub = 20;  // the truth integrated finer than the measurements
+  for (int k = 0; k < 600; ++k) {
+    const double t = k * dt;
+    if (k > 0) {
+      for (int i = 0; i < kSub; ++i) {
+        const double h = dt / kSub;
+        v += o.acceleration_sigma_m_s2 * std::sqrt(h) * randn();
+        w += o.angular_acceleration_sigma_rad_s2 * std::sqrt(h) * randn();
+        truth.t += v * h;
+        truth.q = (Quaternion::fromRotationVector(w * h) * truth.q).normalized();
+      }
+    }
+    Pose z = truth;
+    z.t += sp * randn();
+    z.q = (Quaternion::fromRotationVector(sr * randn()) * z.q).normalized();
+    if (!f.update(t, z, R)) continue;  // the 0.999 gate refuses about 1 in 500 (two blocks)
+    if (k < 60) continue;  // the prior's transient
+    nis_sum += f.lastNis();
+    ++nis_n;
+    const TargetFilter::State& s = f.state();
+    const Eigen::Vector3d ev = s.v - v, ew = s.w - w;
+    const Eigen::Matrix3d Pv = s.P_position.bottomRightCorner<3, 3>(), Pw = s.P_rotation.bottomRightCorner<3, 3>();
+    ++checked;
+    v_inside += ev.dot(Pv.ldlt().solve(ev)) <= 11.34;  // chi-square, 3 dof, 0.99
+    w_inside += ew.dot(Pw.ldlt().solve(ew)) <= 11.34;
+  }
+  EXPECT_LE(f.refused(), 6);
+  EXPECT_GT(nis_sum / nis_n, 2.6);
+  EXPECT_LT(nis_sum / nis_n, 3.4);
+  EXPECT_GT(v_inside, 0.97 * checked);
+  EXPECT_GT(w_inside, 0.97 * checked);
+  const TargetFilter::State s = f.state();
+  // The prediction: 0.5 s ahead along the estimated twist, its uncertainty grows.
+  const TargetFilter::State p = f.predict(s.t + 0.5);
+  EXPECT_LT((p.rMo.t - (s.rMo.t + 0.5 * s.v)).norm(), 1e-12);
+  EXPECT_GT(p.positionSigma(), 2 * s.positionSigma());
+  // An outlier 50 mm off is refused; the state does not move.
+  Pose outlier = p.rMo;
+  outlier.t.x() += 0.05;
+  const Eigen::Vector3d before = f.state().rMo.t;
+  const int refused = f.refused();
+  EXPECT_FALSE(f.update(s.t + 1.0 / 30, outlier, R));
+  EXPECT_EQ(f.state().rMo.t, before);
+  EXPECT_EQ(f.refused(), refused + 1);
+  // Bad input is refused loudly.
+  EXPECT_THROW(f.update(s.t - 1.0, s.rMo, R), InputError);
+  Pose nan = s.rMo;
+  nan.t.x() = NAN;
+  EXPECT_THROW(f.update(s.t + 1.0, nan, R), InputError);
+  PoseCovariance bad = R;
+  bad.position(0, 0) = 0;
+  EXPECT_THROW(f.update(s.t + 1.0, s.rMo, bad), InputError);
+}
+
+TEST(TrackingScenario, BadTargetMotionIsAClearError) {
+  const auto expectError = [](const std::string& extra, const std::string& needle) {
+    const std::string what = loadError(extra);
+    EXPECT_NE(what.find(needle), std::string::npos) << "for:\n" << extra << "\ngot: " << what;
+  };
+  expectError("target_motion: {type: linear, velocity_m_s: [0.1, 0, 0], sped: 3}\nduration_s: 5\n", "unknown key 'sped'");
+  expectError("target_motion: {type: spiral}\nduration_s: 5\n", "static, linear or circle");
+  expectError("target_motion: {type: circle, radius_m: 0.1, period_s: -8}\nduration_s: 5\n", "target_motion.period_s");
+  expectError("target_motion: {type: circle, radius_m: -0.1, period_s: 8}\nduration_s: 5\n", "target_motion.radius_m");
+  expectError("target_motion: {type: linear, velocity_m_s: [.nan, 0, 0]}\nduration_s: 5\n", "target_motion.velocity_m_s");
+  expectError("target_motion: {type: linear, velocity_m_s: [0.1, 0, 0], radius_m: 0.1}\nduration_s: 5\n", "target_motion.radius_m");
+  expectError("target_motion: {type: linear, velocity_m_s: [0.1, 0, 0]}\n", "duration_s");
+  expectError("target_motion: {type: linear, velocity_m_s: [0.1, 0, 0]}\nduration_s: 5\ntiming: {exposure_ms: 40}\n", "timing.exposure_ms");
+  expectError("target_motion: {type: linear, velocity_m_s: [0.1, 0, 0]}\nduration_s: 5\ntracking: {feedforward: maybe}\n", "tracking.feedforward");
+  expectError("target_mution: {type: linear}\n", "unknown key 'target_mution'");
+  // Out of reach: 0.5 m/s along x for 8 s is 4 m; the error names the time it becomes unreachable.
+  const std::string far = loadError("target_motion: {type: linear, start_s: 0, velocity_m_s: [0.5, 0, 0]}\nduration_s: 8\n");
+  EXPECT_NE(far.find("out of the arm's reach"), std::string::npos) << far;
+  const std::size_t at = far.find("t = ");
+  ASSERT_NE(at, std::string::npos) << far;
+  const double t_bad = std::stod(far.substr(at + 4));
+  EXPECT_GT(t_bad, 0.0);
+  EXPECT_LT(t_bad, 8.0);
+  // And the time is right: just before it the pose is reachable, at it not (checked by shortening the run).
+  EXPECT_EQ(loadError("target_motion: {type: linear, start_s: 0, velocity_m_s: [0.5, 0, 0]}\nduration_s: " + std::to_string(t_bad - 0.1) + "\n"), "");
+  // A valid moving file loads, with the moving-target clock.
+  const std::string ok_file = variant("target_motion: {type: circle, start_s: 1, radius_m: 0.05, period_s: 6}\nduration_s: 4\n");
+  const Scenario sc = loadScenario(ok_file);
+  std::remove(ok_file.c_str());
+  EXPECT_TRUE(sc.moving());
+  EXPECT_EQ(sc.timing.control_rate_hz, 1000);
+  EXPECT_EQ(sc.frames(), 120);
+}
+
+TEST(Tracking, OwnTrajectoriesAreFollowedAndPbvsLags) {
+  struct Case {
+    const char* name;
+    TargetMotion motion;
+  };
+  TargetMotion circ;
+  circ.type = TargetMotion::Type::Circle;
+  circ.start_s = 3.0;
+  circ.radius_m = 0.06;
+  circ.period_s = 5.0;
+  const Case cases[] = {
+      {"0.15 m/s along +y", linear(Eigen::Vector3d(0, 0.15, 0))},
+      {"0.14 m/s along +x+y", linear(Eigen::Vector3d(0.1, 0.1, 0))},
+      {"0.12 m/s up and sideways, turning about x", linear(Eigen::Vector3d(0.06, 0.05, 0.09), Eigen::Vector3d(6, 0, 0))},
+      {"turning about y and z", linear(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 5, -8))},
+      {"a circle of 60 mm in 5 s", circ},
+  };
+  for (const Case& c : cases) {
+    const Scenario sc = moving(c.motion, 6.5);
+    const SimulationResult r = runSimulation(sc);
+    ASSERT_TRUE(r.moving) << c.name;
+    const TrackingFigures& f = r.tracking;
+    EXPECT_TRUE(f.tracked) << c.name;
+    EXPECT_EQ(f.lost_steps, 0) << c.name;
+    EXPECT_GT(f.frames, 40) << c.name;
+    EXPECT_LE(f.rms_translation_mm, 3.0) << c.name;
+    EXPECT_LE(f.rms_rotation_deg, 0.3) << c.name;
+    EXPECT_LE(f.velocity_rms_error_m_s, 0.01) << c.name;
+    // The frames' clock: capture at mid-exposure, the pose 15 ms after the exposure, the command 1 ms after.
+    const StepLog& l = r.log[100];
+    EXPECT_NEAR(l.capture_s - l.time_s, 2e-3, 1e-12);
+    EXPECT_NEAR(l.available_s - l.time_s, 19e-3, 1e-12);
+    EXPECT_GE(l.command_s, l.available_s + 1e-3 - 1e-12);
+    EXPECT_LE(l.command_s, l.available_s + 2e-3 + 1e-12);
+    for (const StepLog& s : r.log) {
+      for (Eigen::Index j = 0; j < s.qdot.size(); ++j) {
+        ASSERT_LE(std::abs(s.qdot[j]), sc.robot.joints()[static_cast<std::size_t>(j)].limits.velocity_max * (1 + 1e-12)) << c.name;
+      }
+      ASSERT_TRUE(sc.robot.positionLimitViolations(s.q).empty()) << c.name;
+    }
+  }
+  // Plain PBVS on the fastest one: the lag of a proportional law, at least 10x the tracking error.
+  const SimulationResult t = runSimulation(moving(cases[0].motion, 6.5));
+  const SimulationResult p = runSimulation(moving(cases[0].motion, 6.5, ControllerKind::Pbvs));
+  EXPECT_GE(p.tracking.rms_translation_mm, 10.0 * t.tracking.rms_translation_mm);
+  EXPECT_FALSE(p.tracking.tracked);  // never inside the 5 mm tolerance
+}
+
+TEST(Tracking, OcclusionOfAMovingTargetIsBridgedByThePrediction) {
+  Scenario sc = moving(linear(Eigen::Vector3d(0.1, 0.0, 0.0)), 7.0);
+  sc.occlusion_start = 150;  // 5.0 s .. 5.5 s
+  sc.occlusion_end = 165;
+  const SimulationResult r = runSimulation(sc);
+  const TrackingFigures& f = r.tracking;
+  EXPECT_TRUE(f.tracked);
+  EXPECT_LE(f.reacquired_after_frames, 3.0);
+  EXPECT_LE(f.back_in_tolerance_after_s, 1.0);
+  double previous_speed = INFINITY;
+  for (int k = 150; k < 165; ++k) {
+    const StepLog& l = r.log[static_cast<std::size_t>(k)];
+    EXPECT_EQ(l.cameras_used, 0);
+    EXPECT_EQ(l.state, ServoState::Predicting) << k;
+    const double speed = l.v_c.head<3>().norm();
+    EXPECT_LE(speed, sc.tracking.max_speed_unseen_m_s + 1e-12);
+    EXPECT_GT(speed, 0.01) << k;  // it keeps following
+    if (k > 152) {
+      EXPECT_LT(speed, previous_speed + 1e-3) << k;  // decaying (up to the feedback's small share)
+    }
+    previous_speed = speed;
+  }
+  // A long occlusion: the prediction's uncertainty outgrows the limit and it stops, as PBVS does.
+  Scenario blind = sc;
+  blind.occlusion_end = 240;
+  const SimulationResult b = runSimulation(blind);
+  EXPECT_EQ(b.log.back().state, ServoState::TargetLost);
+  EXPECT_EQ(b.log.back().qdot.norm(), 0.0);
+  EXPECT_FALSE(b.tracking.tracked);
+  int predicting = 0;
+  for (const StepLog& l : b.log) predicting += l.state == ServoState::Predicting;
+  EXPECT_GT(predicting, 10);
+  EXPECT_LT(predicting, 60);
+}
+
+TEST(Tracking, StaticTargetConvergesAsBefore) {
+  Scenario sc = calibratedDefault();
+  sc.controller = ControllerKind::Tracking;
+  const SimulationResult r = runSimulation(sc);
+  ASSERT_TRUE(r.converged);
+  EXPECT_FALSE(r.moving);
+  EXPECT_LE(r.iterations, 150);
+  EXPECT_LE(r.log.back().true_translation_mm, 1.0);
+  EXPECT_LE(r.log.back().true_rotation_deg, 0.2);
+}
+
+TEST(Tracking, StereoEstimatesDepthBetterThanMono) {
+  // Image noise of 1 gray level: the pose estimate's error along camera 1's optical axis. The
+  // Cramer-Rao bound of the corner measurements gives stereo / mono = 0.38 for this rig at 0.35 m.
+  Scenario sc = moving(linear(Eigen::Vector3d(0.1, 0, 0)), 6.0);
+  sc.render.noise_sigma = 1.0;
+  sc.detector_quad_sigma = 0.8;
+  Scenario mono = sc;
+  mono.cameras = CameraMode::Mono;
+  const SimulationResult s = runSimulation(sc), m = runSimulation(mono);
+  ASSERT_GT(s.tracking.estimate_frames, 20);
+  ASSERT_GT(m.tracking.estimate_frames, 20);
+  const double ratio = s.tracking.estimate_rms_depth_mm / m.tracking.estimate_rms_depth_mm;
+  EXPECT_LE(ratio, 0.5) << s.tracking.estimate_rms_depth_mm << " vs " << m.tracking.estimate_rms_depth_mm;
+  EXPECT_GT(ratio, 0.15);  // and not better than physics allows by a wide margin
+  EXPECT_TRUE(m.tracking.tracked);
+  for (const StepLog& l : m.log) ASSERT_LE(l.cameras_used, 1);
+}
