@@ -7,6 +7,7 @@ add_executable(asv_cli
   cmd_handeye.cpp
   cmd_poses.cpp
   cmd_sim.cpp
+  cmd_sim_compare.cpp
   cmd_node.cpp
   cmd_launch.cpp
   cmd_echo.cpp

@@ -40,6 +40,7 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
+void addSimCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);

@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   asv::app::addPoses(root, commands);
   asv::app::addCalibrateSim(root, commands);
   asv::app::addSim(root, commands);
+  asv::app::addSimCompare(root, commands);
   asv::app::addNode(root, commands);
   asv::app::addLaunch(root, commands);
   asv::app::addEcho(root, commands);

@@ -10,7 +10,7 @@
 //     mean bias in u and v, RMS and max of the corner error; and the two renders against each other;
 //  3. motion blur: the direct render (2x2 supersampled) of one pose against the motion-blurred render
 //     of a 3 px image motion during the exposure, in the servo's default camera
-//     (config/cameras/paper_c1.yaml) at 0.35 m, median of R frames each.
+//     (config/cameras/paper_c1.yaml) at 0.35 m, median of R frames each, the two interleaved.
 // Usage: asv_bench_vision [--frames R] [--poses P]
 #include <algorithm>
 #include <chrono>
@@ -21,6 +21,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "camera/camera_io.h"
 #include "one_thread.h"
@@ -181,10 +182,26 @@ int main(int argc, char** argv) {
   const Pose open(cMo.q, Eigen::Vector3d(0.0, 0.0, kDepth));
   const Pose close = Pose(Quaternion(), Eigen::Vector3d(3.0 * kDepth / servo_cam.fx(), 0.0, 0.0)) * open;
   const std::size_t samples = renderer.motionSamples(servo_cam, open, close, direct).size();
-  const double t_single = medianMs(frames, [&](int) { renderer.render(servo_cam, open, direct); });
-  const double t_blurred = medianMs(frames, [&](int) { renderer.render(servo_cam, open, close, direct); });
+  // Interleaved frame by frame, so that both see the same share of a busy machine (the ratio is the
+  // figure reported); the median of each.
+  double t_single = 0, t_blurred = 0;
+  {
+    std::vector<double> single, blurred;
+    single.reserve(static_cast<std::size_t>(frames));
+    blurred.reserve(static_cast<std::size_t>(frames));
+    for (int i = 0; i < frames; ++i) {
+      single.push_back(medianMs(1, [&](int) { renderer.render(servo_cam, open, direct); }));
+      blurred.push_back(medianMs(1, [&](int) { renderer.render(servo_cam, open, close, direct); }));
+    }
+    const auto median = [](std::vector<double>& t) {
+      std::nth_element(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(t.size() / 2), t.end());
+      return t[t.size() / 2];
+    };
+    t_single = median(single);
+    t_blurred = median(blurred);
+  }
   std::cout << std::setprecision(2) << "\nMotion blur: tag36h11 0.10 m at " << kDepth << " m in config/cameras/paper_c1.yaml (" << servo_cam.width() << "x"
-            << servo_cam.height() << "), asv direct, 2x2 supersampled, median of " << frames << " frames; the blurred frame averages "
+            << servo_cam.height() << "), asv direct, 2x2 supersampled, median of " << frames << " frames each (interleaved); the blurred frame averages "
             << samples << " time samples over a 3 px motion (motion_step_px " << direct.motion_step_px << ", the tilted tag's farthest-moving corner a little over 3 px):\n\n"
             << "| render (one thread) | us per frame | vs single pose |\n|---|---|---|\n"
             << std::setprecision(0) << "| single pose | " << 1e3 * t_single << " | 1.00 |\n"

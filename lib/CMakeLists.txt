@@ -38,6 +38,7 @@ add_library(asv STATIC
   servo/pbvs.cpp
   servo/scenario.cpp
   servo/simulation.cpp
+  servo/comparison.cpp
   servo/target_filter.cpp
   servo/target_motion.cpp
   servo/tracking.cpp

@@ -94,7 +94,7 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
       return;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    image = impl_->renderer.render(model, cMo_open, ro);  // BLUR: cMo_close
+    image = impl_->renderer.render(model, cMo_open, cMo_close, ro);  // equal poses: exactly the single-pose render
     render_s[camera - 1] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // Track: look first where the tag was in the previous frame (a margin of half its size, at
     // least 32 px, for the motion in between). Lost: find it at twice the decimation over the whole

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "servo/comparison.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "geometry/error.h"
+
+namespace asv {
+
+double depthCramerRao(const CameraModel& camera1, const CameraModel& camera2, const Pose& c2Mc1, const Pose& c1Mo, double tag_size_m,
+                      bool stereo) {
+  const double s = 0.5 * tag_size_m;
+  const Eigen::Vector3d corners[4] = {{-s, -s, 0}, {s, -s, 0}, {s, s, 0}, {-s, s, 0}};
+  // The pose is perturbed on the left in camera 1's frame, exp(delta) c1Mo, so that the translation
+  // parameters are camera 1's axes and the z one is the depth asked for.
+  const auto project = [&](const Eigen::Matrix<double, 6, 1>& d) {
+    const Pose dM(Quaternion::fromRotationVector(d.tail<3>()), d.head<3>());
+    const Pose M = dM * c1Mo;
+    Eigen::VectorXd uv(stereo ? 16 : 8);
+    for (int k = 0; k < 4; ++k) {
+      uv.segment<2>(2 * k) = camera1.project(M.act(corners[k]));
+      if (stereo) uv.segment<2>(8 + 2 * k) = camera2.project((c2Mc1 * M).act(corners[k]));
+    }
+    return uv;
+  };
+  Eigen::MatrixXd J(stereo ? 16 : 8, 6);
+  const double h = 1e-7;
+  for (int i = 0; i < 6; ++i) {
+    Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+    d[i] = h;
+    const Eigen::VectorXd a = project(d);
+    d[i] = -h;
+    J.col(i) = (a - project(d)) / (2 * h);
+  }
+  const Eigen::Matrix<double, 6, 6> F = J.transpose() * J;  // 1 px noise: the Fisher information
+  const Eigen::Matrix<double, 6, 6> C = F.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+  if (!C.allFinite() || !(C(2, 2) > 0)) throw DegenerateError("depthCramerRao: the corners do not determine the pose");
+  return std::sqrt(C(2, 2));
+}
+
+ComparisonResult compareControllers(const Scenario& base, const ComparisonOptions& o, const std::function<void(int, int)>& progress) {
+  if (o.seeds < 1 || o.seeds > 1000) throw InputError("sim-compare: seeds must be 1..1000");
+  if (!(o.start_spread_deg >= 0 && o.start_spread_deg <= 30)) throw InputError("sim-compare: start spread must be 0..30 deg");
+  ComparisonResult out;
+  out.crb_depth_mono_mm_per_px = 1e3 * depthCramerRao(base.camera1, base.camera2, base.eMc2_true.inverse() * base.eMc1_true, base.cdMo, base.tag_size_m, false);
+  out.crb_depth_stereo_mm_per_px = 1e3 * depthCramerRao(base.camera1, base.camera2, base.eMc2_true.inverse() * base.eMc1_true, base.cdMo, base.tag_size_m, true);
+  const int total = 4 * o.seeds * (base.moving() ? 2 : 1);
+  int done = 0;
+  for (int seed = 0; seed < o.seeds; ++seed) {
+    std::mt19937_64 rng(1000 + static_cast<std::uint64_t>(seed));
+    std::uniform_real_distribution<double> u(-o.start_spread_deg, o.start_spread_deg);
+    Scenario start = base;
+    for (Eigen::Index j = 0; j < start.q0.size(); ++j) start.q0[j] += u(rng) * M_PI / 180.0;
+    if (!start.robot.positionLimitViolations(start.q0).empty()) start.q0 = base.q0;  // a start outside the limits: the scenario's own
+    if (start.render.noise_sigma == 0) {
+      start.render.noise_sigma = o.noise_sigma;
+      if (start.detector_quad_sigma == 0) start.detector_quad_sigma = 0.8;  // AprilTag's advice for noisy images
+    }
+    start.render.seed = base.render.seed + 7919 * static_cast<std::uint64_t>(seed);
+    for (ControllerKind controller : {ControllerKind::Pbvs, ControllerKind::Tracking}) {
+      for (CameraMode cameras : {CameraMode::Stereo, CameraMode::Mono}) {
+        Scenario sc = start;
+        sc.controller = controller;
+        sc.cameras = cameras;
+        ComparisonRun run;
+        run.controller = controller;
+        run.cameras = cameras;
+        run.seed = seed;
+        run.moving = runSimulation(sc);
+        if (progress) progress(++done, total);
+        Scenario still = sc;
+        if (base.moving()) {
+          still.target_motion = TargetMotion();
+          still.duration_s = 0;
+          const SimulationResult r = runSimulation(still);
+          if (progress) progress(++done, total);
+          run.static_converged = r.converged;
+          run.static_settling_s = r.converged ? r.sim_time_s : NAN;
+          run.static_final_translation_mm = r.log.back().true_translation_mm;
+          run.static_final_rotation_deg = r.log.back().true_rotation_deg;
+        } else {
+          run.static_converged = run.moving.converged;
+          run.static_settling_s = run.moving.converged ? run.moving.sim_time_s : NAN;
+          run.static_final_translation_mm = run.moving.log.back().true_translation_mm;
+          run.static_final_rotation_deg = run.moving.log.back().true_rotation_deg;
+        }
+        run.moving.first1 = run.moving.first2 = run.moving.last1 = run.moving.last2 = vpImage<unsigned char>();  // no frames kept
+        out.runs.push_back(std::move(run));
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace asv

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// `asv sim-compare`: one scenario run with {pbvs, tracking} x {stereo, mono} from N seeded starts
+// (image noise on), on the scenario as given and on the same scenario with its target still; and
+// the Cramer-Rao bound of the stereo and the monocular pose depth for its rig (docs/tracking.md §5).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "servo/scenario.h"
+#include "servo/simulation.h"
+
+namespace asv {
+
+struct ComparisonOptions {
+  int seeds = 3;
+  double start_spread_deg = 4.0;   ///< each seed moves every initial joint by a uniform draw in +-this
+  double noise_sigma = 1.0;        ///< image noise (gray levels) when the scenario has none
+};
+
+struct ComparisonRun {
+  ControllerKind controller;
+  CameraMode cameras;
+  int seed = 0;
+  SimulationResult moving;        ///< the scenario as given (log kept short: see the figures)
+  bool static_converged = false;  ///< the same start with the target still
+  double static_settling_s = NAN; ///< simulated time to convergence
+  double static_final_translation_mm = NAN, static_final_rotation_deg = NAN;
+};
+
+struct ComparisonResult {
+  std::vector<ComparisonRun> runs;
+  /// 1 sigma of the target depth along camera 1's optical axis from the tag's corners with 1 px of
+  /// noise, at the desired pose: Cramer-Rao bound of camera 1 alone and of both cameras.
+  double crb_depth_mono_mm_per_px = NAN, crb_depth_stereo_mm_per_px = NAN;
+};
+
+/// Runs the comparison (4 x seeds x 2 simulations). `progress(done, total)` after each.
+ComparisonResult compareControllers(const Scenario& scenario, const ComparisonOptions& options,
+                                    const std::function<void(int, int)>& progress = {});
+
+/// The Cramer-Rao bound of the depth (along camera 1's z) of a square tag of `tag_size_m` at c1Mo,
+/// seen by camera 1 alone (stereo false) or by both (c2Mc1), its corners measured with 1 px
+/// isotropic noise: sqrt of the z-z element of the inverse Fisher information of the 6-dof pose.
+double depthCramerRao(const CameraModel& camera1, const CameraModel& camera2, const Pose& c2Mc1, const Pose& c1Mo, double tag_size_m,
+                      bool stereo);
+
+}  // namespace asv
