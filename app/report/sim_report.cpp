@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <map>
+#include <sstream>
 #include <opencv2/imgproc.hpp>
 #include <visp3/core/vpImageConvert.h>
 #include <visp3/io/vpImageIo.h>
@@ -48,14 +49,21 @@ void writeLogs(const std::string& dir, const Scenario& sc, const SimulationResul
   std::ofstream c = openOut(dir + "/log.csv");
   c << std::setprecision(10) << "time_s,state,tags_seen,est_t_mm,est_r_deg,true_t_mm,true_r_deg,vx,vy,vz,wx,wy,wz,cam_x_m,cam_y_m,cam_z_m";
   for (std::size_t j = 0; j < sc.robot.dof(); ++j) c << ",q" << j + 1 << "_deg";
-  c << "\n";
+  c << ",capture_s,available_s,command_s,render_ms,target_x_m,target_y_m,target_z_m,target_est_x_m,target_est_y_m,target_est_z_m,"
+       "target_vx_m_s,target_vy_m_s,target_vz_m_s,target_est_vx_m_s,target_est_vy_m_s,target_est_vz_m_s,pose_err_x_mm,pose_err_y_mm,pose_err_z_mm,"
+       "cameras_used\n";
   for (const StepLog& l : r.log) {
     c << l.time_s << "," << toString(l.state) << "," << l.tags_seen << "," << l.estimated_translation_mm << "," << l.estimated_rotation_deg << ","
       << l.true_translation_mm << "," << l.true_rotation_deg;
     for (int k = 0; k < 6; ++k) c << "," << l.v_c[k];
     c << "," << l.camera_position_m.x() << "," << l.camera_position_m.y() << "," << l.camera_position_m.z();
     for (Eigen::Index j = 0; j < l.q.size(); ++j) c << "," << l.q[j] * kDegPerRad;
-    c << "\n";
+    c << "," << l.capture_s << "," << l.available_s << "," << l.command_s << "," << l.render_wall_s * 1e3;
+    for (const Eigen::Vector3d* v : {&l.target_true_m, &l.target_estimated_m, &l.target_velocity_true_m_s, &l.target_velocity_estimated_m_s,
+                                     &l.estimate_error_c1_mm}) {
+      for (int k = 0; k < 3; ++k) c << "," << (*v)[k];
+    }
+    c << "," << l.cameras_used << "\n";
   }
   std::ofstream lim = openOut(dir + "/limits.csv");
   lim << std::setprecision(10) << "joint,min_deg,max_deg\n";
@@ -63,6 +71,40 @@ void writeLogs(const std::string& dir, const Scenario& sc, const SimulationResul
     lim << j + 1 << "," << sc.robot.joints()[j].limits.position_min * kDegPerRad << "," << sc.robot.joints()[j].limits.position_max * kDegPerRad
         << "\n";
   }
+}
+
+std::string trackingMarkdown(const Scenario& sc, const SimulationResult& r) {
+  std::ostringstream md;
+  md << std::setprecision(4);
+  const LoopTiming& t = r.timing;
+  md << "Controller `" << toString(r.controller) << "`, cameras `" << toString(r.cameras) << "`. ";
+  if (t.synchronous()) {
+    md << "Clock: frame-synchronous (one command per frame, at the frame; no delays modelled).\n\n";
+  } else {
+    double render_ms = 0;
+    for (const StepLog& l : r.log) render_ms = std::max(render_ms, l.render_wall_s * 1e3);
+    md << "Clock: camera " << 1.0 / sc.dt_s << " Hz, commands " << t.control_rate_hz << " Hz. Every frame carried the same modelled delays: "
+       << "exposure " << t.exposure_s * 1e3 << " ms (the pose refers to its middle" << (sc.motion_blur ? "; the image is motion-blurred over it" : "")
+       << "), then " << t.processing_s * 1e3 << " ms until the pose reaches the controller (render + detect + estimate; measured wall time of the "
+       << "render here: at most " << render_ms << " ms), then the first command using it after at most one control period, acting "
+       << t.command_delay_s * 1e3 << " ms later: " << (t.exposure_s / 2 + t.processing_s + t.command_delay_s) * 1e3 << " to "
+       << (t.exposure_s / 2 + t.processing_s + t.command_delay_s + 1.0 / t.control_rate_hz) * 1e3
+       << " ms from the pose's instant to the arm. Per-frame times: `capture_s`, `available_s`, `command_s` in log.csv.\n\n";
+  }
+  if (!r.moving) return md.str();
+  const TrackingFigures& f = r.tracking;
+  md << "Moving target (" << toString(sc.target_motion.type) << ", " << f.target_speed_m_s << " m/s). TRUE tracking error of camera 1 from "
+     << f.from_s << " s to " << f.to_s << " s (" << f.frames << " frames):\n\n| figure | value |\n|---|---|\n"
+     << "| tracked | " << (f.tracked ? "yes" : "no") << " |\n| RMS | " << f.rms_translation_mm << " mm, " << f.rms_rotation_deg << " deg |\n"
+     << "| max | " << f.max_translation_mm << " mm, " << f.max_rotation_deg << " deg |\n| frames lost / unseen | " << f.lost_steps << " / "
+     << f.unseen_steps << " |\n| pose estimate RMS, depth / lateral | " << f.estimate_rms_depth_mm << " / " << f.estimate_rms_lateral_mm
+     << " mm |\n| target velocity estimate RMS error | " << f.velocity_rms_error_m_s * 1e3 << " mm/s |\n";
+  if (std::isfinite(f.reacquired_after_frames)) {
+    md << "| occlusion: re-acquired after | " << f.reacquired_after_frames << " frames |\n| occlusion: back within " << sc.tracking_tolerance_mm
+       << " mm / " << sc.tracking_tolerance_deg << " deg after | " << f.back_in_tolerance_after_s << " s |\n";
+  }
+  md << "\n";
+  return md.str();
 }
 
 }  // namespace
@@ -146,17 +188,42 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
                                                 "set zlabel 'z (m)'\nset view 60,30\nsplot '" + log + "' using " + std::to_string(kFirstCameraColumn) + ":" +
                                                 std::to_string(kFirstCameraColumn + 1) + ":" + std::to_string(kFirstCameraColumn + 2) +
                                                 " with linespoints pt 7 ps 0.4 title 'camera 1'\n");
+  std::string p_track;
+  if (r.moving) {
+    const int q_end = kFirstJointColumn + static_cast<int>(sc.robot.dof());  // first column after the joints
+    const auto col = [&](int k) { return std::to_string(q_end + k); };
+    std::ostringstream from_text;
+    from_text << r.tracking.from_s;
+    const std::string from = from_text.str();
+    p_track = plots.plot("tracking_error", "set title 'Tracking: TRUE error of camera 1 against the desired pose (window from " + from + " s)'\n"
+                                           "set xlabel 'time (s)'\nset ylabel 'translation (mm)'\nset y2label 'rotation (deg)'\nset y2tics\n"
+                                           "set logscale y\nset logscale y2\nset arrow from " + from + ", graph 0 to " + from + ", graph 1 nohead dt 3\n"
+                                           "plot '" + log + "' using 1:6 with lines lw 2 title 'true |t|', '' using 1:7 axes x1y2 with lines lw 2 title 'true theta'\n") +
+              "\n\n" +
+              plots.plot("target_path", "set title 'The target in {R}: true and estimated centre'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset size ratio -1\n"
+                                        "plot '" + log + "' using " + col(4) + ":" + col(5) + " with lines lw 3 title 'true', '' using " + col(7) + ":" + col(8) +
+                                        " with points pt 7 ps 0.4 title 'estimated (controller)'\n") +
+              "\n\n" +
+              plots.plot("target_velocity_error", "set title 'Estimated target velocity minus the truth'\nset xlabel 'time (s)'\nset ylabel 'mm/s'\n"
+                                                  "plot '" + log + "' using 1:(1e3*($" + col(13) + "-$" + col(10) + ")) with lines lw 2 title 'vx', '' using 1:(1e3*($" +
+                                                  col(14) + "-$" + col(11) + ")) with lines lw 2 title 'vy', '' using 1:(1e3*($" + col(15) + "-$" + col(12) +
+                                                  ")) with lines lw 2 title 'vz'\n") +
+              "\n\n" +
+              plots.plot("pose_estimate_error", "set title 'Pose estimate c1Mo minus the truth, camera 1 axes'\nset xlabel 'time (s)'\nset ylabel 'mm'\n"
+                                                "plot '" + log + "' using 1:" + col(16) + " with lines title 'x', '' using 1:" + col(17) +
+                                                " with lines title 'y', '' using 1:" + col(18) + " with lines lw 2 title 'z (optical axis)'\n");
+  }
   const StepLog& last = r.log.back();
   std::ofstream md = openOut(dir + "/report.md");
   md << std::setprecision(4) << "# asv sim: " << sc.name << "\n\nScenario: `" << config << "`. The renderer uses the TRUE rig, "
-     << "the controller the calibrated one (" << sc.calibration_note << "); camera " << 1.0 / sc.dt_s << " Hz, control at camera rate.\n\n"
+     << "the controller the calibrated one (" << sc.calibration_note << "); camera " << 1.0 / sc.dt_s << " Hz" << (r.timing.synchronous() ? ", control at camera rate" : "") << ".\n\n"
      << "| figure | value |\n|---|---|\n| converged | " << (r.converged ? "yes" : "no") << " |\n| iterations | " << r.iterations
      << " |\n| simulated time | " << r.sim_time_s << " s |\n| final estimated error | " << last.estimated_translation_mm << " mm, "
      << last.estimated_rotation_deg << " deg (thresholds " << sc.converged_translation_mm << " mm, " << sc.converged_rotation_deg << " deg) |\n"
      << "| final TRUE error | " << last.true_translation_mm << " mm, " << last.true_rotation_deg << " deg |\n"
      << "| max joint velocity | " << r.max_joint_velocity_deg_s << " deg/s |\n| steps per second | " << summary["steps_per_second"].get<double>()
      << " |\n| states | " << json::dump(summary["states"]) << " |\n\n"
-     << p_err << "\n\n" << p_vel << "\n\n" << p_q << "\n\n" << p_path << "\n\n"
+     << trackingMarkdown(sc, r) << p_track << (p_track.empty() ? "" : "\n\n") << p_err << "\n\n" << p_vel << "\n\n" << p_q << "\n\n" << p_path << "\n\n"
      << "First frames (detections in red):\n\n![c1](frame_first_camera1.png) ![c2](frame_first_camera2.png)\n\n"
      << "Last frames:\n\n![c1](frame_last_camera1.png) ![c2](frame_last_camera2.png)\n\nData: `log.csv`, `summary.json`, `limits.csv`.\n"
      << plots.failuresMarkdown();
