@@ -80,7 +80,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
     throw InputError("LCM URL " + url.url + " is in-process only" + (o.lcm_url.empty() ? " (it is $LCM_DEFAULT_URL)" : "") +
                      "; separate processes need udpm://239.255.76.67:7667?ttl=0 (in a namespace)");
   }
-  loadScenario(o.config);  // fail here, not in four children
+  requireStaticTarget(loadScenario(o.config));  // fail here, not in four children
   const Channels ch = Channels::withOverrides(o.channel_overrides);
   auto lcm = openLcm(o.lcm_url);
   LaunchResult r;

@@ -309,8 +309,16 @@ std::int64_t ControllerNode::tick(std::int64_t now) {
   return last_action_ + 2 * period_us_ + 1;
 }
 
+void requireStaticTarget(const Scenario& scenario) {
+  if (scenario.moving()) {
+    throw InputError(scenario.name + ": target_motion: the LCM nodes servo a still target only (a moving target's filter, prediction and "
+                     "1 kHz commands run in-process: asv sim, whose --lcm-url mirrors the run's messages onto LCM)");
+  }
+}
+
 std::unique_ptr<Node> makeNode(const std::string& kind, lcm::LCM& lcm, const Channels& ch, const Scenario& scenario, double robot_rate_hz,
                                bool images) {
+  requireStaticTarget(scenario);
   if (kind == "robot") return std::make_unique<RobotNode>(lcm, ch, scenario, robot_rate_hz);
   if (kind == "cameras") return std::make_unique<CamerasNode>(lcm, ch, scenario, images);
   if (kind == "estimator") return std::make_unique<EstimatorNode>(lcm, ch, scenario);

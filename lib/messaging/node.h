@@ -208,6 +208,9 @@ class ControllerNode : public Node {
   bool converged_ = false;
 };
 
+/// Throws asv::InputError for a scenario whose target moves: the nodes servo a still target only.
+void requireStaticTarget(const Scenario& scenario);
+
 /// A node by name (robot, cameras, estimator, controller); throws asv::InputError for another name.
 std::unique_ptr<Node> makeNode(const std::string& kind, lcm::LCM& lcm, const Channels& ch, const Scenario& scenario,
                                double robot_rate_hz = 1000.0, bool images = false);

@@ -87,10 +87,15 @@ int Scenario::frames() const {
 void checkReach(const Scenario& s) {
   if (!s.moving()) return;
   const double end = s.duration_s > 0 ? s.duration_s : s.max_steps * s.dt_s;
+  // A periodic motion repeats after one period from its start: checking beyond adds nothing.
+  double span = end;
+  const TargetMotion& m = s.target_motion;
+  if (m.type == TargetMotion::Type::Circle) span = std::min(end, m.start_s + m.period_s);
+  if (m.type == TargetMotion::Type::Linear && m.velocity_m_s.norm() == 0) span = std::min(end, m.start_s + 2 * M_PI / m.angular_velocity_rad_s.norm());
   Eigen::VectorXd q = s.q0, next;
   const Pose c1Md = s.cdMo.inverse(), c1Me = s.eMc1_true.inverse();
-  constexpr double kStep = 0.1;
-  for (double t = 0; t <= end + 1e-9; t += kStep) {
+  const double step = std::max(0.1, span / 2000);  // at most 2000 solutions: a long run is checked more coarsely
+  for (double t = 0; t <= span + 1e-9; t += step) {
     const Pose rMe = s.rMoAt(t) * c1Md * c1Me;
     if (!inverseKinematics(s.robot, rMe, q, next)) {
       std::ostringstream msg;

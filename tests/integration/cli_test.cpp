@@ -363,3 +363,57 @@ TEST(Cli, SimWritesItsReport) {
   EXPECT_TRUE(j["final_true_error"].contains("rotation_deg"));
   for (const char* f : {"report.md", "summary.json", "log.csv", "frame_last_camera1.png"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
 }
+
+TEST(Cli, SimMovingTargetExitCodesAndTrackingJson) {
+  // conveyor.yaml shortened to 6 s: tracking follows (exit 0), plain PBVS lags by v / lambda and
+  // never gets inside the 5 mm tolerance (exit 3); --json prints the summary either way.
+  const std::string config = asv::test::sourcePath("config/scenario/conveyor.yaml");
+  const std::string out = (std::filesystem::temp_directory_path() / "asv_cli_track").string();
+  const CommandResult t = run("sim --json --duration 6 --out " + out + " --config " + config);
+  ASSERT_EQ(t.code, 0) << t.out;
+  const nlohmann::json jt = json(t);
+  ASSERT_TRUE(jt.contains("tracking"));
+  for (const char* key : {"from_s", "to_s", "rms_translation_mm", "max_translation_mm", "rms_rotation_deg", "max_rotation_deg", "lost_steps",
+                          "target_speed_m_s"}) {
+    EXPECT_TRUE(jt["tracking"].contains(key)) << key;
+  }
+  EXPECT_EQ(jt["controller"], "tracking");
+  EXPECT_DOUBLE_EQ(jt["tracking"]["to_s"].get<double>(), 6.0);
+  EXPECT_NEAR(jt["tracking"]["target_speed_m_s"].get<double>(), 0.1, 1e-12);
+  EXPECT_LE(jt["tracking"]["rms_translation_mm"].get<double>(), 2.0);
+  EXPECT_EQ(jt["timing"]["control_rate_hz"].get<double>(), 1000.0);
+  const nlohmann::json on_disk = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
+  EXPECT_EQ(on_disk["tracking"], jt["tracking"]);
+  for (const char* f : {"tracking_error.png", "target_path.png"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  const CommandResult p = run("sim --json --controller pbvs --duration 6 --out " + out + " --config " + config);
+  ASSERT_EQ(p.code, 3) << p.out;
+  const nlohmann::json jp = json(p);
+  EXPECT_FALSE(jp["tracking"]["tracked"].get<bool>());
+  EXPECT_GE(jp["tracking"]["rms_translation_mm"].get<double>(), 10 * jt["tracking"]["rms_translation_mm"].get<double>());
+  // A run longer than the arm can follow is refused before it starts, naming the time.
+  const CommandResult far = run("sim --json --duration 60 --out " + out + " --config " + config);
+  EXPECT_EQ(far.code, 2);
+  EXPECT_NE(far.out.find("out of the arm's reach"), std::string::npos) << far.out;
+  // The LCM nodes servo a still target only, and say so.
+  const CommandResult node = run("launch --json --timeout 1 --lcm-url udpm://239.255.76.67:7667?ttl=0 --config " + config);
+  EXPECT_EQ(node.code, 2);
+  EXPECT_NE(node.out.find("still target only"), std::string::npos) << node.out;
+}
+
+TEST(Cli, SimCompareTable) {
+  const std::string out = (std::filesystem::temp_directory_path() / "asv_cli_compare").string();
+  std::filesystem::remove_all(out);
+  const CommandResult r = run("sim-compare --json --seeds 1 --out " + out + " --config " + asv::test::sourcePath("config/scenario/turntable.yaml"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  ASSERT_EQ(j["runs"].size(), 4u);
+  for (const char* c : {"pbvs stereo", "pbvs mono", "tracking stereo", "tracking mono"}) {
+    ASSERT_TRUE(j["configurations"].contains(c)) << c;
+    EXPECT_EQ(j["configurations"][c]["static_converged"].get<int>(), 1) << c;
+  }
+  EXPECT_GE(j["pbvs_over_tracking_rms"].get<double>(), 3.0);
+  EXPECT_LE(j["depth_ratio_stereo_over_mono"].get<double>(), 0.5);
+  EXPECT_GT(j["depth_ratio_cramer_rao"].get<double>(), 0.2);
+  EXPECT_LT(j["depth_ratio_cramer_rao"].get<double>(), 0.6);
+  for (const char* f : {"compare.md", "compare.csv", "compare.json", "summary.csv"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+}
