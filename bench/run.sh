@@ -40,6 +40,7 @@ if [ -z "${ASV_BENCH_ONLY:-}" ]; then
   part vision one_thread "$build/bin/asv_bench_vision" > "$out/vision.txt"
   if [ -x "$build/bin/asv" ]; then
     part servo bash "$root/bench/servo.sh" "$build" > "$out/servo.md"
+    part tracking bash "$root/bench/tracking.sh" "$build" > "$out/tracking.md"
     if [ "$(id -u)" -eq 0 ]; then
       part "LCM latency (namespaces)" bash "$root/bench/lcm_latency.sh" "$build" "$out" > "$out/lcm_latency.md"
       part "LCM images (namespaces)" bash "$root/bench/lcm_images.sh" "$build" > "$out/lcm_images.md"

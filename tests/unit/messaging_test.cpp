@@ -745,6 +745,7 @@ TEST(MessagingNodes, FuzzingEveryChannelLeavesTheNodesServoingWithoutLeaks) {
 TEST(MessagingMirror, AnInProcessRunPublishesEveryMessageOnTheNodesChannels) {
   Scenario sc = defaultScenario();
   sc.max_steps = 12;
+  sc.controller = ControllerKind::Pbvs;  // its error is that of the mirrored estimate itself (tracking's is the filter's)
   lcm::LCM lcm("memq://");
   const Channels ch;
   LcmMirror mirror(lcm, ch);
