@@ -161,16 +161,6 @@ View viewOf(const CameraModel& camera, const vpColVector (&X)[4], const Eigen::A
   return v;
 }
 
-// The pose a fraction t of the way from a to b: the translation linearly, the rotation along the
-// shorter arc (slerp, as the rotation vector of a^-1 b, whose angle is in [0, pi], scaled by t).
-Pose slerpPose(const Pose& a, const Pose& b, double t) {
-  const Eigen::Vector3d omega = (a.q.conjugate() * b.q).toRotationVector();
-  Pose p;
-  p.q = (a.q * Quaternion::fromRotationVector(t * omega)).normalized();
-  p.t = (1.0 - t) * a.t + t * b.t;
-  return p;
-}
-
 void checkMotionOptions(const RenderOptions& o) {
   if (!std::isfinite(o.motion_step_px) || !(o.motion_step_px > 0)) {
     throw InputError("TagRenderer: motion_step_px must be a finite number of pixels > 0, got " + std::to_string(o.motion_step_px));
@@ -209,7 +199,7 @@ std::vector<Pose> TagRenderer::motionSamples(const CameraModel& camera, const Po
   poses.reserve(static_cast<std::size_t>(n));
   poses.push_back(cMo_open);
   // The ends exactly as given; the samples between evenly spaced in time.
-  for (int k = 1; k + 1 < n; ++k) poses.push_back(slerpPose(cMo_open, cMo_close, double(k) / (n - 1)));
+  for (int k = 1; k + 1 < n; ++k) poses.push_back(interpolate(cMo_open, cMo_close, double(k) / (n - 1)));
   if (n > 1) poses.push_back(cMo_close);
   return poses;
 }
