@@ -38,9 +38,10 @@ void Field::allowOnly(const std::vector<std::string>& allowed) const {
   for (const auto& kv : node_) {
     const std::string key = kv.first.as<std::string>();
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-    std::string list;
-    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;  // NOLINT(performance-inefficient-string-concatenation)
-    Field(kv.second, file_, path_.empty() ? key : path_ + "." + key).fail("a known key (unknown key '" + key + "'; allowed: " + list + ")");
+    std::string expected = "a known key (unknown key '" + key + "'; allowed:";
+    for (const std::string& a : allowed) expected.append(" ").append(a);
+    expected += ")";
+    Field(kv.second, file_, path_.empty() ? key : path_ + "." + key).fail(expected);
   }
 }
 

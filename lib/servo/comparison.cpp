@@ -19,7 +19,7 @@ double depthCramerRao(const CameraModel& camera1, const CameraModel& camera2, co
     const Pose dM(Quaternion::fromRotationVector(d.tail<3>()), d.head<3>());
     const Pose M = dM * c1Mo;
     Eigen::VectorXd uv(stereo ? 16 : 8);
-    for (int k = 0; k < 4; ++k) {
+    for (Eigen::Index k = 0; k < 4; ++k) {
       uv.segment<2>(2 * k) = camera1.project(M.act(corners[k]));
       if (stereo) uv.segment<2>(8 + 2 * k) = camera2.project((c2Mc1 * M).act(corners[k]));
     }

@@ -95,7 +95,9 @@ void checkReach(const Scenario& s) {
   Eigen::VectorXd q = s.q0, next;
   const Pose c1Md = s.cdMo.inverse(), c1Me = s.eMc1_true.inverse();
   const double step = std::max(0.1, span / 2000);  // at most 2000 solutions: a long run is checked more coarsely
-  for (double t = 0; t <= span + 1e-9; t += step) {
+  const long samples = static_cast<long>(std::floor(span / step + 1e-9));
+  for (long i = 0; i <= samples; ++i) {
+    const double t = static_cast<double>(i) * step;
     const Pose rMe = s.rMoAt(t) * c1Md * c1Me;
     if (!inverseKinematics(s.robot, rMe, q, next)) {
       std::ostringstream msg;
