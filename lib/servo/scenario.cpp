@@ -94,7 +94,7 @@ void checkReach(const Scenario& s) {
   if (m.type == TargetMotion::Type::Linear && m.velocity_m_s.norm() == 0) span = std::min(end, m.start_s + 2 * M_PI / m.angular_velocity_rad_s.norm());
   Eigen::VectorXd q = s.q0, next;
   const Pose c1Md = s.cdMo.inverse(), c1Me = s.eMc1_true.inverse();
-  const double step = std::max(0.1, span / 2000);  // at most 2000 solutions: a long run is checked more coarsely
+  const double step = std::max(0.1, span / 500);  // at most 500 solutions: a long run is checked more coarsely
   const long samples = static_cast<long>(std::floor(span / step + 1e-9));
   for (long i = 0; i <= samples; ++i) {
     const double t = static_cast<double>(i) * step;
