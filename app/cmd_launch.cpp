@@ -4,6 +4,7 @@
 
 #include "common.h"
 #include "messaging/launcher.h"
+#include "report/sim_report.h"
 
 namespace asv::app {
 
@@ -15,6 +16,7 @@ void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     double timeout_s = 0;
     double rate_hz = 1000.0;
     bool realtime = false;
+    double duration_s = 0;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("launch", "Start the four nodes as separate processes; stop them on SIGINT/SIGTERM");
@@ -24,6 +26,9 @@ void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--rate", opt->rate_hz, "robot node: joint_state rate (Hz)")->capture_default_str();
   state->app->add_flag("--realtime", opt->realtime,
                        "Run the nodes SCHED_FIFO (--rt-priority robot 80, controller 70, estimator 60, cameras 50); needs root or CAP_SYS_NICE");
+  state->app->add_option("--duration", opt->duration_s, "Run this many seconds from the first frame, then stop (a moving target: its tracking "
+                                                      "figures; exit 3 if not tracked); default: a moving scenario's duration_s")
+      ->check(CLI::Range(0.0, 1e5));
   state->app->add_flag("--json", state->json, "Print the outcome as JSON");
   state->run = [state, opt]() {
     msg::LaunchOptions o;
@@ -34,11 +39,22 @@ void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     o.realtime = opt->realtime;
     o.until_converged = opt->until_converged;
     o.timeout_s = opt->timeout_s;
+    o.duration_s = opt->duration_s;
     const msg::LaunchResult r = msg::launchNodes(o, installStopSignals());
     if (state->json) {
-      printJson({{"outcome", r.outcome}, {"converged", r.converged}, {"elapsed_s", r.elapsed_s}, {"status_messages", r.status_messages}});
+      nlohmann::json j = {{"outcome", r.outcome}, {"converged", r.converged}, {"elapsed_s", r.elapsed_s}, {"status_messages", r.status_messages}};
+      if (r.moving) {
+        j["tracking"] = report::trackingJson(r.tracking);
+        j["truth_messages"] = r.truth_messages;
+      }
+      printJson(j);
     } else {
       std::cout << "asv launch: " << r.outcome << " (" << r.elapsed_s << " s, converged: " << (r.converged ? "yes" : "no") << ")\n";
+      if (r.moving) {
+        std::cout << "tracking from " << r.tracking.from_s << " s: TRUE error RMS " << r.tracking.rms_translation_mm << " mm / "
+                  << r.tracking.rms_rotation_deg << " deg, max " << r.tracking.max_translation_mm << " mm; lost " << r.tracking.lost_steps
+                  << (r.tracking.tracked ? "; tracked\n" : "; NOT tracked\n");
+      }
     }
     return r.exit_code;
   };

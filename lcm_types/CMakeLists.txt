@@ -2,7 +2,7 @@
 # C++: header-only, one header per struct, in ${CMAKE_CURRENT_BINARY_DIR}/cpp/asv/.
 # Java (for lcm-spy): target asv_lcm_java builds asv_types.jar (not part of `all`).
 find_program(LCM_GEN lcm-gen REQUIRED)
-set(ASV_LCM_TYPES joint_state_t joint_command_t tag_detection_t image_features_t pose_t servo_status_t image_t)
+set(ASV_LCM_TYPES joint_state_t joint_command_t tag_detection_t image_features_t pose_t servo_status_t image_t target_state_t)
 set(ASV_LCM_FILES "")
 set(ASV_LCM_HEADERS "")
 set(ASV_LCM_JAVA "")

@@ -10,7 +10,8 @@ namespace asv::msg {
 
 std::vector<std::pair<std::string, std::string>> Channels::list() const {
   return {{"joint_state", joint_state}, {"joint_command", joint_command}, {"features1", features1}, {"features2", features2},
-          {"image1", image1},           {"image2", image2},               {"target_pose", target_pose}, {"servo_status", servo_status}};
+          {"image1", image1},           {"image2", image2},               {"target_pose", target_pose}, {"servo_status", servo_status},
+          {"target_state", target_state}, {"truth", truth}};
 }
 
 void Channels::set(const std::string& kv) {
@@ -30,6 +31,8 @@ void Channels::set(const std::string& kv) {
                       : key == "image2"        ? &image2
                       : key == "target_pose"   ? &target_pose
                       : key == "servo_status"  ? &servo_status
+                      : key == "target_state"  ? &target_state
+                      : key == "truth"         ? &truth
                                                : nullptr;
   if (!slot) {
     std::string keys;

@@ -17,6 +17,8 @@ struct Channels {
   std::string image2 = "ASV_IMAGE_C2";
   std::string target_pose = "ASV_TARGET_POSE";      ///< pose_t c1Mo, estimator -> controller
   std::string servo_status = "ASV_SERVO_STATUS";    ///< servo_status_t, controller -> anyone
+  std::string target_state = "ASV_TARGET_STATE";    ///< target_state_t in {R}, estimator -> controller (tracking)
+  std::string truth = "ASV_TRUTH";                  ///< pose_t c1 -> o_true: the simulation's TRUE c1Mo, cameras -> anyone
 
   /// Applies "KEY=NAME" (KEY one of the member names above); throws asv::InputError naming the
   /// key or the value when it is unknown or not a valid channel name.

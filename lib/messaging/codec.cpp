@@ -190,6 +190,81 @@ void validate(const asv::servo_status_t& m) {
   if (m.converged != 0 && m.converged != 1) bad("servo_status_t.converged", std::to_string(m.converged) + ", expected 0 or 1");
 }
 
+asv::target_state_t toMessage(const TargetStateMessage& s) {
+  asv::target_state_t m;
+  m.utime = s.utime;
+  m.seq = s.seq;
+  m.valid = s.valid ? 1 : 0;
+  m.seen = s.seen ? 1 : 0;
+  m.num_cameras = static_cast<std::int8_t>(s.cameras);
+  const TargetFilter::State& x = s.state;
+  for (int i = 0; i < 3; ++i) {
+    m.position[i] = x.rMo.t[i];
+    m.velocity[i] = x.v[i];
+    m.angular_velocity[i] = x.w[i];
+  }
+  const Eigen::Vector4d q = x.rMo.q.wxyz();
+  for (int i = 0; i < 4; ++i) m.orientation[i] = q[i];
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) {
+      m.position_covariance[6 * r + c] = x.P_position(r, c);
+      m.rotation_covariance[6 * r + c] = x.P_rotation(r, c);
+    }
+  }
+  return m;
+}
+
+TargetStateMessage fromMessage(const asv::target_state_t& m) {
+  TargetStateMessage s;
+  if (m.valid != 0 && m.valid != 1) bad("target_state_t.valid", std::to_string(m.valid) + ", expected 0 or 1");
+  if (m.seen != 0 && m.seen != 1) bad("target_state_t.seen", std::to_string(m.seen) + ", expected 0 or 1");
+  if (m.num_cameras < 0 || m.num_cameras > 2) bad("target_state_t.num_cameras", std::to_string(m.num_cameras) + ", expected 0, 1 or 2");
+  if (m.seen && !m.valid) bad("target_state_t.seen", "1 with valid = 0");
+  if (m.seen && m.num_cameras == 0) bad("target_state_t.num_cameras", "0 with seen = 1");
+  s.utime = m.utime;
+  s.seq = m.seq;
+  s.valid = m.valid == 1;
+  s.seen = m.seen == 1;
+  s.cameras = m.num_cameras;
+  if (!s.valid) return s;
+  const auto finite = [](const double* a, int n, const char* field) {
+    for (int i = 0; i < n; ++i) {
+      if (!std::isfinite(a[i])) bad(std::string("target_state_t.") + field, "element " + std::to_string(i) + " is not finite");
+    }
+  };
+  finite(m.position, 3, "position");
+  finite(m.orientation, 4, "orientation");
+  finite(m.velocity, 3, "velocity");
+  finite(m.angular_velocity, 3, "angular_velocity");
+  finite(m.position_covariance, 36, "position_covariance");
+  finite(m.rotation_covariance, 36, "rotation_covariance");
+  const double n = std::sqrt(m.orientation[0] * m.orientation[0] + m.orientation[1] * m.orientation[1] + m.orientation[2] * m.orientation[2] +
+                             m.orientation[3] * m.orientation[3]);
+  if (!(std::abs(n - 1.0) < 1e-6)) bad("target_state_t.orientation", "norm " + std::to_string(n) + ", expected a unit quaternion (w, x, y, z)");
+  TargetFilter::State& x = s.state;
+  x.t = static_cast<double>(m.utime) * 1e-6;
+  x.rMo.q = Quaternion(m.orientation[0], m.orientation[1], m.orientation[2], m.orientation[3]).normalized();
+  for (int i = 0; i < 3; ++i) {
+    x.rMo.t[i] = m.position[i];
+    x.v[i] = m.velocity[i];
+    x.w[i] = m.angular_velocity[i];
+  }
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) {
+      x.P_position(r, c) = m.position_covariance[6 * r + c];
+      x.P_rotation(r, c) = m.rotation_covariance[6 * r + c];
+    }
+  }
+  const auto covariance = [](const Eigen::Matrix<double, 6, 6>& P, const char* field) {
+    const double scale = P.diagonal().cwiseAbs().maxCoeff();
+    if (!(P.diagonal().minCoeff() > 0)) bad(std::string("target_state_t.") + field, "a diagonal element <= 0, expected a covariance");
+    if (!((P - P.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale)) bad(std::string("target_state_t.") + field, "not symmetric");
+  };
+  covariance(x.P_position, "position_covariance");
+  covariance(x.P_rotation, "rotation_covariance");
+  return s;
+}
+
 asv::image_t toMessage(std::int64_t utime, std::int64_t seq, int camera, const vpImage<unsigned char>& image) {
   asv::image_t m;
   m.utime = utime;

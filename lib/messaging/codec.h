@@ -11,6 +11,7 @@
 
 #include "messaging/types.h"
 #include "servo/components.h"
+#include "servo/target_filter.h"
 
 namespace asv::msg {
 
@@ -37,6 +38,15 @@ struct PoseMessage {
   TargetEstimate estimate;
 };
 
+/// The estimator's target state (target_state_t): the filter's state, whether the newest frame
+/// measured the target and with how many cameras.
+struct TargetStateMessage {
+  std::int64_t utime = 0, seq = 0;
+  bool valid = false, seen = false;
+  int cameras = 0;
+  TargetFilter::State state;  ///< state.t is utime in seconds
+};
+
 asv::joint_state_t toMessage(const JointState& s);
 JointState fromMessage(const asv::joint_state_t& m, std::size_t dof);
 
@@ -53,6 +63,11 @@ PoseMessage fromMessage(const asv::pose_t& m);
 asv::servo_status_t toMessage(const ServoStatus& s);
 /// Checks state and flags; the message itself is what callers use.
 void validate(const asv::servo_status_t& m);
+
+asv::target_state_t toMessage(const TargetStateMessage& s);
+/// Requires valid, seen in {0, 1} (seen only when valid), num_cameras in {0, 1, 2} (>= 1 when seen),
+/// finite numbers, a unit quaternion (1e-6), covariances symmetric (1e-9 relative) with positive diagonals.
+TargetStateMessage fromMessage(const asv::target_state_t& m);
 
 asv::image_t toMessage(std::int64_t utime, std::int64_t seq, int camera, const vpImage<unsigned char>& image);
 vpImage<unsigned char> fromMessage(const asv::image_t& m);

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "messaging/launcher.h"
 
+#include <cmath>
+#include "geometry/units.h"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -80,21 +83,56 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
     throw InputError("LCM URL " + url.url + " is in-process only" + (o.lcm_url.empty() ? " (it is $LCM_DEFAULT_URL)" : "") +
                      "; separate processes need udpm://239.255.76.67:7667?ttl=0 (in a namespace)");
   }
-  requireStaticTarget(loadScenario(o.config));  // fail here, not in four children
+  const Scenario sc = loadScenario(o.config);  // fail here, not in four children
+  if (!(o.duration_s >= 0) || !std::isfinite(o.duration_s)) throw InputError("launch: --duration must be >= 0 s");
+  const double duration_s = o.duration_s > 0 ? o.duration_s : sc.moving() ? sc.duration_s : 0.0;
   const Channels ch = Channels::withOverrides(o.channel_overrides);
   auto lcm = openLcm(o.lcm_url);
   LaunchResult r;
+  r.moving = sc.moving();
+  // The run as the truth channel and the controller's status tell it, on the world's clock (the
+  // cameras node's, from its first frame).
+  struct Sample {
+    double t, translation_mm, rotation_deg;
+  };
+  struct Status {
+    double t;
+    int state;
+    double translation_mm, rotation_deg;
+  };
   struct Sub {
     LaunchResult* r;
-    void handle(const lcm::ReceiveBuffer* rb, const std::string&) {
+    const Scenario* sc;
+    std::int64_t world_start = INT64_MIN;
+    std::vector<Sample> truth;
+    std::vector<Status> statuses;
+    void status(const lcm::ReceiveBuffer* rb, const std::string&) {
       asv::servo_status_t m;
       std::string why;
       if (!safeDecode(rb->data, rb->data_size, m, why)) return;
       ++r->status_messages;
       if (m.converged == 1) r->converged = true;
+      if (world_start != INT64_MIN && m.state >= 0 && m.state <= static_cast<int>(ServoState::Predicting)) {
+        statuses.push_back({static_cast<double>(m.utime - world_start) * 1e-6, m.state, m.translation_error_m * 1e3, m.rotation_error_rad * kDegPerRad});
+      }
     }
-  } sub{&r};
-  lcm->subscribe(ch.servo_status, &Sub::handle, &sub);
+    void truthPose(const lcm::ReceiveBuffer* rb, const std::string&) {
+      asv::pose_t m;
+      std::string why;
+      if (!safeDecode(rb->data, rb->data_size, m, why)) return;
+      try {
+        const PoseMessage p = fromMessage(m);
+        if (!p.estimate.c1Mo) return;
+        if (world_start == INT64_MIN) world_start = p.utime;
+        ++r->truth_messages;
+        const PoseDistance e = distance(sc->cdMo * p.estimate.c1Mo->inverse(), Pose());
+        truth.push_back({static_cast<double>(p.utime - world_start) * 1e-6, e.translation_m * 1e3, e.rotation_rad * kDegPerRad});
+      } catch (const InputError&) {
+      }
+    }
+  } sub{&r, &sc, INT64_MIN, {}, {}};
+  lcm->subscribe(ch.servo_status, &Sub::status, &sub);
+  lcm->subscribe(ch.truth, &Sub::truthPose, &sub);
   guardUdpmReceive(o.lcm_url);
 
   ProcessGroup nodes;
@@ -114,6 +152,10 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
       r.outcome = "converged";
       break;
     }
+    if (duration_s > 0 && !sub.truth.empty() && sub.truth.back().t >= duration_s) {
+      r.outcome = "ran " + std::to_string(duration_s) + " s";
+      break;
+    }
     if (o.timeout_s > 0 && elapsed() > o.timeout_s) {
       r.outcome = "timeout after " + std::to_string(o.timeout_s) + " s";
       r.exit_code = 1;
@@ -128,6 +170,34 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   }
   r.elapsed_s = elapsed();
   nodes.terminate();
+  if (r.moving) {
+    TrackingFigures& f = r.tracking;
+    f.from_s = sc.target_motion.start_s + sc.tracking_settle_s;
+    f.to_s = sub.truth.empty() ? 0.0 : sub.truth.back().t;
+    f.target_speed_m_s = sc.target_motion.speed();
+    double st = 0, sr = 0;
+    f.max_translation_mm = f.max_rotation_deg = 0;
+    for (const Sample& s : sub.truth) {
+      if (s.t < f.from_s) continue;
+      ++f.frames;
+      st += s.translation_mm * s.translation_mm;
+      sr += s.rotation_deg * s.rotation_deg;
+      f.max_translation_mm = std::max(f.max_translation_mm, s.translation_mm);
+      f.max_rotation_deg = std::max(f.max_rotation_deg, s.rotation_deg);
+    }
+    f.rms_translation_mm = f.frames ? std::sqrt(st / f.frames) : NAN;
+    f.rms_rotation_deg = f.frames ? std::sqrt(sr / f.frames) : NAN;
+    if (!f.frames) f.max_translation_mm = f.max_rotation_deg = NAN;
+    bool inside = false;
+    for (const Status& s : sub.statuses) {
+      if (s.t < f.from_s) continue;
+      f.lost_steps += s.state == static_cast<int>(ServoState::TargetLost);
+      inside = inside || (s.translation_mm <= sc.tracking_tolerance_mm && s.rotation_deg <= sc.tracking_tolerance_deg);
+    }
+    const bool last_ok = !sub.statuses.empty() && sub.statuses.back().state != static_cast<int>(ServoState::TargetLost);
+    f.tracked = f.frames > 0 && inside && last_ok;
+    if (r.exit_code == 0 && !f.tracked && r.outcome.rfind("ran ", 0) == 0) r.exit_code = 3;
+  }
   return r;
 }
 

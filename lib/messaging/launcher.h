@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "servo/simulation.h"
+
 namespace asv::msg {
 
 /// Child processes started with execv; the destructor stops those still running (as terminate()).
@@ -45,6 +47,10 @@ struct LaunchOptions {
   bool realtime = false;                       ///< SCHED_FIFO at launchPriority(kind)
   bool until_converged = false;                ///< stop once the controller reports convergence
   double timeout_s = 0.0;                      ///< 0: no limit
+  /// > 0: run this long from the first frame (the world's start), then stop and score the run from
+  /// the truth channel (a moving target's tracking figures). 0: the scenario's duration_s for a
+  /// moving target, else none.
+  double duration_s = 0.0;
 };
 
 struct LaunchResult {
@@ -52,7 +58,13 @@ struct LaunchResult {
   bool converged = false;
   double elapsed_s = 0.0;
   long status_messages = 0;  ///< servo_status_t received from the controller
-  int exit_code = 0;         ///< 0: converged or stopped by `stop`; 1: timeout or a node died
+  int exit_code = 0;         ///< 0: converged, tracked or stopped by `stop`; 1: timeout or a node died; 3: not tracked
+  bool moving = false;
+  /// A moving target: the TRUE tracking error over the scenario's window, from the truth channel
+  /// (one sample a frame) and the controller's status (lost steps, estimated error); the pose
+  /// estimate's and the velocity's figures are not measured over LCM (NaN).
+  TrackingFigures tracking;
+  long truth_messages = 0;
 };
 
 /// The priority `realtime` gives each node: the robot's 1 kHz loop above everything, then the

@@ -63,6 +63,20 @@ nlohmann::json messageJson(const void* data, long size) {
             {"camera_velocity", arr(m.camera_velocity, 6)}, {"iterations", m.iterations}, {"stale_poses", m.stale_poses},
             {"decode_errors", m.decode_errors}};
   }
+  if (hash == asv::target_state_t::getHash()) {
+    asv::target_state_t m;
+    if (!safeDecode(data, size, m, why)) return fail("target_state_t");
+    try {
+      fromMessage(m);
+    } catch (const InputError& e) {
+      why = e.what();
+      return fail("target_state_t");
+    }
+    return {{"type", "target_state_t"}, {"utime", m.utime}, {"seq", m.seq}, {"valid", m.valid}, {"seen", m.seen}, {"num_cameras", m.num_cameras},
+            {"translation_m", arr(m.position, 3)}, {"quaternion_wxyz", arr(m.orientation, 4)}, {"velocity_m_s", arr(m.velocity, 3)},
+            {"angular_velocity_rad_s", arr(m.angular_velocity, 3)}, {"position_covariance", arr(m.position_covariance, 36)},
+            {"rotation_covariance", arr(m.rotation_covariance, 36)}};
+  }
   if (hash == asv::image_t::getHash()) {
     asv::image_t m;
     if (!safeDecode(data, size, m, why)) return fail("image_t");

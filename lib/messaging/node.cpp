@@ -110,14 +110,42 @@ JointState checkedState(const asv::joint_state_t& m, const ScrewChain& robot) {
 }  // namespace
 
 void Node::followJointState(const ScrewChain& robot, std::optional<Eigen::VectorXd>& q) {
-  subscribe<asv::joint_state_t>(ch_.joint_state, [this, &robot, &q, states = SeqFilter()](const asv::joint_state_t& m, std::int64_t) mutable {
+  followJointState(robot, [&q](const JointState& s) { q = s.q; });
+}
+
+void Node::followJointState(const ScrewChain& robot, std::function<void(const JointState&)> on_state) {
+  subscribe<asv::joint_state_t>(ch_.joint_state, [this, &robot, on_state, states = SeqFilter()](const asv::joint_state_t& m, std::int64_t) mutable {
     const JointState s = checkedState(m, robot);
     if (!states.accept(s.seq)) {
       ++counters_.stale;
       return;
     }
-    q = s.q;
+    on_state(s);
   }, 1000);
+}
+
+bool JointHistory::at(std::int64_t utime, Eigen::VectorXd& q) const {
+  if (states_.empty() || utime < states_.front().first || utime > states_.back().first + kMaxExtrapolationUs) return false;
+  if (utime >= states_.back().first) {
+    q = states_.back().second;
+    return true;
+  }
+  // The two states around utime, linearly between them (1 ms apart at the robot's rate).
+  const auto after = std::lower_bound(states_.begin(), states_.end(), utime, [](const auto& e, std::int64_t t) { return e.first < t; });
+  if (after->first == utime || after == states_.begin()) {
+    q = after->second;
+    return true;
+  }
+  const auto before = std::prev(after);
+  const double s = static_cast<double>(utime - before->first) / static_cast<double>(after->first - before->first);
+  q = (1.0 - s) * before->second + s * after->second;
+  return true;
+}
+
+void JointHistory::add(std::int64_t utime, const Eigen::VectorXd& q) {
+  if (!states_.empty() && utime <= states_.back().first) return;  // a robot clock that did not advance: keep the first
+  states_.emplace_back(utime, q);
+  while (states_.size() > 2 && states_.back().first - states_.front().first > kSpanUs) states_.pop_front();
 }
 
 // ---- robot -----------------------------------------------------------------------------------
@@ -183,15 +211,28 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
   }
   const std::int64_t seq = seq_++;
   const bool occluded = seq >= sc_.occlusion_start && seq < sc_.occlusion_end;
-  const StereoCameraSim::Frame f = cameras_.capture(sc_.robot.forwardKinematics(*q_), seq, occluded);
-  // The image exists once rendered (the simulated exposure and read-out): that is its capture time.
-  const std::int64_t captured = now + static_cast<std::int64_t>(f.render_s * 1e6);
+  // The world (the joints, the moving target on this node's clock, which starts at its first frame)
+  // is sampled now: that is the frame's capture time, which the estimator pairs with the joints.
+  if (world_start_ == INT64_MIN) world_start_ = now;
+  const double t = static_cast<double>(now - world_start_) * 1e-6;
+  const Pose rMe = sc_.robot.forwardKinematics(*q_);
+  const StereoCameraSim::Exposure x{rMe, rMe, sc_.rMoAt(t), sc_.rMoAt(t + sc_.timing.exposure_s)};
+  const StereoCameraSim::Frame f = cameras_.capture(x, seq, occluded, sc_.motion_blur);
+  const std::int64_t captured = now;
   if (images_) {
     publish(ch_.image1, toMessage(captured, seq, 1, f.image1));
     publish(ch_.image2, toMessage(captured, seq, 2, f.image2));
   }
   publish(ch_.features1, toMessage(captured, f.features1));
   publish(ch_.features2, toMessage(captured, f.features2));
+  PoseMessage truth;
+  truth.utime = captured;
+  truth.seq = seq;
+  truth.parent = "c1";
+  truth.child = "o_true";
+  truth.estimate.c1Mo = f.c1Mo_true;
+  truth.estimate.cameras = 2;
+  publish(ch_.truth, toMessage(truth));
   cameras_.reacquire(f);  // after the features are out: not on the loop's critical path
   next_frame_ += period_us_;
   const std::int64_t done = wallMicros();
@@ -205,8 +246,12 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
 // ---- estimator -------------------------------------------------------------------------------
 
 EstimatorNode::EstimatorNode(lcm::LCM& lcm, Channels ch, const Scenario& sc)
-    : Node(lcm, std::move(ch)), estimator_(sc.makeEstimator()) {
+    : Node(lcm, std::move(ch)), sc_(sc), estimator_(sc.makeEstimator()) {
   estimator_.warmUp(sc.cdMo);  // the first real frame without the cold-start cost
+  if (sc_.moving()) {
+    tracker_.emplace(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.tracking, sc_.converged_translation_mm, sc_.converged_rotation_deg);
+    followJointState(sc_.robot, [this](const JointState& s) { joints_.add(s.utime, s.q); });
+  }
   subscribe<asv::image_features_t>(ch_.features1, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(0, m); }, 300);
   subscribe<asv::image_features_t>(ch_.features2, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(1, m); }, 300);
 }
@@ -233,11 +278,32 @@ void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m) {
   p.seq = pending_[0]->f.frame;
   p.parent = "c1";
   p.child = "o";
-  p.estimate = estimator_.estimate(&pending_[0]->f, &pending_[1]->f);
+  p.estimate = estimator_.estimate(&pending_[0]->f, mono_ ? nullptr : &pending_[1]->f);
   publish(ch_.target_pose, toMessage(p));
   ++poses_;
+  if (tracker_) publishTargetState(p);
   pending_[0].reset();
   pending_[1].reset();
+}
+
+void EstimatorNode::publishTargetState(const PoseMessage& p) {
+  Eigen::VectorXd q;
+  if (!joints_.at(p.utime, q)) {
+    ++no_joints_;  // no joint state around the capture: the pose cannot be placed in {R}
+    return;
+  }
+  tracker_->measurement(static_cast<double>(p.utime) * 1e-6, q, p.estimate);
+  TargetStateMessage s;
+  s.utime = p.utime;
+  s.seq = p.seq;
+  s.valid = tracker_->filter().initialized();
+  s.seen = s.valid && p.estimate.c1Mo.has_value();
+  s.cameras = s.seen ? p.estimate.cameras : 0;
+  if (s.valid) {
+    s.state = tracker_->filter().state();
+    s.utime = static_cast<std::int64_t>(std::llround(s.state.t * 1e6));  // the newest measurement's instant
+  }
+  publish(ch_.target_state, toMessage(s));
 }
 
 // ---- controller ------------------------------------------------------------------------------
@@ -255,6 +321,23 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
     warm.step(e, sc_.q0, sc_.dt_s);
   }
   followJointState(sc_.robot, q_);
+  if (sc_.moving()) {
+    // A moving target: the tracking law on the estimator's target state, at 1 kHz between frames.
+    tracker_.emplace(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.tracking, sc_.converged_translation_mm, sc_.converged_rotation_deg);
+    subscribe<asv::target_state_t>(ch_.target_state, [this](const asv::target_state_t& m, std::int64_t recv) {
+      TargetStateMessage s = fromMessage(m);
+      if (!states_.accept(s.seq)) {
+        ++counters_.stale;
+        return;
+      }
+      if (!s.valid) return;  // the target was never seen: nothing to follow yet
+      tracker_->assign(s.state, s.seen, s.cameras);
+      last_state_recv_ = recv;
+      last_state_utime_ = s.utime;
+      new_state_ = true;
+    }, 300);
+    return;
+  }
   subscribe<asv::pose_t>(ch_.target_pose, [this](const asv::pose_t& m, std::int64_t) {
     PoseMessage p = fromMessage(m);
     if (p.parent != "c1" || p.child != "o") {
@@ -268,7 +351,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
   }, 300);
 }
 
-void ControllerNode::act(std::int64_t now, const ServoController::Output& out, std::int64_t pose_utime) {
+void ControllerNode::act(std::int64_t now, const ServoController::Output& out, std::int64_t pose_utime, bool status_too) {
   converged_ = converged_ || out.converged;
   JointCommand c;
   c.utime = now;
@@ -276,22 +359,40 @@ void ControllerNode::act(std::int64_t now, const ServoController::Output& out, s
   c.pose_utime = pose_utime;
   c.qdot = out.qdot;
   publish(ch_.joint_command, toMessage(c));
+  ++seq_;
+  last_action_ = now;
+  if (!status_too) return;
   const NodeCounters& k = counters_;
   ServoStatus status;
   status.utime = now;
-  status.seq = seq_;
+  status.seq = seq_ - 1;
   status.pose_utime = pose_utime;
   status.out = out;
-  status.iterations = controller_.iterations();
+  status.iterations = tracker_ ? tracker_->iterations() : controller_.iterations();
   status.stale_poses = static_cast<int>(stale_poses_ + k.stale);
   status.decode_errors = static_cast<int>(k.decode_errors + k.invalid);
   publish(ch_.servo_status, toMessage(status));
-  ++seq_;
-  last_action_ = now;
+}
+
+std::int64_t ControllerNode::tickTracking(std::int64_t now) {
+  constexpr std::int64_t kControlPeriodUs = 1000;  // the arm's rate
+  if (!q_ || last_state_recv_ == INT64_MIN) {
+    // Nothing to follow yet: hold the arm, said as often as PBVS says it.
+    if (now - last_action_ > 2 * period_us_) act(now, controller_.hold(ServoState::TargetLost), 0);
+    return now + kControlPeriodUs;
+  }
+  // The estimator's stream stopped (or the target is unseen): the prediction fades, then stops.
+  if (now - last_state_recv_ > 2 * period_us_) tracker_->unseen();
+  const ServoController::Output out = tracker_->command(static_cast<double>(now) * 1e-6, *q_, kControlPeriodUs * 1e-6);
+  act(now, out, last_state_utime_, new_state_ || now - last_status_ >= period_us_);
+  if (new_state_ || now - last_status_ >= period_us_) last_status_ = now;
+  new_state_ = false;
+  return now + kControlPeriodUs;
 }
 
 std::int64_t ControllerNode::tick(std::int64_t now) {
   if (last_action_ == 0) last_action_ = now;
+  if (tracker_) return tickTracking(now);
   if (pending_) {
     const PoseMessage p = std::move(*pending_);
     pending_.reset();
@@ -309,16 +410,8 @@ std::int64_t ControllerNode::tick(std::int64_t now) {
   return last_action_ + 2 * period_us_ + 1;
 }
 
-void requireStaticTarget(const Scenario& scenario) {
-  if (scenario.moving()) {
-    throw InputError(scenario.name + ": target_motion: the LCM nodes servo a still target only (a moving target's filter, prediction and "
-                     "1 kHz commands run in-process: asv sim, whose --lcm-url mirrors the run's messages onto LCM)");
-  }
-}
-
 std::unique_ptr<Node> makeNode(const std::string& kind, lcm::LCM& lcm, const Channels& ch, const Scenario& scenario, double robot_rate_hz,
                                bool images) {
-  requireStaticTarget(scenario);
   if (kind == "robot") return std::make_unique<RobotNode>(lcm, ch, scenario, robot_rate_hz);
   if (kind == "cameras") return std::make_unique<CamerasNode>(lcm, ch, scenario, images);
   if (kind == "estimator") return std::make_unique<EstimatorNode>(lcm, ch, scenario);

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
@@ -20,6 +21,7 @@
 #include "messaging/codec.h"
 #include "messaging/wire.h"
 #include "servo/simulation.h"
+#include "servo/tracking.h"
 
 namespace asv::msg {
 
@@ -104,6 +106,8 @@ class Node {
   /// Keeps `q` at the newest joint state of `robot` on the joint_state channel (checked against its
   /// joint count and position limits; stale seq dropped and counted).
   void followJointState(const ScrewChain& robot, std::optional<Eigen::VectorXd>& q);
+  /// The same, each accepted state handed to `on_state`.
+  void followJointState(const ScrewChain& robot, std::function<void(const JointState&)> on_state);
 
   template <class T>
   void publish(const std::string& channel, const T& m) {
@@ -121,6 +125,19 @@ class Node {
     void handle(const lcm::ReceiveBuffer* rb, const std::string&) { fn(rb); }
   };
   std::vector<std::unique_ptr<RawSubscription>> subscriptions_;
+};
+
+/// The joint states of the last half second: the joints at any instant among them (linearly
+/// between the two around it), to place a frame captured then in {R}.
+class JointHistory {
+ public:
+  void add(std::int64_t utime, const Eigen::VectorXd& q);
+  /// False when utime is before the oldest state kept or more than 5 ms after the newest.
+  bool at(std::int64_t utime, Eigen::VectorXd& q) const;
+
+ private:
+  static constexpr std::int64_t kSpanUs = 500000, kMaxExtrapolationUs = 5000;
+  std::deque<std::pair<std::int64_t, Eigen::VectorXd>> states_;
 };
 
 /// Runs the nodes on one LCM until `stop` is set or until_us passes. Returns false if LCM fails
@@ -161,11 +178,14 @@ class CamerasNode : public Node {
   StereoCameraSim cameras_;
   bool images_;
   std::int64_t period_us_, next_frame_ = 0, seq_ = 0, late_ = 0;
+  std::int64_t world_start_ = INT64_MIN;  ///< the moving target's clock starts at the first frame
   std::optional<Eigen::VectorXd> q_;
 };
 
 /// The stereo estimator (CALIBRATED rig): pairs the two cameras' features of a frame and publishes
-/// the target pose c1Mo (pose_t, valid = 0 when the tag was not seen).
+/// the target pose c1Mo (pose_t, valid = 0 when the tag was not seen). For a moving target it also
+/// places each pose in {R} with the joints at its capture (JointHistory) and publishes the target
+/// filter's state (target_state_t). Mono scenarios use camera 1 alone.
 class EstimatorNode : public Node {
  public:
   EstimatorNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario);
@@ -176,7 +196,13 @@ class EstimatorNode : public Node {
 
  private:
   void onFeatures(int slot, const asv::image_features_t& m);
+  void publishTargetState(const PoseMessage& p);
+  Scenario sc_;
   StereoPoseEstimator estimator_;
+  bool mono_ = sc_.cameras == CameraMode::Mono;
+  std::optional<TrackingController> tracker_;  ///< its filter only: the law runs in the controller
+  JointHistory joints_;
+  std::int64_t no_joints_ = 0;
   struct Pending {
     CameraFeatures f;
     std::int64_t utime;
@@ -187,7 +213,9 @@ class EstimatorNode : public Node {
 };
 
 /// PBVS: acts on the newest pose (never a backlog), commands zero velocity when the pose is older than
-/// two camera periods or none arrives, publishes joint_command_t and servo_status_t.
+/// two camera periods or none arrives, publishes joint_command_t and servo_status_t. A moving
+/// target: the tracking law (servo/tracking.h) on the newest target_state_t, a command every 1 ms
+/// and a status with each new state (at least once a camera period).
 class ControllerNode : public Node {
  public:
   ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario);
@@ -197,9 +225,14 @@ class ControllerNode : public Node {
   std::int64_t stalePoses() const { return stale_poses_; }
 
  private:
-  void act(std::int64_t now_us, const ServoController::Output& out, std::int64_t pose_utime);
+  void act(std::int64_t now_us, const ServoController::Output& out, std::int64_t pose_utime, bool status_too = true);
+  std::int64_t tickTracking(std::int64_t now_us);
   Scenario sc_;
   ServoController controller_;
+  std::optional<TrackingController> tracker_;
+  SeqFilter states_;
+  std::int64_t last_state_recv_ = INT64_MIN, last_state_utime_ = 0, last_status_ = 0;
+  bool new_state_ = false;
   std::int64_t period_us_;
   std::optional<Eigen::VectorXd> q_;
   std::optional<PoseMessage> pending_;
@@ -208,8 +241,6 @@ class ControllerNode : public Node {
   bool converged_ = false;
 };
 
-/// Throws asv::InputError for a scenario whose target moves: the nodes servo a still target only.
-void requireStaticTarget(const Scenario& scenario);
 
 /// A node by name (robot, cameras, estimator, controller); throws asv::InputError for another name.
 std::unique_ptr<Node> makeNode(const std::string& kind, lcm::LCM& lcm, const Channels& ch, const Scenario& scenario,

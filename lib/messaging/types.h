@@ -11,6 +11,7 @@
 #include <asv/pose_t.hpp>
 #include <asv/servo_status_t.hpp>
 #include <asv/tag_detection_t.hpp>
+#include <asv/target_state_t.hpp>
 
 namespace asv::msg {
 constexpr std::int64_t kMaxJoints = 16;             ///< joint_state_t / joint_command_t num_joints

@@ -147,6 +147,14 @@ const StructSchema& schemaOf<asv::servo_status_t>() {
   return s;
 }
 template <>
+const StructSchema& schemaOf<asv::target_state_t>() {
+  static const StructSchema s{"target_state_t",
+                              {{"utime", W::Int64}, {"seq", W::Int64}, {"valid", W::Int8}, {"seen", W::Int8}, {"num_cameras", W::Int8},
+                               {"position", W::Double, 3}, {"orientation", W::Double, 4}, {"velocity", W::Double, 3},
+                               {"angular_velocity", W::Double, 3}, {"position_covariance", W::Double, 36}, {"rotation_covariance", W::Double, 36}}};
+  return s;
+}
+template <>
 const StructSchema& schemaOf<asv::image_t>() {
   static const StructSchema s{"image_t",
                               {{"utime", W::Int64}, {"seq", W::Int64}, {"camera", W::Int8}, {"width", W::Int32}, {"height", W::Int32},

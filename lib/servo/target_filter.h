@@ -52,6 +52,12 @@ class TargetFilter {
   State predict(double t) const;
   const State& state() const { return x_; }
   void reset() { initialized_ = false; refusals_ = 0; }
+  /// Takes a state computed elsewhere (another process's filter, received over LCM) as its own.
+  void assign(const State& s) {
+    x_ = s;
+    initialized_ = true;
+    refusals_ = 0;
+  }
   int refused() const { return refused_total_; }
   /// Normalised innovation squared of the last accepted position measurement (chi-square, 3 dof
   /// when the filter is consistent).

@@ -40,14 +40,28 @@ PoseCovariance TrackingController::measurementCovariance(int cameras, const Pose
 void TrackingController::measurement(double t, const Eigen::VectorXd& q, const TargetEstimate& estimate) {
   robot_.checkJoints(q, "tracking controller joints");
   if (!estimate.c1Mo) {
-    seen_ = false;
-    was_unseen_ = true;
+    unseen();
     return;
   }
   const Pose rMc1 = robot_.forwardKinematics(q) * eMc1_;
   filter_.update(t, rMc1 * *estimate.c1Mo, measurementCovariance(estimate.cameras, rMc1));
   seen_ = true;
   last_cameras_ = estimate.cameras;
+}
+
+void TrackingController::assign(const TargetFilter::State& state, bool seen, int cameras) {
+  filter_.assign(state);
+  if (seen) {
+    seen_ = true;
+    last_cameras_ = cameras;
+  } else {
+    unseen();
+  }
+}
+
+void TrackingController::unseen() {
+  seen_ = false;
+  was_unseen_ = true;
 }
 
 ServoController::Output TrackingController::command(double t, const Eigen::VectorXd& q, double dt) {

@@ -34,6 +34,11 @@ class TrackingController {
   /// The estimate of a frame whose exposure was centred on time t (s), with the joints q measured
   /// then. An empty estimate marks the target unseen from t on. Frames must come in time order.
   void measurement(double t, const Eigen::VectorXd& q, const TargetEstimate& estimate);
+  /// The same from a filter state computed elsewhere (the estimator node's, over LCM): `seen` as
+  /// measurement() would have set it, with `cameras` cameras.
+  void assign(const TargetFilter::State& state, bool seen, int cameras);
+  /// No news of the target (its state stream stopped): follow the prediction as for an unseen one.
+  void unseen();
   /// The command that acts from time t on, for the joints q at t: PBVS on the predicted c1Mo plus the
   /// fed-forward target twist; `converged` on the predicted error (a caller stops on it for a
   /// static target only). `dt` is the time until the next command (the joint-limit look-ahead).

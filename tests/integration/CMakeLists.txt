@@ -27,9 +27,15 @@ add_test(NAME LcmMultiProcess.HostileUdpDatagramsLeaveTheNodesServoing
                  ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns_hostile hostile)
 set_tests_properties(LcmMultiProcess.HostileUdpDatagramsLeaveTheNodesServoing PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
 
+# A moving target over the four nodes, scored from the truth channel, against the in-process run.
+add_test(NAME LcmMultiProcess.MovingTargetTrackedAsInProcess
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>
+                 ${PROJECT_SOURCE_DIR}/config/scenario/conveyor.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns_tracking tracking)
+set_tests_properties(LcmMultiProcess.MovingTargetTrackedAsInProcess PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
+
 # lcm-spy needs our Java types: the jar builds and holds every type with its LCM fingerprint.
 add_test(NAME LcmSpy.JavaTypesJarHasEveryType
-         COMMAND bash -c "${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target asv_lcm_java >/dev/null && for t in joint_state_t joint_command_t tag_detection_t image_features_t pose_t servo_status_t image_t; do javap -cp /usr/share/java/lcm.jar:${CMAKE_BINARY_DIR}/asv_types.jar asv.$t | grep -q LCM_FINGERPRINT || { echo missing $t; exit 1; }; done")
+         COMMAND bash -c "${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target asv_lcm_java >/dev/null && for t in joint_state_t joint_command_t tag_detection_t image_features_t pose_t servo_status_t image_t target_state_t; do javap -cp /usr/share/java/lcm.jar:${CMAKE_BINARY_DIR}/asv_types.jar asv.$t | grep -q LCM_FINGERPRINT || { echo missing $t; exit 1; }; done")
 set_tests_properties(LcmSpy.JavaTypesJarHasEveryType PROPERTIES TIMEOUT 300)
 
 add_executable(reliability_test reliability_test.cpp)

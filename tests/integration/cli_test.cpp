@@ -394,10 +394,6 @@ TEST(Cli, SimMovingTargetExitCodesAndTrackingJson) {
   const CommandResult far = run("sim --json --duration 60 --out " + out + " --config " + config);
   EXPECT_EQ(far.code, 2);
   EXPECT_NE(far.out.find("out of the arm's reach"), std::string::npos) << far.out;
-  // The LCM nodes servo a still target only, and say so.
-  const CommandResult node = run("launch --json --timeout 1 --lcm-url udpm://239.255.76.67:7667?ttl=0 --config " + config);
-  EXPECT_EQ(node.code, 2);
-  EXPECT_NE(node.out.find("still target only"), std::string::npos) << node.out;
 }
 
 TEST(Cli, SimCompareTable) {

@@ -6,7 +6,10 @@
 # asv launch --realtime runs them; their SCHED_FIFO priorities are checked); (4) hostile: raw UDP
 # datagrams below LCM's API (lcm_udp_fuzz.py: garbage, forged short messages and fragments) while
 # the four nodes servo: they converge and none dies.
-# Usage: lcm_netns_test.sh ASV_EXE CONFIG WORKDIR [part...]   (parts: launch replay kill hostile; default all)
+# (5) tracking: CONFIG's moving target over the four nodes (the estimator's target_state_t, the
+# controller's 1 kHz tracking law), scored from the truth channel, against the same scenario
+# in-process (asv sim): both tracked, RMS errors within 1.5x of each other.
+# Usage: lcm_netns_test.sh ASV_EXE CONFIG WORKDIR [part...]   (parts: launch replay kill hostile tracking; default the first four)
 # Environment: ASV_LAUNCH_ARGS, extra arguments for asv launch (e.g. --realtime).
 set -euo pipefail
 asv="$1"; config="$2"; work="$3"; shift 3
@@ -183,6 +186,34 @@ if [[ " $parts " == *" hostile "* ]]; then
   done
   echo "hostile: $(cat "$work/udp_fuzz.txt"); launch $(tr -d "\n " < "$work/hostile.json")"
 fi
+if [[ " $parts " == *" tracking "* ]]; then
+  newns t
+  rm -f "$work/track.lcmlog"
+  ip netns exec "$ns" lcm-logger --lcm-url="$url&recv_buf_size=8388608" --quiet "$work/track.lcmlog" &
+  logger=$!; pids+=("$logger")
+  sleep 0.3
+  ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$config" --timeout 60 --json > "$work/track_launch.json" \
+    || fail "asv launch (moving target) exited $?: $(cat "$work/track_launch.json")"
+  sleep 0.3
+  kill -INT "$logger"; wait "$logger" || true
+  "$asv" sim --config "$config" --out "$work/track_sim" --json > "$work/track_sim.json" || fail "asv sim (moving target) failed"
+  python3 - "$work/track_launch.json" "$work/track_sim.json" <<'PY' || fail "tracking over LCM vs in-process"
+import json, sys
+lcm = json.load(open(sys.argv[1]))["tracking"]
+sim = json.load(open(sys.argv[2]))["tracking"]
+print(f"tracking: LCM {lcm['rms_translation_mm']:.3f} mm / {lcm['rms_rotation_deg']:.3f} deg over {lcm['frames']} frames, "
+      f"in-process {sim['rms_translation_mm']:.3f} mm / {sim['rms_rotation_deg']:.3f} deg")
+assert lcm["tracked"] and sim["tracked"], (lcm, sim)
+assert lcm["frames"] > 50, lcm
+for k in ("rms_translation_mm", "rms_rotation_deg"):
+    r = lcm[k] / sim[k]
+    assert 1 / 1.5 <= r <= 1.5, f"{k}: LCM / in-process = {r:.2f}"
+PY
+  "$asv" echo 'ASV_TARGET_STATE' --lcm-url "file://$work/track.lcmlog?speed=0" > "$work/track.jsonl"
+  [ "$(grep -c '"type":"target_state_t"' "$work/track.jsonl")" -gt 100 ] || fail "too few target_state_t in the log"
+  if grep -q '"error"' "$work/track.jsonl"; then fail "undecodable target_state_t in the log"; fi
+fi
+
 # The namespaces must be gone once the test is (the trap does the same on failure and signals).
 cleanup
 trap - EXIT
