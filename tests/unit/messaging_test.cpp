@@ -80,6 +80,10 @@ struct Gen {
     }
     return m;
   }
+  void unitQuaternion(double* wxyz) {
+    const Eigen::Vector4d q = test::randomQuaternion(rng).wxyz();
+    for (int i = 0; i < 4; ++i) wxyz[i] = q[i];
+  }
   asv::pose_t pose() {
     asv::pose_t m;
     m.utime = integer(0, INT64_MAX / 2);
@@ -87,11 +91,7 @@ struct Gen {
     m.parent_frame = text();
     m.child_frame = text();
     for (double& x : m.position) x = real();
-    const Quaternion q = test::randomQuaternion(rng);
-    m.orientation[0] = q.w;
-    m.orientation[1] = q.x;
-    m.orientation[2] = q.y;
-    m.orientation[3] = q.z;
+    unitQuaternion(m.orientation);
     m.valid = 1;
     m.num_cameras = 2;
     return m;
@@ -109,6 +109,27 @@ struct Gen {
     m.iterations = 3;
     m.stale_poses = 1;
     m.decode_errors = 2;
+    return m;
+  }
+  asv::target_state_t targetState() {
+    asv::target_state_t m;
+    m.utime = integer(0, INT64_MAX / 2);
+    m.seq = integer(0, 1 << 30);
+    m.valid = 1;
+    m.seen = static_cast<std::int8_t>(integer(0, 1));
+    m.num_cameras = static_cast<std::int8_t>(m.seen ? integer(1, 2) : 0);
+    for (int i = 0; i < 3; ++i) {
+      m.position[i] = real();
+      m.velocity[i] = real();
+      m.angular_velocity[i] = real();
+    }
+    unitQuaternion(m.orientation);
+    for (int r = 0; r < 6; ++r) {
+      for (int c = 0; c < 6; ++c) {
+        m.position_covariance[6 * r + c] = r == c ? 1e-6 * (1 + r) : 1e-8;
+        m.rotation_covariance[6 * r + c] = r == c ? 1e-4 * (1 + r) : 1e-6;
+      }
+    }
     return m;
   }
   asv::image_t image() {
@@ -164,6 +185,7 @@ TEST(MessagingWire, SchemasSpanExactlyWhatLcmGenEncodes) {
   checkSchema<asv::pose_t>([&] { return g.pose(); });
   checkSchema<asv::servo_status_t>([&] { return g.status(); });
   checkSchema<asv::image_t>([&] { return g.image(); });
+  checkSchema<asv::target_state_t>([&] { return g.targetState(); });
 }
 
 void putInt32(std::vector<std::uint8_t>& b, std::size_t at, std::int32_t v) {
@@ -263,6 +285,7 @@ TEST(MessagingWire, TenThousandMutationsPerTypeNeverThrowAndAcceptOnlyWellFormed
   run([&] { return g.pose(); });
   run([&] { return g.status(); });
   run([&] { return g.image(); });
+  run([&] { return g.targetState(); });
 }
 
 // ---- codecs --------------------------------------------------------------------------------------
@@ -317,6 +340,50 @@ TEST(MessagingCodec, RoundTripsAndRefusesBadValuesNamingTheField) {
   im.size = 11;
   im.data.resize(11);
   expectThrowNaming([&] { fromMessage(im); }, "image_t.size");
+
+  // target_state_t: the filter's state round-trips exactly; bad values are refused by field.
+  TargetFilter filter;
+  PoseCovariance R;
+  filter.update(1.0, *p.estimate.c1Mo, R);
+  Pose moved = *p.estimate.c1Mo;
+  moved.t.x() += 1e-3;
+  filter.update(1.0 + 1.0 / 30, moved, R);
+  TargetStateMessage ts;
+  ts.utime = 1033333;
+  ts.seq = 31;
+  ts.valid = ts.seen = true;
+  ts.cameras = 2;
+  ts.state = filter.state();
+  const TargetStateMessage tb = fromMessage(toMessage(ts));
+  EXPECT_TRUE(tb.valid && tb.seen);
+  EXPECT_EQ(tb.cameras, 2);
+  EXPECT_EQ(tb.state.rMo.t, ts.state.rMo.t);
+  EXPECT_EQ(tb.state.v, ts.state.v);
+  EXPECT_EQ(tb.state.P_position, ts.state.P_position);
+  EXPECT_EQ(tb.state.P_rotation, ts.state.P_rotation);
+  EXPECT_LT(angularDistance(tb.state.rMo.q, ts.state.rMo.q), 1e-15);
+  EXPECT_DOUBLE_EQ(tb.state.t, 1.033333);
+  asv::target_state_t tm = toMessage(ts);
+  tm.velocity[1] = std::nan("");
+  expectThrowNaming([&] { fromMessage(tm); }, "target_state_t.velocity");
+  tm = toMessage(ts);
+  tm.position_covariance[1] += 1.0;
+  expectThrowNaming([&] { fromMessage(tm); }, "target_state_t.position_covariance");
+  tm = toMessage(ts);
+  tm.rotation_covariance[0] = -1.0;
+  expectThrowNaming([&] { fromMessage(tm); }, "target_state_t.rotation_covariance");
+  tm = toMessage(ts);
+  tm.orientation[2] += 0.1;
+  expectThrowNaming([&] { fromMessage(tm); }, "target_state_t.orientation");
+  tm = toMessage(ts);
+  tm.valid = 0;
+  expectThrowNaming([&] { fromMessage(tm); }, "target_state_t.seen");
+  tm = toMessage(ts);
+  tm.num_cameras = 0;
+  expectThrowNaming([&] { fromMessage(tm); }, "target_state_t.num_cameras");
+  tm = toMessage(ts);
+  tm.valid = 2;
+  expectThrowNaming([&] { fromMessage(tm); }, "target_state_t.valid");
 }
 
 TEST(MessagingChannels, OverridesAndUrlsAreChecked) {
@@ -650,6 +717,7 @@ struct Fuzzer : Node {
       one(g.features(), rng() % 2 ? ch_.features1 : ch_.features2);
       one(g.pose(), ch_.target_pose);
       one(g.status(), ch_.servo_status);
+      one(g.targetState(), ch_.target_state);
     }
     return next;
   }
