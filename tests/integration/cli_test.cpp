@@ -123,7 +123,7 @@ TEST(Docs, MessageReferenceNamesEveryLcmTypeAndField) {
       EXPECT_TRUE(named) << "docs/messages.md: " << type << "." << name << " is not described";
     }
   }
-  EXPECT_EQ(types, 7);
+  EXPECT_EQ(types, 8);
 }
 
 TEST(Cli, FkJson) {
