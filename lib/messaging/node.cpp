@@ -113,7 +113,7 @@ void Node::followJointState(const ScrewChain& robot, std::optional<Eigen::Vector
   followJointState(robot, [&q](const JointState& s) { q = s.q; });
 }
 
-void Node::followJointState(const ScrewChain& robot, std::function<void(const JointState&)> on_state) {
+void Node::followJointState(const ScrewChain& robot, const std::function<void(const JointState&)>& on_state) {
   subscribe<asv::joint_state_t>(ch_.joint_state, [this, &robot, on_state, states = SeqFilter()](const asv::joint_state_t& m, std::int64_t) mutable {
     const JointState s = checkedState(m, robot);
     if (!states.accept(s.seq)) {

@@ -107,7 +107,7 @@ class Node {
   /// joint count and position limits; stale seq dropped and counted).
   void followJointState(const ScrewChain& robot, std::optional<Eigen::VectorXd>& q);
   /// The same, each accepted state handed to `on_state`.
-  void followJointState(const ScrewChain& robot, std::function<void(const JointState&)> on_state);
+  void followJointState(const ScrewChain& robot, const std::function<void(const JointState&)>& on_state);
 
   template <class T>
   void publish(const std::string& channel, const T& m) {
