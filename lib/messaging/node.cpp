@@ -212,13 +212,17 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
   const std::int64_t seq = seq_++;
   const bool occluded = seq >= sc_.occlusion_start && seq < sc_.occlusion_end;
   // The world (the joints, the moving target on this node's clock, which starts at its first frame)
-  // is sampled now: that is the frame's capture time, which the estimator pairs with the joints.
+  // is sampled now.
   if (world_start_ == INT64_MIN) world_start_ = now;
   const double t = static_cast<double>(now - world_start_) * 1e-6;
   const Pose rMe = sc_.robot.forwardKinematics(*q_);
   const StereoCameraSim::Exposure x{rMe, rMe, sc_.rMoAt(t), sc_.rMoAt(t + sc_.timing.exposure_s)};
   const StereoCameraSim::Frame f = cameras_.capture(x, seq, occluded, sc_.motion_blur);
-  const std::int64_t captured = now;
+  // The frame's stamp. A moving target: the instant the world was sampled, which the estimator pairs
+  // with the joints of that instant to place the pose in {R}. A still one: when the image exists
+  // (sampled, then rendered: the simulated exposure and read-out), so that the controller's
+  // staleness limit (two camera periods) counts from the image, however slow the renderer is.
+  const std::int64_t captured = sc_.moving() ? now : now + static_cast<std::int64_t>(f.render_s * 1e6);
   if (images_) {
     publish(ch_.image1, toMessage(captured, seq, 1, f.image1));
     publish(ch_.image2, toMessage(captured, seq, 2, f.image2));
