@@ -92,9 +92,6 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   r.moving = sc.moving();
   // The run as the truth channel and the controller's status tell it, on the world's clock (the
   // cameras node's, from its first frame).
-  struct Sample {
-    double t, translation_mm, rotation_deg;
-  };
   struct Status {
     double t;
     int state;
@@ -104,7 +101,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
     LaunchResult* r;
     const Scenario* sc;
     std::int64_t world_start = INT64_MIN;
-    std::vector<Sample> truth;
+    std::vector<TimedError> truth;
     std::vector<Status> statuses;
     void status(const lcm::ReceiveBuffer* rb, const std::string&) {
       asv::servo_status_t m;
@@ -152,7 +149,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
       r.outcome = "converged";
       break;
     }
-    if (duration_s > 0 && !sub.truth.empty() && sub.truth.back().t >= duration_s) {
+    if (duration_s > 0 && !sub.truth.empty() && sub.truth.back().t_s >= duration_s) {
       r.outcome = "ran " + std::to_string(duration_s) + " s";
       break;
     }
@@ -172,22 +169,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   nodes.terminate();
   if (r.moving) {
     TrackingFigures& f = r.tracking;
-    f.from_s = sc.target_motion.start_s + sc.tracking_settle_s;
-    f.to_s = sub.truth.empty() ? 0.0 : sub.truth.back().t;
-    f.target_speed_m_s = sc.target_motion.speed();
-    double st = 0, sr = 0;
-    f.max_translation_mm = f.max_rotation_deg = 0;
-    for (const Sample& s : sub.truth) {
-      if (s.t < f.from_s) continue;
-      ++f.frames;
-      st += s.translation_mm * s.translation_mm;
-      sr += s.rotation_deg * s.rotation_deg;
-      f.max_translation_mm = std::max(f.max_translation_mm, s.translation_mm);
-      f.max_rotation_deg = std::max(f.max_rotation_deg, s.rotation_deg);
-    }
-    f.rms_translation_mm = f.frames ? std::sqrt(st / f.frames) : NAN;
-    f.rms_rotation_deg = f.frames ? std::sqrt(sr / f.frames) : NAN;
-    if (!f.frames) f.max_translation_mm = f.max_rotation_deg = NAN;
+    scoreTrueError(sc, sub.truth, sub.truth.empty() ? 0.0 : sub.truth.back().t_s, f);
     bool inside = false;
     for (const Status& s : sub.statuses) {
       if (s.t < f.from_s) continue;

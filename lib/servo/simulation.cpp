@@ -58,20 +58,15 @@ double rms(double sum_sq, int n) { return n > 0 ? std::sqrt(sum_sq / n) : NAN; }
 
 TrackingFigures trackingFigures(const Scenario& sc, const SimulationResult& r) {
   TrackingFigures f;
-  f.from_s = sc.target_motion.start_s + sc.tracking_settle_s;
-  f.to_s = r.sim_time_s;
-  f.target_speed_m_s = sc.target_motion.speed();
-  double st = 0, sr = 0, sz = 0, sl = 0, sv = 0;
+  std::vector<TimedError> truth;
+  truth.reserve(r.log.size());
+  for (const StepLog& l : r.log) truth.push_back({l.capture_s, l.true_translation_mm, l.true_rotation_deg});
+  scoreTrueError(sc, truth, r.sim_time_s, f);
+  double sz = 0, sl = 0, sv = 0;
   int nv = 0;
   bool inside = false;
-  f.max_translation_mm = f.max_rotation_deg = 0;
   for (const StepLog& l : r.log) {
     if (l.capture_s < f.from_s) continue;
-    ++f.frames;
-    st += l.true_translation_mm * l.true_translation_mm;
-    sr += l.true_rotation_deg * l.true_rotation_deg;
-    f.max_translation_mm = std::max(f.max_translation_mm, l.true_translation_mm);
-    f.max_rotation_deg = std::max(f.max_rotation_deg, l.true_rotation_deg);
     f.lost_steps += l.state == ServoState::TargetLost;
     f.unseen_steps += l.cameras_used == 0;
     inside = inside || (l.estimated_translation_mm <= sc.tracking_tolerance_mm && l.estimated_rotation_deg <= sc.tracking_tolerance_deg);
@@ -85,9 +80,6 @@ TrackingFigures trackingFigures(const Scenario& sc, const SimulationResult& r) {
       sv += (l.target_velocity_estimated_m_s - l.target_velocity_true_m_s).squaredNorm();
     }
   }
-  f.rms_translation_mm = rms(st, f.frames);
-  f.rms_rotation_deg = rms(sr, f.frames);
-  if (f.frames == 0) f.max_translation_mm = f.max_rotation_deg = NAN;
   f.estimate_rms_depth_mm = rms(sz, f.estimate_frames);
   f.estimate_rms_lateral_mm = rms(sl, f.estimate_frames);
   f.velocity_rms_error_m_s = rms(sv, nv);
@@ -107,6 +99,26 @@ TrackingFigures trackingFigures(const Scenario& sc, const SimulationResult& r) {
 }
 
 }  // namespace
+
+void scoreTrueError(const Scenario& sc, const std::vector<TimedError>& samples, double to_s, TrackingFigures& f) {
+  f.from_s = sc.target_motion.start_s + sc.tracking_settle_s;
+  f.to_s = to_s;
+  f.target_speed_m_s = sc.target_motion.speed();
+  f.frames = 0;
+  double st = 0, sr = 0;
+  f.max_translation_mm = f.max_rotation_deg = 0;
+  for (const TimedError& e : samples) {
+    if (e.t_s < f.from_s) continue;
+    ++f.frames;
+    st += e.translation_mm * e.translation_mm;
+    sr += e.rotation_deg * e.rotation_deg;
+    f.max_translation_mm = std::max(f.max_translation_mm, e.translation_mm);
+    f.max_rotation_deg = std::max(f.max_rotation_deg, e.rotation_deg);
+  }
+  f.rms_translation_mm = rms(st, f.frames);
+  f.rms_rotation_deg = rms(sr, f.frames);
+  if (f.frames == 0) f.max_translation_mm = f.max_rotation_deg = NAN;
+}
 
 SimulationResult runSimulation(const Scenario& sc, const std::function<void(int, int)>& progress, SimulationObserver* observer) {
   const auto wall0 = std::chrono::steady_clock::now();

@@ -60,6 +60,15 @@ struct TrackingFigures {
   bool tracked = false;   ///< ends in view and not lost, with the estimated error inside the tolerance at some frame of the window
 };
 
+/// The TRUE error of one frame at simulated time t_s.
+struct TimedError {
+  double t_s = 0, translation_mm = 0, rotation_deg = 0;
+};
+/// Sets from_s (start_s + settle), to_s, target_speed_m_s, frames and the RMS and max of the TRUE
+/// error over the samples at or after from_s (NaN when there are none): the part of the figures the
+/// in-process run and asv launch compute alike.
+void scoreTrueError(const Scenario& scenario, const std::vector<TimedError>& samples, double to_s, TrackingFigures& f);
+
 struct SimulationResult {
   std::vector<StepLog> log;
   bool converged = false;
