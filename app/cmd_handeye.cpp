@@ -1,11 +1,16 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // asv handeye: hand-eye calibration from ViSP pose files; asv compare: every solver on the same data.
+#include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <optional>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
 
 #include "calibration/compare.h"
+#include "calibration/cross_validation.h"
+#include "calibration/verdict.h"
 #include "calibration/dataset_io.h"
 #include "calibration/synthetic.h"
 #include "common.h"
@@ -48,6 +53,37 @@ PosePairs loadPairs(const PoseInputs& in, bool json) {
   return p;
 }
 
+/// The held-out table: each row's median (and, with `all_views`, nothing more: the per-view
+/// errors are of the reference row), then the reference row's views with their score.
+void printCrossValidation(std::ostream& os, const CrossValidation& cv, const std::vector<int>& indices, bool all_rows) {
+  os << std::fixed << std::setprecision(4) << "held-out error (leave one view out, predict its cMo from its robot pose), median over "
+     << cv.outlier_score.size() << " folds:\n";
+  for (const CrossValidationRow& row : cv.rows) {
+    if (!all_rows && &row != &cv.rows.front()) continue;
+    os << "  " << std::left << std::setw(30) << row.method << std::right;
+    if (std::isfinite(row.median_rotation_deg)) {
+      os << row.median_rotation_deg << " deg, " << row.median_translation_mm << " mm";
+    } else {
+      os << "failed";
+    }
+    if (row.folds_failed) os << "  (" << row.folds_failed << " fold(s) failed: " << row.note << ")";
+    os << "\n";
+  }
+  const CrossValidationRow& ref = cv.rows.front();
+  os << "  per view (" << ref.method << "):\n";
+  for (std::size_t k = 0; k < ref.per_view.size(); ++k) {
+    os << "    view " << (k < indices.size() ? indices[k] : static_cast<int>(k)) << ": ";
+    if (!ref.per_view[k].ok) {
+      os << "failed\n";
+      continue;
+    }
+    os << ref.per_view[k].rotation_deg << " deg, " << ref.per_view[k].translation_mm << " mm, " << std::setprecision(2)
+       << cv.outlier_score[k] << "x the median" << std::setprecision(4);
+    if (std::find(cv.outliers.begin(), cv.outliers.end(), k) != cv.outliers.end()) os << "  <- probable outlier";
+    os << "\n";
+  }
+}
+
 }  // namespace
 
 void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
@@ -56,8 +92,9 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   struct Options {
     PoseInputs in;
     std::string method = "refined", noise_model = "auto", output;
-    bool consecutive = false;
-    double rotation_noise_deg = 0.0, translation_noise_mm = 0.0;
+    bool consecutive = false, cross_validate = false, drop_outliers = false;
+    double rotation_noise_deg = 0.0, translation_noise_mm = 0.0, outlier_ratio = 3.5;
+    int max_partners = 32;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("handeye", "Hand-eye calibration AX = XB (eye-in-hand or eye-to-hand) from ViSP pose files");
@@ -72,27 +109,69 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--rotation-noise-deg", opt->rotation_noise_deg, "refined: known rotation noise (default: estimated)");
   state->app->add_option("--translation-noise-mm", opt->translation_noise_mm, "refined: known translation noise (default: estimated)");
   state->app->add_flag("--consecutive", opt->consecutive, "Use consecutive views only (the paper's motions) instead of all pairs");
+  state->app->add_option("--max-partners", opt->max_partners,
+                         "Pairs per view beyond 2N+1 views (all pairs below): the linear step's cost is linear in the views")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  state->app->add_flag("--cross-validate", opt->cross_validate,
+                       "Leave each view out, predict its target pose: held-out error of every method (asv, ViSP, OpenCV)");
+  state->app->add_flag("--drop-outliers", opt->drop_outliers,
+                       "Re-solve without the views cross-validation flags (held-out error > --outlier-ratio x the median)");
+  state->app->add_option("--outlier-ratio", opt->outlier_ratio, "A view's held-out error over the median that flags it as an outlier")
+      ->check(CLI::Range(1.0001, 1e6))
+      ->capture_default_str();
   state->app->add_option("--output", opt->output, "Write the result (eMc, or rMc with --eye-to-hand) as ViSP pose YAML");
   state->app->add_flag("--json", state->json, "Print one JSON object");
   state->run = [state, opt]() {
-    const PosePairs pairs = loadPairs(opt->in, state->json);
+    PosePairs pairs = loadPairs(opt->in, state->json);
     HandEyeOptions o;
     o.method = parseHandEyeMethod(opt->method);
     o.noise_model = parseHandEyeNoiseModel(opt->noise_model);
     o.all_pairs = !opt->consecutive;
+    o.max_partners = opt->max_partners;
     if ((opt->rotation_noise_deg > 0) != (opt->translation_noise_mm > 0)) {
       throw InputError("--rotation-noise-deg and --translation-noise-mm go together (both > 0)");
     }
     o.rotation_noise_rad = opt->rotation_noise_deg * kRadPerDeg;
     o.translation_noise_m = opt->translation_noise_mm * 1e-3;
     const HandEyeSetup setup = opt->in.eye_to_hand ? HandEyeSetup::EyeToHand : HandEyeSetup::EyeInHand;
+    // Held-out validation: asked for (every method), for --drop-outliers, or for the verdict of the
+    // text output (asv's rows only; skipped beyond 200 views, whose N solves would dominate).
+    const std::size_t n_given = pairs.rMe.size();
+    const bool text_verdict = !state->json && o.method == HandEyeMethod::Refined && n_given <= 200 && n_given >= 4;
+    std::optional<CrossValidation> cv, cv_after;
+    std::vector<int> dropped;
+    CrossValidationOptions co;
+    co.asv = o;
+    co.outlier_ratio = opt->outlier_ratio;
+    co.peers = opt->cross_validate;
+    if (opt->cross_validate || opt->drop_outliers || text_verdict) cv = crossValidateHandEye(pairs.rMe, pairs.cMo, setup, co);
+    if (opt->drop_outliers && !cv->outliers.empty()) {
+      for (std::size_t k : cv->outliers) dropped.push_back(pairs.indices[k]);
+      pairs.rMe = withoutViews(pairs.rMe, cv->outliers);
+      pairs.cMo = withoutViews(pairs.cMo, cv->outliers);
+      pairs.indices = withoutViews(pairs.indices, cv->outliers);
+      if (pairs.rMe.size() >= 4) cv_after = crossValidateHandEye(pairs.rMe, pairs.cMo, setup, co);
+    }
     const HandEyeResult r = calibrateHandEye(pairs.rMe, pairs.cMo, setup, o);
     const std::string x_name = opt->in.eye_to_hand ? "rMc" : "eMc", f_name = opt->in.eye_to_hand ? "eMo" : "rMo";
     if (!opt->output.empty()) {
       writeVispPoseYaml(opt->output, r.X, x_name + " estimated by asv handeye --method " + opt->method);
     }
     if (state->json) {
-      printJson(json::handEye(r, setup, o.method, {pairs.indices, pairs.only_first, pairs.only_second}));
+      nlohmann::json j = json::handEye(r, setup, o.method, {pairs.indices, pairs.only_first, pairs.only_second});
+      if (cv) {
+        // Before a drop, the views as given: their indices include the dropped ones.
+        std::vector<int> given = pairs.indices;
+        if (!dropped.empty()) {
+          given.insert(given.end(), dropped.begin(), dropped.end());
+          std::sort(given.begin(), given.end());
+        }
+        j["cross_validation"] = json::crossValidation(*cv, given);
+        if (opt->drop_outliers) j["dropped_views"] = dropped;
+        if (cv_after) j["cross_validation_after_drop"] = json::crossValidation(*cv_after, pairs.indices);
+      }
+      printJson(j);
       return 0;
     }
     const auto print = [](const std::string& name, const Pose& p) {
@@ -125,6 +204,29 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     std::cout << "condition numbers: rotation " << r.condition_rotation << ", translation " << r.condition_translation;
     if (r.iterations) std::cout << "; refinement iterations " << r.iterations;
     std::cout << "\n";
+    if (cv) {
+      std::vector<int> given = pairs.indices;
+      if (!dropped.empty()) {
+        given.insert(given.end(), dropped.begin(), dropped.end());
+        std::sort(given.begin(), given.end());
+      }
+      printCrossValidation(std::cout, *cv, given, opt->cross_validate);
+      if (opt->drop_outliers) {
+        std::cout << (dropped.empty() ? "no view dropped" : "dropped views " + list(dropped)) << "; the result above is from "
+                  << pairs.rMe.size() << " views\n";
+        if (cv_after) {
+          std::cout << "after the drop:\n";
+          printCrossValidation(std::cout, *cv_after, pairs.indices, false);
+        }
+      }
+    }
+    if (r.uncertainty) {
+      const CrossValidation* verdict_cv = cv_after ? &*cv_after : (cv ? &*cv : nullptr);
+      std::cout << "verdict:\n";
+      for (const std::string& line : handEyeVerdict(r, setup, pairs.rMe.size(), verdict_cv, pairs.indices).lines) {
+        std::cout << "  " << line << "\n";
+      }
+    }
     if (!opt->output.empty()) std::cout << "wrote " << opt->output << "\n";
     return 0;
   };
@@ -140,6 +242,8 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     double noise_deg = 0.2, noise_mm = 0.5, eMc_angle_deg = 5.0;
     std::uint64_t seed = 1;
     std::string true_eMc, markdown;
+    bool cross_validate = false;
+    double outlier_ratio = 3.5;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("compare", "Every hand-eye solver (asv, ViSP, OpenCV) on the same data, one table");
@@ -152,9 +256,15 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--true-eMc", opt->true_eMc, "True eMc as tx,ty,tz,tux,tuy,tuz (m, rad) for the error column");
   state->app->add_option("--repeat", opt->repeat, "Solves per method for the timing (median)")->capture_default_str();
   state->app->add_option("--markdown", opt->markdown, "Also write the table to this file");
+  state->app->add_flag("--cross-validate", opt->cross_validate,
+                       "Also the held-out error of every method on the same leave-one-out folds, and the outlier views");
+  state->app->add_option("--outlier-ratio", opt->outlier_ratio, "A view's held-out error over the median that flags it as an outlier")
+      ->check(CLI::Range(1.0001, 1e6))
+      ->capture_default_str();
   state->app->add_flag("--json", state->json, "Print one JSON object");
   state->run = [state, opt]() {
     std::vector<Pose> rMe, cMo;
+    std::vector<int> indices;
     std::optional<Pose> truth;
     HandEyeSetup setup = opt->in.eye_to_hand ? HandEyeSetup::EyeToHand : HandEyeSetup::EyeInHand;
     std::string source;
@@ -180,6 +290,7 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       const PosePairs p = loadPairs(opt->in, state->json);
       rMe = p.rMe;
       cMo = p.cMo;
+      indices = p.indices;
       source = opt->in.rMe_pattern + " + " + opt->in.cMo_pattern + " (" + std::to_string(p.indices.size()) + " views)";
     }
     if (!opt->true_eMc.empty()) {
@@ -189,10 +300,18 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     }
     const std::vector<MethodRun> runs = compareHandEye(rMe, cMo, setup, opt->repeat, truth);
     const std::string x_name = setup == HandEyeSetup::EyeToHand ? "rMc" : "eMc";
+    std::optional<CrossValidation> cv;
+    if (opt->cross_validate) {
+      CrossValidationOptions co;
+      co.outlier_ratio = opt->outlier_ratio;
+      cv = crossValidateHandEye(rMe, cMo, setup, co);
+    }
     if (state->json) {
       nlohmann::json rows = nlohmann::json::array();
       for (const MethodRun& r : runs) rows.push_back(json::methodRun(r, setup));
-      printJson({{"source", source}, {"methods", rows}});
+      nlohmann::json j{{"source", source}, {"methods", rows}};
+      if (cv) j["cross_validation"] = json::crossValidation(*cv, indices);
+      printJson(j);
     }
     std::ostringstream md;
     md << "Data: " << source << "\n\n| method | " << x_name << " t (mm) | " << x_name << " theta-u (deg) | "
@@ -210,6 +329,24 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       if (truth) md << std::setprecision(4) << *r.error_rotation_deg << " / " << *r.error_translation_mm << " | ";
       md << std::setprecision(4) << r.residual_rotation_deg << " / " << r.residual_translation_mm << " | " << std::setprecision(1)
          << r.time_us << " |\n";
+    }
+    if (cv) {
+      md << "\nHeld-out error: each view left out in turn, its target pose cMo predicted from its robot pose by the "
+            "solution of the others (median over "
+         << cv->outlier_score.size() << " folds).\n\n| method | fixed pose | rotation (deg) | translation (mm) | folds failed |\n|---|---|---|---|---|\n";
+      for (const CrossValidationRow& row : cv->rows) {
+        md << "| " << row.method << " | " << (row.fixed_pose_estimated ? "estimated" : "averaged") << " | ";
+        if (std::isfinite(row.median_rotation_deg)) {
+          md << std::fixed << std::setprecision(4) << row.median_rotation_deg << " | " << row.median_translation_mm << " | ";
+        } else {
+          md << "failed | failed | ";
+        }
+        md << row.folds_failed << " |\n";
+      }
+      md << "\nProbable outliers (held-out error of asv refined > " << cv->outlier_ratio << "x its median): ";
+      if (cv->outliers.empty()) md << "none";
+      for (std::size_t k : cv->outliers) md << (k == cv->outliers.front() ? "" : ", ") << "view " << (k < indices.size() ? indices[k] : static_cast<int>(k));
+      md << "\n";
     }
     if (!state->json) std::cout << md.str();
     if (!opt->markdown.empty()) {

@@ -18,3 +18,7 @@ target_compile_definitions(asv_bench_vision PRIVATE ASV_SOURCE_DIR="${PROJECT_SO
 add_executable(asv_bench_batch batch_timing.cpp)
 set_target_properties(asv_bench_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(asv_bench_batch PRIVATE asv asv_warnings)
+
+add_executable(asv_bench_handeye_scale handeye_scale.cpp)
+set_target_properties(asv_bench_handeye_scale PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(asv_bench_handeye_scale PRIVATE asv asv_warnings)

@@ -24,6 +24,8 @@ add_library(asv STATIC
   calibration/synthetic.cpp
   calibration/second_camera.cpp
   calibration/compare.cpp
+  calibration/cross_validation.cpp
+  calibration/verdict.cpp
   io/yaml_fields.cpp
   io/indexed_files.cpp
   vision/target.cpp

@@ -24,7 +24,7 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
 fi
 # Only what runs here: the unit tests and the harnesses (not the app, the benchmarks, the CLI tests).
 targets=()
-for room in geometry robot camera stereo paper calibration vision servo messaging; do targets+=("${room}_test"); done
+for room in geometry robot camera stereo paper calibration handeye vision servo messaging; do targets+=("${room}_test"); done
 for h in pose_yaml camera scenario lcm; do targets+=("fuzz_$h"); done
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}" >&2
 
@@ -47,7 +47,7 @@ export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp"
 export LCM_DEFAULT_URL=memq://
 echo "== unit tests under ASan + UBSan" >&2
 status=0
-for room in geometry robot camera stereo paper calibration vision servo messaging; do
+for room in geometry robot camera stereo paper calibration handeye vision servo messaging; do
   t="$build/tests/unit/${room}_test"
   # Whole servo runs repeat the same code: under the sanitizers one run with the default scenario
   # and the occlusion run cover it; the 20-start sweep, the wrong-hand-eye pair and the perfect

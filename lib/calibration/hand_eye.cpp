@@ -31,101 +31,139 @@ Eigen::Matrix4d rightMatrix(const Quaternion& b) {
   return R;
 }
 
-std::vector<Motion> makeMotions(const std::vector<Pose>& A, const std::vector<Pose>& B, const HandEyeOptions& o,
-                                int& rejected) {
-  std::vector<Motion> out;
-  rejected = 0;
-  const std::size_t n = A.size();
-  std::vector<Pose> A_inv(n), B_inv(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    A_inv[i] = A[i].inverse();
-    B_inv[i] = B[i].inverse();
+/// The motion pairs (i, i + s) for the strides of pairStrides, made one at a time and never
+/// stored: `visit(const Motion&)` sees each informative one (canonical quaternions). Counts the
+/// used and the rejected ones.
+class MotionPairs {
+ public:
+  MotionPairs(const std::vector<Pose>& A, const std::vector<Pose>& B, const HandEyeOptions& o)
+      : A_(A), B_(B), A_inv_(A.size()), B_inv_(B.size()), strides_(pairStrides(A.size(), o)),
+        // theta < min  <=>  |w| > cos(min/2);  theta > max  <=>  |w| < cos(max/2)
+        w_small_(std::cos(0.5 * o.min_rotation_deg * kRadPerDeg)), w_large_(std::cos(0.5 * o.max_rotation_deg * kRadPerDeg)) {
+    for (std::size_t i = 0; i < A.size(); ++i) {
+      A_inv_[i] = A[i].inverse();
+      B_inv_[i] = B[i].inverse();
+    }
   }
-  // theta < min  <=>  |w| > cos(min/2);  theta > max  <=>  |w| < cos(max/2)
-  const double w_small = std::cos(0.5 * o.min_rotation_deg * kRadPerDeg), w_large = std::cos(0.5 * o.max_rotation_deg * kRadPerDeg);
-  out.reserve(o.all_pairs ? n * (n - 1) / 2 : n - 1);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = i + 1; j < n; ++j) {
-      if (!o.all_pairs && j != i + 1) continue;
-      Motion m{A_inv[j] * A[i], B[j] * B_inv[i]};
-      const double w = std::abs(m.G.q.w);
-      if (w > w_small || w < w_large) {
-        ++rejected;
-        continue;
+  template <class Visit>
+  void forEach(Visit&& visit) {
+    used_ = rejected_ = 0;
+    const std::size_t n = A_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      for (const std::size_t s : strides_) {
+        const std::size_t j = i + s;
+        if (j >= n) break;  // the strides ascend
+        Motion m{A_inv_[j] * A_[i], B_[j] * B_inv_[i]};
+        const double w = std::abs(m.G.q.w);
+        if (w > w_small_ || w < w_large_) {
+          ++rejected_;
+          continue;
+        }
+        m.G.q = m.G.q.canonical();
+        m.H.q = m.H.q.canonical();
+        ++used_;
+        visit(static_cast<const Motion&>(m));
       }
-      m.G.q = m.G.q.canonical();
-      m.H.q = m.H.q.canonical();
-      out.push_back(m);
     }
   }
-  return out;
-}
+  long long used() const { return used_; }
+  long long rejected() const { return rejected_; }
 
-/// Largest angle between the first motion's rotation axis and any other: all axes are parallel
-/// (within twice this angle of each other) when it is small. O(motions); the angle is monotonic
-/// in |a x b| / |a . b|, so one atan2 at the end.
-double maxAxisSpread(const std::vector<Motion>& motions) {
-  const Eigen::Vector3d a = motions.front().G.q.vec().normalized();
-  double best_sin = 0.0, best_cos = 1.0;  // of the widest angle so far
-  for (std::size_t j = 1; j < motions.size(); ++j) {
-    const Eigen::Vector3d b = motions[j].G.q.vec();  // |b| scales sin and cos alike
-    const double s = a.cross(b).norm(), c = std::abs(a.dot(b));
-    if (s * best_cos > best_sin * c) {
-      best_sin = s;
-      best_cos = c;
+ private:
+  const std::vector<Pose>&A_, &B_;
+  std::vector<Pose> A_inv_, B_inv_;
+  std::vector<std::size_t> strides_;
+  double w_small_, w_large_;
+  long long used_ = 0, rejected_ = 0;
+};
+
+/// Largest angle between the first motion's rotation axis and any other, accumulated one motion
+/// at a time: all axes are parallel (within twice this angle of each other) when it is small. The
+/// angle is monotonic in |a x b| / |a . b|, so one atan2 at the end.
+class AxisSpread {
+ public:
+  void add(const Motion& m) {
+    const Eigen::Vector3d b = m.G.q.vec();  // |b| scales sin and cos alike
+    if (!first_) {
+      a_ = b.normalized();
+      first_ = true;
+      return;
+    }
+    const double s = a_.cross(b).norm(), c = std::abs(a_.dot(b));
+    if (s * best_cos_ > best_sin_ * c) {
+      best_sin_ = s;
+      best_cos_ = c;
     }
   }
-  return std::atan2(best_sin, best_cos);
-}
+  double angle() const { return std::atan2(best_sin_, best_cos_); }
 
-Quaternion rotationPaper(const std::vector<Motion>& motions, double& condition) {
-  // eq 15 with the vector parts G, H (equivalent to S_G, S_H, better conditioned):
-  //   [G + H]x Z = H - G,  Z = tan(omega/2) S_X,
-  // by normal equations: [v]x^T [v]x = |v|^2 I - v v^T, [v]x^T b = b x v.
+ private:
+  bool first_ = false;
+  Eigen::Vector3d a_ = Eigen::Vector3d::Zero();
+  double best_sin_ = 0.0, best_cos_ = 1.0;  // of the widest angle so far
+};
+
+/// eq 15 with the vector parts G, H (equivalent to S_G, S_H, better conditioned):
+///   [G + H]x Z = H - G,  Z = tan(omega/2) S_X,
+/// by normal equations: [v]x^T [v]x = |v|^2 I - v v^T, [v]x^T b = b x v.
+struct PaperRotationSystem {
   Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-  for (const Motion& m : motions) {
+  void add(const Motion& m) {
     const Eigen::Vector3d g = m.G.q.vec(), h = m.H.q.vec();
     const Eigen::Vector3d v = g + h, b = h - g;
     N += v.squaredNorm() * Eigen::Matrix3d::Identity() - v * v.transpose();
     rhs += b.cross(v);
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
+};
+
+/// (L(Q_G) - R(Q_H)) q_X = 0 stacked, as its normal matrix.
+struct RobustRotationSystem {
+  Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
+  void add(const Motion& m) {
+    const Eigen::Matrix4d D = leftMatrix(m.G.q) - rightMatrix(m.H.q);
+    N.noalias() += D.transpose() * D;
+  }
+};
+
+/// eq 17: [R_G - I] T_X = R_X T_H - T_G by normal equations, (R - I)^T (R - I) = 2I - R - R^T
+/// and (R - I)^T v = R^T v - v.
+struct TranslationSystem {
+  Quaternion qX;
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  double count = 0.0;
+  void add(const Motion& m) {
+    S += m.G.rotation();
+    const Eigen::Vector3d v = qX.rotate(m.H.t) - m.G.t;
+    rhs += m.G.q.conjugate().rotate(v) - v;
+    count += 1.0;
+  }
+};
+
+Quaternion rotationPaper(const PaperRotationSystem& sys, double& condition) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sys.N);
   const Eigen::Vector3d& ev = es.eigenvalues();
   condition = ev[0] > 0 ? std::sqrt(ev[2] / ev[0]) : INFINITY;
-  const Eigen::Vector3d Z = es.eigenvectors() * ((es.eigenvectors().transpose() * rhs).cwiseQuotient(ev));
+  const Eigen::Vector3d Z = es.eigenvectors() * ((es.eigenvectors().transpose() * sys.rhs).cwiseQuotient(ev));
   if (!Z.allFinite()) throw DegenerateError("hand-eye (paper): eq 15 has no finite solution (hand-eye rotation of 180 deg?)");
   return Quaternion(1.0, Z).normalized();  // eq 16
 }
 
-Quaternion rotationRobust(const std::vector<Motion>& motions, double& condition) {
-  Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
-  for (const Motion& m : motions) {
-    const Eigen::Matrix4d D = leftMatrix(m.G.q) - rightMatrix(m.H.q);  // (L(Q_G) - R(Q_H)) q_X = 0
-    N.noalias() += D.transpose() * D;
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(N);
+Quaternion rotationRobust(const RobustRotationSystem& sys, double& condition) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(sys.N);
   const Eigen::Vector4d ev = es.eigenvalues().cwiseMax(0.0);  // ascending
   condition = ev[1] > 0 ? std::sqrt(ev[3] / ev[1]) : INFINITY;
   const Eigen::Vector4d q = es.eigenvectors().col(0);
   return Quaternion(q[0], q[1], q[2], q[3]).normalized().canonical();
 }
 
-Eigen::Vector3d translationLinear(const std::vector<Motion>& motions, const Quaternion& qX, double& condition) {
-  // eq 17: [R_G - I] T_X = R_X T_H - T_G by normal equations, (R - I)^T (R - I) = 2I - R - R^T
-  // and (R - I)^T v = R^T v - v.
-  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-  for (const Motion& m : motions) {
-    S += m.G.rotation();
-    const Eigen::Vector3d v = qX.rotate(m.H.t) - m.G.t;
-    rhs += m.G.q.conjugate().rotate(v) - v;
-  }
-  const Eigen::Matrix3d N = 2.0 * static_cast<double>(motions.size()) * Eigen::Matrix3d::Identity() - S - S.transpose();
+Eigen::Vector3d translationLinear(const TranslationSystem& sys, double& condition) {
+  const Eigen::Matrix3d N = 2.0 * sys.count * Eigen::Matrix3d::Identity() - sys.S - sys.S.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
   const Eigen::Vector3d& ev = es.eigenvalues();
   condition = ev[0] > 0 ? std::sqrt(ev[2] / ev[0]) : INFINITY;
-  return es.eigenvectors() * ((es.eigenvectors().transpose() * rhs).cwiseQuotient(ev));
+  return es.eigenvectors() * ((es.eigenvectors().transpose() * sys.rhs).cwiseQuotient(ev));
 }
 
 /// The fixed pose F: rotation by the quaternion mean (principal eigenvector), translation mean.
@@ -490,6 +528,32 @@ void computeVispResidual(const std::vector<Pose>& rMe, const std::vector<Pose>& 
   computeChainResidual(rMe, eMo, oMc, result);  // rMc_i = rMe_i eMo oMc_i
 }
 
+std::vector<std::size_t> pairStrides(std::size_t n, const HandEyeOptions& options) {
+  if (options.max_partners < 1) {
+    throw InputError("hand-eye: max_partners must be >= 1, got " + std::to_string(options.max_partners));
+  }
+  std::vector<std::size_t> strides;
+  if (n < 2) return strides;
+  if (!options.all_pairs) return {1};
+  const auto k_max = static_cast<std::size_t>(options.max_partners);
+  if (n <= 2 * k_max + 1) {  // every pair: at most k_max partners per view on average
+    for (std::size_t s = 1; s < n; ++s) strides.push_back(s);
+    return strides;
+  }
+  // s_k = max(s_{k-1} + 1, round((n - 1)^(k / (K - 1)))): 1, 2, 3, ... until the geometric series
+  // overtakes, then geometric up to n - 1. Short strides pair views close in time (small motions,
+  // rejected below min_rotation_deg when the capture is continuous), long ones pair distant views.
+  const double top = static_cast<double>(n - 1);
+  for (std::size_t k = 0; k < k_max; ++k) {
+    const double e = k_max > 1 ? static_cast<double>(k) / static_cast<double>(k_max - 1) : 1.0;
+    auto s = static_cast<std::size_t>(std::llround(std::pow(top, e)));
+    if (!strides.empty()) s = std::max(s, strides.back() + 1);
+    if (s > n - 1) break;
+    strides.push_back(s);
+  }
+  return strides;
+}
+
 HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
                                const HandEyeOptions& options) {
   checkInputs(rMe, cMo);
@@ -500,16 +564,30 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
   const std::vector<Pose>& B = cMo;
 
   HandEyeResult out;
-  const std::vector<Motion> motions = makeMotions(A, B, options, out.pairs_rejected);
-  out.pairs_used = static_cast<int>(motions.size());
-  if (motions.size() < 2) {
+  // Two passes over the pairs (the translation needs the rotation), nothing stored: O(n) memory.
+  MotionPairs pairs(A, B, options);
+  AxisSpread axes;
+  PaperRotationSystem paper;
+  RobustRotationSystem robust;
+  const bool use_paper = options.method == HandEyeMethod::Paper;
+  pairs.forEach([&](const Motion& m) {
+    axes.add(m);
+    if (use_paper) {
+      paper.add(m);
+    } else {
+      robust.add(m);
+    }
+  });
+  out.pairs_used = pairs.used();
+  out.pairs_rejected = pairs.rejected();
+  if (out.pairs_used < 2) {
     std::ostringstream msg;
-    msg << "hand-eye: " << motions.size() << " informative motion pair(s) after rejecting " << out.pairs_rejected
+    msg << "hand-eye: " << out.pairs_used << " informative motion pair(s) after rejecting " << out.pairs_rejected
         << " with a rotation below " << options.min_rotation_deg << " deg or above " << options.max_rotation_deg
         << " deg; at least 2 motions with non-parallel rotation axes are needed";
     throw DegenerateError(msg.str());
   }
-  const double spread = maxAxisSpread(motions);
+  const double spread = axes.angle();
   if (spread < 1.0 * kRadPerDeg) {
     std::ostringstream msg;
     msg << "hand-eye: all motion rotation axes are parallel (largest angle between them " << spread * kDegPerRad
@@ -518,9 +596,10 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
     throw DegenerateError(msg.str());
   }
 
-  Quaternion qX = options.method == HandEyeMethod::Paper ? rotationPaper(motions, out.condition_rotation)
-                                                         : rotationRobust(motions, out.condition_rotation);
-  const Eigen::Vector3d tX = translationLinear(motions, qX, out.condition_translation);
+  const Quaternion qX = use_paper ? rotationPaper(paper, out.condition_rotation) : rotationRobust(robust, out.condition_rotation);
+  TranslationSystem translation{qX};
+  pairs.forEach([&](const Motion& m) { translation.add(m); });
+  const Eigen::Vector3d tX = translationLinear(translation, out.condition_translation);
   if (!qX.allFinite() || !tX.allFinite()) throw DegenerateError("hand-eye: the linear solution is not finite");
   out.X = Pose(qX, tX);
   out.F = meanChain(A, out.X, B);

@@ -48,6 +48,11 @@ struct HandEyeOptions {
   HandEyeMethod method = HandEyeMethod::Refined;
   HandEyeNoiseModel noise_model = HandEyeNoiseModel::Auto;
   bool all_pairs = true;           ///< all pairs i < j (as ViSP and OpenCV); false: consecutive views only
+  /// Pair selection, so that the cost is linear in the number of views n: all pairs i < j while
+  /// n <= 2 max_partners + 1 (65 views by default: every bench cell); beyond, view i is paired with
+  /// the views i + s for at most max_partners strides s growing geometrically from 1 to n - 1
+  /// (pairsFor). The motion pairs are never stored: the linear systems are accumulated.
+  int max_partners = 32;
   double min_rotation_deg = 2.0;   ///< motion pairs rotating less are rejected (axis ill-defined)
   double max_rotation_deg = 178.0; ///< ... or more (sign of Q_G vs Q_H ambiguous)
   /// Noise levels weighting rotation against translation in the refinement; <= 0: estimated from
@@ -95,8 +100,8 @@ struct HandEyeResult {
   /// of rMc_i (eye-to-hand, as ViSP 3.7); see computeVispResidual.
   double residual_rotation_deg = 0.0, residual_translation_mm = 0.0;
   std::vector<ViewResidual> per_view;
-  int pairs_used = 0;
-  int pairs_rejected = 0;          ///< rotation below min_rotation_deg or above max_rotation_deg
+  long long pairs_used = 0;
+  long long pairs_rejected = 0;          ///< rotation below min_rotation_deg or above max_rotation_deg
   double condition_rotation = 0.0;     ///< of the linear rotation system (sigma_max / sigma_rank)
   double condition_translation = 0.0;  ///< of the linear translation system
   int iterations = 0;                  ///< refinement iterations (0 for the linear methods)
@@ -106,6 +111,11 @@ struct HandEyeResult {
   /// for rotation-first, whose weights are not noise levels.
   std::optional<HandEyeUncertainty> uncertainty;
 };
+
+/// The strides s >= 1 with which each view i is paired with view i + s (< n), by the rule of
+/// HandEyeOptions::max_partners (all pairs: 1 ... n - 1; consecutive: 1). Throws asv::InputError for
+/// max_partners < 1.
+std::vector<std::size_t> pairStrides(std::size_t n, const HandEyeOptions& options);
 
 /// Throws asv::InputError for no views, mismatched counts or non-finite poses, and
 /// asv::DegenerateError (with the reason) for fewer than 3 views, fewer than two informative

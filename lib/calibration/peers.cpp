@@ -91,10 +91,14 @@ PeerResult solve(Peer p, const std::vector<Pose>& rMe_in, const std::vector<Pose
       cv::Mat R_base2world, t_base2world, R_gripper2cam, t_gripper2cam;
       cv::calibrateRobotWorldHandEye(R1, t1, R2, t2, R_base2world, t_base2world, R_gripper2cam, t_gripper2cam,
                                      p == Peer::CvShah ? cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH : cv::CALIB_ROBOT_WORLD_HAND_EYE_LI);
-      Pose cMe;
-      out.ok = fromCv(R_gripper2cam, t_gripper2cam, cMe);
-      if (out.ok) out.X = cMe.inverse();
-      else out.note = "non-finite result";
+      Pose cMe, oMr;
+      out.ok = fromCv(R_gripper2cam, t_gripper2cam, cMe) && fromCv(R_base2world, t_base2world, oMr);
+      if (out.ok) {
+        out.X = cMe.inverse();
+        out.F = oMr.inverse();
+      } else {
+        out.note = "non-finite result";
+      }
       return out;
     }
     for (std::size_t i = 0; i < rMe.size(); ++i) {

@@ -4,6 +4,7 @@
 // Eye-to-hand is passed to them the usual way (robot poses inverted).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,8 @@ const char* toString(Peer p);
 
 struct PeerResult {
   Pose X;            ///< eMc (rMc for eye-to-hand)
+  /// rMo (eMo for eye-to-hand) when the method estimates it (OpenCV's robot-world methods, Shah and Li)
+  std::optional<Pose> F;
   bool ok = false;   ///< false if the solver reported failure or returned non-finite values
   std::string note;  ///< why not ok
 };

@@ -58,7 +58,7 @@ SyntheticHandEye makeSyntheticHandEye(const SyntheticHandEyeOptions& o) {
   bool have_previous = false;
   int attempts = 0;
   while (static_cast<int>(out.rMe_true.size()) < o.views) {
-    if (++attempts > 100000) throw InputError("synthetic hand-eye: cannot place the views with the requested spacing");
+    if (++attempts > 100000) throw InputError("synthetic hand-eye: cannot place view " + std::to_string(out.rMe_true.size()) + " with the requested spacing");
     // Hemisphere above the target: polar angle 0-60 deg, distance 0.4-0.6 m, roll +-90 deg.
     const double polar = 60.0 * kRadPerDeg * std::sqrt(u(rng)), azimuth = 2 * M_PI * u(rng), dist = 0.4 + 0.2 * u(rng);
     const Eigen::Vector3d eye(dist * std::sin(polar) * std::cos(azimuth), dist * std::sin(polar) * std::sin(azimuth),
@@ -70,6 +70,7 @@ SyntheticHandEye makeSyntheticHandEye(const SyntheticHandEyeOptions& o) {
     }
     previous = oMc;
     have_previous = true;
+    attempts = 0;  // a budget per view
     const Pose cMo = oMc.inverse();
     const Pose rMe = o.rMo * oMc * cMe;
     out.rMe_true.push_back(rMe);

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "json/json.h"
 
+#include <cmath>
+
 #include "geometry/units.h"
 
 namespace asv::json {
@@ -67,6 +69,34 @@ nlohmann::json methodRun(const MethodRun& r, HandEyeSetup setup) {
     row["note"] = r.note;
   }
   return row;
+}
+
+nlohmann::json crossValidation(const CrossValidation& cv, const std::vector<int>& indices) {
+  const auto index = [&](std::size_t k) { return k < indices.size() ? indices[k] : static_cast<int>(k); };
+  nlohmann::json rows = nlohmann::json::array();
+  for (const CrossValidationRow& r : cv.rows) {
+    nlohmann::json views = nlohmann::json::array();
+    for (std::size_t k = 0; k < r.per_view.size(); ++k) {
+      const HeldOutError& e = r.per_view[k];
+      if (e.ok) {
+        views.push_back({{"index", index(k)}, {"rotation_deg", e.rotation_deg}, {"translation_mm", e.translation_mm}});
+      } else {
+        views.push_back({{"index", index(k)}, {"failed", true}});
+      }
+    }
+    nlohmann::json median = nullptr;
+    if (std::isfinite(r.median_rotation_deg)) median = {{"rotation_deg", r.median_rotation_deg}, {"translation_mm", r.median_translation_mm}};
+    rows.push_back({{"method", r.method},
+                    {"fixed_pose", r.fixed_pose_estimated ? "estimated" : "averaged"},
+                    {"median", median},
+                    {"folds_failed", r.folds_failed},
+                    {"note", r.note},
+                    {"per_view", views}});
+  }
+  nlohmann::json outliers = nlohmann::json::array(), scores = nlohmann::json::array();
+  for (std::size_t k : cv.outliers) outliers.push_back(index(k));
+  for (std::size_t k = 0; k < cv.outlier_score.size(); ++k) scores.push_back({{"index", index(k)}, {"score", cv.outlier_score[k]}});
+  return {{"folds", cv.outlier_score.size()}, {"outlier_ratio", cv.outlier_ratio}, {"outliers", outliers}, {"rows", rows}, {"outlier_score", scores}};
 }
 
 }  // namespace asv::json

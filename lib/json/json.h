@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "calibration/compare.h"
+#include "calibration/cross_validation.h"
 #include "calibration/hand_eye.h"
 #include "geometry/pose.h"
 
@@ -37,5 +38,12 @@ nlohmann::json handEye(const HandEyeResult& r, HandEyeSetup setup, HandEyeMethod
 /// One row of `asv compare --json`: {"method", "ok", "time_us", X's monogram, "residual", "error"}
 /// or {"method", "ok": false, "time_us", "note"}.
 nlohmann::json methodRun(const MethodRun& r, HandEyeSetup setup);
+
+/// Held-out validation: {"folds", "outlier_ratio", "outliers": [file indices], "rows": [{"method",
+/// "fixed_pose": "estimated" | "averaged", "median": {"rotation_deg", "translation_mm"} (null when
+/// every fold failed), "folds_failed", "note", "per_view": [{"index", "rotation_deg",
+/// "translation_mm"} or {"index", "failed": true}]}], "outlier_score": [{"index", "score"}]}.
+/// `indices` are the views' file indices (empty: their positions).
+nlohmann::json crossValidation(const CrossValidation& cv, const std::vector<int>& indices);
 
 }  // namespace asv::json

@@ -1,0 +1,225 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "calibration/cross_validation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <optional>
+
+#include "calibration/peers.h"
+#include "geometry/error.h"
+#include "geometry/units.h"
+
+namespace asv {
+namespace {
+
+double medianOf(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t h = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+  const double upper = v[h];
+  if (v.size() % 2 == 1) return upper;
+  return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h)));
+}
+
+/// One method on one training set: X and, when the method estimates it, F.
+struct FoldSolution {
+  bool ok = false;
+  std::string note;
+  Pose X;
+  std::optional<Pose> F;
+};
+using Solver = std::function<FoldSolution(const std::vector<Pose>&, const std::vector<Pose>&)>;
+
+struct Method {
+  std::string name;
+  Solver solve;
+  std::vector<bool> rows_with_own_F;  ///< one row per entry: F from the method (true) or averaged (false)
+};
+
+FoldSolution asvSolve(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup, const HandEyeOptions& o) {
+  FoldSolution s;
+  try {
+    const HandEyeResult r = calibrateHandEye(rMe, cMo, setup, o);
+    s.X = r.X;
+    s.F = r.F;
+    s.ok = true;
+  } catch (const Error& e) {
+    s.note = e.what();
+  }
+  return s;
+}
+
+/// Each view's held-out error over the medians of the views' errors, the larger of rotation and
+/// translation (0 for a failed fold). The medians are floored (1e-9 deg, 1e-9 mm) so that rounding
+/// errors of exact data are no outliers.
+std::vector<double> outlierScores(const std::vector<HeldOutError>& e) {
+  std::vector<double> rot, tr;
+  for (const HeldOutError& x : e) {
+    if (!x.ok) continue;
+    rot.push_back(x.rotation_deg);
+    tr.push_back(x.translation_mm);
+  }
+  const double mr = std::max(medianOf(rot), 1e-9), mt = std::max(medianOf(tr), 1e-9);
+  std::vector<double> out(e.size(), 0.0);
+  for (std::size_t k = 0; k < e.size(); ++k) {
+    if (e[k].ok) out[k] = std::max(e[k].rotation_deg / mr, e[k].translation_mm / mt);
+  }
+  return out;
+}
+
+}  // namespace
+
+Pose predictTargetPose(const Pose& rMe, const Pose& X, const Pose& F, HandEyeSetup setup) {
+  const Pose A_inv = setup == HandEyeSetup::EyeInHand ? rMe.inverse() : rMe;
+  return X.inverse() * A_inv * F;
+}
+
+Pose averagedFixedPose(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup, const Pose& X) {
+  if (rMe.empty() || rMe.size() != cMo.size()) throw InputError("averaged fixed pose: no views or mismatched counts");
+  std::vector<Pose> chain;
+  chain.reserve(rMe.size());
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < rMe.size(); ++i) {
+    const Pose A = setup == HandEyeSetup::EyeInHand ? rMe[i] : rMe[i].inverse();
+    chain.push_back(A * X * cMo[i]);
+    t += chain.back().t;
+  }
+  return {chordalMeanRotation(chain), t / static_cast<double>(chain.size())};
+}
+
+CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
+                                     const CrossValidationOptions& options) {
+  if (rMe.size() != cMo.size()) {
+    throw InputError("cross-validation: " + std::to_string(rMe.size()) + " robot poses but " + std::to_string(cMo.size()) +
+                     " camera poses");
+  }
+  if (rMe.size() < 4) {
+    throw InputError("cross-validation: at least 4 views are needed (each fold solves on n - 1 >= 3), got " +
+                     std::to_string(rMe.size()));
+  }
+  if (!(options.outlier_ratio > 1.0)) {
+    throw InputError("cross-validation: the outlier ratio must be > 1, got " + std::to_string(options.outlier_ratio));
+  }
+  std::vector<Method> methods;
+  {
+    HandEyeOptions o = options.asv;
+    o.method = HandEyeMethod::Refined;
+    methods.push_back({"asv refined", [setup, o](const auto& a, const auto& b) { return asvSolve(a, b, setup, o); }, {true, false}});
+    for (HandEyeMethod m : {HandEyeMethod::Robust, HandEyeMethod::Paper}) {
+      HandEyeOptions ol = options.asv;
+      ol.method = m;
+      methods.push_back({std::string("asv ") + toString(m),
+                         [setup, ol](const auto& a, const auto& b) {
+                           FoldSolution s = asvSolve(a, b, setup, ol);
+                           s.F.reset();  // the linear methods' F is a mean too: ViSP's, like the peers'
+                           return s;
+                         },
+                         {false}});
+    }
+  }
+  if (options.peers) {
+    for (peers::Peer p : peers::allPeers()) {
+      const bool has_F = p == peers::Peer::CvShah || p == peers::Peer::CvLi;
+      methods.push_back({peers::toString(p),
+                         [setup, p](const auto& a, const auto& b) {
+                           const peers::PeerResult r = peers::solve(p, a, b, setup);
+                           FoldSolution s;
+                           s.ok = r.ok && r.X.q.allFinite() && r.X.t.allFinite();
+                           s.note = r.note;
+                           s.X = r.X;
+                           s.F = r.F;
+                           return s;
+                         },
+                         {has_F}});
+    }
+  }
+
+  const std::size_t n = rMe.size();
+  CrossValidation out;
+  for (const Method& m : methods) {
+    for (const bool own : m.rows_with_own_F) {
+      CrossValidationRow row;
+      row.method = m.name + (own || m.rows_with_own_F.size() == 1 ? "" : " (averaged F)");
+      row.fixed_pose_estimated = own;
+      row.per_view.resize(n);
+      out.rows.push_back(row);
+    }
+  }
+  std::vector<Pose> train_rMe, train_cMo;
+  for (std::size_t k = 0; k < n; ++k) {
+    train_rMe.clear();
+    train_cMo.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i == k) continue;
+      train_rMe.push_back(rMe[i]);
+      train_cMo.push_back(cMo[i]);
+    }
+    std::size_t row = 0;
+    for (const Method& m : methods) {
+      const FoldSolution s = m.solve(train_rMe, train_cMo);
+      for (const bool own : m.rows_with_own_F) {
+        CrossValidationRow& r = out.rows[row++];
+        if (!s.ok || (own && !s.F)) {
+          if (r.folds_failed++ == 0) r.note = "view " + std::to_string(k) + " left out: " + (s.note.empty() ? "no solution" : s.note);
+          continue;
+        }
+        const Pose F = own ? *s.F : averagedFixedPose(train_rMe, train_cMo, setup, s.X);
+        const PoseDistance d = distance(predictTargetPose(rMe[k], s.X, F, setup), cMo[k]);
+        r.per_view[k] = {true, d.rotation_rad * kDegPerRad, d.translation_m * 1e3};
+      }
+    }
+  }
+  for (CrossValidationRow& r : out.rows) {
+    std::vector<double> rot, tr;
+    for (const HeldOutError& e : r.per_view) {
+      if (!e.ok) continue;
+      rot.push_back(e.rotation_deg);
+      tr.push_back(e.translation_mm);
+    }
+    r.median_rotation_deg = medianOf(rot);
+    r.median_translation_mm = medianOf(tr);
+  }
+  const CrossValidationRow& ref = out.rows.front();
+  if (ref.folds_failed == static_cast<int>(n)) throw DegenerateError("cross-validation: asv refined failed on every fold: " + ref.note);
+  out.outlier_ratio = options.outlier_ratio;
+  out.outlier_score = outlierScores(ref.per_view);
+  // One at a time, the worst first: a gross outlier in the training sets inflates the held-out
+  // errors of the views it is solved with, so the others are judged again without it.
+  std::vector<std::size_t> keep(n);
+  for (std::size_t k = 0; k < n; ++k) keep[k] = k;
+  std::vector<double> scores = out.outlier_score;
+  const Method& reference = methods.front();
+  while (out.outliers.size() < n / 4 && keep.size() > 4) {
+    const auto worst = static_cast<std::size_t>(std::max_element(scores.begin(), scores.end()) - scores.begin());
+    if (!(scores[worst] > options.outlier_ratio)) break;
+    out.outliers.push_back(keep[worst]);
+    out.outlier_score[keep[worst]] = scores[worst];
+    keep.erase(keep.begin() + static_cast<std::ptrdiff_t>(worst));
+    std::vector<Pose> sub_rMe, sub_cMo;
+    for (std::size_t k : keep) {
+      sub_rMe.push_back(rMe[k]);
+      sub_cMo.push_back(cMo[k]);
+    }
+    std::vector<HeldOutError> errors(keep.size());
+    for (std::size_t f = 0; f < keep.size(); ++f) {
+      std::vector<Pose> tr_rMe, tr_cMo;
+      for (std::size_t i = 0; i < keep.size(); ++i) {
+        if (i == f) continue;
+        tr_rMe.push_back(sub_rMe[i]);
+        tr_cMo.push_back(sub_cMo[i]);
+      }
+      const FoldSolution s = reference.solve(tr_rMe, tr_cMo);
+      if (!s.ok || !s.F) continue;
+      const PoseDistance d = distance(predictTargetPose(sub_rMe[f], s.X, *s.F, setup), sub_cMo[f]);
+      errors[f] = {true, d.rotation_rad * kDegPerRad, d.translation_m * 1e3};
+    }
+    scores = outlierScores(errors);
+    for (std::size_t f = 0; f < keep.size(); ++f) out.outlier_score[keep[f]] = scores[f];
+  }
+  std::sort(out.outliers.begin(), out.outliers.end());
+  return out;
+}
+
+}  // namespace asv
