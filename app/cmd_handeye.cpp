@@ -103,8 +103,9 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       ->check(CLI::IsMember({"paper", "robust", "refined"}))
       ->capture_default_str();
   state->app->add_option("--noise-model", opt->noise_model,
-                         "refined: auto (maximum likelihood) | isotropic | rotation-first (the smallest ViSP rotation residual, then translation)")
-      ->check(CLI::IsMember({"auto", "isotropic", "rotation-first"}))
+                         "refined: auto (the model that predicts held-out views best) | lever-arm (maximum likelihood) | isotropic | "
+                         "rotation-first (the smallest ViSP rotation residual, then translation) | linear (no refinement)")
+      ->check(CLI::IsMember({"auto", "lever-arm", "isotropic", "rotation-first", "linear"}))
       ->capture_default_str();
   state->app->add_option("--rotation-noise-deg", opt->rotation_noise_deg, "refined: known rotation noise (default: estimated)");
   state->app->add_option("--translation-noise-mm", opt->translation_noise_mm, "refined: known translation noise (default: estimated)");
@@ -135,25 +136,37 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     o.rotation_noise_rad = opt->rotation_noise_deg * kRadPerDeg;
     o.translation_noise_m = opt->translation_noise_mm * 1e-3;
     const HandEyeSetup setup = opt->in.eye_to_hand ? HandEyeSetup::EyeToHand : HandEyeSetup::EyeInHand;
-    // Held-out validation: asked for (every method), for --drop-outliers, or for the verdict of the
-    // text output (asv's rows only; skipped beyond 200 views, whose N solves would dominate).
+    // The solve first (its errors are the ones to report), then held-out validation: asked for
+    // (every method), for --drop-outliers (then the solve again without the flagged views), or for
+    // the verdict of the text output (asv's rows only, not beyond 200 views, whose N solves would
+    // dominate; a failure there is said, not fatal).
+    HandEyeResult r = calibrateHandEye(pairs.rMe, pairs.cMo, setup, o);
     const std::size_t n_given = pairs.rMe.size();
     const bool text_verdict = !state->json && o.method == HandEyeMethod::Refined && n_given <= 200 && n_given >= 4;
     std::optional<CrossValidation> cv, cv_after;
+    std::string cv_failed;
     std::vector<int> dropped;
     CrossValidationOptions co;
     co.asv = o;
     co.outlier_ratio = opt->outlier_ratio;
     co.peers = opt->cross_validate;
-    if (opt->cross_validate || opt->drop_outliers || text_verdict) cv = crossValidateHandEye(pairs.rMe, pairs.cMo, setup, co);
+    if (opt->cross_validate || opt->drop_outliers) {
+      cv = crossValidateHandEye(pairs.rMe, pairs.cMo, setup, co);
+    } else if (text_verdict) {
+      try {
+        cv = crossValidateHandEye(pairs.rMe, pairs.cMo, setup, co);
+      } catch (const Error& e) {
+        cv_failed = e.what();
+      }
+    }
     if (opt->drop_outliers && !cv->outliers.empty()) {
       for (std::size_t k : cv->outliers) dropped.push_back(pairs.indices[k]);
       pairs.rMe = withoutViews(pairs.rMe, cv->outliers);
       pairs.cMo = withoutViews(pairs.cMo, cv->outliers);
       pairs.indices = withoutViews(pairs.indices, cv->outliers);
+      r = calibrateHandEye(pairs.rMe, pairs.cMo, setup, o);
       if (pairs.rMe.size() >= 4) cv_after = crossValidateHandEye(pairs.rMe, pairs.cMo, setup, co);
     }
-    const HandEyeResult r = calibrateHandEye(pairs.rMe, pairs.cMo, setup, o);
     const std::string x_name = opt->in.eye_to_hand ? "rMc" : "eMc", f_name = opt->in.eye_to_hand ? "eMo" : "rMo";
     if (!opt->output.empty()) {
       writeVispPoseYaml(opt->output, r.X, x_name + " estimated by asv handeye --method " + opt->method);
@@ -181,6 +194,15 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     };
     std::cout << "views " << pairs.indices.size() << ", motion pairs used " << r.pairs_used << ", rejected " << r.pairs_rejected
               << ", method " << opt->method << "\n";
+    if (o.method == HandEyeMethod::Refined) {
+      std::cout << "noise model " << toString(r.noise_model_used);
+      if (!r.noise_model_reason.empty()) std::cout << " (" << opt->noise_model << ": " << r.noise_model_reason << ")";
+      std::cout << "\n";
+      for (const HandEyeModelScore& sc : r.model_scores) {
+        std::cout << "  held-out " << std::left << std::setw(15) << toString(sc.model) << std::right << std::fixed << std::setprecision(4)
+                  << sc.rotation_deg << " deg, " << sc.translation_mm << " mm\n";
+      }
+    }
     print(x_name, r.X);
     print(f_name, r.F);
     std::cout << std::setprecision(4) << "mean " << f_name << " residual (as ViSP computes it): " << r.residual_rotation_deg
@@ -220,6 +242,7 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
         }
       }
     }
+    if (!cv_failed.empty()) std::cout << "held-out validation not possible: " << cv_failed << "\n";
     if (r.uncertainty) {
       const CrossValidation* verdict_cv = cv_after ? &*cv_after : (cv ? &*cv : nullptr);
       std::cout << "verdict:\n";

@@ -22,3 +22,7 @@ target_link_libraries(asv_bench_batch PRIVATE asv asv_warnings)
 add_executable(asv_bench_handeye_scale handeye_scale.cpp)
 set_target_properties(asv_bench_handeye_scale PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(asv_bench_handeye_scale PRIVATE asv asv_warnings)
+
+add_executable(asv_bench_handeye_heldout handeye_heldout.cpp)
+set_target_properties(asv_bench_handeye_heldout PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(asv_bench_handeye_heldout PRIVATE asv asv_warnings)

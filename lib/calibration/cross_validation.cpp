@@ -103,9 +103,15 @@ CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::ve
     throw InputError("cross-validation: the outlier ratio must be > 1, got " + std::to_string(options.outlier_ratio));
   }
   std::vector<Method> methods;
+  std::string asv_model = toString(options.asv.noise_model);
   {
     HandEyeOptions o = options.asv;
     o.method = HandEyeMethod::Refined;
+    const bool user = o.rotation_noise_rad > 0.0 && o.translation_noise_m > 0.0;
+    if (o.noise_model == HandEyeNoiseModel::Auto && !options.nested_auto && !user) {
+      o.noise_model = calibrateHandEye(rMe, cMo, setup, o).noise_model_used;
+      asv_model = toString(o.noise_model);
+    }
     methods.push_back({"asv refined", [setup, o](const auto& a, const auto& b) { return asvSolve(a, b, setup, o); }, {true, false}});
     for (HandEyeMethod m : {HandEyeMethod::Robust, HandEyeMethod::Paper}) {
       HandEyeOptions ol = options.asv;
@@ -184,6 +190,7 @@ CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::ve
   const CrossValidationRow& ref = out.rows.front();
   if (ref.folds_failed == static_cast<int>(n)) throw DegenerateError("cross-validation: asv refined failed on every fold: " + ref.note);
   out.outlier_ratio = options.outlier_ratio;
+  out.asv_noise_model = asv_model;
   out.outlier_score = outlierScores(ref.per_view);
   // One at a time, the worst first: a gross outlier in the training sets inflates the held-out
   // errors of the views it is solved with, so the others are judged again without it.

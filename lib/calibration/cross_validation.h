@@ -38,6 +38,10 @@ struct CrossValidationRow {
 
 struct CrossValidationOptions {
   HandEyeOptions asv;           ///< for asv's rows (its refined noise model, pair selection...)
+  /// With asv.noise_model Auto: false, the folds use the model Auto chooses on all the views (the
+  /// held-out error of the result one gets); true, each fold chooses again (the held-out error of
+  /// the selection procedure itself, for benchmarks: N times the cost).
+  bool nested_auto = false;
   bool peers = true;            ///< also ViSP and OpenCV
   /// A view is a probable outlier when its held-out error (reference row) exceeds this many times
   /// that row's median, in rotation or in translation (docs/calibration.md justifies the 3).
@@ -56,6 +60,9 @@ struct CrossValidation {
   std::vector<double> outlier_score;
   std::vector<std::size_t> outliers;   ///< flagged views (input positions, ascending)
   double outlier_ratio = 3.5;          ///< the options' threshold
+  /// The noise model of asv's refined rows: Auto's choice on all the views (nested_auto false), or
+  /// "auto" (each fold chose), or the model given.
+  std::string asv_noise_model;
 };
 
 /// Throws asv::InputError for fewer than 4 views (a fold needs 3), mismatched counts or

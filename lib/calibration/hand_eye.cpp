@@ -434,6 +434,180 @@ void checkInputs(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo) {
     throw DegenerateError("hand-eye: at least 3 views (2 motions) are needed, got " + std::to_string(rMe.size()));
   }
 }
+/// The refinement of the linear solution in `out` under `model` (not Auto): X, F, iterations,
+/// the noise levels and the uncertainty.
+void refine(const std::vector<Pose>& A, const std::vector<Pose>& B, HandEyeSetup setup, const HandEyeOptions& options,
+            HandEyeNoiseModel model, HandEyeResult& out) {
+  double s_t = 1e-6, s_r = 1e-6, s_h = 0.0;  // variances (m^2, rad^2, rad^2), see residualCovariance
+  const bool user = options.rotation_noise_rad > 0.0 && options.translation_noise_m > 0.0;
+  const bool rotation_first = model == HandEyeNoiseModel::RotationFirst;
+  const bool linear = model == HandEyeNoiseModel::Linear;
+  if (user && (rotation_first || linear)) {
+    throw InputError(std::string("hand-eye: the ") + toString(model) + " noise model fixes its own weights; give no noise levels with it");
+  }
+  const bool fixed = user || rotation_first;  // no re-estimation
+  if (rotation_first) {
+    s_t = 1.0;   // m^2
+    s_r = 1e-8;  // rad^2: the rotations outweigh the translations by 1e8
+  } else if (user) {
+    s_t = options.translation_noise_m * options.translation_noise_m;
+    s_r = options.rotation_noise_rad * options.rotation_noise_rad;
+    s_h = options.hand_rotation_noise_rad * options.hand_rotation_noise_rad;
+  }
+  const std::size_t n_views = A.size();
+  std::vector<Matrix6> W2(n_views);
+  std::vector<Vector6> r(n_views);
+  std::vector<Eigen::Vector3d> p(n_views);  // the hand in the target frame: lever arm of hand noise
+  const int passes = linear ? 0 : fixed ? 2 : 3;
+  std::optional<NoiseLevels> levels;  // estimated by the previous pass
+  const auto leverArms = [&] {
+    for (std::size_t i = 0; i < n_views; ++i) p[i] = (B[i].inverse() * out.X.inverse()).t;
+  };
+  leverArms();
+  for (int pass = 0; pass < passes; ++pass) {
+    for (std::size_t i = 0; i < n_views; ++i) {
+      W2[i] = Eigen::LDLT<Matrix6>(residualCovariance(p[i], s_t, s_r, s_h)).solve(Matrix6::Identity());
+    }
+    out.iterations += refineChain(A, B, out.X, out.F, W2, options.max_iterations);
+    leverArms();  // at the new X: for the noise estimate and the next pass's weights
+    if (fixed) continue;
+    const Pose Finv = out.F.inverse();
+    for (std::size_t i = 0; i < n_views; ++i) r[i] = chainResidual(Finv, A[i], out.X, B[i]);
+    levels = estimateNoiseLevels(r, p, model == HandEyeNoiseModel::Isotropic, levels);
+    s_t = levels->s_t;
+    s_r = levels->s_r;
+    s_h = levels->s_h;
+  }
+  if (rotation_first || linear) {
+    // Weights, not noise levels: the sigmas are the lever-arm model's, its levels fitted to the
+    // residuals at this solution (first order; see docs/calibration.md).
+    const Pose Finv = out.F.inverse();
+    for (std::size_t i = 0; i < n_views; ++i) r[i] = chainResidual(Finv, A[i], out.X, B[i]);
+    const NoiseLevels l = estimateNoiseLevels(r, p, false, std::nullopt);
+    s_t = l.s_t;
+    s_r = l.s_r;
+    s_h = l.s_h;
+  }
+  out.rotation_noise_rad = std::sqrt(s_r);
+  out.translation_noise_m = std::sqrt(s_t);
+  out.hand_rotation_noise_rad = std::sqrt(s_h);
+  for (std::size_t i = 0; i < n_views; ++i) {  // the final levels at the final lever arms
+    W2[i] = Eigen::LDLT<Matrix6>(residualCovariance(p[i], s_t, s_r, s_h)).solve(Matrix6::Identity());
+  }
+  const bool eth = setup == HandEyeSetup::EyeToHand;
+  out.uncertainty = uncertaintyOf(A, B, out.X, out.F, W2, eth ? "rMc" : "eMc", eth ? "{R}" : "{E}");
+}
+
+/// Held-out score of one noise model: K folds (leave-one-out up to 20 views, else view i in fold
+/// i mod 10), each solved on the others with the model's own fixed pose, every view's target pose
+/// predicted; the medians of the rotation and translation errors and their geometric mean.
+HandEyeModelScore scoreModel(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup, HandEyeOptions o,
+                             HandEyeNoiseModel model) {
+  o.noise_model = model;
+  o.method = HandEyeMethod::Refined;
+  const std::size_t n = rMe.size(), folds = n <= 20 ? n : 10;
+  HandEyeModelScore sc;
+  sc.model = model;
+  sc.per_view.assign(n, NAN);
+  std::vector<double> er, et;
+  std::vector<Pose> tr, tc;
+  for (std::size_t f = 0; f < folds; ++f) {
+    tr.clear();
+    tc.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i % folds == f) continue;
+      tr.push_back(rMe[i]);
+      tc.push_back(cMo[i]);
+    }
+    HandEyeResult r;
+    try {
+      r = calibrateHandEye(tr, tc, setup, o);
+    } catch (const Error&) {
+      ++sc.folds_failed;
+      continue;
+    }
+    for (std::size_t k = f; k < n; k += folds) {
+      const Pose A_inv = setup == HandEyeSetup::EyeInHand ? rMe[k].inverse() : rMe[k];
+      const PoseDistance d = distance(r.X.inverse() * A_inv * r.F, cMo[k]);
+      er.push_back(d.rotation_rad * kDegPerRad);
+      et.push_back(d.translation_m * 1e3);
+      sc.per_view[k] = std::sqrt(er.back() * et.back());
+    }
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t h = v.size() / 2;
+    return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+  };
+  if (er.empty()) {
+    sc.score = INFINITY;
+    return sc;
+  }
+  sc.rotation_deg = median(er);
+  sc.translation_mm = median(et);
+  sc.score = std::sqrt(sc.rotation_deg * sc.translation_mm);
+  return sc;
+}
+
+/// P(X >= k) for X ~ Binomial(n, 1/2).
+double signTestP(int k, int n) {
+  double p = 0.0, c = 1.0;  // c = C(n, i)
+  for (int i = 0; i <= n; ++i) {
+    if (i >= k) p += c;
+    c = c * (n - i) / (i + 1);
+  }
+  return p / std::pow(2.0, n);
+}
+
+/// Auto: the lever-arm model, unless another predicts significantly more held-out views better
+/// (HandEyeOptions::auto_significance); among those, the lowest score.
+void chooseNoiseModel(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup, const HandEyeOptions& options,
+                      HandEyeResult& out) {
+  out.noise_model_used = HandEyeNoiseModel::LeverArm;
+  if (rMe.size() < 5 || rMe.size() > static_cast<std::size_t>(options.auto_max_views)) {
+    std::ostringstream msg;
+    msg << "lever-arm without cross-validation: " << rMe.size() << " views (cross-validated for 5 to " << options.auto_max_views << ")";
+    out.noise_model_reason = msg.str();
+    return;
+  }
+  for (HandEyeNoiseModel m : {HandEyeNoiseModel::LeverArm, HandEyeNoiseModel::Isotropic, HandEyeNoiseModel::RotationFirst,
+                              HandEyeNoiseModel::Linear}) {
+    out.model_scores.push_back(scoreModel(rMe, cMo, setup, options, m));
+  }
+  const double alpha = options.auto_significance / 3.0;  // Bonferroni over the three alternatives
+  HandEyeModelScore& lever = out.model_scores.front();
+  const HandEyeModelScore* best = nullptr;    // significant and lowest score
+  const HandEyeModelScore* closest = nullptr; // the smallest p-value, for the message
+  for (HandEyeModelScore& sc : out.model_scores) {
+    if (&sc == &lever) continue;
+    for (std::size_t k = 0; k < sc.per_view.size(); ++k) {
+      if (std::isnan(sc.per_view[k]) || std::isnan(lever.per_view[k])) continue;
+      ++sc.views_compared;
+      if (sc.per_view[k] < lever.per_view[k]) ++sc.views_better;
+    }
+    sc.p_value = signTestP(sc.views_better, sc.views_compared);
+    if (!closest || sc.p_value < closest->p_value) closest = &sc;
+    if (sc.p_value < alpha && sc.score < lever.score && (!best || sc.score < best->score)) best = &sc;
+  }
+  std::ostringstream msg;
+  msg.precision(2);
+  const std::size_t folds = rMe.size() <= 20 ? rMe.size() : 10;
+  if (!std::isfinite(lever.score)) {
+    msg << "lever-arm: no model could be cross-validated (every fold failed)";
+  } else if (best) {
+    out.noise_model_used = best->model;
+    msg << toString(best->model) << ": it predicts " << best->views_better << " of " << best->views_compared
+        << " held-out views better than the lever-arm model (" << folds << " folds; sign test p = " << best->p_value << " < " << alpha
+        << "), median errors " << best->rotation_deg << " deg / " << best->translation_mm << " mm against " << lever.rotation_deg
+        << " / " << lever.translation_mm;
+  } else {
+    msg << "lever-arm (maximum likelihood): no other model predicts held-out views significantly better (" << folds
+        << " folds); the closest, " << toString(closest->model) << ", is better on " << closest->views_better << " of "
+        << closest->views_compared << " views (sign test p = " << closest->p_value << ", needs < " << alpha << ")";
+  }
+  out.noise_model_reason = msg.str();
+}
+
 }  // namespace
 
 const char* toString(HandEyeMethod m) {
@@ -448,17 +622,20 @@ const char* toString(HandEyeMethod m) {
 const char* toString(HandEyeNoiseModel m) {
   switch (m) {
     case HandEyeNoiseModel::Auto: return "auto";
+    case HandEyeNoiseModel::LeverArm: return "lever-arm";
     case HandEyeNoiseModel::Isotropic: return "isotropic";
     case HandEyeNoiseModel::RotationFirst: return "rotation-first";
+    case HandEyeNoiseModel::Linear: return "linear";
   }
   return "?";
 }
 
 HandEyeNoiseModel parseHandEyeNoiseModel(const std::string& name) {
-  for (HandEyeNoiseModel m : {HandEyeNoiseModel::Auto, HandEyeNoiseModel::Isotropic, HandEyeNoiseModel::RotationFirst}) {
+  for (HandEyeNoiseModel m : {HandEyeNoiseModel::Auto, HandEyeNoiseModel::LeverArm, HandEyeNoiseModel::Isotropic,
+                              HandEyeNoiseModel::RotationFirst, HandEyeNoiseModel::Linear}) {
     if (name == toString(m)) return m;
   }
-  throw InputError("unknown hand-eye noise model '" + name + "' (expected auto, isotropic or rotation-first)");
+  throw InputError("unknown hand-eye noise model '" + name + "' (expected auto, lever-arm, isotropic, rotation-first or linear)");
 }
 
 HandEyeMethod parseHandEyeMethod(const std::string& name) {
@@ -605,55 +782,14 @@ HandEyeResult calibrateHandEye(const std::vector<Pose>& rMe, const std::vector<P
   out.F = meanChain(A, out.X, B);
 
   if (options.method == HandEyeMethod::Refined) {
-    double s_t = 1e-6, s_r = 1e-6, s_h = 0.0;  // variances (m^2, rad^2, rad^2), see residualCovariance
     const bool user = options.rotation_noise_rad > 0.0 && options.translation_noise_m > 0.0;
-    const bool rotation_first = options.noise_model == HandEyeNoiseModel::RotationFirst;
-    if (user && rotation_first) {
-      throw InputError("hand-eye: the rotation-first noise model fixes its own weights; give no noise levels with it");
+    if (options.noise_model == HandEyeNoiseModel::Auto && !user) {
+      chooseNoiseModel(rMe, cMo, setup, options, out);
+    } else {
+      out.noise_model_used = options.noise_model == HandEyeNoiseModel::Auto ? HandEyeNoiseModel::LeverArm : options.noise_model;
+      if (options.noise_model == HandEyeNoiseModel::Auto) out.noise_model_reason = "the noise levels were given: the lever-arm model with them";
     }
-    const bool fixed = user || rotation_first;  // no re-estimation
-    if (rotation_first) {
-      s_t = 1.0;   // m^2
-      s_r = 1e-8;  // rad^2: the rotations outweigh the translations by 1e8
-    } else if (user) {
-      s_t = options.translation_noise_m * options.translation_noise_m;
-      s_r = options.rotation_noise_rad * options.rotation_noise_rad;
-      s_h = options.hand_rotation_noise_rad * options.hand_rotation_noise_rad;
-    }
-    const std::size_t n_views = A.size();
-    std::vector<Matrix6> W2(n_views);
-    std::vector<Vector6> r(n_views);
-    std::vector<Eigen::Vector3d> p(n_views);  // the hand in the target frame: lever arm of hand noise
-    const int passes = fixed ? 2 : 3;
-    std::optional<NoiseLevels> levels;  // estimated by the previous pass
-    const auto leverArms = [&] {
-      for (std::size_t i = 0; i < n_views; ++i) p[i] = (B[i].inverse() * out.X.inverse()).t;
-    };
-    leverArms();
-    for (int pass = 0; pass < passes; ++pass) {
-      for (std::size_t i = 0; i < n_views; ++i) {
-        W2[i] = Eigen::LDLT<Matrix6>(residualCovariance(p[i], s_t, s_r, s_h)).solve(Matrix6::Identity());
-      }
-      out.iterations += refineChain(A, B, out.X, out.F, W2, options.max_iterations);
-      leverArms();  // at the new X: for the noise estimate and the next pass's weights
-      if (fixed) continue;
-      const Pose Finv = out.F.inverse();
-      for (std::size_t i = 0; i < n_views; ++i) r[i] = chainResidual(Finv, A[i], out.X, B[i]);
-      levels = estimateNoiseLevels(r, p, options.noise_model == HandEyeNoiseModel::Isotropic, levels);
-      s_t = levels->s_t;
-      s_r = levels->s_r;
-      s_h = levels->s_h;
-    }
-    if (!rotation_first) {  // rotation-first has weights, not noise levels
-      out.rotation_noise_rad = std::sqrt(s_r);
-      out.translation_noise_m = std::sqrt(s_t);
-      out.hand_rotation_noise_rad = std::sqrt(s_h);
-      for (std::size_t i = 0; i < n_views; ++i) {  // the final levels at the final lever arms
-        W2[i] = Eigen::LDLT<Matrix6>(residualCovariance(p[i], s_t, s_r, s_h)).solve(Matrix6::Identity());
-      }
-      const bool eth = setup == HandEyeSetup::EyeToHand;
-      out.uncertainty = uncertaintyOf(A, B, out.X, out.F, W2, eth ? "rMc" : "eMc", eth ? "{R}" : "{E}");
-    }
+    refine(A, B, setup, options, out.noise_model_used, out);
   }
   computeVispResidual(rMe, cMo, setup, out.X, out);
   return out;

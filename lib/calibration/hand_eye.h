@@ -26,22 +26,30 @@ enum class HandEyeSetup { EyeInHand, EyeToHand };
 
 /// Noise model of the refinement's weights (when the noise levels are not given).
 enum class HandEyeNoiseModel {
+  /// The default: the one of the four models below whose solutions predict held-out views best
+  /// (cross-validated target poses, HandEyeResult::model_scores), the lever-arm model unless
+  /// another predicts significantly more held-out views better (HandEyeOptions::auto_significance); the lever-arm model
+  /// without cross-validation below 5 or above auto_max_views views. docs/calibration.md.
+  Auto,
   /// Per-view covariance r_i ~ N(0, C_i): isotropic translation and rotation noise plus rotation
   /// noise at the hand whose lever arm (the hand's position in the target frame) couples it into
   /// translation; the three levels are estimated by maximum likelihood of the residuals (exact per
   /// view, see estimateNoiseLevels in hand_eye.cpp) and reported. Best on synthetic data.
-  Auto,
+  LeverArm,
   /// One sigma for translation, one for rotation: minimises (a weighted form of) ViSP's rMo spread.
   Isotropic,
   /// Rotation first: the chain's rotations alone fix the rotations of X and F (weighted 1e8 above
   /// the translations, sigma_r = 1e-4 rad per metre of sigma_t), then the translations follow by
   /// least squares. The lexicographic minimum of ViSP's (rotation, translation) rMo spread.
   RotationFirst,
+  /// No refinement: the linear (robust) solution, F the mean of the chain. Its uncertainty is the
+  /// lever-arm model's at that solution.
+  Linear,
 };
 
 const char* toString(HandEyeMethod m);
 const char* toString(HandEyeNoiseModel m);
-HandEyeNoiseModel parseHandEyeNoiseModel(const std::string& name);  ///< auto | isotropic | rotation-first
+HandEyeNoiseModel parseHandEyeNoiseModel(const std::string& name);  ///< auto | lever-arm | isotropic | rotation-first | linear
 HandEyeMethod parseHandEyeMethod(const std::string& name);  ///< paper | robust | refined
 
 struct HandEyeOptions {
@@ -61,6 +69,25 @@ struct HandEyeOptions {
   double translation_noise_m = 0.0;
   double hand_rotation_noise_rad = 0.0;  ///< rotation noise of the hand pose (lever-armed to the target)
   int max_iterations = 20;
+  /// Auto: another model replaces the lever-arm one only when it predicts more held-out views better
+  /// than chance allows: one-sided sign test of the per-view errors at this level, Bonferroni-
+  /// corrected for the three alternatives (a choice by the median alone was measured to add
+  /// selection noise: docs/calibration.md).
+  double auto_significance = 0.05;
+  int auto_max_views = 200;  ///< Auto: above, the lever-arm model without cross-validation (K solves per model)
+};
+
+/// One noise model's held-out prediction (Auto): medians over the views of the errors of the
+/// target pose cMo predicted by the solution of the folds without the view, and their geometric
+/// mean (the score, inf when every fold failed); against the lever-arm model, the views it predicts
+/// better (per-view geometric mean of the two errors) and the one-sided sign test's p-value.
+struct HandEyeModelScore {
+  HandEyeNoiseModel model = HandEyeNoiseModel::LeverArm;
+  double rotation_deg = 0.0, translation_mm = 0.0, score = 0.0;
+  int folds_failed = 0;
+  int views_better = 0, views_compared = 0;
+  double p_value = 1.0;
+  std::vector<double> per_view;  ///< per-view score (NaN: its fold failed)
 };
 
 struct ViewResidual {
@@ -105,10 +132,15 @@ struct HandEyeResult {
   double condition_rotation = 0.0;     ///< of the linear rotation system (sigma_max / sigma_rank)
   double condition_translation = 0.0;  ///< of the linear translation system
   int iterations = 0;                  ///< refinement iterations (0 for the linear methods)
-  double rotation_noise_rad = 0.0, translation_noise_m = 0.0;  ///< used by the refinement (0: rotation-first, no levels)
-  double hand_rotation_noise_rad = 0.0;                          ///< ... (lever-armed part)
-  /// The refined method with noise levels (estimated or given); none for the linear methods and
-  /// for rotation-first, whose weights are not noise levels.
+  /// The noise levels of the uncertainty: the refinement's (estimated or given); for rotation-first
+  /// and linear, whose weights are not noise levels, the lever-arm model's fitted at the solution.
+  double rotation_noise_rad = 0.0, translation_noise_m = 0.0;
+  double hand_rotation_noise_rad = 0.0;  ///< ... (lever-armed part)
+  /// The refined method: the noise model that gave X (Auto's choice), with why, and Auto's scores.
+  HandEyeNoiseModel noise_model_used = HandEyeNoiseModel::LeverArm;
+  std::string noise_model_reason;
+  std::vector<HandEyeModelScore> model_scores;
+  /// The refined method (every noise model); none for the linear methods (paper, robust).
   std::optional<HandEyeUncertainty> uncertainty;
 };
 

@@ -42,6 +42,20 @@ nlohmann::json handEye(const HandEyeResult& r, HandEyeSetup setup, HandEyeMethod
                      {"hand_rotation_deg", r.hand_rotation_noise_rad * kDegPerRad}}},
           {"indices", indices},
           {"skipped_indices", {{"no_camera_pose", v.no_camera_pose}, {"no_robot_pose", v.no_robot_pose}}}};
+  if (method == HandEyeMethod::Refined) {
+    nlohmann::json scores = nlohmann::json::array();
+    for (const HandEyeModelScore& sc : r.model_scores) {
+      nlohmann::json row{{"model", toString(sc.model)}, {"folds_failed", sc.folds_failed}};
+      if (std::isfinite(sc.score)) {
+        row["held_out"] = {{"rotation_deg", sc.rotation_deg}, {"translation_mm", sc.translation_mm}};
+        row["score"] = sc.score;
+      } else {
+        row["score"] = nullptr;
+      }
+      scores.push_back(row);
+    }
+    out["noise_model"] = {{"used", toString(r.noise_model_used)}, {"reason", r.noise_model_reason}, {"scores", scores}};
+  }
   if (r.uncertainty) {
     const HandEyeUncertainty& u = *r.uncertainty;
     const auto vec = [](const Eigen::Vector3d& x) { return std::vector<double>{x.x(), x.y(), x.z()}; };
@@ -96,7 +110,7 @@ nlohmann::json crossValidation(const CrossValidation& cv, const std::vector<int>
   nlohmann::json outliers = nlohmann::json::array(), scores = nlohmann::json::array();
   for (std::size_t k : cv.outliers) outliers.push_back(index(k));
   for (std::size_t k = 0; k < cv.outlier_score.size(); ++k) scores.push_back({{"index", index(k)}, {"score", cv.outlier_score[k]}});
-  return {{"folds", cv.outlier_score.size()}, {"outlier_ratio", cv.outlier_ratio}, {"outliers", outliers}, {"rows", rows}, {"outlier_score", scores}};
+  return {{"folds", cv.outlier_score.size()}, {"outlier_ratio", cv.outlier_ratio}, {"asv_noise_model", cv.asv_noise_model}, {"outliers", outliers}, {"rows", rows}, {"outlier_score", scores}};
 }
 
 }  // namespace asv::json

@@ -32,7 +32,8 @@ struct ViewIndices {
 /// eye-to-hand), method, residual, per_view, pairs_used / rejected, condition numbers, iterations,
 /// noise, indices and skipped_indices; and "uncertainty" when the result has one: 1 sigma of X and F
 /// ({"rotation_deg", "translation_mm"} per axis), "correlation" (6x6: rows X's t, theta; columns
-/// F's) and "warnings".
+/// F's) and "warnings"; for the refined method "noise_model": {"used", "reason", "scores": [{"model",
+/// "held_out": {"rotation_deg", "translation_mm"}, "score", "folds_failed"}]} (scores: auto only).
 nlohmann::json handEye(const HandEyeResult& r, HandEyeSetup setup, HandEyeMethod method, const ViewIndices& views);
 
 /// One row of `asv compare --json`: {"method", "ok", "time_us", X's monogram, "residual", "error"}

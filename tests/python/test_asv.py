@@ -37,6 +37,10 @@ def assert_same(a, b, path="", rel=1e-12):
         for i, (x, y) in enumerate(zip(a, b)):
             assert_same(x, y, f"{path}[{i}]", rel)
     elif isinstance(a, float) or isinstance(b, float):
+        if path.startswith(".noise_model.scores"):
+            # auto's held-out scores include rotation-first fits on 7 views, whose 1e8 weight
+            # ratio turns the inputs' one-ulp difference into about 1e-5 relative.
+            rel = max(rel, 1e-4)
         assert math.isclose(a, b, rel_tol=rel, abs_tol=rel), f"{path}: {a} vs {b}"
     else:
         assert a == b, f"{path}: {a!r} vs {b!r}"

@@ -13,6 +13,7 @@
 #include "geometry/error.h"
 #include "paper/reference_setup.h"
 #include "stereo/rig_io.h"
+#include "support/handeye_data.h"
 #include "support/test_util.h"
 #include "geometry/visp_bridge.h"
 #include <random>
@@ -279,23 +280,9 @@ TEST(HandEye, UncertaintyCoversTheTrueError) {
 TEST(HandEye, UncertaintyNamesADirectionTheMotionsBarelyExcite) {
   // Every motion rotates mostly about the camera's z axis (at most 2 deg about anything else):
   // eMc's translation along that axis is barely determined, and the result says so.
-  const Pose eMc = syntheticEMc(5.0), rMo(Quaternion(), Eigen::Vector3d(0.6, 0.1, -0.2));
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::vector<Pose> rMe, cMo;
-  for (int i = 0; i < 12; ++i) {
-    const Quaternion spin = Quaternion::fromRotationVector(Eigen::Vector3d(0.035 * u(rng), 0.035 * u(rng), 1.2 * u(rng)));
-    const Pose oMc(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI) * spin, Eigen::Vector3d(0.02 * u(rng), 0.02 * u(rng), 0.5));
-    const Pose c = oMc.inverse();
-    const Pose e = rMo * oMc * eMc.inverse();
-    const auto noisy = [&](const Pose& p) {
-      return Pose(p.q * Quaternion::fromRotationVector(Eigen::Vector3d(g(rng), g(rng), g(rng)) * 0.05 * M_PI / 180),
-                  p.t + Eigen::Vector3d(g(rng), g(rng), g(rng)) * 2e-4);
-    };
-    rMe.push_back(noisy(e));
-    cMo.push_back(noisy(c));
-  }
+  const test::OneAxisMotions one = test::oneAxisMotions(3);
+  const Pose& eMc = one.eMc;
+  const std::vector<Pose>&rMe = one.rMe, &cMo = one.cMo;
   const HandEyeResult r = calibrateHandEye(rMe, cMo, HandEyeSetup::EyeInHand);
   ASSERT_TRUE(r.uncertainty.has_value());
   const HandEyeUncertainty& un = *r.uncertainty;
@@ -314,7 +301,7 @@ TEST(HandEye, UncertaintyNamesADirectionTheMotionsBarelyExcite) {
   const HandEyeResult good = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand);
   ASSERT_TRUE(good.uncertainty.has_value());
   EXPECT_TRUE(good.uncertainty->warnings.empty()) << good.uncertainty->warnings.front();
-  // No noise levels, no uncertainty: the linear methods and rotation-first.
+  // No noise levels, no uncertainty: the linear methods.
   HandEyeOptions robust;
   robust.method = HandEyeMethod::Robust;
   EXPECT_FALSE(calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, robust).uncertainty.has_value());

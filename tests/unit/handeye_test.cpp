@@ -10,7 +10,9 @@
 #include "calibration/hand_eye.h"
 #include "calibration/peers.h"
 #include "calibration/synthetic.h"
+#include "calibration/verdict.h"
 #include "geometry/error.h"
+#include "support/handeye_data.h"
 #include "support/test_util.h"
 
 using namespace asv;
@@ -191,4 +193,93 @@ TEST(HandEyeCrossValidation, BadInputIsRefused) {
   CrossValidationOptions o;
   o.outlier_ratio = 1.0;
   EXPECT_THROW(crossValidateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, o), InputError);
+}
+
+TEST(HandEyeAutoNoiseModel, ScoresTheFourModelsAndSaysWhy) {
+  for (int views : {8, 20}) {
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const SyntheticHandEye d = synthetic(views, 0.2, 0.5, seed);
+      const HandEyeResult r = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand);
+      ASSERT_EQ(r.model_scores.size(), 4u);
+      EXPECT_EQ(r.model_scores[0].model, HandEyeNoiseModel::LeverArm);
+      for (const HandEyeModelScore& sc : r.model_scores) {
+        EXPECT_TRUE(std::isfinite(sc.score)) << toString(sc.model);
+        EXPECT_EQ(sc.folds_failed, 0);
+        if (sc.model != HandEyeNoiseModel::LeverArm) {
+          EXPECT_EQ(sc.views_compared, views);
+        }
+        EXPECT_GE(sc.p_value, 0.0);
+        EXPECT_LE(sc.p_value, 1.0);
+      }
+      EXPECT_NE(r.noise_model_reason.find("sign test"), std::string::npos) << r.noise_model_reason;
+      // The data's own model (the lever-arm one generates them) is kept, and the result is its.
+      EXPECT_EQ(r.noise_model_used, HandEyeNoiseModel::LeverArm) << r.noise_model_reason;
+      HandEyeOptions lever;
+      lever.noise_model = HandEyeNoiseModel::LeverArm;
+      const HandEyeResult l = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, lever);
+      EXPECT_EQ(distance(l.X, r.X).rotation_rad, 0.0);
+      EXPECT_TRUE(l.model_scores.empty());
+    }
+  }
+  // Beyond auto_max_views: no cross-validation, said so.
+  HandEyeOptions few;
+  few.auto_max_views = 10;
+  const SyntheticHandEye d = synthetic(12, 0.2, 0.5, 4);
+  const HandEyeResult r = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, few);
+  EXPECT_TRUE(r.model_scores.empty());
+  EXPECT_NE(r.noise_model_reason.find("without cross-validation"), std::string::npos) << r.noise_model_reason;
+  // "linear" is the robust solution, with the lever-arm model's uncertainty at it.
+  HandEyeOptions linear, robust;
+  linear.noise_model = HandEyeNoiseModel::Linear;
+  robust.method = HandEyeMethod::Robust;
+  const HandEyeResult lin = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, linear);
+  EXPECT_LT(distance(lin.X, calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, robust).X).rotation_rad, 1e-15);
+  EXPECT_TRUE(lin.uncertainty.has_value());
+  EXPECT_EQ(parseHandEyeNoiseModel("lever-arm"), HandEyeNoiseModel::LeverArm);
+  EXPECT_EQ(parseHandEyeNoiseModel("linear"), HandEyeNoiseModel::Linear);
+  try {
+    parseHandEyeNoiseModel("bayes");
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lever-arm"), std::string::npos) << e.what();
+  }
+}
+
+TEST(HandEyeVerdict, EnoughViewsOrWhichAxisToRotateAbout) {
+  // A well-spread, precise set: no need for more views.
+  const SyntheticHandEye good = synthetic(30, 0.05, 0.1, 8);
+  const HandEyeResult g = calibrateHandEye(good.rMe, good.cMo, HandEyeSetup::EyeInHand);
+  const CrossValidation gcv = crossValidateHandEye(good.rMe, good.cMo, HandEyeSetup::EyeInHand);
+  const HandEyeVerdict gv = handEyeVerdict(g, HandEyeSetup::EyeInHand, 30, &gcv, {});
+  EXPECT_TRUE(gv.precise) << gv.lines.front();
+  EXPECT_FALSE(gv.add_views);
+  EXPECT_NE(gv.lines.back().find("No need for more views"), std::string::npos) << gv.lines.back();
+  // Motions about (nearly) one axis of the camera: add views rotating across it.
+  const test::OneAxisMotions one = test::oneAxisMotions(3);
+  const HandEyeResult b = calibrateHandEye(one.rMe, one.cMo, HandEyeSetup::EyeInHand);
+  const HandEyeVerdict bv = handEyeVerdict(b, HandEyeSetup::EyeInHand, one.rMe.size(), nullptr, {});
+  EXPECT_FALSE(bv.precise);
+  EXPECT_TRUE(bv.add_views);
+  const Eigen::Vector3d z_e = one.eMc.rotation().col(2);  // the camera's z axis in {E}
+  EXPECT_GT(std::abs(bv.weakest.dot(z_e)), 0.9) << bv.weakest.transpose();
+  ASSERT_EQ(bv.excite.size(), 2u);
+  for (const Eigen::Vector3d& e : bv.excite) EXPECT_LT(std::abs(e.dot(bv.weakest)), 1e-12);
+  bool says = false;
+  for (const std::string& l : bv.lines) says = says || l.find("Add views") != std::string::npos;
+  EXPECT_TRUE(says);
+  // An outlier is named, and the verdict says to look at it.
+  SyntheticHandEye d = synthetic(12, 0.1, 0.3, 9);
+  d.cMo[4] = corrupt(d.cMo[4], 3.0, 20.0);
+  const CrossValidation cv = crossValidateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand);
+  ASSERT_EQ(cv.outliers, std::vector<std::size_t>{4});
+  const HandEyeVerdict ov = handEyeVerdict(calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand), HandEyeSetup::EyeInHand, 12, &cv,
+                                           {10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21});
+  EXPECT_TRUE(ov.add_views);
+  bool named = false;
+  for (const std::string& l : ov.lines) named = named || l.find("Probable outlier: 14") != std::string::npos;
+  EXPECT_TRUE(named);
+  HandEyeOptions robust;
+  robust.method = HandEyeMethod::Robust;
+  EXPECT_THROW(handEyeVerdict(calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, robust), HandEyeSetup::EyeInHand, 12, nullptr, {}),
+               InputError);
 }
