@@ -93,7 +93,7 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     PoseInputs in;
     std::string method = "refined", noise_model = "auto", output;
     bool consecutive = false, cross_validate = false, drop_outliers = false;
-    double rotation_noise_deg = 0.0, translation_noise_mm = 0.0, outlier_ratio = 3.5;
+    double rotation_noise_deg = 0.0, translation_noise_mm = 0.0, outlier_ratio = 4.0;
     int max_partners = 32;
   };
   auto opt = std::make_shared<Options>();
@@ -266,7 +266,7 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     std::uint64_t seed = 1;
     std::string true_eMc, markdown;
     bool cross_validate = false;
-    double outlier_ratio = 3.5;
+    double outlier_ratio = 4.0;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("compare", "Every hand-eye solver (asv, ViSP, OpenCV) on the same data, one table");

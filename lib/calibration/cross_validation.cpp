@@ -51,12 +51,13 @@ FoldSolution asvSolve(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo
   return s;
 }
 
-/// Each view's held-out error over the medians of the views' errors, the larger of rotation and
-/// translation (0 for a failed fold). The medians are floored (1e-9 deg, 1e-9 mm) so that rounding
+/// Each view's held-out error over the medians of the views' errors (of the first `median_of`),
+/// the larger of rotation and translation (0 for a failed fold). The medians are floored (1e-9 deg, 1e-9 mm) so that rounding
 /// errors of exact data are no outliers.
-std::vector<double> outlierScores(const std::vector<HeldOutError>& e) {
+std::vector<double> outlierScores(const std::vector<HeldOutError>& e, std::size_t median_of = SIZE_MAX) {
   std::vector<double> rot, tr;
-  for (const HeldOutError& x : e) {
+  for (std::size_t k = 0; k < e.size() && k < median_of; ++k) {
+    const HeldOutError& x = e[k];
     if (!x.ok) continue;
     rot.push_back(x.rotation_deg);
     tr.push_back(x.translation_mm);
@@ -192,38 +193,54 @@ CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::ve
   out.outlier_ratio = options.outlier_ratio;
   out.asv_noise_model = asv_model;
   out.outlier_score = outlierScores(ref.per_view);
-  // One at a time, the worst first: a gross outlier in the training sets inflates the held-out
-  // errors of the views it is solved with, so the others are judged again without it.
+  // One at a time, the worst first, and each candidate judged against the others' held-out errors
+  // without it: a gross outlier in the training sets inflates the errors of every view solved with
+  // it (and so the median it is compared with), the more so with long lever arms (eye-to-hand).
   std::vector<std::size_t> keep(n);
   for (std::size_t k = 0; k < n; ++k) keep[k] = k;
-  std::vector<double> scores = out.outlier_score;
+  std::vector<HeldOutError> errors = ref.per_view;  // leave-one-out on `keep`
   const Method& reference = methods.front();
-  while (out.outliers.size() < n / 4 && keep.size() > 4) {
-    const auto worst = static_cast<std::size_t>(std::max_element(scores.begin(), scores.end()) - scores.begin());
-    if (!(scores[worst] > options.outlier_ratio)) break;
-    out.outliers.push_back(keep[worst]);
-    out.outlier_score[keep[worst]] = scores[worst];
-    keep.erase(keep.begin() + static_cast<std::ptrdiff_t>(worst));
-    std::vector<Pose> sub_rMe, sub_cMo;
-    for (std::size_t k : keep) {
-      sub_rMe.push_back(rMe[k]);
-      sub_cMo.push_back(cMo[k]);
-    }
-    std::vector<HeldOutError> errors(keep.size());
-    for (std::size_t f = 0; f < keep.size(); ++f) {
-      std::vector<Pose> tr_rMe, tr_cMo;
-      for (std::size_t i = 0; i < keep.size(); ++i) {
+  const auto leaveOneOut = [&](const std::vector<std::size_t>& views) {
+    std::vector<HeldOutError> e(views.size());
+    std::vector<Pose> tr_rMe, tr_cMo;
+    for (std::size_t f = 0; f < views.size(); ++f) {
+      tr_rMe.clear();
+      tr_cMo.clear();
+      for (std::size_t i = 0; i < views.size(); ++i) {
         if (i == f) continue;
-        tr_rMe.push_back(sub_rMe[i]);
-        tr_cMo.push_back(sub_cMo[i]);
+        tr_rMe.push_back(rMe[views[i]]);
+        tr_cMo.push_back(cMo[views[i]]);
       }
       const FoldSolution s = reference.solve(tr_rMe, tr_cMo);
       if (!s.ok || !s.F) continue;
-      const PoseDistance d = distance(predictTargetPose(sub_rMe[f], s.X, *s.F, setup), sub_cMo[f]);
-      errors[f] = {true, d.rotation_rad * kDegPerRad, d.translation_m * 1e3};
+      const PoseDistance d = distance(predictTargetPose(rMe[views[f]], s.X, *s.F, setup), cMo[views[f]]);
+      e[f] = {true, d.rotation_rad * kDegPerRad, d.translation_m * 1e3};
     }
-    scores = outlierScores(errors);
-    for (std::size_t f = 0; f < keep.size(); ++f) out.outlier_score[keep[f]] = scores[f];
+    return e;
+  };
+  std::size_t tested = n;  // the last candidate that was not flagged: its score is the tested one
+  while (out.outliers.size() < n / 4 && keep.size() > 4) {
+    const std::vector<double> scores = outlierScores(errors);
+    const auto worst = static_cast<std::size_t>(std::max_element(scores.begin(), scores.end()) - scores.begin());
+    if (!errors[worst].ok) break;
+    std::vector<std::size_t> rest = keep;
+    rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(worst));
+    std::vector<HeldOutError> rest_errors = leaveOneOut(rest);
+    std::vector<HeldOutError> with_candidate = rest_errors;
+    with_candidate.push_back(errors[worst]);
+    const double score = outlierScores(with_candidate, rest_errors.size()).back();
+    out.outlier_score[keep[worst]] = score;
+    if (!(score > options.outlier_ratio)) {
+      tested = keep[worst];
+      break;
+    }
+    out.outliers.push_back(keep[worst]);
+    keep.swap(rest);
+    errors.swap(rest_errors);
+  }
+  const std::vector<double> scores = outlierScores(errors);
+  for (std::size_t f = 0; f < keep.size(); ++f) {
+    if (keep[f] != tested) out.outlier_score[keep[f]] = scores[f];
   }
   std::sort(out.outliers.begin(), out.outliers.end());
   return out;

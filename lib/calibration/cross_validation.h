@@ -45,7 +45,7 @@ struct CrossValidationOptions {
   bool peers = true;            ///< also ViSP and OpenCV
   /// A view is a probable outlier when its held-out error (reference row) exceeds this many times
   /// that row's median, in rotation or in translation (docs/calibration.md justifies the 3).
-  double outlier_ratio = 3.5;
+  double outlier_ratio = 4.0;
 };
 
 struct CrossValidation {
@@ -53,13 +53,14 @@ struct CrossValidation {
   /// the averaged fixed pose, asv robust and paper, and (options.peers) ViSP and OpenCV.
   std::vector<CrossValidationRow> rows;
   /// Per view: the larger of its two held-out errors (reference row) over that row's medians. The
-  /// outliers are found one at a time, the worst first, each round judging the others again
-  /// without the views flagged so far (a gross outlier in the training sets inflates the errors of
-  /// the views solved with it); at most n / 4 views, and 4 always stay. The score of a flagged view
-  /// is the one it was flagged with; of the others, the last round's.
+  /// outliers are found one at a time, the worst first: the candidate's error over the medians of
+  /// the others' held-out errors re-computed without it (a gross outlier in the training sets
+  /// inflates the errors of every view solved with it); flagged when above outlier_ratio, then the
+  /// next; at most n / 4 views, and 4 always stay. A tested candidate's score is the tested one;
+  /// the others' are relative to the last round's medians.
   std::vector<double> outlier_score;
   std::vector<std::size_t> outliers;   ///< flagged views (input positions, ascending)
-  double outlier_ratio = 3.5;          ///< the options' threshold
+  double outlier_ratio = 4.0;          ///< the options' threshold
   /// The noise model of asv's refined rows: Auto's choice on all the views (nested_auto false), or
   /// "auto" (each fold chose), or the model given.
   std::string asv_noise_model;

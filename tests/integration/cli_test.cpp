@@ -226,6 +226,62 @@ TEST(Cli, HandEyeOnThePandaRecording) {
   EXPECT_EQ(json(m).value("kind", ""), "input");
 }
 
+TEST(Cli, HandEyeCrossValidationFlagsAViewCorruptedInEachRealRecording) {
+  // The three real recordings: clean, no view is flagged; with one camera pose turned by 3 deg and
+  // moved by 20 mm (a bad detection), --drop-outliers names it, re-solves without it and the
+  // result's ViSP residual falls.
+  const auto base = std::filesystem::temp_directory_path() / "asv_cli_cv";
+  std::filesystem::remove_all(base);
+  const std::string panda = asv::test::datasetPath("visp-3.5-panda-poses/"), eih = asv::test::datasetPath("visp-3.7-franka-eye-in-hand/"),
+                    eth = asv::test::datasetPath("visp-3.7-franka-eye-to-hand/");
+  ASSERT_EQ(run("poses --images '" + eih + "franka_image-%d.png' --camera " + eih + "franka_camera.xml --target chessboard:9x6:0.0236 --output-dir " +
+                (base / "eih").string() + " --json")
+                .code,
+            0);
+  ASSERT_EQ(run("poses --images '" + eth + "franka_image-%d.png' --camera " + eth + "franka_camera_visp.xml --target apriltag:36h11:0.048 --output-dir " +
+                (base / "eth").string() + " --json")
+                .code,
+            0);
+  std::filesystem::create_directories(base / "panda");
+  for (int i = 1; i <= 8; ++i) {
+    std::filesystem::copy_file(panda + "pose_cPo_" + std::to_string(i) + ".yaml", base / "panda" / ("pose_cPo_" + std::to_string(i) + ".yaml"));
+  }
+  struct Recording {
+    std::string name, rMe, flags;
+    int bad;
+  };
+  for (const Recording& rec : {Recording{"panda", panda + "pose_fPe_%d.yaml", "", 3}, Recording{"eih", eih + "franka_pose_rPe_%d.yaml", "", 6},
+                               Recording{"eth", eth + "franka_pose_rPe_%d.yaml", " --eye-to-hand", 2}}) {
+    const std::string cMo = (base / rec.name / "pose_cPo_%d.yaml").string();
+    const std::string args = "handeye" + rec.flags + " --rMe '" + rec.rMe + "' --cMo '" + cMo + "' --json";
+    const CommandResult clean = run(args + " --cross-validate");
+    ASSERT_EQ(clean.code, 0) << rec.name << clean.out;
+    const nlohmann::json c = json(clean);
+    EXPECT_EQ(c["cross_validation"]["rows"].size(), 12u) << rec.name;
+    EXPECT_TRUE(c["cross_validation"]["outliers"].empty()) << rec.name;
+    EXPECT_EQ(c["cross_validation"]["asv_noise_model"], "lever-arm") << rec.name;
+    EXPECT_EQ(c["noise_model"]["used"], "lever-arm") << rec.name;
+    const std::string file = (base / rec.name / ("pose_cPo_" + std::to_string(rec.bad) + ".yaml")).string();
+    const asv::Pose p = asv::readVispPoseYaml(file);
+    asv::writeVispPoseYaml(file, asv::Pose(asv::Quaternion::fromAxisAngle(Eigen::Vector3d(1, 2, -1).normalized(), 3.0 * M_PI / 180),
+                                           Eigen::Vector3d(0.0115, -0.0115, 0.0115)) * p);
+    const CommandResult with = run(args);
+    const CommandResult dropped = run(args + " --drop-outliers");
+    ASSERT_EQ(dropped.code, 0) << rec.name << dropped.out;
+    const nlohmann::json d = json(dropped);
+    EXPECT_EQ(d["dropped_views"], nlohmann::json::array({rec.bad})) << rec.name << " " << d["cross_validation"]["outlier_score"];
+    EXPECT_EQ(d["cross_validation"]["outliers"], nlohmann::json::array({rec.bad})) << rec.name;
+    EXPECT_EQ(d["indices"].size(), 7u);
+    EXPECT_TRUE(d.contains("cross_validation_after_drop"));
+    for (const char* part : {"rotation_deg", "translation_mm"}) {
+      EXPECT_LT(d["residual"][part].get<double>(), json(with)["residual"][part].get<double>()) << rec.name << " " << part;
+    }
+    // The text output names the view too.
+    const CommandResult text = run("handeye" + rec.flags + " --rMe '" + rec.rMe + "' --cMo '" + cMo + "'");
+    EXPECT_NE(text.out.find("Probable outlier: " + std::to_string(rec.bad)), std::string::npos) << text.out;
+  }
+}
+
 TEST(Cli, HandEyeDegenerateMotionsExitThree) {
   // Three views rotating about one axis only.
   const auto dir = std::filesystem::temp_directory_path() / "asv_cli_parallel";
