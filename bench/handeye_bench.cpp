@@ -29,6 +29,7 @@
 #include "calibration/peers.h"
 #include "calibration/synthetic.h"
 #include "geometry/units.h"
+#include "numerics/timing.h"
 #include "one_thread.h"
 
 using namespace asv;
@@ -238,8 +239,15 @@ int main(int argc, char** argv) {
      << "Run with " << threads << "; allocator: " << (use_mallopt ? "the asv executable's mallopt settings" : "glibc defaults (--no-mallopt)")
      << ".\n\n| method | time per solve (us) | vs OpenCV TSAI | vs ViSP |\n|---|---|---|---|\n";
   for (const MethodRun& r : runs) {
-    md << "| " << r.name << " | " << std::setprecision(1) << r.time_us << " | " << std::setprecision(3) << r.time_us / t_tsai << " | "
-       << std::setprecision(4) << r.time_us / t_visp << " |\n";
+    md << "| " << r.name << (r.name == "asv refined" ? " (auto: 4 noise models cross-validated)" : "") << " | " << std::setprecision(1)
+       << r.time_us << " | " << std::setprecision(3) << r.time_us / t_tsai << " | " << std::setprecision(4) << r.time_us / t_visp << " |\n";
+    if (r.name == "asv refined") {  // the solve itself, without auto's model selection
+      HandEyeOptions lever;
+      lever.noise_model = HandEyeNoiseModel::LeverArm;
+      const double us = 1e6 * medianSeconds(31, [&](int) { (void)calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, lever); });
+      md << "| asv refined lever-arm | " << std::setprecision(1) << us << " | " << std::setprecision(3) << us / t_tsai << " | "
+         << std::setprecision(4) << us / t_visp << " |\n";
+    }
   }
   std::cerr << "\nasv_bench_handeye: " << std::fixed << std::setprecision(0)
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s\n";

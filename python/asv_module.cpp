@@ -16,8 +16,10 @@
 #include <vector>
 
 #include "calibration/compare.h"
+#include "calibration/cross_validation.h"
 #include "calibration/dataset_io.h"
 #include "calibration/hand_eye.h"
+#include "calibration/verdict.h"
 #include "geometry/error.h"
 #include "json/json.h"
 #include "messaging/message_json.h"
@@ -362,6 +364,13 @@ PYBIND11_MODULE(_asv, m) {
           "1 sigma per axis of X and F ({'eMc': {'rotation_deg', 'translation_mm'}, 'rMo': ..., 'correlation',\n"
           "'warnings'}; rotations of theta-u(X_true^-1 X) in X's child frame, translations in its parent frame),\n"
           "from the refined problem's information matrix at the fitted noise levels; None without noise levels")
+      .def_property_readonly(
+          "noise_model", [](const PyHandEye& h) -> py::object {
+            const nlohmann::json j = h.json();
+            return j.contains("noise_model") ? toPython(j["noise_model"]) : py::none();
+          },
+          "the refined method's noise model: {'used', 'reason', 'scores'} (scores: auto's held-out\n"
+          "comparison of the four models); None for the linear methods")
       .def("to_dict", [](const PyHandEye& h) { return toPython(h.json()); }, "the object `asv handeye --json` prints")
       .def("__repr__", [](const PyHandEye& h) {
         return "<asv.HandEyeResult " + std::string(asv::toString(h.method)) + ", residual " + std::to_string(h.r.residual_rotation_deg) +
@@ -372,10 +381,67 @@ PYBIND11_MODULE(_asv, m) {
         py::arg("noise_model") = "auto", py::arg("indices") = py::none(),
         "Hand-eye calibration from (N, 4, 4) float64 robot poses rMe (hand in base) and target poses cMo\n"
         "(target in camera), paired by index. method: 'paper' (eq 14-17) | 'robust' | 'refined';\n"
-        "noise_model: 'auto' | 'isotropic' | 'rotation-first'. eye_to_hand: fixed camera, target on the\n"
+        "noise_model: 'auto' | 'lever-arm' | 'isotropic' | 'rotation-first' | 'linear'. eye_to_hand: fixed camera, target on the\n"
         "hand (X = rMc, F = eMo). indices: the file indices (for to_dict's 'indices'). -> HandEyeResult.\n"
         "Raises InputError (bad arrays, naming the argument and index) or DegenerateError (too few views,\n"
         "parallel rotation axes).");
+
+  m.def(
+      "cross_validate_hand_eye",
+      [](const py::handle& rMe_obj, const py::handle& cMo_obj, bool eye_to_hand, bool peers, double outlier_ratio,
+         const std::string& noise_model, const std::optional<std::vector<int>>& indices) {
+        const std::vector<Pose> rMe = posesFrom(rMe_obj, "rMe"), cMo = posesFrom(cMo_obj, "cMo");
+        if (indices && indices->size() != rMe.size()) {
+          throw InputError("indices: " + std::to_string(indices->size()) + " values for " + std::to_string(rMe.size()) + " views");
+        }
+        asv::CrossValidationOptions o;
+        o.peers = peers;
+        o.outlier_ratio = outlier_ratio;
+        o.asv.noise_model = asv::parseHandEyeNoiseModel(noise_model);
+        asv::CrossValidation cv;
+        {
+          py::gil_scoped_release release;
+          cv = asv::crossValidateHandEye(rMe, cMo, setupOf(eye_to_hand), o);
+        }
+        return toPython(asv::json::crossValidation(cv, indices.value_or(std::vector<int>{})));
+      },
+      py::arg("rMe"), py::arg("cMo"), py::arg("eye_to_hand") = false, py::arg("peers") = true, py::arg("outlier_ratio") = 4.0,
+      py::arg("noise_model") = "auto", py::arg("indices") = py::none(),
+      "Held-out validation: each view left out in turn, its target pose cMo predicted from its robot pose\n"
+      "by every method's solution of the others (asv refined with its own and with an averaged fixed pose,\n"
+      "asv robust and paper, and with peers=True ViSP and OpenCV's seven). -> the dict of `asv handeye\n"
+      "--cross-validate --json`'s 'cross_validation': 'rows' (per method: 'median', 'per_view'), 'outliers'\n"
+      "(views whose held-out error is above outlier_ratio x the others' median), 'outlier_score'.");
+
+  m.def(
+      "hand_eye_verdict",
+      [](const py::handle& rMe_obj, const py::handle& cMo_obj, bool eye_to_hand, const std::optional<std::vector<int>>& indices) {
+        const std::vector<Pose> rMe = posesFrom(rMe_obj, "rMe"), cMo = posesFrom(cMo_obj, "cMo");
+        const asv::HandEyeSetup setup = setupOf(eye_to_hand);
+        asv::HandEyeVerdict v;
+        {
+          py::gil_scoped_release release;
+          const asv::HandEyeResult r = asv::calibrateHandEye(rMe, cMo, setup);
+          asv::CrossValidationOptions o;
+          o.peers = false;
+          std::optional<asv::CrossValidation> cv;
+          if (rMe.size() >= 4) cv = asv::crossValidateHandEye(rMe, cMo, setup, o);
+          v = asv::handEyeVerdict(r, setup, rMe.size(), cv ? &*cv : nullptr, indices.value_or(std::vector<int>{}));
+        }
+        py::dict d;
+        d["precise"] = v.precise;
+        d["add_views"] = v.add_views;
+        d["weakest_direction"] = std::vector<double>{v.weakest.x(), v.weakest.y(), v.weakest.z()};
+        py::list excite;
+        for (const Eigen::Vector3d& e : v.excite) excite.append(std::vector<double>{e.x(), e.y(), e.z()});
+        d["rotate_about"] = excite;
+        d["lines"] = v.lines;
+        return d;
+      },
+      py::arg("rMe"), py::arg("cMo"), py::arg("eye_to_hand") = false, py::arg("indices") = py::none(),
+      "What `asv handeye` prints as its verdict, for the default refined solve: {'precise', 'add_views',\n"
+      "'weakest_direction' (X's least determined direction in X's parent frame), 'rotate_about' (two axes\n"
+      "across it the next views should rotate the hand about), 'lines' (the sentences)}.");
 
   m.def(
       "compare",

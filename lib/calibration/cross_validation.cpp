@@ -219,7 +219,9 @@ CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::ve
     return e;
   };
   std::size_t tested = n;  // the last candidate that was not flagged: its score is the tested one
-  while (out.outliers.size() < n / 4 && keep.size() > 4) {
+  // At most (n - 4) / 4 views (at least one): with 8 views one, whose removal leaves folds of 6.
+  const std::size_t max_flags = std::max<std::size_t>(1, (n - 4) / 4);
+  while (out.outliers.size() < max_flags && keep.size() > 4) {
     const std::vector<double> scores = outlierScores(errors);
     const auto worst = static_cast<std::size_t>(std::max_element(scores.begin(), scores.end()) - scores.begin());
     if (!errors[worst].ok) break;

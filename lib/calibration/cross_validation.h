@@ -56,7 +56,8 @@ struct CrossValidation {
   /// outliers are found one at a time, the worst first: the candidate's error over the medians of
   /// the others' held-out errors re-computed without it (a gross outlier in the training sets
   /// inflates the errors of every view solved with it); flagged when above outlier_ratio, then the
-  /// next; at most n / 4 views, and 4 always stay. A tested candidate's score is the tested one;
+  /// next; at most max(1, (n - 4) / 4) views (one of 8: the folds of small sets
+  /// are noisy), and 4 always stay. A tested candidate's score is the tested one;
   /// the others' are relative to the last round's medians.
   std::vector<double> outlier_score;
   std::vector<std::size_t> outliers;   ///< flagged views (input positions, ascending)

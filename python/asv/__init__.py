@@ -15,12 +15,14 @@ from ._asv import (
     Robot,
     StereoRig,
     compare,
+    cross_validate_hand_eye,
     hand_eye,
+    hand_eye_verdict,
     read_lcm_log,
     read_pose_pairs,
 )
 
 __all__ = [
     "POINT_STATUS", "DegenerateError", "HandEyeResult", "InputError", "LcmLogReader", "Robot", "StereoRig",
-    "compare", "hand_eye", "read_lcm_log", "read_pose_pairs",
+    "compare", "cross_validate_hand_eye", "hand_eye", "hand_eye_verdict", "read_lcm_log", "read_pose_pairs",
 ]

@@ -31,11 +31,20 @@ class HandEyeResult:
     noise: dict[str, float]
     per_view: dict[str, Array]
     uncertainty: Optional[dict[str, Any]]
+    noise_model: Optional[dict[str, Any]]
     def to_dict(self) -> dict[str, Any]: """The object `asv handeye --json` prints."""
 
 def hand_eye(rMe: Array, cMo: Array, method: str = "refined", eye_to_hand: bool = False, noise_model: str = "auto",
              indices: Optional[Sequence[int]] = None) -> HandEyeResult:
     """Hand-eye calibration AX = XB from (N, 4, 4) rMe and cMo (method: paper | robust | refined)."""
+
+def cross_validate_hand_eye(rMe: Array, cMo: Array, eye_to_hand: bool = False, peers: bool = True, outlier_ratio: float = 4.0,
+                            noise_model: str = "auto", indices: Optional[Sequence[int]] = None) -> dict[str, Any]:
+    """Leave-one-out held-out error of every method and the outlier views, as `asv handeye --cross-validate --json`."""
+
+def hand_eye_verdict(rMe: Array, cMo: Array, eye_to_hand: bool = False,
+                     indices: Optional[Sequence[int]] = None) -> dict[str, Any]:
+    """The verdict `asv handeye` prints: precise, add_views, weakest_direction, rotate_about, lines."""
 
 def compare(rMe: Array, cMo: Array, true_eMc: Optional[Array] = None, eye_to_hand: bool = False,
             repeat: int = 5) -> list[dict[str, Any]]:

@@ -109,6 +109,29 @@ def test_compare_has_every_method_with_the_cli_fields(panda):
     assert all("error" in r for r in with_truth if r["ok"])
 
 
+def test_cross_validation_and_verdict_are_the_clis(panda):
+    rMe, cMo, indices = panda
+    ours = asv.cross_validate_hand_eye(rMe, cMo, indices=indices)
+    theirs = cli("handeye", "--rMe", RMe_PATTERN, "--cMo", CMo_PATTERN, "--cross-validate")["cross_validation"]
+    assert [r["method"] for r in ours["rows"]] == [r["method"] for r in theirs["rows"]]
+    assert len(ours["rows"]) == 12 and ours["outliers"] == theirs["outliers"] == []
+    for a, b in zip(ours["rows"], theirs["rows"]):
+        assert a["median"]["rotation_deg"] == pytest.approx(b["median"]["rotation_deg"], rel=1e-6)
+    # Issue 20's table: asv refined 0.4624 deg on the Panda recording's held-out views.
+    assert ours["rows"][0]["median"]["rotation_deg"] == pytest.approx(0.4624, abs=1e-3)
+    # A view corrupted on purpose (3 deg, 20 mm) is the one flagged.
+    bad = cMo.copy()
+    c, s = math.cos(math.radians(3)), math.sin(math.radians(3))
+    bad[4] = np.array([[1, 0, 0, 0.0115], [0, c, -s, -0.0115], [0, s, c, 0.0115], [0, 0, 0, 1]]) @ bad[4]
+    flagged = asv.cross_validate_hand_eye(rMe, bad, peers=False, indices=indices)
+    assert flagged["outliers"] == [indices[4]]
+    v = asv.hand_eye_verdict(rMe, bad, indices=indices)
+    assert v["add_views"] and any(f"Probable outlier: {indices[4]}" in line for line in v["lines"])
+    assert asv.hand_eye(rMe, cMo).noise_model["used"] == "lever-arm"
+    with pytest.raises(asv.InputError):
+        asv.cross_validate_hand_eye(rMe[:3], cMo[:3])
+
+
 def test_bad_pose_arrays_name_the_argument_and_index(panda):
     rMe, cMo, _ = panda
     assert issubclass(asv.InputError, ValueError) and issubclass(asv.DegenerateError, ValueError)

@@ -132,7 +132,7 @@ TEST(HandEyeCrossValidation, RobotWorldPeersReturnTheirFixedPose) {
 TEST(HandEyeCrossValidation, ACorruptedViewIsFlaggedAndDroppingItRecoversTheResult) {
   // 100 sets (25 each of 8, 12, 20, 50 views at 0.1 deg / 0.3 mm), each with one view's camera pose
   // off by 3 deg and 20 mm: the flag finds it (and only it), and the re-solve without it is closer
-  // to the truth; clean, they are flagged rarely. Measured over 400 sets (100 seeds per size): 396
+  // to the truth; clean, they are flagged rarely. Measured over 400 sets (100 seeds per size): 399
   // found exactly, 3 clean sets with a false flag (docs/calibration.md).
   int flagged_right = 0, false_sets = 0, trials = 0;
   std::vector<double> ratio_r, ratio_t;
