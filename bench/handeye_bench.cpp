@@ -3,7 +3,8 @@
 // vpHandEyeCalibration and OpenCV's calibrateHandEye / calibrateRobotWorldHandEye.
 //  1. accuracy: median eMc error over T trials per cell of views x noise x hand-eye rotation;
 //  2. the Panda recording: ViSP's rMo residual for every method;
-//  3. speed at N = 20: median time per solve, as ratios to OpenCV TSAI and ViSP, on one thread
+//  3. the coverage of the default solve's 1-sigma uncertainty per cell (within 1 and 2 sigma);
+//  4. speed at N = 20: median time per solve, as ratios to OpenCV TSAI and ViSP, on one thread
 //     (OpenCV, OpenMP, Eigen and OpenBLAS set to one thread first; the setting is printed).
 // The peers: ViSP's calibrate and OpenCV's seven (five calibrateHandEye methods, two
 // calibrateRobotWorldHandEye): eight (lib/calibration/peers.h), the bench prints the count.
@@ -101,12 +102,18 @@ int main(int argc, char** argv) {
   // The ideal weights' margin below the best peer's median, 1 - ideal / best peer, per cell.
   double margin_r_min = INFINITY, margin_r_max = -INFINITY, margin_t_min = INFINITY, margin_t_max = -INFINITY;
   std::vector<Cell> all_cells;
+  std::ostringstream coverage;  // of the default solve's 1 sigma, per cell
+  coverage << "### Uncertainty coverage (the default solve's 1 sigma per axis against the true error, per cell)\n\n"
+           << "Per trial 12 per-axis errors: theta-u of eMc_true^-1 eMc and of rMo_true^-1 rMo, the translations of eMc in {E} and "
+              "of rMo in {R}; the share within 1 sigma (68% for a calibrated sigma) and within 2 sigma (95%).\n\n"
+           << "| eMc rotation | N | noise (deg / mm) | within 1 sigma | within 2 sigma |\n|---|---|---|---|---|\n";
   for (double angle : {5.0, 170.0, 180.0}) {
     for (int n : {5, 10, 20, 50}) {
       for (const auto& noise : {std::pair<double, double>{0.05, 0.05}, {0.2, 0.5}, {1.0, 2.0}}) {
         Cell cell;
         auto& er = cell.er;
         auto& et = cell.et;
+        int in1 = 0, in2 = 0, axes = 0;
         for (int t = 0; t < trials; ++t) {
           SyntheticHandEyeOptions o = defaultSyntheticOptions();
           o.views = n;
@@ -125,7 +132,23 @@ int main(int argc, char** argv) {
           const HandEyeResult r = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, ideal);
           er[kIdeal].push_back(angularDistance(r.X.q, d.eMc.q) * kDegPerRad);
           et[kIdeal].push_back((r.X.t - d.eMc.t).norm() * 1e3);
+          const HandEyeResult def = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand);
+          if (def.uncertainty) {
+            const HandEyeUncertainty& u = *def.uncertainty;
+            const Eigen::Vector3d e[4] = {(d.eMc.q.conjugate() * def.X.q).toRotationVector() * kDegPerRad, (def.X.t - d.eMc.t) * 1e3,
+                                          (d.rMo.q.conjugate() * def.F.q).toRotationVector() * kDegPerRad, (def.F.t - d.rMo.t) * 1e3};
+            const Eigen::Vector3d sig[4] = {u.X_rotation_deg, u.X_translation_mm, u.F_rotation_deg, u.F_translation_mm};
+            for (int a = 0; a < 4; ++a) {
+              for (int k = 0; k < 3; ++k) {
+                in1 += std::abs(e[a][k]) <= sig[a][k] ? 1 : 0;
+                in2 += std::abs(e[a][k]) <= 2.0 * sig[a][k] ? 1 : 0;
+                ++axes;
+              }
+            }
+          }
         }
+        coverage << "| " << angle << " | " << n << " | " << std::fixed << std::setprecision(2) << noise.first << " / " << noise.second
+                 << " | " << std::setprecision(1) << 100.0 * in1 / std::max(axes, 1) << "% | " << 100.0 * in2 / std::max(axes, 1) << "% |\n";
         for (const auto& [name, v] : er) {
           csv << angle << "," << n << "," << noise.first << "," << noise.second << "," << name << "," << median(v) << ","
               << median(et[name]) << "\n";
@@ -235,6 +258,7 @@ int main(int argc, char** argv) {
     if (r.name == "OpenCV TSAI") t_tsai = r.time_us;
     if (r.name == "ViSP calibrate") t_visp = r.time_us;
   }
+  md << coverage.str() << "\n";
   md << "### Speed at N = 20 (median of 31 solves, one thread)\n\n"
      << "Run with " << threads << "; allocator: " << (use_mallopt ? "the asv executable's mallopt settings" : "glibc defaults (--no-mallopt)")
      << ".\n\n| method | time per solve (us) | vs OpenCV TSAI | vs ViSP |\n|---|---|---|---|\n";
