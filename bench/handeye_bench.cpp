@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
             }
           }
         }
-        coverage << "| " << angle << " | " << n << " | " << std::fixed << std::setprecision(2) << noise.first << " / " << noise.second
+        coverage << "| " << static_cast<int>(angle) << " | " << n << " | " << std::fixed << std::setprecision(2) << noise.first << " / " << noise.second
                  << " | " << std::setprecision(1) << 100.0 * in1 / std::max(axes, 1) << "% | " << 100.0 * in2 / std::max(axes, 1) << "% |\n";
         for (const auto& [name, v] : er) {
           csv << angle << "," << n << "," << noise.first << "," << noise.second << "," << name << "," << median(v) << ","
