@@ -100,6 +100,11 @@ CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::ve
     throw InputError("cross-validation: at least 4 views are needed (each fold solves on n - 1 >= 3), got " +
                      std::to_string(rMe.size()));
   }
+  for (std::size_t i = 0; i < rMe.size(); ++i) {
+    if (!rMe[i].q.allFinite() || !rMe[i].t.allFinite() || !cMo[i].q.allFinite() || !cMo[i].t.allFinite()) {
+      throw InputError("cross-validation: view " + std::to_string(i) + " has a non-finite pose");
+    }
+  }
   if (!(options.outlier_ratio > 1.0)) {
     throw InputError("cross-validation: the outlier ratio must be > 1, got " + std::to_string(options.outlier_ratio));
   }

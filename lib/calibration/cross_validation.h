@@ -67,8 +67,8 @@ struct CrossValidation {
   std::string asv_noise_model;
 };
 
-/// Throws asv::InputError for fewer than 4 views (a fold needs 3), mismatched counts or
-/// outlier_ratio <= 1, and asv::DegenerateError when the reference method fails on every fold.
+/// Throws asv::InputError for fewer than 4 views (a fold needs 3), mismatched counts, a non-finite
+/// pose or outlier_ratio <= 1, and asv::DegenerateError when the reference method fails on every fold.
 CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
                                      const CrossValidationOptions& options = {});
 

@@ -193,6 +193,14 @@ TEST(HandEyeCrossValidation, BadInputIsRefused) {
   CrossValidationOptions o;
   o.outlier_ratio = 1.0;
   EXPECT_THROW(crossValidateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, o), InputError);
+  std::vector<Pose> nan = d.cMo;
+  nan[5].t.x() = NAN;
+  try {
+    crossValidateHandEye(d.rMe, nan, HandEyeSetup::EyeInHand);
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("view 5"), std::string::npos) << e.what();
+  }
 }
 
 TEST(HandEyeAutoNoiseModel, ScoresTheFourModelsAndSaysWhy) {
