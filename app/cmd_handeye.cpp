@@ -265,7 +265,7 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     double noise_deg = 0.2, noise_mm = 0.5, eMc_angle_deg = 5.0;
     std::uint64_t seed = 1;
     std::string true_eMc, markdown;
-    bool cross_validate = false;
+    bool cross_validate = false, drop_outliers = false;
     double outlier_ratio = 4.0;
   };
   auto opt = std::make_shared<Options>();
@@ -281,6 +281,8 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--markdown", opt->markdown, "Also write the table to this file");
   state->app->add_flag("--cross-validate", opt->cross_validate,
                        "Also the held-out error of every method on the same leave-one-out folds, and the outlier views");
+  state->app->add_flag("--drop-outliers", opt->drop_outliers,
+                       "Compare the methods without the views cross-validation flags (implies --cross-validate)");
   state->app->add_option("--outlier-ratio", opt->outlier_ratio, "A view's held-out error over the median that flags it as an outlier")
       ->check(CLI::Range(1.0001, 1e6))
       ->capture_default_str();
@@ -321,19 +323,27 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       if (v.size() != 6) throw InputError("--true-eMc: expected 6 values tx,ty,tz,tux,tuy,tuz (m, rad)");
       truth = Pose(Quaternion::fromRotationVector({v[3], v[4], v[5]}), Eigen::Vector3d(v[0], v[1], v[2]));
     }
-    const std::vector<MethodRun> runs = compareHandEye(rMe, cMo, setup, opt->repeat, truth);
     const std::string x_name = setup == HandEyeSetup::EyeToHand ? "rMc" : "eMc";
     std::optional<CrossValidation> cv;
-    if (opt->cross_validate) {
+    std::vector<int> dropped;  // file indices (positions for synthetic data)
+    if (opt->cross_validate || opt->drop_outliers) {
       CrossValidationOptions co;
       co.outlier_ratio = opt->outlier_ratio;
       cv = crossValidateHandEye(rMe, cMo, setup, co);
+      if (opt->drop_outliers && !cv->outliers.empty()) {
+        for (std::size_t k : cv->outliers) dropped.push_back(k < indices.size() ? indices[k] : static_cast<int>(k));
+        rMe = withoutViews(rMe, cv->outliers);
+        cMo = withoutViews(cMo, cv->outliers);
+        source += ", without view(s) " + list(dropped) + " (probable outliers)";
+      }
     }
+    const std::vector<MethodRun> runs = compareHandEye(rMe, cMo, setup, opt->repeat, truth);
     if (state->json) {
       nlohmann::json rows = nlohmann::json::array();
       for (const MethodRun& r : runs) rows.push_back(json::methodRun(r, setup));
       nlohmann::json j{{"source", source}, {"methods", rows}};
       if (cv) j["cross_validation"] = json::crossValidation(*cv, indices);
+      if (opt->drop_outliers) j["dropped_views"] = dropped;
       printJson(j);
     }
     std::ostringstream md;

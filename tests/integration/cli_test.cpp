@@ -276,6 +276,11 @@ TEST(Cli, HandEyeCrossValidationFlagsAViewCorruptedInEachRealRecording) {
     for (const char* part : {"rotation_deg", "translation_mm"}) {
       EXPECT_LT(d["residual"][part].get<double>(), json(with)["residual"][part].get<double>()) << rec.name << " " << part;
     }
+    // asv compare compares the methods without it.
+    const CommandResult cmp = run("compare" + rec.flags + " --rMe '" + rec.rMe + "' --cMo '" + cMo + "' --repeat 1 --drop-outliers --json");
+    ASSERT_EQ(cmp.code, 0) << cmp.out;
+    EXPECT_EQ(json(cmp)["dropped_views"], nlohmann::json::array({rec.bad})) << rec.name;
+    EXPECT_EQ(json(cmp)["methods"].size(), 11u);
     // The text output names the view too.
     const CommandResult text = run("handeye" + rec.flags + " --rMe '" + rec.rMe + "' --cMo '" + cMo + "'");
     EXPECT_NE(text.out.find("Probable outlier: " + std::to_string(rec.bad)), std::string::npos) << text.out;
