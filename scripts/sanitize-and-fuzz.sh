@@ -51,9 +51,11 @@ for room in geometry robot camera stereo paper calibration handeye vision servo 
   t="$build/tests/unit/${room}_test"
   # Whole servo runs repeat the same code: under the sanitizers one run with the default scenario
   # and the occlusion run cover it; the 20-start sweep, the wrong-hand-eye pair and the perfect
-  # calibration run are left to the plain build (each takes minutes here).
+  # calibration run are left to the plain build (each takes minutes here). So are the hand-eye
+  # statistics over hundreds of seeded sets (the uncertainty's coverage, the outlier flag's rates):
+  # the same code as the single-set tests, 50 times slower under the sanitizers.
   if ! (cd "$build" && "$t" --gtest_brief=1 \
-        --gtest_filter='-ServoSimulation.TwentySeededStartsConvergeWithinLimits:ServoSimulation.WrongHandEyeRotationShowsInTheTrueError:ServoSimulation.PerfectCalibrationReachesTheTrueGoal' >&2); then
+        --gtest_filter='-ServoSimulation.TwentySeededStartsConvergeWithinLimits:ServoSimulation.WrongHandEyeRotationShowsInTheTrueError:ServoSimulation.PerfectCalibrationReachesTheTrueGoal:HandEye.UncertaintyCoversTheTrueError:HandEyeCrossValidation.ACorruptedViewIsFlaggedAndDroppingItRecoversTheResult' >&2); then
     echo "FAILED under sanitizers: $(basename "$t")" >&2
     status=1
   fi

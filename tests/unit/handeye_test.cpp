@@ -257,7 +257,9 @@ TEST(HandEyeVerdict, EnoughViewsOrWhichAxisToRotateAbout) {
   // A well-spread, precise set: no need for more views.
   const SyntheticHandEye good = synthetic(30, 0.05, 0.1, 8);
   const HandEyeResult g = calibrateHandEye(good.rMe, good.cMo, HandEyeSetup::EyeInHand);
-  const CrossValidation gcv = crossValidateHandEye(good.rMe, good.cMo, HandEyeSetup::EyeInHand);
+  CrossValidationOptions asv_only;
+  asv_only.peers = false;
+  const CrossValidation gcv = crossValidateHandEye(good.rMe, good.cMo, HandEyeSetup::EyeInHand, asv_only);
   const HandEyeVerdict gv = handEyeVerdict(g, HandEyeSetup::EyeInHand, 30, &gcv, {});
   EXPECT_TRUE(gv.precise) << gv.lines.front();
   EXPECT_FALSE(gv.add_views);
@@ -278,7 +280,7 @@ TEST(HandEyeVerdict, EnoughViewsOrWhichAxisToRotateAbout) {
   // An outlier is named, and the verdict says to look at it.
   SyntheticHandEye d = synthetic(12, 0.1, 0.3, 9);
   d.cMo[4] = corrupt(d.cMo[4], 3.0, 20.0);
-  const CrossValidation cv = crossValidateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand);
+  const CrossValidation cv = crossValidateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, asv_only);
   ASSERT_EQ(cv.outliers, std::vector<std::size_t>{4});
   const HandEyeVerdict ov = handEyeVerdict(calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand), HandEyeSetup::EyeInHand, 12, &cv,
                                            {10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21});
