@@ -20,6 +20,7 @@
 
 #include "calibration/cross_validation.h"
 #include "calibration/dataset_io.h"
+#include "calibration/peers.h"
 #include "calibration/synthetic.h"
 #include "geometry/units.h"
 #include "one_thread.h"
@@ -112,7 +113,7 @@ int main(int argc, char** argv) {
      << "the sets; \"at or below\" = sets where the method is at or below the best peer in both. " << threads << ".\n\n";
   for (int n : views) {
     std::map<std::string, std::vector<double>> rr, rt, gr, gt;
-    std::map<std::string, int> both;
+    std::map<std::string, int> both, at_median, visp_residual;
     for (int s = 1; s <= sets; ++s) {
       SyntheticHandEyeOptions o = defaultSyntheticOptions();
       o.views = n;
@@ -128,27 +129,57 @@ int main(int argc, char** argv) {
         best_r = std::min(best_r, e.first);
         best_t = std::min(best_t, e.second);
       }
+      std::vector<double> pr, pt;  // the peers' medians
+      for (const auto& [m, e] : h) {
+        if (!isPeer(m)) continue;
+        pr.push_back(e.first);
+        pt.push_back(e.second);
+      }
+      const double med_r = median(pr), med_t = median(pt);
       for (const auto& [m, e] : h) {
         rr[m].push_back(e.first / best_r);
         rt[m].push_back(e.second / best_t);
         both[m] += e.first <= best_r && e.second <= best_t ? 1 : 0;
+        at_median[m] += e.first <= med_r && e.second <= med_t ? 1 : 0;
+      }
+      // ViSP's residual of each asv solution (and of the ideal weights' and the truth's) within 1% of ViSP's own.
+      HandEyeResult visp_res;
+      computeVispResidual(d.rMe, d.cMo, HandEyeSetup::EyeInHand, peers::solve(peers::Peer::Visp, d.rMe, d.cMo, HandEyeSetup::EyeInHand).X,
+                          visp_res);
+      const auto within = [&](const Pose& X) {
+        HandEyeResult res;
+        computeVispResidual(d.rMe, d.cMo, HandEyeSetup::EyeInHand, X, res);
+        return res.residual_rotation_deg <= 1.01 * visp_res.residual_rotation_deg &&
+               res.residual_translation_mm <= 1.01 * visp_res.residual_translation_mm;
+      };
+      {
+        HandEyeOptions ideal;
+        ideal.rotation_noise_rad = ideal.hand_rotation_noise_rad = noise_deg * kRadPerDeg;
+        ideal.translation_noise_m = std::sqrt(2.0) * noise_mm * 1e-3;
+        visp_residual["ideal weights"] += within(calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, ideal).X) ? 1 : 0;
+        visp_residual["true eMc"] += within(d.eMc) ? 1 : 0;
       }
       // Ground truth of the asv rows (solved on all views).
       for (HandEyeNoiseModel m : {HandEyeNoiseModel::Auto, HandEyeNoiseModel::LeverArm, HandEyeNoiseModel::Isotropic, HandEyeNoiseModel::RotationFirst, HandEyeNoiseModel::Linear}) {
         HandEyeOptions ho;
         ho.noise_model = m;
-        const PoseDistance e = distance(calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, ho).X, d.eMc);
+        const Pose X = calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand, ho).X;
+        const PoseDistance e = distance(X, d.eMc);
         const std::string name = m == HandEyeNoiseModel::Auto ? "asv refined" : std::string("asv refined ") + toString(m);
+        visp_residual[name] += within(X) ? 1 : 0;
         gr[name].push_back(e.rotation_rad * kDegPerRad);
         gt[name].push_back(e.translation_m * 1e3);
       }
       std::cerr << "N " << n << " set " << s << "\r" << std::flush;
     }
-    md << "N = " << n << ":\n\n| method | held-out rotation ratio | held-out translation ratio | at or below the best peer | eMc error (deg / mm, median) |\n"
-       << "|---|---|---|---|---|\n";
+    md << "N = " << n << ":\n\n| method | held-out rotation ratio | held-out translation ratio | at or below the best peer | "
+       << "at or below the peers' median | ViSP residual within 1% of ViSP's | eMc error (deg / mm, median) |\n"
+       << "|---|---|---|---|---|---|---|\n";
     for (const auto& [m, v] : rr) {
       md << "| " << m << " | " << std::fixed << std::setprecision(4) << median(v) << " | " << median(rt[m]) << " | " << both[m] << " of " << sets
-         << " | ";
+         << " | " << at_median[m] << " of " << sets << " | ";
+      if (visp_residual.count(m)) md << visp_residual[m] << " of " << sets;
+      md << " | ";
       if (gr.count(m)) md << median(gr[m]) << " / " << median(gt[m]);
       md << " |\n";
     }
