@@ -26,6 +26,7 @@ add_library(asv STATIC
   calibration/compare.cpp
   calibration/cross_validation.cpp
   calibration/verdict.cpp
+  calibration/noise_model_choice.cpp
   io/yaml_fields.cpp
   io/indexed_files.cpp
   vision/target.cpp
