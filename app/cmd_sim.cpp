@@ -22,6 +22,7 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     std::vector<std::string> channels;
     std::string controller, cameras;
     double duration_s = 0;
+    bool plain_scene = false;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("sim", "Dual-camera PBVS of the 6R arm on an AprilTag (renders, detects, stereo pose, vpServo)");
@@ -38,9 +39,13 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       ->check(CLI::IsMember({"stereo", "mono"}));
   state->app->add_option("--duration", opt->duration_s, "Simulated seconds to run (a moving target runs exactly this long); default: the scenario's")
       ->check(CLI::Range(1e-3, 1e5));
+  state->app->add_flag("--plain-scene", opt->plain_scene,
+                       "Render the tag alone on a uniform gray field, ignoring the scenario's render.scene (photographs, lighting, "
+                       "distractors); noise and blur stay");
   state->app->add_flag("--json", state->json, "Print summary.json on stdout");
   state->run = [state, opt]() {
     Scenario sc = loadCalibratedScenario(opt->config);
+    if (opt->plain_scene) sc.realistic = false;
     if (!opt->controller.empty()) sc.controller = opt->controller == "pbvs" ? ControllerKind::Pbvs : ControllerKind::Tracking;
     if (!opt->cameras.empty()) sc.cameras = opt->cameras == "mono" ? CameraMode::Mono : CameraMode::Stereo;
     if (opt->duration_s > 0) {

@@ -34,6 +34,7 @@ add_library(asv STATIC
   vision/target_pose.cpp
   vision/target_finder.cpp
   vision/renderer.cpp
+  vision/scene.cpp
   stereo/absolute_orientation.cpp
   stereo/target_pose_stereo.cpp
   json/json.cpp
@@ -54,7 +55,7 @@ target_link_libraries(asv
   PRIVATE PkgConfig::APRILTAG ${APRILTAG_UTILS_LIBRARY} asv_warnings)
 # The batch kernels are hot: full optimisation even in Debug-less builds.
 # -fno-math-errno / -fno-trapping-math let sqrt and guarded divisions vectorise; no reassociation.
-set_source_files_properties(stereo/batch.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+set_source_files_properties(stereo/batch.cpp vision/scene.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
 
 # LCM lives here only (docs/architecture.md): message codecs, safe decoding and the nodes.
 add_library(asv_messaging STATIC

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "report/sim_report.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <iomanip>
 #include <map>
@@ -130,6 +131,45 @@ nlohmann::json trackingJson(const TrackingFigures& f) {
           {"tracked", f.tracked}};
 }
 
+namespace {
+double medianOf(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
+  return v[m];
+}
+
+nlohmann::json stepTimeJson(const SimulationResult& r) {
+  const auto part = [&](double StepLog::*field) {
+    std::vector<double> v;
+    for (const StepLog& l : r.log) v.push_back(l.*field * 1e3);
+    const double m = medianOf(v);
+    return std::isfinite(m) ? nlohmann::json(m) : nlohmann::json(nullptr);
+  };
+  return {{"render_ms", part(&StepLog::render_wall_s)},     {"detect_ms", part(&StepLog::detect_wall_s)},
+          {"capture_ms", part(&StepLog::capture_wall_s)},   {"reacquire_ms", part(&StepLog::reacquire_wall_s)},
+          {"estimate_ms", part(&StepLog::estimate_wall_s)}, {"control_ms", part(&StepLog::control_wall_s)},
+          {"observer_ms", part(&StepLog::observer_wall_s)}, {"step_ms", part(&StepLog::step_wall_s)}};
+}
+
+nlohmann::json sceneJson(const Scenario& sc, const SimulationResult& r) {
+  int foreign = 0, wrong_size = 0, frames_with = 0, ambiguous = 0;
+  for (const StepLog& l : r.log) {
+    foreign += l.foreign_detections;
+    wrong_size += l.wrong_size;
+    frames_with += l.foreign_detections > 0;
+    ambiguous += l.ambiguous;
+  }
+  return {{"realistic", sc.realistic},
+          {"photos", sc.realistic ? sc.scene_options.photos.size() : 0},
+          {"distractors", sc.realistic ? sc.scene_options.distractors.size() : 0},
+          {"foreign_detections_ignored", foreign},
+          {"wrong_size_detections_ignored", wrong_size},
+          {"frames_with_foreign_detections", frames_with},
+          {"ambiguous_frames", ambiguous}};
+}
+}  // namespace
+
 nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
   const StepLog& last = r.log.back();
   const auto err = [](double t_mm, double r_deg) {
@@ -144,6 +184,9 @@ nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
           {"final_true_error", err(last.true_translation_mm, last.true_rotation_deg)},
           {"max_joint_velocity_deg_s", r.max_joint_velocity_deg_s},
           {"steps_per_second", r.iterations / std::max(r.wall_time_s, 1e-9)},
+          {"setup_wall_s", r.setup_wall_s},
+          {"step_time_ms", stepTimeJson(r)},
+          {"scene", sceneJson(sc, r)},
           {"states", stateCounts(r)},
           {"calibration", sc.calibration_note},
           {"controller", toString(r.controller)},
@@ -222,7 +265,13 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
      << last.estimated_rotation_deg << " deg (thresholds " << sc.converged_translation_mm << " mm, " << sc.converged_rotation_deg << " deg) |\n"
      << "| final TRUE error | " << last.true_translation_mm << " mm, " << last.true_rotation_deg << " deg |\n"
      << "| max joint velocity | " << r.max_joint_velocity_deg_s << " deg/s |\n| steps per second | " << summary["steps_per_second"].get<double>()
-     << " |\n| states | " << json::dump(summary["states"]) << " |\n\n"
+     << " |\n| median time per step (ms) | " << json::dump(summary["step_time_ms"]) << " |\n| scene | "
+     << (sc.realistic ? std::to_string(sc.scene_options.photos.size()) + " background photographs, " + std::to_string(sc.scene_options.distractors.size()) + " distractor tags"
+                      : std::string("the tag alone on a uniform field"))
+     << " |\n| foreign detections seen and ignored | " << summary["scene"]["foreign_detections_ignored"].get<int>() << " (of which "
+     << summary["scene"]["wrong_size_detections_ignored"].get<int>() << " of the target's id and the wrong size; in "
+     << summary["scene"]["frames_with_foreign_detections"].get<int>() << " frames; " << summary["scene"]["ambiguous_frames"].get<int>()
+     << " frames ambiguous) |\n| states | " << json::dump(summary["states"]) << " |\n\n"
      << trackingMarkdown(sc, r) << p_track << (p_track.empty() ? "" : "\n\n") << p_err << "\n\n" << p_vel << "\n\n" << p_q << "\n\n" << p_path << "\n\n"
      << "First frames (detections in red):\n\n![c1](frame_first_camera1.png) ![c2](frame_first_camera2.png)\n\n"
      << "Last frames:\n\n![c1](frame_last_camera1.png) ![c2](frame_last_camera2.png)\n\nData: `log.csv`, `summary.json`, `limits.csv`.\n"

@@ -27,5 +27,12 @@ initial_joints_deg: [-40.1, -12.5, -58.6, 12, -6.9, -25.1]
 cdMo: {translation_m: [0, -0.07, 0.35], quaternion_wxyz: [0, 1, 0, 0]}
 camera_rate_hz: 30
 max_steps: 200
-supersample: 1
-detector_decimate: 2
+# The scene as a camera sees it (docs/scene.md): the tag lies on a table covered with ViSP's real
+# photographs from data/visp (mirror-tiled), under a light that grows brighter across the table,
+# through lenses that vignette, with an exposure that drifts and 1 gray level of sensor noise; other
+# tags lie around it, one of them with the target's id at half its size (stereo tells them apart).
+render:
+  supersample: 1
+  noise_sigma: 1.0
+  detector_decimate: 2
+  scene: ../scenes/table.yaml

@@ -199,6 +199,7 @@ CamerasNode::CamerasNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, b
     : Node(lcm, std::move(ch)), sc_(scenario), cameras_(sc_.scene()), images_(images) {
   period_us_ = static_cast<std::int64_t>(std::llround(sc_.dt_s * 1e6));
   cameras_.warmUp(sc_.robot.forwardKinematics(sc_.q0));
+  cameras_.setWholeFrames(images_);  // published images are whole; else only what is detected is drawn
   followJointState(sc_.robot, q_);
 }
 
@@ -216,7 +217,8 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
   if (world_start_ == INT64_MIN) world_start_ = now;
   const double t = static_cast<double>(now - world_start_) * 1e-6;
   const Pose rMe = sc_.robot.forwardKinematics(*q_);
-  const StereoCameraSim::Exposure x{rMe, rMe, sc_.rMoAt(t), sc_.rMoAt(t + sc_.timing.exposure_s)};
+  StereoCameraSim::Exposure x{rMe, rMe, sc_.rMoAt(t), sc_.rMoAt(t + sc_.timing.exposure_s)};
+  x.t_open_s = t;
   const StereoCameraSim::Frame f = cameras_.capture(x, seq, occluded, sc_.motion_blur);
   // The frame's stamp. A moving target: the instant the world was sampled, which the estimator pairs
   // with the joints of that instant to place the pose in {R}. A still one: when the image exists

@@ -253,6 +253,7 @@ class LcmMirror : public SimulationObserver {
   void jointState(std::int64_t utime, std::int64_t seq, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) override;
   void features(std::int64_t utime, const CameraFeatures& f) override;
   void frame(std::int64_t utime, const StereoCameraSim::Frame& f) override;
+  bool wantsImages() const override { return images_; }
   void targetPose(std::int64_t utime, std::int64_t seq, const TargetEstimate& e) override;
   void command(std::int64_t utime, std::int64_t seq, std::int64_t pose_utime, const Eigen::VectorXd& qdot) override;
   void status(std::int64_t utime, std::int64_t seq, const ServoController::Output& out, int iterations) override;

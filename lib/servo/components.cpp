@@ -35,12 +35,26 @@ struct StereoCameraSim::Impl {
         detector1(spec, true, s.detector_decimate, s.detector_quad_sigma),
         detector2(spec, true, s.detector_decimate, s.detector_quad_sigma),
         coarse1(spec, true, 2.0 * std::max(1.0, s.detector_decimate), s.detector_quad_sigma),
-        coarse2(spec, true, 2.0 * std::max(1.0, s.detector_decimate), s.detector_quad_sigma) {}
+        coarse2(spec, true, 2.0 * std::max(1.0, s.detector_decimate), s.detector_quad_sigma) {
+    if (s.realistic) {
+      scene[0] = std::make_unique<SceneRenderer>(s.camera1, s.tag_id, s.tag_size_m, s.scene);
+      scene[1] = std::make_unique<SceneRenderer>(s.camera2, s.tag_id, s.tag_size_m, s.scene);
+      binned[0] = std::make_unique<AprilTagDetector>(spec, true, 1.0, s.detector_quad_sigma);
+      binned[1] = std::make_unique<AprilTagDetector>(spec, true, 1.0, s.detector_quad_sigma);
+    }
+  }
   TagRenderer renderer;
   AprilTagDetector detector1, detector2;
   AprilTagDetector coarse1, coarse2;               ///< twice the decimation: where is the tag at all?
   std::optional<Eigen::AlignedBox2d> last_box[2];  ///< where each camera saw the tag in its previous frame
   int blind[2] = {0, 0};                           ///< consecutive frames without the tag
+  // The realistic scene: a renderer per camera (each its own thread), a detector for binned images
+  // (the binning is the decimation), where each camera saw every tag of the target's id (several
+  // when another tag bears that id), and the last frame drawn (for reacquire()).
+  std::unique_ptr<SceneRenderer> scene[2];
+  std::unique_ptr<AprilTagDetector> binned[2];
+  std::vector<Eigen::AlignedBox2d> boxes[2];
+  SceneFrame last_frame[2];
 };
 
 namespace {
@@ -53,6 +67,46 @@ std::optional<Eigen::AlignedBox2d> tagBox(const std::vector<TagDetection>& detec
     for (const Eigen::Vector2d& c : d.corners) box->extend(c);
   }
   return box;
+}
+
+/// The boxes of every detection of tag `id`.
+std::vector<Eigen::AlignedBox2d> tagBoxes(const std::vector<TagDetection>& detections, int id) {
+  std::vector<Eigen::AlignedBox2d> boxes;
+  for (const TagDetection& d : detections) {
+    if (d.id != id) continue;
+    Eigen::AlignedBox2d b;
+    for (const Eigen::Vector2d& c : d.corners) b.extend(c);
+    boxes.push_back(b);
+  }
+  return boxes;
+}
+
+/// The region searched around a box seen before: a quarter of its size of margin, at least 24 px,
+/// for the motion in between (a tag that moved further is found by the whole-image pass); its
+/// origin on the detector's 8 px grid.
+Eigen::AlignedBox2i searchRegion(const Eigen::AlignedBox2d& b) {
+  const Eigen::Vector2d margin = (0.25 * b.sizes()).cwiseMax(Eigen::Vector2d(24, 24));
+  const int x0 = std::max(0, static_cast<int>(std::floor(b.min().x() - margin.x()))) / 8 * 8;
+  const int y0 = std::max(0, static_cast<int>(std::floor(b.min().y() - margin.y()))) / 8 * 8;
+  return Eigen::AlignedBox2i(Eigen::Vector2i(x0, y0), Eigen::Vector2i(static_cast<int>(std::ceil(b.max().x() + margin.x())) + 1,
+                                                                      static_cast<int>(std::ceil(b.max().y() + margin.y())) + 1));
+}
+
+/// Appends the detections of `more` that are not already in `all` (the same tag found from two
+/// overlapping regions: the same id, corners within 2 px).
+void mergeDetections(std::vector<TagDetection>& all, const std::vector<TagDetection>& more) {
+  for (const TagDetection& d : more) {
+    const bool dup = std::any_of(all.begin(), all.end(), [&](const TagDetection& e) {
+      return e.id == d.id && e.corners.size() == d.corners.size() && !d.corners.empty() && (e.corners[0] - d.corners[0]).norm() < 2.0;
+    });
+    if (!dup) all.push_back(d);
+  }
+}
+
+/// A box found in an image binned by d, in full-resolution pixels.
+Eigen::AlignedBox2d unbinned(const Eigen::AlignedBox2d& b, int d) {
+  const auto up = [d](const Eigen::Vector2d& p) { return Eigen::Vector2d((p.x() + 0.5) * d - 0.5, (p.y() + 0.5) * d - 0.5); };
+  return Eigen::AlignedBox2d(up(b.min()), up(b.max()));
 }
 
 }  // namespace
@@ -72,36 +126,133 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t fr
   return capture(Exposure{rMe, rMe, scene_.rMo, scene_.rMo}, frame, occluded, false);
 }
 
+namespace {
+/// The true target pose in camera `eMc` at fraction s of the exposure.
+Pose exposedPose(const StereoCameraSim::Exposure& x, const Pose& eMc, double s) {
+  return (interpolate(x.rMe_open, x.rMe_close, s) * eMc).inverse() * interpolate(x.rMo_open, x.rMo_close, s);
+}
+
+/// Render options of camera 1 or 2 for frame `frame` (seeded by it).
+RenderOptions frameOptions(const SceneSpec& scene, int camera, std::int64_t frame) {
+  RenderOptions ro = scene.render;
+  ro.seed = scene.render.seed + static_cast<std::uint64_t>(frame) * 2 + static_cast<std::uint64_t>(camera - 1);
+  return ro;
+}
+
+/// What the realistic scene draws of camera `camera` in one frame.
+SceneFrame sceneFrame(const SceneSpec& scene, const TagRenderer& renderer, int camera, const StereoCameraSim::Exposure& x, std::int64_t frame,
+                      bool motion_blur) {
+  const Pose& eMc = camera == 1 ? scene.eMc1_true : scene.eMc2_true;
+  const CameraModel& model = camera == 1 ? scene.camera1 : scene.camera2;
+  const RenderOptions ro = frameOptions(scene, camera, frame);
+  SceneFrame sf;
+  const Pose mid = exposedPose(x, eMc, 0.5);
+  sf.cMo = motion_blur ? renderer.motionSamples(model, exposedPose(x, eMc, 0.0), exposedPose(x, eMc, 1.0), ro) : std::vector<Pose>{mid};
+  sf.time_s = std::isfinite(x.t_open_s) ? x.t_open_s : static_cast<double>(frame) * scene.frame_period_s;
+  sf.seed = ro.seed;
+  sf.noise_sigma = ro.noise_sigma;
+  sf.blur_sigma_px = ro.blur_sigma_px;
+  sf.exposure = ro.exposure;
+  sf.supersample = ro.supersample;
+  return sf;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
 StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t frame, bool occluded, bool motion_blur) {
   Frame f;
-  const auto cMo = [&](const Pose& eMc, double s) { return (interpolate(x.rMe_open, x.rMe_close, s) * eMc).inverse() * interpolate(x.rMo_open, x.rMo_close, s); };
-  f.c1Mo_true = cMo(scene_.eMc1_true, 0.5);
-  f.c2Mo_true = cMo(scene_.eMc2_true, 0.5);
-  const Pose open1 = motion_blur ? cMo(scene_.eMc1_true, 0.0) : f.c1Mo_true, close1 = motion_blur ? cMo(scene_.eMc1_true, 1.0) : f.c1Mo_true;
-  const Pose open2 = motion_blur ? cMo(scene_.eMc2_true, 0.0) : f.c2Mo_true, close2 = motion_blur ? cMo(scene_.eMc2_true, 1.0) : f.c2Mo_true;
-  RenderOptions ro1 = scene_.render, ro2 = scene_.render;
-  ro1.seed = scene_.render.seed + static_cast<std::uint64_t>(frame) * 2;
-  ro2.seed = ro1.seed + 1;
-  double render_s[2] = {0, 0};
+  f.c1Mo_true = exposedPose(x, scene_.eMc1_true, 0.5);
+  f.c2Mo_true = exposedPose(x, scene_.eMc2_true, 0.5);
+  const Pose open1 = motion_blur ? exposedPose(x, scene_.eMc1_true, 0.0) : f.c1Mo_true, close1 = motion_blur ? exposedPose(x, scene_.eMc1_true, 1.0) : f.c1Mo_true;
+  const Pose open2 = motion_blur ? exposedPose(x, scene_.eMc2_true, 0.0) : f.c2Mo_true, close2 = motion_blur ? exposedPose(x, scene_.eMc2_true, 1.0) : f.c2Mo_true;
+  const RenderOptions ro1 = frameOptions(scene_, 1, frame), ro2 = frameOptions(scene_, 2, frame);
+  double render_s[2] = {0, 0}, detect_s[2] = {0, 0};
   const auto one = [&](int camera, const CameraModel& model, const Pose& cMo_open, const Pose& cMo_close, const RenderOptions& ro, AprilTagDetector& detector,
-                       AprilTagDetector& coarse, vpImage<unsigned char>& image, CameraFeatures& features) {
+                       AprilTagDetector& coarse, vpImage<unsigned char>& image, CameraFeatures& features, bool& whole) {
+    const int k = camera - 1;
     features.camera = camera;
     features.frame = frame;
     features.width = model.width();
     features.height = model.height();
     if (occluded) {
       image = vpImage<unsigned char>(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), ro.background);
+      impl_->boxes[k].clear();
+      return;
+    }
+    if (impl_->scene[k]) {
+      // The realistic scene: draw only what is read. Each tag of the target's id seen in the
+      // previous frame is looked for in a region around it; when one was lost (or none was seen),
+      // the whole image binned by twice the decimation finds where they are, and each is then
+      // detected at full resolution in its region.
+      const SceneRenderer& sr = *impl_->scene[k];
+      SceneFrame& sf = impl_->last_frame[k];
+      sf = sceneFrame(scene_, impl_->renderer, camera, x, frame, motion_blur);
+      whole = whole_frames_;
+      image = vpImage<unsigned char>(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), 0);
+      if (whole) {
+        const auto t0 = std::chrono::steady_clock::now();
+        sr.render(sf, 1, 0, 0, model.width(), model.height(), image);
+        render_s[k] += secondsSince(t0);
+      }
+      std::vector<TagDetection> found;
+      const auto inRegion = [&](const Eigen::AlignedBox2d& b) {
+        const Eigen::AlignedBox2i r = searchRegion(b);
+        // The decimation by the tag's size: its black square kept >= 48 px wide in the decimated
+        // image (up to 4; never below the scenario's).
+        const double side = 0.8 * b.sizes().maxCoeff();  // the box spans the black square, seen at an angle
+        detector.setDecimate(std::clamp(std::floor(side / 48.0), std::max(1.0, scene_.detector_decimate), 4.0));
+        if (!whole) {
+          const auto t0 = std::chrono::steady_clock::now();
+          sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), image);
+          render_s[k] += secondsSince(t0);
+        }
+        const auto t0 = std::chrono::steady_clock::now();
+        mergeDetections(found, detector.detect(image, r.min().x(), r.min().y(), r.max().x(), r.max().y()));
+        detect_s[k] += secondsSince(t0);
+      };
+      std::vector<Eigen::AlignedBox2d>& boxes = impl_->boxes[k];
+      for (const Eigen::AlignedBox2d& b : boxes) inRegion(b);
+      std::vector<Eigen::AlignedBox2d> now = tagBoxes(found, scene_.tag_id);
+      // Every kSurveyPeriod-th frame the whole image is looked over too: a camera that follows one
+      // tag of the target's id must still notice another coming into view (the target itself).
+      constexpr std::int64_t kSurveyPeriod = 8;
+      const bool survey = frame >= 0 && frame % kSurveyPeriod == kSurveyPeriod - 1;
+      if (now.empty() || now.size() < boxes.size() || survey) {
+        const int bin = static_cast<int>(std::lround(2.0 * std::max(1.0, scene_.detector_decimate)));
+        auto t0 = std::chrono::steady_clock::now();
+        vpImage<unsigned char> small;
+        sr.render(sf, bin, 0, 0, (model.width() + bin - 1) / bin, (model.height() + bin - 1) / bin, small);
+        render_s[k] += secondsSince(t0);
+        t0 = std::chrono::steady_clock::now();
+        const std::vector<TagDetection> coarse_found = impl_->binned[k]->detect(small);
+        detect_s[k] += secondsSince(t0);
+        for (const Eigen::AlignedBox2d& b : tagBoxes(coarse_found, scene_.tag_id)) {
+          const Eigen::AlignedBox2d full = unbinned(b, bin);
+          const bool known = std::any_of(now.begin(), now.end(), [&](const Eigen::AlignedBox2d& n) { return n.contains(full.center()); });
+          if (!known) inRegion(full);
+        }
+        now = tagBoxes(found, scene_.tag_id);
+      }
+      features.detections = found;
+      boxes = now;
+      impl_->blind[k] = now.empty() ? impl_->blind[k] + 1 : 0;
+      if (now.empty()) impl_->last_box[k].reset();
+      else impl_->last_box[k] = now.front();
       return;
     }
     const auto t0 = std::chrono::steady_clock::now();
     image = impl_->renderer.render(model, cMo_open, cMo_close, ro);  // equal poses: exactly the single-pose render
-    render_s[camera - 1] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    render_s[k] = secondsSince(t0);
+    const auto t1 = std::chrono::steady_clock::now();
     // Track: look first where the tag was in the previous frame (a margin of half its size, at
     // least 32 px, for the motion in between). Lost: find it at twice the decimation over the whole
     // image (a quarter of the cost) and detect it at full precision in that region. A tag too small
     // for the coarse pass is left to reacquire(), off the frame's critical path.
-    std::optional<Eigen::AlignedBox2d>& box = impl_->last_box[camera - 1];
-    int& blind = impl_->blind[camera - 1];
+    std::optional<Eigen::AlignedBox2d>& box = impl_->last_box[k];
+    int& blind = impl_->blind[k];
     const auto inRegion = [&](const Eigen::AlignedBox2d& b) {
       const Eigen::Vector2d margin = (0.5 * b.sizes()).cwiseMax(Eigen::Vector2d(32, 32));
       features.detections = detector.detect(image, static_cast<int>(std::floor(b.min().x() - margin.x())),
@@ -118,15 +269,30 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
     if (!found) features.detections.clear();
     blind = found ? 0 : blind + 1;
     box = tagBox(features.detections, scene_.tag_id);
+    detect_s[k] = secondsSince(t1);
   };
   // The two cameras are independent: render and detect them on both cores.
   auto second = std::async(std::launch::async, [&] {
-    one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2);
+    one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2, f.whole2);
   });
-  one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1);
+  one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1, f.whole1);
   second.get();
   f.render_s = std::max(render_s[0], render_s[1]);
+  f.detect_s = std::max(detect_s[0], detect_s[1]);
   return f;
+}
+
+void StereoCameraSim::drawWhole(const Exposure& x, std::int64_t frame, bool occluded, bool motion_blur, Frame& f) const {
+  for (int camera = 1; camera <= 2; ++camera) {
+    bool& whole = camera == 1 ? f.whole1 : f.whole2;
+    const std::unique_ptr<SceneRenderer>& sr = impl_->scene[camera - 1];
+    if (whole || !sr) continue;
+    vpImage<unsigned char>& image = camera == 1 ? f.image1 : f.image2;
+    const CameraModel& model = camera == 1 ? scene_.camera1 : scene_.camera2;
+    if (occluded) image = vpImage<unsigned char>(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), scene_.render.background);
+    else image = sr->render(sceneFrame(scene_, impl_->renderer, camera, x, frame, motion_blur));
+    whole = true;
+  }
 }
 
 bool StereoCameraSim::reacquire(const Frame& frame) {
@@ -137,7 +303,16 @@ bool StereoCameraSim::reacquire(const Frame& frame) {
     // Every 4th frame without the tag, so a small tag is found within 4 frames at a quarter of the
     // cost of searching every frame.
     if (impl_->last_box[k] || impl_->blind[k] % 4 != 1 || images[k]->getSize() == 0) continue;
-    impl_->last_box[k] = tagBox(detectors[k]->detect(*images[k]), scene_.tag_id);
+    if (impl_->scene[k]) {
+      // The whole image binned by the decimation: what the full-decimation search reads.
+      const int bin = static_cast<int>(std::lround(std::max(1.0, scene_.detector_decimate)));
+      const vpImage<unsigned char> small = impl_->scene[k]->render(impl_->last_frame[k], bin);
+      impl_->boxes[k].clear();
+      for (const Eigen::AlignedBox2d& b : tagBoxes(impl_->binned[k]->detect(small), scene_.tag_id)) impl_->boxes[k].push_back(unbinned(b, bin));
+      if (!impl_->boxes[k].empty()) impl_->last_box[k] = impl_->boxes[k].front();
+    } else {
+      impl_->last_box[k] = tagBox(detectors[k]->detect(*images[k]), scene_.tag_id);
+    }
     any = any || impl_->last_box[k].has_value();
   }
   return any;
@@ -149,6 +324,7 @@ void StereoCameraSim::warmUp(const Pose& rMe) {
   impl_->detector2.detect(f.image2);
   for (int k = 0; k < 2; ++k) {
     impl_->last_box[k].reset();
+    impl_->boxes[k].clear();
     impl_->blind[k] = 0;
   }
 }
@@ -157,23 +333,139 @@ void StereoCameraSim::warmUp(const Pose& rMe) {
 
 StereoPoseEstimator::StereoPoseEstimator(const CameraModel& camera1, const CameraModel& camera2, const Pose& eMc1, const Pose& eMc2,
                                          int tag_id, double tag_size_m)
-    : camera1_(camera1), camera2_(camera2), eMc1_(eMc1), eMc2_(eMc2), rig_(camera1, camera2, eMc2.inverse() * eMc1), tag_id_(tag_id) {
+    : camera1_(camera1), camera2_(camera2), eMc1_(eMc1), eMc2_(eMc2), rig_(camera1, camera2, eMc2.inverse() * eMc1), tag_id_(tag_id), tag_size_m_(tag_size_m) {
   if (!(tag_size_m > 0) || !std::isfinite(tag_size_m)) throw InputError("estimator: tag size must be a positive length in m");
   const double s = 0.5 * tag_size_m;  // ViSP's getTagsPoints3D order, as the detector reports corners
   object_ = {{-s, -s, 0}, {s, -s, 0}, {s, s, 0}, {-s, s, 0}};
 }
 
-TargetEstimate StereoPoseEstimator::estimate(const CameraFeatures* f1, const CameraFeatures* f2) const {
-  const auto find = [&](const CameraFeatures* f) -> const TagDetection* {
-    if (!f) return nullptr;
-    for (const TagDetection& d : f->detections) {
-      if (d.id == tag_id_ && d.corners.size() == 4) return &d;
+namespace {
+/// A tag's mean edge length from the reconstruction of its 4 corners by the rig, if the two
+/// detections are the same physical tag (every corner reconstructed, rays meeting within 20 px: a
+/// rig calibrated 1 deg off still pairs the target with itself).
+std::optional<double> pairedEdge(const StereoRig& rig, const TagDetection& a, const TagDetection& b) {
+  constexpr double kMaxCorrectionPx = 20.0;
+  Eigen::Vector3d P[4];
+  for (int i = 0; i < 4; ++i) {
+    const StereoPoint p = reconstruct(rig, a.corners[static_cast<std::size_t>(i)], b.corners[static_cast<std::size_t>(i)]);
+    if (p.status != PointStatus::Ok && p.status != PointStatus::NearSingular) return std::nullopt;
+    if (!(p.reprojection_px.maxCoeff() <= kMaxCorrectionPx) || !(p.P_c1.z() > 0)) return std::nullopt;
+    P[i] = p.P_c1;
+  }
+  double edge = 0;
+  for (int i = 0; i < 4; ++i) edge += (P[(i + 1) % 4] - P[i]).norm();
+  return edge / 4;
+}
+}  // namespace
+
+std::vector<const TagDetection*> StereoPoseEstimator::uncontradicted(int k, const std::vector<const TagDetection*>& candidates,
+                                                                     const std::vector<const TagDetection*>& seen_by_other) const {
+  // Each candidate's monocular pose (at the target's size) puts the tag somewhere in the other
+  // camera: if it lies well inside that image and the other camera saw no tag of the target's id
+  // there, the candidate is not the target (a smaller or larger tag seen at the wrong distance).
+  constexpr double kInsidePx = 8.0;
+  const CameraModel& own = k == 0 ? camera1_ : camera2_;
+  const CameraModel& other = k == 0 ? camera2_ : camera1_;
+  const Pose otherMown = k == 0 ? eMc2_.inverse() * eMc1_ : eMc1_.inverse() * eMc2_;
+  std::vector<const TagDetection*> kept;
+  for (const TagDetection* d : candidates) {
+    bool contradicted = false;
+    try {
+      const Pose oMt = otherMown * estimateTargetPose(object_, d->corners, own.toVisp()).cMo;
+      Eigen::AlignedBox2d box;
+      bool inside = true;
+      for (const Eigen::Vector3d& corner : object_) {
+        const Eigen::Vector3d P = 1.25 * corner;  // the outer square, white border included: what detection needs
+        Eigen::Vector2d uv;
+        inside = inside && other.project(oMt.act(P), uv) && uv.x() >= kInsidePx && uv.y() >= kInsidePx && uv.x() <= other.width() - 1 - kInsidePx &&
+                 uv.y() <= other.height() - 1 - kInsidePx;
+        if (inside) box.extend(uv);
+      }
+      if (inside) {
+        const double near = std::max(10.0, 0.2 * box.diagonal().norm());
+        contradicted = std::none_of(seen_by_other.begin(), seen_by_other.end(), [&](const TagDetection* e) {
+          Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+          for (const Eigen::Vector2d& c : e->corners) centre += 0.25 * c;
+          return (centre - box.center()).norm() <= near;
+        });
+      }
+    } catch (const Error&) {
+      contradicted = false;  // no pose: no evidence either way
     }
-    return nullptr;
-  };
-  const TagDetection* d1 = find(f1);
-  const TagDetection* d2 = find(f2);
+    if (!contradicted) kept.push_back(d);
+  }
+  return kept;
+}
+
+TargetEstimate StereoPoseEstimator::estimate(const CameraFeatures* f1, const CameraFeatures* f2) const {
   TargetEstimate out;
+  // The candidates: every detection of the target's id; the rest is foreign.
+  std::vector<const TagDetection*> c[2];
+  const CameraFeatures* fs[2] = {f1, f2};
+  for (int k = 0; k < 2; ++k) {
+    if (!fs[k]) continue;
+    for (const TagDetection& d : fs[k]->detections) {
+      if (d.id == tag_id_ && d.corners.size() == 4) c[k].push_back(&d);
+      else ++out.foreign;
+    }
+  }
+  // Several candidates: a pair across the cameras whose rays meet is one physical tag; its size
+  // tells the target from another tag of the same id.
+  const TagDetection* d1 = c[0].size() == 1 ? c[0][0] : nullptr;
+  const TagDetection* d2 = c[1].size() == 1 ? c[1][0] : nullptr;
+  if ((!c[0].empty() && !c[1].empty()) || c[0].size() > 1 || c[1].size() > 1) {
+    constexpr double kSizeTolerance = 0.15;
+    std::vector<bool> other[2] = {std::vector<bool>(c[0].size()), std::vector<bool>(c[1].size())};
+    double best = kSizeTolerance;
+    d1 = d2 = nullptr;
+    for (std::size_t i = 0; i < c[0].size(); ++i) {
+      for (std::size_t j = 0; j < c[1].size(); ++j) {
+        std::optional<double> edge;
+        try {
+          edge = pairedEdge(rig_, *c[0][i], *c[1][j]);
+        } catch (const Error&) {
+          edge.reset();
+        }
+        if (!edge) continue;
+        const double off = std::abs(*edge / tag_size_m_ - 1.0);
+        if (off > kSizeTolerance) {
+          other[0][i] = other[1][j] = true;
+        } else if (off <= best) {
+          best = off;
+          d1 = c[0][i];
+          d2 = c[1][j];
+        }
+      }
+    }
+    for (int k = 0; k < 2; ++k) {
+      for (bool o : other[k]) out.wrong_size += o;
+    }
+    if (!d1) {
+      // No pair of the right size. What is left of each camera's candidates, less those the other
+      // camera contradicts (it would have seen them and did not).
+      std::vector<const TagDetection*> left[2];
+      for (int k = 0; k < 2; ++k) {
+        for (std::size_t i = 0; i < c[k].size(); ++i) {
+          if (!other[k][i]) left[k].push_back(c[k][i]);
+        }
+      }
+      std::vector<const TagDetection*> kept[2];
+      for (int k = 0; k < 2; ++k) kept[k] = fs[1 - k] && !left[k].empty() ? uncontradicted(k, left[k], c[1 - k]) : left[k];
+      if (kept[0].size() == 1 && kept[1].size() == 1) {
+        // One each, neither contradicted, their rays more than 20 px apart: the same tag seen
+        // through a poorly calibrated rig; stereo as ever.
+        d1 = kept[0][0];
+        d2 = kept[1][0];
+      } else if (kept[0].size() == 1 && kept[1].empty()) {
+        d1 = kept[0][0];
+      } else if (kept[1].size() == 1 && kept[0].empty()) {
+        d2 = kept[1][0];
+      } else {
+        out.ambiguous = kept[0].size() + kept[1].size() > 0;
+      }
+    }
+    out.foreign += static_cast<int>(c[0].size() + c[1].size()) - (d1 != nullptr) - (d2 != nullptr);
+  }
   try {
     if (d1 && d2) {
       out.c1Mo = stereoTargetPose(rig_, object_, d1->corners, d2->corners).c1Mo;
@@ -186,9 +478,13 @@ TargetEstimate StereoPoseEstimator::estimate(const CameraFeatures* f1, const Cam
       out.cameras = 1;
     }
   } catch (const Error&) {
-    out = TargetEstimate();  // a degenerate measurement is treated as no measurement
+    out.c1Mo.reset();  // a degenerate measurement is treated as no measurement
+    out.cameras = 0;
   }
-  if (out.c1Mo && !(out.c1Mo->t.allFinite() && std::isfinite(out.c1Mo->q.w) && out.c1Mo->t.z() > 0)) out = TargetEstimate();
+  if (out.c1Mo && !(out.c1Mo->t.allFinite() && std::isfinite(out.c1Mo->q.w) && out.c1Mo->t.z() > 0)) {
+    out.c1Mo.reset();
+    out.cameras = 0;
+  }
   return out;
 }
 

@@ -19,6 +19,7 @@
 #include "stereo/general_solution.h"
 #include "vision/detector.h"
 #include "vision/renderer.h"
+#include "vision/scene.h"
 
 namespace asv {
 
@@ -44,6 +45,12 @@ struct SceneSpec {
   RenderOptions render;
   double detector_decimate = 2.0;
   double detector_quad_sigma = 0.0;  ///< see AprilTagDetector (0.8 for noisy images)
+  /// The realistic scene (background photographs, lighting, distractor tags: vision/scene.h); off,
+  /// the tag alone on a uniform field (TagRenderer). On, each frame draws only what its detector
+  /// reads unless whole frames are asked for (StereoCameraSim::setWholeFrames).
+  bool realistic = false;
+  SceneOptions scene;
+  double frame_period_s = 1.0 / 30;  ///< frame k is exposed at k * frame_period_s unless told otherwise
   TargetSpec tagSpec() const;         ///< the tag as the detector looks for it (tag36h11 of tag_size_m)
 };
 
@@ -60,6 +67,9 @@ class StereoCameraSim {
     CameraFeatures features1, features2;
     Pose c1Mo_true, c2Mo_true;
     double render_s = 0;  ///< wall time the renders took (the simulated exposure): the image exists this long after capture starts
+    double detect_s = 0;  ///< wall time of the detections (the slower camera)
+    /// False: only the regions the detectors read were drawn (realistic scene), the rest is 0.
+    bool whole1 = true, whole2 = true;
   };
   /// Renders (seeded by the frame number) and detects both cameras; `occluded` blanks the tag. Each
   /// camera looks for the tag first around where it saw it in the previous frame (tracking).
@@ -70,6 +80,7 @@ class StereoCameraSim {
   /// true poses of the frame are those at mid-exposure.
   struct Exposure {
     Pose rMe_open, rMe_close, rMo_open, rMo_close;
+    double t_open_s = NAN;  ///< when the shutter opens (the scene's exposure drift); NaN: frame * frame_period_s
   };
   Frame capture(const Exposure& exposure, std::int64_t frame, bool occluded, bool motion_blur);
   /// After a capture (and after its features went out): for a camera that has not seen the tag for
@@ -80,21 +91,40 @@ class StereoCameraSim {
   /// before its first frame (buffers allocated, code paged in), as a driver started ahead of the
   /// loop. The next capture behaves as the first would, only without the cold-start cost.
   void warmUp(const Pose& rMe);
+  /// Realistic scene: draw every frame whole (for a viewer or a log of images) instead of only the
+  /// regions the detectors read; the features are the same either way. No effect otherwise.
+  void setWholeFrames(bool whole) { whole_frames_ = whole; }
+  /// Draws a frame's images whole, as capture() with whole frames would have (same seed, same
+  /// poses); the features are not recomputed.
+  void drawWhole(const Exposure& exposure, std::int64_t frame, bool occluded, bool motion_blur, Frame& f) const;
   const SceneSpec& scene() const { return scene_; }
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   SceneSpec scene_;
+  bool whole_frames_ = false;
 };
 
 struct TargetEstimate {
   std::optional<Pose> c1Mo;  ///< empty: target not measured this frame
   int cameras = 0;           ///< 2 stereo, 1 monocular, 0 none
+  /// Detections the estimate did not use: other ids, and tags of the target's id whose stereo
+  /// reconstruction has the wrong size (counted per camera's detection).
+  int foreign = 0;
+  int wrong_size = 0;        ///< of `foreign`: the target's id, the wrong size
+  /// One camera saw several tags of the target's id that stereo could not tell apart: no estimate.
+  bool ambiguous = false;
 };
 
 /// The target pose in camera 1 from the two cameras' features, with the CALIBRATED rig: stereo when
-/// both see the tag, monocular (vpPose) when one does. Stateless.
+/// both see the tag, monocular (vpPose) when one does. Stateless. Only tags of the target's id and
+/// size count: when the cameras see several tags of that id, each pair across the cameras is
+/// reconstructed, and a pair whose rays meet (within 20 px) but whose mean edge is more than 15% off
+/// the target's size is another tag; the pair of the right size is the target. A camera alone
+/// cannot measure a size: of several candidates it keeps those the other camera does not contradict
+/// (seeing nothing where the candidate's monocular pose puts the tag, well inside its image); if
+/// more than one remains it gives no estimate (ambiguous).
 class StereoPoseEstimator {
  public:
   StereoPoseEstimator(const CameraModel& camera1, const CameraModel& camera2, const Pose& eMc1, const Pose& eMc2, int tag_id,
@@ -106,11 +136,16 @@ class StereoPoseEstimator {
   TargetEstimate warmUp(const Pose& c1Mo) const;
 
  private:
+  /// The candidates of camera k (0, 1) whose monocular pose is not contradicted by the other
+  /// camera seeing nothing of the target's id where that pose would put it.
+  std::vector<const TagDetection*> uncontradicted(int k, const std::vector<const TagDetection*>& candidates,
+                                                  const std::vector<const TagDetection*>& seen_by_other) const;
   CameraModel camera1_, camera2_;
   Pose eMc1_, eMc2_;
   StereoRig rig_;  ///< camera1_, camera2_ and c2Mc1 = eMc2^-1 eMc1
   int tag_id_;
   std::vector<Eigen::Vector3d> object_;
+  double tag_size_m_;
 };
 
 /// PBVS with the CALIBRATED eMc1: a target estimate and the joints in, joint velocities out.

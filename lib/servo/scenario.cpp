@@ -110,12 +110,78 @@ void checkReach(const Scenario& s) {
   }
 }
 
+namespace {
+/// The `render:` block: the image's options and the realistic scene (docs/scene.md).
+void readRender(const std::string& file, const io::Field& root, Scenario& s) {
+  const io::Field r = root["render"];
+  r.allowOnly({"supersample", "noise_sigma", "blur_sigma_px", "detector_decimate", "detector_quad_sigma", "scene"});
+  for (const char* key : {"supersample", "noise_sigma", "detector_decimate", "detector_quad_sigma"}) {
+    if (r.has(key) && root.has(key)) r[key].fail(std::string("either render.") + key + " or the top-level " + key + ", not both");
+  }
+  if (r.has("supersample")) s.render.supersample = static_cast<int>(r["supersample"].number(1, 4));
+  if (r.has("noise_sigma")) s.render.noise_sigma = r["noise_sigma"].number(0, 50);
+  if (r.has("blur_sigma_px")) s.render.blur_sigma_px = r["blur_sigma_px"].number(0, 20);
+  if (r.has("detector_decimate")) s.detector_decimate = r["detector_decimate"].number(1, 4);
+  if (r.has("detector_quad_sigma")) s.detector_quad_sigma = r["detector_quad_sigma"].number(0, 10);
+  if (!r.has("scene")) return;
+  // The scene inline, or in a file of its own (paths in it relative to that file).
+  std::string scene_file = file;
+  std::optional<io::Field> loaded;
+  if (r["scene"].node().IsScalar()) {
+    scene_file = io::resolveRelative(file, r["scene"].text());
+    loaded = io::Field::load(scene_file);
+  }
+  const io::Field sc = loaded ? *loaded : r["scene"];
+  sc.allowOnly({"photos", "mosaic_cols", "texel_mm", "mosaic_offset_mm", "background_gray", "gradient_per_m", "gradient_direction_deg",
+                "vignetting", "exposure_amplitude", "exposure_period_s", "distractors"});
+  SceneOptions& o = s.scene_options;
+  if (sc.has("photos")) {
+    const io::Field list = sc["photos"];
+    for (std::size_t i = 0; i < list.size(); ++i) s.scene_photo_files.push_back(io::resolveRelative(scene_file, list[i].text()));
+    try {
+      o.photos = loadScenePhotos(s.scene_photo_files);
+    } catch (const InputError& e) {
+      list.fail(std::string("readable 8-bit photographs (") + e.what() + ")");
+    }
+  }
+  if (sc.has("mosaic_cols")) o.mosaic_cols = static_cast<int>(sc["mosaic_cols"].number(1, 64));
+  if (sc.has("texel_mm")) o.texel_m = sc["texel_mm"].number(1e-3, 100) * 1e-3;
+  if (sc.has("mosaic_offset_mm")) o.mosaic_offset_m = sc["mosaic_offset_mm"].vector(2) * 1e-3;
+  if (sc.has("background_gray")) o.background_gray = static_cast<unsigned char>(sc["background_gray"].number(0, 255));
+  if (sc.has("gradient_per_m")) o.gradient_per_m = sc["gradient_per_m"].number(-100, 100);
+  if (sc.has("gradient_direction_deg")) o.gradient_direction_rad = sc["gradient_direction_deg"].number(-360, 360) * kRadPerDeg;
+  if (sc.has("vignetting")) o.vignetting = sc["vignetting"].number(0, 1);
+  if (sc.has("exposure_amplitude")) o.exposure_amplitude = sc["exposure_amplitude"].number(0, 0.99);
+  if (sc.has("exposure_period_s")) o.exposure_period_s = sc["exposure_period_s"].number(1e-3, 1e5);
+  if (sc.has("distractors")) {
+    const io::Field list = sc["distractors"];
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const io::Field d = list[i];
+      d.allowOnly({"id", "size_m", "centre_mm", "yaw_deg"});
+      SceneTag t;
+      t.id = static_cast<int>(d["id"].number(0, 586));
+      t.size_m = d["size_m"].number(1e-3, 2.0);
+      t.centre_m = d["centre_mm"].vector(2) * 1e-3;
+      if (d.has("yaw_deg")) t.yaw_rad = d["yaw_deg"].number(-360, 360) * kRadPerDeg;
+      // A distractor over the target would hide it: the two outer squares (white border, 10/8 of
+      // the black square) must not overlap.
+      const double reach = 0.5 * 1.25 * (t.size_m + s.tag_size_m) * std::sqrt(2.0);
+      if (t.centre_m.norm() < reach) d["centre_mm"].fail("a place where the distractor does not cover the target (its centre at least " +
+                                                          std::to_string(static_cast<int>(std::ceil(reach * 1e3))) + " mm from the target's)");
+      o.distractors.push_back(t);
+    }
+  }
+  checkSceneOptions(o);
+  s.realistic = true;
+}
+}  // namespace
+
 Scenario loadScenario(const std::string& file) {
   const io::Field root = io::Field::load(file);
   root.allowOnly({"name", "robot", "camera1", "camera2", "eMc1", "eMc2", "calibration", "calibration_error", "tag", "initial_joints_deg", "cdMo",
                   "camera_rate_hz", "max_steps", "supersample", "noise_sigma", "detector_decimate", "detector_quad_sigma", "occlusion_steps",
                   "occlusion_s", "target_motion", "duration_s", "tracking_settle_s", "tracking_tolerance_mm", "tracking_tolerance_deg", "timing",
-                  "motion_blur", "controller", "cameras", "tracking"});
+                  "motion_blur", "controller", "cameras", "tracking", "render"});
   const ScrewChain robot = loadRobot(io::resolveRelative(file, root["robot"].text()));
   Scenario s(robot);
   s.name = root.has("name") ? root["name"].text() : file;
@@ -149,6 +215,7 @@ Scenario loadScenario(const std::string& file) {
   if (root.has("noise_sigma")) s.render.noise_sigma = root["noise_sigma"].number(0, 50);
   if (root.has("detector_decimate")) s.detector_decimate = root["detector_decimate"].number(1, 4);
   if (root.has("detector_quad_sigma")) s.detector_quad_sigma = root["detector_quad_sigma"].number(0, 10);
+  if (root.has("render")) readRender(file, root, s);
   if (root.has("occlusion_steps")) {
     const Eigen::VectorXd w = root["occlusion_steps"].vector(2);
     if (!(w[0] >= 0 && w[1] >= w[0])) root["occlusion_steps"].fail("[start, end) with 0 <= start <= end");
@@ -232,6 +299,9 @@ SceneSpec Scenario::scene() const {
   s.render = render;
   s.detector_decimate = detector_decimate;
   s.detector_quad_sigma = detector_quad_sigma;
+  s.realistic = realistic;
+  s.scene = scene_options;
+  s.frame_period_s = dt_s;
   return s;
 }
 

@@ -80,6 +80,11 @@ struct Scenario {
   RenderOptions render;
   double detector_decimate = 2.0;
   double detector_quad_sigma = 0.0;
+  /// `render: {scene: ...}`: the realistic scene (photographs, lighting, distractors); without it
+  /// the tag alone on a uniform gray field.
+  bool realistic = false;
+  SceneOptions scene_options;
+  std::vector<std::string> scene_photo_files;  ///< the photographs scene_options.photos came from
   PbvsOptions pbvs;
   int occlusion_start = -1, occlusion_end = -1;  ///< steps [start, end) where both views are blank (target occluded)
 

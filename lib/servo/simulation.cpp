@@ -126,6 +126,9 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
   LoopController controller(sc);
   SimulatedArm arm(sc.robot, sc.q0);
   StereoCameraSim cameras(sc.scene());
+  const auto loop0 = std::chrono::steady_clock::now();
+  const auto since = [](std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  std::optional<std::chrono::steady_clock::time_point> last_open;
   const LoopTiming& timing = sc.timing;
   const double frame_dt = sc.dt_s;
   const double control_dt = timing.control_rate_hz > 0 ? 1.0 / timing.control_rate_hz : frame_dt;
@@ -167,6 +170,12 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
   std::deque<Pending> poses;
   std::deque<std::pair<double, Eigen::VectorXd>> commands;
   std::deque<int> awaiting;  // frames whose pose reached the controller and no command used yet
+  struct LastExposure {
+    StereoCameraSim::Exposure x;
+    int frame;
+    bool occluded;
+  };
+  std::optional<LastExposure> last_exposure;  // the last frame captured, drawn whole after the run
   int next_frame = 0;
   long tick = 0;
   bool stop = false;
@@ -187,12 +196,19 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
     if (!(t_next < end_s - 1e-12)) break;
     advance(t_next);
     if (t_next == t_open && !open) {
+      const auto now = std::chrono::steady_clock::now();
+      if (last_open && !out.log.empty()) out.log.back().step_wall_s = std::chrono::duration<double>(now - *last_open).count();
+      last_open = now;
       open = Open{next_frame, arm.rMe(), arm.q()};
       StepLog log;
       log.time_s = t_open;
       log.q = arm.q();
       log.camera_position_m = (open->rMe * sc.eMc1_true).t;
-      if (observer) observer->jointState(utimeOf(t_open), next_frame, arm.q(), arm.qdot());
+      if (observer) {
+        const auto t0 = std::chrono::steady_clock::now();
+        observer->jointState(utimeOf(t_open), next_frame, arm.q(), arm.qdot());
+        log.observer_wall_s += since(t0);
+      }
       out.log.push_back(log);
       ++next_frame;
       if (progress) progress(next_frame, frames);
@@ -203,25 +219,48 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       StepLog& log = out.log[static_cast<std::size_t>(k)];
       log.capture_s = log.time_s + 0.5 * timing.exposure_s;
       const bool occluded = k >= sc.occlusion_start && k < sc.occlusion_end;
-      const StereoCameraSim::Exposure x{open->rMe, arm.rMe(), sc.rMoAt(log.time_s), sc.rMoAt(t)};
+      StereoCameraSim::Exposure x{open->rMe, arm.rMe(), sc.rMoAt(log.time_s), sc.rMoAt(t)};
+      x.t_open_s = log.time_s;
+      // The first frame is drawn whole for the report (and every frame when images are mirrored);
+      // the last is drawn whole after the run (it is known to be the last only then).
+      cameras.setWholeFrames(k == 0 || (observer && observer->wantsImages()));
+      auto t0 = std::chrono::steady_clock::now();
       const StereoCameraSim::Frame frame = cameras.capture(x, k, occluded, sc.motion_blur);
+      log.capture_wall_s = since(t0);
+      t0 = std::chrono::steady_clock::now();
       cameras.reacquire(frame);
+      log.reacquire_wall_s = since(t0);
       log.render_wall_s = frame.render_s;
+      log.detect_wall_s = frame.detect_s;
       if (k == 0) {
         out.first1 = frame.image1;
         out.first2 = frame.image2;
       }
-      out.last1 = frame.image1;
-      out.last2 = frame.image2;
+      last_exposure = LastExposure{x, k, occluded};
+      if (!sc.realistic) {
+        out.last1 = frame.image1;
+        out.last2 = frame.image2;
+      }
       const std::int64_t capture_utime = utimeOf(log.capture_s);
       if (observer) {
+        t0 = std::chrono::steady_clock::now();
         observer->frame(capture_utime, frame);
         observer->features(capture_utime, frame.features1);
         observer->features(capture_utime, frame.features2);
+        log.observer_wall_s += since(t0);
       }
       const bool mono = sc.cameras == CameraMode::Mono;
+      t0 = std::chrono::steady_clock::now();
       const TargetEstimate estimate = estimator.estimate(&frame.features1, mono ? nullptr : &frame.features2);
-      if (observer) observer->targetPose(capture_utime, k, estimate);
+      log.estimate_wall_s = since(t0);
+      log.foreign_detections = estimate.foreign;
+      log.wrong_size = estimate.wrong_size;
+      log.ambiguous = estimate.ambiguous;
+      if (observer) {
+        t0 = std::chrono::steady_clock::now();
+        observer->targetPose(capture_utime, k, estimate);
+        log.observer_wall_s += since(t0);
+      }
       log.tags_seen = seen(frame.features1) + seen(frame.features2);
       log.cameras_used = estimate.cameras;
       const PoseDistance true_err = distance(sc.cdMo * frame.c1Mo_true.inverse(), Pose());
@@ -253,16 +292,21 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       const double t_act = t + timing.command_delay_s;
       const Eigen::VectorXd q_act = arm.q() + arm.qdot() * timing.command_delay_s;
       std::optional<ServoController::Output> control;
+      const auto c0 = std::chrono::steady_clock::now();
       try {
         control = controller.command(t_act, sc.robot.positionLimitViolations(q_act).empty() ? q_act : arm.q(), control_dt, frame_dt);
       } catch (const DegenerateError&) {
         control = ServoController::Output();  // a singular step commands zero, never a jump
         control->qdot = Eigen::VectorXd::Zero(arm.q().size());
       }
+      const double control_s = since(c0);
+      if (!out.log.empty()) out.log.back().control_wall_s += control_s;
       if (!control) continue;
       if (observer) {
+        const auto t0 = std::chrono::steady_clock::now();
         observer->command(utimeOf(t), seq, utimeOf(t), control->qdot);
         observer->status(utimeOf(t), seq, *control, controller.iterations());
+        if (!out.log.empty()) out.log.back().observer_wall_s += since(t0);
       }
       const std::optional<TargetFilter::State> belief = controller.belief();
       for (int k : awaiting) {
@@ -301,13 +345,23 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
   if (!stop) advance(end_s);
   // A frame still exposed when the run ended has no picture: it is not part of the run.
   if (open) out.log.pop_back();
+  if (last_open && !out.log.empty() && out.log.back().step_wall_s == 0) out.log.back().step_wall_s = since(*last_open);
+  out.wall_time_s = since(loop0);
+  out.setup_wall_s = std::chrono::duration<double>(loop0 - wall0).count();
+  if (last_exposure && sc.realistic) {
+    // The report's last frame, drawn whole as it was captured (the same seed and poses).
+    StereoCameraSim::Frame f;
+    f.whole1 = f.whole2 = false;
+    cameras.drawWhole(last_exposure->x, last_exposure->frame, last_exposure->occluded, sc.motion_blur, f);
+    out.last1 = f.image1;
+    out.last2 = f.image2;
+  }
   for (StepLog& l : out.log) {
     if (l.qdot.size() == 0) l.qdot = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.robot.dof()));
   }
   out.iterations = static_cast<int>(out.log.size());
   out.sim_time_s = stop ? out.iterations * sc.dt_s : end_s;
   if (out.moving) out.tracking = trackingFigures(sc, out);
-  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return out;
 }
 

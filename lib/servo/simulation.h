@@ -33,6 +33,15 @@ struct StepLog {
   // from it acts at command_s (NaN: none did, e.g. the run ended first).
   double capture_s = 0, available_s = 0, command_s = NAN;
   double render_wall_s = 0;  ///< measured wall time of the frame's render (the slower camera)
+  /// Measured wall time of the frame's parts (s): detection (the slower camera), the whole
+  /// two-camera capture (render + detect on two threads), the search for a lost tag, the pose
+  /// estimate, the controller, the observer (logging / mirroring), and the whole step (this frame's
+  /// opening to the next's).
+  double detect_wall_s = 0, capture_wall_s = 0, reacquire_wall_s = 0, estimate_wall_s = 0, control_wall_s = 0, observer_wall_s = 0,
+         step_wall_s = 0;
+  int foreign_detections = 0;  ///< detections the estimate ignored (other ids, the wrong size)
+  int wrong_size = 0;          ///< of those: tags of the target's id and the wrong size
+  bool ambiguous = false;      ///< a camera saw several tags of the target's id that stereo could not resolve
   // The target in {R}: truth at capture_s, and what the controller believed at its first command.
   Eigen::Vector3d target_true_m = Eigen::Vector3d::Zero(), target_velocity_true_m_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d target_estimated_m = Eigen::Vector3d::Constant(NAN), target_velocity_estimated_m_s = Eigen::Vector3d::Constant(NAN);
@@ -80,7 +89,9 @@ struct SimulationResult {
   /// The run's verdict: a static target converged; a moving target tracked.
   bool succeeded() const { return moving ? tracking.tracked : converged; }
   int iterations = 0;
-  double sim_time_s = 0, wall_time_s = 0;
+  /// wall_time_s: the loop (frames) alone; setup_wall_s: building the renderers, detectors and
+  /// controller before it.
+  double sim_time_s = 0, wall_time_s = 0, setup_wall_s = 0;
   double max_joint_velocity_deg_s = 0;
   vpImage<unsigned char> first1, first2, last1, last2;  ///< frames for the report
 };
@@ -93,6 +104,8 @@ class SimulationObserver {
   virtual void jointState(std::int64_t /*utime*/, std::int64_t /*seq*/, const Eigen::VectorXd& /*q*/, const Eigen::VectorXd& /*qdot*/) {}
   virtual void features(std::int64_t /*utime*/, const CameraFeatures& /*f*/) {}
   virtual void frame(std::int64_t /*utime*/, const StereoCameraSim::Frame& /*f*/) {}
+  /// True if frame() needs whole images (a realistic scene otherwise draws only what is detected).
+  virtual bool wantsImages() const { return false; }
   virtual void targetPose(std::int64_t /*utime*/, std::int64_t /*seq*/, const TargetEstimate& /*e*/) {}
   virtual void command(std::int64_t /*utime*/, std::int64_t /*seq*/, std::int64_t /*pose_utime*/, const Eigen::VectorXd& /*qdot*/) {}
   virtual void status(std::int64_t /*utime*/, std::int64_t /*seq*/, const ServoController::Output& /*out*/, int /*iterations*/) {}

@@ -55,6 +55,11 @@ std::vector<TagDetection> AprilTagDetector::detect(const vpImage<unsigned char>&
   return detect(image, 0, 0, static_cast<int>(image.getWidth()), static_cast<int>(image.getHeight()));
 }
 
+void AprilTagDetector::setDecimate(double decimate) {
+  if (!(decimate >= 1) || !std::isfinite(decimate)) throw InputError("AprilTagDetector: decimate must be >= 1, got " + std::to_string(decimate));
+  impl_->detector.setAprilTagQuadDecimate(static_cast<float>(decimate));
+}
+
 std::vector<TagDetection> AprilTagDetector::detect(const vpImage<unsigned char>& image, int x0, int y0, int x1, int y1) {
   const int W = static_cast<int>(image.getWidth()), H = static_cast<int>(image.getHeight());
   // Region origin on a multiple of 8 px: the decimated grid and the thresholding tiles (4 decimated

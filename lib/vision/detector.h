@@ -38,6 +38,8 @@ class AprilTagDetector {
   AprilTagDetector(const AprilTagDetector&) = delete;
   AprilTagDetector& operator=(const AprilTagDetector&) = delete;
   std::vector<TagDetection> detect(const vpImage<unsigned char>& image);
+  /// The quad decimation of the following detections (>= 1; corners are still refined at full resolution).
+  void setDecimate(double decimate);
   /// Detection in the region [x0, x1) x [y0, y1) only (clamped to the image; its origin moved down
   /// to a multiple of 8 px so the detector's grid matches the whole image's); corners in image pixels.
   std::vector<TagDetection> detect(const vpImage<unsigned char>& image, int x0, int y0, int x1, int y1);

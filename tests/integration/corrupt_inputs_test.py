@@ -464,7 +464,10 @@ def build_targets(asv, src):
     fast = re.sub(rb"(?m)^calibration:\n(?:  .*\n)+", b"calibration_error: {rotation_deg: 0.5, translation_mm: 2}\n", sc)
     fast = re.sub(rb"(?m)^max_steps: \d+", b"max_steps: 1", fast)
     assert b"calibration_error" in fast and b"max_steps: 1" in fast, "config/scenario/default.yaml changed shape"
-    sc_files = {"robots/staubli_6r.yaml": robot, "cameras/paper_c1.yaml": c1, "cameras/paper_c2.yaml": c2}
+    # The default scenario's scene file, its photographs named by absolute path (they stay in data/).
+    with open(os.path.join(cfg, "scenes", "table.yaml"), "rb") as f:
+        table = f.read().replace(b"../../data/", (src + "/data/").encode())
+    sc_files = {"robots/staubli_6r.yaml": robot, "cameras/paper_c1.yaml": c1, "cameras/paper_c2.yaml": c2, "scenes/table.yaml": table}
     pose_names = ["pose_%s_%d.yaml" % (k, i) for k in ("fPe", "cPo") for i in range(1, 9)]
     poses = {"poses/" + n: os.path.join(panda, n) for n in pose_names}
 

@@ -213,3 +213,98 @@ TEST(RigCalibration, ImagesToRigChainRecoversTheTrueRig) {
     EXPECT_NE(std::string(e.what()).find("10 unreachable"), std::string::npos) << e.what();
   }
 }
+
+TEST(StereoPoseEstimator, OnlyTheTargetsIdAndSizeCount) {
+  // The scenario's rig at its desired pose; the target and a tag of the same id at half its size
+  // 0.17 m away on the same plane, another id beside them.
+  const Scenario sc = loadScenario(test::sourcePath("config/scenario/default.yaml"));
+  const StereoPoseEstimator est(sc.camera1, sc.camera2, sc.eMc1_true, sc.eMc2_true, sc.tag_id, sc.tag_size_m);
+  const Pose c1Mo = sc.cdMo;
+  const Pose c2Mo = sc.eMc2_true.inverse() * sc.eMc1_true * c1Mo;
+  const auto tag = [&](const Pose& cMo, const CameraModel& cam, int id, double size, const Eigen::Vector3d& centre) {
+    TagDetection d;
+    d.id = id;
+    const double s = 0.5 * size;
+    for (const Eigen::Vector3d& P : {Eigen::Vector3d(-s, -s, 0), Eigen::Vector3d(s, -s, 0), Eigen::Vector3d(s, s, 0), Eigen::Vector3d(-s, s, 0)})
+      d.corners.push_back(cam.project(cMo.act(P + centre)));
+    return d;
+  };
+  const Eigen::Vector3d away(0.07, -0.16, 0), beside(0.17, 0.06, 0);
+  CameraFeatures f1, f2;
+  f1.camera = 1;
+  f2.camera = 2;
+  // The impostor listed first in both cameras: the order must not matter.
+  f1.detections = {tag(c1Mo, sc.camera1, 0, 0.05, away), tag(c1Mo, sc.camera1, 3, 0.06, beside), tag(c1Mo, sc.camera1, 0, 0.1, Eigen::Vector3d::Zero())};
+  f2.detections = {tag(c2Mo, sc.camera2, 0, 0.05, away), tag(c2Mo, sc.camera2, 0, 0.1, Eigen::Vector3d::Zero())};
+  TargetEstimate e = est.estimate(&f1, &f2);
+  ASSERT_TRUE(e.c1Mo);
+  EXPECT_EQ(e.cameras, 2);
+  EXPECT_LT(distance(*e.c1Mo, c1Mo).translation_m, 1e-6);
+  EXPECT_EQ(e.wrong_size, 2);  // the impostor in each camera
+  EXPECT_EQ(e.foreign, 3);     // and id 3
+  EXPECT_FALSE(e.ambiguous);
+  // Camera 2 sees only the impostor although the target lies well inside its view: the impostor is
+  // measured (paired, the wrong size), and camera 2 contradicts camera 1's other candidate too.
+  // No estimate rather than a guess.
+  f2.detections = {tag(c2Mo, sc.camera2, 0, 0.05, away)};
+  e = est.estimate(&f1, &f2);
+  EXPECT_FALSE(e.c1Mo);
+  EXPECT_EQ(e.wrong_size, 2);
+  // Without camera 2's features the impostor cannot be measured: camera 1 alone is ambiguous.
+  e = est.estimate(&f1, nullptr);
+  EXPECT_FALSE(e.c1Mo);
+  EXPECT_TRUE(e.ambiguous);
+  // Camera 2 sees the target only (the impostor outside its view): the pair of the right size.
+  f2.detections = {tag(c2Mo, sc.camera2, 0, 0.1, Eigen::Vector3d::Zero())};
+  e = est.estimate(&f1, &f2);
+  ASSERT_TRUE(e.c1Mo);
+  EXPECT_EQ(e.cameras, 2);
+  EXPECT_LT(distance(*e.c1Mo, c1Mo).translation_m, 1e-6);
+  f2.detections = {tag(c2Mo, sc.camera2, 0, 0.05, away)};
+  // Both cameras see only the impostor: no estimate (a wrong-size pose would send the arm astray).
+  f1.detections = {tag(c1Mo, sc.camera1, 0, 0.05, away)};
+  e = est.estimate(&f1, &f2);
+  EXPECT_FALSE(e.c1Mo);
+  EXPECT_EQ(e.wrong_size, 2);
+  // One camera alone with two candidates cannot tell them apart: ambiguous, no estimate.
+  f1.detections = {tag(c1Mo, sc.camera1, 0, 0.05, away), tag(c1Mo, sc.camera1, 0, 0.1, Eigen::Vector3d::Zero())};
+  e = est.estimate(&f1, nullptr);
+  EXPECT_FALSE(e.c1Mo);
+  EXPECT_TRUE(e.ambiguous);
+  // One candidate alone: monocular as ever.
+  f1.detections = {tag(c1Mo, sc.camera1, 0, 0.1, Eigen::Vector3d::Zero())};
+  e = est.estimate(&f1, nullptr);
+  ASSERT_TRUE(e.c1Mo);
+  EXPECT_EQ(e.foreign, 0);
+}
+
+TEST(ServoComponents, RealisticSceneDrawsOnlyWhatIsDetectedAndFindsTheSame) {
+  // The default scenario's scene: capture with only the detected regions drawn, and with whole
+  // frames: the same detections, corner for corner, over a few frames of a moving hand.
+  const Scenario sc = loadScenario(test::sourcePath("config/scenario/default.yaml"));
+  ASSERT_TRUE(sc.realistic);
+  StereoCameraSim lazy(sc.scene()), whole(sc.scene());
+  whole.setWholeFrames(true);
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::VectorXd q = sc.q0 + Eigen::VectorXd::Constant(6, 0.004 * k);
+    const Pose rMe = sc.robot.forwardKinematics(q);
+    const StereoCameraSim::Frame a = lazy.capture(rMe, k), b = whole.capture(rMe, k);
+    EXPECT_TRUE(b.whole1 && b.whole2);
+    EXPECT_FALSE(a.whole1);
+    ASSERT_EQ(a.features1.detections.size(), b.features1.detections.size()) << "frame " << k;
+    ASSERT_EQ(a.features2.detections.size(), b.features2.detections.size()) << "frame " << k;
+    for (std::size_t i = 0; i < a.features1.detections.size(); ++i) {
+      EXPECT_EQ(a.features1.detections[i].id, b.features1.detections[i].id);
+      for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features1.detections[i].corners[c], b.features1.detections[i].corners[c]);
+    }
+    // The target is seen by camera 1 where it projects.
+    bool target = false;
+    for (const TagDetection& d : a.features1.detections) target = target || d.id == sc.tag_id;
+    EXPECT_TRUE(target) << "frame " << k;
+    // The lazily drawn frame drawn whole afterwards is the whole frame.
+    StereoCameraSim::Frame c = a;
+    lazy.drawWhole(StereoCameraSim::Exposure{rMe, rMe, sc.rMo, sc.rMo}, k, false, false, c);
+    ASSERT_TRUE(c.whole1 && c.whole2);
+    for (unsigned i = 0; i < c.image1.getSize(); ++i) ASSERT_EQ(c.image1.bitmap[i], b.image1.bitmap[i]) << "frame " << k << " pixel " << i;
+  }
+}

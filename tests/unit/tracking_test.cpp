@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <algorithm>
 #include <random>
 #include <sstream>
 #include <unistd.h>
@@ -311,6 +312,10 @@ TEST(Tracking, StereoEstimatesDepthBetterThanMono) {
   Scenario sc = moving(linear(Eigen::Vector3d(0.1, 0, 0)), 6.0);
   sc.render.noise_sigma = 1.0;
   sc.detector_quad_sigma = 0.8;
+  // One camera cannot tell the target from the default table's half-size tag of the same id
+  // (docs/scene.md): that tag is taken off the table for this comparison of depth noise.
+  std::vector<SceneTag>& tags = sc.scene_options.distractors;
+  tags.erase(std::remove_if(tags.begin(), tags.end(), [&](const SceneTag& t) { return t.id == sc.tag_id; }), tags.end());
   Scenario mono = sc;
   mono.cameras = CameraMode::Mono;
   const SimulationResult s = runSimulation(sc), m = runSimulation(mono);

@@ -2,6 +2,7 @@
 // The real ViSP recordings, images -> target poses -> hand-eye, against ViSP's published results.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include "stereo/target_pose_stereo.h"
 #include "vision/detector.h"
 #include "vision/renderer.h"
+#include "vision/scene.h"
 
 using namespace asv;
 
@@ -593,4 +595,197 @@ TEST(AbsoluteOrientation, ExactAndDegenerate) {
   EXPECT_LT(distance(r.bMa, bMa).translation_m, 1e-12);
   EXPECT_THROW(absoluteOrientation({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}, {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}), DegenerateError);
   EXPECT_THROW(absoluteOrientation({{0, 0, 0}}, {{0, 0, 0}}), InputError);
+}
+
+// ---- the realistic scene (vision/scene.h) ------------------------------------------------------
+
+namespace {
+const CameraModel kSceneCamera(800, 1.02, 640, 512, 2e-8, 1280, 1024);
+
+SceneOptions tableScene() {
+  SceneOptions o;
+  o.photos = loadScenePhotos({test::datasetPath("visp-3.7-franka-eye-in-hand/franka_image-3.png"),
+                              test::datasetPath("visp-3.7-franka-eye-to-hand/franka_image-2.png")});
+  o.mosaic_cols = 2;
+  o.gradient_per_m = 1.5;
+  o.gradient_direction_rad = 0.4;
+  o.vignetting = 0.5;
+  o.exposure_amplitude = 0.2;
+  o.distractors = {SceneTag{5, 0.06, Eigen::Vector2d(0.16, 0.05), 0.3}, SceneTag{0, 0.05, Eigen::Vector2d(-0.06, -0.15), -0.5}};
+  return o;
+}
+
+// Camera 0.4 m above the tag, tilted a little, the tag left of the centre.
+Pose sceneView() { return Pose(Quaternion::fromAxisAngle(Eigen::Vector3d(1, 0.3, 0).normalized(), M_PI - 0.2), Eigen::Vector3d(-0.03, 0.02, 0.4)); }
+
+// Order-free: the largest distance from a detected corner to the nearest of `truth`.
+double worstCorner(const std::vector<Eigen::Vector2d>& found, const std::vector<Eigen::Vector2d>& truth) {
+  double worst = 0;
+  for (const Eigen::Vector2d& c : found) {
+    double best = INFINITY;
+    for (const Eigen::Vector2d& t : truth) best = std::min(best, (c - t).norm());
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(Scene, ARegionIsTheWholeImagesPixelsByteForByte) {
+  const SceneRenderer scene(kSceneCamera, 0, 0.1, tableScene());
+  SceneFrame f;
+  f.cMo = {sceneView()};
+  f.time_s = 0.7;
+  f.seed = 12;
+  f.noise_sigma = 2.0;
+  const vpImage<unsigned char> whole = scene.render(f);
+  vpImage<unsigned char> part;
+  scene.render(f, 1, 301, 207, 777, 650, part);
+  ASSERT_EQ(part.getWidth(), whole.getWidth());
+  int differ = 0, drawn = 0;
+  for (int v = 0; v < 1024; ++v) {
+    for (int u = 0; u < 1280; ++u) {
+      const bool inside = u >= 301 && u < 777 && v >= 207 && v < 650;
+      if (inside) differ += part[v][u] != whole[v][u];
+      else drawn += part[v][u] != 0;
+    }
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(drawn, 0);  // outside the region nothing is drawn
+  // With optical blur the region is drawn with the kernel's margin: the same to rounding.
+  f.blur_sigma_px = 1.5;
+  const vpImage<unsigned char> blurred = scene.render(f);
+  scene.render(f, 1, 301, 207, 777, 650, part);
+  int worst = 0;
+  for (int v = 207; v < 650; ++v)
+    for (int u = 301; u < 777; ++u) worst = std::max(worst, std::abs(int(part[v][u]) - int(blurred[v][u])));
+  EXPECT_LE(worst, 1);
+  // Another seed, other noise; the same seed, the same image.
+  SceneFrame g = f;
+  g.seed = 13;
+  EXPECT_NE(scene.render(g)[500][600], 0);  // drawn
+  int changed = 0;
+  const vpImage<unsigned char> other = scene.render(g);
+  for (unsigned i = 0; i < other.getSize(); ++i) changed += other.bitmap[i] != blurred.bitmap[i];
+  EXPECT_GT(changed, 100000);
+  const vpImage<unsigned char> again = scene.render(f);
+  for (unsigned i = 0; i < again.getSize(); ++i) ASSERT_EQ(again.bitmap[i], blurred.bitmap[i]);
+}
+
+TEST(Scene, WithoutBackgroundAndLightingItIsTagRenderersImage) {
+  // An independent formulation: TagRenderer (bilinear on the same texture, the tag on a uniform
+  // field) gives the same pixels to rounding.
+  SceneOptions plain;
+  plain.background_gray = 128;
+  const SceneRenderer scene(kSceneCamera, 7, 0.1, plain);
+  const TagRenderer tag(parseTargetSpec("apriltag:36h11:0.1"), 7);
+  RenderOptions ro;
+  ro.supersample = 1;
+  SceneFrame f;
+  f.cMo = {sceneView()};
+  const vpImage<unsigned char> a = scene.render(f), b = tag.render(kSceneCamera, sceneView(), ro);
+  int worst = 0, differ = 0;
+  for (unsigned i = 0; i < a.getSize(); ++i) {
+    const int d = std::abs(int(a.bitmap[i]) - int(b.bitmap[i]));
+    worst = std::max(worst, d);
+    differ += d > 0;
+  }
+  EXPECT_LE(worst, 1);
+  EXPECT_LT(differ, 200);  // of 1.3 Mpx: only where a texel value rounds the other way
+}
+
+TEST(Scene, BinnedImageIsTheBlockAverage) {
+  SceneOptions o = tableScene();
+  const SceneRenderer scene(kSceneCamera, 0, 0.1, o);
+  SceneFrame f;
+  f.cMo = {sceneView()};
+  const vpImage<unsigned char> full = scene.render(f, 1);
+  f.supersample = 2;
+  const vpImage<unsigned char> binned = scene.render(f, 2);
+  ASSERT_EQ(binned.getWidth(), 640u);
+  ASSERT_EQ(binned.getHeight(), 512u);
+  int off = 0, compared = 0;
+  for (int v = 0; v < 512; ++v) {
+    for (int u = 0; u < 640; ++u) {
+      const int px[4] = {full[2 * v][2 * u], full[2 * v][2 * u + 1], full[2 * v + 1][2 * u], full[2 * v + 1][2 * u + 1]};
+      // A saturated pixel clips what binning averages unclipped: those blocks are not comparable.
+      if (std::any_of(px, px + 4, [](int p) { return p == 0 || p == 255; })) continue;
+      ++compared;
+      const double mean = 0.25 * (px[0] + px[1] + px[2] + px[3]);
+      // The four pixels' rounding, and the vignetting taken at the block's centre.
+      off += std::abs(mean - binned[v][u]) > 1.5;
+    }
+  }
+  EXPECT_GT(compared, 250000);
+  EXPECT_EQ(off, 0) << "blocks off by more than 1.5 gray levels, of " << compared;
+}
+
+TEST(Scene, TargetAndDistractorsAreDetectedWhereTheyAre) {
+  const SceneOptions o = tableScene();
+  const SceneRenderer scene(kSceneCamera, 0, 0.1, o);
+  SceneFrame f;
+  f.cMo = {sceneView()};
+  f.noise_sigma = 1.0;
+  f.time_s = 1.1;
+  const vpImage<unsigned char> I = scene.render(f);
+  AprilTagDetector detector(parseTargetSpec("apriltag:36h11:0.1"), true, 2.0);
+  const std::vector<TagDetection> found = detector.detect(I);
+  const std::vector<std::vector<Eigen::Vector3d>> corners = scene.tagCorners();
+  ASSERT_EQ(corners.size(), 3u);
+  // Every tag drawn is found, at its projection (the target, id 5, and the small id 0).
+  std::vector<int> matched(3, 0);
+  for (const TagDetection& d : found) {
+    for (std::size_t t = 0; t < corners.size(); ++t) {
+      std::vector<Eigen::Vector2d> truth;
+      for (const Eigen::Vector3d& P : corners[t]) truth.push_back(kSceneCamera.project(sceneView().act(P)));
+      if (worstCorner(d.corners, truth) < 0.5) {
+        ++matched[t];
+        EXPECT_EQ(d.id, t == 1 ? 5 : 0);
+      }
+    }
+  }
+  EXPECT_EQ(matched, std::vector<int>({1, 1, 1}));
+  EXPECT_EQ(found.size(), 3u) << "a detection that is none of the tags drawn";
+}
+
+TEST(Scene, BadOptionsAreRefusedByName) {
+  const auto refused = [](const SceneOptions& o, const std::string& what) {
+    try {
+      checkSceneOptions(o);
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  SceneOptions o;
+  o.texel_m = -1;
+  refused(o, "texel");
+  o = SceneOptions();
+  o.vignetting = NAN;
+  refused(o, "vignetting");
+  o = SceneOptions();
+  o.exposure_amplitude = 1.0;
+  refused(o, "exposure_amplitude");
+  o = SceneOptions();
+  o.distractors = {SceneTag{600, 0.05, Eigen::Vector2d(0.2, 0), 0}};
+  refused(o, "distractor 1 id");
+  o.distractors = {SceneTag{1, 0.0, Eigen::Vector2d(0.2, 0), 0}};
+  refused(o, "distractor 1 size_m");
+  o = SceneOptions();
+  o.photos = {vpImage<unsigned char>(10, 10, 0), vpImage<unsigned char>(10, 12, 0)};
+  refused(o, "one size");
+  EXPECT_THROW(loadScenePhotos({"/nonexistent/photo.png"}), InputError);
+  try {
+    loadScenePhotos({"/nonexistent/photo.png"});
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/photo.png"), std::string::npos);
+  }
+  const SceneRenderer scene(kSceneCamera, 0, 0.1, SceneOptions());
+  SceneFrame f;
+  EXPECT_THROW(scene.render(f), InputError);  // no pose
+  f.cMo = {sceneView()};
+  f.supersample = 5;
+  EXPECT_THROW(scene.render(f), InputError);
+  f.supersample = 1;
+  EXPECT_THROW(scene.render(f, 9), InputError);
+  EXPECT_THROW(SceneRenderer(CameraModel(800, 1, 640, 512, 0, 0, 0), 0, 0.1, SceneOptions()), InputError);
 }

@@ -1,0 +1,450 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "vision/scene.h"
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <visp3/io/vpImageIo.h>
+
+#include "geometry/error.h"
+
+namespace asv {
+
+namespace {
+constexpr int kTexelsPerCell = 16;  // as TagRenderer: sharp cell edges, a 1/16-cell bilinear ramp
+
+// A tag drawn on the plane: its texture (the bitmap with its white border, kTexelsPerCell per cell)
+// and where it lies.
+struct PlacedTag {
+  std::vector<unsigned char> texture;
+  int tw = 0;                   // texture side (texels)
+  double pitch = 0, inv_pitch = 0, h = 0;  // metres per texel; the corner texels' centres at +-h
+  double half = 0;              // half the outer side (white border included)
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double c = 1, s = 0;          // cos, sin of the yaw
+  double size = 0;
+};
+
+PlacedTag makeTag(apriltag_family_t* family, int id, double size_m, const Eigen::Vector2d& centre, double yaw) {
+  PlacedTag t;
+  image_u8_t* bitmap = apriltag_to_image(family, static_cast<std::uint32_t>(id));
+  const int cells = bitmap->width, black = family->width_at_border;
+  t.tw = cells * kTexelsPerCell;
+  t.texture.resize(static_cast<std::size_t>(t.tw) * static_cast<std::size_t>(t.tw));
+  for (int r = 0; r < t.tw; ++r)
+    for (int col = 0; col < t.tw; ++col)
+      t.texture[static_cast<std::size_t>(r * t.tw + col)] = bitmap->buf[(r / kTexelsPerCell) * bitmap->stride + col / kTexelsPerCell];
+  image_u8_destroy(bitmap);
+  t.pitch = size_m / (black * kTexelsPerCell);
+  t.inv_pitch = 1.0 / t.pitch;
+  t.h = 0.5 * size_m * (t.tw - 1.0) / (black * kTexelsPerCell);
+  t.half = 0.5 * size_m * cells / black;
+  t.centre = centre;
+  t.c = std::cos(yaw);
+  t.s = std::sin(yaw);
+  t.size = size_m;
+  return t;
+}
+
+// A gaussian N(0, 1) field the frames' noise is cut from, one for the process (built on first use):
+// 2048 x 2048 floats; a frame's noise is the field shifted by an offset its seed picks.
+constexpr int kNoiseSide = 2048;
+const cv::Mat& noiseBank() {
+  static const cv::Mat bank = [] {
+    cv::Mat n(kNoiseSide, kNoiseSide, CV_32F);
+    cv::RNG rng(0x5eed);
+    rng.fill(n, cv::RNG::NORMAL, 0.0, 1.0);
+    return n;
+  }();
+  return bank;
+}
+
+// Scratch buffers of a render.
+struct Scratch {
+  std::vector<float> acc, mapx, mapy, px, py, radiance, sensor, vig;
+  std::vector<unsigned char> bg, hit;
+};
+template <class T>
+cv::Mat view(std::vector<T>& v, int rows, int cols, int type) {
+  const std::size_t need = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+  if (v.size() < need) v.resize(need);
+  return cv::Mat(rows, cols, type, v.data());
+}
+
+std::uint64_t splitmix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+std::string num(double v) {
+  std::string s = std::to_string(v);
+  return s;
+}
+}  // namespace
+
+struct SceneRenderer::Impl {
+  /// Scratch buffers of this renderer, grown and never shrunk (one camera's renders allocate and
+  /// fault in nothing after the first); the mutex makes concurrent renders safe, if serial.
+  std::mutex scratch_mutex;
+  Scratch scratch;
+  std::vector<PlacedTag> tags;  // target first
+  // The mosaic and its mirror images, 2W x 2H (plus one wrapped row and column for the bilinear
+  // footprint): one period of the mirror tiling, so a lookup only wraps. Empty: uniform gray.
+  cv::Mat tiled;
+  int W = 0, H = 0;             // the mosaic's size
+  double texel = 5e-4;
+  Eigen::Vector2d mosaic_offset = Eigen::Vector2d::Zero();
+  double gray = 128;
+  double gx = 0, gy = 0;        // gradient_per_m * direction
+  double vignetting = 0, amp = 0, period = 4;
+
+  /// Tag t's value at plane point (x, y) of {o}, or -1 outside it.
+  static double tagValue(const PlacedTag& t, double x, double y) {
+    const double dx = x - t.centre.x(), dy = y - t.centre.y();
+    const double lx = t.c * dx + t.s * dy, ly = -t.s * dx + t.c * dy;
+    if (!(std::abs(lx) <= t.half && std::abs(ly) <= t.half)) return -1;
+    // Texel (j, i): j along +x from the left, i along -y from the top (as TagRenderer).
+    const double j = std::clamp((lx + t.h) * t.inv_pitch, 0.0, t.tw - 1.0), i = std::clamp((t.h - ly) * t.inv_pitch, 0.0, t.tw - 1.0);
+    const int j0 = std::min(static_cast<int>(j), t.tw - 2), i0 = std::min(static_cast<int>(i), t.tw - 2);
+    const double a = j - j0, b = i - i0;
+    const unsigned char* p = t.texture.data() + static_cast<std::ptrdiff_t>(i0) * t.tw + j0;
+    return (1 - a) * (1 - b) * p[0] + a * (1 - b) * p[1] + (1 - a) * b * p[t.tw] + a * b * p[t.tw + 1];
+  }
+};
+
+void checkSceneOptions(const SceneOptions& o) {
+  const auto bad = [](const std::string& field, const std::string& expected, double got) {
+    throw InputError("scene: " + field + " must be " + expected + ", got " + num(got));
+  };
+  if (!(o.texel_m > 0) || !std::isfinite(o.texel_m)) bad("texel size", "a length > 0 (m)", o.texel_m);
+  if (o.mosaic_cols < 1) bad("mosaic_cols", ">= 1", o.mosaic_cols);
+  if (!o.mosaic_offset_m.allFinite()) throw InputError("scene: the mosaic offset must be finite");
+  if (!std::isfinite(o.gradient_per_m) || std::abs(o.gradient_per_m) > 100) bad("gradient_per_m", "finite, |value| <= 100 per m", o.gradient_per_m);
+  if (!std::isfinite(o.gradient_direction_rad)) bad("gradient direction", "finite", o.gradient_direction_rad);
+  if (!(o.vignetting >= 0 && o.vignetting <= 1)) bad("vignetting", "in [0, 1]", o.vignetting);
+  if (!(o.exposure_amplitude >= 0 && o.exposure_amplitude < 1)) bad("exposure_amplitude", "in [0, 1)", o.exposure_amplitude);
+  if (!(o.exposure_period_s > 0) || !std::isfinite(o.exposure_period_s)) bad("exposure_period_s", "a time > 0 (s)", o.exposure_period_s);
+  for (std::size_t k = 0; k < o.photos.size(); ++k) {
+    if (o.photos[k].getSize() == 0) throw InputError("scene: background photo " + std::to_string(k + 1) + " is empty");
+    if (o.photos[k].getWidth() != o.photos[0].getWidth() || o.photos[k].getHeight() != o.photos[0].getHeight()) {
+      throw InputError("scene: background photo " + std::to_string(k + 1) + " is " + std::to_string(o.photos[k].getWidth()) + "x" +
+                       std::to_string(o.photos[k].getHeight()) + ", the first is " + std::to_string(o.photos[0].getWidth()) + "x" +
+                       std::to_string(o.photos[0].getHeight()) + ": the mosaic needs photos of one size");
+    }
+  }
+  for (std::size_t k = 0; k < o.distractors.size(); ++k) {
+    const SceneTag& t = o.distractors[k];
+    const std::string name = "distractor " + std::to_string(k + 1);
+    if (t.id < 0 || t.id > 586) bad(name + " id", "a tag36h11 id 0..586", t.id);
+    if (!(t.size_m > 0) || !std::isfinite(t.size_m)) bad(name + " size_m", "a length > 0 (m)", t.size_m);
+    if (!t.centre_m.allFinite() || !std::isfinite(t.yaw_rad)) throw InputError("scene: " + name + ": centre and yaw must be finite");
+  }
+}
+
+std::vector<vpImage<unsigned char>> loadScenePhotos(const std::vector<std::string>& files) {
+  std::vector<vpImage<unsigned char>> photos;
+  for (const std::string& f : files) {
+    vpImage<unsigned char> I;
+    try {
+      vpImageIo::read(I, f);
+    } catch (const std::exception& e) {
+      throw InputError("scene: background photo '" + f + "' cannot be read (" + e.what() + ")");
+    }
+    if (I.getSize() == 0) throw InputError("scene: background photo '" + f + "' is missing or empty");
+    photos.push_back(I);
+  }
+  return photos;
+}
+
+SceneRenderer::SceneRenderer(const CameraModel& camera, int target_id, double target_size_m, const SceneOptions& o)
+    : impl_(std::make_unique<Impl>()), camera_(camera) {
+  if (camera.width() <= 0 || camera.height() <= 0) throw InputError("SceneRenderer: the camera needs an image size");
+  if (target_id < 0 || target_id > 586) throw InputError("SceneRenderer: target id " + std::to_string(target_id) + " is not in tag36h11 (0..586)");
+  if (!(target_size_m > 0) || !std::isfinite(target_size_m)) throw InputError("SceneRenderer: the target size must be a length > 0 (m)");
+  checkSceneOptions(o);
+  apriltag_family_t* family = tag36h11_create();
+  impl_->tags.push_back(makeTag(family, target_id, target_size_m, Eigen::Vector2d::Zero(), 0.0));
+  for (const SceneTag& t : o.distractors) impl_->tags.push_back(makeTag(family, t.id, t.size_m, t.centre_m, t.yaw_rad));
+  tag36h11_destroy(family);
+  if (!o.photos.empty()) {
+    const int pw = static_cast<int>(o.photos[0].getWidth()), ph = static_cast<int>(o.photos[0].getHeight());
+    const int n = static_cast<int>(o.photos.size()), cols = std::min(o.mosaic_cols, n), rows = (n + cols - 1) / cols;
+    cv::Mat mosaic(rows * ph, cols * pw, CV_8U, cv::Scalar(o.background_gray));
+    for (int k = 0; k < n; ++k) {
+      const cv::Mat photo(ph, pw, CV_8U, const_cast<unsigned char*>(o.photos[static_cast<std::size_t>(k)].bitmap));
+      photo.copyTo(mosaic(cv::Rect((k % cols) * pw, (k / cols) * ph, pw, ph)));
+    }
+    const int W = mosaic.cols, H = mosaic.rows;
+    impl_->W = W;
+    impl_->H = H;
+    impl_->tiled = cv::Mat(2 * H + 1, 2 * W + 1, CV_8U);
+    cv::Mat flipped;
+    mosaic.copyTo(impl_->tiled(cv::Rect(0, 0, W, H)));
+    cv::flip(mosaic, flipped, 1);
+    flipped.copyTo(impl_->tiled(cv::Rect(W, 0, W, H)));
+    cv::flip(mosaic, flipped, 0);
+    flipped.copyTo(impl_->tiled(cv::Rect(0, H, W, H)));
+    cv::flip(mosaic, flipped, -1);
+    flipped.copyTo(impl_->tiled(cv::Rect(W, H, W, H)));
+    impl_->tiled(cv::Rect(0, 0, 1, 2 * H)).copyTo(impl_->tiled(cv::Rect(2 * W, 0, 1, 2 * H)));
+    impl_->tiled(cv::Rect(0, 0, 2 * W + 1, 1)).copyTo(impl_->tiled(cv::Rect(0, 2 * H, 2 * W + 1, 1)));
+  }
+  impl_->texel = o.texel_m;
+  impl_->mosaic_offset = o.mosaic_offset_m;
+  impl_->gray = o.background_gray;
+  impl_->gx = o.gradient_per_m * std::cos(o.gradient_direction_rad);
+  impl_->gy = o.gradient_per_m * std::sin(o.gradient_direction_rad);
+  impl_->vignetting = o.vignetting;
+  impl_->amp = o.exposure_amplitude;
+  impl_->period = o.exposure_period_s;
+  noiseBank();  // built here, once per process, rather than in a frame
+}
+
+SceneRenderer::~SceneRenderer() = default;
+
+std::vector<std::vector<Eigen::Vector3d>> SceneRenderer::tagCorners() const {
+  std::vector<std::vector<Eigen::Vector3d>> out;
+  for (const PlacedTag& t : impl_->tags) {
+    const double s = 0.5 * t.size;
+    std::vector<Eigen::Vector3d> c;
+    for (const Eigen::Vector2d& l : {Eigen::Vector2d(-s, -s), Eigen::Vector2d(s, -s), Eigen::Vector2d(s, s), Eigen::Vector2d(-s, s)}) {
+      c.emplace_back(t.centre.x() + t.c * l.x() - t.s * l.y(), t.centre.y() + t.s * l.x() + t.c * l.y(), 0.0);
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+vpImage<unsigned char> SceneRenderer::render(const SceneFrame& frame, int downscale) const {
+  vpImage<unsigned char> I;
+  render(frame, downscale, 0, 0, camera_.width(), camera_.height(), I);
+  return I;
+}
+
+void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, int y1, vpImage<unsigned char>& image) const {
+  if (d < 1 || d > 8) throw InputError("SceneRenderer: downscale must be 1..8, got " + std::to_string(d));
+  if (f.supersample < 1 || f.supersample > 4) throw InputError("SceneRenderer: supersample must be 1..4, got " + std::to_string(f.supersample));
+  if (f.cMo.empty() || f.cMo.size() > 64) throw InputError("SceneRenderer: a frame needs 1..64 pose samples, got " + std::to_string(f.cMo.size()));
+  if (!(f.noise_sigma >= 0) || !std::isfinite(f.noise_sigma)) throw InputError("SceneRenderer: noise_sigma must be >= 0 gray levels");
+  if (!(f.blur_sigma_px >= 0) || !std::isfinite(f.blur_sigma_px)) throw InputError("SceneRenderer: blur_sigma_px must be >= 0 px");
+  if (!(f.exposure > 0) || !std::isfinite(f.exposure)) throw InputError("SceneRenderer: exposure must be > 0");
+  const CameraModel& cam = camera_;
+  const int W = (cam.width() + d - 1) / d, H = (cam.height() + d - 1) / d;
+  if (image.getWidth() != static_cast<unsigned>(W) || image.getHeight() != static_cast<unsigned>(H)) image.resize(static_cast<unsigned>(H), static_cast<unsigned>(W), 0);
+  x0 = std::clamp(x0, 0, W), x1 = std::clamp(x1, 0, W), y0 = std::clamp(y0, 0, H), y1 = std::clamp(y1, 0, H);
+  if (x1 <= x0 || y1 <= y0) return;
+  const Impl& m = *impl_;
+  const int s = f.supersample, n = static_cast<int>(f.cMo.size());
+  const double total_weight = n == 1 ? 1.0 : 2.0 * (n - 1);
+  const double gain_t = f.exposure * (1.0 + m.amp * std::sin(2.0 * M_PI * f.time_s / m.period));
+  // The optical blur acts on the scene's radiance before the sensor's gains: with blur, the
+  // rectangle is drawn with a margin the kernel reaches into (OpenCV's float kernel: 4 sigma).
+  const double blur = f.blur_sigma_px / d;
+  const int margin = blur > 0 ? static_cast<int>(std::ceil(4 * blur)) + 1 : 0;
+  const int bx0 = x0 - margin, by0 = y0 - margin, bw = x1 - x0 + 2 * margin, bh = y1 - y0 + 2 * margin;
+  // The samples: a grid of s x s per output pixel, d / s full-resolution pixels apart.
+  const int gw = bw * s, gh = bh * s;
+  const double step = static_cast<double>(d) / s;
+  const double fx = cam.fx(), fy = cam.fy(), u0 = cam.u0(), v0 = cam.v0(), k = cam.k(), mu2 = cam.mu() * cam.mu();
+  // Each sample's ray, undistorted (eq 4-5: x_u = x_d / (1 - k rho^2)) and scaled by 1 - k rho^2
+  // so that it needs no division: (x_d / fx, y_d / fy, 1 - k rho^2) points the same way. Outside
+  // the distortion model's domain (1 - k rho^2 <= 0) the sample sees the far wall.
+  std::vector<float> xr(static_cast<std::size_t>(gw)), kx2(xr.size());
+  for (int U = 0; U < gw; ++U) {
+    const double X = bx0 * d + (U + 0.5) * step - 0.5 - u0;
+    xr[static_cast<std::size_t>(U)] = static_cast<float>(X / fx);
+    kx2[static_cast<std::size_t>(U)] = static_cast<float>(k * mu2 * X * X);
+  }
+  // Plane (x, y, 1) -> the tiled mosaic's texel (j, i, 1), unwrapped.
+  Eigen::Matrix3d to_texel = Eigen::Matrix3d::Identity();
+  if (!m.tiled.empty()) {
+    to_texel << 1 / m.texel, 0, -m.mosaic_offset.x() / m.texel + 0.5 * m.W - 0.5, 0, -1 / m.texel, m.mosaic_offset.y() / m.texel + 0.5 * m.H - 0.5, 0, 0, 1;
+  }
+  const std::lock_guard<std::mutex> lock(impl_->scratch_mutex);
+  Scratch& scratch = impl_->scratch;
+  cv::Mat acc = view(scratch.acc, gh, gw, CV_32F);
+  acc.setTo(0);
+  cv::Mat mapx = view(scratch.mapx, gh, gw, CV_32F), mapy = view(scratch.mapy, gh, gw, CV_32F);
+  cv::Mat px_m = view(scratch.px, gh, gw, CV_32F), py_m = view(scratch.py, gh, gw, CV_32F);
+  float* const px_data = px_m.ptr<float>(0);
+  float* const py_data = py_m.ptr<float>(0);
+  unsigned char* const hit_data = view(scratch.hit, gh, gw, CV_8U).ptr<unsigned char>(0);
+  cv::Mat bg;
+  if (!m.tiled.empty()) bg = view(scratch.bg, gh, gw, CV_8U);
+  for (int q = 0; q < n; ++q) {
+    const Pose& cMo = f.cMo[static_cast<std::size_t>(q)];
+    const Eigen::Matrix3d R = cMo.rotation();
+    Eigen::Matrix3d Hm;
+    Hm << R.col(0), R.col(1), cMo.t;
+    const Eigen::Matrix3f Hinv = Hm.inverse().cast<float>();  // camera ray -> plane point
+    const float wq = static_cast<float>(n == 1 || q == 0 || q == n - 1 ? 1.0 : 2.0);
+    // Pass 1 (vectorised): each sample's plane point, and whether its ray meets the plane at all
+    // (if not: the point 0, which only the light reads, as gain 1).
+    for (int V = 0; V < gh; ++V) {
+      const double Y = by0 * d + (V + 0.5) * step - 0.5 - v0;
+      const float yr = static_cast<float>(Y / fy), ky2 = static_cast<float>(k * Y * Y);
+      float* __restrict pxr = px_data + static_cast<std::ptrdiff_t>(V) * gw;
+      float* __restrict pyr = py_data + static_cast<std::ptrdiff_t>(V) * gw;
+      const float* __restrict xrr = xr.data();
+      const float* __restrict kx2r = kx2.data();
+      unsigned char* __restrict hr = hit_data + static_cast<std::ptrdiff_t>(V) * gw;
+      const float a0 = Hinv(0, 1) * yr, a1 = Hinv(1, 1) * yr, a2 = Hinv(2, 1) * yr;
+      const float h00 = Hinv(0, 0), h02 = Hinv(0, 2), h10 = Hinv(1, 0), h12 = Hinv(1, 2), h20 = Hinv(2, 0), h22 = Hinv(2, 2);
+      for (int U = 0; U < gw; ++U) {
+        const float z = 1.0f - kx2r[U] - ky2, x = xrr[U];
+        const float wx = h00 * x + a0 + h02 * z, wy = h10 * x + a1 + h12 * z, wz = h20 * x + a2 + h22 * z;
+        const bool hit = z > 0 && wz > 0;
+        const float iz = 1.0f / (hit ? wz : 1.0f);
+        pxr[U] = hit ? wx * iz : 0.0f;
+        pyr[U] = hit ? wy * iz : 0.0f;
+        hr[U] = hit ? 1 : 0;
+      }
+    }
+    // Pass 2: the background, one bilinear remap of the tiled mosaic (its period wrapped here).
+    if (!m.tiled.empty()) {
+      const float pw = 2.0f * m.W, ph = 2.0f * m.H, ipw = 1.0f / pw, iph = 1.0f / ph;
+      const float t00 = static_cast<float>(to_texel(0, 0)), t02 = static_cast<float>(to_texel(0, 2));
+      const float t11 = static_cast<float>(to_texel(1, 1)), t12 = static_cast<float>(to_texel(1, 2));
+      for (int V = 0; V < gh; ++V) {
+        const float* __restrict pxr = px_data + static_cast<std::ptrdiff_t>(V) * gw;
+        const float* __restrict pyr = py_data + static_cast<std::ptrdiff_t>(V) * gw;
+        float* __restrict mx = mapx.ptr<float>(V);
+        float* __restrict my = mapy.ptr<float>(V);
+        const unsigned char* __restrict hr = hit_data + static_cast<std::ptrdiff_t>(V) * gw;
+        for (int U = 0; U < gw; ++U) {
+          const float j = std::min(std::max(t00 * pxr[U] + t02, -1e6f), 1e6f), i = std::min(std::max(t11 * pyr[U] + t12, -1e6f), 1e6f);
+          const bool hit = hr[U] != 0;
+          // floor by truncation (|j| <= 1e6 fits an int; std::floor is a call without SSE4.1)
+          const float fj = static_cast<float>(static_cast<int>(j * ipw)), fi = static_cast<float>(static_cast<int>(i * iph));
+          float mj = j - pw * (fj > j * ipw ? fj - 1.0f : fj), mi = i - ph * (fi > i * iph ? fi - 1.0f : fi);
+          // Rounding can leave the wrapped value a hair outside [0, period): fold it back, or the
+          // bilinear footprint would reach the border.
+          mj = mj < 0 ? mj + pw : mj >= pw ? mj - pw : mj;
+          mi = mi < 0 ? mi + ph : mi >= ph ? mi - ph : mi;
+          mx[U] = hit ? std::min(std::max(mj, 0.0f), pw - 1e-3f) : -10.0f;
+          my[U] = hit ? std::min(std::max(mi, 0.0f), ph - 1e-3f) : -10.0f;
+        }
+      }
+      cv::remap(m.tiled, bg, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(m.gray));
+    }
+    // Pass 3: the tags over it (only in each tag's box), the light, the time weight.
+    std::vector<Eigen::AlignedBox2i> boxes;
+    for (const PlacedTag& t : m.tags) {
+      Eigen::AlignedBox2d box;
+      bool bounded = true;
+      for (int e = 0; e < 4 && bounded; ++e) {
+        for (int i = 0; i < 8; ++i) {  // the outline, sampled: a straight edge bends under distortion
+          const double sx = (e == 0 ? -1 + i / 4.0 : e == 1 ? 1 : e == 2 ? 1 - i / 4.0 : -1), sy = (e == 0 ? -1 : e == 1 ? -1 + i / 4.0 : e == 2 ? 1 : 1 - i / 4.0);
+          const Eigen::Vector3d P(t.centre.x() + t.half * (t.c * sx - t.s * sy), t.centre.y() + t.half * (t.s * sx + t.c * sy), 0);
+          Eigen::Vector2d uv;
+          if (!cam.project(cMo.act(P), uv)) {
+            bounded = false;
+            break;
+          }
+          box.extend(uv);
+        }
+      }
+      // In grid samples: X = bx0 d + (U + 0.5) step - 0.5, 2 samples of margin.
+      const auto toU = [&](double X) { return (X + 0.5) / step - 0.5 - bx0 * s; };
+      const auto toV = [&](double Y) { return (Y + 0.5) / step - 0.5 - by0 * s; };
+      boxes.emplace_back(bounded ? Eigen::Vector2i(std::max(0, static_cast<int>(std::floor(toU(box.min().x()))) - 2), std::max(0, static_cast<int>(std::floor(toV(box.min().y()))) - 2))
+                                 : Eigen::Vector2i(0, 0),
+                         bounded ? Eigen::Vector2i(std::min(gw, static_cast<int>(std::ceil(toU(box.max().x()))) + 3), std::min(gh, static_cast<int>(std::ceil(toV(box.max().y()))) + 3))
+                                 : Eigen::Vector2i(gw, gh));
+    }
+    const float lx = static_cast<float>(m.gx), ly = static_cast<float>(m.gy), gray = static_cast<float>(m.gray);
+    std::vector<unsigned char> claimed(static_cast<std::size_t>(gw));
+    for (int V = 0; V < gh; ++V) {
+      const float* __restrict pxr = px_data + static_cast<std::ptrdiff_t>(V) * gw;
+      const float* __restrict pyr = py_data + static_cast<std::ptrdiff_t>(V) * gw;
+      const unsigned char* __restrict bgr = bg.empty() ? nullptr : bg.ptr<unsigned char>(V);
+      float* __restrict ar = acc.ptr<float>(V);
+      const unsigned char* __restrict hr = hit_data + static_cast<std::ptrdiff_t>(V) * gw;
+      if (bgr) {
+        for (int U = 0; U < gw; ++U) ar[U] += wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * static_cast<float>(bgr[U]);
+      } else {
+        for (int U = 0; U < gw; ++U) ar[U] += wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * gray;
+      }
+      bool claimed_row = false;  // a sample covered by one tag is not drawn again by another
+      for (std::size_t t = 0; t < m.tags.size(); ++t) {
+        const Eigen::AlignedBox2i& b = boxes[t];
+        if (V < b.min().y() || V >= b.max().y()) continue;
+        if (!claimed_row) {
+          std::fill(claimed.begin(), claimed.end(), 0);
+          claimed_row = true;
+        }
+        for (int U = b.min().x(); U < b.max().x(); ++U) {
+          if (!hr[U] || claimed[static_cast<std::size_t>(U)]) continue;
+          const double v = Impl::tagValue(m.tags[t], pxr[U], pyr[U]);
+          if (v < 0) continue;
+          claimed[static_cast<std::size_t>(U)] = 1;
+          // Replace what pass 3 put there (the background under the tag), lit the same.
+          const float light = std::clamp(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f, 3.0f);
+          ar[U] += wq * light * (static_cast<float>(v) - (bgr ? static_cast<float>(bgr[U]) : gray));
+        }
+      }
+    }
+  }
+  // The s x s samples of each output pixel, and the time weights, averaged.
+  cv::Mat radiance = acc;
+  if (s > 1) {
+    radiance = view(scratch.radiance, bh, bw, CV_32F);
+    cv::resize(acc, radiance, cv::Size(bw, bh), 0, 0, cv::INTER_AREA);
+  }
+  if (n > 1) radiance *= 1.0 / total_weight;
+  if (blur > 0) cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), blur);
+  // The sensor: vignetting and exposure gains, then noise, rounded and saturated to 8 bits.
+  const cv::Mat exposed = radiance(cv::Rect(x0 - bx0, y0 - by0, x1 - x0, y1 - y0));
+  cv::Mat sensor = view(scratch.sensor, y1 - y0, x1 - x0, CV_32F);
+  if (m.vignetting > 0) {
+    cv::Mat vig = view(scratch.vig, y1 - y0, x1 - x0, CV_32F);
+    std::vector<float> X2(static_cast<std::size_t>(x1 - x0));
+    for (int u = x0; u < x1; ++u) {
+      const double X = (u * d + 0.5 * d - 0.5 - u0) / fx;
+      X2[static_cast<std::size_t>(u - x0)] = static_cast<float>(X * X);
+    }
+    const float V = static_cast<float>(m.vignetting), G = static_cast<float>(gain_t);
+    for (int v = y0; v < y1; ++v) {
+      const double Y = (v * d + 0.5 * d - 0.5 - v0) / fy;
+      const float Y2 = static_cast<float>(1.0 + Y * Y);
+      float* vr = vig.ptr<float>(v - y0);
+      for (int u = 0; u < x1 - x0; ++u) {
+        const float r2 = Y2 + X2[static_cast<std::size_t>(u)];
+        vr[u] = G * (1.0f - V * (1.0f - 1.0f / (r2 * r2)));  // 1 - V (1 - cos^4 theta)
+      }
+    }
+    cv::multiply(exposed, vig, sensor);
+  } else {
+    exposed.convertTo(sensor, CV_32F, gain_t);
+  }
+  if (f.noise_sigma > 0) {
+    // The field shifted by the seed's offset, wrapped: up to four pieces.
+    const cv::Mat& bank = noiseBank();
+    const std::uint64_t h = splitmix(f.seed);
+    const int ox = static_cast<int>(h & (kNoiseSide - 1)), oy = static_cast<int>((h >> 16) & (kNoiseSide - 1));
+    const double scale = f.noise_sigma / d;  // binning d x d averages the noise down by d
+    for (int v = y0; v < y1;) {
+      const int bv = (v + oy) & (kNoiseSide - 1), rows = std::min(y1 - v, kNoiseSide - bv);
+      for (int u = x0; u < x1;) {
+        const int bu = (u + ox) & (kNoiseSide - 1), cols = std::min(x1 - u, kNoiseSide - bu);
+        cv::Mat piece = sensor(cv::Rect(u - x0, v - y0, cols, rows));
+        cv::scaleAdd(bank(cv::Rect(bu, bv, cols, rows)), scale, piece, piece);
+        u += cols;
+      }
+      v += rows;
+    }
+  }
+  cv::Mat out(H, W, CV_8U, image.bitmap);
+  cv::Mat roi = out(cv::Rect(x0, y0, x1 - x0, y1 - y0));
+  sensor.convertTo(roi, CV_8U);  // rounds to nearest, saturates to 0..255
+}
+
+}  // namespace asv
