@@ -106,18 +106,6 @@ struct SceneRenderer::Impl {
   double gx = 0, gy = 0;        // gradient_per_m * direction
   double vignetting = 0, amp = 0, period = 4;
 
-  /// Tag t's value at plane point (x, y) of {o}, or -1 outside it.
-  static double tagValue(const PlacedTag& t, double x, double y) {
-    const double dx = x - t.centre.x(), dy = y - t.centre.y();
-    const double lx = t.c * dx + t.s * dy, ly = -t.s * dx + t.c * dy;
-    if (!(std::abs(lx) <= t.half && std::abs(ly) <= t.half)) return -1;
-    // Texel (j, i): j along +x from the left, i along -y from the top (as TagRenderer).
-    const double j = std::clamp((lx + t.h) * t.inv_pitch, 0.0, t.tw - 1.0), i = std::clamp((t.h - ly) * t.inv_pitch, 0.0, t.tw - 1.0);
-    const int j0 = std::min(static_cast<int>(j), t.tw - 2), i0 = std::min(static_cast<int>(i), t.tw - 2);
-    const double a = j - j0, b = i - i0;
-    const unsigned char* p = t.texture.data() + static_cast<std::ptrdiff_t>(i0) * t.tw + j0;
-    return (1 - a) * (1 - b) * p[0] + a * (1 - b) * p[1] + (1 - a) * b * p[t.tw] + a * b * p[t.tw + 1];
-  }
 };
 
 void checkSceneOptions(const SceneOptions& o) {
@@ -361,7 +349,8 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
                                  : Eigen::Vector2i(gw, gh));
     }
     const float lx = static_cast<float>(m.gx), ly = static_cast<float>(m.gy), gray = static_cast<float>(m.gray);
-    std::vector<unsigned char> claimed(static_cast<std::size_t>(gw));
+    std::vector<unsigned char> claimed(static_cast<std::size_t>(gw)), on_tag(static_cast<std::size_t>(gw));
+    std::vector<float> tex_j(static_cast<std::size_t>(gw)), tex_i(static_cast<std::size_t>(gw));
     for (int V = 0; V < gh; ++V) {
       const float* __restrict pxr = px_data + static_cast<std::ptrdiff_t>(V) * gw;
       const float* __restrict pyr = py_data + static_cast<std::ptrdiff_t>(V) * gw;
@@ -381,14 +370,36 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
           std::fill(claimed.begin(), claimed.end(), 0);
           claimed_row = true;
         }
-        for (int U = b.min().x(); U < b.max().x(); ++U) {
-          if (!hr[U] || claimed[static_cast<std::size_t>(U)]) continue;
-          const double v = Impl::tagValue(m.tags[t], pxr[U], pyr[U]);
-          if (v < 0) continue;
+        // The tag's texel at each sample of the row's span (vectorised), then a bilinear lookup
+        // where the sample falls on the tag.
+        const PlacedTag& tag = m.tags[t];
+        const float c = static_cast<float>(tag.c), sn = static_cast<float>(tag.s), cx = static_cast<float>(tag.centre.x()),
+                    cy = static_cast<float>(tag.centre.y()), h = static_cast<float>(tag.h), ip = static_cast<float>(tag.inv_pitch),
+                    half = static_cast<float>(tag.half), last = static_cast<float>(tag.tw - 1);
+        const int U0 = b.min().x(), U1 = b.max().x();
+        float* __restrict tj = tex_j.data();
+        float* __restrict tiv = tex_i.data();
+        unsigned char* __restrict on = on_tag.data();
+        for (int U = U0; U < U1; ++U) {
+          const float dx = pxr[U] - cx, dy = pyr[U] - cy;
+          const float tx = c * dx + sn * dy, ty = -sn * dx + c * dy;
+          tj[U - U0] = std::min(std::max((tx + h) * ip, 0.0f), last);
+          tiv[U - U0] = std::min(std::max((h - ty) * ip, 0.0f), last);
+          on[U - U0] = hr[U] && !claimed[static_cast<std::size_t>(U)] && std::abs(tx) <= half && std::abs(ty) <= half;
+        }
+        const int tw = tag.tw;
+        const unsigned char* tex = tag.texture.data();
+        for (int U = U0; U < U1; ++U) {
+          if (!on[U - U0]) continue;
+          const float j = tj[U - U0], i = tiv[U - U0];
+          const int j0 = std::min(static_cast<int>(j), tw - 2), i0 = std::min(static_cast<int>(i), tw - 2);
+          const float a = j - static_cast<float>(j0), bb = i - static_cast<float>(i0);
+          const unsigned char* p = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
+          const float v = (1 - a) * (1 - bb) * p[0] + a * (1 - bb) * p[1] + (1 - a) * bb * p[tw] + a * bb * p[tw + 1];
           claimed[static_cast<std::size_t>(U)] = 1;
           // Replace what pass 3 put there (the background under the tag), lit the same.
-          const float light = std::clamp(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f, 3.0f);
-          ar[U] += wq * light * (static_cast<float>(v) - (bgr ? static_cast<float>(bgr[U]) : gray));
+          const float light = std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f);
+          ar[U] += wq * light * (v - (bgr ? static_cast<float>(bgr[U]) : gray));
         }
       }
     }
