@@ -129,7 +129,7 @@ void readRender(const std::string& file, const io::Field& root, Scenario& s) {
   std::optional<io::Field> loaded;
   if (r["scene"].node().IsScalar()) {
     scene_file = io::resolveRelative(file, r["scene"].text());
-    loaded = io::Field::load(scene_file);
+    loaded.emplace(io::Field::load(scene_file));
   }
   const io::Field sc = loaded ? *loaded : r["scene"];
   sc.allowOnly({"photos", "mosaic_cols", "texel_mm", "mosaic_offset_mm", "background_gray", "gradient_per_m", "gradient_direction_deg",

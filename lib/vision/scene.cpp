@@ -33,13 +33,13 @@ struct PlacedTag {
 
 PlacedTag makeTag(apriltag_family_t* family, int id, double size_m, const Eigen::Vector2d& centre, double yaw) {
   PlacedTag t;
-  image_u8_t* bitmap = apriltag_to_image(family, static_cast<std::uint32_t>(id));
+  image_u8_t* bitmap = apriltag_to_image(family, id);
   const int cells = bitmap->width, black = family->width_at_border;
   t.tw = cells * kTexelsPerCell;
   t.texture.resize(static_cast<std::size_t>(t.tw) * static_cast<std::size_t>(t.tw));
   for (int r = 0; r < t.tw; ++r)
     for (int col = 0; col < t.tw; ++col)
-      t.texture[static_cast<std::size_t>(r * t.tw + col)] = bitmap->buf[(r / kTexelsPerCell) * bitmap->stride + col / kTexelsPerCell];
+      t.texture[static_cast<std::size_t>(r) * static_cast<std::size_t>(t.tw) + static_cast<std::size_t>(col)] = bitmap->buf[(r / kTexelsPerCell) * bitmap->stride + col / kTexelsPerCell];
   image_u8_destroy(bitmap);
   t.pitch = size_m / (black * kTexelsPerCell);
   t.inv_pitch = 1.0 / t.pitch;
@@ -298,7 +298,7 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
     }
     // Pass 2: the background, one bilinear remap of the tiled mosaic (its period wrapped here).
     if (!m.tiled.empty()) {
-      const float pw = 2.0f * m.W, ph = 2.0f * m.H, ipw = 1.0f / pw, iph = 1.0f / ph;
+      const float pw = 2.0f * static_cast<float>(m.W), ph = 2.0f * static_cast<float>(m.H), ipw = 1.0f / pw, iph = 1.0f / ph;
       const float t00 = static_cast<float>(to_texel(0, 0)), t02 = static_cast<float>(to_texel(0, 2));
       const float t11 = static_cast<float>(to_texel(1, 1)), t12 = static_cast<float>(to_texel(1, 2));
       for (int V = 0; V < gh; ++V) {
@@ -395,7 +395,8 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
           const int j0 = std::min(static_cast<int>(j), tw - 2), i0 = std::min(static_cast<int>(i), tw - 2);
           const float a = j - static_cast<float>(j0), bb = i - static_cast<float>(i0);
           const unsigned char* p = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
-          const float v = (1 - a) * (1 - bb) * p[0] + a * (1 - bb) * p[1] + (1 - a) * bb * p[tw] + a * bb * p[tw + 1];
+          const float p00 = p[0], p01 = p[1], p10 = p[tw], p11 = p[tw + 1];
+          const float v = (1.0f - a) * (1.0f - bb) * p00 + a * (1.0f - bb) * p01 + (1.0f - a) * bb * p10 + a * bb * p11;
           claimed[static_cast<std::size_t>(U)] = 1;
           // Replace what pass 3 put there (the background under the tag), lit the same.
           const float light = std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f);
