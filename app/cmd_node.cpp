@@ -9,6 +9,7 @@
 #include "messaging/realtime.h"
 #include "messaging/udpm_guard.h"
 #include "servo/rig_calibration.h"
+#include "stereo/rig_io.h"
 
 namespace asv::app {
 
@@ -21,6 +22,7 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     bool images = false;
     double duration_s = 0;
     int rt_priority = 0;
+    std::string rig;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("node", "Run one component of the servo loop as an LCM node (until SIGINT/SIGTERM)");
@@ -32,12 +34,23 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--rt-priority", opt->rt_priority,
                          "Run SCHED_FIFO at this priority (1..99) with memory locked; 0: normal scheduling. Needs root or CAP_SYS_NICE")
       ->capture_default_str();
+  state->app->add_option("--rig", opt->rig, "estimator, controller: the calibrated rig (a rig file with eMc1 and eMc2, as asv calibrate-sim "
+                                          "--output-rig writes) instead of running the scenario's calibration");
   state->app->add_flag("--json", state->json, "At exit, print the node's message counters as JSON");
   state->run = [state, opt]() {
     const std::atomic<bool>& stop = installStopSignals();
     // The arm and the cameras use the true rig only: no calibration run for them.
     Scenario sc = loadScenario(opt->config);
-    if (opt->kind == "estimator" || opt->kind == "controller") runScenarioCalibration(sc);
+    if (!opt->rig.empty()) {
+      const RigFile rig = loadRig(opt->rig);
+      if (!rig.eMc1 || !rig.eMc2) throw InputError(opt->rig + ": a rig file with eMc1 and eMc2 (asv calibrate-sim --output-rig writes one)");
+      sc.eMc1 = *rig.eMc1;
+      sc.eMc2 = *rig.eMc2;
+      sc.calibration_to_run.reset();
+      sc.calibration_note = "from the rig file " + opt->rig;
+    } else if (opt->kind == "estimator" || opt->kind == "controller") {
+      runScenarioCalibration(sc);
+    }
     const msg::Channels ch = msg::Channels::withOverrides(opt->channels);
     // Real-time: memory locked before the node is made (its subscriptions start queueing then,
     // so nothing slow may come between them and the loop), the node made and warmed up at normal

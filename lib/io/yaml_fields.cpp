@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -115,7 +116,9 @@ Pose Field::pose() const {
     const Eigen::VectorXd q = (*this)["quaternion_wxyz"].vector(4);
     const Quaternion Q(q[0], q[1], q[2], q[3]);
     if (std::abs(Q.norm() - 1.0) > 1e-6) (*this)["quaternion_wxyz"].fail("a unit quaternion (|q| = 1 within 1e-6)");
-    return {Q.normalized(), t};
+    // A quaternion written unit (a rig file, 17 digits) is read back bit for bit: normalising it
+    // again could move its last bit, and a pose estimated with it would differ at 1e-12.
+    return {std::abs(Q.norm() - 1.0) <= 4 * std::numeric_limits<double>::epsilon() ? Q : Q.normalized(), t};
   }
   if (has("theta_u_rad")) return {Quaternion::fromRotationVector((*this)["theta_u_rad"].vector3()), t};
   if (has("euler_xyz_deg")) {

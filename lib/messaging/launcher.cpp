@@ -10,6 +10,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <thread>
 
@@ -17,6 +18,8 @@
 #include "messaging/lcm_url.h"
 #include "messaging/node.h"
 #include "messaging/udpm_guard.h"
+#include "servo/rig_calibration.h"
+#include "stereo/rig_io.h"
 
 namespace asv::msg {
 
@@ -132,6 +135,25 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   lcm->subscribe(ch.truth, &Sub::truthPose, &sub);
   guardUdpmReceive(o.lcm_url);
 
+  // The scenario's calibration run once, here, for the estimator and the controller (--rig): two
+  // nodes calibrating side by side took seconds of both cores while the cameras' world clock ran.
+  std::string rig_file;
+  if (sc.calibration_to_run) {
+    Scenario calibrated = sc;
+    runScenarioCalibration(calibrated);
+    char name[] = "/tmp/asv_launch_rig_XXXXXX";
+    const int fd = mkstemp(name);
+    if (fd < 0) throw Error(std::string("launch: cannot create a temporary rig file: ") + std::strerror(errno));
+    close(fd);
+    rig_file = name;
+    saveRig(rig_file, makeRigFile(calibrated.camera1, calibrated.camera2, calibrated.eMc1, calibrated.eMc2));
+  }
+  struct RemoveOnExit {
+    const std::string& file;
+    ~RemoveOnExit() {
+      if (!file.empty()) std::remove(file.c_str());
+    }
+  } remove_rig{rig_file};
   ProcessGroup nodes;
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -140,6 +162,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
     if (!o.lcm_url.empty()) args.insert(args.end(), {"--lcm-url", o.lcm_url});
     for (const std::string& kv : o.channel_overrides) args.insert(args.end(), {"--channel", kv});
     if (o.realtime) args.insert(args.end(), {"--rt-priority", std::to_string(launchPriority(kind))});
+    if (!rig_file.empty() && (std::string(kind) == "estimator" || std::string(kind) == "controller")) args.insert(args.end(), {"--rig", rig_file});
     nodes.spawn("node " + kind, args);
   }
   r.outcome = "stopped by a signal";

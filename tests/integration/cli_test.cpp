@@ -474,3 +474,16 @@ TEST(Cli, SimCompareTable) {
   EXPECT_LT(j["depth_ratio_cramer_rao"].get<double>(), 0.6);
   for (const char* f : {"compare.md", "compare.csv", "compare.json", "summary.csv"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
 }
+
+TEST(Cli, NodeTakesACalibratedRigInsteadOfCalibrating) {
+  // asv launch calibrates once and hands the rig to the estimator and the controller (--rig).
+  const std::string config = asv::test::sourcePath("config/scenario/default.yaml");
+  const std::string rig = (std::filesystem::temp_directory_path() / "asv_cli_node_rig.yaml").string();
+  ASSERT_EQ(run("calibrate-sim --views 6 --json --output-rig " + rig + " --config " + config).code, 0);
+  const CommandResult ok = run("node estimator --rig " + rig + " --config " + config + " --lcm-url memq:// --duration 0.2 --json");
+  ASSERT_EQ(ok.code, 0) << ok.out;
+  EXPECT_EQ(json(ok)["node"].get<std::string>(), "estimator");
+  const CommandResult missing = run("node controller --rig /nonexistent/rig.yaml --config " + config + " --lcm-url memq:// --duration 0.2 --json");
+  EXPECT_EQ(missing.code, 2) << missing.out;
+  EXPECT_NE(missing.out.find("/nonexistent/rig.yaml"), std::string::npos) << missing.out;
+}

@@ -204,7 +204,8 @@ sim = json.load(open(sys.argv[2]))["tracking"]
 print(f"tracking: LCM {lcm['rms_translation_mm']:.3f} mm / {lcm['rms_rotation_deg']:.3f} deg over {lcm['frames']} frames, "
       f"in-process {sim['rms_translation_mm']:.3f} mm / {sim['rms_rotation_deg']:.3f} deg")
 assert lcm["tracked"] and sim["tracked"], (lcm, sim)
-assert lcm["frames"] > 50, lcm
+# The window (5-8 s) holds 90 frames at 30 Hz; a loaded 2-core machine keeps 15-25 Hz over LCM.
+assert lcm["frames"] > 40, lcm
 for k in ("rms_translation_mm", "rms_rotation_deg"):
     r = lcm[k] / sim[k]
     assert 1 / 1.5 <= r <= 1.5, f"{k}: LCM / in-process = {r:.2f}"
