@@ -31,7 +31,8 @@ set_tests_properties(LcmMultiProcess.HostileUdpDatagramsLeaveTheNodesServoing PR
 add_test(NAME LcmMultiProcess.MovingTargetTrackedAsInProcess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>
                  ${PROJECT_SOURCE_DIR}/config/scenario/conveyor.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns_tracking tracking)
-set_tests_properties(LcmMultiProcess.MovingTargetTrackedAsInProcess PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
+# Exit 77: skipped, when the machine cannot keep the cameras' rate over LCM (the script says so).
+set_tests_properties(LcmMultiProcess.MovingTargetTrackedAsInProcess PROPERTIES RUN_SERIAL TRUE TIMEOUT 180 SKIP_RETURN_CODE 77)
 
 # lcm-spy needs our Java types: the jar builds and holds every type with its LCM fingerprint.
 add_test(NAME LcmSpy.JavaTypesJarHasEveryType
