@@ -58,17 +58,6 @@ struct StereoCameraSim::Impl {
 };
 
 namespace {
-/// The bounding box of tag `id`'s corners among `detections` (the last one with that id), if any.
-std::optional<Eigen::AlignedBox2d> tagBox(const std::vector<TagDetection>& detections, int id) {
-  std::optional<Eigen::AlignedBox2d> box;
-  for (const TagDetection& d : detections) {
-    if (d.id != id) continue;
-    box = Eigen::AlignedBox2d();
-    for (const Eigen::Vector2d& c : d.corners) box->extend(c);
-  }
-  return box;
-}
-
 /// The boxes of every detection of tag `id`.
 std::vector<Eigen::AlignedBox2d> tagBoxes(const std::vector<TagDetection>& detections, int id) {
   std::vector<Eigen::AlignedBox2d> boxes;
@@ -81,11 +70,18 @@ std::vector<Eigen::AlignedBox2d> tagBoxes(const std::vector<TagDetection>& detec
   return boxes;
 }
 
-/// The region searched around a box seen before: a quarter of its size of margin, at least 24 px,
-/// for the motion in between (a tag that moved further is found by the whole-image pass); its
-/// origin on the detector's 8 px grid.
-Eigen::AlignedBox2i searchRegion(const Eigen::AlignedBox2d& b) {
-  const Eigen::Vector2d margin = (0.25 * b.sizes()).cwiseMax(Eigen::Vector2d(24, 24));
+/// The box of the last detection of tag `id`, if any.
+std::optional<Eigen::AlignedBox2d> tagBox(const std::vector<TagDetection>& detections, int id) {
+  const std::vector<Eigen::AlignedBox2d> boxes = tagBoxes(detections, id);
+  if (boxes.empty()) return std::nullopt;
+  return boxes.back();
+}
+
+/// The region searched around a box seen before: `fraction` of its size of margin, at least
+/// `min_px`, for the motion in between; its origin on the detector's 8 px grid (where the
+/// detector would move it anyway).
+Eigen::AlignedBox2i searchRegion(const Eigen::AlignedBox2d& b, double fraction, double min_px) {
+  const Eigen::Vector2d margin = (fraction * b.sizes()).cwiseMax(Eigen::Vector2d(min_px, min_px));
   const int x0 = std::max(0, static_cast<int>(std::floor(b.min().x() - margin.x()))) / 8 * 8;
   const int y0 = std::max(0, static_cast<int>(std::floor(b.min().y() - margin.y()))) / 8 * 8;
   return Eigen::AlignedBox2i(Eigen::Vector2i(x0, y0), Eigen::Vector2i(static_cast<int>(std::ceil(b.max().x() + margin.x())) + 1,
@@ -199,7 +195,8 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
       }
       std::vector<TagDetection> found;
       const auto inRegion = [&](const Eigen::AlignedBox2d& b) {
-        const Eigen::AlignedBox2i r = searchRegion(b);
+        // A quarter of the box, at least 24 px: a tag that moved further is found by the whole-image pass.
+        const Eigen::AlignedBox2i r = searchRegion(b, 0.25, 24);
         // The decimation by the tag's size: its black square kept >= 48 px wide in the decimated
         // image (up to 4; never below the scenario's).
         const double side = 0.8 * b.sizes().maxCoeff();  // the box spans the black square, seen at an angle
@@ -254,11 +251,8 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
     std::optional<Eigen::AlignedBox2d>& box = impl_->last_box[k];
     int& blind = impl_->blind[k];
     const auto inRegion = [&](const Eigen::AlignedBox2d& b) {
-      const Eigen::Vector2d margin = (0.5 * b.sizes()).cwiseMax(Eigen::Vector2d(32, 32));
-      features.detections = detector.detect(image, static_cast<int>(std::floor(b.min().x() - margin.x())),
-                                            static_cast<int>(std::floor(b.min().y() - margin.y())),
-                                            static_cast<int>(std::ceil(b.max().x() + margin.x())) + 1,
-                                            static_cast<int>(std::ceil(b.max().y() + margin.y())) + 1);
+      const Eigen::AlignedBox2i r = searchRegion(b, 0.5, 32);
+      features.detections = detector.detect(image, r.min().x(), r.min().y(), r.max().x(), r.max().y());
       return tagBox(features.detections, scene_.tag_id).has_value();
     };
     bool found = box && inRegion(*box);
