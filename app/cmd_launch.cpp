@@ -17,6 +17,8 @@ void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     double rate_hz = 1000.0;
     bool realtime = false;
     double duration_s = 0;
+    std::vector<std::string> nodes;
+    double clock_offset_ms = 0;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("launch", "Start the four nodes as separate processes; stop them on SIGINT/SIGTERM");
@@ -29,6 +31,11 @@ void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--duration", opt->duration_s, "Run this many seconds from the first frame, then stop (a moving target: its tracking "
                                                       "figures; exit 3 if not tracked); default: a moving scenario's duration_s")
       ->check(CLI::Range(0.0, 1e5));
+  state->app->add_option("--nodes", opt->nodes, "Start only these nodes (comma-separated: robot,cameras,estimator,controller), this host's "
+                                              "share of a loop split over machines (docs/messages.md, Across machines); default all four")
+      ->delimiter(',');
+  state->app->add_option("--clock-offset-ms", opt->clock_offset_ms, "Tests: passed to every node (asv node --clock-offset-ms)")
+      ->check(CLI::Range(-3.6e6, 3.6e6));
   state->app->add_flag("--json", state->json, "Print the outcome as JSON");
   state->run = [state, opt]() {
     msg::LaunchOptions o;
@@ -40,6 +47,8 @@ void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     o.until_converged = opt->until_converged;
     o.timeout_s = opt->timeout_s;
     o.duration_s = opt->duration_s;
+    o.nodes = opt->nodes;
+    o.clock_offset_ms = opt->clock_offset_ms;
     const msg::LaunchResult r = msg::launchNodes(o, installStopSignals());
     if (state->json) {
       nlohmann::json j = {{"outcome", r.outcome}, {"converged", r.converged}, {"elapsed_s", r.elapsed_s}, {"status_messages", r.status_messages}};

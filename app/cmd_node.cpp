@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // asv node KIND: one component of the servo loop as an LCM process.
 #include <climits>
+#include <cmath>
 #include <iostream>
 
 #include "common.h"
@@ -23,6 +24,7 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     double duration_s = 0;
     int rt_priority = 0;
     std::string rig;
+    double clock_offset_ms = 0;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("node", "Run one component of the servo loop as an LCM node (until SIGINT/SIGTERM)");
@@ -36,6 +38,11 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       ->capture_default_str();
   state->app->add_option("--rig", opt->rig, "estimator, controller: the calibrated rig (a rig file with eMc1 and eMc2, as asv calibrate-sim "
                                           "--output-rig writes) instead of running the scenario's calibration");
+  state->app->add_option("--clock-offset-ms", opt->clock_offset_ms,
+                         "Tests: run this node's clock (its stamps and reception times) this far ahead (< 0: behind) of the machine's, "
+                         "as on a host whose clock differs")
+      ->check(CLI::Range(-3.6e6, 3.6e6))
+      ->capture_default_str();
   state->app->add_flag("--json", state->json, "At exit, print the node's message counters as JSON");
   state->run = [state, opt]() {
     const std::atomic<bool>& stop = installStopSignals();
@@ -56,6 +63,7 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     // so nothing slow may come between them and the loop), the node made and warmed up at normal
     // priority, then SCHED_FIFO.
     const std::string who = "asv node " + opt->kind;
+    msg::setClockOffset(static_cast<std::int64_t>(std::llround(opt->clock_offset_ms * 1e3)));
     if (opt->rt_priority != 0) msg::lockMemory(opt->rt_priority, who);
     auto lcm = msg::openLcm(opt->lcm_url);
     std::unique_ptr<msg::Node> node = msg::makeNode(opt->kind, *lcm, ch, sc, opt->rate_hz, opt->images);

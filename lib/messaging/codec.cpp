@@ -29,6 +29,12 @@ void checkJointCount(std::int32_t n, std::size_t dof, const char* type) {
   }
 }
 
+void checkLatency(const char* field, std::int64_t latency_us) {
+  if (latency_us < 0 || latency_us > kMaxLatencyUs) {
+    bad(field, std::to_string(latency_us) + " us, expected 0.." + std::to_string(kMaxLatencyUs) + " (a capture's age at publication)");
+  }
+}
+
 }  // namespace
 
 asv::joint_state_t toMessage(const JointState& s) {
@@ -74,10 +80,11 @@ JointCommand fromMessage(const asv::joint_command_t& m, std::size_t dof) {
   return c;
 }
 
-asv::image_features_t toMessage(std::int64_t utime, const CameraFeatures& f) {
+asv::image_features_t toMessage(std::int64_t utime, std::int64_t latency_us, const CameraFeatures& f) {
   asv::image_features_t m;
   m.utime = utime;
   m.seq = f.frame;
+  m.latency_us = latency_us;
   m.camera = static_cast<std::int8_t>(f.camera);
   m.width = f.width;
   m.height = f.height;
@@ -99,6 +106,7 @@ asv::image_features_t toMessage(std::int64_t utime, const CameraFeatures& f) {
 }
 
 CameraFeatures fromMessage(const asv::image_features_t& m) {
+  checkLatency("image_features_t.latency_us", m.latency_us);
   if (m.camera != 1 && m.camera != 2) bad("image_features_t.camera", std::to_string(m.camera) + ", expected 1 or 2");
   if (m.width < 1 || m.width > kMaxImageSide || m.height < 1 || m.height > kMaxImageSide) {
     bad("image_features_t.width/height", std::to_string(m.width) + "x" + std::to_string(m.height) + ", expected 1..4096 px");
@@ -127,6 +135,7 @@ asv::pose_t toMessage(const PoseMessage& p) {
   asv::pose_t m;
   m.utime = p.utime;
   m.seq = p.seq;
+  m.latency_us = p.latency_us;
   m.parent_frame = p.parent;
   m.child_frame = p.child;
   m.valid = p.estimate.c1Mo ? 1 : 0;
@@ -142,8 +151,10 @@ asv::pose_t toMessage(const PoseMessage& p) {
 
 PoseMessage fromMessage(const asv::pose_t& m) {
   PoseMessage p;
+  checkLatency("pose_t.latency_us", m.latency_us);
   p.utime = m.utime;
   p.seq = m.seq;
+  p.latency_us = m.latency_us;
   p.parent = m.parent_frame;
   p.child = m.child_frame;
   if (m.valid != 0 && m.valid != 1) bad("pose_t.valid", std::to_string(m.valid) + ", expected 0 or 1");
@@ -182,6 +193,8 @@ asv::servo_status_t toMessage(const ServoStatus& s) {
   m.iterations = s.iterations;
   m.stale_poses = s.stale_poses;
   m.decode_errors = s.decode_errors;
+  m.lost_poses = s.lost_poses;
+  m.lost_joint_states = s.lost_joint_states;
   return m;
 }
 
@@ -194,6 +207,7 @@ asv::target_state_t toMessage(const TargetStateMessage& s) {
   asv::target_state_t m;
   m.utime = s.utime;
   m.seq = s.seq;
+  m.latency_us = s.latency_us;
   m.valid = s.valid ? 1 : 0;
   m.seen = s.seen ? 1 : 0;
   m.num_cameras = static_cast<std::int8_t>(s.cameras);
@@ -221,8 +235,10 @@ TargetStateMessage fromMessage(const asv::target_state_t& m) {
   if (m.num_cameras < 0 || m.num_cameras > 2) bad("target_state_t.num_cameras", std::to_string(m.num_cameras) + ", expected 0, 1 or 2");
   if (m.seen && !m.valid) bad("target_state_t.seen", "1 with valid = 0");
   if (m.seen && m.num_cameras == 0) bad("target_state_t.num_cameras", "0 with seen = 1");
+  checkLatency("target_state_t.latency_us", m.latency_us);
   s.utime = m.utime;
   s.seq = m.seq;
+  s.latency_us = m.latency_us;
   s.valid = m.valid == 1;
   s.seen = m.seen == 1;
   s.cameras = m.num_cameras;

@@ -31,9 +31,18 @@ struct ServoStatus {
   int iterations = 0;
   int stale_poses = 0;    ///< poses refused as stale so far
   int decode_errors = 0;  ///< messages refused as malformed or invalid so far
+  int lost_poses = 0;         ///< frames whose pose (or target state) never arrived: gaps in their seq
+  int lost_joint_states = 0;  ///< joint states that never arrived: gaps in their seq
 };
+/// The most a message may say its capture is old at publication (latency_us fields), µs.
+constexpr std::int64_t kMaxLatencyUs = 10000000;
+
 struct PoseMessage {
   std::int64_t utime = 0, seq = 0;
+  /// The capture's age when the pose was published, summed over the hops, each measured on its own
+  /// host's clock (0..kMaxLatencyUs): a receiver's age of the pose is this plus its own
+  /// (now - reception), with no other host's clock involved.
+  std::int64_t latency_us = 0;
   std::string parent, child;
   TargetEstimate estimate;
 };
@@ -42,6 +51,7 @@ struct PoseMessage {
 /// measured the target and with how many cameras.
 struct TargetStateMessage {
   std::int64_t utime = 0, seq = 0;
+  std::int64_t latency_us = 0;  ///< utime's age at publication, as PoseMessage::latency_us
   bool valid = false, seen = false;
   int cameras = 0;
   TargetFilter::State state;  ///< state.t is utime in seconds
@@ -53,7 +63,9 @@ JointState fromMessage(const asv::joint_state_t& m, std::size_t dof);
 asv::joint_command_t toMessage(const JointCommand& c);
 JointCommand fromMessage(const asv::joint_command_t& m, std::size_t dof);
 
-asv::image_features_t toMessage(std::int64_t utime, const CameraFeatures& f);
+/// latency_us: from utime to the publication, on the publisher's clock (0..kMaxLatencyUs).
+asv::image_features_t toMessage(std::int64_t utime, std::int64_t latency_us, const CameraFeatures& f);
+/// Also requires latency_us in 0..kMaxLatencyUs (read from the message by who needs it).
 CameraFeatures fromMessage(const asv::image_features_t& m);
 
 asv::pose_t toMessage(const PoseMessage& p);

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -87,14 +88,28 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
                      "; separate processes need udpm://239.255.76.67:7667?ttl=0 (in a namespace)");
   }
   const Scenario sc = loadScenario(o.config);  // fail here, not in four children
+  std::vector<std::string> kinds = o.nodes;
+  if (kinds.empty()) kinds = {"robot", "cameras", "estimator", "controller"};
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    const std::string& k = kinds[i];
+    if (k != "robot" && k != "cameras" && k != "estimator" && k != "controller") {
+      throw InputError("launch: --nodes '" + k + "', expected robot, cameras, estimator or controller");
+    }
+    if (std::find(kinds.begin(), kinds.begin() + static_cast<std::ptrdiff_t>(i), k) != kinds.begin() + static_cast<std::ptrdiff_t>(i)) {
+      throw InputError("launch: --nodes names '" + k + "' twice");
+    }
+  }
+  const auto has = [&](const char* k) { return std::find(kinds.begin(), kinds.end(), k) != kinds.end(); };
+  if (!(std::abs(o.clock_offset_ms) <= 3.6e6)) throw InputError("launch: --clock-offset-ms must be within +-3600000");
   if (!(o.duration_s >= 0) || !std::isfinite(o.duration_s)) throw InputError("launch: --duration must be >= 0 s");
   const double duration_s = o.duration_s > 0 ? o.duration_s : sc.moving() ? sc.duration_s : 0.0;
   const Channels ch = Channels::withOverrides(o.channel_overrides);
   auto lcm = openLcm(o.lcm_url);
   LaunchResult r;
   r.moving = sc.moving();
-  // The run as the truth channel and the controller's status tell it, on the world's clock (the
-  // cameras node's, from its first frame).
+  // The run as the truth channel and the controller's status tell it, both timed by their reception
+  // here (this process's clock: the cameras and the controller may run on hosts of other clocks),
+  // from the first truth pose.
   struct Status {
     double t;
     int state;
@@ -113,7 +128,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
       ++r->status_messages;
       if (m.converged == 1) r->converged = true;
       if (world_start != INT64_MIN && m.state >= 0 && m.state <= static_cast<int>(ServoState::Predicting)) {
-        statuses.push_back({static_cast<double>(m.utime - world_start) * 1e-6, m.state, m.translation_error_m * 1e3, m.rotation_error_rad * kDegPerRad});
+        statuses.push_back({static_cast<double>(rb->recv_utime - world_start) * 1e-6, m.state, m.translation_error_m * 1e3, m.rotation_error_rad * kDegPerRad});
       }
     }
     void truthPose(const lcm::ReceiveBuffer* rb, const std::string&) {
@@ -123,10 +138,10 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
       try {
         const PoseMessage p = fromMessage(m);
         if (!p.estimate.c1Mo) return;
-        if (world_start == INT64_MIN) world_start = p.utime;
+        if (world_start == INT64_MIN) world_start = rb->recv_utime;
         ++r->truth_messages;
         const PoseDistance e = distance(sc->cdMo * p.estimate.c1Mo->inverse(), Pose());
-        truth.push_back({static_cast<double>(p.utime - world_start) * 1e-6, e.translation_m * 1e3, e.rotation_rad * kDegPerRad});
+        truth.push_back({static_cast<double>(rb->recv_utime - world_start) * 1e-6, e.translation_m * 1e3, e.rotation_rad * kDegPerRad});
       } catch (const InputError&) {
       }
     }
@@ -138,7 +153,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   // The scenario's calibration run once, here, for the estimator and the controller (--rig): two
   // nodes calibrating side by side took seconds of both cores while the cameras' world clock ran.
   std::string rig_file;
-  if (sc.calibration_to_run) {
+  if (sc.calibration_to_run && (has("estimator") || has("controller"))) {
     Scenario calibrated = sc;
     runScenarioCalibration(calibrated);
     char name[] = "/tmp/asv_launch_rig_XXXXXX";
@@ -157,12 +172,13 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   ProcessGroup nodes;
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  for (const std::string kind : {"robot", "cameras", "estimator", "controller"}) {
+  for (const std::string& kind : kinds) {
     std::vector<std::string> args = {o.executable, "node", kind, "--config", o.config, "--rate", std::to_string(o.robot_rate_hz)};
     if (!o.lcm_url.empty()) args.insert(args.end(), {"--lcm-url", o.lcm_url});
     for (const std::string& kv : o.channel_overrides) args.insert(args.end(), {"--channel", kv});
+    if (o.clock_offset_ms != 0) args.insert(args.end(), {"--clock-offset-ms", std::to_string(o.clock_offset_ms)});
     if (o.realtime) args.insert(args.end(), {"--rt-priority", std::to_string(launchPriority(kind))});
-    if (!rig_file.empty() && (std::string(kind) == "estimator" || std::string(kind) == "controller")) args.insert(args.end(), {"--rig", rig_file});
+    if (!rig_file.empty() && (kind == "estimator" || kind == "controller")) args.insert(args.end(), {"--rig", rig_file});
     nodes.spawn("node " + kind, args);
   }
   r.outcome = "stopped by a signal";

@@ -51,6 +51,10 @@ struct LaunchOptions {
   /// the truth channel (a moving target's tracking figures). 0: the scenario's duration_s for a
   /// moving target, else none.
   double duration_s = 0.0;
+  /// The nodes to start here (a subset of robot, cameras, estimator, controller; empty: all four):
+  /// one host's share of a loop split over machines, the others started on their hosts.
+  std::vector<std::string> nodes;
+  double clock_offset_ms = 0.0;  ///< passed to every node (asv node --clock-offset-ms): tests only
 };
 
 struct LaunchResult {
@@ -71,8 +75,8 @@ struct LaunchResult {
 /// pipeline from its end (controller, estimator) to its start (the cameras, which compute most).
 int launchPriority(const std::string& kind);
 
-/// Starts robot, cameras, estimator and controller, watches servo_status until the outcome, then
-/// stops them. `stop` (set by a signal handler) ends it too. Throws asv::InputError for an
+/// Starts robot, cameras, estimator and controller (or options.nodes), watches servo_status (from
+/// wherever the controller runs) until the outcome, then stops them. `stop` (set by a signal handler) ends it too. Throws asv::InputError for an
 /// in-process URL or a scenario that does not load (checked before any child starts).
 LaunchResult launchNodes(const LaunchOptions& options, const std::atomic<bool>& stop);
 

@@ -38,13 +38,13 @@ nlohmann::json messageJson(const void* data, long size) {
     for (const auto& t : m.detections) {
       d.push_back({{"id", t.id}, {"corner_u", arr(t.corner_u, 4)}, {"corner_v", arr(t.corner_v, 4)}, {"center", {t.center_u, t.center_v}}});
     }
-    return {{"type", "image_features_t"}, {"utime", m.utime}, {"seq", m.seq}, {"camera", m.camera},
+    return {{"type", "image_features_t"}, {"utime", m.utime}, {"seq", m.seq}, {"latency_us", m.latency_us}, {"camera", m.camera},
             {"width", m.width}, {"height", m.height}, {"detections", d}};
   }
   if (hash == asv::pose_t::getHash()) {
     asv::pose_t m;
     if (!safeDecode(data, size, m, why)) return fail("pose_t");
-    return {{"type", "pose_t"},           {"utime", m.utime}, {"seq", m.seq},
+    return {{"type", "pose_t"},           {"utime", m.utime}, {"seq", m.seq}, {"latency_us", m.latency_us},
             {"parent_frame", m.parent_frame}, {"child_frame", m.child_frame}, {"translation_m", arr(m.position, 3)},
             {"quaternion_wxyz", arr(m.orientation, 4)}, {"valid", m.valid}, {"num_cameras", m.num_cameras}};
   }
@@ -61,7 +61,7 @@ nlohmann::json messageJson(const void* data, long size) {
     return {{"type", "servo_status_t"}, {"utime", m.utime}, {"seq", m.seq}, {"pose_utime", m.pose_utime}, {"state", state},
             {"converged", m.converged}, {"translation_error_m", m.translation_error_m}, {"rotation_error_rad", m.rotation_error_rad},
             {"camera_velocity", arr(m.camera_velocity, 6)}, {"iterations", m.iterations}, {"stale_poses", m.stale_poses},
-            {"decode_errors", m.decode_errors}};
+            {"decode_errors", m.decode_errors}, {"lost_poses", m.lost_poses}, {"lost_joint_states", m.lost_joint_states}};
   }
   if (hash == asv::target_state_t::getHash()) {
     asv::target_state_t m;
@@ -72,7 +72,7 @@ nlohmann::json messageJson(const void* data, long size) {
       why = e.what();
       return fail("target_state_t");
     }
-    return {{"type", "target_state_t"}, {"utime", m.utime}, {"seq", m.seq}, {"valid", m.valid}, {"seen", m.seen}, {"num_cameras", m.num_cameras},
+    return {{"type", "target_state_t"}, {"utime", m.utime}, {"seq", m.seq}, {"latency_us", m.latency_us}, {"valid", m.valid}, {"seen", m.seen}, {"num_cameras", m.num_cameras},
             {"translation_m", arr(m.position, 3)}, {"quaternion_wxyz", arr(m.orientation, 4)}, {"velocity_m_s", arr(m.velocity, 3)},
             {"angular_velocity_rad_s", arr(m.angular_velocity, 3)}, {"position_covariance", arr(m.position_covariance, 36)},
             {"rotation_covariance", arr(m.rotation_covariance, 36)}};

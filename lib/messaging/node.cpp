@@ -29,8 +29,15 @@ std::unique_ptr<lcm::LCM> openLcm(const std::string& url) {
   return lcm;
 }
 
+namespace {
+std::atomic<std::int64_t> g_clock_offset_us{0};
+}  // namespace
+
+void setClockOffset(std::int64_t offset_us) { g_clock_offset_us.store(offset_us); }
+std::int64_t clockOffset() { return g_clock_offset_us.load(); }
+
 std::int64_t wallMicros() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count() + clockOffset();
 }
 
 Node::~Node() {
@@ -42,6 +49,7 @@ Node::~Node() {
 
 bool SeqFilter::accept(std::int64_t seq) {
   if (!have_ || seq > last_) {
+    if (have_ && seq - last_ - 1 <= kMaxGap) lost_ += seq - last_ - 1;
     have_ = true;
     last_ = seq;
     behind_run_ = 0;
@@ -110,17 +118,17 @@ JointState checkedState(const asv::joint_state_t& m, const ScrewChain& robot) {
 }  // namespace
 
 void Node::followJointState(const ScrewChain& robot, std::optional<Eigen::VectorXd>& q) {
-  followJointState(robot, [&q](const JointState& s) { q = s.q; });
+  followJointState(robot, [&q](const JointState& s, std::int64_t) { q = s.q; });
 }
 
-void Node::followJointState(const ScrewChain& robot, const std::function<void(const JointState&)>& on_state) {
-  subscribe<asv::joint_state_t>(ch_.joint_state, [this, &robot, on_state, states = SeqFilter()](const asv::joint_state_t& m, std::int64_t) mutable {
+void Node::followJointState(const ScrewChain& robot, const std::function<void(const JointState&, std::int64_t)>& on_state) {
+  subscribe<asv::joint_state_t>(ch_.joint_state, [this, &robot, on_state](const asv::joint_state_t& m, std::int64_t recv) {
     const JointState s = checkedState(m, robot);
-    if (!states.accept(s.seq)) {
+    if (!joint_states_.accept(s.seq)) {
       ++counters_.stale;
       return;
     }
-    on_state(s);
+    on_state(s, recv);
   }, 1000);
 }
 
@@ -229,8 +237,11 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
     publish(ch_.image1, toMessage(captured, seq, 1, f.image1));
     publish(ch_.image2, toMessage(captured, seq, 2, f.image2));
   }
-  publish(ch_.features1, toMessage(captured, f.features1));
-  publish(ch_.features2, toMessage(captured, f.features2));
+  // The stamp's age at publication, on this node's clock: what a receiver on another host adds to
+  // its own (now - reception) instead of comparing this stamp with its clock.
+  const std::int64_t latency = std::clamp<std::int64_t>(wallMicros() - captured, 0, kMaxLatencyUs);
+  publish(ch_.features1, toMessage(captured, latency, f.features1));
+  publish(ch_.features2, toMessage(captured, latency, f.features2));
   PoseMessage truth;
   truth.utime = captured;
   truth.seq = seq;
@@ -256,13 +267,14 @@ EstimatorNode::EstimatorNode(lcm::LCM& lcm, Channels ch, const Scenario& sc)
   estimator_.warmUp(sc.cdMo);  // the first real frame without the cold-start cost
   if (sc_.moving()) {
     tracker_.emplace(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.tracking, sc_.converged_translation_mm, sc_.converged_rotation_deg);
-    followJointState(sc_.robot, [this](const JointState& s) { joints_.add(s.utime, s.q); });
+    // Keyed by reception (this node's clock), not by the robot's stamps (another host's clock).
+    followJointState(sc_.robot, [this](const JointState& s, std::int64_t recv) { joints_.add(recv, s.q); });
   }
-  subscribe<asv::image_features_t>(ch_.features1, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(0, m); }, 300);
-  subscribe<asv::image_features_t>(ch_.features2, [this](const asv::image_features_t& m, std::int64_t) { onFeatures(1, m); }, 300);
+  subscribe<asv::image_features_t>(ch_.features1, [this](const asv::image_features_t& m, std::int64_t recv) { onFeatures(0, m, recv); }, 300);
+  subscribe<asv::image_features_t>(ch_.features2, [this](const asv::image_features_t& m, std::int64_t recv) { onFeatures(1, m, recv); }, 300);
 }
 
-void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m) {
+void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m, std::int64_t recv) {
   CameraFeatures f = fromMessage(m);
   if (f.camera != slot + 1) {
     throw InputError("image_features_t.camera: " + std::to_string(f.camera) + " on camera " + std::to_string(slot + 1) + "'s channel");
@@ -272,7 +284,7 @@ void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m) {
     return;
   }
   if (pending_[slot]) ++unpaired_;  // its partner never came
-  pending_[slot] = Pending{std::move(f), m.utime};
+  pending_[slot] = Pending{std::move(f), m.utime, recv - m.latency_us};
   const int other = 1 - slot;
   if (pending_[other] && pending_[other]->f.frame != pending_[slot]->f.frame && pending_[other]->utime <= pending_[slot]->utime) {
     ++unpaired_;
@@ -285,22 +297,25 @@ void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m) {
   p.parent = "c1";
   p.child = "o";
   p.estimate = estimator_.estimate(&pending_[0]->f, mono_ ? nullptr : &pending_[1]->f);
+  const std::int64_t capture = std::min(pending_[0]->capture_us, pending_[1]->capture_us);
+  p.latency_us = std::clamp<std::int64_t>(wallMicros() - capture, 0, kMaxLatencyUs);
   publish(ch_.target_pose, toMessage(p));
   ++poses_;
-  if (tracker_) publishTargetState(p);
+  if (tracker_) publishTargetState(p, capture);
   pending_[0].reset();
   pending_[1].reset();
 }
 
-void EstimatorNode::publishTargetState(const PoseMessage& p) {
+void EstimatorNode::publishTargetState(const PoseMessage& p, std::int64_t capture_us) {
+  // The capture and the joints, both on this node's clock.
   Eigen::VectorXd q;
-  if (!joints_.at(p.utime, q)) {
+  if (!joints_.at(capture_us, q)) {
     ++no_joints_;  // no joint state around the capture: the pose cannot be placed in {R}
     return;
   }
-  tracker_->measurement(static_cast<double>(p.utime) * 1e-6, q, p.estimate);
+  tracker_->measurement(static_cast<double>(capture_us) * 1e-6, q, p.estimate);
   TargetStateMessage s;
-  s.utime = p.utime;
+  s.utime = capture_us;
   s.seq = p.seq;
   s.valid = tracker_->filter().initialized();
   s.seen = s.valid && p.estimate.c1Mo.has_value();
@@ -309,6 +324,7 @@ void EstimatorNode::publishTargetState(const PoseMessage& p) {
     s.state = tracker_->filter().state();
     s.utime = static_cast<std::int64_t>(std::llround(s.state.t * 1e6));  // the newest measurement's instant
   }
+  s.latency_us = std::clamp<std::int64_t>(wallMicros() - s.utime, 0, kMaxLatencyUs);
   publish(ch_.target_state, toMessage(s));
 }
 
@@ -337,6 +353,8 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
         return;
       }
       if (!s.valid) return;  // the target was never seen: nothing to follow yet
+      // The state's instant on this node's clock: its age at publication before its reception here.
+      s.state.t = static_cast<double>(recv - s.latency_us) * 1e-6;
       tracker_->assign(s.state, s.seen, s.cameras);
       last_state_recv_ = recv;
       last_state_utime_ = s.utime;
@@ -344,7 +362,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
     }, 300);
     return;
   }
-  subscribe<asv::pose_t>(ch_.target_pose, [this](const asv::pose_t& m, std::int64_t) {
+  subscribe<asv::pose_t>(ch_.target_pose, [this](const asv::pose_t& m, std::int64_t recv) {
     PoseMessage p = fromMessage(m);
     if (p.parent != "c1" || p.child != "o") {
       throw InputError("pose_t frames '" + p.parent + "' -> '" + p.child + "', expected the target pose c1 -> o");
@@ -354,6 +372,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
       return;
     }
     pending_ = std::move(p);  // only the newest is acted on
+    pending_recv_ = recv;
   }, 300);
 }
 
@@ -377,6 +396,9 @@ void ControllerNode::act(std::int64_t now, const ServoController::Output& out, s
   status.iterations = tracker_ ? tracker_->iterations() : controller_.iterations();
   status.stale_poses = static_cast<int>(stale_poses_ + k.stale);
   status.decode_errors = static_cast<int>(k.decode_errors + k.invalid);
+  const auto clampInt = [](std::int64_t n) { return static_cast<int>(std::min<std::int64_t>(n, INT32_MAX)); };
+  status.lost_poses = clampInt(tracker_ ? states_.lost() : poses_.lost());
+  status.lost_joint_states = clampInt(lostJointStates());
   publish(ch_.servo_status, toMessage(status));
 }
 
@@ -402,7 +424,8 @@ std::int64_t ControllerNode::tick(std::int64_t now) {
   if (pending_) {
     const PoseMessage p = std::move(*pending_);
     pending_.reset();
-    if (now - p.utime > 2 * period_us_ || p.utime > now + period_us_) {
+    // Its age from the hops' latencies and its time here: no other host's clock is read.
+    if (p.latency_us + (now - pending_recv_) > 2 * period_us_) {
       ++stale_poses_;
       act(now, controller_.hold(ServoState::StalePose), p.utime);
     } else if (!q_) {
@@ -436,7 +459,7 @@ void LcmMirror::jointState(std::int64_t utime, std::int64_t seq, const Eigen::Ve
   send(ch_.joint_state, toMessage(s));
 }
 void LcmMirror::features(std::int64_t utime, const CameraFeatures& f) {
-  send(f.camera == 1 ? ch_.features1 : ch_.features2, toMessage(utime, f));
+  send(f.camera == 1 ? ch_.features1 : ch_.features2, toMessage(utime, 0, f));  // simulated time: published at capture
 }
 void LcmMirror::frame(std::int64_t utime, const StereoCameraSim::Frame& f) {
   if (!images_) return;

@@ -33,11 +33,19 @@ std::string receiveUrl(const std::string& url);
 /// LCM opened on receiveUrl(url); throws asv::InputError naming the URL when LCM cannot open it.
 std::unique_ptr<lcm::LCM> openLcm(const std::string& url);
 
-/// A message stamped further than this in the future of its reception is refused (µs).
+/// A message stamped further than this ahead of its reception is refused as implausible (µs): the
+/// hosts' clocks must agree within a second (NTP does far better); nothing else compares them.
 constexpr std::int64_t kMaxClockSkewUs = 1000000;
 
-/// Wall-clock microseconds since the Unix epoch (LCM's utime).
+/// Wall-clock microseconds since the Unix epoch (LCM's utime), plus this process's clock offset.
 std::int64_t wallMicros();
+
+/// Offsets this process's clock (wallMicros() and every reception time a node sees) by `offset_us`:
+/// a test's stand-in for a host whose clock differs from the others' (network namespaces share one
+/// clock). No node compares another host's stamps with its own clock, so a node works at any offset
+/// (docs/messages.md, Across machines).
+void setClockOffset(std::int64_t offset_us);
+std::int64_t clockOffset();
 
 struct NodeCounters {
   std::int64_t received = 0;       ///< buffers that reached a handler
@@ -51,13 +59,17 @@ struct NodeCounters {
 /// Accepts a stream's sequence numbers while they increase; an older or repeated one is stale. Three
 /// increasing numbers in a row below the newest mean the publisher restarted (or one forged number
 /// jumped ahead): the filter follows them, so a stray message cannot block a stream for good.
+/// The numbers skipped between two accepted ones are counted as lost (a jump of more than
+/// kMaxGap is a restart or a forgery, not a loss, and is not counted).
 class SeqFilter {
  public:
+  static constexpr std::int64_t kMaxGap = 100000;
   bool accept(std::int64_t seq);
+  std::int64_t lost() const { return lost_; }
 
  private:
   bool have_ = false;
-  std::int64_t last_ = 0, behind_last_ = 0;
+  std::int64_t last_ = 0, behind_last_ = 0, lost_ = 0;
   int behind_run_ = 0;
 };
 
@@ -86,13 +98,16 @@ class Node {
         counters_.last_error = channel + ": " + why;
         return;
       }
-      if (m.utime > rb->recv_utime + kMaxClockSkewUs) {  // every type of ours starts with utime
+      // A plausibility bound, not a freshness test: a stamp this far ahead of this host's clock is a
+      // forged message or clocks set more than kMaxClockSkewUs apart. Freshness never compares them.
+      if (m.utime > rb->recv_utime + clockOffset() + kMaxClockSkewUs) {  // every type of ours starts with utime
         ++counters_.invalid;
-        counters_.last_error = channel + ": utime " + std::to_string(m.utime) + " is in the future (clock skew or a forged message)";
+        counters_.last_error = channel + ": utime " + std::to_string(m.utime) + " is more than 1 s ahead of this host's clock (clocks not "
+                               "synchronised, or a forged message)";
         return;
       }
       try {
-        handler(m, rb->recv_utime);
+        handler(m, rb->recv_utime + clockOffset());
       } catch (const std::exception& e) {
         ++counters_.invalid;
         counters_.last_error = channel + ": " + e.what();
@@ -106,8 +121,10 @@ class Node {
   /// Keeps `q` at the newest joint state of `robot` on the joint_state channel (checked against its
   /// joint count and position limits; stale seq dropped and counted).
   void followJointState(const ScrewChain& robot, std::optional<Eigen::VectorXd>& q);
-  /// The same, each accepted state handed to `on_state`.
-  void followJointState(const ScrewChain& robot, const std::function<void(const JointState&)>& on_state);
+  /// The same, each accepted state handed to `on_state` with its reception time (this node's clock).
+  void followJointState(const ScrewChain& robot, const std::function<void(const JointState&, std::int64_t)>& on_state);
+  /// Joint states that never arrived (gaps in their seq) on the stream followJointState follows.
+  std::int64_t lostJointStates() const { return joint_states_.lost(); }
 
   template <class T>
   void publish(const std::string& channel, const T& m) {
@@ -119,6 +136,7 @@ class Node {
   NodeCounters counters_;
 
  private:
+  SeqFilter joint_states_;
   struct RawSubscription {
     std::function<void(const lcm::ReceiveBuffer*)> fn;
     lcm::Subscription* subscription = nullptr;
@@ -127,8 +145,9 @@ class Node {
   std::vector<std::unique_ptr<RawSubscription>> subscriptions_;
 };
 
-/// The joint states of the last half second: the joints at any instant among them (linearly
-/// between the two around it), to place a frame captured then in {R}.
+/// The joint states of the last half second, keyed by their reception on this node's clock: the
+/// joints at any instant among them (linearly between the two around it), to place a frame captured
+/// then (the capture on the same clock: reception - latency_us) in {R}.
 class JointHistory {
  public:
   void add(std::int64_t utime, const Eigen::VectorXd& q);
@@ -195,8 +214,8 @@ class EstimatorNode : public Node {
   std::int64_t unpaired() const { return unpaired_; }
 
  private:
-  void onFeatures(int slot, const asv::image_features_t& m);
-  void publishTargetState(const PoseMessage& p);
+  void onFeatures(int slot, const asv::image_features_t& m, std::int64_t recv);
+  void publishTargetState(const PoseMessage& p, std::int64_t capture_us);
   Scenario sc_;
   StereoPoseEstimator estimator_;
   bool mono_ = sc_.cameras == CameraMode::Mono;
@@ -205,7 +224,8 @@ class EstimatorNode : public Node {
   std::int64_t no_joints_ = 0;
   struct Pending {
     CameraFeatures f;
-    std::int64_t utime;
+    std::int64_t utime;       ///< the camera's stamp (its clock): pairs the two cameras' frames
+    std::int64_t capture_us;  ///< the capture on this node's clock: reception - latency_us
   };
   std::optional<Pending> pending_[2];
   SeqFilter frames_[2];
@@ -213,7 +233,9 @@ class EstimatorNode : public Node {
 };
 
 /// PBVS: acts on the newest pose (never a backlog), commands zero velocity when the pose is older than
-/// two camera periods or none arrives, publishes joint_command_t and servo_status_t. A moving
+/// two camera periods or none arrives, publishes joint_command_t and servo_status_t. A pose's age is
+/// its latency_us (the hops before, each on its own clock) plus now - its reception (this node's
+/// clock): never its utime against this node's clock. A moving
 /// target: the tracking law (servo/tracking.h) on the newest target_state_t, a command every 1 ms
 /// and a status with each new state (at least once a camera period).
 class ControllerNode : public Node {
@@ -236,6 +258,7 @@ class ControllerNode : public Node {
   std::int64_t period_us_;
   std::optional<Eigen::VectorXd> q_;
   std::optional<PoseMessage> pending_;
+  std::int64_t pending_recv_ = 0;
   SeqFilter poses_;
   std::int64_t last_action_ = 0, seq_ = 0, stale_poses_ = 0;
   bool converged_ = false;

@@ -125,15 +125,15 @@ const StructSchema& schemaOf<asv::tag_detection_t>() {
 template <>
 const StructSchema& schemaOf<asv::image_features_t>() {
   static const StructSchema s{"image_features_t",
-                              {{"utime", W::Int64}, {"seq", W::Int64}, {"camera", W::Int8}, {"width", W::Int32}, {"height", W::Int32},
-                               {"num_detections", W::Int32},
+                              {{"utime", W::Int64}, {"seq", W::Int64}, {"latency_us", W::Int64}, {"camera", W::Int8}, {"width", W::Int32},
+                               {"height", W::Int32}, {"num_detections", W::Int32},
                                {"detections", W::Struct, 0, "num_detections", kMaxDetections, &kTagDetection}}};
   return s;
 }
 template <>
 const StructSchema& schemaOf<asv::pose_t>() {
   static const StructSchema s{"pose_t",
-                              {{"utime", W::Int64}, {"seq", W::Int64}, {"parent_frame", W::String}, {"child_frame", W::String},
+                              {{"utime", W::Int64}, {"seq", W::Int64}, {"latency_us", W::Int64}, {"parent_frame", W::String}, {"child_frame", W::String},
                                {"position", W::Double, 3}, {"orientation", W::Double, 4}, {"valid", W::Int8}, {"num_cameras", W::Int8}}};
   return s;
 }
@@ -143,13 +143,13 @@ const StructSchema& schemaOf<asv::servo_status_t>() {
                               {{"utime", W::Int64}, {"seq", W::Int64}, {"pose_utime", W::Int64}, {"state", W::Int8},
                                {"converged", W::Int8}, {"translation_error_m", W::Double}, {"rotation_error_rad", W::Double},
                                {"camera_velocity", W::Double, 6}, {"iterations", W::Int32}, {"stale_poses", W::Int32},
-                               {"decode_errors", W::Int32}}};
+                               {"decode_errors", W::Int32}, {"lost_poses", W::Int32}, {"lost_joint_states", W::Int32}}};
   return s;
 }
 template <>
 const StructSchema& schemaOf<asv::target_state_t>() {
   static const StructSchema s{"target_state_t",
-                              {{"utime", W::Int64}, {"seq", W::Int64}, {"valid", W::Int8}, {"seen", W::Int8}, {"num_cameras", W::Int8},
+                              {{"utime", W::Int64}, {"seq", W::Int64}, {"latency_us", W::Int64}, {"valid", W::Int8}, {"seen", W::Int8}, {"num_cameras", W::Int8},
                                {"position", W::Double, 3}, {"orientation", W::Double, 4}, {"velocity", W::Double, 3},
                                {"angular_velocity", W::Double, 3}, {"position_covariance", W::Double, 36}, {"rotation_covariance", W::Double, 36}}};
   return s;

@@ -63,6 +63,7 @@ struct Gen {
     asv::image_features_t m;
     m.utime = integer(0, INT64_MAX / 2);
     m.seq = integer(0, 1 << 30);
+    m.latency_us = integer(0, kMaxLatencyUs);
     m.camera = static_cast<std::int8_t>(integer(1, 2));
     m.width = 640;
     m.height = 480;
@@ -88,6 +89,7 @@ struct Gen {
     asv::pose_t m;
     m.utime = integer(0, INT64_MAX / 2);
     m.seq = integer(0, 1 << 30);
+    m.latency_us = integer(0, kMaxLatencyUs);
     m.parent_frame = text();
     m.child_frame = text();
     for (double& x : m.position) x = real();
@@ -109,12 +111,15 @@ struct Gen {
     m.iterations = 3;
     m.stale_poses = 1;
     m.decode_errors = 2;
+    m.lost_poses = 4;
+    m.lost_joint_states = 5;
     return m;
   }
   asv::target_state_t targetState() {
     asv::target_state_t m;
     m.utime = integer(0, INT64_MAX / 2);
     m.seq = integer(0, 1 << 30);
+    m.latency_us = integer(0, kMaxLatencyUs);
     m.valid = 1;
     m.seen = static_cast<std::int8_t>(integer(0, 1));
     m.num_cameras = static_cast<std::int8_t>(m.seen ? integer(1, 2) : 0);
@@ -220,7 +225,7 @@ TEST(MessagingWire, HostileCountsAndStringLengthsAreRefusedWithTheField) {
   asv::pose_t p = g.pose();
   p.parent_frame = "c1";
   std::vector<std::uint8_t> pb = encode(p);
-  const std::size_t len_at = 8 + 8 + 8;
+  const std::size_t len_at = 8 + 8 + 8 + 8;  // hash, utime, seq, latency_us
   for (std::int32_t hostile : {0, -5, 66, 1 << 30}) {
     std::vector<std::uint8_t> h = pb;
     putInt32(h, len_at, hostile);
@@ -326,12 +331,23 @@ TEST(MessagingCodec, RoundTripsAndRefusesBadValuesNamingTheField) {
   m = toMessage(p);
   m.num_cameras = 0;
   expectThrowNaming([&] { fromMessage(m); }, "pose_t.num_cameras");
+  // A latency (a capture's age at publication) below zero or beyond 10 s is refused, naming it.
+  for (const std::int64_t hostile : {std::int64_t{-1}, kMaxLatencyUs + 1, std::numeric_limits<std::int64_t>::min()}) {
+    m = toMessage(p);
+    m.latency_us = hostile;
+    expectThrowNaming([&] { fromMessage(m); }, "pose_t.latency_us");
+  }
+  m = toMessage(p);
+  m.latency_us = kMaxLatencyUs;
+  EXPECT_EQ(fromMessage(m).latency_us, kMaxLatencyUs);
 
   CameraFeatures f;
   f.camera = 3;
   f.width = 640;
   f.height = 480;
-  expectThrowNaming([&] { fromMessage(toMessage(0, f)); }, "image_features_t.camera");
+  expectThrowNaming([&] { fromMessage(toMessage(0, 0, f)); }, "image_features_t.camera");
+  f.camera = 1;
+  expectThrowNaming([&] { fromMessage(toMessage(0, -5, f)); }, "image_features_t.latency_us");
 
   vpImage<unsigned char> I(3, 4);
   for (unsigned i = 0; i < 12; ++i) I.bitmap[i] = static_cast<unsigned char>(i * 7);
@@ -553,6 +569,12 @@ TEST(MessagingNodes, SeqFilterDropsStaleNumbersAndFollowsARestartedPublisher) {
   EXPECT_FALSE(f.accept(3));
   EXPECT_FALSE(f.accept(2));  // not increasing: no resync
   EXPECT_FALSE(f.accept(1));
+  // Nothing skipped so far counts as lost: the jump and the resync are not losses.
+  EXPECT_EQ(f.lost(), 0);
+  EXPECT_TRUE(f.accept(13));  // 11 and 12 never came
+  EXPECT_TRUE(f.accept(14));
+  EXPECT_TRUE(f.accept(20));  // nor 15..19
+  EXPECT_EQ(f.lost(), 7);
 }
 
 // ---- nodes over memq:// in one process -----------------------------------------------------------
@@ -664,11 +686,13 @@ TEST(MessagingNodes, ControllerCommandsZeroOnAStalePoseAndActsOnlyOnTheNewest) {
   js.q = sc.q0;
   js.qdot = Eigen::VectorXd::Zero(6);
   pub(lcm, ch.joint_state, toMessage(js));
-  // Three poses queued at once: only the newest (seq 3) is acted on; a fresh one moves the arm.
+  // Three poses queued at once: only the newest (seq 3) is acted on; a fresh one moves the arm. Their
+  // stamps come from a host whose clock is 250 ms ahead: the age is latency_us + the time here.
   const Pose c1Mo = (sc.robot.forwardKinematics(sc.q0) * sc.eMc1_true).inverse() * sc.rMo;
   for (int seq = 1; seq <= 3; ++seq) {
     PoseMessage p;
-    p.utime = wallMicros();
+    p.utime = wallMicros() + 250000;
+    p.latency_us = 5000;
     p.seq = seq;
     p.parent = "c1";
     p.child = "o";
@@ -681,9 +705,11 @@ TEST(MessagingNodes, ControllerCommandsZeroOnAStalePoseAndActsOnlyOnTheNewest) {
   ASSERT_EQ(statuses.size(), 1u);
   EXPECT_EQ(statuses[0].state, static_cast<int>(ServoState::Servoing));
   EXPECT_GT(Eigen::Map<const Eigen::VectorXd>(commands[0].velocity.data(), 6).norm(), 1e-3);
-  // A pose captured three camera periods ago: zero velocity, STALE_POSE.
+  // A pose captured three camera periods ago (its latency says so; its stamp, on the other host's
+  // clock, would look fresh): zero velocity, STALE_POSE.
   PoseMessage old;
-  old.utime = wallMicros() - static_cast<std::int64_t>(3 * sc.dt_s * 1e6);
+  old.utime = wallMicros() + 250000;
+  old.latency_us = static_cast<std::int64_t>(3 * sc.dt_s * 1e6);
   old.seq = 4;
   old.parent = "c1";
   old.child = "o";
