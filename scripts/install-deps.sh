@@ -9,7 +9,7 @@ PACKAGES=(
   liblcm-dev liblcm-bin liblcm-java openjdk-17-jdk-headless libjchart2d-java python3
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-  gnuplot-nox iproute2
+  gnuplot-nox iproute2 nftables
   pybind11-dev python3-dev python3-numpy python3-pytest
   clang libclang-rt-14-dev libomp-dev cppcheck clang-tidy
 )

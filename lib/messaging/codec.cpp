@@ -185,6 +185,7 @@ asv::servo_status_t toMessage(const ServoStatus& s) {
   m.utime = s.utime;
   m.seq = s.seq;
   m.pose_utime = s.pose_utime;
+  m.pose_age_us = s.pose_age_us;
   m.state = static_cast<std::int8_t>(out.state);
   m.converged = out.converged ? 1 : 0;
   m.translation_error_m = out.estimated_translation_mm * 1e-3;

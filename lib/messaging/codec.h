@@ -26,7 +26,8 @@ struct JointCommand {
 };
 struct ServoStatus {
   std::int64_t utime = 0, seq = 0;
-  std::int64_t pose_utime = 0;  ///< the pose the controller acted on (its own host's clock: it echoes the pose's utime)
+  std::int64_t pose_utime = 0;  ///< the pose the controller acted on (echoes the pose's utime: the publisher's clock)
+  std::int64_t pose_age_us = -1;  ///< that capture's age at this command (latency_us + time here); -1: no pose
   ServoController::Output out;
   int iterations = 0;
   int stale_poses = 0;    ///< poses refused as stale so far

@@ -35,6 +35,7 @@ void ProcessGroup::spawn(const std::string& name, const std::vector<std::string>
   const pid_t pid = fork();
   if (pid < 0) throw Error("launch: fork failed for " + name + ": " + std::strerror(errno));
   if (pid == 0) {
+    close_range(3, ~0U, 0);  // the launcher's LCM sockets and files are not the node's
     execv(argv[0], argv.data());
     _exit(127);
   }

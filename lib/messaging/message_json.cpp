@@ -58,7 +58,7 @@ nlohmann::json messageJson(const void* data, long size) {
       return fail("servo_status_t");
     }
     const char* state = toString(static_cast<ServoState>(m.state));
-    return {{"type", "servo_status_t"}, {"utime", m.utime}, {"seq", m.seq}, {"pose_utime", m.pose_utime}, {"state", state},
+    return {{"type", "servo_status_t"}, {"utime", m.utime}, {"seq", m.seq}, {"pose_utime", m.pose_utime}, {"pose_age_us", m.pose_age_us}, {"state", state},
             {"converged", m.converged}, {"translation_error_m", m.translation_error_m}, {"rotation_error_rad", m.rotation_error_rad},
             {"camera_velocity", arr(m.camera_velocity, 6)}, {"iterations", m.iterations}, {"stale_poses", m.stale_poses},
             {"decode_errors", m.decode_errors}, {"lost_poses", m.lost_poses}, {"lost_joint_states", m.lost_joint_states}};

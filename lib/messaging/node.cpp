@@ -354,7 +354,8 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
       }
       if (!s.valid) return;  // the target was never seen: nothing to follow yet
       // The state's instant on this node's clock: its age at publication before its reception here.
-      s.state.t = static_cast<double>(recv - s.latency_us) * 1e-6;
+      last_state_capture_ = recv - s.latency_us;
+      s.state.t = static_cast<double>(last_state_capture_) * 1e-6;
       tracker_->assign(s.state, s.seen, s.cameras);
       last_state_recv_ = recv;
       last_state_utime_ = s.utime;
@@ -376,7 +377,8 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
   }, 300);
 }
 
-void ControllerNode::act(std::int64_t now, const ServoController::Output& out, std::int64_t pose_utime, bool status_too) {
+void ControllerNode::act(std::int64_t now, const ServoController::Output& out, std::int64_t pose_utime, std::int64_t pose_age_us,
+                         bool status_too) {
   converged_ = converged_ || out.converged;
   JointCommand c;
   c.utime = now;
@@ -392,6 +394,7 @@ void ControllerNode::act(std::int64_t now, const ServoController::Output& out, s
   status.utime = now;
   status.seq = seq_ - 1;
   status.pose_utime = pose_utime;
+  status.pose_age_us = pose_age_us;
   status.out = out;
   status.iterations = tracker_ ? tracker_->iterations() : controller_.iterations();
   status.stale_poses = static_cast<int>(stale_poses_ + k.stale);
@@ -406,13 +409,13 @@ std::int64_t ControllerNode::tickTracking(std::int64_t now) {
   constexpr std::int64_t kControlPeriodUs = 1000;  // the arm's rate
   if (!q_ || last_state_recv_ == INT64_MIN) {
     // Nothing to follow yet: hold the arm, said as often as PBVS says it.
-    if (now - last_action_ > 2 * period_us_) act(now, controller_.hold(ServoState::TargetLost), 0);
+    if (now - last_action_ > 2 * period_us_) act(now, controller_.hold(ServoState::TargetLost), 0, -1);
     return now + kControlPeriodUs;
   }
   // The estimator's stream stopped (or the target is unseen): the prediction fades, then stops.
   if (now - last_state_recv_ > 2 * period_us_) tracker_->unseen();
   const ServoController::Output out = tracker_->command(static_cast<double>(now) * 1e-6, *q_, kControlPeriodUs * 1e-6);
-  act(now, out, last_state_utime_, new_state_ || now - last_status_ >= period_us_);
+  act(now, out, last_state_utime_, now - last_state_capture_, new_state_ || now - last_status_ >= period_us_);
   if (new_state_ || now - last_status_ >= period_us_) last_status_ = now;
   new_state_ = false;
   return now + kControlPeriodUs;
@@ -425,16 +428,17 @@ std::int64_t ControllerNode::tick(std::int64_t now) {
     const PoseMessage p = std::move(*pending_);
     pending_.reset();
     // Its age from the hops' latencies and its time here: no other host's clock is read.
-    if (p.latency_us + (now - pending_recv_) > 2 * period_us_) {
+    const std::int64_t age = p.latency_us + (now - pending_recv_);
+    if (age > 2 * period_us_) {
       ++stale_poses_;
-      act(now, controller_.hold(ServoState::StalePose), p.utime);
+      act(now, controller_.hold(ServoState::StalePose), p.utime, age);
     } else if (!q_) {
-      act(now, controller_.hold(ServoState::TargetLost), p.utime);
+      act(now, controller_.hold(ServoState::TargetLost), p.utime, age);
     } else {
-      act(now, controller_.step(p.estimate, *q_, sc_.dt_s), p.utime);
+      act(now, controller_.step(p.estimate, *q_, sc_.dt_s), p.utime, age);
     }
   } else if (now - last_action_ > 2 * period_us_) {
-    act(now, controller_.hold(ServoState::StalePose), 0);  // no pose at all: hold the arm
+    act(now, controller_.hold(ServoState::StalePose), 0, -1);  // no pose at all: hold the arm
   }
   return last_action_ + 2 * period_us_ + 1;
 }
@@ -488,6 +492,7 @@ void LcmMirror::status(std::int64_t utime, std::int64_t seq, const ServoControll
   status.utime = utime;
   status.seq = seq;
   status.pose_utime = utime;
+  status.pose_age_us = 0;
   status.out = out;
   status.iterations = iterations;
   send(ch_.servo_status, toMessage(status));

@@ -247,13 +247,14 @@ class ControllerNode : public Node {
   std::int64_t stalePoses() const { return stale_poses_; }
 
  private:
-  void act(std::int64_t now_us, const ServoController::Output& out, std::int64_t pose_utime, bool status_too = true);
+  /// pose_age_us: the capture's age at this command (-1: no pose), on no clock but this node's.
+  void act(std::int64_t now_us, const ServoController::Output& out, std::int64_t pose_utime, std::int64_t pose_age_us, bool status_too = true);
   std::int64_t tickTracking(std::int64_t now_us);
   Scenario sc_;
   ServoController controller_;
   std::optional<TrackingController> tracker_;
   SeqFilter states_;
-  std::int64_t last_state_recv_ = INT64_MIN, last_state_utime_ = 0, last_status_ = 0;
+  std::int64_t last_state_recv_ = INT64_MIN, last_state_utime_ = 0, last_state_capture_ = 0, last_status_ = 0;
   bool new_state_ = false;
   std::int64_t period_us_;
   std::optional<Eigen::VectorXd> q_;

@@ -140,7 +140,7 @@ const StructSchema& schemaOf<asv::pose_t>() {
 template <>
 const StructSchema& schemaOf<asv::servo_status_t>() {
   static const StructSchema s{"servo_status_t",
-                              {{"utime", W::Int64}, {"seq", W::Int64}, {"pose_utime", W::Int64}, {"state", W::Int8},
+                              {{"utime", W::Int64}, {"seq", W::Int64}, {"pose_utime", W::Int64}, {"pose_age_us", W::Int64}, {"state", W::Int8},
                                {"converged", W::Int8}, {"translation_error_m", W::Double}, {"rotation_error_rad", W::Double},
                                {"camera_velocity", W::Double, 6}, {"iterations", W::Int32}, {"stale_poses", W::Int32},
                                {"decode_errors", W::Int32}, {"lost_poses", W::Int32}, {"lost_joint_states", W::Int32}}};

@@ -34,6 +34,23 @@ add_test(NAME LcmMultiProcess.MovingTargetTrackedAsInProcess
 # Exit 77: skipped, when the machine cannot keep the cameras' rate over LCM (the script says so).
 set_tests_properties(LcmMultiProcess.MovingTargetTrackedAsInProcess PROPERTIES RUN_SERIAL TRUE TIMEOUT 180 SKIP_RETURN_CODE 77)
 
+# The loop split over two hosts (two namespaces joined by a veth pair), under faults injected with
+# nftables: loss, partitions, restarts, clock offsets, and a 60 s soak (bench/lcm_two_hosts.sh: 10 min).
+set(two_hosts ${CMAKE_CURRENT_SOURCE_DIR}/lcm_two_hosts_test.sh $<TARGET_FILE:asv_cli>)
+add_test(NAME LcmTwoHosts.SplitConvergesUnderLoss
+         COMMAND bash ${two_hosts} ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/two_hosts_loss split loss)
+add_test(NAME LcmTwoHosts.PartitionStopsTheArmAndServoingResumes
+         COMMAND bash ${two_hosts} ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/two_hosts_partition partition)
+add_test(NAME LcmTwoHosts.RestartedNodesAreFollowed
+         COMMAND bash ${two_hosts} ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/two_hosts_restart restart)
+add_test(NAME LcmTwoHosts.ClockOffsetsDoNotMatterAFrozenCameraIsStale
+         COMMAND bash ${two_hosts} ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/two_hosts_clock clock)
+add_test(NAME LcmTwoHosts.SixtySecondSoakOfAMovingTargetIsFlat
+         COMMAND bash ${two_hosts} ${PROJECT_SOURCE_DIR}/config/scenario/circle.yaml ${CMAKE_CURRENT_BINARY_DIR}/two_hosts_soak soak=60)
+set_tests_properties(LcmTwoHosts.SplitConvergesUnderLoss LcmTwoHosts.PartitionStopsTheArmAndServoingResumes LcmTwoHosts.RestartedNodesAreFollowed
+                     LcmTwoHosts.ClockOffsetsDoNotMatterAFrozenCameraIsStale LcmTwoHosts.SixtySecondSoakOfAMovingTargetIsFlat
+                     PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+
 # lcm-spy needs our Java types: the jar builds and holds every type with its LCM fingerprint.
 add_test(NAME LcmSpy.JavaTypesJarHasEveryType
          COMMAND bash -c "${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target asv_lcm_java >/dev/null && for t in joint_state_t joint_command_t tag_detection_t image_features_t pose_t servo_status_t image_t target_state_t; do javap -cp /usr/share/java/lcm.jar:${CMAKE_BINARY_DIR}/asv_types.jar asv.$t | grep -q LCM_FINGERPRINT || { echo missing $t; exit 1; }; done")

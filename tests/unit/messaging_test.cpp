@@ -103,6 +103,7 @@ struct Gen {
     m.utime = integer(0, INT64_MAX / 2);
     m.seq = integer(0, 1 << 30);
     m.pose_utime = m.utime;
+    m.pose_age_us = integer(-1, kMaxLatencyUs);
     m.state = static_cast<std::int8_t>(integer(0, 4));
     m.converged = 0;
     m.translation_error_m = real();
@@ -704,6 +705,9 @@ TEST(MessagingNodes, ControllerCommandsZeroOnAStalePoseAndActsOnlyOnTheNewest) {
   spin(lcm, {&controller}, stop, wallMicros() + 20000);
   ASSERT_EQ(statuses.size(), 1u);
   EXPECT_EQ(statuses[0].state, static_cast<int>(ServoState::Servoing));
+  EXPECT_GE(statuses[0].pose_age_us, 5000);  // its latency, plus its time here (memq: at once)
+  EXPECT_LT(statuses[0].pose_age_us, 5000 + 20000);
+  EXPECT_EQ(statuses[0].lost_poses, 0);
   EXPECT_GT(Eigen::Map<const Eigen::VectorXd>(commands[0].velocity.data(), 6).norm(), 1e-3);
   // A pose captured three camera periods ago (its latency says so; its stamp, on the other host's
   // clock, would look fresh): zero velocity, STALE_POSE.
@@ -722,6 +726,7 @@ TEST(MessagingNodes, ControllerCommandsZeroOnAStalePoseAndActsOnlyOnTheNewest) {
   spin(lcm, {&controller}, stop, wallMicros() + 20000);
   ASSERT_GE(statuses.size(), 2u);
   EXPECT_EQ(statuses[1].state, static_cast<int>(ServoState::StalePose));
+  EXPECT_GE(statuses[1].pose_age_us, static_cast<std::int64_t>(3 * sc.dt_s * 1e6));
   EXPECT_EQ(Eigen::Map<const Eigen::VectorXd>(commands[1].velocity.data(), 6).norm(), 0.0);
   EXPECT_EQ(controller.counters().stale, 1);
   // No pose at all for longer than two camera periods: zero commands keep coming.
