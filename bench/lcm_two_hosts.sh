@@ -15,17 +15,24 @@ secs="${2:-600}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 bash "$root/tests/integration/lcm_two_hosts_test.sh" "$build/bin/asv" "$root/config/scenario/circle.yaml" "$work" "soak=$secs" \
-  | sed -n 's/^soak: //p' | python3 -c '
+  > "$work/out.txt" || { cat "$work/out.txt" >&2; exit 1; }
+sed -n 's/^soak: //p' "$work/out.txt" > "$work/soak.json"
+python3 - "$work/soak.json" <<'PY'
 import json, sys
-r = json.load(sys.stdin)
-print(f"### {r[\"seconds\"]:.0f} s over two hosts, 5 % loss both ways (warm-up {r[\"warm_up_s\"]:.0f} s)\n")
-print("| node | RSS after warm-up (KiB) | RSS at the end (KiB) | growth (KiB) | threads | file descriptors |")
-print("|---|---|---|---|---|---|")
+r = json.load(open(sys.argv[1]))
+print(f"### {r['seconds']:.0f} s over two hosts, 5 % loss both ways (warm-up {r['warm_up_s']:.0f} s)\n")
+print("| node | RSS after warm-up (KiB) | RSS at the end (KiB) | growth (KiB) | largest (KiB) | threads, first -> last third | file descriptors | CPU (cores), first -> last third |")
+print("|---|---|---|---|---|---|---|---|")
 for k, n in r["nodes"].items():
-    print(f"| {k} | {n[\"rss_kib_warm\"]} | {n[\"rss_kib_end\"]} | {n[\"rss_growth_kib\"]} | {n[\"threads\"][0]} -> {n[\"threads\"][1]} | {n[\"fds\"][0]} -> {n[\"fds\"][1]} |")
+    print(f"| {k} | {n['rss_kib_warm']} | {n['rss_kib_end']} | {n['rss_growth_kib']} | {n['rss_kib_max']} | {n['threads'][0]} -> {n['threads'][1]} | "
+          f"{n['fds'][0]} -> {n['fds'][1]} | {n['cpu_share'][0]} -> {n['cpu_share'][1]} |")
+print("\n| window from (s) | new target states | PREDICTING statuses | capture -> command p50 (ms) | max (ms) |")
+print("|---|---|---|---|---|")
+for w in r["per_window"]:
+    print(f"| {w['from_s']} | {w['new_states']} | {w['predicting']} | {w['p50_ms']} | {w['max_ms']} |")
 l, t = r["latency_ms"], r["tracking"]
-print(f"\ncrashes {r[\"crashes\"]}; capture -> command latency p50 {l[\"p50\"]} ms, p99 {l[\"p99\"]} ms, max {l[\"max\"]} ms over {l[\"samples\"]} states; "
-      f"lost poses {r[\"lost_poses\"]}; controller states {r[\"states\"]}")
-print(f"tracking from {t[\"from_s\"]:.0f} s: TRUE RMS {t[\"rms_translation_mm\"]:.2f} mm / {t[\"rms_rotation_deg\"]:.3f} deg, "
-      f"max {t[\"max_translation_mm\"]:.2f} mm, lost steps {t[\"lost_steps\"]}, tracked: {t[\"tracked\"]}")
-'
+print(f"\ncrashes {r['crashes']}; capture -> command latency p50 {l['p50']} ms, p99 {l['p99']} ms, max {l['max']} ms over {l['samples']} "
+      f"target states; lost poses {r['lost_poses']}; controller states {r['states']}")
+print(f"\ntracking from {t['from_s']:.0f} s: TRUE RMS {t['rms_translation_mm']:.2f} mm / {t['rms_rotation_deg']:.3f} deg, "
+      f"max {t['max_translation_mm']:.2f} mm, lost steps {t['lost_steps']}, tracked: {t['tracked']}")
+PY

@@ -49,7 +49,11 @@ Node::~Node() {
 
 bool SeqFilter::accept(std::int64_t seq) {
   if (!have_ || seq > last_) {
-    if (have_ && seq - last_ - 1 <= kMaxGap) lost_ += seq - last_ - 1;
+    if (have_) {
+      // seq > last_: their difference, exact in unsigned arithmetic even where int64 would overflow.
+      const std::uint64_t gap = static_cast<std::uint64_t>(seq) - static_cast<std::uint64_t>(last_) - 1;
+      if (gap <= static_cast<std::uint64_t>(kMaxGap)) lost_ += static_cast<std::int64_t>(gap);
+    }
     have_ = true;
     last_ = seq;
     behind_run_ = 0;

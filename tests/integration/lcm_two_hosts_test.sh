@@ -78,8 +78,10 @@ lose() {
   from=$([ "$ns" = "$A" ] && echo 192.0.2.2 || echo 192.0.2.1)
   ip netns exec "$ns" nft add rule inet asvfault input ip saddr "$from" udp dport 7667 numgen random mod 100 '<' "$pct" counter drop
 }
+# Sets t0 to the instant from which nothing of B's reaches A (A's rule in place; B's follows).
 partition() {
   ip netns exec "$A" nft add rule inet asvfault input ip saddr 192.0.2.2 drop comment '"partition"'
+  t0=$(now_us)
   ip netns exec "$B" nft add rule inet asvfault input ip saddr 192.0.2.1 drop comment '"partition"'
 }
 heal() {
@@ -245,7 +247,7 @@ if [[ " $parts " == *" partition "* ]]; then
     record_a 'ASV_SERVO_STATUS|ASV_JOINT_STATE'
     split_nodes
     wait_iterations 15
-    t0=$(now_us); partition
+    partition
     sleep "$secs"
     all_alive
     t1=$(now_us); heal
@@ -264,7 +266,7 @@ if [[ " $parts " == *" partition "* ]]; then
   node "$B" estimator
   wait_ready "$work/$run".{robot,controller,cameras,estimator}.err
   wait_iterations 15
-  t0=$(now_us); partition
+  partition
   sleep 0.5
   all_alive
   t1=$(now_us); heal
@@ -344,7 +346,9 @@ for p in $parts; do
       [ -r "/proc/$pid/status" ] || continue
       rss=$(awk '/^VmRSS/ {print $2}' "/proc/$pid/status"); thr=$(awk '/^Threads/ {print $2}' "/proc/$pid/status")
       fds=$(ls "/proc/$pid/fd" | wc -l)
-      echo "$(now_us) $k $rss $thr $fds" >> "$work/soak.resources"
+      # CPU time so far (user, system; clock ticks), fields 14 and 15 of /proc/PID/stat.
+      cpu=$(sed 's/.*) //' "/proc/$pid/stat" | awk '{print $12, $13}')
+      echo "$(now_us) $k $rss $thr $fds $cpu" >> "$work/soak.resources"
     done
     sleep 2
   done
@@ -362,16 +366,22 @@ t_first = int(rows[0][0])
 warm_s = min(20.0, secs / 3)  # after start-up and the first servo
 out = {"seconds": secs, "warm_up_s": warm_s, "nodes": {}}
 for kind in ("robot", "controller", "cameras", "estimator"):
-    r = [(int(t), int(rss), int(thr), int(fds)) for t, k, rss, thr, fds in rows if k == kind]
-    warm = next(x for x in r if (x[0] - t_first) / 1e6 >= warm_s)
-    end = r[-1]
-    # Flat: a few MiB of allocator noise at most, the same threads and descriptors.
+    r = [(int(t), int(rss), int(thr), int(fds), int(ut) + int(st)) for t, k, rss, thr, fds, ut, st in rows if k == kind]
+    after = [x for x in r if (x[0] - t_first) / 1e6 >= warm_s]
+    warm, end = after[0], after[-1]
+    first, last = after[: max(1, len(after) // 3)], after[-max(1, len(after) // 3):]
+    # CPU share (of one core) over the first and the last third after warm-up.
+    share = lambda xs: round((xs[-1][4] - xs[0][4]) / 100 / max(1e-9, (xs[-1][0] - xs[0][0]) / 1e6), 3) if len(xs) > 1 else None
+    # Flat: a few MiB of allocator noise at most; threads and descriptors (some come and go, e.g.
+    # the cameras' render thread) never more at the end than at the start.
     growth_kib = end[1] - warm[1]
-    out["nodes"][kind] = {"rss_kib_warm": warm[1], "rss_kib_end": end[1], "rss_growth_kib": growth_kib,
-                          "threads": [warm[2], end[2]], "fds": [warm[3], end[3]], "rss_kib_max": max(x[1] for x in r)}
+    out["nodes"][kind] = {"rss_kib_warm": warm[1], "rss_kib_end": end[1], "rss_growth_kib": growth_kib, "rss_kib_max": max(x[1] for x in r),
+                          "threads": [max(x[2] for x in first), max(x[2] for x in last)], "fds": [max(x[3] for x in first), max(x[3] for x in last)],
+                          "cpu_share": [share(first), share(last)]}
+    n = out["nodes"][kind]
     assert growth_kib <= 4096, f"{kind}: resident memory grew {growth_kib} KiB after warm-up"
-    assert warm[2] == end[2], f"{kind}: threads {warm[2]} -> {end[2]}"
-    assert warm[3] == end[3], f"{kind}: file descriptors {warm[3]} -> {end[3]}"
+    assert n["threads"][1] <= n["threads"][0], f"{kind}: threads {n['threads']}"
+    assert n["fds"][1] <= n["fds"][0], f"{kind}: file descriptors {n['fds']}"
 status = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
 status = [s for s in status if s.get("type") == "servo_status_t"]
 # Capture -> command: the controller's age of the state at the first command that used it.
@@ -380,6 +390,22 @@ for s in status:
     if s["pose_utime"] != last and s["pose_age_us"] >= 0:
         ages.append(s["pose_age_us"] / 1000)
     last = s["pose_utime"]
+# The same per minute (per 10 s in a run under two minutes): is anything drifting?
+window = 60 if secs >= 120 else 10
+t0 = status[0]["utime"]
+out["per_window"] = []
+for w in range(int(secs // window) + 1):
+    ws = [s for s in status if w * window <= (s["utime"] - t0) / 1e6 < (w + 1) * window]
+    if not ws:
+        continue
+    wa, prev = [], None
+    for s in ws:
+        if s["pose_utime"] != prev and s["pose_age_us"] >= 0:
+            wa.append(s["pose_age_us"] / 1000)
+        prev = s["pose_utime"]
+    wa.sort()
+    out["per_window"].append({"from_s": w * window, "new_states": len(wa), "predicting": sum(s["state"] == "PREDICTING" for s in ws),
+                              "p50_ms": round(wa[len(wa) // 2], 1) if wa else None, "max_ms": round(wa[-1], 1) if wa else None})
 ages.sort()
 assert len(ages) > 10 * secs, f"only {len(ages)} new states reached the controller in {secs} s"
 q = lambda p: round(ages[min(len(ages) - 1, int(p * len(ages)))], 2)

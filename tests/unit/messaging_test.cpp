@@ -576,6 +576,11 @@ TEST(MessagingNodes, SeqFilterDropsStaleNumbersAndFollowsARestartedPublisher) {
   EXPECT_TRUE(f.accept(14));
   EXPECT_TRUE(f.accept(20));  // nor 15..19
   EXPECT_EQ(f.lost(), 7);
+  // Extreme numbers (forged) neither overflow nor count as lost.
+  SeqFilter g;
+  EXPECT_TRUE(g.accept(std::numeric_limits<std::int64_t>::min()));
+  EXPECT_TRUE(g.accept(std::numeric_limits<std::int64_t>::max()));
+  EXPECT_EQ(g.lost(), 0);
 }
 
 // ---- nodes over memq:// in one process -----------------------------------------------------------
