@@ -29,19 +29,8 @@ asv="$1"; config="$2"; work="$3"; shift 3
 parts="${*:-split loss partition restart clock}"
 mkdir -p "$work"
 url='udpm://239.255.76.67:7667?ttl=1'
-namespaces=()
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
-  for ns in "${namespaces[@]}"; do
-    ip netns pids "$ns" 2>/dev/null | xargs -r kill -9 2>/dev/null || true
-    ip netns del "$ns" 2>/dev/null || true
-  done
-}
-trap cleanup EXIT
-trap 'exit 143' TERM
-trap 'exit 130' INT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+# shellcheck source=netns_common.sh
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/netns_common.sh"
 command -v ip >/dev/null || fail "iproute2 missing"
 command -v nft >/dev/null || fail "nftables missing (scripts/install-deps.sh installs it)"
 [ "$(id -u)" -eq 0 ] || fail "needs root for ip netns"
@@ -95,12 +84,6 @@ heal() {
 # Counters of the host's nftables rules (what was dropped).
 dropped() { ip netns exec "$1" nft list chain inet asvfault input | awk '{for (i = 1; i < NF; ++i) if ($i == "packets") n += $(i + 1)} END {print n + 0}'; }
 
-wait_ready() {
-  for f in "$@"; do
-    for _ in $(seq 600); do grep -q ': ready' "$f" 2>/dev/null && break; sleep 0.1; done
-    grep -q ': ready' "$f" || fail "node not ready after 60 s: $(cat "$f")"
-  done
-}
 # node HOST KIND [args...]: starts `asv node KIND` in HOST; its pid in $node_pid, stderr in $work/$run.KIND.err
 declare -A node_pid_of
 node() {
