@@ -40,6 +40,11 @@ std::int64_t wallMicros() {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count() + clockOffset();
 }
 
+namespace {
+// A stamp's age now on this node's clock, as the latency_us fields carry it (0..kMaxLatencyUs).
+std::int64_t latencySince(std::int64_t stamp_us) { return std::clamp<std::int64_t>(wallMicros() - stamp_us, 0, kMaxLatencyUs); }
+}  // namespace
+
 Node::~Node() {
   // The subscriptions point into this node: LCM must not call them once it is gone.
   for (const auto& s : subscriptions_) {
@@ -243,7 +248,7 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
   }
   // The stamp's age at publication, on this node's clock: what a receiver on another host adds to
   // its own (now - reception) instead of comparing this stamp with its clock.
-  const std::int64_t latency = std::clamp<std::int64_t>(wallMicros() - captured, 0, kMaxLatencyUs);
+  const std::int64_t latency = latencySince(captured);
   publish(ch_.features1, toMessage(captured, latency, f.features1));
   publish(ch_.features2, toMessage(captured, latency, f.features2));
   PoseMessage truth;
@@ -302,7 +307,7 @@ void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m, std::in
   p.child = "o";
   p.estimate = estimator_.estimate(&pending_[0]->f, mono_ ? nullptr : &pending_[1]->f);
   const std::int64_t capture = std::min(pending_[0]->capture_us, pending_[1]->capture_us);
-  p.latency_us = std::clamp<std::int64_t>(wallMicros() - capture, 0, kMaxLatencyUs);
+  p.latency_us = latencySince(capture);
   publish(ch_.target_pose, toMessage(p));
   ++poses_;
   if (tracker_) publishTargetState(p, capture);
@@ -328,7 +333,7 @@ void EstimatorNode::publishTargetState(const PoseMessage& p, std::int64_t captur
     s.state = tracker_->filter().state();
     s.utime = static_cast<std::int64_t>(std::llround(s.state.t * 1e6));  // the newest measurement's instant
   }
-  s.latency_us = std::clamp<std::int64_t>(wallMicros() - s.utime, 0, kMaxLatencyUs);
+  s.latency_us = latencySince(s.utime);
   publish(ch_.target_state, toMessage(s));
 }
 

@@ -224,20 +224,27 @@ if [[ " $parts " == *" loss "* ]]; then
   done
 fi
 
+# partition_run SECS LIMIT_MS BY: with the run's nodes servoing, cuts the link for SECS, heals it,
+# waits for convergence, stops the nodes and checks the arm stood still within LIMIT_MS (BY: command
+# or watchdog); the figures in $figures.
+partition_run() {
+  wait_iterations 15
+  partition
+  sleep "$1"
+  all_alive
+  t1=$(now_us); heal
+  wait_converged 60 || fail "$run: no convergence after the link came back"
+  stop_nodes
+  figures=$(analyse "$work/$run.a.jsonl" partition "$period_us" "$t0" "$t1" "$2" "$3") || fail "$run: $figures"
+}
+
 if [[ " $parts " == *" partition "* ]]; then
   for secs in 0.3 3; do
     hosts; run="partition_${secs}s"
     record_a 'ASV_SERVO_STATUS|ASV_JOINT_STATE'
     split_nodes
-    wait_iterations 15
-    partition
-    sleep "$secs"
-    all_alive
-    t1=$(now_us); heal
-    wait_converged 60 || fail "$run: no convergence after the link came back"
-    stop_nodes
     # The controller on A holds the arm two camera periods after the last pose; limit 100 ms.
-    figures=$(analyse "$work/$run.a.jsonl" partition "$period_us" "$t0" "$t1" 100 command) || fail "$run: $figures"
+    partition_run "$secs" 100 command
     echo "$run: every node kept running, servoing resumed and converged; $figures"
   done
   # The controller across the link from the robot: the robot's watchdog stops the arm.
@@ -248,15 +255,8 @@ if [[ " $parts " == *" partition "* ]]; then
   node "$B" cameras
   node "$B" estimator
   wait_ready "$work/$run".{robot,controller,cameras,estimator}.err
-  wait_iterations 15
-  partition
-  sleep 0.5
-  all_alive
-  t1=$(now_us); heal
-  wait_converged 60 || fail "$run: no convergence after the link came back"
-  stop_nodes
   # Its last command arrived before the partition: stopped (watchdog) within 100 ms + a robot period.
-  figures=$(analyse "$work/$run.a.jsonl" partition "$period_us" "$t0" "$t1" 101 watchdog) || fail "$run: $figures"
+  partition_run 0.5 101 watchdog
   echo "$run: controller on B, robot alone on A: the watchdog stopped the arm; $figures"
 fi
 
