@@ -219,8 +219,15 @@ if [[ " $parts " == *" loss "* ]]; then
       # 20 %: holding still is allowed; 1 % and 5 % must converge.
       [ "$pct" = 20 ] || fail "$run: did not converge in 60 s"
     fi
-    python3 -c 'import json,sys; f=json.loads(sys.argv[1]); sys.exit(0 if f["lost_poses"] > 0 or int(sys.argv[2]) < 5 else "no lost pose counted")' "$figures" "$pct" \
-      || fail "$run: servo_status_t counted no lost pose at $pct % loss"
+    # The count must be honest at every level: never more lost poses than datagrams dropped into A.
+    # It must be seen at 20 %: with ~80 poses a run, none lost there has odds of 0.8^80 ~ 2e-8, while
+    # at 5 % (0.95^80 ~ 2 %) a run without a lost pose is chance, not a bug (CI saw one), so no
+    # lower bound is asserted below 20 %.
+    python3 -c 'import json,sys
+f = json.loads(sys.argv[1]); pct, dropped = int(sys.argv[2]), int(sys.argv[3])
+if f["lost_poses"] > dropped: sys.exit("%d lost poses counted but only %d datagrams dropped" % (f["lost_poses"], dropped))
+if pct >= 20 and f["lost_poses"] == 0: sys.exit("no lost pose counted")' "$figures" "$pct" "$(dropped "$A")" \
+      || fail "$run: servo_status_t lost-pose count wrong at $pct % loss"
   done
 fi
 
