@@ -38,6 +38,7 @@ add_library(asv STATIC
   stereo/absolute_orientation.cpp
   stereo/target_pose_stereo.cpp
   json/json.cpp
+  servo/active_cameras.cpp
   servo/components.cpp
   servo/pbvs.cpp
   servo/scenario.cpp

@@ -52,7 +52,12 @@ void writeLogs(const std::string& dir, const Scenario& sc, const SimulationResul
   for (std::size_t j = 0; j < sc.robot.dof(); ++j) c << ",q" << j + 1 << "_deg";
   c << ",capture_s,available_s,command_s,render_ms,target_x_m,target_y_m,target_z_m,target_est_x_m,target_est_y_m,target_est_z_m,"
        "target_vx_m_s,target_vy_m_s,target_vz_m_s,target_est_vx_m_s,target_est_vy_m_s,target_est_vz_m_s,pose_err_x_mm,pose_err_y_mm,pose_err_z_mm,"
-       "cameras_used\n";
+       "cameras_used";
+  // Active cameras: the TRUE camera joints, after every other column.
+  const std::size_t dof1 = sc.active ? sc.active->true1.dof() : 0, dof2 = sc.active ? sc.active->true2.dof() : 0;
+  for (std::size_t j = 0; j < dof1; ++j) c << ",camera1_joint" << j + 1 << "_deg";
+  for (std::size_t j = 0; j < dof2; ++j) c << ",camera2_joint" << j + 1 << "_deg";
+  c << "\n";
   for (const StepLog& l : r.log) {
     c << l.time_s << "," << toString(l.state) << "," << l.tags_seen << "," << l.estimated_translation_mm << "," << l.estimated_rotation_deg << ","
       << l.true_translation_mm << "," << l.true_rotation_deg;
@@ -64,7 +69,11 @@ void writeLogs(const std::string& dir, const Scenario& sc, const SimulationResul
                                      &l.estimate_error_c1_mm}) {
       for (int k = 0; k < 3; ++k) c << "," << (*v)[k];
     }
-    c << "," << l.cameras_used << "\n";
+    c << "," << l.cameras_used;
+    for (const Eigen::VectorXd* th : {&l.theta1, &l.theta2}) {
+      for (Eigen::Index j = 0; j < th->size(); ++j) c << "," << (*th)[j] * kDegPerRad;
+    }
+    c << "\n";
   }
   std::ofstream lim = openOut(dir + "/limits.csv");
   lim << std::setprecision(10) << "joint,min_deg,max_deg\n";
@@ -170,6 +179,46 @@ nlohmann::json sceneJson(const Scenario& sc, const SimulationResult& r) {
 }
 }  // namespace
 
+/// How often both cameras gave the pose (stereo), and the active cameras' joints.
+nlohmann::json viewJson(const Scenario& sc, const SimulationResult& r) {
+  int both = 0, either = 0, first = -1, after = 0;
+  for (std::size_t k = 0; k < r.log.size(); ++k) {
+    const StepLog& l = r.log[k];
+    both += l.cameras_used == 2;
+    either += l.cameras_used > 0;
+    if (first < 0 && l.cameras_used == 2) first = static_cast<int>(k);
+    after += first >= 0 && l.cameras_used == 2;
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(r.log.size()));
+  // From the first stereo frame on: what the gaze keeps once it has acquired the tag in both views.
+  const double n_after = first < 0 ? 0.0 : static_cast<double>(r.log.size()) - first;
+  nlohmann::json j = {{"stereo_steps", both},
+                      {"stereo_fraction", both / n},
+                      {"first_stereo_step", first},
+                      {"stereo_fraction_after_first", first < 0 ? nlohmann::json(nullptr) : nlohmann::json(after / n_after)},
+                      {"steps_with_a_pose", either},
+                      {"active_cameras", sc.active.has_value()}};
+  if (sc.active) {
+    for (int c = 1; c <= 2; ++c) {
+      const CameraMount& m = sc.active->truth(c);
+      nlohmann::json joints = nlohmann::json::array();
+      for (std::size_t k = 0; k < m.dof(); ++k) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (const StepLog& l : r.log) {
+          const Eigen::VectorXd& th = c == 1 ? l.theta1 : l.theta2;
+          lo = std::min(lo, th[static_cast<Eigen::Index>(k)] * kDegPerRad);
+          hi = std::max(hi, th[static_cast<Eigen::Index>(k)] * kDegPerRad);
+        }
+        const Eigen::VectorXd& last = c == 1 ? r.log.back().theta1 : r.log.back().theta2;
+        joints.push_back({{"min_deg", lo}, {"max_deg", hi}, {"final_deg", last[static_cast<Eigen::Index>(k)] * kDegPerRad}});
+      }
+      j["camera" + std::to_string(c) + "_joints"] = joints;
+    }
+    j["gaze"] = sc.active->gaze_enabled;
+  }
+  return j;
+}
+
 nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
   const StepLog& last = r.log.back();
   const auto err = [](double t_mm, double r_deg) {
@@ -187,6 +236,7 @@ nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
           {"setup_wall_s", r.setup_wall_s},
           {"step_time_ms", stepTimeJson(r)},
           {"scene", sceneJson(sc, r)},
+          {"views", viewJson(sc, r)},
           {"states", stateCounts(r)},
           {"calibration", sc.calibration_note},
           {"controller", toString(r.controller)},
@@ -271,7 +321,12 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
      << " |\n| foreign detections seen and ignored | " << summary["scene"]["foreign_detections_ignored"].get<int>() << " (of which "
      << summary["scene"]["wrong_size_detections_ignored"].get<int>() << " of the target's id and the wrong size; in "
      << summary["scene"]["frames_with_foreign_detections"].get<int>() << " frames; " << summary["scene"]["ambiguous_frames"].get<int>()
-     << " frames ambiguous) |\n| states | " << json::dump(summary["states"]) << " |\n\n"
+     << " frames ambiguous) |\n| states | " << json::dump(summary["states"]) << " |\n"
+     << "| steps with the stereo pose (both cameras) | " << summary["views"]["stereo_steps"].get<int>() << " of " << r.log.size() << " |\n"
+     << (sc.active ? "| servoed frame | the hand (active cameras, gaze " + std::string(sc.active->gaze_enabled ? "on" : "off") + "): " +
+                         json::dump(summary["views"]) + " |\n"
+                   : std::string("| servoed frame | camera 1 (fixed rig) |\n"))
+     << "\n"
      << trackingMarkdown(sc, r) << p_track << (p_track.empty() ? "" : "\n\n") << p_err << "\n\n" << p_vel << "\n\n" << p_q << "\n\n" << p_path << "\n\n"
      << "First frames (detections in red):\n\n![c1](frame_first_camera1.png) ![c2](frame_first_camera2.png)\n\n"
      << "Last frames:\n\n![c1](frame_last_camera1.png) ![c2](frame_last_camera2.png)\n\nData: `log.csv`, `summary.json`, `limits.csv`.\n"

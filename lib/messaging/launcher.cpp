@@ -89,6 +89,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
                      "; separate processes need udpm://239.255.76.67:7667?ttl=0 (in a namespace)");
   }
   const Scenario sc = loadScenario(o.config);  // fail here, not in four children
+  requireFixedRig(sc, "launch");
   std::vector<std::string> kinds = o.nodes;
   if (kinds.empty()) kinds = {"robot", "cameras", "estimator", "controller"};
   for (std::size_t i = 0; i < kinds.size(); ++i) {

@@ -452,8 +452,16 @@ std::int64_t ControllerNode::tick(std::int64_t now) {
   return last_action_ + 2 * period_us_ + 1;
 }
 
+void requireFixedRig(const Scenario& sc, const std::string& who) {
+  if (sc.active) {
+    throw InputError(who + ": scenario '" + sc.name + "' mounts the cameras on joints (camera1_joints / camera2_joints); the LCM nodes carry "
+                     "no camera joints yet: run it in-process (asv sim), or remove those keys for the fixed rig");
+  }
+}
+
 std::unique_ptr<Node> makeNode(const std::string& kind, lcm::LCM& lcm, const Channels& ch, const Scenario& scenario, double robot_rate_hz,
                                bool images) {
+  requireFixedRig(scenario, "node '" + kind + "'");
   if (kind == "robot") return std::make_unique<RobotNode>(lcm, ch, scenario, robot_rate_hz);
   if (kind == "cameras") return std::make_unique<CamerasNode>(lcm, ch, scenario, images);
   if (kind == "estimator") return std::make_unique<EstimatorNode>(lcm, ch, scenario);

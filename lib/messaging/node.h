@@ -266,6 +266,10 @@ class ControllerNode : public Node {
 };
 
 
+/// Throws asv::InputError, naming `who`, for a scenario with active cameras: the LCM messages carry
+/// the arm's joints only, so the nodes run the fixed rig (docs/active.md).
+void requireFixedRig(const Scenario& sc, const std::string& who);
+
 /// A node by name (robot, cameras, estimator, controller); throws asv::InputError for another name.
 std::unique_ptr<Node> makeNode(const std::string& kind, lcm::LCM& lcm, const Channels& ch, const Scenario& scenario,
                                double robot_rate_hz = 1000.0, bool images = false);

@@ -138,7 +138,7 @@ RenderOptions frameOptions(const SceneSpec& scene, int camera, std::int64_t fram
 /// What the realistic scene draws of camera `camera` in one frame.
 SceneFrame sceneFrame(const SceneSpec& scene, const TagRenderer& renderer, int camera, const StereoCameraSim::Exposure& x, std::int64_t frame,
                       bool motion_blur) {
-  const Pose& eMc = camera == 1 ? scene.eMc1_true : scene.eMc2_true;
+  const Pose& eMc = camera == 1 ? x.eMc1_true.value_or(scene.eMc1_true) : x.eMc2_true.value_or(scene.eMc2_true);
   const CameraModel& model = camera == 1 ? scene.camera1 : scene.camera2;
   const RenderOptions ro = frameOptions(scene, camera, frame);
   SceneFrame sf;
@@ -160,10 +160,11 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t frame, bool occluded, bool motion_blur) {
   Frame f;
-  f.c1Mo_true = exposedPose(x, scene_.eMc1_true, 0.5);
-  f.c2Mo_true = exposedPose(x, scene_.eMc2_true, 0.5);
-  const Pose open1 = motion_blur ? exposedPose(x, scene_.eMc1_true, 0.0) : f.c1Mo_true, close1 = motion_blur ? exposedPose(x, scene_.eMc1_true, 1.0) : f.c1Mo_true;
-  const Pose open2 = motion_blur ? exposedPose(x, scene_.eMc2_true, 0.0) : f.c2Mo_true, close2 = motion_blur ? exposedPose(x, scene_.eMc2_true, 1.0) : f.c2Mo_true;
+  const Pose eMc1 = x.eMc1_true.value_or(scene_.eMc1_true), eMc2 = x.eMc2_true.value_or(scene_.eMc2_true);
+  f.c1Mo_true = exposedPose(x, eMc1, 0.5);
+  f.c2Mo_true = exposedPose(x, eMc2, 0.5);
+  const Pose open1 = motion_blur ? exposedPose(x, eMc1, 0.0) : f.c1Mo_true, close1 = motion_blur ? exposedPose(x, eMc1, 1.0) : f.c1Mo_true;
+  const Pose open2 = motion_blur ? exposedPose(x, eMc2, 0.0) : f.c2Mo_true, close2 = motion_blur ? exposedPose(x, eMc2, 1.0) : f.c2Mo_true;
   const RenderOptions ro1 = frameOptions(scene_, 1, frame), ro2 = frameOptions(scene_, 2, frame);
   double render_s[2] = {0, 0}, detect_s[2] = {0, 0};
   const auto one = [&](int camera, const CameraModel& model, const Pose& cMo_open, const Pose& cMo_close, const RenderOptions& ro, AprilTagDetector& detector,
@@ -480,6 +481,12 @@ TargetEstimate StereoPoseEstimator::estimate(const CameraFeatures* f1, const Cam
     out.cameras = 0;
   }
   return out;
+}
+
+void StereoPoseEstimator::setRig(const Pose& eMc1, const Pose& eMc2) {
+  rig_ = StereoRig(camera1_, camera2_, eMc2.inverse() * eMc1);
+  eMc1_ = eMc1;
+  eMc2_ = eMc2;
 }
 
 TargetEstimate StereoPoseEstimator::warmUp(const Pose& c1Mo) const {

@@ -81,6 +81,8 @@ class StereoCameraSim {
   struct Exposure {
     Pose rMe_open, rMe_close, rMo_open, rMo_close;
     double t_open_s = NAN;  ///< when the shutter opens (the scene's exposure drift); NaN: frame * frame_period_s
+    /// Active cameras: the TRUE camera poses on the hand during this exposure (scene().eMci_true if empty).
+    std::optional<Pose> eMc1_true{}, eMc2_true{};
   };
   Frame capture(const Exposure& exposure, std::int64_t frame, bool occluded, bool motion_blur);
   /// After a capture (and after its features went out): for a camera that has not seen the tag for
@@ -134,6 +136,9 @@ class StereoPoseEstimator {
   /// One stereo estimate of the tag's corners projected at `c1Mo` (code and buffers warmed before
   /// the first real frame); returns its result, which a caller may check against `c1Mo`.
   TargetEstimate warmUp(const Pose& c1Mo) const;
+  /// Active cameras: the rig of the next estimates, from the cameras' poses on the hand at the
+  /// frame's capture. Throws asv::DegenerateError if the two optical centres coincide.
+  void setRig(const Pose& eMc1, const Pose& eMc2);
 
  private:
   /// The candidates of camera k (0, 1) whose monocular pose is not contradicted by the other

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "servo/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -174,6 +175,75 @@ void readRender(const std::string& file, const io::Field& root, Scenario& s) {
   checkSceneOptions(o);
   s.realistic = true;
 }
+/// `cameraN_joints:` of a scenario: up to two revolute joints per camera, in {E} at the zero pose.
+void readCameraJoints(const io::Field& f, int camera, Scenario& s) {
+  if (f.size() < 1 || f.size() > 2) f.fail("1 or 2 joints (pan, then tilt)");
+  std::vector<ScrewJoint> joints;
+  Eigen::VectorXd offset(static_cast<Eigen::Index>(f.size())), noise(offset.size()), theta0(offset.size()), believed_offset(offset.size());
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const io::Field j = f[i];
+    j.allowOnly({"axis_in_E", "point_in_E_mm", "limits_deg", "max_velocity_deg_s", "zero_offset_deg", "encoder_noise_deg", "initial_deg",
+                 "believed_zero_offset_deg"});
+    ScrewJoint sj;
+    sj.name = "camera" + std::to_string(camera) + "_joint" + std::to_string(i + 1);
+    sj.axis = j["axis_in_E"].vector3();
+    if (!(sj.axis.norm() > 1e-9)) j["axis_in_E"].fail("a nonzero direction");
+    sj.point = j["point_in_E_mm"].vector3() * 1e-3;
+    const Eigen::VectorXd lim = j["limits_deg"].vector(2);
+    if (!(lim[0] < lim[1]) || lim[0] < -180 || lim[1] > 180) j["limits_deg"].fail("[min, max] in deg with -180 <= min < max <= 180");
+    sj.limits.position_min = lim[0] * kRadPerDeg;
+    sj.limits.position_max = lim[1] * kRadPerDeg;
+    sj.limits.velocity_max = j["max_velocity_deg_s"].number(1e-3, 3600) * kRadPerDeg;
+    const auto e = static_cast<Eigen::Index>(i);
+    offset[e] = j.has("zero_offset_deg") ? j["zero_offset_deg"].number(-10, 10) * kRadPerDeg : 0.0;
+    noise[e] = j.has("encoder_noise_deg") ? j["encoder_noise_deg"].number(0, 5) * kRadPerDeg : 0.0;
+    believed_offset[e] = j.has("believed_zero_offset_deg") ? j["believed_zero_offset_deg"].number(-10, 10) * kRadPerDeg : 0.0;
+    theta0[e] = j.has("initial_deg") ? j["initial_deg"].number(lim[0], lim[1]) * kRadPerDeg : std::clamp(0.0, sj.limits.position_min, sj.limits.position_max);
+    joints.push_back(sj);
+  }
+  ActiveCameras& a = *s.active;
+  const int k = camera - 1;
+  a.model_joints[k] = joints;
+  a.encoders[k].zero_offset_rad = offset;
+  a.encoders[k].noise_sigma_rad = noise;
+  a.model_zero_offset_rad[k] = believed_offset;
+  a.theta0[k] = theta0;
+  (camera == 1 ? a.true1 : a.true2) = CameraMount(camera == 1 ? s.eMc1_true : s.eMc2_true, joints);
+}
+
+void readActive(const io::Field& root, Scenario& s) {
+  s.active.emplace();
+  ActiveCameras& a = *s.active;
+  a.true1 = CameraMount(s.eMc1_true);
+  a.true2 = CameraMount(s.eMc2_true);
+  for (int k = 0; k < 2; ++k) {
+    a.model_zero_offset_rad[k] = a.encoders[k].zero_offset_rad = a.encoders[k].noise_sigma_rad = a.theta0[k] = Eigen::VectorXd();
+  }
+  if (root.has("camera1_joints")) readCameraJoints(root["camera1_joints"], 1, s);
+  if (root.has("camera2_joints")) readCameraJoints(root["camera2_joints"], 2, s);
+  // The hand's goal: given, or the fixed rig's (camera 1 at cdMo with its joints at zero), so that
+  // the hand ends where it would with the cameras bolted on.
+  if (root.has("eMo_desired")) {
+    a.eMo_desired = root["eMo_desired"].pose();
+    s.cdMo = s.eMc1_true.inverse() * a.eMo_desired;  // the reach check's camera-1 goal at zero joints
+  } else {
+    a.eMo_desired = s.eMc1_true * s.cdMo;
+  }
+  if (root.has("gaze")) {
+    const io::Field g = root["gaze"];
+    g.allowOnly({"enabled", "gain_per_s", "feedforward", "seed"});
+    const auto flag = [&](const char* key, bool& v) {
+      if (!g.has(key)) return;
+      const std::string t = g[key].text();
+      if (t != "true" && t != "false") g[key].fail("true or false");
+      v = t == "true";
+    };
+    flag("enabled", a.gaze_enabled);
+    flag("feedforward", a.gaze.feedforward);
+    if (g.has("gain_per_s")) a.gaze.gain_per_s = g["gain_per_s"].number(1e-3, 1e3);
+    if (g.has("seed")) a.seed = static_cast<std::uint64_t>(g["seed"].number(0, 1e15));
+  }
+}
 }  // namespace
 
 Scenario loadScenario(const std::string& file) {
@@ -181,7 +251,7 @@ Scenario loadScenario(const std::string& file) {
   root.allowOnly({"name", "robot", "camera1", "camera2", "eMc1", "eMc2", "calibration", "calibration_error", "tag", "initial_joints_deg", "cdMo",
                   "camera_rate_hz", "max_steps", "supersample", "noise_sigma", "detector_decimate", "detector_quad_sigma", "occlusion_steps",
                   "occlusion_s", "target_motion", "duration_s", "tracking_settle_s", "tracking_tolerance_mm", "tracking_tolerance_deg", "timing",
-                  "motion_blur", "controller", "cameras", "tracking", "render"});
+                  "motion_blur", "controller", "cameras", "tracking", "render", "camera1_joints", "camera2_joints", "eMo_desired", "gaze"});
   const ScrewChain robot = loadRobot(io::resolveRelative(file, root["robot"].text()));
   Scenario s(robot);
   s.name = root.has("name") ? root["name"].text() : file;
@@ -256,6 +326,13 @@ Scenario loadScenario(const std::string& file) {
     s.cameras = v == "mono" ? CameraMode::Mono : CameraMode::Stereo;
   }
   if (root.has("tracking")) readTracking(root["tracking"], s.tracking);
+  if (root.has("camera1_joints") || root.has("camera2_joints")) {
+    readActive(root, s);
+  } else {
+    for (const char* key : {"eMo_desired", "gaze"}) {
+      if (root.has(key)) root[key].fail("camera1_joints or camera2_joints beside it (it belongs to active cameras)");
+    }
+  }
   try {
     checkReach(s);
   } catch (const InputError& e) {
@@ -312,11 +389,15 @@ StereoPoseEstimator Scenario::makeEstimator() const {
 
 TrackingController Scenario::makeTrackingController() const {
   requireCalibrated(*this, "the tracking controller");
+  if (active) return TrackingController(robot, Pose(), active->eMo_desired, pbvs, tracking, converged_translation_mm, converged_rotation_deg);
   return TrackingController(robot, eMc1, cdMo, pbvs, tracking, converged_translation_mm, converged_rotation_deg);
 }
 
 ServoController Scenario::makeController() const {
   requireCalibrated(*this, "the servo controller");
+  // Active cameras: the servoed frame is the hand itself (eMc = identity), measured as
+  // eMo = eMc1(theta_1) c1Mo by the loop.
+  if (active) return ServoController(robot, Pose(), active->eMo_desired, pbvs, converged_translation_mm, converged_rotation_deg);
   return ServoController(robot, eMc1, cdMo, pbvs, converged_translation_mm, converged_rotation_deg);
 }
 

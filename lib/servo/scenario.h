@@ -11,6 +11,7 @@
 #include <string>
 
 #include "calibration/hand_eye.h"
+#include "servo/active_cameras.h"
 #include "camera/camera_model.h"
 #include "robot/screw_chain.h"
 #include "servo/components.h"
@@ -108,6 +109,12 @@ struct Scenario {
   /// are then still the true rig, and the estimator and the controller refuse the scenario.
   std::optional<RigCalibrationOptions> calibration_to_run;
   std::optional<RigCalibrationResult> calibration;  ///< the simulated calibration run, once it made eMc1 / eMc2
+
+  /// `camera1_joints` / `camera2_joints` (docs/active.md): each camera on its own joints, the
+  /// hand servoed to active->eMo_desired and gaze control turning the cameras. Empty: the fixed rig.
+  std::optional<ActiveCameras> active;
+  /// The servoed frame's goal relative to the target: eMo_desired (active), else cdMo (camera 1).
+  const Pose& servoGoal() const { return active ? active->eMo_desired : cdMo; }
 
   SceneSpec scene() const;  ///< what the renderer needs (TRUE rig)
   /// The estimator and the controller with the CALIBRATED rig; throw asv::InputError while

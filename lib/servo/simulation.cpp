@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <optional>
+#include <random>
 
 #include "geometry/error.h"
 #include "geometry/units.h"
@@ -122,9 +123,23 @@ void scoreTrueError(const Scenario& sc, const std::vector<TimedError>& samples, 
 
 SimulationResult runSimulation(const Scenario& sc, const std::function<void(int, int)>& progress, SimulationObserver* observer) {
   const auto wall0 = std::chrono::steady_clock::now();
-  const StereoPoseEstimator estimator = sc.makeEstimator();
+  StereoPoseEstimator estimator = sc.makeEstimator();
   LoopController controller(sc);
   SimulatedArm arm(sc.robot, sc.q0);
+  // Active cameras: each camera's joints integrated as a small arm of their own (velocity and
+  // position limits), read through encoders, believed on the calibrated eMci(0).
+  const ActiveCameras* active = sc.active ? &*sc.active : nullptr;
+  std::optional<SimulatedArm> camera_joints[2];
+  std::optional<CameraMount> believed[2];
+  std::mt19937_64 encoder_rng(active ? active->seed : 0);
+  if (active) {
+    for (int k = 0; k < 2; ++k) {
+      const CameraMount& m = active->truth(k + 1);
+      if (m.chain()) camera_joints[k].emplace(*m.chain(), active->theta0[k]);
+      believed[k].emplace(active->model(k + 1, k == 0 ? sc.eMc1 : sc.eMc2));
+    }
+  }
+  const auto thetaOf = [&](int k) { return camera_joints[k] ? camera_joints[k]->q() : Eigen::VectorXd(); };
   StereoCameraSim cameras(sc.scene());
   const auto loop0 = std::chrono::steady_clock::now();
   const auto since = [](std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -151,6 +166,9 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
   const auto advance = [&](double to) {
     if (to > t) {
       arm.step(to - t);
+      for (auto& j : camera_joints) {
+        if (j) j->step(to - t);
+      }
       t = to;
     }
   };
@@ -158,6 +176,7 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
     int frame;
     Pose rMe;
     Eigen::VectorXd q;
+    Eigen::VectorXd theta[2];  // the true camera joints as the shutter opens (active cameras)
   };
   struct Pending {
     double at;
@@ -199,11 +218,13 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       const auto now = std::chrono::steady_clock::now();
       if (last_open && !out.log.empty()) out.log.back().step_wall_s = std::chrono::duration<double>(now - *last_open).count();
       last_open = now;
-      open = Open{next_frame, arm.rMe(), arm.q()};
+      open = Open{next_frame, arm.rMe(), arm.q(), {thetaOf(0), thetaOf(1)}};
       StepLog log;
       log.time_s = t_open;
       log.q = arm.q();
-      log.camera_position_m = (open->rMe * sc.eMc1_true).t;
+      log.theta1 = open->theta[0];
+      log.theta2 = open->theta[1];
+      log.camera_position_m = (open->rMe * (active ? active->true1.eMc(open->theta[0]) : sc.eMc1_true)).t;
       if (observer) {
         const auto t0 = std::chrono::steady_clock::now();
         observer->jointState(utimeOf(t_open), next_frame, arm.q(), arm.qdot());
@@ -221,6 +242,11 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       const bool occluded = k >= sc.occlusion_start && k < sc.occlusion_end;
       StereoCameraSim::Exposure x{open->rMe, arm.rMe(), sc.rMoAt(log.time_s), sc.rMoAt(t)};
       x.t_open_s = log.time_s;
+      if (active) {
+        // The camera joints move little in an exposure: their pose as the shutter opened.
+        x.eMc1_true = active->true1.eMc(open->theta[0]);
+        x.eMc2_true = active->true2.eMc(open->theta[1]);
+      }
       // The first frame is drawn whole for the report (and every frame when images are mirrored);
       // the last is drawn whole after the run (it is known to be the last only then).
       cameras.setWholeFrames(k == 0 || (observer && observer->wantsImages()));
@@ -251,6 +277,15 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       }
       const bool mono = sc.cameras == CameraMode::Mono;
       t0 = std::chrono::steady_clock::now();
+      Pose eMc_believed[2] = {sc.eMc1, sc.eMc2};
+      if (active) {
+        // The rig of this frame from the encoders read at capture, on the believed joints.
+        for (int c = 0; c < 2; ++c) {
+          const Eigen::VectorXd reading = active->encoders[c].read(open->theta[c], encoder_rng);
+          eMc_believed[c] = believed[c]->eMc(active->believed(c + 1, reading));
+        }
+        estimator.setRig(eMc_believed[0], eMc_believed[1]);
+      }
       const TargetEstimate estimate = estimator.estimate(&frame.features1, mono ? nullptr : &frame.features2);
       log.estimate_wall_s = since(t0);
       log.foreign_detections = estimate.foreign;
@@ -263,7 +298,9 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       }
       log.tags_seen = seen(frame.features1) + seen(frame.features2);
       log.cameras_used = estimate.cameras;
-      const PoseDistance true_err = distance(sc.cdMo * frame.c1Mo_true.inverse(), Pose());
+      // The servoed frame's TRUE error: camera 1 (fixed rig) or the hand (active cameras).
+      const Pose sMo_true = active ? *x.eMc1_true * frame.c1Mo_true : frame.c1Mo_true;
+      const PoseDistance true_err = distance(sc.servoGoal() * sMo_true.inverse(), Pose());
       log.true_translation_mm = true_err.translation_m * 1e3;
       log.true_rotation_deg = true_err.rotation_rad * kDegPerRad;
       const Pose rMo_true = sc.rMoAt(log.capture_s);
@@ -276,7 +313,33 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       // The joints at mid-exposure, as a driver interpolates its encoder stream to the image's stamp.
       const Eigen::VectorXd q_capture = 0.5 * (open->q + arm.q());
       log.available_s = t + timing.processing_s;
-      poses.push_back({log.available_s, k, log.capture_s, q_capture, estimate});
+      TargetEstimate servoed = estimate;
+      if (active && servoed.c1Mo) servoed.c1Mo = eMc_believed[0] * *servoed.c1Mo;  // eMo: the hand is the servoed frame
+      if (active && active->gaze_enabled) {
+        // Gaze: each camera turns to centre the tag where this frame's estimate puts it; no estimate, no motion.
+        const Jacobian eJe = sc.robot.jacobianTool(arm.q());
+        const Eigen::Matrix<double, 6, 1> v_e = eJe * arm.qdot();
+        for (int c = 0; c < 2; ++c) {
+          if (!camera_joints[c]) continue;
+          Eigen::VectorXd rate = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(believed[c]->dof()));
+          if (estimate.c1Mo) {
+            const Pose& eMc = eMc_believed[c];
+            const Eigen::Matrix3d cRe = eMc.rotation().transpose();
+            Eigen::Matrix<double, 6, 1> v_c;
+            v_c.head<3>() = cRe * (v_e.head<3>() + v_e.tail<3>().cross(eMc.t));
+            v_c.tail<3>() = cRe * v_e.tail<3>();
+            const Eigen::Vector3d cP = (eMc.inverse() * eMc_believed[0] * *estimate.c1Mo).t;
+            try {
+              rate = gazeRates(*believed[c], active->believed(c + 1, active->encoders[c].read(camera_joints[c]->q(), encoder_rng)), cP, v_c,
+                               active->gaze, frame_dt);
+            } catch (const DegenerateError&) {
+              rate.setZero();  // behind the camera: hold
+            }
+          }
+          camera_joints[c]->command(rate);
+        }
+      }
+      poses.push_back({log.available_s, k, log.capture_s, q_capture, servoed});
       open.reset();
       continue;
     }

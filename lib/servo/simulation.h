@@ -23,6 +23,7 @@ struct StepLog {
   ServoState state = ServoState::Servoing;
   Eigen::Matrix<double, 6, 1> v_c = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::VectorXd q, qdot;
+  Eigen::VectorXd theta1, theta2;  ///< active cameras: the TRUE camera joints at the frame's opening (empty: fixed)
   double estimated_translation_mm = NAN, estimated_rotation_deg = NAN;
   double true_translation_mm = 0, true_rotation_deg = 0;
   Eigen::Vector3d camera_position_m = Eigen::Vector3d::Zero();  ///< true camera 1 in {R}

@@ -17,3 +17,9 @@ target_link_libraries(messaging_test PRIVATE asv_messaging GTest::gtest_main asv
 target_include_directories(messaging_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(messaging_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}")
 gtest_discover_tests(messaging_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
+
+add_executable(active_test active_test.cpp)
+target_link_libraries(active_test PRIVATE asv_messaging GTest::gtest_main asv_warnings)
+target_include_directories(active_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(active_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}")
+gtest_discover_tests(active_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")

@@ -1,0 +1,48 @@
+# Active cameras on pan-tilt heads (docs/active.md): config/scenario/active.yaml with a tilt joint
+# after each pan joint, about the hand's y axis through the same point (the tilt axis turns with the
+# pan: both are given at the zero pose, eq 2's product of exponentials). Gaze control centres the tag
+# in each camera on both axes; PBVS servoes the hand to the pose it reaches in the default scenario.
+name: active_pan_tilt
+robot: ../robots/staubli_6r.yaml
+camera1: ../cameras/paper_c1.yaml
+camera2: ../cameras/paper_c2.yaml
+eMc1: {translation_mm: [-10.3, 60.3, 135.7], euler_xyz_deg: [-3.2, 1.3, 2.7]}   # true A_TC1
+eMc2: {translation_mm: [9.2, -58.3, 131.6],  euler_xyz_deg: [1.1, -2.4, 1.6]}   # true A_TC2
+# The controller's rig comes from asv's simulated calibration run (asv calibrate-sim): the arm
+# takes 15 views of a 6x6 AprilGrid (40 mm tags) with both cameras, rendered with the TRUE rig and
+# 1 gray level of noise; vpPose per image, hand-eye (refined) and eq 18 give eMc1, eMc2, c2Mc1.
+# Alternatives: calibration: {rig: FILE} (asv calibrate-sim --output-rig), or
+# calibration_error: {rotation_deg: R, translation_mm: T} (a fixed perturbation of the true rig).
+calibration:
+  target: aprilgrid:6x6:0.04:0.3
+  views: 15
+  seed: 1
+  noise_sigma: 1.0
+tag:
+  id: 0
+  size_m: 0.10
+  rMo: {translation_mm: [209.23, 208.37, -664.32], euler_xyz_deg: [0.14, 0.32, -0.45]}
+# Start near the paper's reconstruction pose P, offset on every joint.
+initial_joints_deg: [-40.1, -12.5, -58.6, 12, -6.9, -25.1]
+# Desired: camera 1 0.35 m above the tag, looking straight down, the tag 70 mm off its axis towards
+# camera 2 so that both cameras see all of it (stereo pose).
+cdMo: {translation_m: [0, -0.07, 0.35], quaternion_wxyz: [0, 1, 0, 0]}
+# eMc1 / eMc2 above (and the calibrated rig) are the cameras with their joints at zero.
+camera1_joints:
+  - {axis_in_E: [1, 0, 0], point_in_E_mm: [-10.3, 60.3, 100.0], limits_deg: [-30, 30], max_velocity_deg_s: 120, encoder_noise_deg: 0.01}
+  - {axis_in_E: [0, 1, 0], point_in_E_mm: [-10.3, 60.3, 100.0], limits_deg: [-20, 20], max_velocity_deg_s: 90, encoder_noise_deg: 0.01}
+camera2_joints:
+  - {axis_in_E: [1, 0, 0], point_in_E_mm: [9.2, -58.3, 100.0], limits_deg: [-30, 30], max_velocity_deg_s: 120, encoder_noise_deg: 0.01}
+  - {axis_in_E: [0, 1, 0], point_in_E_mm: [9.2, -58.3, 100.0], limits_deg: [-20, 20], max_velocity_deg_s: 90, encoder_noise_deg: 0.01}
+gaze: {gain_per_s: 6, feedforward: true}
+camera_rate_hz: 30
+max_steps: 200
+# The scene as a camera sees it (docs/scene.md): the tag lies on a table covered with ViSP's real
+# photographs from data/visp (mirror-tiled), under a light that grows brighter across the table,
+# through lenses that vignette, with an exposure that drifts and 1 gray level of sensor noise; other
+# tags lie around it, one of them with the target's id at half its size (stereo tells them apart).
+render:
+  supersample: 1
+  noise_sigma: 1.0
+  detector_decimate: 2
+  scene: ../scenes/table.yaml

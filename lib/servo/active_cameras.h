@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// Active cameras (docs/active.md): each camera on up to two revolute joints of its own, carried by
+// the hand. A joint is a screw of zero pitch in the hand frame {E} at the zero pose, so a camera's
+// pose in {E} is eMci(theta) = exp(xi_1 theta_1) exp(xi_2 theta_2) eMci(0) (eq 2, ScrewChain with
+// {E} as its base), and the rig c2Mc1(theta) = eMc2(theta_2)^-1 eMc1(theta_1) changes every frame.
+// Gaze control turns each camera so that the tag stays centred in it.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "camera/camera_model.h"
+#include "geometry/pose.h"
+#include "robot/screw_chain.h"
+
+namespace asv {
+
+/// One camera on 0, 1 or 2 revolute joints carried by the hand (0: bolted to it, as a fixed rig).
+class CameraMount {
+ public:
+  explicit CameraMount(const Pose& eMc_zero = Pose(), std::vector<ScrewJoint> joints = {});
+  std::size_t dof() const { return chain_ ? chain_->dof() : 0; }
+  /// eMc(theta); theta must have dof() finite values (asv::InputError otherwise).
+  Pose eMc(const Eigen::VectorXd& theta) const;
+  /// 6 x dof: the camera's twist relative to the hand, in the camera frame, per joint rate.
+  Jacobian jacobianCamera(const Eigen::VectorXd& theta) const;
+  const Pose& zero() const { return zero_; }
+  const std::optional<ScrewChain>& chain() const { return chain_; }
+  /// The joints (empty for a fixed camera).
+  std::vector<ScrewJoint> joints() const { return chain_ ? chain_->joints() : std::vector<ScrewJoint>{}; }
+
+ private:
+  Pose zero_;
+  std::optional<ScrewChain> chain_;
+};
+
+/// The encoders of one camera's joints in the simulation: a reading is theta + zero offset + noise.
+struct CameraEncoders {
+  Eigen::VectorXd zero_offset_rad;    ///< one per joint
+  Eigen::VectorXd noise_sigma_rad;    ///< one per joint (Gaussian, per reading)
+  /// A reading of `theta`, drawn from `rng`.
+  Eigen::VectorXd read(const Eigen::VectorXd& theta, std::mt19937_64& rng) const;
+};
+
+struct GazeOptions {
+  double gain_per_s = 6.0;        ///< the centring error decays as exp(-gain t)
+  double damping = 1e-4;          ///< damped least squares on the 2 x dof image Jacobian
+  bool feedforward = true;        ///< cancel the image motion the hand's own motion causes
+};
+
+/// The joint rates of one camera that bring the tag's centre `cP` (in the camera frame, m) onto the
+/// optical axis: the point's image motion is L (v_hand + J theta_dot) with L the interaction matrix
+/// of an image point (normalised coordinates, depth cP.z), J the mount's camera Jacobian and
+/// v_hand the camera twist the hand's own motion causes (camera frame; zero without feed-forward);
+/// theta_dot makes the error decay at `gain_per_s`, by damped least squares, then scaled uniformly
+/// into the velocity limits, a joint at a position limit not driven past it within `dt`.
+/// Throws asv::DegenerateError if the point is not in front of the camera.
+Eigen::VectorXd gazeRates(const CameraMount& mount, const Eigen::VectorXd& theta, const Eigen::Vector3d& cP,
+                          const Eigen::Matrix<double, 6, 1>& v_hand_c, const GazeOptions& options, double dt);
+
+/// A scenario's active cameras: the TRUE mounts (the renderer), the joints the estimator and the
+/// controller believe (placed on the calibrated eMci(0) of the scenario), the encoders, the start
+/// and the servoed frame's goal.
+struct ActiveCameras {
+  CameraMount true1, true2;                ///< the truth
+  std::vector<ScrewJoint> model_joints[2]; ///< believed joints of camera 1, 2 (nominal, or calibrated)
+  Eigen::VectorXd model_zero_offset_rad[2];  ///< the believed zero offsets (a believed angle is reading - offset)
+  CameraEncoders encoders[2];
+  Eigen::VectorXd theta0[2];   ///< the true joint angles at the start
+  Pose eMo_desired;            ///< the hand's goal relative to the target (the servoed frame is the hand)
+  GazeOptions gaze;
+  bool gaze_enabled = true;    ///< false: the joints hold theta0 (a fixed rig with joints, for comparison)
+  std::uint64_t seed = 1;      ///< encoder noise
+  const CameraMount& truth(int camera) const { return camera == 1 ? true1 : true2; }
+  /// The believed mount of camera `camera` on its believed eMci(0).
+  CameraMount model(int camera, const Pose& eMc_zero) const { return CameraMount(eMc_zero, model_joints[camera - 1]); }
+  /// The believed angles of camera `camera` for an encoder reading.
+  Eigen::VectorXd believed(int camera, const Eigen::VectorXd& reading) const {
+    return reading - model_zero_offset_rad[camera - 1];
+  }
+};
+
+}  // namespace asv

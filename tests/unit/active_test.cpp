@@ -1,0 +1,282 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// Active cameras (docs/active.md): the camera mounts' kinematics against an independent
+// formulation, gaze control, the scenario schema and the in-process loop.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <regex>
+
+#include "geometry/error.h"
+#include "geometry/units.h"
+#include "messaging/node.h"
+#include "servo/active_cameras.h"
+#include "servo/rig_calibration.h"
+#include "servo/simulation.h"
+#include "support/test_util.h"
+
+using namespace asv;
+
+namespace {
+
+ScrewJoint joint(const Eigen::Vector3d& axis, const Eigen::Vector3d& point, double lim_deg = 30, double vmax_deg_s = 120) {
+  ScrewJoint j;
+  j.axis = axis;
+  j.point = point;
+  j.limits.position_min = -lim_deg * kRadPerDeg;
+  j.limits.position_max = lim_deg * kRadPerDeg;
+  j.limits.velocity_max = vmax_deg_s * kRadPerDeg;
+  return j;
+}
+
+/// A rotation by `angle` about the line through `p` along `u`, as a 4x4 matrix (Rodrigues by Eigen).
+Eigen::Matrix4d aboutLine(const Eigen::Vector3d& u, const Eigen::Vector3d& p, double angle) {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, u.normalized()).toRotationMatrix();
+  T.topLeftCorner<3, 3>() = R;
+  T.topRightCorner<3, 1>() = p - R * p;
+  return T;
+}
+
+std::string activeText() {
+  std::ifstream in(test::sourcePath("config/scenario/active.yaml"));
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// A scenario from `text` (a file of config/scenario/ with its relative paths made absolute),
+/// written to a temporary file of its own.
+Scenario loadText(const std::string& text) {
+  static int count = 0;
+  const std::string file = (std::filesystem::temp_directory_path() /
+                            ("asv_active_test_" + std::to_string(::getpid()) + "_" + std::to_string(count++) + ".yaml")).string();
+  std::ofstream(file) << std::regex_replace(text, std::regex(R"(\.\./)"), test::sourcePath("config/"));
+  struct Remove {
+    std::string f;
+    ~Remove() { std::remove(f.c_str()); }
+  } remove{file};
+  return loadScenario(file);
+}
+
+}  // namespace
+
+TEST(CameraMount, ForwardKinematicsIsTheProductOfRotationsAboutTheAxisLines) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-0.5, 0.5), coord(-0.2, 0.2);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Pose zero(test::randomQuaternion(rng), Eigen::Vector3d(coord(rng), coord(rng), coord(rng)));
+    const Eigen::Vector3d u1 = test::randomUnitVector(rng), u2 = test::randomUnitVector(rng);
+    const Eigen::Vector3d p1(coord(rng), coord(rng), coord(rng)), p2(coord(rng), coord(rng), coord(rng));
+    const CameraMount mount(zero, {joint(u1, p1), joint(u2, p2)});
+    const Eigen::Vector2d th(angle(rng), angle(rng));
+    const Eigen::Matrix4d expected = aboutLine(u1, p1, th[0]) * aboutLine(u2, p2, th[1]) * zero.matrix();
+    EXPECT_LT((mount.eMc(th).matrix() - expected).norm(), 1e-12) << "trial " << trial;
+    // A point on the first axis does not move under the first joint alone.
+    const CameraMount pan(zero, {joint(u1, p1)});
+    const Pose moved = pan.eMc(Eigen::VectorXd::Constant(1, th[0])) * zero.inverse();
+    EXPECT_LT((moved.act(p1 + 0.3 * u1) - (p1 + 0.3 * u1)).norm(), 1e-12);
+  }
+  const CameraMount fixed(Pose(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitZ(), 0.2), Eigen::Vector3d(0.1, 0, 0)));
+  EXPECT_EQ(fixed.dof(), 0U);
+  EXPECT_LT((fixed.eMc(Eigen::VectorXd()).matrix() - fixed.zero().matrix()).norm(), 1e-15);
+  EXPECT_THROW(fixed.eMc(Eigen::VectorXd::Zero(1)), InputError);
+  EXPECT_THROW(CameraMount(Pose(), {joint(Eigen::Vector3d::UnitX(), Eigen::Vector3d::Zero()), joint(Eigen::Vector3d::UnitY(), Eigen::Vector3d::Zero()),
+                                         joint(Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Zero())}), InputError);
+}
+
+TEST(CameraMount, CameraJacobianMatchesFiniteDifferences) {
+  std::mt19937_64 rng(11);
+  const CameraMount mount(Pose(test::randomQuaternion(rng), Eigen::Vector3d(0.01, 0.06, 0.13)),
+                          {joint(Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-0.01, 0.06, 0.1)), joint(Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(-0.01, 0.06, 0.1))});
+  const Eigen::Vector2d th(0.2, -0.15);
+  const Jacobian J = mount.jacobianCamera(th);
+  const double h = 1e-7;
+  for (int i = 0; i < 2; ++i) {
+    Eigen::Vector2d dth = th;
+    dth[i] += h;
+    // The camera's motion in its own frame: cMc' = eMc(th)^-1 eMc(th + h).
+    const Pose d = mount.eMc(th).inverse() * mount.eMc(dth);
+    const Eigen::Vector3d v = d.t / h;
+    const Eigen::Vector3d w = 2.0 * Eigen::Vector3d(d.q.x, d.q.y, d.q.z) * (d.q.w < 0 ? -1 : 1) / h;
+    EXPECT_LT((J.col(i).head<3>() - v).norm(), 1e-5) << "joint " << i;
+    EXPECT_LT((J.col(i).tail<3>() - w).norm(), 1e-5) << "joint " << i;
+  }
+}
+
+TEST(Gaze, PanTiltCentresAStillPointAndRespectsItsLimits) {
+  const Pose zero(Quaternion(), Eigen::Vector3d(0.0, 0.06, 0.135));
+  const CameraMount mount(zero, {joint(Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 0.06, 0.1), 30, 120),
+                                 joint(Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0.06, 0.1), 20, 90)});
+  GazeOptions o;
+  const double dt = 1.0 / 30;
+  // A point 8 deg off the axis both ways at 0.4 m: centred, every rate within its limit.
+  const Eigen::Vector3d eP = zero.act(Eigen::Vector3d(0.4 * std::tan(8 * kRadPerDeg), -0.4 * std::tan(8 * kRadPerDeg), 0.4));
+  Eigen::VectorXd th = Eigen::VectorXd::Zero(2);
+  for (int k = 0; k < 60; ++k) {
+    const Eigen::VectorXd rate = gazeRates(mount, th, mount.eMc(th).inverse().act(eP), Eigen::Matrix<double, 6, 1>::Zero(), o, dt);
+    EXPECT_LE(std::abs(rate[0]), 120 * kRadPerDeg * (1 + 1e-12));
+    EXPECT_LE(std::abs(rate[1]), 90 * kRadPerDeg * (1 + 1e-12));
+    th += rate * dt;
+  }
+  const Eigen::Vector3d cP = mount.eMc(th).inverse().act(eP);
+  EXPECT_LT(std::hypot(cP.x(), cP.y()) / cP.z(), 1e-4) << "normalised error left after 2 s";
+  // A point 45 deg off the pan axis's reach: the pan stops at its 30 deg limit and holds there.
+  const Eigen::Vector3d far = zero.act(Eigen::Vector3d(0, -0.4 * std::tan(45 * kRadPerDeg), 0.4));
+  th.setZero();
+  for (int k = 0; k < 90; ++k) {
+    th += gazeRates(mount, th, mount.eMc(th).inverse().act(far), Eigen::Matrix<double, 6, 1>::Zero(), o, dt) * dt;
+    ASSERT_LE(std::abs(th[0]), 30 * kRadPerDeg + 1e-12);
+    ASSERT_LE(std::abs(th[1]), 20 * kRadPerDeg + 1e-12);
+  }
+  EXPECT_NEAR(std::abs(th[0]), 30 * kRadPerDeg, 1e-9);
+  EXPECT_THROW(gazeRates(mount, th, Eigen::Vector3d(0, 0, -1), Eigen::Matrix<double, 6, 1>::Zero(), o, dt), DegenerateError);
+}
+
+TEST(Gaze, FeedForwardCancelsTheHandsOwnRotation) {
+  // The hand turns at 20 deg/s about the pan axis's direction for 1 s (the pan stays inside its
+  // 30 deg): feedback alone lags by rate / gain, feed-forward leaves (almost) no error.
+  const Pose zero(Quaternion(), Eigen::Vector3d(0.0, 0.06, 0.135));
+  const CameraMount mount(zero, {joint(Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 0.06, 0.1), 30, 120)});
+  const double dt = 1.0 / 300, w = 20 * kRadPerDeg;
+  double errors[2];
+  for (int ff = 0; ff < 2; ++ff) {
+    GazeOptions o;
+    o.feedforward = ff == 1;
+    Eigen::VectorXd th = Eigen::VectorXd::Zero(1);
+    const Eigen::Vector3d oP(0, 0.06, 0.535);  // in the hand at t = 0, 0.4 m ahead of the camera
+    double hand_angle = 0;
+    for (int k = 0; k < 300; ++k) {
+      const Pose wMe(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), hand_angle), Eigen::Vector3d::Zero());
+      const Pose eMc = mount.eMc(th);
+      // The camera twist the hand's rotation causes, in the camera frame.
+      Eigen::Matrix<double, 6, 1> v;
+      const Eigen::Matrix3d cRe = eMc.rotation().transpose();
+      v.head<3>() = cRe * Eigen::Vector3d(w, 0, 0).cross(eMc.t);
+      v.tail<3>() = cRe * Eigen::Vector3d(w, 0, 0);
+      th += gazeRates(mount, th, (wMe * eMc).inverse().act(oP), v, o, dt) * dt;
+      hand_angle += w * dt;
+    }
+    const Pose wMe(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), hand_angle), Eigen::Vector3d::Zero());
+    const Eigen::Vector3d cP = (wMe * mount.eMc(th)).inverse().act(oP);
+    errors[ff] = std::hypot(cP.x(), cP.y()) / cP.z();
+  }
+  EXPECT_GT(errors[0], 0.02);   // ~ tan(w / gain): 3.3 deg
+  EXPECT_LT(errors[1], 2e-3);
+}
+
+TEST(ActiveScenario, LoadsTheJointsAndTheHandsGoal) {
+  const Scenario sc = loadScenario(test::sourcePath("config/scenario/active.yaml"));
+  ASSERT_TRUE(sc.active);
+  EXPECT_EQ(sc.active->true1.dof(), 1U);
+  EXPECT_EQ(sc.active->true2.dof(), 1U);
+  // The hand's goal is where the fixed rig's hand ends: camera 1 at cdMo with its joint at zero.
+  EXPECT_LT(distance(sc.active->eMo_desired, sc.eMc1_true * sc.cdMo).translation_m, 1e-12);
+  EXPECT_NEAR(sc.active->encoders[0].noise_sigma_rad[0], 0.01 * kRadPerDeg, 1e-15);
+  const Scenario pt = loadScenario(test::sourcePath("config/scenario/active_pan_tilt.yaml"));
+  EXPECT_EQ(pt.active->true1.dof(), 2U);
+  EXPECT_FALSE(loadScenario(test::sourcePath("config/scenario/default.yaml")).active);
+  // The LCM nodes carry no camera joints: they refuse the scenario, naming what to do.
+  try {
+    msg::requireFixedRig(sc, "node 'estimator'");
+    FAIL() << "an active scenario was accepted by the nodes";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera1_joints"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ActiveScenario, BadJointsAreRefusedNamingTheField) {
+  const std::string text = activeText();
+  const std::string pan1 = "{axis_in_E: [1, 0, 0], point_in_E_mm: [-10.3, 60.3, 100.0], limits_deg: [-30, 30]";
+  ASSERT_NE(text.find(pan1), std::string::npos);
+  const auto expectRefused = [&](const std::string& changed, const std::string& field) {
+    try {
+      loadText(changed);
+      ADD_FAILURE() << "accepted: " << field;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  const auto with = [&](const std::string& replacement) { return std::regex_replace(text, std::regex(std::regex_replace(pan1, std::regex(R"([\[\]\{\}\.])"), R"(\$&)")), replacement); };
+  expectRefused(with("{axis_in_E: [0, 0, 0], point_in_E_mm: [-10.3, 60.3, 100.0], limits_deg: [-30, 30]"), "axis_in_E");
+  expectRefused(with("{axis_in_E: [1, 0, 0], point_in_E_mm: [-10.3, 60.3, 100.0], limits_deg: [30, -30]"), "limits_deg");
+  expectRefused(with("{axis_in_E: [1, 0, .nan], point_in_E_mm: [-10.3, 60.3, 100.0], limits_deg: [-30, 30]"), "axis_in_E");
+  expectRefused(with("{axis_in_E: [1, 0, 0], point_in_E_mm: [-10.3, 60.3], limits_deg: [-30, 30]"), "point_in_E_mm");
+  expectRefused(with("{axis_in_E: [1, 0, 0], point_in_E_mm: [-10.3, 60.3, 100.0], limits_deg: [-30, 30], spin: 2"), "spin");
+  expectRefused(with("{axis_in_E: [1, 0, 0], point_in_E_mm: [-10.3, 60.3, 100.0], limits_deg: [-30, 30], initial_deg: 40"), "initial_deg");
+  std::string three = text;
+  const std::string line = "  - " + pan1;
+  const std::size_t at = three.find(line);
+  const std::string whole = three.substr(at, three.find('\n', at) - at + 1);
+  three.insert(at, whole + whole);
+  expectRefused(three, "camera1_joints");
+  // eMo_desired and gaze belong to active cameras.
+  std::ifstream in(test::sourcePath("config/scenario/default.yaml"));
+  const std::string fixed(std::istreambuf_iterator<char>(in), {});
+  expectRefused(fixed + "gaze: {gain_per_s: 3}\n", "gaze");
+  expectRefused(std::regex_replace(text, std::regex("gaze: \\{gain_per_s: 6"), "gaze: {gain_per_s: -6"), "gain_per_s");
+}
+
+TEST(ActiveSimulation, BothCamerasKeepTheTagAndTheHandReachesItsGoal) {
+  const Scenario sc = loadCalibratedScenario(test::sourcePath("config/scenario/active.yaml"));
+  const SimulationResult r = runSimulation(sc);
+  ASSERT_TRUE(r.converged);
+  // Issue 14's targets: within 150 iterations, the hand's TRUE error <= 1 mm / 0.2 deg.
+  EXPECT_LE(r.iterations, 150);
+  EXPECT_LE(r.log.back().true_translation_mm, 1.0);
+  EXPECT_LE(r.log.back().true_rotation_deg, 0.2);
+  int first = -1, stereo_after = 0;
+  double sq = 0;
+  int n_est = 0;
+  for (std::size_t k = 0; k < r.log.size(); ++k) {
+    const StepLog& l = r.log[k];
+    if (first < 0 && l.cameras_used == 2) first = static_cast<int>(k);
+    stereo_after += first >= 0 && l.cameras_used == 2;
+    ASSERT_EQ(l.theta1.size(), 1);
+    ASSERT_EQ(l.theta2.size(), 1);
+    EXPECT_LE(std::abs(l.theta1[0]), 30 * kRadPerDeg + 1e-12);
+    if (k > 0) {
+      // The camera joints' speed limit (120 deg/s) between frames.
+      EXPECT_LE(std::abs(l.theta2[0] - r.log[k - 1].theta2[0]) / sc.dt_s, 120 * kRadPerDeg * (1 + 1e-9));
+    }
+    if (l.estimate_error_c1_mm.allFinite() && l.cameras_used == 2) {
+      sq += l.estimate_error_c1_mm.squaredNorm();
+      ++n_est;
+    }
+  }
+  // The gaze acquires the tag in both views within 3 frames from the fixed rig's start (camera 2
+  // starts blind) and keeps it in >= 99 % of the frames from then on.
+  ASSERT_GE(first, 0);
+  EXPECT_LE(first, 3);
+  EXPECT_GE(stereo_after, 0.99 * static_cast<double>(r.log.size() - static_cast<std::size_t>(first)));
+  // The stereo pose uses the rig of each frame, c2Mc1(theta): with a fixed c2Mc1 the pans (up to
+  // 21 deg) would throw it off by centimetres.
+  ASSERT_GT(n_est, 0);
+  EXPECT_LT(std::sqrt(sq / n_est), 2.0) << "RMS stereo pose error (mm)";
+  // The cameras ended turned: the rig verged.
+  EXPECT_GT(std::abs(r.log.back().theta1[0] - r.log.back().theta2[0]), 10 * kRadPerDeg);
+}
+
+TEST(ActiveSimulation, AnUnknownZeroOffsetShowsInTheTrueErrorAndItsValueRemovesIt) {
+  // Camera 1's encoder reads 0.5 deg more than its joint's angle. Believed zero: the hand's goal,
+  // measured through camera 1, is missed by ~ 0.5 deg; believed 0.5 deg: met again.
+  const std::string text = activeText();
+  const std::string key = "max_velocity_deg_s: 120, encoder_noise_deg: 0.01}";
+  const std::size_t at = text.find(key);
+  ASSERT_NE(at, std::string::npos);
+  double rot[2];
+  for (int known = 0; known < 2; ++known) {
+    std::string t = text;
+    t.replace(at, key.size(), std::string("max_velocity_deg_s: 120, encoder_noise_deg: 0.01, zero_offset_deg: 0.5") +
+                                  (known ? ", believed_zero_offset_deg: 0.5}" : "}"));
+    Scenario sc = loadText(t);
+    runScenarioCalibration(sc);
+    const SimulationResult r = runSimulation(sc);
+    ASSERT_TRUE(r.converged);
+    rot[known] = r.log.back().true_rotation_deg;
+  }
+  EXPECT_GT(rot[0], 0.35);
+  EXPECT_LT(rot[1], 0.2);
+}
