@@ -29,6 +29,26 @@ nlohmann::json rigCalibrationJson(const RigCalibrationResult& r) {
                                  {"camera2", {{"rotation_deg", r.hand_eye2.residual_rotation_deg}, {"translation_mm", r.hand_eye2.residual_translation_mm}}}}}};
 }
 
+nlohmann::json jointCalibrationJson(const std::vector<JointCalibrationResult>& results) {
+  nlohmann::json a = nlohmann::json::array();
+  const auto vec = [](const Eigen::Vector3d& v, double scale) { return nlohmann::json{v.x() * scale, v.y() * scale, v.z() * scale}; };
+  for (const JointCalibrationResult& r : results) {
+    a.push_back({{"camera", r.camera},
+                 {"joint", r.joint},
+                 {"axis_in_E", vec(r.fit.axis_in_E, 1.0)},
+                 {"point_in_E_mm", vec(r.fit.point_in_E, 1e3)},
+                 {"zero_offset_deg", r.fit.zero_offset_rad * kDegPerRad},
+                 {"gain", r.fit.gain},
+                 {"views", r.fit.views},
+                 {"views_unseen", r.views_unseen},
+                 {"residual", {{"angle_rms_deg", r.fit.angle_rms_rad * kDegPerRad}, {"axis_rms_deg", r.fit.axis_rms_rad * kDegPerRad},
+                               {"translation_rms_mm", r.fit.translation_rms_m * 1e3}}},
+                 {"error", {{"axis_deg", r.error.direction_rad * kDegPerRad}, {"point_mm", r.error.point_m * 1e3},
+                            {"zero_offset_deg", r.zero_offset_error_rad * kDegPerRad}}}});
+  }
+  return a;
+}
+
 void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto cmd = std::make_unique<Subcommand>();
   auto* state = cmd.get();
@@ -39,6 +59,8 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
     std::uint64_t seed = 1;
     double noise_sigma = 1.0;
     std::string rig_out;
+    int joint_settings = JointCalibrationOptions().settings;
+    double joint_span_deg = JointCalibrationOptions().span_deg;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("calibrate-sim", "Simulated calibration: AprilGrid views by both cameras -> poses -> hand-eye -> rig, error vs the truth");
@@ -48,6 +70,13 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
   state->app->add_option("--seed", opt->seed, "Seed of the views and the image noise")->capture_default_str();
   state->app->add_option("--noise-sigma", opt->noise_sigma, "Gaussian image noise (gray levels)")->capture_default_str();
   state->app->add_option("--output-rig", opt->rig_out, "Write the calibrated rig (lib/stereo's rig file, eMc1/eMc2 beside)");
+  state->app->add_option("--joint-settings", opt->joint_settings,
+                         "Active cameras: settings of each camera joint (odd; the middle one is the kinematic zero)")
+      ->capture_default_str()
+      ->check(CLI::Range(3, 201));
+  state->app->add_option("--joint-span-deg", opt->joint_span_deg, "Active cameras: each joint turned over +-this (at most 80 % of its limits)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 90.0));
   state->app->add_flag("--json", state->json, "Print the result as JSON");
   state->run = [state, opt]() {
     // Only the truth is needed: the scenario's own calibration block (if any) is not run.
@@ -63,7 +92,24 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
     o.render.seed = opt->seed;
     const RigCalibrationResult r = calibrateRigInSimulation(sc, o);
     if (!opt->rig_out.empty()) saveRig(opt->rig_out, makeRigFile(sc.camera1, sc.camera2, r.eMc1, r.eMc2));
-    const nlohmann::json j = rigCalibrationJson(r);
+    nlohmann::json j = rigCalibrationJson(r);
+    std::vector<JointCalibrationResult> joints;
+    if (sc.active) {
+      // Active cameras: each joint from views about it alone, on the rig just calibrated (the
+      // cameras' poses at the kinematic zero).
+      Scenario calibrated = sc;
+      calibrated.eMc1 = r.eMc1;
+      calibrated.eMc2 = r.eMc2;
+      JointCalibrationOptions jo;
+      jo.grid = o.grid;
+      jo.seed = opt->seed;
+      if (opt->joint_settings % 2 == 0) throw InputError("--joint-settings " + std::to_string(opt->joint_settings) + ": expected an odd count");
+      jo.settings = opt->joint_settings;
+      jo.span_deg = opt->joint_span_deg;
+      jo.render.noise_sigma = opt->noise_sigma;
+      joints = calibrateCameraJointsInSimulation(calibrated, jo);
+      j["camera_joints"] = jointCalibrationJson(joints);
+    }
     if (state->json) {
       printJson(j);
     } else {
@@ -73,6 +119,11 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
       for (const char* k : {"eMc1", "eMc2", "c2Mc1"}) {
         std::cout << "  " << k << " error: " << j["error"][k]["rotation_deg"].get<double>() << " deg, "
                   << j["error"][k]["translation_mm"].get<double>() << " mm\n";
+      }
+      for (const JointCalibrationResult& jr : joints) {
+        std::cout << "  camera " << jr.camera << " joint " << jr.joint << " (" << jr.fit.views << " views): axis error "
+                  << jr.error.direction_rad * kDegPerRad << " deg, point " << jr.error.point_m * 1e3 << " mm, zero offset "
+                  << jr.zero_offset_error_rad * kDegPerRad << " deg\n";
       }
       if (!opt->rig_out.empty()) std::cout << "rig: " << opt->rig_out << "\n";
     }

@@ -23,6 +23,7 @@ add_library(asv STATIC
   calibration/peers.cpp
   calibration/synthetic.cpp
   calibration/second_camera.cpp
+  calibration/joint_axis.cpp
   calibration/compare.cpp
   calibration/cross_validation.cpp
   calibration/verdict.cpp

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <future>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -113,6 +114,106 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
   out.error_eMc2 = distance(out.eMc2, sc.eMc2_true);
   out.error_c2Mc1 = distance(out.c2Mc1, sc.eMc2_true.inverse() * sc.eMc1_true);
   return out;
+}
+
+namespace {
+/// The grid's pose in a camera from one rendered view (vpPose on the undistorted corners), if at
+/// least 4 of its tags are detected.
+std::optional<JointView> gridView(const TargetSpec& grid, const TagRenderer& renderer, AprilTagDetector& detector, const CameraModel& cam,
+                                  const Pose& cMo_true, const RenderOptions& ro) {
+  const vpImage<unsigned char> I = renderer.render(cam, cMo_true, ro);
+  JointView v;
+  std::vector<Eigen::Vector2d> pixels;
+  if (aprilGridCorrespondences(grid, detector.detect(I), v.object, pixels) < 4) return std::nullopt;
+  for (const Eigen::Vector2d& p : pixels) v.normalised.push_back(cam.undistortToNormalized(p));
+  v.cMo = estimateTargetPose(v.object, v.normalised, vpCameraParameters(1.0, 1.0, 0.0, 0.0)).cMo;
+  return v;
+}
+}  // namespace
+
+std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scenario& sc, const JointCalibrationOptions& o) {
+  if (!sc.active) throw InputError("joint calibration: scenario '" + sc.name + "' has no camera joints (camera1_joints / camera2_joints)");
+  if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("joint calibration: the target must be an AprilGrid");
+  if (o.settings < 3 || o.settings % 2 == 0) throw InputError("joint calibration: an odd count of settings per joint, at least 3, got " + std::to_string(o.settings));
+  if (o.stations < 1) throw InputError("joint calibration: at least 1 station, got " + std::to_string(o.stations));
+  const Pose rMo = sc.rMo * Pose(Quaternion(), -aprilGridCentre(o.grid));  // the grid centred on the tag
+  const TagRenderer renderer(o.grid);
+  AprilTagDetector detector(o.grid, true, 2.0, o.render.noise_sigma > 0 ? 0.8 : 0.0);
+  std::mt19937_64 rng(o.seed);
+  std::vector<JointCalibrationResult> out;
+  for (int c = 1; c <= 2; ++c) {
+    const CameraMount& mount = sc.active->truth(c);
+    const CameraModel& cam = c == 1 ? sc.camera1 : sc.camera2;
+    const Pose& eMc_zero = c == 1 ? sc.eMc1 : sc.eMc2;  // calibrated, at the kinematic zero
+    // The stations: the hand where this camera (joints at zero, as believed) has the goal view of
+    // the tag, then orbits of that view about the tag's x and y axes.
+    std::vector<Pose> stations;
+    for (int h = 0; h < o.stations; ++h) {
+      const Eigen::Vector3d about = h % 2 == 1 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+      const double angle = h == 0 ? 0.0 : (h % 4 < 2 ? 1.0 : -1.0) * 12.0 * kRadPerDeg;
+      const Pose oMc = Pose(Quaternion::fromAxisAngle(about, angle), Eigen::Vector3d::Zero()) * sc.cdMo.inverse();
+      const Pose rMe = sc.rMo * oMc * eMc_zero.inverse();
+      Eigen::VectorXd q;
+      if (!inverseKinematics(sc.robot, rMe, sc.q0, q)) {
+        throw DegenerateError("joint calibration: camera " + std::to_string(c) + "'s station " + std::to_string(h + 1) + " is out of the arm's reach");
+      }
+      stations.push_back(rMe);
+    }
+    const std::vector<ScrewJoint> joints = mount.joints();
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      JointCalibrationResult res;
+      res.camera = c;
+      res.joint = static_cast<int>(j) + 1;
+      const JointLimits& l = joints[j].limits;
+      const double span = std::min({o.span_deg * kRadPerDeg, 0.8 * l.position_max, -0.8 * l.position_min});
+      std::vector<JointView> views;
+      std::optional<std::size_t> reference;  // the zero setting at the first station
+      for (std::size_t h = 0; h < stations.size(); ++h) {
+        for (int i = 0; i < o.settings; ++i) {
+          Eigen::VectorXd theta = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joints.size()));
+          const bool zero = 2 * i == o.settings - 1;
+          theta[static_cast<Eigen::Index>(j)] = zero ? 0.0 : -span + 2 * span * i / (o.settings - 1);
+          RenderOptions ro = o.render;
+          ro.seed = o.seed * 7919 + static_cast<std::uint64_t>(c * 100000 + static_cast<int>(j) * 10000 + static_cast<int>(h) * 100 + i);
+          std::optional<JointView> view = gridView(o.grid, renderer, detector, cam, (stations[h] * mount.eMc(theta)).inverse() * rMo, ro);
+          if (!view) {
+            ++res.views_unseen;
+            continue;
+          }
+          view->reading_rad = sc.active->encoders[c - 1].read(theta, rng)[static_cast<Eigen::Index>(j)];
+          view->station = static_cast<int>(h);
+          if (zero && h == 0) reference = views.size();
+          views.push_back(std::move(*view));
+        }
+      }
+      if (views.size() < 3) {
+        throw DegenerateError("joint calibration: camera " + std::to_string(c) + " joint " + std::to_string(j + 1) + ": " +
+                              std::to_string(views.size()) + " usable views of " + std::to_string(o.settings));
+      }
+      if (!reference) {
+        throw DegenerateError("joint calibration: camera " + std::to_string(c) + " joint " + std::to_string(j + 1) +
+                              ": the grid gave no pose at the kinematic zero of the first station");
+      }
+      res.fit = fitJointAxis(views, *reference, eMc_zero);
+      res.error = lineError(res.fit.axis_in_E, res.fit.point_in_E, joints[j].axis, joints[j].point);
+      const Eigen::VectorXd& offsets = sc.active->encoders[c - 1].zero_offset_rad;
+      res.zero_offset_error_rad = res.fit.zero_offset_rad - (static_cast<Eigen::Index>(j) < offsets.size() ? offsets[static_cast<Eigen::Index>(j)] : 0.0);
+      out.push_back(res);
+    }
+  }
+  return out;
+}
+
+void applyJointCalibration(Scenario& s, const std::vector<JointCalibrationResult>& results) {
+  if (!s.active) throw InputError("joint calibration: scenario '" + s.name + "' has no camera joints");
+  for (const JointCalibrationResult& r : results) {
+    std::vector<ScrewJoint>& joints = s.active->model_joints[r.camera - 1];
+    const auto j = static_cast<std::size_t>(r.joint - 1);
+    if (j >= joints.size()) throw InputError("joint calibration: camera " + std::to_string(r.camera) + " has no joint " + std::to_string(r.joint));
+    joints[j].axis = r.fit.axis_in_E;
+    joints[j].point = r.fit.point_in_E;
+    s.active->model_zero_offset_rad[r.camera - 1][static_cast<Eigen::Index>(j)] = r.fit.zero_offset_rad;
+  }
 }
 
 void runScenarioCalibration(Scenario& s) {

@@ -7,12 +7,39 @@
 
 #include <string>
 
+#include "calibration/joint_axis.h"
 #include "servo/scenario.h"
 
 namespace asv {
 
 /// Throws asv::DegenerateError when fewer than 3 usable views remain (with the counts).
 RigCalibrationResult calibrateRigInSimulation(const Scenario& scenario, const RigCalibrationOptions& options = {});
+
+/// The simulated calibration of active cameras' joints (docs/active.md §4): the hand still at each
+/// station (the first where the camera, joints at zero, has the scenario's goal view of the grid
+/// centred on the tag; the others orbiting it); at each, each joint alone turned to `settings` angles evenly over +-span (the others at zero, the middle one
+/// the kinematic zero); every view rendered with the TRUE mount, read through the encoders (offset
+/// and noise), the grid pose by vpPose, then fitJointAxis on the calibrated eMci(0).
+struct JointCalibrationOptions {
+  TargetSpec grid = parseTargetSpec("aprilgrid:6x6:0.04:0.3");
+  int settings = 11;              ///< odd: the middle one is the zero
+  int stations = 3;               ///< hand poses: the goal view, then orbits of 12 deg about the tag's x, y axes
+  double span_deg = 25;           ///< at most, and within 80 % of the joint's limits
+  RenderOptions render = [] { RenderOptions r; r.supersample = 1; r.noise_sigma = 1.0; return r; }();
+  std::uint64_t seed = 1;
+};
+struct JointCalibrationResult {
+  int camera = 1, joint = 1;       ///< 1-based
+  JointAxisFit fit;
+  LineError error;                 ///< against the TRUE joint (axis, and the distance from its point)
+  double zero_offset_error_rad = 0;
+  int views_unseen = 0;            ///< settings where the grid gave no pose
+};
+/// Throws asv::InputError for a scenario without camera joints, asv::DegenerateError when a joint
+/// has fewer than 3 usable views.
+std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scenario& scenario, const JointCalibrationOptions& options = {});
+/// The believed joints of `scenario` from the results (axes, points and zero offsets).
+void applyJointCalibration(Scenario& scenario, const std::vector<JointCalibrationResult>& results);
 
 /// Runs the calibration a scenario asks for (`calibration:` without `rig:`; several seconds of
 /// rendering and detection) and gives its eMc1 / eMc2 to the controller's rig. Does nothing for a

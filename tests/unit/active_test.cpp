@@ -14,6 +14,7 @@
 #include "geometry/error.h"
 #include "geometry/units.h"
 #include "messaging/node.h"
+#include "calibration/joint_axis.h"
 #include "servo/active_cameras.h"
 #include "servo/rig_calibration.h"
 #include "servo/simulation.h"
@@ -279,4 +280,116 @@ TEST(ActiveSimulation, AnUnknownZeroOffsetShowsInTheTrueErrorAndItsValueRemovesI
   }
   EXPECT_GT(rot[0], 0.35);
   EXPECT_LT(rot[1], 0.2);
+}
+
+namespace {
+/// Views of a 7 x 7 grid of points (0.3 m) by a camera turned about one joint, hand still: exact, or
+/// with Gaussian noise of `sigma` (normalised units) on the image points.
+std::vector<JointView> jointViews(const CameraMount& mount, const Pose& cMo_zero, const std::vector<double>& angles, double offset, double sigma,
+                                  std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Pose eMo = mount.eMc(Eigen::VectorXd::Zero(1)) * cMo_zero;
+  std::vector<JointView> views;
+  for (double a : angles) {
+    JointView v;
+    v.reading_rad = a + offset;
+    const Pose cMo = mount.eMc(Eigen::VectorXd::Constant(1, a)).inverse() * eMo;
+    for (int i = 0; i < 7; ++i) {
+      for (int j = 0; j < 7; ++j) {
+        const Eigen::Vector3d P(-0.15 + 0.05 * i, -0.15 + 0.05 * j, 0);
+        const Eigen::Vector3d C = cMo.act(P);
+        v.object.push_back(P);
+        v.normalised.push_back(C.head<2>() / C.z() + sigma * Eigen::Vector2d(n(rng), n(rng)));
+      }
+    }
+    v.cMo = cMo;  // the closed form's input: exact here; the refinement reads the points
+    views.push_back(v);
+  }
+  return views;
+}
+}  // namespace
+
+TEST(JointAxis, RecoversTheAxisPointAndZeroOffsetOfARevoluteJoint) {
+  std::mt19937_64 rng(5);
+  const Pose eMc_zero(Quaternion::fromAxisAngle(Eigen::Vector3d(1, 2, 3), 0.05), Eigen::Vector3d(-0.0103, 0.0603, 0.1357));
+  const Eigen::Vector3d axis = Eigen::Vector3d(1, 0.05, -0.02).normalized(), point(-0.0103, 0.0603, 0.1);
+  const CameraMount mount(eMc_zero, {joint(axis, point)});
+  const Pose cMo_zero(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI), Eigen::Vector3d(0, 0.02, 0.35));
+  std::vector<double> angles;
+  for (int i = 0; i < 11; ++i) angles.push_back((-15 + 3 * i) * kRadPerDeg);
+  const double offset = 0.7 * kRadPerDeg;
+  // Exact data: the closed form alone (no points) and refined both recover the joint.
+  std::vector<JointView> exact = jointViews(mount, cMo_zero, angles, offset, 0.0, rng);
+  std::vector<JointView> poses_only = exact;
+  for (JointView& v : poses_only) v.object.clear(), v.normalised.clear();
+  for (const std::vector<JointView>* vs : {&poses_only, &exact}) {
+    const JointAxisFit f = fitJointAxis(*vs, 5, eMc_zero);
+    const LineError e = lineError(f.axis_in_E, f.point_in_E, axis, point);
+    EXPECT_LT(e.direction_rad, 1e-8);
+    EXPECT_LT(e.point_m, 1e-8);
+    EXPECT_NEAR(f.zero_offset_rad, offset, 1e-9);
+    EXPECT_NEAR(f.gain, 1.0, 1e-8);
+    EXPECT_EQ(f.refined, vs == &exact);
+  }
+  // Noise of 0.1 px at a 1000 px focal length on 49 points a view: the refined joint within the
+  // issue's bounds (0.05 deg, 0.2 mm, 0.05 deg) over 20 seeds.
+  for (int seed = 0; seed < 20; ++seed) {
+    std::mt19937_64 r(100 + static_cast<std::uint64_t>(seed));
+    const JointAxisFit f = fitJointAxis(jointViews(mount, cMo_zero, angles, offset, 1e-4, r), 5, eMc_zero);
+    const LineError e = lineError(f.axis_in_E, f.point_in_E, axis, point);
+    EXPECT_LT(e.direction_rad * kDegPerRad, 0.05) << "seed " << seed;
+    EXPECT_LT(e.point_m * 1e3, 0.2) << "seed " << seed;
+    EXPECT_LT(std::abs(f.zero_offset_rad - offset) * kDegPerRad, 0.05) << "seed " << seed;
+  }
+  // A second hand station (the target seen from elsewhere) joins the refinement, exact as well.
+  std::vector<JointView> two = exact;
+  const Pose cMo_other(Quaternion::fromAxisAngle(Eigen::Vector3d(1, 0.2, 0), M_PI - 0.2), Eigen::Vector3d(0.03, 0.0, 0.4));
+  for (JointView& v : jointViews(mount, cMo_other, angles, offset, 0.0, rng)) {
+    v.station = 1;
+    two.push_back(v);
+  }
+  const JointAxisFit f2 = fitJointAxis(two, 5, eMc_zero);
+  EXPECT_EQ(f2.stations, 2);
+  EXPECT_LT(lineError(f2.axis_in_E, f2.point_in_E, axis, point).point_m, 1e-8);
+  // Bad input.
+  EXPECT_THROW(fitJointAxis({exact[0], exact[1]}, 0, eMc_zero), InputError);
+  EXPECT_THROW(fitJointAxis(exact, 11, eMc_zero), InputError);
+  std::vector<JointView> nan = exact;
+  nan[3].reading_rad = NAN;
+  EXPECT_THROW(fitJointAxis(nan, 5, eMc_zero), InputError);
+  std::vector<JointView> still(5, exact[5]);
+  EXPECT_THROW(fitJointAxis(still, 0, eMc_zero), DegenerateError);
+  // Two joints' motions mixed (the axis jumps by 90 deg): not one revolute joint.
+  const CameraMount other(eMc_zero, {joint(Eigen::Vector3d::UnitY(), point)});
+  std::vector<JointView> mixed = jointViews(mount, cMo_zero, {-0.2, -0.1, 0.0}, 0, 0, rng);
+  for (JointView& v : jointViews(other, cMo_zero, {0.1, 0.2}, 0, 0, rng)) mixed.push_back(v);
+  EXPECT_THROW(fitJointAxis(mixed, 2, eMc_zero), DegenerateError);
+}
+
+TEST(JointCalibration, TheSimulatedRunFindsEachJointAndTheCalibratedJointsServoTrue) {
+  // Camera 1's pan encoder reads 0.5 deg more than the joint's angle and nobody told the loop.
+  std::string text = activeText();
+  const std::string key = "max_velocity_deg_s: 120, encoder_noise_deg: 0.01}";
+  text.replace(text.find(key), key.size(), "max_velocity_deg_s: 120, encoder_noise_deg: 0.01, zero_offset_deg: 0.5}");
+  Scenario sc = loadText(text);
+  runScenarioCalibration(sc);
+  JointCalibrationOptions o;
+  o.stations = 2;  // the run's default is 3; 2 keep the test short
+  const std::vector<JointCalibrationResult> r = calibrateCameraJointsInSimulation(sc, o);
+  ASSERT_EQ(r.size(), 2U);
+  for (const JointCalibrationResult& j : r) {
+    EXPECT_TRUE(j.fit.refined);
+    EXPECT_EQ(j.fit.stations, 2);
+    EXPECT_LT(j.error.direction_rad * kDegPerRad, 0.05) << "camera " << j.camera;
+    EXPECT_LT(j.error.point_m * 1e3, 0.3) << "camera " << j.camera;
+    EXPECT_LT(std::abs(j.zero_offset_error_rad) * kDegPerRad, 0.05) << "camera " << j.camera;
+  }
+  EXPECT_NEAR(r[0].fit.zero_offset_rad * kDegPerRad, 0.5, 0.05);
+  applyJointCalibration(sc, r);
+  const SimulationResult run = runSimulation(sc);
+  ASSERT_TRUE(run.converged);
+  EXPECT_LE(run.log.back().true_rotation_deg, 0.2);
+  EXPECT_LE(run.log.back().true_translation_mm, 1.0);
+  // A scenario without camera joints has nothing to calibrate.
+  EXPECT_THROW(calibrateCameraJointsInSimulation(loadScenario(test::sourcePath("config/scenario/default.yaml"))), InputError);
 }
