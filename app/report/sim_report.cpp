@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <opencv2/imgproc.hpp>
@@ -197,13 +198,13 @@ nlohmann::json viewJson(const Scenario& sc, const SimulationResult& r) {
                       {"first_stereo_step", first},
                       {"stereo_fraction_after_first", first < 0 ? nlohmann::json(nullptr) : nlohmann::json(after / n_after)},
                       {"steps_with_a_pose", either},
-                      {"active_cameras", sc.active.has_value()}};
+                      {"active_cameras", sc.active != nullptr}};
   if (sc.active) {
     for (int c = 1; c <= 2; ++c) {
       const CameraMount& m = sc.active->truth(c);
       nlohmann::json joints = nlohmann::json::array();
       for (std::size_t k = 0; k < m.dof(); ++k) {
-        double lo = INFINITY, hi = -INFINITY;
+        double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
         for (const StepLog& l : r.log) {
           const Eigen::VectorXd& th = c == 1 ? l.theta1 : l.theta2;
           lo = std::min(lo, th[static_cast<Eigen::Index>(k)] * kDegPerRad);

@@ -206,14 +206,16 @@ std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scen
 
 void applyJointCalibration(Scenario& s, const std::vector<JointCalibrationResult>& results) {
   if (!s.active) throw InputError("joint calibration: scenario '" + s.name + "' has no camera joints");
+  auto active = std::make_shared<ActiveCameras>(*s.active);
   for (const JointCalibrationResult& r : results) {
-    std::vector<ScrewJoint>& joints = s.active->model_joints[r.camera - 1];
+    std::vector<ScrewJoint>& joints = active->model_joints[r.camera - 1];
     const auto j = static_cast<std::size_t>(r.joint - 1);
     if (j >= joints.size()) throw InputError("joint calibration: camera " + std::to_string(r.camera) + " has no joint " + std::to_string(r.joint));
     joints[j].axis = r.fit.axis_in_E;
     joints[j].point = r.fit.point_in_E;
-    s.active->model_zero_offset_rad[r.camera - 1][static_cast<Eigen::Index>(j)] = r.fit.zero_offset_rad;
+    active->model_zero_offset_rad[r.camera - 1][static_cast<Eigen::Index>(j)] = r.fit.zero_offset_rad;
   }
+  s.active = std::move(active);
 }
 
 void runScenarioCalibration(Scenario& s) {

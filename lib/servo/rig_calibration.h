@@ -23,7 +23,7 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& scenario, const Ri
 struct JointCalibrationOptions {
   TargetSpec grid = parseTargetSpec("aprilgrid:6x6:0.04:0.3");
   int settings = 11;              ///< odd: the middle one is the zero
-  int stations = 3;               ///< hand poses: the goal view, then orbits of 12 deg about the tag's x, y axes
+  int stations = 4;               ///< hand poses: the goal view, then orbits of +-12 deg about the tag's x, y axes
   double span_deg = 25;           ///< at most, and within 80 % of the joint's limits
   RenderOptions render = [] { RenderOptions r; r.supersample = 1; r.noise_sigma = 1.0; return r; }();
   std::uint64_t seed = 1;

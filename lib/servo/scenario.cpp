@@ -176,7 +176,7 @@ void readRender(const std::string& file, const io::Field& root, Scenario& s) {
   s.realistic = true;
 }
 /// `cameraN_joints:` of a scenario: up to two revolute joints per camera, in {E} at the zero pose.
-void readCameraJoints(const io::Field& f, int camera, Scenario& s) {
+void readCameraJoints(const io::Field& f, int camera, const Scenario& s, ActiveCameras& active) {
   if (f.size() < 1 || f.size() > 2) f.fail("1 or 2 joints (pan, then tilt)");
   std::vector<ScrewJoint> joints;
   Eigen::VectorXd offset(static_cast<Eigen::Index>(f.size())), noise(offset.size()), theta0(offset.size()), believed_offset(offset.size());
@@ -201,7 +201,7 @@ void readCameraJoints(const io::Field& f, int camera, Scenario& s) {
     theta0[e] = j.has("initial_deg") ? j["initial_deg"].number(lim[0], lim[1]) * kRadPerDeg : std::clamp(0.0, sj.limits.position_min, sj.limits.position_max);
     joints.push_back(sj);
   }
-  ActiveCameras& a = *s.active;
+  ActiveCameras& a = active;
   const int k = camera - 1;
   a.model_joints[k] = joints;
   a.encoders[k].zero_offset_rad = offset;
@@ -212,15 +212,15 @@ void readCameraJoints(const io::Field& f, int camera, Scenario& s) {
 }
 
 void readActive(const io::Field& root, Scenario& s) {
-  s.active.emplace();
-  ActiveCameras& a = *s.active;
+  auto active = std::make_shared<ActiveCameras>();
+  ActiveCameras& a = *active;
   a.true1 = CameraMount(s.eMc1_true);
   a.true2 = CameraMount(s.eMc2_true);
   for (int k = 0; k < 2; ++k) {
     a.model_zero_offset_rad[k] = a.encoders[k].zero_offset_rad = a.encoders[k].noise_sigma_rad = a.theta0[k] = Eigen::VectorXd();
   }
-  if (root.has("camera1_joints")) readCameraJoints(root["camera1_joints"], 1, s);
-  if (root.has("camera2_joints")) readCameraJoints(root["camera2_joints"], 2, s);
+  if (root.has("camera1_joints")) readCameraJoints(root["camera1_joints"], 1, s, a);
+  if (root.has("camera2_joints")) readCameraJoints(root["camera2_joints"], 2, s, a);
   // The hand's goal: given, or the fixed rig's (camera 1 at cdMo with its joints at zero), so that
   // the hand ends where it would with the cameras bolted on.
   if (root.has("eMo_desired")) {
@@ -243,6 +243,7 @@ void readActive(const io::Field& root, Scenario& s) {
     if (g.has("gain_per_s")) a.gaze.gain_per_s = g["gain_per_s"].number(1e-3, 1e3);
     if (g.has("seed")) a.seed = static_cast<std::uint64_t>(g["seed"].number(0, 1e15));
   }
+  s.active = std::move(active);
 }
 }  // namespace
 

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -111,8 +112,9 @@ struct Scenario {
   std::optional<RigCalibrationResult> calibration;  ///< the simulated calibration run, once it made eMc1 / eMc2
 
   /// `camera1_joints` / `camera2_joints` (docs/active.md): each camera on its own joints, the
-  /// hand servoed to active->eMo_desired and gaze control turning the cameras. Empty: the fixed rig.
-  std::optional<ActiveCameras> active;
+  /// hand servoed to active->eMo_desired and gaze control turning the cameras. Null: the fixed rig.
+  /// Shared and immutable: a changed copy (applyJointCalibration) gets an object of its own.
+  std::shared_ptr<const ActiveCameras> active;
   /// The servoed frame's goal relative to the target: eMo_desired (active), else cdMo (camera 1).
   const Pose& servoGoal() const { return active ? active->eMo_desired : cdMo; }
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "servo/simulation.h"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -176,7 +177,7 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
     int frame;
     Pose rMe;
     Eigen::VectorXd q;
-    Eigen::VectorXd theta[2];  // the true camera joints as the shutter opens (active cameras)
+    std::array<Eigen::VectorXd, 2> theta;  // the true camera joints as the shutter opens (active cameras)
   };
   struct Pending {
     double at;
@@ -218,7 +219,7 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       const auto now = std::chrono::steady_clock::now();
       if (last_open && !out.log.empty()) out.log.back().step_wall_s = std::chrono::duration<double>(now - *last_open).count();
       last_open = now;
-      open = Open{next_frame, arm.rMe(), arm.q(), {thetaOf(0), thetaOf(1)}};
+      open = Open{next_frame, arm.rMe(), arm.q(), {{thetaOf(0), thetaOf(1)}}};
       StepLog log;
       log.time_s = t_open;
       log.q = arm.q();

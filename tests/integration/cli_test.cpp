@@ -412,6 +412,27 @@ TEST(Cli, CalibrateSimJsonLayoutAndAccuracy) {
   EXPECT_EQ(run("calibrate-sim --target apriltag:36h11:0.1 --json").code, 2);
 }
 
+TEST(Cli, ActiveCamerasCalibrateSimAndTheNodesRefusal) {
+  const std::string config = asv::test::sourcePath("config/scenario/active.yaml");
+  // The rig, then each camera's pan joint: axis, point and offset against the truth.
+  const CommandResult r = run("calibrate-sim --views 8 --joint-settings 7 --json --config " + config);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  ASSERT_EQ(j["camera_joints"].size(), 2U);
+  for (const nlohmann::json& k : j["camera_joints"]) {
+    EXPECT_EQ(k["views"].get<int>(), 28) << "7 settings at 4 stations";
+    EXPECT_LT(k["error"]["axis_deg"].get<double>(), 0.1);
+    EXPECT_LT(k["error"]["point_mm"].get<double>(), 0.5);
+    EXPECT_LT(std::abs(k["error"]["zero_offset_deg"].get<double>()), 0.1);
+  }
+  EXPECT_EQ(run("calibrate-sim --joint-settings 6 --json --config " + config).code, 2);  // even: no zero setting
+  // The LCM nodes carry no camera joints: refused with exit 2, naming the keys.
+  const asv::test::CommandResult node =
+      asv::test::runShell(std::string(ASV_EXE) + " node robot --config " + config + " --lcm-url memq:// --duration 0.1 2>&1");
+  EXPECT_EQ(node.code, 2) << node.out;
+  EXPECT_NE(node.out.find("camera1_joints"), std::string::npos) << node.out;
+}
+
 TEST(Cli, SimWritesItsReport) {
   const std::string out = (std::filesystem::temp_directory_path() / "asv_cli_sim").string();
   std::filesystem::remove_all(out);

@@ -316,6 +316,7 @@ TEST(JointAxis, RecoversTheAxisPointAndZeroOffsetOfARevoluteJoint) {
   const CameraMount mount(eMc_zero, {joint(axis, point)});
   const Pose cMo_zero(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI), Eigen::Vector3d(0, 0.02, 0.35));
   std::vector<double> angles;
+  angles.reserve(11);
   for (int i = 0; i < 11; ++i) angles.push_back((-15 + 3 * i) * kRadPerDeg);
   const double offset = 0.7 * kRadPerDeg;
   // Exact data: the closed form alone (no points) and refined both recover the joint.

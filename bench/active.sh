@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Fixed rig against active cameras (docs/active.md), side by side in one run: `asv sim` with
+# default.yaml, active.yaml and active_pan_tilt.yaml (a still target, the same start), and with
+# conveyor.yaml and conveyor_active.yaml (a moving target); then the camera-joint calibration of
+# the simulated run (`asv calibrate-sim`) over SEEDS seeds. Prints one table per part: stereo steps,
+# iterations, final TRUE error (or tracking RMS), steps per second and its ratio to the fixed rig's;
+# each joint's worst axis, point and zero-offset errors against the truth.
+# Usage: bench/active.sh [BUILD_DIR] [SEEDS=10]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+asv="${1:-$root/build}/bin/asv"
+seeds="${2:-10}"
+[ -x "$asv" ] || { echo "bench/active.sh: $asv missing: build first (scripts/build.sh)" >&2; exit 2; }
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+for s in default active active_pan_tilt conveyor conveyor_active; do
+  "$asv" sim --config "$root/config/scenario/$s.yaml" --out "$work/$s" --json > /dev/null || true  # exit 3 (not converged) is a figure too
+done
+for seed in $(seq 1 "$seeds"); do
+  for s in active active_pan_tilt; do
+    "$asv" calibrate-sim --config "$root/config/scenario/$s.yaml" --seed "$seed" --json > "$work/cal_${s}_$seed.json"
+  done
+done
+python3 - "$work" "$seeds" <<'PY'
+import json, sys
+work, seeds = sys.argv[1], int(sys.argv[2])
+def load(s): return json.load(open(f"{work}/{s}/summary.json"))
+print("| scenario | servoed frame | steps with stereo | first stereo step | stereo after it | iterations | final TRUE error / tracking RMS | steps/s | vs fixed |")
+print("|---|---|---|---|---|---|---|---|---|")
+for fixed, actives in (("default", ["default", "active", "active_pan_tilt"]), ("conveyor", ["conveyor", "conveyor_active"])):
+    base = load(fixed)["steps_per_second"]
+    for s in actives:
+        j = load(s); v = j["views"]
+        after = "-" if v["stereo_fraction_after_first"] is None else f"{100 * v['stereo_fraction_after_first']:.1f} %"
+        if "tracking" in j:
+            t = j["tracking"]; err = f"RMS {t['rms_translation_mm']:.2f} mm / {t['rms_rotation_deg']:.3f} deg ({'tracked' if t['tracked'] else 'lost'})"
+        else:
+            t = j["final_true_error"]; err = f"{t['translation_mm']:.2f} mm / {t['rotation_deg']:.3f} deg ({'converged' if j['converged'] else 'not converged'})"
+        print(f"| {s} | {'hand' if v['active_cameras'] else 'camera 1'} | {v['stereo_steps']} of {j['iterations']} ({100 * v['stereo_fraction']:.1f} %) | "
+              f"{v['first_stereo_step']} | {after} | {j['iterations']} | {err} | {j['steps_per_second']:.1f} | {j['steps_per_second'] / base:.2f}x |")
+print()
+print(f"Camera-joint calibration, {seeds} seeds (worst and median over the seeds):")
+print()
+print("| scenario | camera | joint | axis error (deg) worst / median | point error (mm) worst / median | zero offset error (deg) worst / median |")
+print("|---|---|---|---|---|---|")
+for s in ("active", "active_pan_tilt"):
+    runs = [json.load(open(f"{work}/cal_{s}_{k}.json"))["camera_joints"] for k in range(1, seeds + 1)]
+    for i, first in enumerate(runs[0]):
+        col = lambda key: sorted(abs(r[i]["error"][key]) for r in runs)
+        med = lambda v: v[len(v) // 2]
+        a, p, o = col("axis_deg"), col("point_mm"), col("zero_offset_deg")
+        print(f"| {s} | {first['camera']} | {first['joint']} | {a[-1]:.4f} / {med(a):.4f} | {p[-1]:.3f} / {med(p):.3f} | {o[-1]:.4f} / {med(o):.4f} |")
+PY
