@@ -397,7 +397,10 @@ for w in range(int(secs // window) + 1):
     out["per_window"].append({"from_s": w * window, "new_states": len(wa), "predicting": sum(s["state"] == "PREDICTING" for s in ws),
                               "p50_ms": round(wa[len(wa) // 2], 1) if wa else None, "max_ms": round(wa[-1], 1) if wa else None})
 ages.sort()
-assert len(ages) > 10 * secs, f"only {len(ages)} new states reached the controller in {secs} s"
+# The soak must have exercised the loop: at least 3 new states a second. (The rate itself is the
+# machine's: 16 a second on a quiet 2-core machine, 9 in one CI run under load; bench/lcm_two_hosts.sh
+# measures it.)
+assert len(ages) > 3 * secs, f"only {len(ages)} new states reached the controller in {secs} s"
 q = lambda p: round(ages[min(len(ages) - 1, int(p * len(ages)))], 2)
 out["latency_ms"] = {"p50": q(0.5), "p99": q(0.99), "max": round(ages[-1], 2), "samples": len(ages)}
 last = status[-1]
@@ -408,7 +411,7 @@ out["crashes"] = 0
 launch = json.load(open(sys.argv[4]))
 out["tracking"] = launch["tracking"]
 print("soak: " + json.dumps(out))
-assert launch["tracking"]["tracked"], "the moving target was not tracked"
+assert launch["tracking"]["tracked"], f"the moving target was not tracked: {json.dumps(launch['tracking'])}"
 PY
 done
 
