@@ -26,3 +26,8 @@ target_link_libraries(asv_bench_handeye_scale PRIVATE asv asv_warnings)
 add_executable(asv_bench_handeye_heldout handeye_heldout.cpp)
 set_target_properties(asv_bench_handeye_heldout PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(asv_bench_handeye_heldout PRIVATE asv asv_warnings)
+
+add_executable(asv_bench_scene scene_bench.cpp)
+set_target_properties(asv_bench_scene PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(asv_bench_scene PRIVATE asv asv_warnings)
+target_compile_definitions(asv_bench_scene PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every benchmark in one go, side by side with the references, then the plots of docs/benchmarks.md:
-#   OUT/stereo.md, OUT/handeye.md, OUT/handeye_heldout.md, OUT/handeye_scale.md, OUT/vision.txt, OUT/servo.md, OUT/lcm_latency.md, OUT/lcm_images.md
+#   OUT/stereo.md, OUT/handeye.md, OUT/handeye_heldout.md, OUT/handeye_scale.md, OUT/vision.txt, OUT/scene.md, OUT/servo.md, OUT/lcm_latency.md, OUT/lcm_images.md
 #   and their CSV data, OUT/stereo_tail.png, OUT/handeye_accuracy.png, OUT/lcm_latency.png (gnuplot).
 # Prints how long each part took. The hand-eye and vision benches run on one thread: they set
 # OpenCV, OpenMP, Eigen (and OpenBLAS, if loaded) to one thread themselves and print the setting;
@@ -38,6 +38,7 @@ if [ -z "${ASV_BENCH_ONLY:-}" ]; then
   part "hand-eye ($trials trials per cell)" \
     one_thread "$build/bin/asv_bench_handeye" --trials "$trials" --markdown "$out/handeye.md" --csv "$out/handeye.csv" > /dev/null
   part vision one_thread "$build/bin/asv_bench_vision" > "$out/vision.txt"
+  [ -x "$build/bin/asv_bench_scene" ] && part "scene renderer" one_thread "$build/bin/asv_bench_scene" > "$out/scene.md"
   if [ -x "$build/bin/asv" ]; then
     part "hand-eye held out" bash "$root/bench/handeye_heldout.sh" "$build" > "$out/handeye_heldout.md"
     part "hand-eye at scale" bash "$root/bench/handeye_scale.sh" "$build" > "$out/handeye_scale.md"

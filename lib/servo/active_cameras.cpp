@@ -35,6 +35,14 @@ Eigen::VectorXd CameraEncoders::read(const Eigen::VectorXd& theta, std::mt19937_
   return r;
 }
 
+Eigen::Matrix<double, 6, 1> handTwistInCamera(const Pose& eMc, const Eigen::Matrix<double, 6, 1>& v_e) {
+  const Eigen::Matrix3d cRe = eMc.rotation().transpose();
+  Eigen::Matrix<double, 6, 1> v_c;
+  v_c.head<3>() = cRe * (v_e.head<3>() + v_e.tail<3>().cross(eMc.t));
+  v_c.tail<3>() = cRe * v_e.tail<3>();
+  return v_c;
+}
+
 Eigen::VectorXd gazeRates(const CameraMount& mount, const Eigen::VectorXd& theta, const Eigen::Vector3d& cP,
                           const Eigen::Matrix<double, 6, 1>& v_hand_c, const GazeOptions& o, double dt) {
   const Eigen::Index n = static_cast<Eigen::Index>(mount.dof());

@@ -50,6 +50,10 @@ struct GazeOptions {
   bool feedforward = true;        ///< cancel the image motion the hand's own motion causes
 };
 
+/// The twist (v, omega) of a frame {c} rigidly carried by the hand, in {c}, from the hand's twist
+/// in {E} (ViSP's eJe q_dot): v_c = cRe (v_e + omega_e x eTc), omega_c = cRe omega_e.
+Eigen::Matrix<double, 6, 1> handTwistInCamera(const Pose& eMc, const Eigen::Matrix<double, 6, 1>& v_e);
+
 /// The joint rates of one camera that bring the tag's centre `cP` (in the camera frame, m) onto the
 /// optical axis: the point's image motion is L (v_hand + J theta_dot) with L the interaction matrix
 /// of an image point (normalised coordinates, depth cP.z), J the mount's camera Jacobian and

@@ -16,6 +16,23 @@
 #include "geometry/units.h"
 
 namespace asv {
+namespace {
+/// The grid's pose in a camera from one rendered view (vpPose on the undistorted corners), if at
+/// least 4 of its tags are detected; `pixels` (if given) receives the detected corners.
+std::optional<JointView> gridView(const TargetSpec& grid, const TagRenderer& renderer, AprilTagDetector& detector, const CameraModel& cam,
+                                  const Pose& cMo_true, const RenderOptions& ro, std::vector<Eigen::Vector2d>* corners = nullptr) {
+  const vpImage<unsigned char> I = renderer.render(cam, cMo_true, ro);
+  JointView v;
+  std::vector<Eigen::Vector2d> pixels;
+  if (aprilGridCorrespondences(grid, detector.detect(I), v.object, pixels) < 4) return std::nullopt;
+  if (corners) *corners = pixels;
+  for (const Eigen::Vector2d& p : pixels) v.normalised.push_back(cam.undistortToNormalized(p));
+  // vpPose in normalised coordinates (a unit pinhole): the paper's distortion model is exact here.
+  v.cMo = estimateTargetPose(v.object, v.normalised, vpCameraParameters(1.0, 1.0, 0.0, 0.0)).cMo;
+  return v;
+}
+}  // namespace
+
 RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalibrationOptions& o) {
   if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("rig calibration: the target must be an AprilGrid");
   if (o.views < 3) throw InputError("rig calibration: at least 3 views, got " + std::to_string(o.views));
@@ -68,18 +85,13 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
     const auto observe = [&](int k, const CameraModel& cam, const Pose& eMc, AprilTagDetector& det) {
       RenderOptions ro = o.render;
       ro.seed = o.render.seed + static_cast<std::uint64_t>(v) * 2 + static_cast<std::uint64_t>(k);
-      const Pose cMo_true = (rMe * eMc).inverse() * rMo;
-      const vpImage<unsigned char> I = renderer.render(cam, cMo_true, ro);
-      std::vector<Eigen::Vector3d> object;
-      std::vector<Eigen::Vector2d> pixels, normalised;
-      if (aprilGridCorrespondences(o.grid, det.detect(I), object, pixels) < 4) return;
-      for (const Eigen::Vector2d& p : pixels) normalised.push_back(cam.undistortToNormalized(p));
-      // vpPose in normalised coordinates (a unit pinhole): the paper's distortion model is exact here.
-      const TargetPose tp = estimateTargetPose(object, normalised, vpCameraParameters(1.0, 1.0, 0.0, 0.0));
-      cMo[k] = tp.cMo;
-      for (std::size_t i = 0; i < object.size(); ++i) {
+      std::vector<Eigen::Vector2d> pixels;
+      const std::optional<JointView> view = gridView(o.grid, renderer, det, cam, (rMe * eMc).inverse() * rMo, ro, &pixels);
+      if (!view) return;
+      cMo[k] = view->cMo;
+      for (std::size_t i = 0; i < view->object.size(); ++i) {
         Eigen::Vector2d uv;
-        if (cam.project(tp.cMo.act(object[i]), uv)) residuals[k].push_back((uv - pixels[i]).squaredNorm());
+        if (cam.project(view->cMo.act(view->object[i]), uv)) residuals[k].push_back((uv - pixels[i]).squaredNorm());
       }
     };
     auto second = std::async(std::launch::async, [&] { observe(1, sc.camera2, sc.eMc2_true, detector2); });
@@ -116,20 +128,6 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
   return out;
 }
 
-namespace {
-/// The grid's pose in a camera from one rendered view (vpPose on the undistorted corners), if at
-/// least 4 of its tags are detected.
-std::optional<JointView> gridView(const TargetSpec& grid, const TagRenderer& renderer, AprilTagDetector& detector, const CameraModel& cam,
-                                  const Pose& cMo_true, const RenderOptions& ro) {
-  const vpImage<unsigned char> I = renderer.render(cam, cMo_true, ro);
-  JointView v;
-  std::vector<Eigen::Vector2d> pixels;
-  if (aprilGridCorrespondences(grid, detector.detect(I), v.object, pixels) < 4) return std::nullopt;
-  for (const Eigen::Vector2d& p : pixels) v.normalised.push_back(cam.undistortToNormalized(p));
-  v.cMo = estimateTargetPose(v.object, v.normalised, vpCameraParameters(1.0, 1.0, 0.0, 0.0)).cMo;
-  return v;
-}
-}  // namespace
 
 std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scenario& sc, const JointCalibrationOptions& o) {
   if (!sc.active) throw InputError("joint calibration: scenario '" + sc.name + "' has no camera joints (camera1_joints / camera2_joints)");

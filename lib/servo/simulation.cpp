@@ -195,7 +195,7 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
     int frame;
     bool occluded;
   };
-  std::optional<LastExposure> last_exposure;  // the last frame captured, drawn whole after the run
+  std::optional<LastExposure> first_exposure, last_exposure;  // the report's frames, drawn whole after the run
   int next_frame = 0;
   long tick = 0;
   bool stop = false;
@@ -248,9 +248,9 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
         x.eMc1_true = active->true1.eMc(open->theta[0]);
         x.eMc2_true = active->true2.eMc(open->theta[1]);
       }
-      // The first frame is drawn whole for the report (and every frame when images are mirrored);
-      // the last is drawn whole after the run (it is known to be the last only then).
-      cameras.setWholeFrames(k == 0 || (observer && observer->wantsImages()));
+      // Frames are drawn whole only when images are mirrored; the report's first and last frames
+      // are drawn whole after the run, off the loop's clock (the same seeds and poses: the same pixels).
+      cameras.setWholeFrames(observer && observer->wantsImages());
       auto t0 = std::chrono::steady_clock::now();
       const StereoCameraSim::Frame frame = cameras.capture(x, k, occluded, sc.motion_blur);
       log.capture_wall_s = since(t0);
@@ -262,6 +262,7 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       if (k == 0) {
         out.first1 = frame.image1;
         out.first2 = frame.image2;
+        first_exposure = LastExposure{x, k, occluded};
       }
       last_exposure = LastExposure{x, k, occluded};
       if (!sc.realistic) {
@@ -325,10 +326,7 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
           Eigen::VectorXd rate = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(believed[c]->dof()));
           if (estimate.c1Mo) {
             const Pose& eMc = eMc_believed[c];
-            const Eigen::Matrix3d cRe = eMc.rotation().transpose();
-            Eigen::Matrix<double, 6, 1> v_c;
-            v_c.head<3>() = cRe * (v_e.head<3>() + v_e.tail<3>().cross(eMc.t));
-            v_c.tail<3>() = cRe * v_e.tail<3>();
+            const Eigen::Matrix<double, 6, 1> v_c = handTwistInCamera(eMc, v_e);
             const Eigen::Vector3d cP = (eMc.inverse() * eMc_believed[0] * *estimate.c1Mo).t;
             try {
               rate = gazeRates(*believed[c], active->believed(c + 1, active->encoders[c].read(camera_joints[c]->q(), encoder_rng)), cP, v_c,
@@ -412,13 +410,18 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
   if (last_open && !out.log.empty() && out.log.back().step_wall_s == 0) out.log.back().step_wall_s = since(*last_open);
   out.wall_time_s = since(loop0);
   out.setup_wall_s = std::chrono::duration<double>(loop0 - wall0).count();
-  if (last_exposure && sc.realistic) {
-    // The report's last frame, drawn whole as it was captured (the same seed and poses).
-    StereoCameraSim::Frame f;
-    f.whole1 = f.whole2 = false;
-    cameras.drawWhole(last_exposure->x, last_exposure->frame, last_exposure->occluded, sc.motion_blur, f);
-    out.last1 = f.image1;
-    out.last2 = f.image2;
+  if (sc.realistic) {
+    // The report's first and last frames, drawn whole as they were captured (the same seeds and poses).
+    const auto whole = [&](const std::optional<LastExposure>& e, vpImage<unsigned char>& image1, vpImage<unsigned char>& image2) {
+      if (!e) return;
+      StereoCameraSim::Frame f;
+      f.whole1 = f.whole2 = false;
+      cameras.drawWhole(e->x, e->frame, e->occluded, sc.motion_blur, f);
+      image1 = f.image1;
+      image2 = f.image2;
+    };
+    if (!(observer && observer->wantsImages())) whole(first_exposure, out.first1, out.first2);
+    whole(last_exposure, out.last1, out.last2);
   }
   for (StepLog& l : out.log) {
     if (l.qdot.size() == 0) l.qdot = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.robot.dof()));

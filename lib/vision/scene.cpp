@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -22,7 +23,7 @@ constexpr int kTexelsPerCell = 16;  // as TagRenderer: sharp cell edges, a 1/16-
 // A tag drawn on the plane: its texture (the bitmap with its white border, kTexelsPerCell per cell)
 // and where it lies.
 struct PlacedTag {
-  std::vector<unsigned char> texture;
+  std::vector<float> ftexture;  // gray levels
   int tw = 0;                   // texture side (texels)
   double pitch = 0, inv_pitch = 0, h = 0;  // metres per texel; the corner texels' centres at +-h
   double half = 0;              // half the outer side (white border included)
@@ -36,10 +37,12 @@ PlacedTag makeTag(apriltag_family_t* family, int id, double size_m, const Eigen:
   image_u8_t* bitmap = apriltag_to_image(family, id);
   const int cells = bitmap->width, black = family->width_at_border;
   t.tw = cells * kTexelsPerCell;
-  t.texture.resize(static_cast<std::size_t>(t.tw) * static_cast<std::size_t>(t.tw));
+  t.ftexture.resize(static_cast<std::size_t>(t.tw) * static_cast<std::size_t>(t.tw));
   for (int r = 0; r < t.tw; ++r)
-    for (int col = 0; col < t.tw; ++col)
-      t.texture[static_cast<std::size_t>(r) * static_cast<std::size_t>(t.tw) + static_cast<std::size_t>(col)] = bitmap->buf[(r / kTexelsPerCell) * bitmap->stride + col / kTexelsPerCell];
+    for (int col = 0; col < t.tw; ++col) {
+      const int cell = (r / kTexelsPerCell) * bitmap->stride + col / kTexelsPerCell;
+      t.ftexture[static_cast<std::size_t>(r) * static_cast<std::size_t>(t.tw) + static_cast<std::size_t>(col)] = static_cast<float>(bitmap->buf[cell]);
+    }
   image_u8_destroy(bitmap);
   t.pitch = size_m / (black * kTexelsPerCell);
   t.inv_pitch = 1.0 / t.pitch;
@@ -67,8 +70,8 @@ const cv::Mat& noiseBank() {
 
 // Scratch buffers of a render.
 struct Scratch {
-  std::vector<float> acc, mapx, mapy, px, py, radiance, sensor, vig;
-  std::vector<unsigned char> bg, hit;
+  std::vector<float> acc, px, py, tj, ti, val, radiance, sensor, vig;  // px .. val: one row
+  std::vector<unsigned char> hit, on, covered;
 };
 template <class T>
 cv::Mat view(std::vector<T>& v, int rows, int cols, int type) {
@@ -259,14 +262,27 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
   const std::lock_guard<std::mutex> lock(impl_->scratch_mutex);
   Scratch& scratch = impl_->scratch;
   cv::Mat acc = view(scratch.acc, gh, gw, CV_32F);
-  acc.setTo(0);
-  cv::Mat mapx = view(scratch.mapx, gh, gw, CV_32F), mapy = view(scratch.mapy, gh, gw, CV_32F);
-  cv::Mat px_m = view(scratch.px, gh, gw, CV_32F), py_m = view(scratch.py, gh, gw, CV_32F);
-  float* const px_data = px_m.ptr<float>(0);
-  float* const py_data = py_m.ptr<float>(0);
-  unsigned char* const hit_data = view(scratch.hit, gh, gw, CV_8U).ptr<unsigned char>(0);
-  cv::Mat bg;
-  if (!m.tiled.empty()) bg = view(scratch.bg, gh, gw, CV_8U);
+  // One row of samples at a time, every buffer of a row in L1: the plane points, whether the ray
+  // meets the plane, the mosaic's texel (wrapped), the radiance before the light.
+  for (std::vector<float>* v : {&scratch.px, &scratch.py, &scratch.tj, &scratch.ti, &scratch.val}) v->resize(static_cast<std::size_t>(gw));
+  scratch.hit.resize(static_cast<std::size_t>(gw));
+  scratch.on.resize(static_cast<std::size_t>(gw));
+  scratch.covered.resize(static_cast<std::size_t>(gw));
+  float* const pxr = scratch.px.data();
+  float* const pyr = scratch.py.data();
+  float* const tjr = scratch.tj.data();
+  float* const tir = scratch.ti.data();
+  float* const valr = scratch.val.data();
+  unsigned char* const hr = scratch.hit.data();
+  unsigned char* const onr = scratch.on.data();
+  unsigned char* const cov = scratch.covered.data();
+  const float lx = static_cast<float>(m.gx), ly = static_cast<float>(m.gy), gray = static_cast<float>(m.gray);
+  const bool textured = !m.tiled.empty();
+  const float pw = 2.0f * static_cast<float>(m.W), ph = 2.0f * static_cast<float>(m.H), ipw = 1.0f / pw, iph = 1.0f / ph;
+  const float t00 = static_cast<float>(to_texel(0, 0)), t02 = static_cast<float>(to_texel(0, 2));
+  const float t11 = static_cast<float>(to_texel(1, 1)), t12 = static_cast<float>(to_texel(1, 2));
+  const unsigned char* const mosaic = textured ? m.tiled.ptr<unsigned char>(0) : nullptr;
+  const std::ptrdiff_t mstride = textured ? static_cast<std::ptrdiff_t>(m.tiled.step[0]) : 0;
   for (int q = 0; q < n; ++q) {
     const Pose& cMo = f.cMo[static_cast<std::size_t>(q)];
     const Eigen::Matrix3d R = cMo.rotation();
@@ -274,56 +290,7 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
     Hm << R.col(0), R.col(1), cMo.t;
     const Eigen::Matrix3f Hinv = Hm.inverse().cast<float>();  // camera ray -> plane point
     const float wq = static_cast<float>(n == 1 || q == 0 || q == n - 1 ? 1.0 : 2.0);
-    // Pass 1 (vectorised): each sample's plane point, and whether its ray meets the plane at all
-    // (if not: the point 0, which only the light reads, as gain 1).
-    for (int V = 0; V < gh; ++V) {
-      const double Y = by0 * d + (V + 0.5) * step - 0.5 - v0;
-      const float yr = static_cast<float>(Y / fy), ky2 = static_cast<float>(k * Y * Y);
-      float* __restrict pxr = px_data + static_cast<std::ptrdiff_t>(V) * gw;
-      float* __restrict pyr = py_data + static_cast<std::ptrdiff_t>(V) * gw;
-      const float* __restrict xrr = xr.data();
-      const float* __restrict kx2r = kx2.data();
-      unsigned char* __restrict hr = hit_data + static_cast<std::ptrdiff_t>(V) * gw;
-      const float a0 = Hinv(0, 1) * yr, a1 = Hinv(1, 1) * yr, a2 = Hinv(2, 1) * yr;
-      const float h00 = Hinv(0, 0), h02 = Hinv(0, 2), h10 = Hinv(1, 0), h12 = Hinv(1, 2), h20 = Hinv(2, 0), h22 = Hinv(2, 2);
-      for (int U = 0; U < gw; ++U) {
-        const float z = 1.0f - kx2r[U] - ky2, x = xrr[U];
-        const float wx = h00 * x + a0 + h02 * z, wy = h10 * x + a1 + h12 * z, wz = h20 * x + a2 + h22 * z;
-        const bool hit = z > 0 && wz > 0;
-        const float iz = 1.0f / (hit ? wz : 1.0f);
-        pxr[U] = hit ? wx * iz : 0.0f;
-        pyr[U] = hit ? wy * iz : 0.0f;
-        hr[U] = hit ? 1 : 0;
-      }
-    }
-    // Pass 2: the background, one bilinear remap of the tiled mosaic (its period wrapped here).
-    if (!m.tiled.empty()) {
-      const float pw = 2.0f * static_cast<float>(m.W), ph = 2.0f * static_cast<float>(m.H), ipw = 1.0f / pw, iph = 1.0f / ph;
-      const float t00 = static_cast<float>(to_texel(0, 0)), t02 = static_cast<float>(to_texel(0, 2));
-      const float t11 = static_cast<float>(to_texel(1, 1)), t12 = static_cast<float>(to_texel(1, 2));
-      for (int V = 0; V < gh; ++V) {
-        const float* __restrict pxr = px_data + static_cast<std::ptrdiff_t>(V) * gw;
-        const float* __restrict pyr = py_data + static_cast<std::ptrdiff_t>(V) * gw;
-        float* __restrict mx = mapx.ptr<float>(V);
-        float* __restrict my = mapy.ptr<float>(V);
-        const unsigned char* __restrict hr = hit_data + static_cast<std::ptrdiff_t>(V) * gw;
-        for (int U = 0; U < gw; ++U) {
-          const float j = std::min(std::max(t00 * pxr[U] + t02, -1e6f), 1e6f), i = std::min(std::max(t11 * pyr[U] + t12, -1e6f), 1e6f);
-          const bool hit = hr[U] != 0;
-          // floor by truncation (|j| <= 1e6 fits an int; std::floor is a call without SSE4.1)
-          const float fj = static_cast<float>(static_cast<int>(j * ipw)), fi = static_cast<float>(static_cast<int>(i * iph));
-          float mj = j - pw * (fj > j * ipw ? fj - 1.0f : fj), mi = i - ph * (fi > i * iph ? fi - 1.0f : fi);
-          // Rounding can leave the wrapped value a hair outside [0, period): fold it back, or the
-          // bilinear footprint would reach the border.
-          mj = mj < 0 ? mj + pw : mj >= pw ? mj - pw : mj;
-          mi = mi < 0 ? mi + ph : mi >= ph ? mi - ph : mi;
-          mx[U] = hit ? std::min(std::max(mj, 0.0f), pw - 1e-3f) : -10.0f;
-          my[U] = hit ? std::min(std::max(mi, 0.0f), ph - 1e-3f) : -10.0f;
-        }
-      }
-      cv::remap(m.tiled, bg, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(m.gray));
-    }
-    // Pass 3: the tags over it (only in each tag's box), the light, the time weight.
+    // Each tag's box in grid samples (its outline projected; 2 samples of margin).
     std::vector<Eigen::AlignedBox2i> boxes;
     for (const PlacedTag& t : m.tags) {
       Eigen::AlignedBox2d box;
@@ -340,68 +307,125 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
           box.extend(uv);
         }
       }
-      // In grid samples: X = bx0 d + (U + 0.5) step - 0.5, 2 samples of margin.
+      // In grid samples: X = bx0 d + (U + 0.5) step - 0.5.
       const auto toU = [&](double X) { return (X + 0.5) / step - 0.5 - bx0 * s; };
       const auto toV = [&](double Y) { return (Y + 0.5) / step - 0.5 - by0 * s; };
-      boxes.emplace_back(bounded ? Eigen::Vector2i(std::max(0, static_cast<int>(std::floor(toU(box.min().x()))) - 2), std::max(0, static_cast<int>(std::floor(toV(box.min().y()))) - 2))
+      const auto clampi = [](double v, int lo, int hi) { return static_cast<int>(std::clamp(v, static_cast<double>(lo), static_cast<double>(hi))); };
+      boxes.emplace_back(bounded ? Eigen::Vector2i(clampi(std::floor(toU(box.min().x())) - 2, 0, gw), clampi(std::floor(toV(box.min().y())) - 2, 0, gh))
                                  : Eigen::Vector2i(0, 0),
-                         bounded ? Eigen::Vector2i(std::min(gw, static_cast<int>(std::ceil(toU(box.max().x()))) + 3), std::min(gh, static_cast<int>(std::ceil(toV(box.max().y()))) + 3))
+                         bounded ? Eigen::Vector2i(clampi(std::ceil(toU(box.max().x())) + 3, 0, gw), clampi(std::ceil(toV(box.max().y())) + 3, 0, gh))
                                  : Eigen::Vector2i(gw, gh));
     }
-    const float lx = static_cast<float>(m.gx), ly = static_cast<float>(m.gy), gray = static_cast<float>(m.gray);
-    std::vector<unsigned char> claimed(static_cast<std::size_t>(gw)), on_tag(static_cast<std::size_t>(gw));
-    std::vector<float> tex_j(static_cast<std::size_t>(gw)), tex_i(static_cast<std::size_t>(gw));
+    const float h00 = Hinv(0, 0), h02 = Hinv(0, 2), h10 = Hinv(1, 0), h12 = Hinv(1, 2), h20 = Hinv(2, 0), h22 = Hinv(2, 2);
+    const float* __restrict xrr = xr.data();
+    const float* __restrict kx2r = kx2.data();
     for (int V = 0; V < gh; ++V) {
-      const float* __restrict pxr = px_data + static_cast<std::ptrdiff_t>(V) * gw;
-      const float* __restrict pyr = py_data + static_cast<std::ptrdiff_t>(V) * gw;
-      const unsigned char* __restrict bgr = bg.empty() ? nullptr : bg.ptr<unsigned char>(V);
-      float* __restrict ar = acc.ptr<float>(V);
-      const unsigned char* __restrict hr = hit_data + static_cast<std::ptrdiff_t>(V) * gw;
-      if (bgr) {
-        for (int U = 0; U < gw; ++U) ar[U] += wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * static_cast<float>(bgr[U]);
-      } else {
-        for (int U = 0; U < gw; ++U) ar[U] += wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * gray;
+      // The plane point of each sample, and whether its ray meets the plane at all (if not: the
+      // point 0, which only the light reads, as gain 1) (vectorised).
+      const double Y = by0 * d + (V + 0.5) * step - 0.5 - v0;
+      const float yr = static_cast<float>(Y / fy), ky2 = static_cast<float>(k * Y * Y);
+      const float a0 = Hinv(0, 1) * yr, a1 = Hinv(1, 1) * yr, a2 = Hinv(2, 1) * yr;
+      for (int U = 0; U < gw; ++U) {
+        const float z = 1.0f - kx2r[U] - ky2, x = xrr[U];
+        const float wx = h00 * x + a0 + h02 * z, wy = h10 * x + a1 + h12 * z, wz = h20 * x + a2 + h22 * z;
+        const bool hit = z > 0 && wz > 0;
+        const float iz = 1.0f / (hit ? wz : 1.0f);
+        pxr[U] = hit ? wx * iz : 0.0f;
+        pyr[U] = hit ? wy * iz : 0.0f;
+        hr[U] = hit ? 1 : 0;
       }
-      bool claimed_row = false;  // a sample covered by one tag is not drawn again by another
+      // The tags first: the first tag covering a sample is what it sees, and the background is
+      // looked up only where no tag covers it.
+      std::fill(cov, cov + gw, static_cast<unsigned char>(0));
       for (std::size_t t = 0; t < m.tags.size(); ++t) {
-        const Eigen::AlignedBox2i& b = boxes[t];
-        if (V < b.min().y() || V >= b.max().y()) continue;
-        if (!claimed_row) {
-          std::fill(claimed.begin(), claimed.end(), 0);
-          claimed_row = true;
-        }
-        // The tag's texel at each sample of the row's span (vectorised), then a bilinear lookup
-        // where the sample falls on the tag.
+        const Eigen::AlignedBox2i& bx = boxes[t];
+        if (V < bx.min().y() || V >= bx.max().y()) continue;
         const PlacedTag& tag = m.tags[t];
         const float c = static_cast<float>(tag.c), sn = static_cast<float>(tag.s), cx = static_cast<float>(tag.centre.x()),
                     cy = static_cast<float>(tag.centre.y()), h = static_cast<float>(tag.h), ip = static_cast<float>(tag.inv_pitch),
                     half = static_cast<float>(tag.half), last = static_cast<float>(tag.tw - 1);
-        const int U0 = b.min().x(), U1 = b.max().x();
-        float* __restrict tj = tex_j.data();
-        float* __restrict tiv = tex_i.data();
-        unsigned char* __restrict on = on_tag.data();
+        const int U0 = bx.min().x(), U1 = bx.max().x();
+        // The tag's texel at each sample of the row's span (vectorised), then a bilinear lookup
+        // where the sample falls on the tag.
         for (int U = U0; U < U1; ++U) {
           const float dx = pxr[U] - cx, dy = pyr[U] - cy;
           const float tx = c * dx + sn * dy, ty = -sn * dx + c * dy;
-          tj[U - U0] = std::min(std::max((tx + h) * ip, 0.0f), last);
-          tiv[U - U0] = std::min(std::max((h - ty) * ip, 0.0f), last);
-          on[U - U0] = hr[U] && !claimed[static_cast<std::size_t>(U)] && std::abs(tx) <= half && std::abs(ty) <= half;
+          tjr[U] = std::min(std::max((tx + h) * ip, 0.0f), last);
+          tir[U] = std::min(std::max((h - ty) * ip, 0.0f), last);
+          onr[U] = hr[U] && !cov[U] && std::abs(tx) <= half && std::abs(ty) <= half;
         }
         const int tw = tag.tw;
-        const unsigned char* tex = tag.texture.data();
+        const float* tex = tag.ftexture.data();
         for (int U = U0; U < U1; ++U) {
-          if (!on[U - U0]) continue;
-          const float j = tj[U - U0], i = tiv[U - U0];
+          if (!onr[U]) continue;
+          const float j = tjr[U], i = tir[U];
           const int j0 = std::min(static_cast<int>(j), tw - 2), i0 = std::min(static_cast<int>(i), tw - 2);
-          const float a = j - static_cast<float>(j0), bb = i - static_cast<float>(i0);
-          const unsigned char* p = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
-          const float p00 = p[0], p01 = p[1], p10 = p[tw], p11 = p[tw + 1];
-          const float v = (1.0f - a) * (1.0f - bb) * p00 + a * (1.0f - bb) * p01 + (1.0f - a) * bb * p10 + a * bb * p11;
-          claimed[static_cast<std::size_t>(U)] = 1;
-          // Replace what pass 3 put there (the background under the tag), lit the same.
-          const float light = std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f);
-          ar[U] += wq * light * (v - (bgr ? static_cast<float>(bgr[U]) : gray));
+          const float a = j - static_cast<float>(j0), b = i - static_cast<float>(i0);
+          const float* p = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
+          const float top = p[0] + a * (p[1] - p[0]), bottom = p[tw] + a * (p[tw + 1] - p[tw]);
+          valr[U] = top + b * (bottom - top);
+          cov[U] = 1;
         }
+      }
+      // The background where no tag is: a bilinear lookup in the tiled mosaic, its period wrapped. A row whose
+      // texels fit in one period (nearly all) is wrapped by one shift; others sample by sample.
+      if (textured) {
+        constexpr float kInf = std::numeric_limits<float>::infinity(), kNegInf = -std::numeric_limits<float>::infinity();
+        float jmin = kInf, jmax = kNegInf, imin = kInf, imax = kNegInf;
+        for (int U = 0; U < gw; ++U) {
+          const float j = std::min(std::max(t00 * pxr[U] + t02, -1e6f), 1e6f), i = std::min(std::max(t11 * pyr[U] + t12, -1e6f), 1e6f);
+          tjr[U] = j;
+          tir[U] = i;
+          const bool hit = hr[U] != 0;
+          jmin = std::min(jmin, hit ? j : kInf);
+          jmax = std::max(jmax, hit ? j : kNegInf);
+          imin = std::min(imin, hit ? i : kInf);
+          imax = std::max(imax, hit ? i : kNegInf);
+        }
+        const bool any_hit = jmin <= jmax;  // else every sample is the far wall (gray): any shift will do
+        const float sj = any_hit ? pw * std::floor(jmin * ipw) : 0.0f, si = any_hit ? ph * std::floor(imin * iph) : 0.0f;
+        if (jmax - sj < pw - 1e-3f && imax - si < ph - 1e-3f) {
+          for (int U = 0; U < gw; ++U) {
+            tjr[U] = std::min(std::max(tjr[U] - sj, 0.0f), pw - 1e-3f);
+            tir[U] = std::min(std::max(tir[U] - si, 0.0f), ph - 1e-3f);
+          }
+        } else {
+          for (int U = 0; U < gw; ++U) {
+            const float j = tjr[U], i = tir[U];
+            // floor by truncation (|j| <= 1e6 fits an int; std::floor is a call without SSE4.1)
+            const float fj = static_cast<float>(static_cast<int>(j * ipw)), fi = static_cast<float>(static_cast<int>(i * iph));
+            float mj = j - pw * (fj > j * ipw ? fj - 1.0f : fj), mi = i - ph * (fi > i * iph ? fi - 1.0f : fi);
+            // Rounding can leave the wrapped value a hair outside [0, period): fold it back, or the
+            // bilinear footprint would leave the tiled mosaic.
+            mj = mj < 0 ? mj + pw : mj >= pw ? mj - pw : mj;
+            mi = mi < 0 ? mi + ph : mi >= ph ? mi - ph : mi;
+            tjr[U] = std::min(std::max(mj, 0.0f), pw - 1e-3f);
+            tir[U] = std::min(std::max(mi, 0.0f), ph - 1e-3f);
+          }
+        }
+        for (int U = 0; U < gw; ++U) {
+          if (cov[U]) continue;
+          if (!hr[U]) {
+            valr[U] = gray;
+            continue;
+          }
+          const float j = tjr[U], i = tir[U];
+          const int j0 = static_cast<int>(j), i0 = static_cast<int>(i);
+          const float a = j - static_cast<float>(j0), b = i - static_cast<float>(i0);
+          const unsigned char* p = mosaic + static_cast<std::ptrdiff_t>(i0) * mstride + j0;
+          const float top = static_cast<float>(p[0]) + a * (static_cast<float>(p[1]) - static_cast<float>(p[0]));
+          const float bottom = static_cast<float>(p[mstride]) + a * (static_cast<float>(p[mstride + 1]) - static_cast<float>(p[mstride]));
+          valr[U] = top + b * (bottom - top);
+        }
+      } else {
+        for (int U = 0; U < gw; ++U) valr[U] = cov[U] ? valr[U] : gray;
+      }
+      // The light, and the time weight (vectorised).
+      float* __restrict ar = acc.ptr<float>(V);
+      if (q == 0) {
+        for (int U = 0; U < gw; ++U) ar[U] = wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * valr[U];
+      } else {
+        for (int U = 0; U < gw; ++U) ar[U] += wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * valr[U];
       }
     }
   }

@@ -136,6 +136,25 @@ TEST(Gaze, PanTiltCentresAStillPointAndRespectsItsLimits) {
   EXPECT_THROW(gazeRates(mount, th, Eigen::Vector3d(0, 0, -1), Eigen::Matrix<double, 6, 1>::Zero(), o, dt), DegenerateError);
 }
 
+TEST(Gaze, HandTwistInCameraIsTheCarriedFramesMotion) {
+  // A frame carried by the hand: its twist from the hand's against finite differences of
+  // wMc(t) = wMe(t) eMc, the hand moving by its twist (v, omega in {E}) from a pose of its own.
+  const Pose eMc(Quaternion::fromEulerXYZ({0.3, -0.2, 0.9}), Eigen::Vector3d(0.05, -0.07, 0.13));
+  const Pose wMe0(Quaternion::fromEulerXYZ({-0.4, 0.1, 0.2}), Eigen::Vector3d(0.3, 0.2, 0.5));
+  Eigen::Matrix<double, 6, 1> v_e;
+  v_e << 0.1, -0.2, 0.05, 0.4, -0.3, 0.7;
+  const double h = 1e-6;
+  // The hand after h: a body-frame twist, wMe(h) = wMe0 exp(h [v_e]) (to first order).
+  const Eigen::Vector3d omega = v_e.tail<3>();
+  const Pose step(Quaternion::fromAxisAngle(omega.normalized(), omega.norm() * h), v_e.head<3>() * h);
+  const Pose wMc0 = wMe0 * eMc, wMc1 = wMe0 * step * eMc;
+  const Pose d = wMc0.inverse() * wMc1;  // the carried frame's motion, in itself
+  const Eigen::Matrix<double, 6, 1> v_c = handTwistInCamera(eMc, v_e);
+  EXPECT_LT((d.t / h - v_c.head<3>()).norm(), 1e-5);
+  const Eigen::AngleAxisd aa(d.rotation());
+  EXPECT_LT((aa.axis() * aa.angle() / h - v_c.tail<3>()).norm(), 1e-5);
+}
+
 TEST(Gaze, FeedForwardCancelsTheHandsOwnRotation) {
   // The hand turns at 20 deg/s about the pan axis's direction for 1 s (the pan stays inside its
   // 30 deg): feedback alone lags by rate / gain, feed-forward leaves (almost) no error.
@@ -153,10 +172,9 @@ TEST(Gaze, FeedForwardCancelsTheHandsOwnRotation) {
       const Pose wMe(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), hand_angle), Eigen::Vector3d::Zero());
       const Pose eMc = mount.eMc(th);
       // The camera twist the hand's rotation causes, in the camera frame.
-      Eigen::Matrix<double, 6, 1> v;
-      const Eigen::Matrix3d cRe = eMc.rotation().transpose();
-      v.head<3>() = cRe * Eigen::Vector3d(w, 0, 0).cross(eMc.t);
-      v.tail<3>() = cRe * Eigen::Vector3d(w, 0, 0);
+      Eigen::Matrix<double, 6, 1> v_e = Eigen::Matrix<double, 6, 1>::Zero();
+      v_e(3) = w;
+      const Eigen::Matrix<double, 6, 1> v = handTwistInCamera(eMc, v_e);
       th += gazeRates(mount, th, (wMe * eMc).inverse().act(oP), v, o, dt) * dt;
       hand_angle += w * dt;
     }
