@@ -12,6 +12,7 @@ add_executable(asv_cli
   cmd_launch.cpp
   cmd_echo.cpp
   cmd_calibrate_sim.cpp
+  cmd_camera_joints.cpp
   report/plot.cpp
   report/paper_report.cpp
   report/sim_report.cpp

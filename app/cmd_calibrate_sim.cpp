@@ -4,9 +4,11 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 
 #include "common.h"
 #include "geometry/error.h"
+#include "paper/active_hemisphere.h"
 #include "servo/rig_calibration.h"
 #include "stereo/rig_io.h"
 #include "geometry/units.h"
@@ -49,6 +51,26 @@ nlohmann::json jointCalibrationJson(const std::vector<JointCalibrationResult>& r
   return a;
 }
 
+nlohmann::json hemisphereJson(const paper::ActiveHemisphereResult& r) {
+  const auto err = [](const PoseDistance& d) {
+    return nlohmann::json{{"rotation_deg", d.rotation_rad * kDegPerRad}, {"translation_mm", d.translation_m * 1e3}};
+  };
+  const auto deg = [](const Eigen::VectorXd& v) {
+    nlohmann::json a = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i] * kDegPerRad);
+    return a;
+  };
+  const auto one = [&](const paper::JointSettingReconstruction& s) {
+    return nlohmann::json{{"camera1_joints_deg", deg(s.theta1_rad)}, {"camera2_joints_deg", deg(s.theta2_rad)},
+                          {"max_error_mm", s.max_error_m * 1e3},      {"fixed_rig_max_error_mm", s.fixed_max_error_m * 1e3},
+                          {"ratio", s.ratio},                          {"not_ok", s.not_ok},
+                          {"outside_images", s.outside_images},       {"error", {{"eMc1", err(s.eMc1_error)}, {"c2Mc1", err(s.c2Mc1_error)}}}};
+  };
+  nlohmann::json settings = nlohmann::json::array();
+  for (const paper::JointSettingReconstruction& s : r.settings) settings.push_back(one(s));
+  return {{"points", r.points}, {"fixed_rig", one(r.fixed)}, {"settings", settings}, {"worst_max_error_mm", r.worst_max_error_m * 1e3}, {"worst_ratio", r.worst_ratio}};
+}
+
 void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto cmd = std::make_unique<Subcommand>();
   auto* state = cmd.get();
@@ -61,6 +83,10 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
     std::string rig_out;
     int joint_settings = JointCalibrationOptions().settings;
     double joint_span_deg = JointCalibrationOptions().span_deg;
+    std::string paper_config = defaultConfig("paper/reference.yaml");
+    int hemisphere_settings = 10;
+    bool exact_encoders = false;
+    int readings_per_view = JointCalibrationOptions().readings_per_view;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("calibrate-sim", "Simulated calibration: AprilGrid views by both cameras -> poses -> hand-eye -> rig, error vs the truth");
@@ -77,6 +103,17 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
   state->app->add_option("--joint-span-deg", opt->joint_span_deg, "Active cameras: each joint turned over +-this (at most 80 % of its limits)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 90.0));
+  state->app->add_option("--readings-per-view", opt->readings_per_view,
+                         "Active cameras: encoder readings averaged per calibration view (the joint at rest)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  state->app->add_option("--hemisphere-settings", opt->hemisphere_settings,
+                         "Active cameras: joint settings at which the paper's hemisphere is reconstructed with the calibrated joints (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  state->app->add_flag("--exact-encoders", opt->exact_encoders,
+                       "Active cameras: read the joints without encoder noise at the hemisphere's settings (what the joint calibration alone costs)");
+  state->app->add_option("--paper-config", opt->paper_config, "Active cameras: the paper's set-up whose hemisphere is reconstructed")->capture_default_str();
   state->app->add_flag("--json", state->json, "Print the result as JSON");
   state->run = [state, opt]() {
     // Only the truth is needed: the scenario's own calibration block (if any) is not run.
@@ -90,10 +127,14 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
     o.seed = opt->seed;
     o.render.noise_sigma = opt->noise_sigma;
     o.render.seed = opt->seed;
+    // The paper's set-up is read first: a bad file fails before seconds of calibration.
+    std::optional<paper::ReferenceSetup> paper_setup;
+    if (sc.active && opt->hemisphere_settings > 0) paper_setup = paper::loadReferenceSetup(opt->paper_config);
     const RigCalibrationResult r = calibrateRigInSimulation(sc, o);
     if (!opt->rig_out.empty()) saveRig(opt->rig_out, makeRigFile(sc.camera1, sc.camera2, r.eMc1, r.eMc2));
     nlohmann::json j = rigCalibrationJson(r);
     std::vector<JointCalibrationResult> joints;
+    std::optional<paper::ActiveHemisphereResult> hemisphere;
     if (sc.active) {
       // Active cameras: each joint from views about it alone, on the rig just calibrated (the
       // cameras' poses at the kinematic zero).
@@ -106,9 +147,22 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
       if (opt->joint_settings % 2 == 0) throw InputError("--joint-settings " + std::to_string(opt->joint_settings) + ": expected an odd count");
       jo.settings = opt->joint_settings;
       jo.span_deg = opt->joint_span_deg;
+      jo.readings_per_view = opt->readings_per_view;
       jo.render.noise_sigma = opt->noise_sigma;
       joints = calibrateCameraJointsInSimulation(calibrated, jo);
       j["camera_joints"] = jointCalibrationJson(joints);
+      if (paper_setup) {
+        // The paper's hemisphere with c2Mc1 from the joints just calibrated, against the fixed rig.
+        applyJointCalibration(calibrated, joints);
+        if (opt->exact_encoders) {
+          auto exact = std::make_shared<ActiveCameras>(*calibrated.active);
+          for (CameraEncoders& e : exact->encoders) e.noise_sigma_rad.setZero();
+          calibrated.active = exact;
+        }
+        hemisphere = paper::reconstructHemisphereWithCameraJoints(*paper_setup, calibrated,
+                                                                  opt->hemisphere_settings, opt->joint_span_deg, opt->seed);
+        j["hemisphere"] = hemisphereJson(*hemisphere);
+      }
     }
     if (state->json) {
       printJson(j);
@@ -124,6 +178,11 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
         std::cout << "  camera " << jr.camera << " joint " << jr.joint << " (" << jr.fit.views << " views): axis error "
                   << jr.error.direction_rad * kDegPerRad << " deg, point " << jr.error.point_m * 1e3 << " mm, zero offset "
                   << jr.zero_offset_error_rad * kDegPerRad << " deg\n";
+      }
+      if (hemisphere) {
+        std::cout << "  the paper's hemisphere (" << hemisphere->points << " points): max error " << hemisphere->fixed.max_error_m * 1e3
+                  << " mm with the fixed rig, " << hemisphere->worst_max_error_m * 1e3 << " mm at the worst of " << hemisphere->settings.size()
+                  << " joint settings; against the fixed rig at each setting, at most " << hemisphere->worst_ratio << "x\n";
       }
       if (!opt->rig_out.empty()) std::cout << "rig: " << opt->rig_out << "\n";
     }

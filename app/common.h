@@ -42,6 +42,7 @@ void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addSimCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
+void addCameraJoints(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addEcho(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);

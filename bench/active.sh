@@ -4,7 +4,9 @@
 # conveyor.yaml and conveyor_active.yaml (a moving target); then the camera-joint calibration of
 # the simulated run (`asv calibrate-sim`) over SEEDS seeds. Prints one table per part: stereo steps,
 # iterations, final TRUE error (or tracking RMS), steps per second and its ratio to the fixed rig's;
-# each joint's worst axis, point and zero-offset errors against the truth.
+# each joint's worst axis, point and zero-offset errors against the truth; the paper's hemisphere
+# reconstructed with the calibrated joints at 10 settings against the same cameras as a fixed
+# calibrated rig, with the scenario's encoders and with exact readings.
 # Usage: bench/active.sh [BUILD_DIR] [SEEDS=10]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -19,6 +21,7 @@ done
 for seed in $(seq 1 "$seeds"); do
   for s in active active_pan_tilt; do
     "$asv" calibrate-sim --config "$root/config/scenario/$s.yaml" --seed "$seed" --json > "$work/cal_${s}_$seed.json"
+    "$asv" calibrate-sim --config "$root/config/scenario/$s.yaml" --seed "$seed" --exact-encoders --json > "$work/cal_${s}_${seed}_exact.json"
   done
 done
 python3 - "$work" "$seeds" <<'PY'
@@ -50,4 +53,22 @@ for s in ("active", "active_pan_tilt"):
         med = lambda v: v[len(v) // 2]
         a, p, o = col("axis_deg"), col("point_mm"), col("zero_offset_deg")
         print(f"| {s} | {first['camera']} | {first['joint']} | {a[-1]:.4f} / {med(a):.4f} | {p[-1]:.3f} / {med(p):.3f} | {o[-1]:.4f} / {med(o):.4f} |")
+print()
+print(f"The paper's hemisphere (325 points) with c2Mc1 from the calibrated joints, 10 joint settings per seed, {seeds} seeds:")
+print("max error with the joints against the same cameras at the same setting as a fixed calibrated rig (ratio).")
+print()
+print("| scenario | encoder readings | fixed rig at zero, max error (mm) median | with joints, max error (mm) median / worst | ratio median / worst | settings within 1.5x | c2Mc1 rotation error (deg) median: joints / fixed rig |")
+print("|---|---|---|---|---|---|---|")
+for s in ("active", "active_pan_tilt"):
+    for tag, name in (("", "the scenario's (noise)"), ("_exact", "exact")):
+        hs = [json.load(open(f"{work}/cal_{s}_{k}{tag}.json"))["hemisphere"] for k in range(1, seeds + 1)]
+        sets = [x for h in hs for x in h["settings"]]
+        med = lambda v: sorted(v)[len(v) // 2]
+        fixed = [h["fixed_rig"]["max_error_mm"] for h in hs]
+        err = [x["max_error_mm"] for x in sets]
+        ratio = [x["ratio"] for x in sets]
+        rot = [x["error"]["c2Mc1"]["rotation_deg"] for x in sets]
+        rot_fixed = [h["fixed_rig"]["error"]["c2Mc1"]["rotation_deg"] for h in hs]
+        within = sum(r <= 1.5 for r in ratio)
+        print(f"| {s} | {name} | {med(fixed):.4f} | {med(err):.4f} / {max(err):.4f} | {med(ratio):.2f} / {max(ratio):.2f} | {within} of {len(ratio)} | {med(rot):.4f} / {med(rot_fixed):.4f} |")
 PY

@@ -13,6 +13,7 @@ add_library(asv STATIC
   stereo/batch.cpp
   stereo/rig_io.cpp
   paper/reference_setup.cpp
+  paper/active_hemisphere.cpp
   paper/pipeline.cpp
   paper/sensitivity.cpp
   paper/study.cpp

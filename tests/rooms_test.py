@@ -11,7 +11,7 @@ LEVELS = {
     "numerics": 1, "io": 1,
     "robot": 2, "camera": 2,
     "calibration": 3, "stereo": 3, "vision": 3,
-    "paper": 4, "servo": 4, "json": 4,
+    "paper": 5, "servo": 4, "json": 4,
     "messaging": 5,
 }
 

@@ -80,4 +80,34 @@ PosePairs readPosePairs(const std::string& first_pattern, const std::string& sec
   return out;
 }
 
+JointReadings readJointReadings(const std::string& file) {
+  const io::Field root = io::Field::load(file);
+  root.allowOnly({"unit", "reference", "views"});
+  const std::string unit = root.has("unit") ? root["unit"].text() : "deg";
+  if (unit != "deg" && unit != "rad") root["unit"].fail("deg or rad");
+  const double to_rad = unit == "deg" ? M_PI / 180.0 : 1.0, turn = unit == "deg" ? 360.0 : 2 * M_PI;
+  const auto integer = [](const io::Field& f, double min) {
+    const double v = f.number(min, 1e9);
+    if (v != std::floor(v)) f.fail("an integer >= " + std::to_string(static_cast<long>(min)));
+    return static_cast<int>(v);
+  };
+  JointReadings out;
+  const io::Field views = root["views"];
+  if (views.size() < 3) views.fail("at least 3 views (the joint turned to 3 readings or more)");
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const io::Field v = views[k];
+    v.allowOnly({"index", "reading", "station"});
+    const int index = integer(v["index"], 0);
+    if (std::find(out.indices.begin(), out.indices.end(), index) != out.indices.end()) v["index"].fail("an index not given before (" + std::to_string(index) + " is)");
+    out.indices.push_back(index);
+    out.reading_rad.push_back(v["reading"].number(-turn, turn) * to_rad);
+    out.stations.push_back(v.has("station") ? integer(v["station"], 0) : 0);
+  }
+  out.reference_index = integer(root["reference"], 0);
+  if (std::find(out.indices.begin(), out.indices.end(), out.reference_index) == out.indices.end()) {
+    root["reference"].fail("the index of one of the views (the view at the kinematic zero)");
+  }
+  return out;
+}
+
 }  // namespace asv

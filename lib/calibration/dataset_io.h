@@ -30,4 +30,25 @@ struct PosePairs {
 /// asv::InputError for a bad pattern, a missing directory or no common index.
 PosePairs readPosePairs(const std::string& first_pattern, const std::string& second_pattern);
 
+/// One camera joint's recording for `asv camera-joints` (docs/active.md, "Real recordings"): the
+/// hand still at one or more stations, the joint alone turned between views; per view the index of
+/// its pose file (ViSP's pose_cPo_%d.yaml), the joint's encoder reading and the station.
+struct JointReadings {
+  std::vector<int> indices;          ///< pose-file indices, in the file's order
+  std::vector<double> reading_rad;   ///< one per index
+  std::vector<int> stations;         ///< one per index (0 when not given)
+  int reference_index = 0;           ///< the pose-file index taken at the kinematic zero (where eMc was calibrated)
+};
+
+/// Reads
+///   unit: deg               # deg or rad
+///   reference: 4            # the pose-file index at the kinematic zero
+///   views:
+///     - {index: 0, reading: -12.0}
+///     - {index: 1, reading: -6.0, station: 0}
+/// Throws asv::InputError naming the file and the field: fewer than 3 views, an index given twice,
+/// a reading that is not finite or beyond one turn, a reference that is not one of the views, an
+/// unknown key.
+JointReadings readJointReadings(const std::string& file);
+
 }  // namespace asv

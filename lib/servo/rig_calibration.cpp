@@ -134,6 +134,9 @@ std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scen
   if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("joint calibration: the target must be an AprilGrid");
   if (o.settings < 3 || o.settings % 2 == 0) throw InputError("joint calibration: an odd count of settings per joint, at least 3, got " + std::to_string(o.settings));
   if (o.stations < 1) throw InputError("joint calibration: at least 1 station, got " + std::to_string(o.stations));
+  if (o.readings_per_view < 1 || o.readings_per_view > 100000) {
+    throw InputError("joint calibration: readings per view must be 1..100000, got " + std::to_string(o.readings_per_view));
+  }
   const Pose rMo = sc.rMo * Pose(Quaternion(), -aprilGridCentre(o.grid));  // the grid centred on the tag
   const TagRenderer renderer(o.grid);
   AprilTagDetector detector(o.grid, true, 2.0, o.render.noise_sigma > 0 ? 0.8 : 0.0);
@@ -178,7 +181,9 @@ std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scen
             ++res.views_unseen;
             continue;
           }
-          view->reading_rad = sc.active->encoders[c - 1].read(theta, rng)[static_cast<Eigen::Index>(j)];
+          double reading = 0;
+          for (int r = 0; r < o.readings_per_view; ++r) reading += sc.active->encoders[c - 1].read(theta, rng)[static_cast<Eigen::Index>(j)];
+          view->reading_rad = reading / o.readings_per_view;
           view->station = static_cast<int>(h);
           if (zero && h == 0) reference = views.size();
           views.push_back(std::move(*view));

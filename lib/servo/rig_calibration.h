@@ -26,6 +26,9 @@ struct JointCalibrationOptions {
   int stations = 4;               ///< hand poses: the goal view, then orbits of +-12 deg about the tag's x, y axes
   double span_deg = 25;           ///< at most, and within 80 % of the joint's limits
   RenderOptions render = [] { RenderOptions r; r.supersample = 1; r.noise_sigma = 1.0; return r; }();
+  /// The joint is at rest while a view is taken: its encoder is read this many times and averaged
+  /// (independent reading noise shrinks by the square root; a bias or quantisation would not).
+  int readings_per_view = 16;
   std::uint64_t seed = 1;
 };
 struct JointCalibrationResult {

@@ -2,11 +2,13 @@
 // The `asv` command as a user runs it: JSON layout, exit codes 0/2/3, --help on every subcommand.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -15,6 +17,7 @@
 
 #include "calibration/dataset_io.h"
 #include "camera/camera_io.h"
+#include "geometry/pose.h"
 #include "paper/reference_setup.h"
 #include "vision/renderer.h"
 #include "vision/target.h"
@@ -425,12 +428,86 @@ TEST(Cli, ActiveCamerasCalibrateSimAndTheNodesRefusal) {
     EXPECT_LT(k["error"]["point_mm"].get<double>(), 0.5);
     EXPECT_LT(std::abs(k["error"]["zero_offset_deg"].get<double>()), 0.1);
   }
+  // The paper's hemisphere with the calibrated joints at 10 settings, and the fixed rig's.
+  const nlohmann::json& h = j["hemisphere"];
+  EXPECT_EQ(h["points"].get<int>(), 325);
+  ASSERT_EQ(h["settings"].size(), 10U);
+  double worst = 0;
+  for (const nlohmann::json& s : h["settings"]) {
+    EXPECT_GT(s["max_error_mm"].get<double>(), 0.0);
+    EXPECT_LT(s["max_error_mm"].get<double>(), 5.0);  // joint errors of hundredths of a degree
+    EXPECT_NEAR(s["ratio"].get<double>(), s["max_error_mm"].get<double>() / s["fixed_rig_max_error_mm"].get<double>(), 1e-9);
+    EXPECT_LE(std::abs(s["camera1_joints_deg"][0].get<double>()), 24.0 + 1e-9);  // 80 % of the 30 deg limits
+    worst = std::max(worst, s["max_error_mm"].get<double>());
+  }
+  EXPECT_DOUBLE_EQ(h["worst_max_error_mm"].get<double>(), worst);
+  EXPECT_GT(h["fixed_rig"]["max_error_mm"].get<double>(), 0.0);
+  const CommandResult bad = asv::test::runShell(std::string(ASV_EXE) + " calibrate-sim --paper-config /nonexistent/reference.yaml --config " + config + " 2>&1");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("/nonexistent/reference.yaml"), std::string::npos) << bad.out;
   EXPECT_EQ(run("calibrate-sim --joint-settings 6 --json --config " + config).code, 2);  // even: no zero setting
   // The LCM nodes carry no camera joints: refused with exit 2, naming the keys.
   const asv::test::CommandResult node =
       asv::test::runShell(std::string(ASV_EXE) + " node robot --config " + config + " --lcm-url memq:// --duration 0.1 2>&1");
   EXPECT_EQ(node.code, 2) << node.out;
   EXPECT_NE(node.out.find("camera1_joints"), std::string::npos) << node.out;
+}
+
+TEST(Cli, CameraJointsFromPoseFilesAndReadings) {
+  // A pan joint about a line in {E}; the camera's views of a still target at 9 readings (the
+  // encoder offset by 1.5 deg), written as ViSP pose files: the command finds the line and offset.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("asv_cli_joints_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const Eigen::Vector3d u = Eigen::Vector3d(0.05, 1.0, -0.03).normalized(), p(-0.01, 0.06, 0.10);
+  const asv::Pose eMc0(asv::Quaternion::fromEulerXYZ({-0.05, 0.02, 0.04}), Eigen::Vector3d(-0.0103, 0.0603, 0.1357));
+  const asv::Pose c0Mo(asv::Quaternion::fromEulerXYZ({3.1, 0.1, -0.2}), Eigen::Vector3d(0.02, -0.03, 0.45));
+  const asv::Pose eMo = eMc0 * c0Mo;
+  const double offset_deg = 1.5;
+  std::ofstream readings(dir / "readings.yaml");
+  readings << "unit: deg\nreference: 4\nviews:\n";
+  for (int k = 0; k < 9; ++k) {
+    const double theta = (k - 4) * 3.0 * M_PI / 180.0;
+    const asv::Quaternion q = asv::Quaternion::fromAxisAngle(u, theta);
+    const asv::Pose about(q, p - q.rotate(p));  // the rotation about the line, in {E}
+    asv::writeVispPoseYaml((dir / ("pose_cPo_" + std::to_string(k) + ".yaml")).string(), (about * eMc0).inverse() * eMo);
+    readings << "  - {index: " << k << ", reading: " << std::setprecision(17) << theta * 180.0 / M_PI + offset_deg << "}\n";
+  }
+  readings.close();
+  asv::writeVispPoseYaml((dir / "eMc.yaml").string(), eMc0);
+  const std::string args = "camera-joints --cMo " + (dir / "pose_cPo_%d.yaml").string() + " --readings " + (dir / "readings.yaml").string() + " --eMc " +
+                           (dir / "eMc.yaml").string();
+  const CommandResult r = run(args + " --json --output " + (dir / "joint.yaml").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  const Eigen::Vector3d axis(j["axis_in_E"][0].get<double>(), j["axis_in_E"][1].get<double>(), j["axis_in_E"][2].get<double>());
+  const Eigen::Vector3d point = 1e-3 * Eigen::Vector3d(j["point_in_E_mm"][0].get<double>(), j["point_in_E_mm"][1].get<double>(), j["point_in_E_mm"][2].get<double>());
+  EXPECT_LT(std::acos(std::min(1.0, axis.dot(u))), 1e-6);
+  EXPECT_LT(((point - p) - (point - p).dot(u) * u).norm(), 1e-6);  // on the true line
+  EXPECT_NEAR(j["zero_offset_deg"].get<double>(), offset_deg, 1e-5);
+  EXPECT_EQ(j["views"].get<int>(), 9);
+  // The scenario entry it writes is one a scenario reads back.
+  std::ifstream written(dir / "joint.yaml");
+  const std::string entry((std::istreambuf_iterator<char>(written)), {});
+  EXPECT_NE(entry.find("axis_in_E:"), std::string::npos) << entry;
+  EXPECT_NE(entry.find("zero_offset_deg:"), std::string::npos) << entry;
+  // Bad recordings are refused naming what is wrong: a reading without its pose file, a reference
+  // that is not a view, an unknown unit.
+  const auto refused = [&](const std::string& text, const std::string& expect) {
+    std::ofstream(dir / "bad.yaml") << text;
+    const CommandResult b = asv::test::runShell(std::string(ASV_EXE) + " camera-joints --cMo " + (dir / "pose_cPo_%d.yaml").string() + " --readings " +
+                                                (dir / "bad.yaml").string() + " --eMc " + (dir / "eMc.yaml").string() + " 2>&1");
+    EXPECT_EQ(b.code, 2) << text;
+    EXPECT_NE(b.out.find(expect), std::string::npos) << b.out;
+  };
+  refused("reference: 0\nviews: [{index: 0, reading: 0}, {index: 1, reading: 3}, {index: 12, reading: 6}]\n", "view 12 has no pose file");
+  refused("reference: 7\nviews: [{index: 0, reading: 0}, {index: 1, reading: 3}, {index: 2, reading: 6}]\n", "'reference'");
+  refused("unit: grad\nreference: 0\nviews: [{index: 0, reading: 0}, {index: 1, reading: 3}, {index: 2, reading: 6}]\n", "deg or rad");
+  refused("reference: 0\nviews: [{index: 0, reading: 0}, {index: 1, reading: .nan}, {index: 2, reading: 6}]\n", "views[1].reading");
+  refused("reference: 0\nviews: [{index: 0, reading: 0}, {index: 1, reading: 3}]\n", "at least 3 views");
+  refused("reference: 0\nviews: [{index: 0, reading: 0}, {index: 0, reading: 3}, {index: 2, reading: 6}]\n", "not given before");
+  fs::remove_all(dir);
 }
 
 TEST(Cli, SimWritesItsReport) {

@@ -294,6 +294,46 @@ def paper_rig():
     return R, t
 
 
+def axis_angle(u, a):
+    """Rodrigues: the rotation by a about the unit vector u."""
+    c, s_, C = math.cos(a), math.sin(a), 1 - math.cos(a)
+    x, y, z = u
+    return [[c + x * x * C, x * y * C - z * s_, x * z * C + y * s_],
+            [y * x * C + z * s_, c + y * y * C, y * z * C - x * s_],
+            [z * x * C - y * s_, z * y * C + x * s_, c + z * z * C]]
+
+
+def visp_pose_yaml(R, t):
+    """vpPoseVector YAML (theta-u), the layout of ViSP's pose_cPo_%d.yaml (angle < pi)."""
+    angle = math.acos(max(-1.0, min(1.0, (R[0][0] + R[1][1] + R[2][2] - 1) / 2)))
+    k = angle / (2 * math.sin(angle)) if angle > 1e-12 else 0.5
+    tu = [k * (R[2][1] - R[1][2]), k * (R[0][2] - R[2][0]), k * (R[1][0] - R[0][1])]
+    return ("rows: 6\ncols: 1\ndata:\n" + "".join("  - [%.17g]\n" % v for v in list(t) + tu)).encode()
+
+
+def camera_joint_recording():
+    """A pan joint's recording for asv camera-joints: 7 views of a still target about a line in
+    {E} (readings offset by 1 deg), eMc at the kinematic zero, and the readings file."""
+    u = [0.0, 1.0, 0.0]
+    p = [-0.01, 0.06, 0.10]
+    R0, t0 = euler_xyz_deg(-3.2, 1.3, 2.7), [-0.0103, 0.0603, 0.1357]       # eMc at zero
+    Ro, to = euler_xyz_deg(150, 5, -10), [0.02, -0.03, 0.45]                 # c0Mo
+    Reo, teo = matmul(R0, Ro), [a + b for a, b in zip(matvec(R0, to), t0)]  # eMo
+    files = {"joints/eMc.yaml": visp_pose_yaml(R0, t0)}
+    lines = ["unit: deg", "reference: 3", "views:"]
+    for k in range(7):
+        th = math.radians((k - 3) * 4.0)
+        Ra = axis_angle(u, th)
+        ta = [a - b for a, b in zip(p, matvec(Ra, p))]
+        Rc, tc = matmul(Ra, R0), [a + b for a, b in zip(matvec(Ra, t0), ta)]   # eMc(theta)
+        RcT = transpose(Rc)
+        R, t = matmul(RcT, Reo), matvec(RcT, [a - b for a, b in zip(teo, tc)])  # cMo = eMc^-1 eMo
+        files["joints/pose_cPo_%d.yaml" % k] = visp_pose_yaml(R, t)
+        lines.append("  - {index: %d, reading: %.17g}" % (k, math.degrees(th) + 1.0))
+    files["joints/readings.yaml"] = ("\n".join(lines) + "\n").encode()
+    return files
+
+
 def points_csv(R, t, cam1, cam2):
     """Pixel pairs of points 0.5-0.8 m in front of camera 1 (pinhole, the tiny k ignored)."""
     lines = ["# pixel pairs u1,v1,u2,v2 (px), made by corrupt_inputs_test.py", "u1,v1,u2,v2"]
@@ -471,6 +511,12 @@ def build_targets(asv, src):
     pose_names = ["pose_%s_%d.yaml" % (k, i) for k in ("fPe", "cPo") for i in range(1, 9)]
     poses = {"poses/" + n: os.path.join(panda, n) for n in pose_names}
 
+    joints = camera_joint_recording()
+
+    def camera_joints(d, o):
+        return [asv, "camera-joints", "--cMo", d + "/joints/pose_cPo_%d.yaml", "--readings", d + "/joints/readings.yaml",
+                "--eMc", d + "/joints/eMc.yaml"] + o
+
     rig_files = {"rig.yaml": rig, "points.csv": points, "cameras/paper_c1.yaml": c1, "cameras/paper_c2.yaml": c2}
     image1 = os.path.join(to_hand, "franka_image-1.png")
 
@@ -523,6 +569,9 @@ def build_targets(asv, src):
                dict(sc_files, **{"scenario/default.yaml": scenario, "grid.yaml": kalibr}), "grid.yaml", 6,
                lambda d, o: [asv, "calibrate-sim", "--config", d + "/scenario/default.yaml", "--views", "3",
                              "--target", "aprilgrid:" + d + "/grid.yaml"] + o, timeout=20.0, timeout_ok=True),
+        Target("camera-joints --readings", "camera-joint readings YAML", joints, "joints/readings.yaml", 14, camera_joints),
+        Target("camera-joints --cMo / --eMc", "ViSP pose YAML", joints, None, 10, camera_joints,
+               victims=sorted(n for n in joints if n != "joints/readings.yaml")),
         Target("node robot --config", "scenario YAML", dict(sc_files, **{"scenario/default.yaml": scenario}), "scenario/default.yaml", 6,
                lambda d, o: [asv, "node", "robot", "--config", d + "/scenario/default.yaml", "--lcm-url", "memq://",
                              "--duration", "0.1"] + o),

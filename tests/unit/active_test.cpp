@@ -15,6 +15,7 @@
 #include "geometry/units.h"
 #include "messaging/node.h"
 #include "calibration/joint_axis.h"
+#include "paper/active_hemisphere.h"
 #include "servo/active_cameras.h"
 #include "servo/rig_calibration.h"
 #include "servo/simulation.h"
@@ -411,4 +412,69 @@ TEST(JointCalibration, TheSimulatedRunFindsEachJointAndTheCalibratedJointsServoT
   EXPECT_LE(run.log.back().true_translation_mm, 1.0);
   // A scenario without camera joints has nothing to calibrate.
   EXPECT_THROW(calibrateCameraJointsInSimulation(loadScenario(test::sourcePath("config/scenario/default.yaml"))), InputError);
+}
+
+namespace {
+/// active.yaml with exact encoders: the believed joints are the true ones.
+Scenario exactActive() {
+  Scenario sc = loadText(activeText());
+  auto a = std::make_shared<ActiveCameras>(*sc.active);
+  for (CameraEncoders& e : a->encoders) e.noise_sigma_rad.setZero();
+  sc.active = a;
+  return sc;
+}
+}  // namespace
+
+TEST(ActiveHemisphere, TrueJointsAndRigReconstructThePaperHemisphereExactly) {
+  // Believed = true (joints, rig, readings): the composition eMci(theta) = exp(xi theta) eMci(0)
+  // and c2Mc1(theta) = eMc2^-1 eMc1 must reproduce the pixels' geometry: no error at any setting.
+  const paper::ReferenceSetup paper = paper::loadReferenceSetup(test::sourcePath("config/paper/reference.yaml"));
+  const Scenario sc = exactActive();
+  const paper::ActiveHemisphereResult r = paper::reconstructHemisphereWithCameraJoints(paper, sc, 6, 20.0, 3);
+  EXPECT_EQ(r.points, 325u);
+  ASSERT_EQ(r.settings.size(), 6u);
+  for (const paper::JointSettingReconstruction& s : r.settings) {
+    EXPECT_LT(s.max_error_m, 1e-9);
+    EXPECT_LT(s.c2Mc1_error.rotation_rad, 1e-12);
+    EXPECT_LE(std::abs(s.theta1_rad[0]), 20.0 * kRadPerDeg);
+    EXPECT_LE(std::abs(s.theta2_rad[0]), 20.0 * kRadPerDeg);
+  }
+  EXPECT_GT(std::abs(r.settings[0].theta1_rad[0] - r.settings[1].theta1_rad[0]), 1e-3);  // the settings differ
+}
+
+TEST(ActiveHemisphere, ARigErrorAloneIsTheFixedRigsAndAZeroOffsetErrorShowsInC2Mc1) {
+  const paper::ReferenceSetup paper = paper::loadReferenceSetup(test::sourcePath("config/paper/reference.yaml"));
+  // 1. A calibration error of the rig at zero, exact joints: the joints add nothing, so at every
+  //    setting the reconstruction equals the fixed rig's carrying the same error (ratio 1).
+  Scenario sc = exactActive();
+  sc.eMc1 = sc.eMc1_true * Pose(Quaternion::fromAxisAngle(Eigen::Vector3d(0.3, -1, 0.2).normalized(), 0.05 * kRadPerDeg), Eigen::Vector3d(2e-4, -1e-4, 3e-4));
+  sc.eMc2 = sc.eMc2_true * Pose(Quaternion::fromAxisAngle(Eigen::Vector3d(1, 0.4, -0.2).normalized(), 0.03 * kRadPerDeg), Eigen::Vector3d(-1e-4, 2e-4, 1e-4));
+  const paper::ActiveHemisphereResult rig = paper::reconstructHemisphereWithCameraJoints(paper, sc, 5, 20.0, 4);
+  EXPECT_GT(rig.fixed.max_error_m, 1e-4);  // the error shows
+  for (const paper::JointSettingReconstruction& s : rig.settings) {
+    EXPECT_GT(s.max_error_m, 1e-5);
+    EXPECT_NEAR(s.ratio, 1.0, 1e-6);
+  }
+  // 2. A wrong believed zero offset of camera 2's pan, the rig exact: c2Mc1 turns by that angle
+  //    about the pan axis at every setting, and the fixed rig (exact) has no error at all.
+  Scenario off = exactActive();
+  auto a = std::make_shared<ActiveCameras>(*off.active);
+  a->model_zero_offset_rad[1][0] += 0.02 * kRadPerDeg;
+  off.active = a;
+  const paper::ActiveHemisphereResult r = paper::reconstructHemisphereWithCameraJoints(paper, off, 5, 20.0, 5);
+  EXPECT_LT(r.fixed.max_error_m, 1e-9);
+  for (const paper::JointSettingReconstruction& s : r.settings) {
+    EXPECT_NEAR(s.c2Mc1_error.rotation_rad, 0.02 * kRadPerDeg, 1e-9);
+    EXPECT_LT(s.eMc1_error.rotation_rad, 1e-12);
+    EXPECT_GT(s.max_error_m, 1e-5);
+  }
+}
+
+TEST(ActiveHemisphere, RefusesAFixedRigAndNoSettings) {
+  const paper::ReferenceSetup paper = paper::loadReferenceSetup(test::sourcePath("config/paper/reference.yaml"));
+  const Scenario fixed = loadScenario(test::sourcePath("config/scenario/default.yaml"));
+  EXPECT_THROW(paper::reconstructHemisphereWithCameraJoints(paper, fixed, 3, 10.0, 1), InputError);
+  const Scenario sc = exactActive();
+  EXPECT_THROW(paper::reconstructHemisphereWithCameraJoints(paper, sc, 0, 10.0, 1), InputError);
+  EXPECT_THROW(paper::reconstructHemisphereWithCameraJoints(paper, sc, 3, NAN, 1), InputError);
 }

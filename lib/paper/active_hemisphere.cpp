@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "paper/active_hemisphere.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "geometry/error.h"
+#include "geometry/units.h"
+#include "servo/active_cameras.h"
+
+namespace asv::paper {
+
+namespace {
+JointSettingReconstruction reconstructAt(const ReferenceSetup& paper, const Scenario& sc, const Pose& eMc1_true, const Pose& eMc2_true,
+                                         const Pose& eMc1_used, const Pose& eMc2_used) {
+  ReferenceSetup truth = paper;
+  truth.camera1 = sc.camera1;
+  truth.camera2 = sc.camera2;
+  truth.eMc1 = eMc1_true;
+  truth.eMc2 = eMc2_true;
+  const StereoRig used(sc.camera1, sc.camera2, eMc2_used.inverse() * eMc1_used);
+  const ReconstructionReport r = reconstructHemisphere(truth, used, eMc1_used, StereoOptions());
+  JointSettingReconstruction out;
+  out.eMc1_error = distance(eMc1_used, eMc1_true);
+  out.c2Mc1_error = distance(eMc2_used.inverse() * eMc1_used, eMc2_true.inverse() * eMc1_true);
+  out.max_error_m = r.max_error_m;
+  out.not_ok = r.not_ok;
+  const auto outside = [](const CameraModel& c, const Eigen::Vector2d& uv) {
+    return !(uv.x() >= -0.5 && uv.y() >= -0.5 && uv.x() <= c.width() - 0.5 && uv.y() <= c.height() - 0.5);
+  };
+  for (const PointError& p : r.points) out.outside_images += outside(sc.camera1, p.uv1) || outside(sc.camera2, p.uv2) ? 1 : 0;
+  return out;
+}
+}  // namespace
+
+ActiveHemisphereResult reconstructHemisphereWithCameraJoints(const ReferenceSetup& paper, const Scenario& sc, int settings, double span_deg,
+                                                             std::uint64_t seed) {
+  if (!sc.active) throw InputError("hemisphere with camera joints: scenario '" + sc.name + "' has no camera joints (camera1_joints / camera2_joints)");
+  if (settings < 1) throw InputError("hemisphere with camera joints: at least 1 joint setting, got " + std::to_string(settings));
+  if (!(span_deg > 0) || !std::isfinite(span_deg)) throw InputError("hemisphere with camera joints: the span must be an angle > 0 (deg)");
+  const ActiveCameras& a = *sc.active;
+  ActiveHemisphereResult out;
+  out.points = paper.hemispherePoints().size();
+  out.fixed = reconstructAt(paper, sc, sc.eMc1_true, sc.eMc2_true, sc.eMc1, sc.eMc2);
+  out.fixed.theta1_rad = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(a.true1.dof()));
+  out.fixed.theta2_rad = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(a.true2.dof()));
+  out.fixed.fixed_max_error_m = out.fixed.max_error_m;
+  out.fixed.ratio = 1.0;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const CameraMount believed[2] = {a.model(1, sc.eMc1), a.model(2, sc.eMc2)};
+  const Pose fixed_error[2] = {sc.eMc1_true.inverse() * sc.eMc1, sc.eMc2_true.inverse() * sc.eMc2};
+  for (int s = 0; s < settings; ++s) {
+    Eigen::VectorXd theta[2];
+    Pose used[2], truth[2];
+    for (int c = 0; c < 2; ++c) {
+      const CameraMount& mount = a.truth(c + 1);
+      const std::vector<ScrewJoint> joints = mount.joints();
+      theta[c] = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joints.size()));
+      for (std::size_t j = 0; j < joints.size(); ++j) {
+        const JointLimits& l = joints[j].limits;
+        const double reach = std::min({span_deg * kRadPerDeg, 0.8 * l.position_max, -0.8 * l.position_min});
+        theta[c][static_cast<Eigen::Index>(j)] = reach > 0 ? reach * u(rng) : 0.0;
+      }
+      truth[c] = mount.eMc(theta[c]);
+      used[c] = believed[c].eMc(a.believed(c + 1, a.encoders[c].read(theta[c], rng)));
+    }
+    JointSettingReconstruction r = reconstructAt(paper, sc, truth[0], truth[1], used[0], used[1]);
+    r.theta1_rad = theta[0];
+    r.theta2_rad = theta[1];
+    r.fixed_max_error_m = reconstructAt(paper, sc, truth[0], truth[1], truth[0] * fixed_error[0], truth[1] * fixed_error[1]).max_error_m;
+    r.ratio = r.fixed_max_error_m > 0 ? r.max_error_m / r.fixed_max_error_m : INFINITY;
+    out.worst_max_error_m = std::max(out.worst_max_error_m, r.max_error_m);
+    out.worst_ratio = std::max(out.worst_ratio, r.ratio);
+    out.settings.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace asv::paper

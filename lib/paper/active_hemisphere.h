@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// The paper's hemisphere (section 5, 325 points at pose P) seen by cameras on their own joints
+// (docs/active.md): reconstructed with c2Mc1 from the believed camera joints and their encoder
+// readings at seeded joint settings, against the same cameras as a fixed calibrated rig. This room
+// sits above servo for it (the scenario's active cameras).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "paper/reference_setup.h"
+#include "servo/scenario.h"
+
+namespace asv::paper {
+
+struct JointSettingReconstruction {
+  Eigen::VectorXd theta1_rad, theta2_rad;  ///< the true camera joint angles
+  PoseDistance eMc1_error, c2Mc1_error;    ///< the believed rig at this setting against the truth
+  double max_error_m = 0;                  ///< over the hemisphere, in {R}
+  std::size_t not_ok = 0;                  ///< points whose reconstruction is not PointStatus::Ok
+  std::size_t outside_images = 0;          ///< points outside either camera's image (reconstructed all the same)
+  /// The same cameras at this setting as a fixed calibrated rig: each camera's pose in {E} off by
+  /// the fixed rig's calibration error (eMci_true(0)^-1 eMci, carried in the camera frame). Its
+  /// max error, and max_error_m over it: what the joints add, the geometry being the same.
+  double fixed_max_error_m = 0;
+  double ratio = 0;
+};
+
+struct ActiveHemisphereResult {
+  std::size_t points = 0;                  ///< of the hemisphere (325 for the paper's)
+  /// The fixed rig: the cameras at the kinematic zero, the rig the controller believes there.
+  JointSettingReconstruction fixed;
+  std::vector<JointSettingReconstruction> settings;
+  double worst_max_error_m = 0;            ///< the largest max_error_m over the settings
+  double worst_ratio = 0;                  ///< the largest of the settings' ratio
+};
+
+/// The paper's robot, target, pose P and hemisphere from `paper`, with `scenario`'s cameras on its
+/// TRUE camera mounts (the pixels) and its believed joints on its calibrated eMc1 / eMc2 (the
+/// reconstruction), at `settings` joint settings drawn uniformly within +-span_deg (at most 80 % of
+/// each joint's limits) from `seed`, each read through the scenario's encoders (offset and noise).
+/// Throws asv::InputError for a scenario without camera joints or settings < 1, and
+/// asv::DegenerateError if a hemisphere point falls behind a camera.
+ActiveHemisphereResult reconstructHemisphereWithCameraJoints(const ReferenceSetup& paper, const Scenario& scenario, int settings,
+                                                             double span_deg, std::uint64_t seed);
+
+}  // namespace asv::paper
