@@ -16,9 +16,7 @@
 namespace asv::app {
 
 nlohmann::json rigCalibrationJson(const RigCalibrationResult& r) {
-  const auto err = [](const PoseDistance& d) {
-    return nlohmann::json{{"rotation_deg", d.rotation_rad * kDegPerRad}, {"translation_mm", d.translation_m * 1e3}};
-  };
+  const auto err = json::poseError;
   return {{"eMc1", json::pose(r.eMc1)},
           {"eMc2", json::pose(r.eMc2)},
           {"c2Mc1", json::pose(r.c2Mc1)},
@@ -33,28 +31,20 @@ nlohmann::json rigCalibrationJson(const RigCalibrationResult& r) {
 
 nlohmann::json jointCalibrationJson(const std::vector<JointCalibrationResult>& results) {
   nlohmann::json a = nlohmann::json::array();
-  const auto vec = [](const Eigen::Vector3d& v, double scale) { return nlohmann::json{v.x() * scale, v.y() * scale, v.z() * scale}; };
   for (const JointCalibrationResult& r : results) {
-    a.push_back({{"camera", r.camera},
-                 {"joint", r.joint},
-                 {"axis_in_E", vec(r.fit.axis_in_E, 1.0)},
-                 {"point_in_E_mm", vec(r.fit.point_in_E, 1e3)},
-                 {"zero_offset_deg", r.fit.zero_offset_rad * kDegPerRad},
-                 {"gain", r.fit.gain},
-                 {"views", r.fit.views},
-                 {"views_unseen", r.views_unseen},
-                 {"residual", {{"angle_rms_deg", r.fit.angle_rms_rad * kDegPerRad}, {"axis_rms_deg", r.fit.axis_rms_rad * kDegPerRad},
-                               {"translation_rms_mm", r.fit.translation_rms_m * 1e3}}},
-                 {"error", {{"axis_deg", r.error.direction_rad * kDegPerRad}, {"point_mm", r.error.point_m * 1e3},
-                            {"zero_offset_deg", r.zero_offset_error_rad * kDegPerRad}}}});
+    nlohmann::json j = json::jointAxisFit(r.fit);
+    j["camera"] = r.camera;
+    j["joint"] = r.joint;
+    j["views_unseen"] = r.views_unseen;
+    j["error"] = {{"axis_deg", r.error.direction_rad * kDegPerRad}, {"point_mm", r.error.point_m * 1e3},
+                  {"zero_offset_deg", r.zero_offset_error_rad * kDegPerRad}};
+    a.push_back(j);
   }
   return a;
 }
 
 nlohmann::json hemisphereJson(const paper::ActiveHemisphereResult& r) {
-  const auto err = [](const PoseDistance& d) {
-    return nlohmann::json{{"rotation_deg", d.rotation_rad * kDegPerRad}, {"translation_mm", d.translation_m * 1e3}};
-  };
+  const auto err = json::poseError;
   const auto deg = [](const Eigen::VectorXd& v) {
     nlohmann::json a = nlohmann::json::array();
     for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i] * kDegPerRad);

@@ -50,14 +50,7 @@ void addCameraJoints(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
       views.push_back(v);
     }
     const JointAxisFit fit = fitJointAxis(views, reference, eMc_zero);
-    const auto vec = [](const Eigen::Vector3d& v, double scale) { return nlohmann::json{v.x() * scale, v.y() * scale, v.z() * scale}; };
-    const nlohmann::json j = {{"axis_in_E", vec(fit.axis_in_E, 1.0)},
-                              {"point_in_E_mm", vec(fit.point_in_E, 1e3)},
-                              {"zero_offset_deg", fit.zero_offset_rad * kDegPerRad},
-                              {"gain", fit.gain},
-                              {"views", fit.views},
-                              {"residual", {{"angle_rms_deg", fit.angle_rms_rad * kDegPerRad}, {"axis_rms_deg", fit.axis_rms_rad * kDegPerRad},
-                                            {"translation_rms_mm", fit.translation_rms_m * 1e3}}}};
+    const nlohmann::json j = json::jointAxisFit(fit);
     std::ostringstream entry;
     entry << std::setprecision(9) << "{axis_in_E: [" << fit.axis_in_E.x() << ", " << fit.axis_in_E.y() << ", " << fit.axis_in_E.z() << "], point_in_E_mm: ["
           << fit.point_in_E.x() * 1e3 << ", " << fit.point_in_E.y() * 1e3 << ", " << fit.point_in_E.z() * 1e3

@@ -52,9 +52,7 @@ void addPaperReconstruct(CLI::App* paper, std::vector<std::unique_ptr<Subcommand
       const paper::ParameterErrors e = paper::parameterErrors(setup, c);
       rig = c.rig();
       eMc1 = c.eMc1;
-      const auto pose = [](const PoseDistance& d) {
-        return nlohmann::json{{"rotation_deg", d.rotation_rad * kDegPerRad}, {"translation_mm", d.translation_m * 1e3}};
-      };
+      const auto pose = json::poseError;
       params = {{"camera1", {{"fx_px", e.fx1_px}, {"fy_px", e.fy1_px}, {"k_px2", e.k1}}},
                 {"camera2", {{"fx_px", e.fx2_px}, {"fy_px", e.fy2_px}, {"k_px2", e.k2}}},
                 {"eMc1", pose(e.eMc1)},

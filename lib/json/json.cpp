@@ -15,6 +15,21 @@ nlohmann::json pose(const Pose& p) {
           {"theta_u_rad", {tu.x(), tu.y(), tu.z()}}};
 }
 
+nlohmann::json poseError(const PoseDistance& d) {
+  return {{"rotation_deg", d.rotation_rad * kDegPerRad}, {"translation_mm", d.translation_m * 1e3}};
+}
+
+nlohmann::json jointAxisFit(const JointAxisFit& fit) {
+  const auto mm = [](const Eigen::Vector3d& v, double scale) { return nlohmann::json{v.x() * scale, v.y() * scale, v.z() * scale}; };
+  return {{"axis_in_E", mm(fit.axis_in_E, 1.0)},
+          {"point_in_E_mm", mm(fit.point_in_E, 1e3)},
+          {"zero_offset_deg", fit.zero_offset_rad * kDegPerRad},
+          {"gain", fit.gain},
+          {"views", fit.views},
+          {"residual", {{"angle_rms_deg", fit.angle_rms_rad * kDegPerRad}, {"axis_rms_deg", fit.axis_rms_rad * kDegPerRad},
+                        {"translation_rms_mm", fit.translation_rms_m * 1e3}}}};
+}
+
 std::string dump(const nlohmann::json& j, int indent) {
   return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
 }

@@ -11,12 +11,20 @@
 #include "calibration/compare.h"
 #include "calibration/cross_validation.h"
 #include "calibration/hand_eye.h"
+#include "calibration/joint_axis.h"
 #include "geometry/pose.h"
 
 namespace asv::json {
 
 /// {"translation_m": [...], "quaternion_wxyz": [...], "theta_u_rad": [...]}, the quaternion with w >= 0.
 nlohmann::json pose(const Pose& p);
+
+/// A pose error: {"rotation_deg", "translation_mm"}.
+nlohmann::json poseError(const PoseDistance& d);
+
+/// A camera joint's fit: {"axis_in_E", "point_in_E_mm", "zero_offset_deg", "gain", "views",
+/// "residual": {"angle_rms_deg", "axis_rms_deg", "translation_rms_mm"}}.
+nlohmann::json jointAxisFit(const JointAxisFit& fit);
 
 /// `j` as text; never throws on strings that are not UTF-8 (they get U+FFFD).
 std::string dump(const nlohmann::json& j, int indent = -1);
