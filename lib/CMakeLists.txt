@@ -42,6 +42,7 @@ add_library(asv STATIC
   json/json.cpp
   servo/active_cameras.cpp
   servo/components.cpp
+  servo/worker.cpp
   servo/pbvs.cpp
   servo/scenario.cpp
   servo/simulation.cpp

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <future>
+#include <exception>
 #include <string>
 
 #include "geometry/error.h"
@@ -13,6 +13,7 @@
 #include "stereo/target_pose_stereo.h"
 #include "vision/target_pose.h"
 #include "geometry/units.h"
+#include "servo/worker.h"
 
 namespace asv {
 const char* toString(ServoState s) {
@@ -55,6 +56,7 @@ struct StereoCameraSim::Impl {
   std::unique_ptr<AprilTagDetector> binned[2];
   std::vector<Eigen::AlignedBox2d> boxes[2];
   SceneFrame last_frame[2];
+  Worker second;  ///< camera 2's render and detection, on the other core
 };
 
 namespace {
@@ -267,11 +269,15 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
     detect_s[k] = secondsSince(t1);
   };
   // The two cameras are independent: render and detect them on both cores.
-  auto second = std::async(std::launch::async, [&] {
-    one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2, f.whole2);
-  });
-  one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1, f.whole1);
-  second.get();
+  impl_->second.start([&] { one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2, f.whole2); });
+  std::exception_ptr first;
+  try {
+    one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1, f.whole1);
+  } catch (...) {
+    first = std::current_exception();  // camera 2's task still reads this frame: wait for it first
+  }
+  impl_->second.wait();
+  if (first) std::rethrow_exception(first);
   f.render_s = std::max(render_s[0], render_s[1]);
   f.detect_s = std::max(detect_s[0], detect_s[1]);
   return f;

@@ -3,7 +3,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <future>
+#include <exception>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -14,6 +14,7 @@
 #include "vision/detector.h"
 #include "vision/target_pose.h"
 #include "geometry/units.h"
+#include "servo/worker.h"
 
 namespace asv {
 namespace {
@@ -54,6 +55,7 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
   double sq[2] = {0, 0};
   int npts[2] = {0, 0};
   Eigen::VectorXd q = sc.q0;
+  Worker other_core;  // camera 2 of each view
   for (int v = 0; v < o.views; ++v) {
     // A camera-1 pose looking at the grid centre from the printed side.
     const double tilt = o.tilt_max_deg * kRadPerDeg * std::sqrt(u(rng)), azimuth = 2 * M_PI * u(rng);
@@ -94,9 +96,15 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
         if (cam.project(view->cMo.act(view->object[i]), uv)) residuals[k].push_back((uv - pixels[i]).squaredNorm());
       }
     };
-    auto second = std::async(std::launch::async, [&] { observe(1, sc.camera2, sc.eMc2_true, detector2); });
-    observe(0, sc.camera1, sc.eMc1_true, detector1);
-    second.get();
+    other_core.start([&] { observe(1, sc.camera2, sc.eMc2_true, detector2); });
+    std::exception_ptr first;
+    try {
+      observe(0, sc.camera1, sc.eMc1_true, detector1);
+    } catch (...) {
+      first = std::current_exception();  // camera 2's task still reads this view: wait for it first
+    }
+    other_core.wait();
+    if (first) std::rethrow_exception(first);
     if (!cMo[0] || !cMo[1]) {
       ++out.views_unseen;
       continue;

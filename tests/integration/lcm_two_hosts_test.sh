@@ -362,8 +362,9 @@ for kind in ("robot", "controller", "cameras", "estimator"):
     first, last = after[: max(1, len(after) // 3)], after[-max(1, len(after) // 3):]
     # CPU share (of one core) over the first and the last third after warm-up.
     share = lambda xs: round((xs[-1][4] - xs[0][4]) / 100 / max(1e-9, (xs[-1][0] - xs[0][0]) / 1e6), 3) if len(xs) > 1 else None
-    # Flat: a few MiB of allocator noise at most; threads and descriptors (some come and go, e.g.
-    # the cameras' render thread) never more at the end than at the start.
+    # Flat: a few MiB of allocator noise at most; threads and descriptors never more at the end
+    # than at the start. (Camera 2 renders on a persistent thread, servo/worker.h: a thread made
+    # per frame came and went between samples and failed this check by chance.)
     growth_kib = end[1] - warm[1]
     out["nodes"][kind] = {"rss_kib_warm": warm[1], "rss_kib_end": end[1], "rss_growth_kib": growth_kib, "rss_kib_max": max(x[1] for x in r),
                           "threads": [max(x[2] for x in first), max(x[2] for x in last)], "fds": [max(x[3] for x in first), max(x[3] for x in last)],

@@ -1,20 +1,86 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <dirent.h>
 #include <random>
+#include <thread>
 
 #include "geometry/error.h"
 #include "servo/components.h"
 #include "robot/inverse_kinematics.h"
 #include "servo/rig_calibration.h"
 #include "servo/simulation.h"
+#include "servo/worker.h"
 #include "support/test_util.h"
 
 using namespace asv;
 
 namespace {
 Scenario defaultScenario() { return loadCalibratedScenario(test::sourcePath("config/scenario/default.yaml")); }
+/// This process's threads now (/proc/self/task).
+int threadsNow() {
+  int n = 0;
+  if (DIR* d = opendir("/proc/self/task")) {
+    while (const dirent* e = readdir(d)) n += e->d_name[0] != '.';
+    closedir(d);
+  }
+  return n;
+}
 }  // namespace
+
+TEST(Worker, RunsEachTaskOnOneThreadThatLivesAsLongAsIt) {
+  const int before = threadsNow();
+  ASSERT_GT(before, 0);
+  std::thread::id seen;
+  {
+    Worker w;
+    EXPECT_EQ(threadsNow(), before + 1);
+    std::atomic<long> sum{0};
+    for (int i = 1; i <= 500; ++i) {
+      w.start([&, i] {
+        sum += i;
+        if (i == 1) {
+          seen = std::this_thread::get_id();
+        } else if (std::this_thread::get_id() != seen) {
+          sum = -1'000'000;  // a task on another thread
+        }
+      });
+      w.wait();
+      if (i % 100 == 0) {
+        EXPECT_EQ(threadsNow(), before + 1) << "after " << i << " tasks";
+      }
+    }
+    EXPECT_EQ(sum.load(), 500L * 501 / 2);
+    EXPECT_NE(seen, std::this_thread::get_id());
+    w.wait();  // nothing started: returns at once
+  }
+  EXPECT_EQ(threadsNow(), before);
+}
+
+TEST(Worker, RethrowsWhatTheTaskThrewAndRefusesASecondStart) {
+  Worker w;
+  w.start([] { throw InputError("from the task"); });
+  try {
+    w.wait();
+    FAIL() << "the task's exception was lost";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "from the task");
+  }
+  w.wait();  // the error was handed over once
+  std::atomic<bool> go{false};
+  w.start([&] {
+    while (!go) std::this_thread::yield();
+  });
+  EXPECT_THROW(w.start([] {}), std::logic_error);
+  EXPECT_THROW(w.start(nullptr), std::logic_error);
+  go = true;
+  w.wait();
+  int ran = 0;
+  w.start([&] { ++ran; });
+  w.wait();
+  EXPECT_EQ(ran, 1);
+}
 
 TEST(ServoSimulation, DefaultScenarioConvergesWithStereo) {
   const Scenario sc = defaultScenario();

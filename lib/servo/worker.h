@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// One persistent thread that runs one task at a time: the second core of the two-camera capture.
+// A thread made per frame (std::async) costs its creation every frame and makes a node's thread
+// count come and go; this one lives as long as its owner.
+#pragma once
+
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+
+namespace asv {
+
+class Worker {
+ public:
+  Worker();
+  ~Worker();  ///< waits for a running task, then ends the thread
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
+
+  /// Starts `task` on the worker's thread. Throws std::logic_error if a task is still running
+  /// (wait() for it first) or `task` is empty.
+  void start(std::function<void()> task);
+  /// Blocks until the started task has returned; rethrows what it threw. Returns at once when no
+  /// task was started.
+  void wait();
+
+ private:
+  void loop();
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::function<void()> task_;
+  bool running_ = false;  ///< a task was started and has not returned yet
+  bool stop_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  ///< last: starts after every member it reads
+};
+
+}  // namespace asv
