@@ -43,6 +43,22 @@ nlohmann::json jointCalibrationJson(const std::vector<JointCalibrationResult>& r
   return a;
 }
 
+nlohmann::json activeRigJson(const ActiveRigCalibrationResult& r) {
+  const auto err = json::poseError;
+  const ActiveRigRefinement& f = r.refinement;
+  return {{"eMc1", json::pose(r.eMc1)},
+          {"eMc2", json::pose(r.eMc2)},
+          {"error", {{"eMc1", err(r.error_eMc1)}, {"eMc2", err(r.error_eMc2)}, {"c2Mc1", err(r.error_c2Mc1)}}},
+          {"views", f.views},
+          {"points", f.points},
+          {"parameters", f.parameters},
+          {"iterations", f.iterations},
+          {"converged", f.converged},
+          {"camera2_zero_refined", f.camera2_zero_refined},
+          {"zero_offsets_refined", {f.offsets_refined[0], f.offsets_refined[1]}},
+          {"reprojection_rms_normalised", {{"before", f.rms_before}, {"after", f.rms_after}, {"camera1", f.rms_after_camera[0]}, {"camera2", f.rms_after_camera[1]}}}};
+}
+
 nlohmann::json hemisphereJson(const paper::ActiveHemisphereResult& r) {
   const auto err = json::poseError;
   const auto deg = [](const Eigen::VectorXd& v) {
@@ -54,11 +70,13 @@ nlohmann::json hemisphereJson(const paper::ActiveHemisphereResult& r) {
     return nlohmann::json{{"camera1_joints_deg", deg(s.theta1_rad)}, {"camera2_joints_deg", deg(s.theta2_rad)},
                           {"max_error_mm", s.max_error_m * 1e3},      {"fixed_rig_max_error_mm", s.fixed_max_error_m * 1e3},
                           {"ratio", s.ratio},                          {"not_ok", s.not_ok},
+                          {"turned_fixed_rig_max_error_mm", s.turned_max_error_m * 1e3}, {"turned_ratio", s.turned_ratio},
+                          {"fixed_rig_c2Mc1_error", err(s.fixed_c2Mc1_error)},
                           {"outside_images", s.outside_images},       {"error", {{"eMc1", err(s.eMc1_error)}, {"c2Mc1", err(s.c2Mc1_error)}}}};
   };
   nlohmann::json settings = nlohmann::json::array();
   for (const paper::JointSettingReconstruction& s : r.settings) settings.push_back(one(s));
-  return {{"points", r.points}, {"fixed_rig", one(r.fixed)}, {"settings", settings}, {"worst_max_error_mm", r.worst_max_error_m * 1e3}, {"worst_ratio", r.worst_ratio}};
+  return {{"points", r.points}, {"fixed_rig", one(r.fixed)}, {"settings", settings}, {"worst_max_error_mm", r.worst_max_error_m * 1e3}, {"worst_ratio", r.worst_ratio}, {"worst_turned_ratio", r.worst_turned_ratio}};
 }
 
 void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
@@ -77,6 +95,8 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
     int hemisphere_settings = 10;
     bool exact_encoders = false;
     int readings_per_view = JointCalibrationOptions().readings_per_view;
+    bool refine_together = false;
+    ActiveRigOptions together;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("calibrate-sim", "Simulated calibration: AprilGrid views by both cameras -> poses -> hand-eye -> rig, error vs the truth");
@@ -103,6 +123,15 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
       ->check(CLI::Range(0, 1000));
   state->app->add_flag("--exact-encoders", opt->exact_encoders,
                        "Active cameras: read the joints without encoder noise at the hemisphere's settings (what the joint calibration alone costs)");
+  CLI::Option* together = state->app->add_flag("--refine-together", opt->refine_together,
+                       "Active cameras: then refine all the joints together on every view of both cameras (the other camera looks at each "
+                       "joint's views too); measured no better than each joint alone (docs/active.md, section 4)");
+  state->app->add_flag("--refine-camera2-zero", opt->together.refine_camera2_zero,
+                       "Active cameras, with --refine-together: refine eMc2(0) too (default: eq 18's, held)")
+      ->needs(together);
+  state->app->add_flag("--refine-zero-offsets", opt->together.refine_zero_offsets,
+                       "Active cameras, with --refine-together: refine the zero offsets too (default: the readings at the zero, held)")
+      ->needs(together);
   state->app->add_option("--paper-config", opt->paper_config, "Active cameras: the paper's set-up whose hemisphere is reconstructed")->capture_default_str();
   state->app->add_flag("--json", state->json, "Print the result as JSON");
   state->run = [state, opt]() {
@@ -120,7 +149,8 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
     // The paper's set-up is read first: a bad file fails before seconds of calibration.
     std::optional<paper::ReferenceSetup> paper_setup;
     if (sc.active && opt->hemisphere_settings > 0) paper_setup = paper::loadReferenceSetup(opt->paper_config);
-    const RigCalibrationResult r = calibrateRigInSimulation(sc, o);
+    std::vector<ActiveRigView> views;  // active cameras: every view, for the refinement of the whole rig
+    const RigCalibrationResult r = calibrateRigInSimulation(sc, o, sc.active && opt->refine_together ? &views : nullptr);
     if (!opt->rig_out.empty()) saveRig(opt->rig_out, makeRigFile(sc.camera1, sc.camera2, r.eMc1, r.eMc2));
     nlohmann::json j = rigCalibrationJson(r);
     std::vector<JointCalibrationResult> joints;
@@ -139,18 +169,29 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
       jo.span_deg = opt->joint_span_deg;
       jo.readings_per_view = opt->readings_per_view;
       jo.render.noise_sigma = opt->noise_sigma;
-      joints = calibrateCameraJointsInSimulation(calibrated, jo);
-      j["camera_joints"] = jointCalibrationJson(joints);
+      joints = calibrateCameraJointsInSimulation(calibrated, jo, opt->refine_together ? &views : nullptr);
+      if (!opt->refine_together) {
+        j["camera_joints"] = jointCalibrationJson(joints);
+        applyJointCalibration(calibrated, joints);
+      } else {
+        // Then every joint together, on the rig's and the joints' views of both cameras.
+        const ActiveRigCalibrationResult together = refineActiveRigInSimulation(calibrated, joints, views, opt->together);
+        j["camera_joints"] = jointCalibrationJson(together.joints);
+        j["camera_joints_alone"] = jointCalibrationJson(together.alone);
+        j["active_rig"] = activeRigJson(together);
+        applyActiveRigCalibration(calibrated, together);
+        joints = together.joints;
+      }
       if (paper_setup) {
         // The paper's hemisphere with c2Mc1 from the joints just calibrated, against the fixed rig.
-        applyJointCalibration(calibrated, joints);
         if (opt->exact_encoders) {
           auto exact = std::make_shared<ActiveCameras>(*calibrated.active);
           for (CameraEncoders& e : exact->encoders) e.noise_sigma_rad.setZero();
           calibrated.active = exact;
         }
-        hemisphere = paper::reconstructHemisphereWithCameraJoints(*paper_setup, calibrated,
-                                                                  opt->hemisphere_settings, opt->joint_span_deg, opt->seed);
+        const paper::FixedRig fixed{r.eMc1, r.eMc2};
+        hemisphere = paper::reconstructHemisphereWithCameraJoints(*paper_setup, calibrated, opt->hemisphere_settings, opt->joint_span_deg,
+                                                                  opt->seed, &fixed);
         j["hemisphere"] = hemisphereJson(*hemisphere);
       }
     }
@@ -168,6 +209,12 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
         std::cout << "  camera " << jr.camera << " joint " << jr.joint << " (" << jr.fit.views << " views): axis error "
                   << jr.error.direction_rad * kDegPerRad << " deg, point " << jr.error.point_m * 1e3 << " mm, zero offset "
                   << jr.zero_offset_error_rad * kDegPerRad << " deg\n";
+      }
+      if (j.contains("active_rig")) {
+        const nlohmann::json& e = j["active_rig"]["error"];
+        std::cout << "  refined together on " << j["active_rig"]["views"].get<int>() << " views: eMc1(0) error "
+                  << e["eMc1"]["rotation_deg"].get<double>() << " deg, " << e["eMc1"]["translation_mm"].get<double>() << " mm; c2Mc1(0) "
+                  << e["c2Mc1"]["rotation_deg"].get<double>() << " deg, " << e["c2Mc1"]["translation_mm"].get<double>() << " mm\n";
       }
       if (hemisphere) {
         std::cout << "  the paper's hemisphere (" << hemisphere->points << " points): max error " << hemisphere->fixed.max_error_m * 1e3

@@ -16,7 +16,7 @@ namespace asv::app {
 namespace {
 
 struct Aggregate {
-  std::vector<double> rms_t, max_t, rms_r, max_r, depth, lost, final_t, final_r, settle;
+  std::vector<double> rms_t, max_t, rms_r, max_r, depth, lost, final_t, final_r, settle, both;
   int static_converged = 0, tracked = 0, runs = 0;
 };
 
@@ -38,9 +38,19 @@ double worst(const std::vector<double>& v) {
   }
   return m;
 }
+double minimum(const std::vector<double>& v) {
+  double m = NAN;
+  for (double x : v) {
+    if (std::isfinite(x)) m = std::isnan(m) ? x : std::min(m, x);
+  }
+  return m;
+}
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-std::string label(const ComparisonRun& r) { return std::string(toString(r.controller)) + " " + toString(r.cameras); }
+/// "tracking stereo"; with camera joints, "tracking stereo gaze" or "tracking stereo held".
+std::string label(const ComparisonRun& r, bool joints) {
+  return std::string(toString(r.controller)) + " " + toString(r.cameras) + (joints ? (r.gaze ? " gaze" : " held") : "");
+}
 
 }  // namespace
 
@@ -53,7 +63,7 @@ void addSimCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out
     ComparisonOptions compare;
   };
   auto opt = std::make_shared<Options>();
-  state->app = root.add_subcommand("sim-compare", "One scenario with {pbvs, tracking} x {stereo, mono} from N seeded starts (image noise on): "
+  state->app = root.add_subcommand("sim-compare", "One scenario with {pbvs, tracking} x {stereo, mono} (x {gaze, held} for cameras on joints) from N seeded starts (image noise on): "
                                                   "tracking error, final error on a still target, settling time, frames lost");
   state->app->add_option("--config", opt->config, "Scenario YAML")->capture_default_str();
   state->app->add_option("--out", opt->out_dir, "Report directory (compare.md, compare.csv, compare.json, plots)")->capture_default_str();
@@ -71,10 +81,12 @@ void addSimCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out
     std::vector<std::string> order;
     nlohmann::json runs = nlohmann::json::array();
     std::ofstream csv = report::openOut(opt->out_dir + "/compare.csv");
-    csv << "controller,cameras,seed,rms_translation_mm,max_translation_mm,rms_rotation_deg,max_rotation_deg,lost_steps,estimate_rms_depth_mm,"
+    csv << "controller,cameras,gaze,seed,both_cameras_fraction,rms_translation_mm,max_translation_mm,rms_rotation_deg,max_rotation_deg,lost_steps,estimate_rms_depth_mm,"
            "static_converged,static_settling_s,static_final_translation_mm,static_final_rotation_deg\n";
+    const bool joints = sc.active != nullptr;
+    const std::string main_rig = joints ? " gaze" : "";  // the ratios below: active cameras when there are joints
     for (const ComparisonRun& r : result.runs) {
-      const std::string key = label(r);
+      const std::string key = label(r, joints);
       if (!agg.count(key)) order.push_back(key);
       Aggregate& a = agg[key];
       const TrackingFigures& f = r.moving.tracking;
@@ -88,24 +100,28 @@ void addSimCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out
       a.final_t.push_back(r.static_final_translation_mm);
       a.final_r.push_back(r.static_final_rotation_deg);
       a.settle.push_back(r.static_settling_s);
+      a.both.push_back(r.both_cameras_fraction);
       a.static_converged += r.static_converged;
       a.tracked += f.tracked;
-      csv << toString(r.controller) << "," << toString(r.cameras) << "," << r.seed << "," << f.rms_translation_mm << "," << f.max_translation_mm
+      csv << toString(r.controller) << "," << toString(r.cameras) << "," << (joints ? (r.gaze ? "on" : "held") : "none") << "," << r.seed << ","
+          << r.both_cameras_fraction << "," << f.rms_translation_mm << "," << f.max_translation_mm
           << "," << f.rms_rotation_deg << "," << f.max_rotation_deg << "," << f.lost_steps << "," << f.estimate_rms_depth_mm << ","
           << r.static_converged << "," << r.static_settling_s << "," << r.static_final_translation_mm << "," << r.static_final_rotation_deg << "\n";
       nlohmann::json j = {{"controller", toString(r.controller)},
                           {"cameras", toString(r.cameras)},
                           {"seed", r.seed},
+                          {"both_cameras_fraction", num(r.both_cameras_fraction)},
                           {"static", {{"converged", r.static_converged},
                                       {"settling_s", num(r.static_settling_s)},
                                       {"final_translation_mm", num(r.static_final_translation_mm)},
                                       {"final_rotation_deg", num(r.static_final_rotation_deg)}}}};
+      if (joints) j["gaze"] = r.gaze;
       if (r.moving.moving) j["tracking"] = report::trackingJson(f);
       runs.push_back(j);
     }
     csv.close();
     // The summary rows, and the depth ratios: measured (tracking runs) against the bound.
-    const double ratio_measured = mean(agg["tracking stereo"].depth) / mean(agg["tracking mono"].depth);
+    const double ratio_measured = mean(agg["tracking stereo" + main_rig].depth) / mean(agg["tracking mono" + main_rig].depth);
     const double ratio_bound = result.crb_depth_stereo_mm_per_px / result.crb_depth_mono_mm_per_px;
     nlohmann::json summary = nlohmann::json::object();
     std::ofstream tab = report::openOut(opt->out_dir + "/summary.csv");
@@ -116,19 +132,24 @@ void addSimCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out
        << (sc.render.noise_sigma > 0 ? sc.render.noise_sigma : opt->compare.noise_sigma) << " gray level(s). Means over the seeds, worst in "
        << "brackets. Tracking figures: the TRUE error of camera 1 against the desired pose relative to the "
        << (sc.moving() ? "moving" : "still") << " target, from " << sc.target_motion.start_s + sc.tracking_settle_s << " s on; "
-       << "still target: the same start with the target not moving.\n\n"
-       << "| configuration | tracking RMS mm | tracking max mm | tracking RMS deg | frames lost | tracked | pose depth RMS mm | still: converged | still: settling s | still: final mm | still: final deg |\n"
-       << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+       << "still target: the same start with the target not moving."
+       << (joints ? " The cameras are on joints: each configuration runs with the gaze on (`gaze`) and with the joints held at their "
+                    "initial angles (`held`, the same cameras as a fixed rig); the servoed frame is the hand in both."
+                  : "")
+       << "\n\n"
+       << "| configuration | both cameras % | tracking RMS mm | tracking max mm | tracking RMS deg | frames lost | tracked | pose depth RMS mm | still: converged | still: settling s | still: final mm | still: final deg |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     int index = 0;
     for (const std::string& key : order) {
       const Aggregate& a = agg[key];
-      md << "| " << key << " | " << mean(a.rms_t) << " (" << worst(a.rms_t) << ") | " << mean(a.max_t) << " (" << worst(a.max_t) << ") | "
+      md << "| " << key << " | " << 100 * mean(a.both) << " (" << 100 * minimum(a.both) << ") | " << mean(a.rms_t) << " (" << worst(a.rms_t) << ") | " << mean(a.max_t) << " (" << worst(a.max_t) << ") | "
          << mean(a.rms_r) << " (" << worst(a.rms_r) << ") | " << mean(a.lost) << " (" << worst(a.lost) << ") | " << a.tracked << "/" << a.runs
          << " | " << mean(a.depth) << " | " << a.static_converged << "/" << a.runs << " | " << mean(a.settle) << " (" << worst(a.settle)
          << ") | " << mean(a.final_t) << " (" << worst(a.final_t) << ") | " << mean(a.final_r) << " (" << worst(a.final_r) << ") |\n";
       tab << "\"" << key << "\"," << index++ << "," << mean(a.rms_t) << "," << mean(a.max_t) << "," << mean(a.rms_r) << "," << mean(a.lost) << ","
           << mean(a.depth) << "\n";
-      summary[key] = {{"rms_translation_mm", num(mean(a.rms_t))},     {"worst_rms_translation_mm", num(worst(a.rms_t))},
+      summary[key] = {{"both_cameras_fraction", num(mean(a.both))},   {"worst_both_cameras_fraction", num(minimum(a.both))},
+                      {"rms_translation_mm", num(mean(a.rms_t))},     {"worst_rms_translation_mm", num(worst(a.rms_t))},
                       {"max_translation_mm", num(worst(a.max_t))},    {"rms_rotation_deg", num(mean(a.rms_r))},
                       {"lost_steps", num(mean(a.lost))},              {"tracked", a.tracked},
                       {"runs", a.runs},                               {"estimate_rms_depth_mm", num(mean(a.depth))},
@@ -136,7 +157,7 @@ void addSimCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out
                       {"static_final_translation_mm", num(mean(a.final_t))}, {"static_final_rotation_deg", num(mean(a.final_r))}};
     }
     tab.close();
-    const double pbvs_over_tracking = mean(agg["pbvs stereo"].rms_t) / mean(agg["tracking stereo"].rms_t);
+    const double pbvs_over_tracking = mean(agg["pbvs stereo" + main_rig].rms_t) / mean(agg["tracking stereo" + main_rig].rms_t);
     md << "\nPBVS / tracking, stereo, tracking RMS: " << pbvs_over_tracking << "x.\n\n"
        << "Pose depth (along camera 1's optical axis) stereo / mono, tracking runs: measured " << ratio_measured
        << "; the Cramer-Rao bound of the tag's corners at the desired pose gives " << ratio_bound << " (" << result.crb_depth_stereo_mm_per_px

@@ -25,6 +25,7 @@ add_library(asv STATIC
   calibration/synthetic.cpp
   calibration/second_camera.cpp
   calibration/joint_axis.cpp
+  calibration/active_rig.cpp
   calibration/compare.cpp
   calibration/cross_validation.cpp
   calibration/verdict.cpp

@@ -36,22 +36,26 @@ JointSettingReconstruction reconstructAt(const ReferenceSetup& paper, const Scen
 }  // namespace
 
 ActiveHemisphereResult reconstructHemisphereWithCameraJoints(const ReferenceSetup& paper, const Scenario& sc, int settings, double span_deg,
-                                                             std::uint64_t seed) {
+                                                             std::uint64_t seed, const FixedRig* fixed_rig) {
   if (!sc.active) throw InputError("hemisphere with camera joints: scenario '" + sc.name + "' has no camera joints (camera1_joints / camera2_joints)");
   if (settings < 1) throw InputError("hemisphere with camera joints: at least 1 joint setting, got " + std::to_string(settings));
   if (!(span_deg > 0) || !std::isfinite(span_deg)) throw InputError("hemisphere with camera joints: the span must be an angle > 0 (deg)");
   const ActiveCameras& a = *sc.active;
   ActiveHemisphereResult out;
   out.points = paper.hemispherePoints().size();
-  out.fixed = reconstructAt(paper, sc, sc.eMc1_true, sc.eMc2_true, sc.eMc1, sc.eMc2);
+  const FixedRig fixed = fixed_rig ? *fixed_rig : FixedRig{sc.eMc1, sc.eMc2};
+  out.fixed = reconstructAt(paper, sc, sc.eMc1_true, sc.eMc2_true, fixed.eMc1, fixed.eMc2);
   out.fixed.theta1_rad = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(a.true1.dof()));
   out.fixed.theta2_rad = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(a.true2.dof()));
   out.fixed.fixed_max_error_m = out.fixed.max_error_m;
   out.fixed.ratio = 1.0;
+  out.fixed.turned_max_error_m = out.fixed.max_error_m;  // at zero, turning is the identity
+  out.fixed.turned_ratio = 1.0;
+  out.fixed.fixed_c2Mc1_error = out.fixed.c2Mc1_error;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const CameraMount believed[2] = {a.model(1, sc.eMc1), a.model(2, sc.eMc2)};
-  const Pose fixed_error[2] = {sc.eMc1_true.inverse() * sc.eMc1, sc.eMc2_true.inverse() * sc.eMc2};
+  const Pose fixed_error[2] = {sc.eMc1_true.inverse() * fixed.eMc1, sc.eMc2_true.inverse() * fixed.eMc2};
   for (int s = 0; s < settings; ++s) {
     Eigen::VectorXd theta[2];
     Pose used[2], truth[2];
@@ -70,8 +74,14 @@ ActiveHemisphereResult reconstructHemisphereWithCameraJoints(const ReferenceSetu
     JointSettingReconstruction r = reconstructAt(paper, sc, truth[0], truth[1], used[0], used[1]);
     r.theta1_rad = theta[0];
     r.theta2_rad = theta[1];
-    r.fixed_max_error_m = reconstructAt(paper, sc, truth[0], truth[1], truth[0] * fixed_error[0], truth[1] * fixed_error[1]).max_error_m;
+    const JointSettingReconstruction as_fixed = reconstructAt(paper, sc, truth[0], truth[1], truth[0] * fixed_error[0], truth[1] * fixed_error[1]);
+    r.fixed_max_error_m = as_fixed.max_error_m;
+    r.fixed_c2Mc1_error = as_fixed.c2Mc1_error;
     r.ratio = r.fixed_max_error_m > 0 ? r.max_error_m / r.fixed_max_error_m : INFINITY;
+    const Pose turned[2] = {fixed.eMc1 * sc.eMc1_true.inverse() * truth[0], fixed.eMc2 * sc.eMc2_true.inverse() * truth[1]};
+    r.turned_max_error_m = reconstructAt(paper, sc, truth[0], truth[1], turned[0], turned[1]).max_error_m;
+    r.turned_ratio = r.turned_max_error_m > 0 ? r.max_error_m / r.turned_max_error_m : INFINITY;
+    out.worst_turned_ratio = std::max(out.worst_turned_ratio, r.turned_ratio);
     out.worst_max_error_m = std::max(out.worst_max_error_m, r.max_error_m);
     out.worst_ratio = std::max(out.worst_ratio, r.ratio);
     out.settings.push_back(r);

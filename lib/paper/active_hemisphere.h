@@ -25,6 +25,13 @@ struct JointSettingReconstruction {
   /// max error, and max_error_m over it: what the joints add, the geometry being the same.
   double fixed_max_error_m = 0;
   double ratio = 0;
+  PoseDistance fixed_c2Mc1_error;          ///< that fixed rig's c2Mc1 at this setting against the truth
+  /// The ideal joints on the fixed rig: the fixed rig's eMci(0), turned by the TRUE joints (their
+  /// lines, seen from the camera, as a calibration from camera views finds them) at the TRUE angles.
+  /// Its error is the fixed rig's, turned with the camera: as large, in another direction. Against
+  /// it, max_error_m shows what the joints' calibration and readings add, and nothing else.
+  double turned_max_error_m = 0;
+  double turned_ratio = 0;
 };
 
 struct ActiveHemisphereResult {
@@ -34,15 +41,21 @@ struct ActiveHemisphereResult {
   std::vector<JointSettingReconstruction> settings;
   double worst_max_error_m = 0;            ///< the largest max_error_m over the settings
   double worst_ratio = 0;                  ///< the largest of the settings' ratio
+  double worst_turned_ratio = 0;           ///< the largest of the settings' turned_ratio
 };
 
 /// The paper's robot, target, pose P and hemisphere from `paper`, with `scenario`'s cameras on its
 /// TRUE camera mounts (the pixels) and its believed joints on its calibrated eMc1 / eMc2 (the
 /// reconstruction), at `settings` joint settings drawn uniformly within +-span_deg (at most 80 % of
 /// each joint's limits) from `seed`, each read through the scenario's encoders (offset and noise).
+/// The fixed rig compared with is `fixed_rig` (the rig calibration's eMc1 / eMc2) when given, else
+/// the scenario's eMc1 / eMc2 (which are then the joints' eMci(0) as well).
 /// Throws asv::InputError for a scenario without camera joints or settings < 1, and
 /// asv::DegenerateError if a hemisphere point falls behind a camera.
+struct FixedRig {
+  Pose eMc1, eMc2;
+};
 ActiveHemisphereResult reconstructHemisphereWithCameraJoints(const ReferenceSetup& paper, const Scenario& scenario, int settings,
-                                                             double span_deg, std::uint64_t seed);
+                                                             double span_deg, std::uint64_t seed, const FixedRig* fixed_rig = nullptr);
 
 }  // namespace asv::paper

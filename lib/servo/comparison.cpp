@@ -46,7 +46,8 @@ ComparisonResult compareControllers(const Scenario& base, const ComparisonOption
   ComparisonResult out;
   out.crb_depth_mono_mm_per_px = 1e3 * depthCramerRao(base.camera1, base.camera2, base.eMc2_true.inverse() * base.eMc1_true, base.cdMo, base.tag_size_m, false);
   out.crb_depth_stereo_mm_per_px = 1e3 * depthCramerRao(base.camera1, base.camera2, base.eMc2_true.inverse() * base.eMc1_true, base.cdMo, base.tag_size_m, true);
-  const int total = 4 * o.seeds * (base.moving() ? 2 : 1);
+  const bool joints = base.active != nullptr;
+  const int total = 4 * o.seeds * (base.moving() ? 2 : 1) * (joints ? 2 : 1);
   int done = 0;
   for (int seed = 0; seed < o.seeds; ++seed) {
     std::mt19937_64 rng(1000 + static_cast<std::uint64_t>(seed));
@@ -61,33 +62,47 @@ ComparisonResult compareControllers(const Scenario& base, const ComparisonOption
     start.render.seed = base.render.seed + 7919 * static_cast<std::uint64_t>(seed);
     for (ControllerKind controller : {ControllerKind::Pbvs, ControllerKind::Tracking}) {
       for (CameraMode cameras : {CameraMode::Stereo, CameraMode::Mono}) {
-        Scenario sc = start;
-        sc.controller = controller;
-        sc.cameras = cameras;
-        ComparisonRun run;
-        run.controller = controller;
-        run.cameras = cameras;
-        run.seed = seed;
-        run.moving = runSimulation(sc);
-        if (progress) progress(++done, total);
-        Scenario still = sc;
-        if (base.moving()) {
-          still.target_motion = TargetMotion();
-          still.duration_s = 0;
-          const SimulationResult r = runSimulation(still);
+        for (bool gaze : {true, false}) {
+          if (!gaze && !joints) continue;
+          Scenario sc = start;
+          sc.controller = controller;
+          sc.cameras = cameras;
+          if (joints) {
+            auto a = std::make_shared<ActiveCameras>(*sc.active);
+            a->gaze_enabled = gaze;
+            sc.active = std::move(a);
+          }
+          ComparisonRun run;
+          run.controller = controller;
+          run.cameras = cameras;
+          run.gaze = gaze;
+          run.seed = seed;
+          run.moving = runSimulation(sc);
           if (progress) progress(++done, total);
-          run.static_converged = r.converged;
-          run.static_settling_s = r.converged ? r.sim_time_s : NAN;
-          run.static_final_translation_mm = r.log.back().true_translation_mm;
-          run.static_final_rotation_deg = r.log.back().true_rotation_deg;
-        } else {
-          run.static_converged = run.moving.converged;
-          run.static_settling_s = run.moving.converged ? run.moving.sim_time_s : NAN;
-          run.static_final_translation_mm = run.moving.log.back().true_translation_mm;
-          run.static_final_rotation_deg = run.moving.log.back().true_rotation_deg;
+          if (!run.moving.log.empty()) {
+            std::size_t both = 0;
+            for (const StepLog& l : run.moving.log) both += l.cameras_used == 2 ? 1 : 0;
+            run.both_cameras_fraction = static_cast<double>(both) / static_cast<double>(run.moving.log.size());
+          }
+          Scenario still = sc;
+          if (base.moving()) {
+            still.target_motion = TargetMotion();
+            still.duration_s = 0;
+            const SimulationResult r = runSimulation(still);
+            if (progress) progress(++done, total);
+            run.static_converged = r.converged;
+            run.static_settling_s = r.converged ? r.sim_time_s : NAN;
+            run.static_final_translation_mm = r.log.back().true_translation_mm;
+            run.static_final_rotation_deg = r.log.back().true_rotation_deg;
+          } else {
+            run.static_converged = run.moving.converged;
+            run.static_settling_s = run.moving.converged ? run.moving.sim_time_s : NAN;
+            run.static_final_translation_mm = run.moving.log.back().true_translation_mm;
+            run.static_final_rotation_deg = run.moving.log.back().true_rotation_deg;
+          }
+          run.moving.first1 = run.moving.first2 = run.moving.last1 = run.moving.last2 = vpImage<unsigned char>();  // no frames kept
+          out.runs.push_back(std::move(run));
         }
-        run.moving.first1 = run.moving.first2 = run.moving.last1 = run.moving.last2 = vpImage<unsigned char>();  // no frames kept
-        out.runs.push_back(std::move(run));
       }
     }
   }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// `asv sim-compare`: one scenario run with {pbvs, tracking} x {stereo, mono} from N seeded starts
-// (image noise on), on the scenario as given and on the same scenario with its target still; and
+// `asv sim-compare`: one scenario run with {pbvs, tracking} x {stereo, mono} (x {gaze, held} for
+// camera joints) from N seeded starts (image noise on), on the scenario as given and on the same
+// scenario with its target still; and
 // the Cramer-Rao bound of the stereo and the monocular pose depth for its rig (docs/tracking.md §5).
 #pragma once
 
@@ -22,8 +23,12 @@ struct ComparisonOptions {
 struct ComparisonRun {
   ControllerKind controller;
   CameraMode cameras;
+  /// A scenario with camera joints runs twice per configuration: gaze on (active cameras) and off
+  /// (the joints held at their initial angles: the same cameras as a fixed rig). Always true without joints.
+  bool gaze = true;
   int seed = 0;
   SimulationResult moving;        ///< the scenario as given (log kept short: see the figures)
+  double both_cameras_fraction = NAN;  ///< of its steps, those whose pose came from both cameras
   bool static_converged = false;  ///< the same start with the target still
   double static_settling_s = NAN; ///< simulated time to convergence
   double static_final_translation_mm = NAN, static_final_rotation_deg = NAN;
@@ -36,7 +41,7 @@ struct ComparisonResult {
   double crb_depth_mono_mm_per_px = NAN, crb_depth_stereo_mm_per_px = NAN;
 };
 
-/// Runs the comparison (4 x seeds x 2 simulations). `progress(done, total)` after each.
+/// Runs the comparison (4 x seeds x 2 simulations, twice with camera joints). `progress(done, total)` after each.
 ComparisonResult compareControllers(const Scenario& scenario, const ComparisonOptions& options,
                                     const std::function<void(int, int)>& progress = {});
 

@@ -34,7 +34,7 @@ std::optional<JointView> gridView(const TargetSpec& grid, const TagRenderer& ren
 }
 }  // namespace
 
-RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalibrationOptions& o) {
+RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalibrationOptions& o, std::vector<ActiveRigView>* views_out) {
   if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("rig calibration: the target must be an AprilGrid");
   if (o.views < 3) throw InputError("rig calibration: at least 3 views, got " + std::to_string(o.views));
   // The grid frame {o}: its centre where the scenario's tag is (same orientation) unless given.
@@ -82,7 +82,7 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
     q = qv;
     const Pose rMe = sc.robot.forwardKinematics(q);
     // Both cameras: render (TRUE rig), detect, grid pose from the undistorted corners.
-    std::optional<Pose> cMo[2];
+    std::optional<JointView> seen[2];
     std::vector<double> residuals[2];
     const auto observe = [&](int k, const CameraModel& cam, const Pose& eMc, AprilTagDetector& det) {
       RenderOptions ro = o.render;
@@ -90,7 +90,7 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
       std::vector<Eigen::Vector2d> pixels;
       const std::optional<JointView> view = gridView(o.grid, renderer, det, cam, (rMe * eMc).inverse() * rMo, ro, &pixels);
       if (!view) return;
-      cMo[k] = view->cMo;
+      seen[k] = view;
       for (std::size_t i = 0; i < view->object.size(); ++i) {
         Eigen::Vector2d uv;
         if (cam.project(view->cMo.act(view->object[i]), uv)) residuals[k].push_back((uv - pixels[i]).squaredNorm());
@@ -105,13 +105,22 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
     }
     other_core.wait();
     if (first) std::rethrow_exception(first);
-    if (!cMo[0] || !cMo[1]) {
+    if (!seen[0] || !seen[1]) {
       ++out.views_unseen;
       continue;
     }
     rMe_views.push_back(rMe);
-    c1Mo.push_back(*cMo[0]);
-    c2Mo.push_back(*cMo[1]);
+    c1Mo.push_back(seen[0]->cMo);
+    c2Mo.push_back(seen[1]->cMo);
+    for (int k = 0; views_out && k < 2; ++k) {
+      ActiveRigView a;
+      a.camera = k + 1;
+      a.station = static_cast<int>(rMe_views.size()) - 1;  // the hand still for both cameras' views
+      a.cMo = seen[k]->cMo;
+      a.object = std::move(seen[k]->object);
+      a.normalised = std::move(seen[k]->normalised);
+      views_out->push_back(std::move(a));
+    }
     for (int k = 0; k < 2; ++k) {
       for (double r2 : residuals[k]) sq[k] += r2;
       npts[k] += static_cast<int>(residuals[k].size());
@@ -137,7 +146,8 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
 }
 
 
-std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scenario& sc, const JointCalibrationOptions& o) {
+std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scenario& sc, const JointCalibrationOptions& o,
+                                                                      std::vector<ActiveRigView>* views_out) {
   if (!sc.active) throw InputError("joint calibration: scenario '" + sc.name + "' has no camera joints (camera1_joints / camera2_joints)");
   if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("joint calibration: the target must be an AprilGrid");
   if (o.settings < 3 || o.settings % 2 == 0) throw InputError("joint calibration: an odd count of settings per joint, at least 3, got " + std::to_string(o.settings));
@@ -148,7 +158,10 @@ std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scen
   const Pose rMo = sc.rMo * Pose(Quaternion(), -aprilGridCentre(o.grid));  // the grid centred on the tag
   const TagRenderer renderer(o.grid);
   AprilTagDetector detector(o.grid, true, 2.0, o.render.noise_sigma > 0 ? 0.8 : 0.0);
+  AprilTagDetector partner_detector(o.grid, true, 2.0, o.render.noise_sigma > 0 ? 0.8 : 0.0);
+  Worker other_core;  // the other camera's view of each station
   std::mt19937_64 rng(o.seed);
+  std::mt19937_64 partner_rng(o.seed ^ 0x9e3779b97f4a7c15ULL);  // its own stream: the joint's readings stay as without views
   std::vector<JointCalibrationResult> out;
   for (int c = 1; c <= 2; ++c) {
     const CameraMount& mount = sc.active->truth(c);
@@ -169,6 +182,8 @@ std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scen
       stations.push_back(rMe);
     }
     const std::vector<ScrewJoint> joints = mount.joints();
+    // Station ids for refineActiveRig: after the rig calibration's (one per view), one per hand pose.
+    const auto station_id = [c](std::size_t h) { return 1'000'000 + c * 1000 + static_cast<int>(h); };
     for (std::size_t j = 0; j < joints.size(); ++j) {
       JointCalibrationResult res;
       res.camera = c;
@@ -184,15 +199,62 @@ std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scen
           theta[static_cast<Eigen::Index>(j)] = zero ? 0.0 : -span + 2 * span * i / (o.settings - 1);
           RenderOptions ro = o.render;
           ro.seed = o.seed * 7919 + static_cast<std::uint64_t>(c * 100000 + static_cast<int>(j) * 10000 + static_cast<int>(h) * 100 + i);
-          std::optional<JointView> view = gridView(o.grid, renderer, detector, cam, (stations[h] * mount.eMc(theta)).inverse() * rMo, ro);
+          // With views wanted, the other camera (its joints at zero) looks too, from the same station.
+          const int other = 3 - c;
+          std::optional<JointView> partner;
+          Eigen::VectorXd partner_reading;
+          if (views_out) {
+            other_core.start([&] {
+              const CameraMount& om = sc.active->truth(other);
+              const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
+              RenderOptions pro = ro;
+              pro.seed = ro.seed * 31 + 17;
+              partner = gridView(o.grid, renderer, partner_detector, other == 1 ? sc.camera1 : sc.camera2, (stations[h] * om.eMc(zero)).inverse() * rMo, pro);
+            });
+          }
+          std::optional<JointView> view;
+          std::exception_ptr failed;
+          try {
+            view = gridView(o.grid, renderer, detector, cam, (stations[h] * mount.eMc(theta)).inverse() * rMo, ro);
+          } catch (...) {
+            failed = std::current_exception();
+          }
+          if (views_out) other_core.wait();
+          if (failed) std::rethrow_exception(failed);
+          if (partner) {
+            const CameraMount& om = sc.active->truth(other);
+            const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
+            partner_reading = Eigen::VectorXd::Zero(zero.size());
+            for (int r = 0; r < o.readings_per_view; ++r) partner_reading += sc.active->encoders[other - 1].read(zero, partner_rng);
+            partner_reading /= o.readings_per_view;
+            ActiveRigView a;
+            a.camera = other;
+            a.station = station_id(h);
+            a.reading_rad = partner_reading;
+            a.cMo = partner->cMo;
+            a.object = std::move(partner->object);
+            a.normalised = std::move(partner->normalised);
+            views_out->push_back(std::move(a));
+          }
           if (!view) {
             ++res.views_unseen;
             continue;
           }
-          double reading = 0;
-          for (int r = 0; r < o.readings_per_view; ++r) reading += sc.active->encoders[c - 1].read(theta, rng)[static_cast<Eigen::Index>(j)];
-          view->reading_rad = reading / o.readings_per_view;
+          Eigen::VectorXd reading = Eigen::VectorXd::Zero(theta.size());
+          for (int r = 0; r < o.readings_per_view; ++r) reading += sc.active->encoders[c - 1].read(theta, rng);
+          reading /= o.readings_per_view;
+          view->reading_rad = reading[static_cast<Eigen::Index>(j)];
           view->station = static_cast<int>(h);
+          if (views_out) {
+            ActiveRigView a;
+            a.camera = c;
+            a.station = station_id(h);
+            a.reading_rad = reading;
+            a.cMo = view->cMo;
+            a.object = view->object;
+            a.normalised = view->normalised;
+            views_out->push_back(std::move(a));
+          }
           if (zero && h == 0) reference = views.size();
           views.push_back(std::move(*view));
         }
@@ -227,6 +289,60 @@ void applyJointCalibration(Scenario& s, const std::vector<JointCalibrationResult
     active->model_zero_offset_rad[r.camera - 1][static_cast<Eigen::Index>(j)] = r.fit.zero_offset_rad;
   }
   s.active = std::move(active);
+}
+
+ActiveRigCalibrationResult refineActiveRigInSimulation(const Scenario& sc, const std::vector<JointCalibrationResult>& joints,
+                                                       const std::vector<ActiveRigView>& views, const ActiveRigOptions& options) {
+  if (!sc.active) throw InputError("active rig calibration: scenario '" + sc.name + "' has no camera joints (camera1_joints / camera2_joints)");
+  ActiveRigModel initial;
+  initial.eMc_zero[0] = sc.eMc1;
+  initial.eMc_zero[1] = sc.eMc2;
+  for (int c = 0; c < 2; ++c) {
+    const std::vector<ScrewJoint>& model = sc.active->model_joints[c];
+    for (std::size_t j = 0; j < model.size(); ++j) {
+      ActiveRigJoint a;
+      a.axis_in_E = model[j].axis;
+      a.point_in_E = model[j].point;
+      a.zero_offset_rad = sc.active->model_zero_offset_rad[c][static_cast<Eigen::Index>(j)];
+      // The joint's own fit, where there is one.
+      for (const JointCalibrationResult& r : joints) {
+        if (r.camera != c + 1 || r.joint != static_cast<int>(j) + 1) continue;
+        a.axis_in_E = r.fit.axis_in_E;
+        a.point_in_E = r.fit.point_in_E;
+        a.zero_offset_rad = r.fit.zero_offset_rad;
+      }
+      initial.joints[c].push_back(a);
+    }
+  }
+  ActiveRigCalibrationResult out;
+  out.alone = joints;
+  out.refinement = refineActiveRig(views, initial, options);
+  const ActiveRigModel& m = out.refinement.model;
+  out.eMc1 = m.eMc_zero[0];
+  out.eMc2 = m.eMc_zero[1];
+  out.error_eMc1 = distance(out.eMc1, sc.eMc1_true);
+  out.error_eMc2 = distance(out.eMc2, sc.eMc2_true);
+  out.error_c2Mc1 = distance(out.eMc2.inverse() * out.eMc1, sc.eMc2_true.inverse() * sc.eMc1_true);
+  for (const JointCalibrationResult& alone : joints) {
+    JointCalibrationResult r = alone;
+    const ActiveRigJoint& a = m.joints[r.camera - 1][static_cast<std::size_t>(r.joint - 1)];
+    r.fit.axis_in_E = a.axis_in_E;
+    r.fit.point_in_E = a.point_in_E;
+    r.fit.zero_offset_rad = a.zero_offset_rad;
+    r.fit.reprojection_rms = out.refinement.rms_after_camera[r.camera - 1];
+    const ScrewJoint& truth = sc.active->truth(r.camera).joints()[static_cast<std::size_t>(r.joint - 1)];
+    r.error = lineError(a.axis_in_E, a.point_in_E, truth.axis, truth.point);
+    const Eigen::VectorXd& offsets = sc.active->encoders[r.camera - 1].zero_offset_rad;
+    r.zero_offset_error_rad = a.zero_offset_rad - (r.joint - 1 < offsets.size() ? offsets[r.joint - 1] : 0.0);
+    out.joints.push_back(r);
+  }
+  return out;
+}
+
+void applyActiveRigCalibration(Scenario& s, const ActiveRigCalibrationResult& r) {
+  applyJointCalibration(s, r.joints);
+  s.eMc1 = r.eMc1;
+  s.eMc2 = r.eMc2;
 }
 
 void runScenarioCalibration(Scenario& s) {

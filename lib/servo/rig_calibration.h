@@ -7,13 +7,17 @@
 
 #include <string>
 
+#include "calibration/active_rig.h"
 #include "calibration/joint_axis.h"
 #include "servo/scenario.h"
 
 namespace asv {
 
-/// Throws asv::DegenerateError when fewer than 3 usable views remain (with the counts).
-RigCalibrationResult calibrateRigInSimulation(const Scenario& scenario, const RigCalibrationOptions& options = {});
+/// Throws asv::DegenerateError when fewer than 3 usable views remain (with the counts). `views`
+/// (if given) receives every used view of both cameras, at the kinematic zero, placement 0 (for
+/// refineActiveRig).
+RigCalibrationResult calibrateRigInSimulation(const Scenario& scenario, const RigCalibrationOptions& options = {},
+                                              std::vector<ActiveRigView>* views = nullptr);
 
 /// The simulated calibration of active cameras' joints (docs/active.md §4): the hand still at each
 /// station (the first where the camera, joints at zero, has the scenario's goal view of the grid
@@ -39,8 +43,25 @@ struct JointCalibrationResult {
   int views_unseen = 0;            ///< settings where the grid gave no pose
 };
 /// Throws asv::InputError for a scenario without camera joints, asv::DegenerateError when a joint
-/// has fewer than 3 usable views.
-std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scenario& scenario, const JointCalibrationOptions& options = {});
+/// has fewer than 3 usable views. `views` (if given) receives every used view, with all of its
+/// camera's joint readings (each averaged as the one fitted), placement 1 (for refineActiveRig).
+std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scenario& scenario, const JointCalibrationOptions& options = {},
+                                                                      std::vector<ActiveRigView>* views = nullptr);
+
+/// All joints refined together (refineActiveRig) on the rig calibration's and the joint
+/// calibration's views, from `calibrated`'s eMc1 / eMc2 and the joints' own fits, with the errors
+/// against the truth.
+struct ActiveRigCalibrationResult {
+  ActiveRigRefinement refinement;
+  std::vector<JointCalibrationResult> joints;  ///< `fit`'s line and offset replaced by the refined ones, errors against the truth
+  std::vector<JointCalibrationResult> alone;   ///< the joints' own fits, as given
+  Pose eMc1, eMc2;                             ///< refined, at the kinematic zero
+  PoseDistance error_eMc1, error_eMc2, error_c2Mc1;  ///< at the kinematic zero, against the truth
+};
+ActiveRigCalibrationResult refineActiveRigInSimulation(const Scenario& calibrated, const std::vector<JointCalibrationResult>& joints,
+                                                       const std::vector<ActiveRigView>& views, const ActiveRigOptions& options = {});
+/// `scenario`'s believed rig at zero (eMc1, eMc2) and joints from the result.
+void applyActiveRigCalibration(Scenario& scenario, const ActiveRigCalibrationResult& result);
 /// The believed joints of `scenario` from the results (axes, points and zero offsets).
 void applyJointCalibration(Scenario& scenario, const std::vector<JointCalibrationResult>& results);
 

@@ -442,6 +442,33 @@ TEST(Cli, ActiveCamerasCalibrateSimAndTheNodesRefusal) {
   }
   EXPECT_DOUBLE_EQ(h["worst_max_error_mm"].get<double>(), worst);
   EXPECT_GT(h["fixed_rig"]["max_error_mm"].get<double>(), 0.0);
+  for (const nlohmann::json& s : h["settings"]) {
+    EXPECT_NEAR(s["turned_ratio"].get<double>(), s["max_error_mm"].get<double>() / s["turned_fixed_rig_max_error_mm"].get<double>(), 1e-9);
+  }
+  EXPECT_FALSE(j.contains("active_rig"));
+  // --refine-together: the joints refined together on every view of both cameras (the rig's 2 x 8,
+  // and 4 x 7 per joint with the other camera looking as well), eMc1(0) and eMc2(0) held at the rig's.
+  const CommandResult both = run("calibrate-sim --views 8 --joint-settings 7 --hemisphere-settings 0 --refine-together --json --config " + config);
+  ASSERT_EQ(both.code, 0) << both.out;
+  const nlohmann::json jt = json(both);
+  const nlohmann::json& together = jt["active_rig"];
+  EXPECT_LE(together["views"].get<int>(), 2 * 8 + 2 * 2 * 28);
+  EXPECT_GE(together["views"].get<int>(), 2 * 8 + 2 * 28);
+  EXPECT_FALSE(together["camera2_zero_refined"].get<bool>());
+  for (const char* k : {"eMc1", "eMc2", "c2Mc1"}) {
+    EXPECT_NEAR(together["error"][k]["rotation_deg"].get<double>(), j["error"][k]["rotation_deg"].get<double>(), 1e-9) << k;
+  }
+  EXPECT_LE(together["reprojection_rms_normalised"]["after"].get<double>(), together["reprojection_rms_normalised"]["before"].get<double>());
+  for (const nlohmann::json& k : jt["camera_joints"]) {
+    EXPECT_LT(k["error"]["axis_deg"].get<double>(), 0.1);
+    EXPECT_LT(k["error"]["point_mm"].get<double>(), 0.5);
+  }
+  // Each joint's own fit is the same with and without the other camera's views.
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(jt["camera_joints_alone"][k]["axis_in_E"], j["camera_joints"][k]["axis_in_E"]);
+    EXPECT_EQ(jt["camera_joints_alone"][k]["point_in_E_mm"], j["camera_joints"][k]["point_in_E_mm"]);
+  }
+  EXPECT_EQ(run("calibrate-sim --refine-zero-offsets --json --config " + config).code, 2);  // needs --refine-together
   const CommandResult bad = asv::test::runShell(std::string(ASV_EXE) + " calibrate-sim --paper-config /nonexistent/reference.yaml --config " + config + " 2>&1");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find("/nonexistent/reference.yaml"), std::string::npos) << bad.out;
@@ -571,6 +598,49 @@ TEST(Cli, SimCompareTable) {
   EXPECT_GT(j["depth_ratio_cramer_rao"].get<double>(), 0.2);
   EXPECT_LT(j["depth_ratio_cramer_rao"].get<double>(), 0.6);
   for (const char* f : {"compare.md", "compare.csv", "compare.json", "summary.csv"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+}
+
+TEST(Cli, SimCompareAddsGazeAgainstHeldJoints) {
+  // Cameras on joints: every configuration twice, the gaze on and the joints held at their initial
+  // angles (the same cameras as a fixed rig). active.yaml on a plain field, so that camera 1 alone
+  // has no same-id distractor to be ambiguous about.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("asv_cli_compare_active_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ifstream in(asv::test::sourcePath("config/scenario/active.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::string scene = "  scene: ../scenes/table.yaml\n";
+  ASSERT_NE(yaml.find(scene), std::string::npos);
+  yaml.erase(yaml.find(scene), scene.size());
+  // Relative paths are the scenario's own: point them at the source tree.
+  const std::string base = asv::test::sourcePath("config/scenario") + "/";
+  for (std::size_t at = yaml.find("../"); at != std::string::npos; at = yaml.find("../", at + base.size() + 3)) yaml.insert(at, base);
+  std::ofstream(dir / "active_plain.yaml") << yaml;
+  const CommandResult r = run("sim-compare --json --seeds 1 --out " + (dir / "out").string() + " --config " + (dir / "active_plain.yaml").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  ASSERT_EQ(j["runs"].size(), 8u);
+  for (const char* c : {"pbvs stereo", "pbvs mono", "tracking stereo", "tracking mono"}) {
+    for (const char* g : {" gaze", " held"}) {
+      ASSERT_TRUE(j["configurations"].contains(std::string(c) + g)) << c << g;
+      EXPECT_EQ(j["configurations"][std::string(c) + g]["static_converged"].get<int>(), 1) << c << g;
+    }
+  }
+  // The gaze keeps camera 2 on the tag: stereo in nearly every step, against about half held.
+  for (const char* c : {"pbvs stereo", "tracking stereo"}) {
+    const double gaze = j["configurations"][std::string(c) + " gaze"]["both_cameras_fraction"].get<double>();
+    const double held = j["configurations"][std::string(c) + " held"]["both_cameras_fraction"].get<double>();
+    EXPECT_GE(gaze, 0.95) << c;
+    EXPECT_LT(held, gaze - 0.2) << c;
+  }
+  EXPECT_EQ(j["configurations"]["pbvs mono gaze"]["both_cameras_fraction"].get<double>(), 0.0);  // camera 2 unused
+  int held_runs = 0;
+  for (const nlohmann::json& run : j["runs"]) held_runs += run["gaze"].get<bool>() ? 0 : 1;
+  EXPECT_EQ(held_runs, 4);
+  fs::remove_all(dir);
 }
 
 TEST(Cli, NodeTakesACalibratedRigInsteadOfCalibrating) {

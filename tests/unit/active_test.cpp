@@ -8,12 +8,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <regex>
 
 #include "geometry/error.h"
 #include "geometry/units.h"
 #include "messaging/node.h"
+#include "calibration/active_rig.h"
 #include "calibration/joint_axis.h"
 #include "paper/active_hemisphere.h"
 #include "servo/active_cameras.h"
@@ -415,6 +417,166 @@ TEST(JointCalibration, TheSimulatedRunFindsEachJointAndTheCalibratedJointsServoT
 }
 
 namespace {
+/// A synthetic active rig (no images): camera 1 on a pan-tilt pair, camera 2 on a pan, a 5 x 5
+/// target seen exactly (plus `noise` in normalised units) from 3 stations: at each, both cameras
+/// at the kinematic zero (no readings), then each joint swept alone (readings = angle + offset).
+struct SyntheticRig {
+  ActiveRigModel truth;
+  std::vector<ActiveRigView> views;
+};
+SyntheticRig syntheticRig(double noise, std::uint64_t seed) {
+  SyntheticRig s;
+  s.truth.eMc_zero[0] = Pose(Quaternion::fromAxisAngle(Eigen::Vector3d(0.1, 1, 0.2), 0.3), Eigen::Vector3d(-0.06, 0.01, 0.10));
+  s.truth.eMc_zero[1] = Pose(Quaternion::fromAxisAngle(Eigen::Vector3d(-0.1, 1, 0.1), -0.3), Eigen::Vector3d(0.06, -0.01, 0.10));
+  s.truth.joints[0] = {{Eigen::Vector3d(0.02, 1, 0.01).normalized(), Eigen::Vector3d(-0.06, 0, 0.07), 0.01},
+                       {Eigen::Vector3d(1, 0.03, -0.02).normalized(), Eigen::Vector3d(0, 0.02, 0.08), -0.02}};
+  s.truth.joints[1] = {{Eigen::Vector3d(-0.01, 1, 0.03).normalized(), Eigen::Vector3d(0.06, 0, 0.07), 0.015}};
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<Eigen::Vector3d> grid;
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j) grid.emplace_back(0.05 * (i - 2), 0.05 * (j - 2), 0.0);
+  }
+  for (int h = 0; h < 3; ++h) {
+    // The target 0.5 m ahead of the hand, tilted differently at each station.
+    const Pose eMo(Quaternion::fromAxisAngle(Eigen::Vector3d(1, 0.5 * h, 0), M_PI + 0.2 * (h - 1)), Eigen::Vector3d(0.01 * h, 0, 0.6));
+    const auto look = [&](int camera, const Eigen::VectorXd& angles) {
+      ActiveRigView v;
+      v.camera = camera;
+      v.station = 10 + h;
+      const std::vector<ActiveRigJoint>& js = s.truth.joints[camera - 1];
+      if (angles.size() > 0) {
+        v.reading_rad = angles;
+        for (std::size_t j = 0; j < js.size(); ++j) v.reading_rad[static_cast<Eigen::Index>(j)] += js[j].zero_offset_rad;
+      }
+      const Pose cMo = s.truth.eMc(camera, v.reading_rad).inverse() * eMo;
+      v.cMo = cMo;
+      for (const Eigen::Vector3d& X : grid) {
+        const Eigen::Vector3d P = cMo.act(X);
+        v.object.push_back(X);
+        v.normalised.emplace_back(P.x() / P.z() + noise * n(rng), P.y() / P.z() + noise * n(rng));
+      }
+      s.views.push_back(v);
+    };
+    look(1, Eigen::VectorXd());
+    look(2, Eigen::VectorXd());
+    for (int c = 1; c <= 2; ++c) {
+      const auto dof = static_cast<Eigen::Index>(s.truth.joints[c - 1].size());
+      for (Eigen::Index j = 0; j < dof; ++j) {
+        for (double deg : {-20.0, -10.0, 10.0, 20.0}) {
+          Eigen::VectorXd a = Eigen::VectorXd::Zero(dof);
+          a[j] = deg * kRadPerDeg;
+          look(c, a);
+          look(3 - c, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(s.truth.joints[2 - c].size())));  // the other camera at zero, read
+        }
+      }
+    }
+  }
+  return s;
+}
+
+/// `m` with every joint's line off by ~0.5 deg and ~2 mm, and (optionally) eMc2(0) and the offsets off.
+ActiveRigModel disturbed(const ActiveRigModel& m, bool zero_and_offsets) {
+  ActiveRigModel d = m;
+  for (auto& js : d.joints) {
+    for (ActiveRigJoint& j : js) {
+      j.axis_in_E = (j.axis_in_E + 0.009 * j.axis_in_E.unitOrthogonal()).normalized();
+      j.point_in_E += 0.002 * j.axis_in_E.unitOrthogonal().cross(j.axis_in_E);
+      if (zero_and_offsets) j.zero_offset_rad += 0.2 * kRadPerDeg;
+    }
+  }
+  if (zero_and_offsets) d.eMc_zero[1] = Pose(Quaternion::fromRotationVector(Eigen::Vector3d(0.002, -0.001, 0.003)), Eigen::Vector3d(0.001, 0, -0.001)) * d.eMc_zero[1];
+  return d;
+}
+
+void expectModel(const ActiveRigModel& got, const ActiveRigModel& want, double angle_rad, double point_m, double offset_rad) {
+  for (int c = 0; c < 2; ++c) {
+    ASSERT_EQ(got.joints[c].size(), want.joints[c].size());
+    for (std::size_t j = 0; j < got.joints[c].size(); ++j) {
+      const LineError e = lineError(got.joints[c][j].axis_in_E, got.joints[c][j].point_in_E, want.joints[c][j].axis_in_E, want.joints[c][j].point_in_E);
+      EXPECT_LT(e.direction_rad, angle_rad) << "camera " << c + 1 << " joint " << j + 1;
+      EXPECT_LT(e.point_m, point_m) << "camera " << c + 1 << " joint " << j + 1;
+      EXPECT_NEAR(got.joints[c][j].zero_offset_rad, want.joints[c][j].zero_offset_rad, offset_rad) << "camera " << c + 1 << " joint " << j + 1;
+    }
+  }
+}
+}  // namespace
+
+TEST(ActiveRig, RecoversEveryLineFromExactViewsAndHoldsCameraOnesFrame) {
+  const SyntheticRig s = syntheticRig(0.0, 1);
+  const ActiveRigModel start = disturbed(s.truth, false);
+  const ActiveRigRefinement r = refineActiveRig(s.views, start);
+  EXPECT_TRUE(r.converged);
+  EXPECT_FALSE(r.camera2_zero_refined);
+  EXPECT_FALSE(r.offsets_refined[0] || r.offsets_refined[1]);
+  EXPECT_GT(r.rms_before, 1e-4);
+  EXPECT_LT(r.rms_after, 1e-9);
+  expectModel(r.model, s.truth, 1e-7, 1e-8, 1e-12);
+  // The frame is camera 1's eMc1(0), and eMc2(0) was not asked for: both exactly as given.
+  EXPECT_EQ(distance(r.model.eMc_zero[0], start.eMc_zero[0]).rotation_rad, 0.0);
+  EXPECT_EQ(distance(r.model.eMc_zero[1], start.eMc_zero[1]).translation_m, 0.0);
+  ASSERT_EQ(r.eMo.size(), 3U);
+  EXPECT_EQ(r.eMo[0].first, 10);
+  EXPECT_EQ(r.views, s.views.size());
+  EXPECT_EQ(r.parameters, 6 * 3 + 4 * 3);
+}
+
+TEST(ActiveRig, WithEveryUnknownFreeFindsTheZeroPoseAndTheOffsetsToo) {
+  const SyntheticRig s = syntheticRig(0.0, 2);
+  ActiveRigOptions o;
+  o.refine_camera2_zero = true;
+  o.refine_zero_offsets = true;
+  const ActiveRigRefinement r = refineActiveRig(s.views, disturbed(s.truth, true), o);
+  EXPECT_TRUE(r.camera2_zero_refined);
+  EXPECT_TRUE(r.offsets_refined[0] && r.offsets_refined[1]);
+  EXPECT_EQ(r.parameters, 6 * 3 + 6 + 5 * 3);
+  EXPECT_LT(r.rms_after, 1e-9);
+  expectModel(r.model, s.truth, 1e-6, 1e-7, 1e-7);
+  const PoseDistance d = distance(r.model.eMc_zero[1], s.truth.eMc_zero[1]);
+  EXPECT_LT(d.rotation_rad, 1e-7);
+  EXPECT_LT(d.translation_m, 1e-8);
+}
+
+TEST(ActiveRig, NoisyViewsGiveLinesAsGoodAsTheNoiseAllows) {
+  // 1e-4 normalised (0.1 px at f = 1000): lines within 0.05 deg and 0.2 mm, 30x closer than the start.
+  const SyntheticRig s = syntheticRig(1e-4, 3);
+  const ActiveRigRefinement r = refineActiveRig(s.views, disturbed(s.truth, false));
+  EXPECT_NEAR(r.rms_after, 1e-4, 2e-5);
+  expectModel(r.model, s.truth, 0.05 * kRadPerDeg, 0.2e-3, 1e-12);
+}
+
+TEST(ActiveRig, RefusesBadViewsAndUnseenJoints) {
+  const SyntheticRig s = syntheticRig(0.0, 4);
+  const auto refuses = [&](const std::function<void(std::vector<ActiveRigView>&)>& spoil, const std::string& says) {
+    std::vector<ActiveRigView> v = s.views;
+    spoil(v);
+    try {
+      refineActiveRig(v, s.truth);
+      ADD_FAILURE() << "accepted: " << says;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  refuses([](std::vector<ActiveRigView>& v) { v[3].camera = 3; }, "view 3: camera 3");
+  refuses([](std::vector<ActiveRigView>& v) { v[4].reading_rad = Eigen::VectorXd::Zero(3); }, "view 4: 3 readings");
+  refuses([](std::vector<ActiveRigView>& v) { v[5].normalised[2].x() = NAN; }, "view 5: point 2 is not finite");
+  refuses([](std::vector<ActiveRigView>& v) { v[6].object.resize(3); }, "view 6: 3 target points");
+  refuses([](std::vector<ActiveRigView>& v) { v[7].reading_rad[0] = INFINITY; }, "view 7: a reading is not finite");
+  // Camera 1's tilt never turned: its line cannot be seen.
+  refuses([&](std::vector<ActiveRigView>& v) {
+    std::vector<ActiveRigView> kept;
+    for (const ActiveRigView& w : v) {
+      if (!(w.camera == 1 && w.reading_rad.size() == 2 && std::abs(w.reading_rad[1] - s.truth.joints[0][1].zero_offset_rad) > 1e-9)) kept.push_back(w);
+    }
+    v = kept;
+  }, "camera 1 joint 2's readings span 0.000000 deg");
+  ActiveRigModel bad = s.truth;
+  bad.joints[1][0].axis_in_E = Eigen::Vector3d::Zero();
+  EXPECT_THROW(refineActiveRig(s.views, bad), InputError);
+  EXPECT_THROW(bad.eMc(2, Eigen::VectorXd::Zero(2)), InputError);
+}
+
+namespace {
 /// active.yaml with exact encoders: the believed joints are the true ones.
 Scenario exactActive() {
   Scenario sc = loadText(activeText());
@@ -454,6 +616,39 @@ TEST(ActiveHemisphere, ARigErrorAloneIsTheFixedRigsAndAZeroOffsetErrorShowsInC2M
   for (const paper::JointSettingReconstruction& s : rig.settings) {
     EXPECT_GT(s.max_error_m, 1e-5);
     EXPECT_NEAR(s.ratio, 1.0, 1e-6);
+  }
+  // 1b. The same rig error, with the joints' lines carried into {E} by the erroneous eMci(0) (as a
+  //     calibration from the camera's own views finds them): the error turns with each camera. That
+  //     is the `turned` comparator exactly (ratio 1), as large as the fixed rig's but in another
+  //     direction, so the plain ratio moves off 1.
+  Scenario seen = sc;
+  auto carried = std::make_shared<ActiveCameras>(*sc.active);
+  for (int c = 0; c < 2; ++c) {
+    const Pose shift = (c == 0 ? sc.eMc1 : sc.eMc2) * (c == 0 ? sc.eMc1_true : sc.eMc2_true).inverse();
+    for (ScrewJoint& j : carried->model_joints[c]) {
+      j.axis = shift.q.rotate(j.axis);
+      j.point = shift.act(j.point);
+    }
+  }
+  seen.active = carried;
+  const paper::ActiveHemisphereResult turned = paper::reconstructHemisphereWithCameraJoints(paper, seen, 5, 20.0, 4);
+  double spread = 0;
+  for (const paper::JointSettingReconstruction& s : turned.settings) {
+    EXPECT_NEAR(s.turned_ratio, 1.0, 1e-6);
+    EXPECT_NEAR(s.fixed_max_error_m, rig.settings[&s - turned.settings.data()].fixed_max_error_m, 1e-12);
+    spread = std::max(spread, std::abs(s.ratio - 1.0));
+  }
+  EXPECT_GT(spread, 0.01);
+  EXPECT_NEAR(turned.worst_turned_ratio, 1.0, 1e-6);
+  // The fixed rig may be given apart from the joints' eMci(0): exact joints on an exact eMci(0),
+  // against the erroneous fixed rig, have no error of their own.
+  const paper::FixedRig erroneous{sc.eMc1, sc.eMc2};
+  const paper::ActiveHemisphereResult apart = paper::reconstructHemisphereWithCameraJoints(paper, exactActive(), 5, 20.0, 4, &erroneous);
+  EXPECT_NEAR(apart.fixed.max_error_m, rig.fixed.max_error_m, 1e-12);
+  for (const paper::JointSettingReconstruction& s : apart.settings) {
+    EXPECT_LT(s.max_error_m, 1e-9);
+    EXPECT_GT(s.fixed_max_error_m, 1e-5);
+    EXPECT_LT(s.ratio, 1e-3);
   }
   // 2. A wrong believed zero offset of camera 2's pan, the rig exact: c2Mc1 turns by that angle
   //    about the pan axis at every setting, and the fixed rig (exact) has no error at all.
