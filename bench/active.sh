@@ -55,10 +55,12 @@ for s in ("active", "active_pan_tilt"):
         print(f"| {s} | {first['camera']} | {first['joint']} | {a[-1]:.4f} / {med(a):.4f} | {p[-1]:.3f} / {med(p):.3f} | {o[-1]:.4f} / {med(o):.4f} |")
 print()
 print(f"The paper's hemisphere (325 points) with c2Mc1 from the calibrated joints, 10 joint settings per seed, {seeds} seeds:")
-print("max error with the joints against the same cameras at the same setting as a fixed calibrated rig (ratio).")
+print("max error with the joints against the same cameras at the same setting as a fixed calibrated rig (ratio); against that")
+print("rig's error turned with the cameras, i.e. ideal joints on the fixed rig's eMci(0) (turned); and ideal joints against the")
+print("fixed rig (ideal / fixed: what the direction of one and the same error does to the max error, no joint error at all).")
 print()
-print("| scenario | encoder readings | fixed rig at zero, max error (mm) median | with joints, max error (mm) median / worst | ratio median / worst | settings within 1.5x | c2Mc1 rotation error (deg) median: joints / fixed rig |")
-print("|---|---|---|---|---|---|---|")
+print("| scenario | encoder readings | fixed rig at zero, max error (mm) median | with joints, max error (mm) median / worst | ratio median / worst | settings within 1.5x | turned ratio median / worst | ideal / fixed, least-most | c2Mc1 rotation error (deg) median: joints / fixed rig |")
+print("|---|---|---|---|---|---|---|---|---|")
 for s in ("active", "active_pan_tilt"):
     for tag, name in (("", "the scenario's (noise)"), ("_exact", "exact")):
         hs = [json.load(open(f"{work}/cal_{s}_{k}{tag}.json"))["hemisphere"] for k in range(1, seeds + 1)]
@@ -67,8 +69,11 @@ for s in ("active", "active_pan_tilt"):
         fixed = [h["fixed_rig"]["max_error_mm"] for h in hs]
         err = [x["max_error_mm"] for x in sets]
         ratio = [x["ratio"] for x in sets]
+        turned = [x["turned_ratio"] for x in sets]
+        ideal = [x["turned_fixed_rig_max_error_mm"] / x["fixed_rig_max_error_mm"] for x in sets]
         rot = [x["error"]["c2Mc1"]["rotation_deg"] for x in sets]
-        rot_fixed = [h["fixed_rig"]["error"]["c2Mc1"]["rotation_deg"] for h in hs]
+        rot_fixed = [x["fixed_rig_c2Mc1_error"]["rotation_deg"] for x in sets]
         within = sum(r <= 1.5 for r in ratio)
-        print(f"| {s} | {name} | {med(fixed):.4f} | {med(err):.4f} / {max(err):.4f} | {med(ratio):.2f} / {max(ratio):.2f} | {within} of {len(ratio)} | {med(rot):.4f} / {med(rot_fixed):.4f} |")
+        print(f"| {s} | {name} | {med(fixed):.4f} | {med(err):.4f} / {max(err):.4f} | {med(ratio):.2f} / {max(ratio):.2f} | {within} of {len(ratio)} | "
+              f"{med(turned):.2f} / {max(turned):.2f} | {min(ideal):.2f}-{max(ideal):.2f} | {med(rot):.4f} / {med(rot_fixed):.4f} |")
 PY

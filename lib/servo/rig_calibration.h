@@ -32,7 +32,9 @@ struct JointCalibrationOptions {
   RenderOptions render = [] { RenderOptions r; r.supersample = 1; r.noise_sigma = 1.0; return r; }();
   /// The joint is at rest while a view is taken: its encoder is read this many times and averaged
   /// (independent reading noise shrinks by the square root; a bias or quantisation would not).
-  int readings_per_view = 16;
+  /// 256 (a quarter of a second of a 1 kHz encoder stream): the zero offsets, which set c2Mc1 at
+  /// every setting, came out within 0.0012 deg over 10 joint calibrations, against 0.006 with 16.
+  int readings_per_view = 256;
   std::uint64_t seed = 1;
 };
 struct JointCalibrationResult {
