@@ -123,15 +123,15 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
       ->check(CLI::Range(0, 1000));
   state->app->add_flag("--exact-encoders", opt->exact_encoders,
                        "Active cameras: read the joints without encoder noise at the hemisphere's settings (what the joint calibration alone costs)");
-  CLI::Option* together = state->app->add_flag("--refine-together", opt->refine_together,
+  CLI::Option* together_flag = state->app->add_flag("--refine-together", opt->refine_together,
                        "Active cameras: then refine all the joints together on every view of both cameras (the other camera looks at each "
                        "joint's views too); measured no better than each joint alone (docs/active.md, section 4)");
   state->app->add_flag("--refine-camera2-zero", opt->together.refine_camera2_zero,
                        "Active cameras, with --refine-together: refine eMc2(0) too (default: eq 18's, held)")
-      ->needs(together);
+      ->needs(together_flag);
   state->app->add_flag("--refine-zero-offsets", opt->together.refine_zero_offsets,
                        "Active cameras, with --refine-together: refine the zero offsets too (default: the readings at the zero, held)")
-      ->needs(together);
+      ->needs(together_flag);
   state->app->add_option("--paper-config", opt->paper_config, "Active cameras: the paper's set-up whose hemisphere is reconstructed")->capture_default_str();
   state->app->add_flag("--json", state->json, "Print the result as JSON");
   state->run = [state, opt]() {

@@ -46,6 +46,7 @@ Pose perturbed(const Pose& p, const Eigen::Ref<const Eigen::VectorXd>& d) {
 
 ActiveRigRefinement refineActiveRig(const std::vector<ActiveRigView>& views, const ActiveRigModel& initial, const ActiveRigOptions& options) {
   // Check the views, and what each camera has.
+  if (views.empty()) throw InputError("active rig: no views");
   std::size_t n_views[2] = {0, 0}, zero_views[2] = {0, 0};
   Eigen::VectorXd lo[2], hi[2];
   for (int c = 0; c < 2; ++c) {

@@ -77,7 +77,7 @@ struct ActiveRigOptions {
 /// Levenberg-Marquardt over every station's target pose in {E} and every joint's line (4
 /// parameters), with what `options` adds, from `initial` (e.g. hand-eye's eMc1(0), eq 18's eMc2(0)
 /// and each joint's own fit). A camera without views keeps its initial model. Throws
-/// asv::InputError for a bad view (camera not 1 or 2, a reading of the wrong size or not finite,
+/// asv::InputError for no views, a bad view (camera not 1 or 2, a reading of the wrong size or not finite,
 /// fewer than 4 points or mismatched point lists) or a bad initial model, and
 /// asv::DegenerateError when a joint's readings span less than 2 deg over the views (its line
 /// cannot be seen), or a camera with joints has fewer than 3 views.

@@ -206,10 +206,10 @@ std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scen
           if (views_out) {
             other_core.start([&] {
               const CameraMount& om = sc.active->truth(other);
-              const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
+              const Eigen::VectorXd at_rest = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
               RenderOptions pro = ro;
               pro.seed = ro.seed * 31 + 17;
-              partner = gridView(o.grid, renderer, partner_detector, other == 1 ? sc.camera1 : sc.camera2, (stations[h] * om.eMc(zero)).inverse() * rMo, pro);
+              partner = gridView(o.grid, renderer, partner_detector, other == 1 ? sc.camera1 : sc.camera2, (stations[h] * om.eMc(at_rest)).inverse() * rMo, pro);
             });
           }
           std::optional<JointView> view;
@@ -223,9 +223,9 @@ std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scen
           if (failed) std::rethrow_exception(failed);
           if (partner) {
             const CameraMount& om = sc.active->truth(other);
-            const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
-            partner_reading = Eigen::VectorXd::Zero(zero.size());
-            for (int r = 0; r < o.readings_per_view; ++r) partner_reading += sc.active->encoders[other - 1].read(zero, partner_rng);
+            const Eigen::VectorXd at_rest = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
+            partner_reading = Eigen::VectorXd::Zero(at_rest.size());
+            for (int r = 0; r < o.readings_per_view; ++r) partner_reading += sc.active->encoders[other - 1].read(at_rest, partner_rng);
             partner_reading /= o.readings_per_view;
             ActiveRigView a;
             a.camera = other;

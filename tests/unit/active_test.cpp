@@ -570,6 +570,7 @@ TEST(ActiveRig, RefusesBadViewsAndUnseenJoints) {
     }
     v = kept;
   }, "camera 1 joint 2's readings span 0.000000 deg");
+  EXPECT_THROW(refineActiveRig({}, s.truth), InputError);
   ActiveRigModel bad = s.truth;
   bad.joints[1][0].axis_in_E = Eigen::Vector3d::Zero();
   EXPECT_THROW(refineActiveRig(s.views, bad), InputError);
