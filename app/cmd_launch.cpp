@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // asv launch: the four nodes of the servo loop as separate processes (lib/messaging/launcher.h).
+#include <cmath>
 #include <iostream>
 
 #include "common.h"
@@ -56,9 +57,15 @@ void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
         j["tracking"] = report::trackingJson(r.tracking);
         j["truth_messages"] = r.truth_messages;
       }
+      if (std::isfinite(r.final_true_translation_mm)) {
+        j["final_true_error"] = {{"translation_mm", r.final_true_translation_mm}, {"rotation_deg", r.final_true_rotation_deg}};
+      }
       printJson(j);
     } else {
       std::cout << "asv launch: " << r.outcome << " (" << r.elapsed_s << " s, converged: " << (r.converged ? "yes" : "no") << ")\n";
+      if (std::isfinite(r.final_true_translation_mm)) {
+        std::cout << "final TRUE error of the servoed frame: " << r.final_true_translation_mm << " mm / " << r.final_true_rotation_deg << " deg\n";
+      }
       if (r.moving) {
         std::cout << "tracking from " << r.tracking.from_s << " s: TRUE error RMS " << r.tracking.rms_translation_mm << " mm / "
                   << r.tracking.rms_rotation_deg << " deg, max " << r.tracking.max_translation_mm << " mm; lost " << r.tracking.lost_steps

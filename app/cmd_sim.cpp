@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common.h"
+#include "messaging/mirror.h"
 #include "messaging/node.h"
 #include "report/sim_report.h"
 #include "servo/rig_calibration.h"

@@ -6,7 +6,8 @@
 # iterations, final TRUE error (or tracking RMS), steps per second and its ratio to the fixed rig's;
 # each joint's worst axis, point and zero-offset errors against the truth; the paper's hemisphere
 # reconstructed with the calibrated joints at 10 settings against the same cameras as a fixed
-# calibrated rig, with the scenario's encoders and with exact readings.
+# calibrated rig, with the scenario's encoders and with exact readings; and, as root, active.yaml and
+# conveyor_active.yaml over LCM (`asv launch` in a network namespace) against the in-process runs.
 # Usage: bench/active.sh [BUILD_DIR] [SEEDS=10]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -76,4 +77,45 @@ for s in ("active", "active_pan_tilt"):
         within = sum(r <= 1.5 for r in ratio)
         print(f"| {s} | {name} | {med(fixed):.4f} | {med(err):.4f} / {max(err):.4f} | {med(ratio):.2f} / {max(ratio):.2f} | {within} of {len(ratio)} | "
               f"{med(turned):.2f} / {max(turned):.2f} | {min(ideal):.2f}-{max(ideal):.2f} | {med(rot):.4f} / {med(rot_fixed):.4f} |")
+PY
+
+# Over LCM: the four nodes as processes (`asv launch`) in a network namespace of this script's own
+# (loopback only; needs root), against the in-process runs above.
+if [ "$(id -u)" -ne 0 ] || ! command -v ip > /dev/null; then
+  echo; echo "(LCM part skipped: needs root and iproute2 for a network namespace)"; exit 0
+fi
+ns="asvbench$$"
+trap 'ip netns del "$ns" 2> /dev/null || true; rm -rf "$work"' EXIT
+ip netns add "$ns"
+ip -n "$ns" link set lo up
+ip -n "$ns" route add 224.0.0.0/4 dev lo
+url='udpm://239.255.76.67:7667?ttl=0'
+ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$root/config/scenario/active.yaml" --until-converged --timeout 60 --json \
+  > "$work/lcm_active.json" 2> /dev/null || true
+ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$root/config/scenario/conveyor_active.yaml" --timeout 60 --json \
+  > "$work/lcm_conveyor_active.json" 2> /dev/null || true
+python3 - "$work" <<'PY'
+import json, sys
+work = sys.argv[1]
+print()
+print("| scenario | run | outcome | final TRUE error of the hand / tracking RMS (frames) |")
+print("|---|---|---|---|")
+for s in ("active", "conveyor_active"):
+    sim = json.load(open(f"{work}/{s}/summary.json"))
+    try:
+        lcm = json.load(open(f"{work}/lcm_{s}.json"))
+    except (OSError, ValueError):
+        lcm = {"outcome": "no result"}
+    if "tracking" in sim:
+        t = sim["tracking"]
+        print(f"| {s} | in-process | {'tracked' if t['tracked'] else 'lost'} | RMS {t['rms_translation_mm']:.2f} mm / {t['rms_rotation_deg']:.3f} deg ({t['frames']}) |")
+        t = lcm.get("tracking")
+        fig = f"RMS {t['rms_translation_mm']:.2f} mm / {t['rms_rotation_deg']:.3f} deg ({t['frames']})" if t else "-"
+        print(f"| {s} | asv launch | {lcm['outcome']}{', tracked' if t and t['tracked'] else ''} | {fig} |")
+    else:
+        e = sim["final_true_error"]
+        print(f"| {s} | in-process | {sim['iterations']} steps | {e['translation_mm']:.3f} mm / {e['rotation_deg']:.3f} deg |")
+        e = lcm.get("final_true_error")
+        fig = f"{e['translation_mm']:.3f} mm / {e['rotation_deg']:.3f} deg" if e else "-"
+        print(f"| {s} | asv launch | {lcm['outcome']} | {fig} |")
 PY

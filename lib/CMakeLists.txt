@@ -69,6 +69,7 @@ add_library(asv_messaging STATIC
   messaging/codec.cpp
   messaging/lcm_url.cpp
   messaging/node.cpp
+  messaging/mirror.cpp
   messaging/udpm_guard.cpp
   messaging/message_json.cpp
   messaging/realtime.cpp

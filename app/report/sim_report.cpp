@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <sstream>
 #include <opencv2/imgproc.hpp>
 #include <visp3/core/vpImageConvert.h>
@@ -58,7 +59,8 @@ void writeLogs(const std::string& dir, const Scenario& sc, const SimulationResul
   const std::size_t dof1 = sc.active ? sc.active->true1.dof() : 0, dof2 = sc.active ? sc.active->true2.dof() : 0;
   for (std::size_t j = 0; j < dof1; ++j) c << ",camera1_joint" << j + 1 << "_deg";
   for (std::size_t j = 0; j < dof2; ++j) c << ",camera2_joint" << j + 1 << "_deg";
-  c << "\n";
+  // The wall time of each part of the step, last (summary.json's step_time_ms are their medians).
+  c << ",step_ms,capture_ms,detect_ms,reacquire_ms,estimate_ms,control_ms\n";
   for (const StepLog& l : r.log) {
     c << l.time_s << "," << toString(l.state) << "," << l.tags_seen << "," << l.estimated_translation_mm << "," << l.estimated_rotation_deg << ","
       << l.true_translation_mm << "," << l.true_rotation_deg;
@@ -74,6 +76,7 @@ void writeLogs(const std::string& dir, const Scenario& sc, const SimulationResul
     for (const Eigen::VectorXd* th : {&l.theta1, &l.theta2}) {
       for (Eigen::Index j = 0; j < th->size(); ++j) c << "," << (*th)[j] * kDegPerRad;
     }
+    for (double s : {l.step_wall_s, l.capture_wall_s, l.detect_wall_s, l.reacquire_wall_s, l.estimate_wall_s, l.control_wall_s}) c << "," << s * 1e3;
     c << "\n";
   }
   std::ofstream lim = openOut(dir + "/limits.csv");
@@ -149,11 +152,14 @@ double medianOf(std::vector<double> v) {
   return v[m];
 }
 
-nlohmann::json stepTimeJson(const SimulationResult& r) {
+/// Each part's median over the steps, or with `mean` its mean (what steps_per_second counts).
+nlohmann::json stepTimeJson(const SimulationResult& r, bool mean = false) {
   const auto part = [&](double StepLog::*field) {
     std::vector<double> v;
     for (const StepLog& l : r.log) v.push_back(l.*field * 1e3);
-    const double m = medianOf(v);
+    double m = NAN;
+    if (!mean) m = medianOf(v);
+    else if (!v.empty()) m = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
     return std::isfinite(m) ? nlohmann::json(m) : nlohmann::json(nullptr);
   };
   return {{"render_ms", part(&StepLog::render_wall_s)},     {"detect_ms", part(&StepLog::detect_wall_s)},
@@ -236,6 +242,7 @@ nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
           {"steps_per_second", r.iterations / std::max(r.wall_time_s, 1e-9)},
           {"setup_wall_s", r.setup_wall_s},
           {"step_time_ms", stepTimeJson(r)},
+          {"step_time_mean_ms", stepTimeJson(r, true)},
           {"scene", sceneJson(sc, r)},
           {"views", viewJson(sc, r)},
           {"states", stateCounts(r)},

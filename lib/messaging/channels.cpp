@@ -11,7 +11,8 @@ namespace asv::msg {
 std::vector<std::pair<std::string, std::string>> Channels::list() const {
   return {{"joint_state", joint_state}, {"joint_command", joint_command}, {"features1", features1}, {"features2", features2},
           {"image1", image1},           {"image2", image2},               {"target_pose", target_pose}, {"servo_status", servo_status},
-          {"target_state", target_state}, {"truth", truth}};
+          {"target_state", target_state}, {"truth", truth}, {"camera_joint_state", camera_joint_state},
+          {"camera_joint_command", camera_joint_command}};
 }
 
 void Channels::set(const std::string& kv) {
@@ -33,6 +34,8 @@ void Channels::set(const std::string& kv) {
                       : key == "servo_status"  ? &servo_status
                       : key == "target_state"  ? &target_state
                       : key == "truth"         ? &truth
+                      : key == "camera_joint_state"   ? &camera_joint_state
+                      : key == "camera_joint_command" ? &camera_joint_command
                                                : nullptr;
   if (!slot) {
     std::string keys;

@@ -19,6 +19,9 @@ struct Channels {
   std::string servo_status = "ASV_SERVO_STATUS";    ///< servo_status_t, controller -> anyone
   std::string target_state = "ASV_TARGET_STATE";    ///< target_state_t in {R}, estimator -> controller (tracking)
   std::string truth = "ASV_TRUTH";                  ///< pose_t c1 -> o_true: the simulation's TRUE c1Mo, cameras -> anyone
+  /// Active cameras (docs/active.md): both cameras' joints in one message, camera 1's first.
+  std::string camera_joint_state = "ASV_CAMERA_JOINT_STATE";      ///< joint_state_t, encoder readings at each frame's capture, cameras -> estimator, controller
+  std::string camera_joint_command = "ASV_CAMERA_JOINT_COMMAND";  ///< joint_command_t, gaze rates, controller -> cameras
 
   /// Applies "KEY=NAME" (KEY one of the member names above); throws asv::InputError naming the
   /// key or the value when it is unknown or not a valid channel name.

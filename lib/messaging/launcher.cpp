@@ -89,7 +89,6 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
                      "; separate processes need udpm://239.255.76.67:7667?ttl=0 (in a namespace)");
   }
   const Scenario sc = loadScenario(o.config);  // fail here, not in four children
-  requireFixedRig(sc, "launch");
   std::vector<std::string> kinds = o.nodes;
   if (kinds.empty()) kinds = {"robot", "cameras", "estimator", "controller"};
   for (std::size_t i = 0; i < kinds.size(); ++i) {
@@ -142,7 +141,8 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
         if (!p.estimate.c1Mo) return;
         if (world_start == INT64_MIN) world_start = rb->recv_utime;
         ++r->truth_messages;
-        const PoseDistance e = distance(sc->cdMo * p.estimate.c1Mo->inverse(), Pose());
+        // The servoed frame's TRUE pose: camera 1's (c1 -> o_true) or, active cameras, the hand's (e -> o_true).
+        const PoseDistance e = distance(sc->servoGoal() * p.estimate.c1Mo->inverse(), Pose());
         truth.push_back({static_cast<double>(rb->recv_utime - world_start) * 1e-6, e.translation_m * 1e3, e.rotation_rad * kDegPerRad});
       } catch (const InputError&) {
       }
@@ -208,6 +208,10 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   }
   r.elapsed_s = elapsed();
   nodes.terminate();
+  if (!sub.truth.empty()) {
+    r.final_true_translation_mm = sub.truth.back().translation_mm;
+    r.final_true_rotation_deg = sub.truth.back().rotation_deg;
+  }
   if (r.moving) {
     TrackingFigures& f = r.tracking;
     scoreTrueError(sc, sub.truth, sub.truth.empty() ? 0.0 : sub.truth.back().t_s, f);

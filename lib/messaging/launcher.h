@@ -6,6 +6,7 @@
 #include <sys/types.h>
 
 #include <atomic>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,9 @@ struct LaunchResult {
   /// estimate's and the velocity's figures are not measured over LCM (NaN).
   TrackingFigures tracking;
   long truth_messages = 0;
+  /// The servoed frame's TRUE error (camera 1, or the hand with active cameras) in the last truth
+  /// message received; NaN when none came.
+  double final_true_translation_mm = NAN, final_true_rotation_deg = NAN;
 };
 
 /// The priority `realtime` gives each node: the robot's 1 kHz loop above everything, then the

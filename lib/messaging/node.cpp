@@ -111,17 +111,24 @@ bool spin(lcm::LCM& lcm, const std::vector<Node*>& nodes, const std::atomic<bool
 }
 
 namespace {
-// A measured joint state outside the robot's position limits is not one this robot can be in.
-JointState checkedState(const asv::joint_state_t& m, const ScrewChain& robot) {
-  JointState s = fromMessage(m, robot.dof());
-  for (std::size_t i = 0; i < robot.dof(); ++i) {
-    const JointLimits& l = robot.joints()[i].limits;
-    const double q = s.q[static_cast<Eigen::Index>(i)];
-    if (q < l.position_min - 1e-6 || q > l.position_max + 1e-6) {
-      throw InputError("joint_state_t.position[" + std::to_string(i) + "]: " + std::to_string(q) + " rad, outside the robot's limits [" +
+// Positions q of `joints` within their limits widened by `slack` (rad); else asv::InputError naming
+// position `where(i)` and `whose` limits.
+void checkWithinLimits(const Eigen::VectorXd& q, const std::vector<ScrewJoint>& joints, double slack,
+                       const std::function<std::string(std::size_t)>& where, const char* whose) {
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const JointLimits& l = joints[i].limits;
+    const double v = q[static_cast<Eigen::Index>(i)];
+    if (v < l.position_min - slack || v > l.position_max + slack) {
+      throw InputError("joint_state_t.position" + where(i) + ": " + std::to_string(v) + " rad, outside " + whose + " limits [" +
                        std::to_string(l.position_min) + ", " + std::to_string(l.position_max) + "]");
     }
   }
+}
+
+// A measured joint state outside the robot's position limits is not one this robot can be in.
+JointState checkedState(const asv::joint_state_t& m, const ScrewChain& robot) {
+  JointState s = fromMessage(m, robot.dof());
+  checkWithinLimits(s.q, robot.joints(), 1e-6, [](std::size_t i) { return "[" + std::to_string(i) + "]"; }, "the robot's");
   return s;
 }
 }  // namespace
@@ -163,6 +170,57 @@ void JointHistory::add(std::int64_t utime, const Eigen::VectorXd& q) {
   if (!states_.empty() && utime <= states_.back().first) return;  // a robot clock that did not advance: keep the first
   states_.emplace_back(utime, q);
   while (states_.size() > 2 && states_.back().first - states_.front().first > kSpanUs) states_.pop_front();
+}
+
+void CameraJointReadings::add(std::int64_t seq, const Eigen::VectorXd& reading) {
+  readings_.emplace_back(seq, reading);
+  while (readings_.size() > kKept) readings_.pop_front();
+}
+
+const Eigen::VectorXd* CameraJointReadings::find(std::int64_t seq) const {
+  for (auto it = readings_.rbegin(); it != readings_.rend(); ++it) {
+    if (it->first == seq) return &it->second;
+  }
+  return nullptr;
+}
+
+namespace {
+constexpr std::int64_t kHeadWatchdogUs = 100000;  // the camera heads stop 100 ms after the last command
+
+void checkCameraJointCount(std::int32_t n, const CameraJointLayout& layout, const char* type) {
+  if (n != static_cast<std::int32_t>(layout.dof())) {
+    throw InputError(std::string(type) + ".num_joints: " + std::to_string(n) + " on a camera-joint channel, the cameras have " +
+                     std::to_string(layout.dof()) + " joints (camera 1: " + std::to_string(layout.n1) + ", camera 2: " + std::to_string(layout.n2) + ")");
+  }
+}
+
+// A camera-joint reading (joint_state_t on camera_joint_state), checked against the joints' count and
+// their position limits (a reading holds a zero offset and noise: 0.1 rad of slack).
+JointState checkedHeadState(const asv::joint_state_t& m, const ActiveCameras& a, const CameraJointLayout& layout) {
+  checkCameraJointCount(m.num_joints, layout, "joint_state_t");
+  JointState s = fromMessage(m, layout.dof());
+  for (int c = 1; c <= 2; ++c) {
+    checkWithinLimits(layout.of(s.q, c), a.truth(c).joints(), 0.1,
+                      [c](std::size_t i) { return " (camera " + std::to_string(c) + ", joint " + std::to_string(i + 1) + ")"; }, "the joint's");
+  }
+  return s;
+}
+
+}  // namespace
+
+void Node::followCameraJoints(const Scenario& sc, BelievedHeads& heads, const std::function<void()>& on_reading) {
+  heads.layout = sc.active->layout();
+  for (int k = 0; k < 2; ++k) heads.believed[k].emplace(sc.active->model(k + 1, k == 0 ? sc.eMc1 : sc.eMc2));
+  const std::shared_ptr<const ActiveCameras> active = sc.active;
+  subscribe<asv::joint_state_t>(ch_.camera_joint_state, [this, active, &heads, on_reading](const asv::joint_state_t& m, std::int64_t) {
+    const JointState s = checkedHeadState(m, *active, heads.layout);
+    if (!heads.seq.accept(s.seq)) {
+      ++counters_.stale;
+      return;
+    }
+    heads.readings.add(s.seq, s.q);
+    if (on_reading) on_reading();
+  }, 300);
 }
 
 // ---- robot -----------------------------------------------------------------------------------
@@ -218,9 +276,51 @@ CamerasNode::CamerasNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, b
   cameras_.warmUp(sc_.robot.forwardKinematics(sc_.q0));
   cameras_.setWholeFrames(images_);  // published images are whole; else only what is detected is drawn
   followJointState(sc_.robot, q_);
+  if (!sc_.active) return;
+  const ActiveCameras& a = *sc_.active;
+  heads_layout_ = a.layout();
+  encoder_rng_.seed(a.seed);
+  for (int k = 0; k < 2; ++k) {
+    if (a.truth(k + 1).chain()) heads_[k].emplace(*a.truth(k + 1).chain(), a.theta0[k]);
+  }
+  subscribe<asv::joint_command_t>(ch_.camera_joint_command, [this](const asv::joint_command_t& m, std::int64_t recv) {
+    checkCameraJointCount(m.num_joints, heads_layout_, "joint_command_t");
+    const JointCommand c = fromMessage(m, heads_layout_.dof());
+    if (!head_commands_.accept(c.seq)) {
+      ++counters_.stale;
+      return;
+    }
+    stepHeads(recv);  // the old rates up to now
+    for (int k = 0; k < 2; ++k) {
+      if (heads_[k]) heads_[k]->command(heads_layout_.of(c.qdot, k + 1));
+    }
+    last_head_command_recv_ = recv;
+    heads_stopped_ = false;
+  }, 300);
+}
+
+void CamerasNode::stepHeads(std::int64_t now) {
+  if (last_head_step_ == 0) last_head_step_ = now;
+  const auto step = [&](std::int64_t to) {
+    if (to <= last_head_step_) return;
+    for (auto& h : heads_) {
+      if (h) h->step(static_cast<double>(to - last_head_step_) * 1e-6);
+    }
+    last_head_step_ = to;
+  };
+  const std::int64_t expiry = last_head_command_recv_ + kHeadWatchdogUs;
+  if (!heads_stopped_ && now > expiry) {
+    step(expiry);
+    for (auto& h : heads_) {
+      if (h) h->stop();
+    }
+    heads_stopped_ = true;
+  }
+  step(now);
 }
 
 std::int64_t CamerasNode::tick(std::int64_t now) {
+  if (sc_.active) stepHeads(now);
   if (next_frame_ == 0) next_frame_ = now;
   if (now < next_frame_) return next_frame_;
   if (!q_) {
@@ -236,6 +336,21 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
   const Pose rMe = sc_.robot.forwardKinematics(*q_);
   StereoCameraSim::Exposure x{rMe, rMe, sc_.rMoAt(t), sc_.rMoAt(t + sc_.timing.exposure_s)};
   x.t_open_s = t;
+  // Active cameras: the heads' TRUE joints now (they move little in an exposure), and their
+  // encoders read at the capture.
+  Eigen::VectorXd reading[2];
+  if (sc_.active) {
+    const ActiveCameras& a = *sc_.active;
+    Eigen::VectorXd theta[2];
+    for (int k = 0; k < 2; ++k) {
+      if (heads_[k]) {
+        theta[k] = heads_[k]->q();
+        reading[k] = a.encoders[k].read(theta[k], encoder_rng_);
+      }
+    }
+    x.eMc1_true = a.true1.eMc(theta[0]);
+    x.eMc2_true = a.true2.eMc(theta[1]);
+  }
   const StereoCameraSim::Frame f = cameras_.capture(x, seq, occluded, sc_.motion_blur);
   // The frame's stamp. A moving target: the instant the world was sampled, which the estimator pairs
   // with the joints of that instant to place the pose in {R}. A still one: when the image exists
@@ -249,14 +364,25 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
   // The stamp's age at publication, on this node's clock: what a receiver on another host adds to
   // its own (now - reception) instead of comparing this stamp with its clock.
   const std::int64_t latency = latencySince(captured);
+  if (sc_.active) {
+    // Before the features: the estimator has the frame's rig when its features come.
+    JointState s;
+    s.utime = captured;
+    s.seq = seq;
+    s.q = heads_layout_.join(reading[0], reading[1]);
+    s.qdot = heads_layout_.join(heads_[0] ? heads_[0]->qdot() : Eigen::VectorXd(), heads_[1] ? heads_[1]->qdot() : Eigen::VectorXd());
+    s.stopped = heads_stopped_;
+    publish(ch_.camera_joint_state, toMessage(s));
+  }
   publish(ch_.features1, toMessage(captured, latency, f.features1));
   publish(ch_.features2, toMessage(captured, latency, f.features2));
+  // The TRUE pose of the servoed frame: camera 1 (fixed rig) or the hand (active cameras).
   PoseMessage truth;
   truth.utime = captured;
   truth.seq = seq;
-  truth.parent = "c1";
+  truth.parent = sc_.active ? "e" : "c1";
   truth.child = "o_true";
-  truth.estimate.c1Mo = f.c1Mo_true;
+  truth.estimate.c1Mo = sc_.active ? *x.eMc1_true * f.c1Mo_true : f.c1Mo_true;
   truth.estimate.cameras = 2;
   publish(ch_.truth, toMessage(truth));
   cameras_.reacquire(f);  // after the features are out: not on the loop's critical path
@@ -274,8 +400,13 @@ std::int64_t CamerasNode::tick(std::int64_t now) {
 EstimatorNode::EstimatorNode(lcm::LCM& lcm, Channels ch, const Scenario& sc)
     : Node(lcm, std::move(ch)), sc_(sc), estimator_(sc.makeEstimator()) {
   estimator_.warmUp(sc.cdMo);  // the first real frame without the cold-start cost
+  if (sc_.active) {
+    followCameraJoints(sc_, heads_, [this] { tryEstimate(); });
+  }
   if (sc_.moving()) {
-    tracker_.emplace(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.tracking, sc_.converged_translation_mm, sc_.converged_rotation_deg);
+    // the servoed frame: camera 1, or the hand (active cameras; as Scenario::makeTrackingController)
+    tracker_.emplace(sc_.robot, sc_.active ? Pose() : sc_.eMc1, sc_.servoGoal(), sc_.pbvs, sc_.tracking, sc_.converged_translation_mm,
+                     sc_.converged_rotation_deg);
     // Keyed by reception (this node's clock), not by the robot's stamps (another host's clock).
     followJointState(sc_.robot, [this](const JointState& s, std::int64_t recv) { joints_.add(recv, s.q); });
   }
@@ -299,13 +430,30 @@ void EstimatorNode::onFeatures(int slot, const asv::image_features_t& m, std::in
     ++unpaired_;
     pending_[other].reset();
   }
+  tryEstimate();
+}
+
+void EstimatorNode::tryEstimate() {
   if (!pending_[0] || !pending_[1] || pending_[0]->f.frame != pending_[1]->f.frame) return;
   PoseMessage p;
   p.utime = std::min(pending_[0]->utime, pending_[1]->utime);
   p.seq = pending_[0]->f.frame;
   p.parent = "c1";
   p.child = "o";
-  p.estimate = estimator_.estimate(&pending_[0]->f, mono_ ? nullptr : &pending_[1]->f);
+  if (sc_.active) {
+    // The frame's rig from its own camera-joint reading; not in yet: wait for it.
+    const Eigen::VectorXd* reading = heads_.readings.find(p.seq);
+    if (!reading) return;
+    Pose eMc[2];
+    for (int k = 0; k < 2; ++k) eMc[k] = heads_.believed[k]->eMc(sc_.active->believed(k + 1, heads_.layout.of(*reading, k + 1)));
+    estimator_.setRig(eMc[0], eMc[1]);
+    p.estimate = estimator_.estimate(&pending_[0]->f, mono_ ? nullptr : &pending_[1]->f);
+    if (p.estimate.c1Mo) p.estimate.c1Mo = eMc[0] * *p.estimate.c1Mo;  // the hand is the servoed frame
+    p.parent = "e";
+  } else {
+    p.estimate = estimator_.estimate(&pending_[0]->f, mono_ ? nullptr : &pending_[1]->f);
+  }
+  if (p.estimate.c1Mo && p.estimate.cameras == 2) ++stereo_poses_;
   const std::int64_t capture = std::min(pending_[0]->capture_us, pending_[1]->capture_us);
   p.latency_us = latencySince(capture);
   publish(ch_.target_pose, toMessage(p));
@@ -351,10 +499,34 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
     e.cameras = 2;
     warm.step(e, sc_.q0, sc_.dt_s);
   }
-  followJointState(sc_.robot, q_);
+  followJointState(sc_.robot, [this](const JointState& s, std::int64_t) {
+    q_ = s.q;
+    qdot_ = s.qdot;
+  });
+  const char* servoed = sc_.active ? "e" : "c1";
+  if (sc_.active) {
+    followCameraJoints(sc_, heads_);
+  }
   if (sc_.moving()) {
     // A moving target: the tracking law on the estimator's target state, at 1 kHz between frames.
-    tracker_.emplace(sc_.robot, sc_.eMc1, sc_.cdMo, sc_.pbvs, sc_.tracking, sc_.converged_translation_mm, sc_.converged_rotation_deg);
+    // the servoed frame: camera 1, or the hand (active cameras; as Scenario::makeTrackingController)
+    tracker_.emplace(sc_.robot, sc_.active ? Pose() : sc_.eMc1, sc_.servoGoal(), sc_.pbvs, sc_.tracking, sc_.converged_translation_mm,
+                     sc_.converged_rotation_deg);
+    if (sc_.active) {
+      // The gaze acts on each frame's pose (the arm's law on the target state).
+      subscribe<asv::pose_t>(ch_.target_pose, [this](const asv::pose_t& m, std::int64_t recv) {
+        PoseMessage p = fromMessage(m);
+        if (p.parent != "e" || p.child != "o") {
+          throw InputError("pose_t frames '" + p.parent + "' -> '" + p.child + "', expected the hand's target pose e -> o (active cameras)");
+        }
+        if (!poses_.accept(p.seq)) {
+          ++counters_.stale;
+          return;
+        }
+        gaze_pending_ = std::move(p);
+        gaze_pending_recv_ = recv;
+      }, 300);
+    }
     subscribe<asv::target_state_t>(ch_.target_state, [this](const asv::target_state_t& m, std::int64_t recv) {
       TargetStateMessage s = fromMessage(m);
       if (!states_.accept(s.seq)) {
@@ -372,10 +544,11 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scena
     }, 300);
     return;
   }
-  subscribe<asv::pose_t>(ch_.target_pose, [this](const asv::pose_t& m, std::int64_t recv) {
+  subscribe<asv::pose_t>(ch_.target_pose, [this, servoed](const asv::pose_t& m, std::int64_t recv) {
     PoseMessage p = fromMessage(m);
-    if (p.parent != "c1" || p.child != "o") {
-      throw InputError("pose_t frames '" + p.parent + "' -> '" + p.child + "', expected the target pose c1 -> o");
+    if (p.parent != servoed || p.child != "o") {
+      throw InputError("pose_t frames '" + p.parent + "' -> '" + p.child + "', expected the target pose " + servoed + " -> o" +
+                       (sc_.active ? " (active cameras: the hand's)" : ""));
     }
     if (!poses_.accept(p.seq)) {
       ++counters_.stale;
@@ -414,8 +587,48 @@ void ControllerNode::act(std::int64_t now, const ServoController::Output& out, s
   publish(ch_.servo_status, toMessage(status));
 }
 
+void ControllerNode::gaze(std::int64_t now, const std::optional<PoseMessage>& p) {
+  if (!sc_.active) return;
+  const ActiveCameras& a = *sc_.active;
+  Eigen::VectorXd rates[2] = {Eigen::VectorXd::Zero(static_cast<Eigen::Index>(heads_.layout.n1)),
+                              Eigen::VectorXd::Zero(static_cast<Eigen::Index>(heads_.layout.n2))};
+  const Eigen::VectorXd* current = heads_.readings.newest();
+  if (a.gaze_enabled && p && p->estimate.c1Mo && current && q_) {
+    // As the in-process loop: the tag where this pose puts it, in each camera at the frame's
+    // joints; the rates from the newest reading, the hand's own motion fed forward.
+    const Eigen::VectorXd* at_capture = heads_.readings.find(p->seq);
+    if (!at_capture) at_capture = current;
+    Eigen::Matrix<double, 6, 1> v_e = Eigen::Matrix<double, 6, 1>::Zero();
+    if (qdot_.size() == q_->size()) v_e = sc_.robot.jacobianTool(*q_) * qdot_;
+    for (int c = 0; c < 2; ++c) {
+      if (heads_.believed[c]->dof() == 0) continue;
+      const CameraMount& mount = *heads_.believed[c];
+      const Pose eMc = mount.eMc(a.believed(c + 1, heads_.layout.of(*at_capture, c + 1)));
+      const Eigen::Vector3d cP = (eMc.inverse() * *p->estimate.c1Mo).t;  // the pose holds eMo
+      rates[c] = gazeStep(mount, eMc, a.believed(c + 1, heads_.layout.of(*current, c + 1)), cP, v_e, a.gaze, sc_.dt_s);
+    }
+  }
+  JointCommand c;
+  c.utime = now;
+  c.seq = head_seq_++;
+  c.pose_utime = p ? p->utime : 0;
+  c.qdot = heads_.layout.join(rates[0], rates[1]);
+  publish(ch_.camera_joint_command, toMessage(c));
+  last_gaze_ = now;
+}
+
 std::int64_t ControllerNode::tickTracking(std::int64_t now) {
   constexpr std::int64_t kControlPeriodUs = 1000;  // the arm's rate
+  if (sc_.active) {
+    if (gaze_pending_) {
+      const std::optional<PoseMessage> p = std::move(gaze_pending_);
+      gaze_pending_.reset();
+      const bool fresh = p->latency_us + (now - gaze_pending_recv_) <= 2 * period_us_;
+      gaze(now, fresh ? p : std::nullopt);
+    } else if (now - last_gaze_ > 2 * period_us_) {
+      gaze(now, std::nullopt);  // no pose: the cameras hold
+    }
+  }
   if (!q_ || last_state_recv_ == INT64_MIN) {
     // Nothing to follow yet: hold the arm, said as often as PBVS says it.
     if (now - last_action_ > 2 * period_us_) act(now, controller_.hold(ServoState::TargetLost), 0, -1);
@@ -441,78 +654,28 @@ std::int64_t ControllerNode::tick(std::int64_t now) {
     if (age > 2 * period_us_) {
       ++stale_poses_;
       act(now, controller_.hold(ServoState::StalePose), p.utime, age);
+      gaze(now, std::nullopt);
     } else if (!q_) {
       act(now, controller_.hold(ServoState::TargetLost), p.utime, age);
+      gaze(now, std::nullopt);
     } else {
       act(now, controller_.step(p.estimate, *q_, sc_.dt_s), p.utime, age);
+      gaze(now, p);
     }
   } else if (now - last_action_ > 2 * period_us_) {
     act(now, controller_.hold(ServoState::StalePose), 0, -1);  // no pose at all: hold the arm
+    gaze(now, std::nullopt);
   }
   return last_action_ + 2 * period_us_ + 1;
 }
 
-void requireFixedRig(const Scenario& sc, const std::string& who) {
-  if (sc.active) {
-    throw InputError(who + ": scenario '" + sc.name + "' mounts the cameras on joints (camera1_joints / camera2_joints); the LCM nodes carry "
-                     "no camera joints yet: run it in-process (asv sim), or remove those keys for the fixed rig");
-  }
-}
-
 std::unique_ptr<Node> makeNode(const std::string& kind, lcm::LCM& lcm, const Channels& ch, const Scenario& scenario, double robot_rate_hz,
                                bool images) {
-  requireFixedRig(scenario, "node '" + kind + "'");
   if (kind == "robot") return std::make_unique<RobotNode>(lcm, ch, scenario, robot_rate_hz);
   if (kind == "cameras") return std::make_unique<CamerasNode>(lcm, ch, scenario, images);
   if (kind == "estimator") return std::make_unique<EstimatorNode>(lcm, ch, scenario);
   if (kind == "controller") return std::make_unique<ControllerNode>(lcm, ch, scenario);
   throw InputError("node '" + kind + "': expected robot, cameras, estimator or controller");
-}
-
-// ---- mirror of an in-process run -------------------------------------------------------------
-
-void LcmMirror::jointState(std::int64_t utime, std::int64_t seq, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
-  JointState s;
-  s.utime = utime;
-  s.seq = seq;
-  s.q = q;
-  s.qdot = qdot;
-  send(ch_.joint_state, toMessage(s));
-}
-void LcmMirror::features(std::int64_t utime, const CameraFeatures& f) {
-  send(f.camera == 1 ? ch_.features1 : ch_.features2, toMessage(utime, 0, f));  // simulated time: published at capture
-}
-void LcmMirror::frame(std::int64_t utime, const StereoCameraSim::Frame& f) {
-  if (!images_) return;
-  send(ch_.image1, toMessage(utime, f.features1.frame, 1, f.image1));
-  send(ch_.image2, toMessage(utime, f.features2.frame, 2, f.image2));
-}
-void LcmMirror::targetPose(std::int64_t utime, std::int64_t seq, const TargetEstimate& e) {
-  PoseMessage p;
-  p.utime = utime;
-  p.seq = seq;
-  p.parent = "c1";
-  p.child = "o";
-  p.estimate = e;
-  send(ch_.target_pose, toMessage(p));
-}
-void LcmMirror::command(std::int64_t utime, std::int64_t seq, std::int64_t pose_utime, const Eigen::VectorXd& qdot) {
-  JointCommand c;
-  c.utime = utime;
-  c.seq = seq;
-  c.pose_utime = pose_utime;
-  c.qdot = qdot;
-  send(ch_.joint_command, toMessage(c));
-}
-void LcmMirror::status(std::int64_t utime, std::int64_t seq, const ServoController::Output& out, int iterations) {
-  ServoStatus status;  // in-process: the pose acted on is this step's, and nothing is lost or refused
-  status.utime = utime;
-  status.seq = seq;
-  status.pose_utime = utime;
-  status.pose_age_us = 0;
-  status.out = out;
-  status.iterations = iterations;
-  send(ch_.servo_status, toMessage(status));
 }
 
 }  // namespace asv::msg

@@ -13,6 +13,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,8 @@
 #include "messaging/channels.h"
 #include "messaging/codec.h"
 #include "messaging/wire.h"
+#include "robot/simulated_arm.h"
+#include "servo/active_cameras.h"
 #include "servo/simulation.h"
 #include "servo/tracking.h"
 
@@ -73,6 +76,30 @@ class SeqFilter {
   int behind_run_ = 0;
 };
 
+/// The camera-joint readings of the last frames, by frame number (the cameras node publishes one
+/// per frame, with the frame's seq): the estimator places each frame's rig with its own readings.
+class CameraJointReadings {
+ public:
+  void add(std::int64_t seq, const Eigen::VectorXd& reading);
+  /// The reading of frame `seq`, if it arrived and is among the last kKept.
+  const Eigen::VectorXd* find(std::int64_t seq) const;
+  const Eigen::VectorXd* newest() const { return readings_.empty() ? nullptr : &readings_.back().second; }
+
+ private:
+  static constexpr std::size_t kKept = 16;
+  std::deque<std::pair<std::int64_t, Eigen::VectorXd>> readings_;
+};
+
+/// What the estimator and the controller know of active cameras: the layout of the camera-joint
+/// messages (CameraJointLayout, docs/messages.md "Camera joints"), the mounts they
+/// believe (on the calibrated eMci(0)), and the readings of the last frames.
+struct BelievedHeads {
+  CameraJointLayout layout;
+  std::optional<CameraMount> believed[2];
+  CameraJointReadings readings;
+  SeqFilter seq;
+};
+
 class Node {
  public:
   Node(lcm::LCM& lcm, Channels channels) : lcm_(lcm), ch_(std::move(channels)) {}
@@ -123,6 +150,10 @@ class Node {
   void followJointState(const ScrewChain& robot, std::optional<Eigen::VectorXd>& q);
   /// The same, each accepted state handed to `on_state` with its reception time (this node's clock).
   void followJointState(const ScrewChain& robot, const std::function<void(const JointState&, std::int64_t)>& on_state);
+  /// Active cameras: fills `heads` for the scenario and keeps its readings from camera_joint_state
+  /// (checked against the joints' count and limits; stale seq dropped and counted), calling
+  /// `on_reading` after each.
+  void followCameraJoints(const Scenario& sc, BelievedHeads& heads, const std::function<void()>& on_reading = {});
   /// Joint states that never arrived (gaps in their seq) on the stream followJointState follows.
   std::int64_t lostJointStates() const { return joint_states_.lost(); }
 
@@ -183,7 +214,11 @@ class RobotNode : public Node {
 };
 
 /// Both cameras: at the camera rate, render the tag at the newest joint state (TRUE rig), detect, and
-/// publish image_features_t per camera (and image_t with `images`).
+/// publish image_features_t per camera (and image_t with `images`). Active cameras: the node also
+/// simulates the camera heads (each camera's joints, as the robot node does the arm): it integrates
+/// the newest camera_joint_command in real time (zero rates when none came for 100 ms), renders
+/// each frame at the TRUE joint angles, and publishes the encoders' readings at the capture
+/// (camera_joint_state, the frame's seq and stamp) before the frame's features.
 class CamerasNode : public Node {
  public:
   CamerasNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, bool images = false);
@@ -191,6 +226,11 @@ class CamerasNode : public Node {
   std::int64_t tick(std::int64_t now_us) override;
   std::int64_t frames() const { return seq_; }
   std::int64_t lateFrames() const { return late_; }
+  /// Active cameras: camera `camera`'s TRUE joint angles now (empty for a fixed camera).
+  Eigen::VectorXd cameraJoints(int camera) const {
+    const std::optional<SimulatedArm>& h = heads_[camera == 1 ? 0 : 1];
+    return h ? h->q() : Eigen::VectorXd();
+  }
 
  private:
   Scenario sc_;
@@ -199,12 +239,23 @@ class CamerasNode : public Node {
   std::int64_t period_us_, next_frame_ = 0, seq_ = 0, late_ = 0;
   std::int64_t world_start_ = INT64_MIN;  ///< the moving target's clock starts at the first frame
   std::optional<Eigen::VectorXd> q_;
+  // Active cameras: the heads' TRUE joints, their encoders' noise, the command stream.
+  void stepHeads(std::int64_t now);
+  CameraJointLayout heads_layout_;
+  std::optional<SimulatedArm> heads_[2];
+  std::mt19937_64 encoder_rng_;
+  SeqFilter head_commands_;
+  std::int64_t last_head_step_ = 0, last_head_command_recv_ = INT64_MIN / 2;
+  bool heads_stopped_ = true;
 };
 
 /// The stereo estimator (CALIBRATED rig): pairs the two cameras' features of a frame and publishes
 /// the target pose c1Mo (pose_t, valid = 0 when the tag was not seen). For a moving target it also
 /// places each pose in {R} with the joints at its capture (JointHistory) and publishes the target
-/// filter's state (target_state_t). Mono scenarios use camera 1 alone.
+/// filter's state (target_state_t). Mono scenarios use camera 1 alone. Active cameras: a frame is
+/// estimated once its two feature messages and its camera-joint reading (camera_joint_state, same
+/// seq) are in; the rig is the believed joints at that reading, and the pose published is the
+/// hand's, eMo = eMc1(theta_1) c1Mo (pose_t e -> o), the servoed frame.
 class EstimatorNode : public Node {
  public:
   EstimatorNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario);
@@ -212,9 +263,13 @@ class EstimatorNode : public Node {
   std::int64_t tick(std::int64_t now_us) override { return now_us + 1000000; }
   std::int64_t poses() const { return poses_; }
   std::int64_t unpaired() const { return unpaired_; }
+  /// Stereo poses so far (both cameras used).
+  std::int64_t stereoPoses() const { return stereo_poses_; }
 
  private:
   void onFeatures(int slot, const asv::image_features_t& m, std::int64_t recv);
+  /// Estimates the pending frame once all its parts are in.
+  void tryEstimate();
   void publishTargetState(const PoseMessage& p, std::int64_t capture_us);
   Scenario sc_;
   StereoPoseEstimator estimator_;
@@ -229,7 +284,8 @@ class EstimatorNode : public Node {
   };
   std::optional<Pending> pending_[2];
   SeqFilter frames_[2];
-  std::int64_t poses_ = 0, unpaired_ = 0;
+  std::int64_t poses_ = 0, unpaired_ = 0, stereo_poses_ = 0;
+  BelievedHeads heads_;  ///< active cameras
 };
 
 /// PBVS: acts on the newest pose (never a backlog), commands zero velocity when the pose is older than
@@ -237,7 +293,9 @@ class EstimatorNode : public Node {
 /// its latency_us (the hops before, each on its own clock) plus now - its reception (this node's
 /// clock): never its utime against this node's clock. A moving
 /// target: the tracking law (servo/tracking.h) on the newest target_state_t, a command every 1 ms
-/// and a status with each new state (at least once a camera period).
+/// and a status with each new state (at least once a camera period). Active cameras: the servoed
+/// frame is the hand (pose_t e -> o), and with each pose the gaze law turns each camera towards the
+/// tag (camera_joint_command; zero rates when the tag is not seen or the pose is stale).
 class ControllerNode : public Node {
  public:
   ControllerNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario);
@@ -250,6 +308,8 @@ class ControllerNode : public Node {
   /// pose_age_us: the capture's age at this command (-1: no pose), on no clock but this node's.
   void act(std::int64_t now_us, const ServoController::Output& out, std::int64_t pose_utime, std::int64_t pose_age_us, bool status_too = true);
   std::int64_t tickTracking(std::int64_t now_us);
+  /// Active cameras: the gaze rates for the pose `p` (zero without a measurement), published.
+  void gaze(std::int64_t now_us, const std::optional<PoseMessage>& p);
   Scenario sc_;
   ServoController controller_;
   std::optional<TrackingController> tracker_;
@@ -263,39 +323,18 @@ class ControllerNode : public Node {
   SeqFilter poses_;
   std::int64_t last_action_ = 0, seq_ = 0, stale_poses_ = 0;
   bool converged_ = false;
+  // Active cameras: the believed mounts, the readings, the arm's joint rates (its own motion's
+  // image motion is fed forward), the newest pose for the gaze (a moving target's arm law acts on
+  // target_state_t).
+  BelievedHeads heads_;
+  Eigen::VectorXd qdot_;
+  std::optional<PoseMessage> gaze_pending_;
+  std::int64_t gaze_pending_recv_ = 0, last_gaze_ = 0, head_seq_ = 0;
 };
 
-
-/// Throws asv::InputError, naming `who`, for a scenario with active cameras: the LCM messages carry
-/// the arm's joints only, so the nodes run the fixed rig (docs/active.md).
-void requireFixedRig(const Scenario& sc, const std::string& who);
 
 /// A node by name (robot, cameras, estimator, controller); throws asv::InputError for another name.
 std::unique_ptr<Node> makeNode(const std::string& kind, lcm::LCM& lcm, const Channels& ch, const Scenario& scenario,
                                double robot_rate_hz = 1000.0, bool images = false);
-
-/// Mirrors an in-process run (runSimulation) onto LCM, on the nodes' channels, with simulated utimes.
-class LcmMirror : public SimulationObserver {
- public:
-  LcmMirror(lcm::LCM& lcm, Channels ch, bool images = false) : lcm_(lcm), ch_(std::move(ch)), images_(images) {}
-  void jointState(std::int64_t utime, std::int64_t seq, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) override;
-  void features(std::int64_t utime, const CameraFeatures& f) override;
-  void frame(std::int64_t utime, const StereoCameraSim::Frame& f) override;
-  bool wantsImages() const override { return images_; }
-  void targetPose(std::int64_t utime, std::int64_t seq, const TargetEstimate& e) override;
-  void command(std::int64_t utime, std::int64_t seq, std::int64_t pose_utime, const Eigen::VectorXd& qdot) override;
-  void status(std::int64_t utime, std::int64_t seq, const ServoController::Output& out, int iterations) override;
-  std::int64_t published() const { return published_; }
-
- private:
-  template <class T>
-  void send(const std::string& channel, const T& m) {
-    if (lcm_.publish(channel, &m) == 0) ++published_;
-  }
-  lcm::LCM& lcm_;
-  Channels ch_;
-  bool images_;
-  std::int64_t published_ = 0;
-};
 
 }  // namespace asv::msg

@@ -2,6 +2,7 @@
 #include "servo/active_cameras.h"
 
 #include <cmath>
+#include <string>
 
 #include "geometry/error.h"
 
@@ -72,6 +73,26 @@ Eigen::VectorXd gazeRates(const CameraMount& mount, const Eigen::VectorXd& theta
     if (next < l.position_min) rate[i] = std::min(0.0, (l.position_min - theta[i]) / dt);
   }
   return rate;
+}
+
+Eigen::VectorXd gazeStep(const CameraMount& mount, const Pose& eMc, const Eigen::VectorXd& theta, const Eigen::Vector3d& cP,
+                         const Eigen::Matrix<double, 6, 1>& v_e, const GazeOptions& options, double dt) {
+  try {
+    return gazeRates(mount, theta, cP, handTwistInCamera(eMc, v_e), options, dt);
+  } catch (const DegenerateError&) {
+    return Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mount.dof()));  // behind the camera: hold
+  }
+}
+
+Eigen::VectorXd CameraJointLayout::of(const Eigen::VectorXd& all, int camera) const {
+  if (static_cast<std::size_t>(all.size()) != dof()) throw InputError("camera joints: " + std::to_string(all.size()) + " values, expected " + std::to_string(dof()));
+  return camera == 1 ? Eigen::VectorXd(all.head(static_cast<Eigen::Index>(n1))) : Eigen::VectorXd(all.tail(static_cast<Eigen::Index>(n2)));
+}
+
+Eigen::VectorXd CameraJointLayout::join(const Eigen::VectorXd& camera1, const Eigen::VectorXd& camera2) const {
+  Eigen::VectorXd all(camera1.size() + camera2.size());
+  all << camera1, camera2;
+  return all;
 }
 
 }  // namespace asv

@@ -64,6 +64,27 @@ Eigen::Matrix<double, 6, 1> handTwistInCamera(const Pose& eMc, const Eigen::Matr
 Eigen::VectorXd gazeRates(const CameraMount& mount, const Eigen::VectorXd& theta, const Eigen::Vector3d& cP,
                           const Eigen::Matrix<double, 6, 1>& v_hand_c, const GazeOptions& options, double dt);
 
+/// One gaze step of a camera, as both the in-process loop and the LCM controller take it: the rates
+/// (gazeRates) that centre the target's centre `cP` (in the camera frame at the frame's capture),
+/// the camera at `eMc` (believed, at the capture), its joints now at `theta` (believed), the hand
+/// moving at `v_e` (its twist in {E}, turned into the camera's by handTwistInCamera). Zero rates
+/// when the target is behind the camera: the joints hold.
+Eigen::VectorXd gazeStep(const CameraMount& mount, const Pose& eMc, const Eigen::VectorXd& theta, const Eigen::Vector3d& cP,
+                         const Eigen::Matrix<double, 6, 1>& v_e, const GazeOptions& options, double dt);
+
+/// Both cameras' joints in one vector (an LCM message, an observer's reading): camera 1's joints
+/// first (pan, then tilt), then camera 2's.
+struct CameraJointLayout {
+  std::size_t n1 = 0, n2 = 0;
+  CameraJointLayout() = default;
+  CameraJointLayout(std::size_t camera1, std::size_t camera2) : n1(camera1), n2(camera2) {}
+  std::size_t dof() const { return n1 + n2; }
+  /// Camera `camera`'s (1 or 2) part of a vector of dof() values; asv::InputError for another size.
+  Eigen::VectorXd of(const Eigen::VectorXd& all, int camera) const;
+  /// Camera 1's and camera 2's values, joined.
+  Eigen::VectorXd join(const Eigen::VectorXd& camera1, const Eigen::VectorXd& camera2) const;
+};
+
 /// A scenario's active cameras: the TRUE mounts (the renderer), the joints the estimator and the
 /// controller believe (placed on the calibrated eMci(0) of the scenario), the encoders, the start
 /// and the servoed frame's goal.
@@ -80,6 +101,7 @@ struct ActiveCameras {
   const CameraMount& truth(int camera) const { return camera == 1 ? true1 : true2; }
   /// The believed mount of camera `camera` on its believed eMci(0).
   CameraMount model(int camera, const Pose& eMc_zero) const { return CameraMount(eMc_zero, model_joints[camera - 1]); }
+  CameraJointLayout layout() const { return CameraJointLayout(true1.dof(), true2.dof()); }
   /// The believed angles of camera `camera` for an encoder reading.
   Eigen::VectorXd believed(int camera, const Eigen::VectorXd& reading) const {
     return reading - model_zero_offset_rad[camera - 1];

@@ -218,7 +218,10 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
       std::vector<Eigen::AlignedBox2d> now = tagBoxes(found, scene_.tag_id);
       // Every kSurveyPeriod-th frame the whole image is looked over too: a camera that follows one
       // tag of the target's id must still notice another coming into view (the target itself).
-      constexpr std::int64_t kSurveyPeriod = 8;
+      // Every 16th, not every 8th: on the realistic scene a survey's detection costs 12-20 ms
+      // (libapriltag on the textured 320 x 256 image), which was 2.4 ms of a 13.5 ms mean step
+      // (docs/benchmarks.md, "The survey frames").
+      constexpr std::int64_t kSurveyPeriod = 16;
       const bool survey = frame >= 0 && frame % kSurveyPeriod == kSurveyPeriod - 1;
       if (now.empty() || now.size() < boxes.size() || survey) {
         const int bin = static_cast<int>(std::lround(2.0 * std::max(1.0, scene_.detector_decimate)));
@@ -269,15 +272,8 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
     detect_s[k] = secondsSince(t1);
   };
   // The two cameras are independent: render and detect them on both cores.
-  impl_->second.start([&] { one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2, f.whole2); });
-  std::exception_ptr first;
-  try {
-    one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1, f.whole1);
-  } catch (...) {
-    first = std::current_exception();  // camera 2's task still reads this frame: wait for it first
-  }
-  impl_->second.wait();
-  if (first) std::rethrow_exception(first);
+  impl_->second.alongside([&] { one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2, f.whole2); },
+                          [&] { one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1, f.whole1); });
   f.render_s = std::max(render_s[0], render_s[1]);
   f.detect_s = std::max(detect_s[0], detect_s[1]);
   return f;

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -96,15 +97,7 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
         if (cam.project(view->cMo.act(view->object[i]), uv)) residuals[k].push_back((uv - pixels[i]).squaredNorm());
       }
     };
-    other_core.start([&] { observe(1, sc.camera2, sc.eMc2_true, detector2); });
-    std::exception_ptr first;
-    try {
-      observe(0, sc.camera1, sc.eMc1_true, detector1);
-    } catch (...) {
-      first = std::current_exception();  // camera 2's task still reads this view: wait for it first
-    }
-    other_core.wait();
-    if (first) std::rethrow_exception(first);
+    other_core.alongside([&] { observe(1, sc.camera2, sc.eMc2_true, detector2); }, [&] { observe(0, sc.camera1, sc.eMc1_true, detector1); });
     if (!seen[0] || !seen[1]) {
       ++out.views_unseen;
       continue;
@@ -203,27 +196,19 @@ std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scen
           const int other = 3 - c;
           std::optional<JointView> partner;
           Eigen::VectorXd partner_reading;
+          const CameraMount& om = sc.active->truth(other);
+          const Eigen::VectorXd at_rest = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
+          std::function<void()> look;  // the partner's view, on the other core
           if (views_out) {
-            other_core.start([&] {
-              const CameraMount& om = sc.active->truth(other);
-              const Eigen::VectorXd at_rest = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
+            look = [&] {
               RenderOptions pro = ro;
               pro.seed = ro.seed * 31 + 17;
               partner = gridView(o.grid, renderer, partner_detector, other == 1 ? sc.camera1 : sc.camera2, (stations[h] * om.eMc(at_rest)).inverse() * rMo, pro);
-            });
+            };
           }
           std::optional<JointView> view;
-          std::exception_ptr failed;
-          try {
-            view = gridView(o.grid, renderer, detector, cam, (stations[h] * mount.eMc(theta)).inverse() * rMo, ro);
-          } catch (...) {
-            failed = std::current_exception();
-          }
-          if (views_out) other_core.wait();
-          if (failed) std::rethrow_exception(failed);
+          other_core.alongside(look, [&] { view = gridView(o.grid, renderer, detector, cam, (stations[h] * mount.eMc(theta)).inverse() * rMo, ro); });
           if (partner) {
-            const CameraMount& om = sc.active->truth(other);
-            const Eigen::VectorXd at_rest = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
             partner_reading = Eigen::VectorXd::Zero(at_rest.size());
             for (int r = 0; r < o.readings_per_view; ++r) partner_reading += sc.active->encoders[other - 1].read(at_rest, partner_rng);
             partner_reading /= o.readings_per_view;

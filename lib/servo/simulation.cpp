@@ -141,6 +141,7 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
     }
   }
   const auto thetaOf = [&](int k) { return camera_joints[k] ? camera_joints[k]->q() : Eigen::VectorXd(); };
+  const auto rateOf = [&](int k) { return camera_joints[k] ? camera_joints[k]->qdot() : Eigen::VectorXd(); };
   StereoCameraSim cameras(sc.scene());
   const auto loop0 = std::chrono::steady_clock::now();
   const auto since = [](std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -280,11 +281,12 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       const bool mono = sc.cameras == CameraMode::Mono;
       t0 = std::chrono::steady_clock::now();
       Pose eMc_believed[2] = {sc.eMc1, sc.eMc2};
+      Eigen::VectorXd reading[2];
       if (active) {
         // The rig of this frame from the encoders read at capture, on the believed joints.
         for (int c = 0; c < 2; ++c) {
-          const Eigen::VectorXd reading = active->encoders[c].read(open->theta[c], encoder_rng);
-          eMc_believed[c] = believed[c]->eMc(active->believed(c + 1, reading));
+          reading[c] = active->encoders[c].read(open->theta[c], encoder_rng);
+          eMc_believed[c] = believed[c]->eMc(active->believed(c + 1, reading[c]));
         }
         estimator.setRig(eMc_believed[0], eMc_believed[1]);
       }
@@ -293,9 +295,15 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       log.foreign_detections = estimate.foreign;
       log.wrong_size = estimate.wrong_size;
       log.ambiguous = estimate.ambiguous;
+      TargetEstimate servoed = estimate;
+      if (active && servoed.c1Mo) servoed.c1Mo = eMc_believed[0] * *servoed.c1Mo;  // eMo: the hand is the servoed frame
       if (observer) {
         t0 = std::chrono::steady_clock::now();
-        observer->targetPose(capture_utime, k, estimate);
+        if (active) {
+          const CameraJointLayout layout = active->layout();
+          observer->cameraJoints(capture_utime, k, layout.join(reading[0], reading[1]), layout.join(rateOf(0), rateOf(1)));
+        }
+        observer->targetPose(capture_utime, k, servoed, active ? "e" : "c1");
         log.observer_wall_s += since(t0);
       }
       log.tags_seen = seen(frame.features1) + seen(frame.features2);
@@ -315,8 +323,6 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       // The joints at mid-exposure, as a driver interpolates its encoder stream to the image's stamp.
       const Eigen::VectorXd q_capture = 0.5 * (open->q + arm.q());
       log.available_s = t + timing.processing_s;
-      TargetEstimate servoed = estimate;
-      if (active && servoed.c1Mo) servoed.c1Mo = eMc_believed[0] * *servoed.c1Mo;  // eMo: the hand is the servoed frame
       if (active && active->gaze_enabled) {
         // Gaze: each camera turns to centre the tag where this frame's estimate puts it; no estimate, no motion.
         const Jacobian eJe = sc.robot.jacobianTool(arm.q());
@@ -326,14 +332,9 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
           Eigen::VectorXd rate = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(believed[c]->dof()));
           if (estimate.c1Mo) {
             const Pose& eMc = eMc_believed[c];
-            const Eigen::Matrix<double, 6, 1> v_c = handTwistInCamera(eMc, v_e);
             const Eigen::Vector3d cP = (eMc.inverse() * eMc_believed[0] * *estimate.c1Mo).t;
-            try {
-              rate = gazeRates(*believed[c], active->believed(c + 1, active->encoders[c].read(camera_joints[c]->q(), encoder_rng)), cP, v_c,
-                               active->gaze, frame_dt);
-            } catch (const DegenerateError&) {
-              rate.setZero();  // behind the camera: hold
-            }
+            const Eigen::VectorXd theta_now = active->believed(c + 1, active->encoders[c].read(camera_joints[c]->q(), encoder_rng));
+            rate = gazeStep(*believed[c], eMc, theta_now, cP, v_e, active->gaze, frame_dt);
           }
           camera_joints[c]->command(rate);
         }

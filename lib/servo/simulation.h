@@ -107,7 +107,12 @@ class SimulationObserver {
   virtual void frame(std::int64_t /*utime*/, const StereoCameraSim::Frame& /*f*/) {}
   /// True if frame() needs whole images (a realistic scene otherwise draws only what is detected).
   virtual bool wantsImages() const { return false; }
-  virtual void targetPose(std::int64_t /*utime*/, std::int64_t /*seq*/, const TargetEstimate& /*e*/) {}
+  /// The estimate of the servoed frame `parent`: "c1" (camera 1, the fixed rig; e.c1Mo is c1Mo) or
+  /// "e" (the hand, active cameras; e.c1Mo holds eMo).
+  virtual void targetPose(std::int64_t /*utime*/, std::int64_t /*seq*/, const TargetEstimate& /*e*/, const char* /*parent*/) {}
+  /// Active cameras: both cameras' encoder readings at a frame's capture (camera 1's joints first,
+  /// rad) and the rates the joints turn at then (rad/s).
+  virtual void cameraJoints(std::int64_t /*utime*/, std::int64_t /*seq*/, const Eigen::VectorXd& /*reading*/, const Eigen::VectorXd& /*rates*/) {}
   virtual void command(std::int64_t /*utime*/, std::int64_t /*seq*/, std::int64_t /*pose_utime*/, const Eigen::VectorXd& /*qdot*/) {}
   virtual void status(std::int64_t /*utime*/, std::int64_t /*seq*/, const ServoController::Output& /*out*/, int /*iterations*/) {}
 };

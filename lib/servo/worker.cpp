@@ -40,6 +40,25 @@ void Worker::wait() {
   if (error) std::rethrow_exception(error);
 }
 
+void Worker::alongside(std::function<void()> there, const std::function<void()>& here) {
+  const bool started = static_cast<bool>(there);
+  if (started) start(std::move(there));
+  std::exception_ptr failed;
+  try {
+    here();
+  } catch (...) {
+    failed = std::current_exception();
+  }
+  if (started) {
+    try {
+      wait();
+    } catch (...) {
+      if (!failed) failed = std::current_exception();
+    }
+  }
+  if (failed) std::rethrow_exception(failed);
+}
+
 void Worker::loop() {
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {

@@ -25,6 +25,10 @@ class Worker {
   /// Blocks until the started task has returned; rethrows what it threw. Returns at once when no
   /// task was started.
   void wait();
+  /// Runs `there` on the worker's thread (none when empty) and `here` on the calling one, and
+  /// returns once both have: what `here` threw is rethrown first (after `there` has returned,
+  /// since it may read what `here` owns), else what `there` threw.
+  void alongside(std::function<void()> there, const std::function<void()>& here);
 
  private:
   void loop();

@@ -72,6 +72,7 @@ const cv::Mat& noiseBank() {
 struct Scratch {
   std::vector<float> acc, px, py, tj, ti, val, radiance, sensor, vig;  // px .. val: one row
   std::vector<unsigned char> hit, on, covered;
+  std::vector<Eigen::AlignedBox2i> boxes;  // each tag's box in grid samples, for the current pose sample
 };
 template <class T>
 cv::Mat view(std::vector<T>& v, int rows, int cols, int type) {
@@ -291,7 +292,8 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
     const Eigen::Matrix3f Hinv = Hm.inverse().cast<float>();  // camera ray -> plane point
     const float wq = static_cast<float>(n == 1 || q == 0 || q == n - 1 ? 1.0 : 2.0);
     // Each tag's box in grid samples (its outline projected; 2 samples of margin).
-    std::vector<Eigen::AlignedBox2i> boxes;
+    std::vector<Eigen::AlignedBox2i>& boxes = scratch.boxes;
+    boxes.clear();
     for (const PlacedTag& t : m.tags) {
       Eigen::AlignedBox2d box;
       bool bounded = true;

@@ -27,6 +27,12 @@ add_test(NAME LcmMultiProcess.HostileUdpDatagramsLeaveTheNodesServoing
                  ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns_hostile hostile)
 set_tests_properties(LcmMultiProcess.HostileUdpDatagramsLeaveTheNodesServoing PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
 
+# Active cameras (each on a pan joint) over the four processes: the gaze and the camera-joint channels.
+add_test(NAME LcmMultiProcess.ActiveCamerasLaunchConvergesWithTheCameraJointChannels
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>
+                 ${PROJECT_SOURCE_DIR}/config/scenario/active.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns_active launch)
+set_tests_properties(LcmMultiProcess.ActiveCamerasLaunchConvergesWithTheCameraJointChannels PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
+
 # A moving target over the four nodes, scored from the truth channel, against the in-process run.
 add_test(NAME LcmMultiProcess.MovingTargetTrackedAsInProcess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>

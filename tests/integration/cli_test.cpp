@@ -415,7 +415,7 @@ TEST(Cli, CalibrateSimJsonLayoutAndAccuracy) {
   EXPECT_EQ(run("calibrate-sim --target apriltag:36h11:0.1 --json").code, 2);
 }
 
-TEST(Cli, ActiveCamerasCalibrateSimAndTheNodesRefusal) {
+TEST(Cli, ActiveCamerasCalibrateSimAndACamerasNode) {
   const std::string config = asv::test::sourcePath("config/scenario/active.yaml");
   // The rig, then each camera's pan joint: axis, point and offset against the truth.
   const CommandResult r = run("calibrate-sim --views 8 --joint-settings 7 --json --config " + config);
@@ -473,11 +473,10 @@ TEST(Cli, ActiveCamerasCalibrateSimAndTheNodesRefusal) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find("/nonexistent/reference.yaml"), std::string::npos) << bad.out;
   EXPECT_EQ(run("calibrate-sim --joint-settings 6 --json --config " + config).code, 2);  // even: no zero setting
-  // The LCM nodes carry no camera joints: refused with exit 2, naming the keys.
+  // The LCM nodes run the scenario (the camera joints on channels of their own, docs/messages.md).
   const asv::test::CommandResult node =
-      asv::test::runShell(std::string(ASV_EXE) + " node robot --config " + config + " --lcm-url memq:// --duration 0.1 2>&1");
-  EXPECT_EQ(node.code, 2) << node.out;
-  EXPECT_NE(node.out.find("camera1_joints"), std::string::npos) << node.out;
+      asv::test::runShell(std::string(ASV_EXE) + " node cameras --config " + config + " --lcm-url memq:// --duration 0.3 --json 2>&1");
+  EXPECT_EQ(node.code, 0) << node.out;
 }
 
 TEST(Cli, CameraJointsFromPoseFilesAndReadings) {
@@ -545,6 +544,12 @@ TEST(Cli, SimWritesItsReport) {
   const nlohmann::json j = json(r);
   EXPECT_TRUE(j["converged"].get<bool>());
   for (const char* key : {"iterations", "sim_time_s", "max_joint_velocity_deg_s", "steps_per_second"}) EXPECT_TRUE(j.contains(key)) << key;
+  // The mean step is what steps per second counts (the loop's wall time is the steps' sum, within
+  // the last step's and the set-up's share); the median is at most a few times the mean.
+  const double mean_step_ms = j["step_time_mean_ms"]["step_ms"].get<double>();
+  EXPECT_NEAR(1000.0 / mean_step_ms, j["steps_per_second"].get<double>(), 0.1 * j["steps_per_second"].get<double>());
+  EXPECT_GT(j["step_time_ms"]["step_ms"].get<double>(), 0.0);
+  EXPECT_LE(j["step_time_mean_ms"]["capture_ms"].get<double>(), mean_step_ms);
   EXPECT_LT(j["final_estimated_error"]["translation_mm"].get<double>(), 0.5);
   EXPECT_TRUE(j["final_true_error"].contains("rotation_deg"));
   for (const char* f : {"report.md", "summary.json", "log.csv", "frame_last_camera1.png"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;

@@ -49,7 +49,19 @@ if [[ " $parts " == *" launch "* || " $parts " == *" replay "* ]]; then
   # Every message in the log decodes as ours.
   "$asv" echo 'ASV_.*' --lcm-url "file://$work/run.lcmlog?speed=0" > "$work/run.jsonl"
   if grep -q '"error"' "$work/run.jsonl"; then fail "undecodable messages in the log"; fi
-  for c in ASV_JOINT_STATE ASV_JOINT_COMMAND ASV_FEATURES_C1 ASV_FEATURES_C2 ASV_TARGET_POSE ASV_SERVO_STATUS; do
+  channels="ASV_JOINT_STATE ASV_JOINT_COMMAND ASV_FEATURES_C1 ASV_FEATURES_C2 ASV_TARGET_POSE ASV_SERVO_STATUS"
+  # Active cameras: the heads' readings and the gaze commands too, and the servoed frame (the
+  # hand) ends within the in-process loop's bounds (1 mm / 0.2 deg).
+  if grep -q "^camera[12]_joints:" "$config"; then
+    channels="$channels ASV_CAMERA_JOINT_STATE ASV_CAMERA_JOINT_COMMAND"
+    python3 - "$work/launch.json" <<'PY' || fail "active cameras over LCM: $(cat "$work/launch.json")"
+import json, sys
+e = json.load(open(sys.argv[1]))["final_true_error"]
+print(f"active cameras over LCM: the hand's final TRUE error {e['translation_mm']:.3f} mm / {e['rotation_deg']:.3f} deg")
+assert e["translation_mm"] <= 1.0 and e["rotation_deg"] <= 0.2, e
+PY
+  fi
+  for c in $channels; do
     grep -q "\"channel\":\"$c\"" "$work/run.jsonl" || fail "no $c in the log"
   done
 fi

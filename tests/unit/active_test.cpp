@@ -200,13 +200,6 @@ TEST(ActiveScenario, LoadsTheJointsAndTheHandsGoal) {
   const Scenario pt = loadScenario(test::sourcePath("config/scenario/active_pan_tilt.yaml"));
   EXPECT_EQ(pt.active->true1.dof(), 2U);
   EXPECT_FALSE(loadScenario(test::sourcePath("config/scenario/default.yaml")).active);
-  // The LCM nodes carry no camera joints: they refuse the scenario, naming what to do.
-  try {
-    msg::requireFixedRig(sc, "node 'estimator'");
-    FAIL() << "an active scenario was accepted by the nodes";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("camera1_joints"), std::string::npos) << e.what();
-  }
 }
 
 TEST(ActiveScenario, BadJointsAreRefusedNamingTheField) {

@@ -11,11 +11,13 @@
 
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <thread>
 
 #include "geometry/error.h"
 #include "messaging/lcm_url.h"
+#include "messaging/mirror.h"
 #include "messaging/node.h"
 #include "messaging/udpm_guard.h"
 #include "servo/rig_calibration.h"
@@ -601,28 +603,40 @@ long residentKiB() {
   return -1;
 }
 
+/// Stops spin() as soon as the controller reports convergence.
+struct StopWhenConverged : Node {
+  StopWhenConverged(lcm::LCM& l, const Channels& c, ControllerNode& k, std::atomic<bool>& s) : Node(l, c), ctl(k), stop(s) {}
+  const char* name() const override { return "watch"; }
+  std::int64_t tick(std::int64_t now) override {
+    if (ctl.converged()) stop = true;
+    return now + 10000;
+  }
+  ControllerNode& ctl;
+  std::atomic<bool>& stop;
+};
+
+/// The four nodes of a loop on one LCM (the robot at 500 Hz).
+struct FourNodes {
+  FourNodes(lcm::LCM& lcm, const Channels& ch, const Scenario& sc) : robot(lcm, ch, sc, 500.0), cameras(lcm, ch, sc), estimator(lcm, ch, sc), controller(lcm, ch, sc) {}
+  RobotNode robot;
+  CamerasNode cameras;
+  EstimatorNode estimator;
+  ControllerNode controller;
+};
+
 TEST(MessagingNodes, TheFourNodesServoToConvergenceOverMemq) {
   const Scenario sc = defaultScenario();
   lcm::LCM lcm("memq://");
   ASSERT_TRUE(lcm.good());
   const Channels ch;
-  RobotNode robot(lcm, ch, sc, 500.0);
-  CamerasNode cameras(lcm, ch, sc);
-  EstimatorNode estimator(lcm, ch, sc);
-  ControllerNode controller(lcm, ch, sc);
+  FourNodes loop(lcm, ch, sc);
+  RobotNode& robot = loop.robot;
+  CamerasNode& cameras = loop.cameras;
+  EstimatorNode& estimator = loop.estimator;
+  ControllerNode& controller = loop.controller;
   std::atomic<bool> stop{false};
   const std::int64_t t0 = wallMicros();
-  // Stop as soon as the controller reports convergence.
-  struct Watch : Node {
-    Watch(lcm::LCM& l, const Channels& c, ControllerNode& k, std::atomic<bool>& s) : Node(l, c), ctl(k), stop(s) {}
-    const char* name() const override { return "watch"; }
-    std::int64_t tick(std::int64_t now) override {
-      if (ctl.converged()) stop = true;
-      return now + 10000;
-    }
-    ControllerNode& ctl;
-    std::atomic<bool>& stop;
-  } watch(lcm, ch, controller, stop);
+  StopWhenConverged watch(lcm, ch, controller, stop);
   ASSERT_TRUE(spin(lcm, {&robot, &cameras, &estimator, &controller, &watch}, stop, t0 + 40'000'000));
   EXPECT_TRUE(controller.converged());
   EXPECT_GT(estimator.poses(), 20);
@@ -635,6 +649,90 @@ TEST(MessagingNodes, TheFourNodesServoToConvergenceOverMemq) {
   const PoseDistance e = distance(sc.cdMo * c1Mo.inverse(), Pose());
   EXPECT_LT(e.translation_m, 5e-3);
   EXPECT_LT(e.rotation_rad, 0.5 * M_PI / 180);
+}
+
+TEST(MessagingNodes, ActiveCamerasServoAndGazeOverMemq) {
+  // active.yaml: each camera on a pan joint. The cameras node turns the heads on the controller's
+  // gaze commands and publishes their readings per frame; the estimator places each frame's rig at
+  // them; the controller servoes the hand.
+  const Scenario sc = loadCalibratedScenario(test::sourcePath("config/scenario/active.yaml"));
+  ASSERT_TRUE(sc.active);
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  const Channels ch;
+  FourNodes loop(lcm, ch, sc);
+  // The readings on the camera-joint channel, as a subscriber sees them.
+  struct Readings {
+    std::vector<std::pair<std::int64_t, double>> pan1;  // seq, camera 1's reading
+    int commands = 0;
+    void state(const lcm::ReceiveBuffer*, const std::string&, const asv::joint_state_t* m) {
+      if (m->num_joints == 2) pan1.emplace_back(m->seq, m->position[0]);
+    }
+    void command(const lcm::ReceiveBuffer*, const std::string&, const asv::joint_command_t* m) { commands += m->num_joints == 2; }
+  } seen;
+  lcm.subscribe(ch.camera_joint_state, &Readings::state, &seen);
+  lcm.subscribe(ch.camera_joint_command, &Readings::command, &seen);
+  std::atomic<bool> stop{false};
+  StopWhenConverged watch(lcm, ch, loop.controller, stop);
+  ASSERT_TRUE(spin(lcm, {&loop.robot, &loop.cameras, &loop.estimator, &loop.controller, &watch}, stop, wallMicros() + 40'000'000));
+  EXPECT_TRUE(loop.controller.converged());
+  for (const Node* n : std::vector<const Node*>{&loop.robot, &loop.cameras, &loop.estimator, &loop.controller}) {
+    EXPECT_EQ(n->counters().decode_errors, 0) << n->name();
+    EXPECT_EQ(n->counters().invalid, 0) << n->name() << ": " << n->counters().last_error;
+  }
+  // Both cameras saw the tag in nearly every frame (the fixed rig loses camera 2 for a third of the run).
+  ASSERT_GT(loop.estimator.poses(), 20);
+  EXPECT_GE(static_cast<double>(loop.estimator.stereoPoses()), 0.9 * static_cast<double>(loop.estimator.poses()));
+  // The heads turned (the gaze), and a reading per frame was published with the frame's number.
+  const Eigen::VectorXd pan1 = loop.cameras.cameraJoints(1), pan2 = loop.cameras.cameraJoints(2);
+  ASSERT_EQ(pan1.size(), 1);
+  ASSERT_EQ(pan2.size(), 1);
+  EXPECT_GT(std::abs(pan1[0] - sc.active->theta0[0][0]) + std::abs(pan2[0] - sc.active->theta0[1][0]), 1.0 * M_PI / 180);
+  ASSERT_GT(seen.pan1.size(), 20U);
+  for (std::size_t i = 1; i < seen.pan1.size(); ++i) EXPECT_EQ(seen.pan1[i].first, seen.pan1[i - 1].first + 1);
+  EXPECT_GT(seen.commands, 20);
+  // The hand's TRUE pose relative to the target is within a few mm / tenths of a degree of its goal.
+  const Pose eMo = loop.robot.arm().rMe().inverse() * sc.rMo;
+  const PoseDistance e = distance(sc.active->eMo_desired * eMo.inverse(), Pose());
+  // The same run in-process (one frame per control step, no latency): the heads end where they end there.
+  const SimulationResult in_process = runSimulation(sc);
+  ASSERT_TRUE(in_process.converged);
+  EXPECT_NEAR(pan1[0], in_process.log.back().theta1[0], 1.0 * M_PI / 180);
+  EXPECT_NEAR(pan2[0], in_process.log.back().theta2[0], 1.0 * M_PI / 180);
+  std::cout << "active over memq: " << loop.estimator.poses() << " poses, " << loop.estimator.stereoPoses() << " stereo; pans "
+            << pan1[0] * 180 / M_PI << ", " << pan2[0] * 180 / M_PI << " deg; hand's TRUE error " << e.translation_m * 1e3 << " mm / "
+            << e.rotation_rad * 180 / M_PI << " deg\n";
+  EXPECT_LT(e.translation_m, 5e-3);
+  EXPECT_LT(e.rotation_rad, 0.5 * M_PI / 180);
+}
+
+TEST(MessagingNodes, CameraJointMessagesOfTheWrongSizeAreRefusedNamingTheCounts) {
+  const Scenario sc = loadCalibratedScenario(test::sourcePath("config/scenario/active.yaml"));
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  const Channels ch;
+  CamerasNode cameras(lcm, ch, sc);
+  EstimatorNode estimator(lcm, ch, sc);
+  asv::joint_command_t c{};
+  c.utime = wallMicros();
+  c.seq = 1;
+  c.num_joints = 3;
+  c.velocity = {0.1, 0.1, 0.1};
+  pub(lcm, ch.camera_joint_command, c);
+  asv::joint_state_t s{};
+  s.utime = wallMicros();
+  s.seq = 1;
+  s.num_joints = 2;
+  s.position = {0.0, 2.0};  // camera 2's pan 115 deg: outside its +-30 deg
+  s.velocity = {0.0, 0.0};
+  pub(lcm, ch.camera_joint_state, s);
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(spin(lcm, {&cameras, &estimator}, stop, wallMicros() + 200'000));
+  EXPECT_EQ(cameras.counters().invalid, 1);
+  EXPECT_NE(cameras.counters().last_error.find("the cameras have 2 joints (camera 1: 1, camera 2: 1)"), std::string::npos) << cameras.counters().last_error;
+  EXPECT_EQ(estimator.counters().invalid, 1);
+  EXPECT_NE(estimator.counters().last_error.find("camera 2, joint 1"), std::string::npos) << estimator.counters().last_error;
+  EXPECT_EQ(cameras.cameraJoints(1)[0], sc.active->theta0[0][0]);  // the refused command moved nothing
 }
 
 TEST(MessagingNodes, RobotStopsWithin100msOfTheLastCommandAndIgnoresStaleOnes) {
@@ -884,6 +982,44 @@ TEST(MessagingMirror, AnInProcessRunPublishesEveryMessageOnTheNodesChannels) {
     const PoseDistance e = distance(sc.cdMo * p.estimate.c1Mo->inverse(), Pose());
     EXPECT_NEAR(e.translation_m * 1e3, r.log[static_cast<std::size_t>(i)].estimated_translation_mm, 1e-9);
     EXPECT_EQ(poses[static_cast<std::size_t>(i)].utime, static_cast<std::int64_t>(std::llround(i * sc.dt_s * 1e6)));
+  }
+}
+
+TEST(MessagingMirror, ActiveCamerasMirrorTheReadingsAndTheHandsPose) {
+  Scenario sc = loadCalibratedScenario(test::sourcePath("config/scenario/active.yaml"));
+  sc.max_steps = 12;
+  sc.controller = ControllerKind::Pbvs;
+  lcm::LCM lcm("memq://");
+  const Channels ch;
+  LcmMirror mirror(lcm, ch);
+  struct Rec {
+    std::vector<asv::joint_state_t> readings;
+    std::vector<asv::pose_t> poses;
+    void reading(const lcm::ReceiveBuffer*, const std::string&, const asv::joint_state_t* m) { readings.push_back(*m); }
+    void pose(const lcm::ReceiveBuffer*, const std::string&, const asv::pose_t* m) { poses.push_back(*m); }
+  } rec;
+  lcm.subscribe(ch.camera_joint_state, &Rec::reading, &rec);
+  lcm.subscribe(ch.target_pose, &Rec::pose, &rec);
+  const SimulationResult r = runSimulation(sc, {}, &mirror);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  const int n = r.iterations;
+  ASSERT_EQ(static_cast<int>(rec.readings.size()), n);
+  ASSERT_EQ(static_cast<int>(rec.poses.size()), n);
+  for (int i = 0; i < n; ++i) {
+    const asv::joint_state_t& m = rec.readings[static_cast<std::size_t>(i)];
+    EXPECT_EQ(m.seq, i);
+    ASSERT_EQ(m.num_joints, 2);
+    // A reading is the TRUE angle as the shutter opened, plus the zero offset, plus noise (0.01 deg).
+    const StepLog& log = r.log[static_cast<std::size_t>(i)];
+    EXPECT_NEAR(m.position[0], log.theta1[0] + sc.active->encoders[0].zero_offset_rad[0], 6 * sc.active->encoders[0].noise_sigma_rad[0] + 1e-12);
+    EXPECT_NEAR(m.position[1], log.theta2[0] + sc.active->encoders[1].zero_offset_rad[0], 6 * sc.active->encoders[1].noise_sigma_rad[0] + 1e-12);
+    // The servoed frame is the hand: its estimated error is the log's.
+    const asv::pose_t& p = rec.poses[static_cast<std::size_t>(i)];
+    EXPECT_EQ(p.parent_frame, "e");
+    if (!p.valid) continue;
+    const PoseMessage pm = fromMessage(p);
+    EXPECT_NEAR(distance(sc.servoGoal() * pm.estimate.c1Mo->inverse(), Pose()).translation_m * 1e3, log.estimated_translation_mm, 1e-9);
   }
 }
 

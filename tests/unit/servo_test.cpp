@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <dirent.h>
 #include <random>
 #include <thread>
@@ -79,6 +80,43 @@ TEST(Worker, RethrowsWhatTheTaskThrewAndRefusesASecondStart) {
   int ran = 0;
   w.start([&] { ++ran; });
   w.wait();
+  EXPECT_EQ(ran, 1);
+}
+
+TEST(Worker, AlongsideRunsBothWaitsForBothAndRethrowsTheCallersErrorFirst) {
+  Worker w;
+  std::thread::id there_id, here_id;
+  std::atomic<bool> there_done{false};
+  w.alongside([&] {
+    there_id = std::this_thread::get_id();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    there_done = true;
+  }, [&] { here_id = std::this_thread::get_id(); });
+  EXPECT_TRUE(there_done);  // returned only once the worker's task had
+  EXPECT_NE(there_id, here_id);
+  EXPECT_EQ(here_id, std::this_thread::get_id());
+  // Both throw: the caller's error, and only after the worker's task has returned.
+  there_done = false;
+  try {
+    w.alongside([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      there_done = true;
+      throw InputError("there");
+    }, [] { throw InputError("here"); });
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "here");
+    EXPECT_TRUE(there_done);
+  }
+  EXPECT_NO_THROW(w.wait());  // the worker's error was consumed, not left for the next wait
+  try {
+    w.alongside([] { throw InputError("there"); }, [] {});
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "there");
+  }
+  int ran = 0;
+  w.alongside({}, [&] { ++ran; });  // no worker task: just the caller's
   EXPECT_EQ(ran, 1);
 }
 
