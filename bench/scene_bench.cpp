@@ -89,6 +89,30 @@ int main(int argc, char** argv) {
         const double px = static_cast<double>(x1 - x0) * (y1 - y0);
         std::cout << "| " << c << " | " << (p == 0 ? "goal" : "start") << " | " << (x1 - x0) << " x " << (y1 - y0) << " | " << std::fixed << std::setprecision(3) << ms << " | "
                   << std::setprecision(1) << 1e6 * ms / px << " |\n";
+        // The same region drawn as the loop draws a tracked tag's: only the pixels the detector
+        // reads (the decimated grid, the bands the edges are refined in, the decoder's cells) for
+        // corners predicted within 3 px, at the loop's decimation. The mask's build, then the draw.
+        {
+          const int rx0 = x0 / 8 * 8, ry0 = y0 / 8 * 8;
+          const int dec = static_cast<int>(std::clamp(std::floor(0.8 * box.sizes().maxCoeff() / 48.0), std::max(1.0, s.detector_decimate), 4.0));
+          std::vector<Eigen::Vector2d> corners;
+          for (const Eigen::Vector2d& l : {Eigen::Vector2d(-h, -h), Eigen::Vector2d(h, -h), Eigen::Vector2d(h, h), Eigen::Vector2d(-h, h)}) {
+            Eigen::Vector2d uv;
+            cam.project(f.cMo[0].act(Eigen::Vector3d(l.x(), l.y(), 0)), uv);
+            corners.push_back(uv);
+          }
+          PixelMask mask;
+          const double ms_mask = 1e3 * medianSeconds(renders, [&](int) {
+            mask.reset(rx0, ry0, x1 - rx0, y1 - ry0);
+            mask.addGrid(rx0, ry0, dec);
+            addAprilTagReads(mask, corners, dec, 3.0);
+          });
+          const double ms_sparse = 1e3 * medianSeconds(renders, [&](int) { r.renderPixels(f, mask, I); });
+          const double n = static_cast<double>(mask.count());
+          std::cout << "| " << c << " | " << (p == 0 ? "goal" : "start") << ", sparse (decimation " << dec << ") | " << static_cast<long>(n) << " px of "
+                    << static_cast<long>(px) << " | " << std::setprecision(3) << ms_sparse << " + mask " << ms_mask << " | " << std::setprecision(1) << 1e6 * ms_sparse / n
+                    << " |\n";
+        }
         vpImage<unsigned char> small;
         const int W4 = (cam.width() + 3) / 4, H4 = (cam.height() + 3) / 4;
         const double ms4 = 1e3 * medianSeconds(renders, [&](int) { r.render(f, 4, 0, 0, W4, H4, small); });

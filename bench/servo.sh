@@ -4,7 +4,8 @@
 # side the same scenario with --plain-scene (the tag alone on a uniform field, the loop before the
 # realistic scene); prints the run's figures from its summary.json and log.csv: steps to
 # convergence, simulated time, the initial and final (estimated and TRUE) errors, the controller's
-# calibration, steps per second, and the median time of each part of a step.
+# calibration, steps per second, and the median time of each part of a step. A fourth run draws
+# every detection region whole (render.sparse_regions: false) to compare with the sparse regions.
 # Usage: bench/servo.sh [BUILD_DIR] [SCENARIO]   (default build, config/scenario/default.yaml)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -27,9 +28,24 @@ text = text.replace("../", os.path.dirname(os.path.abspath(src)) + "/../")
 open(dst, "w").write(text)
 PY
 "$asv" sim --config "$work/before.yaml" --out "$work/before" --json > /dev/null
-python3 - "$work/all" "$work/one" "$(nproc)" "$work/plain" "$work/before" <<'PY'
+# The same scenario with every detection region drawn whole (render.sparse_regions: false), the
+# loop before the regions were drawn as only the pixels the detector reads: the same detections.
+python3 - "$scenario" "$work/dense.yaml" <<'PY'
+import os, re, sys
+src, dst = sys.argv[1], sys.argv[2]
+text = open(src).read()
+if not re.search(r"(?m)^render:", text):
+    text += "\nrender:\n  sparse_regions: false\n"
+else:
+    text = re.sub(r"(?m)^render:\n", "render:\n  sparse_regions: false\n", text, count=1)
+text = text.replace("../", os.path.dirname(os.path.abspath(src)) + "/../")
+open(dst, "w").write(text)
+PY
+"$asv" sim --config "$work/dense.yaml" --out "$work/dense" --json > /dev/null
+python3 - "$work/all" "$work/one" "$(nproc)" "$work/plain" "$work/before" "$work/dense" <<'PY'
 import csv, json, sys
-all_dir, one_dir, cores, plain_dir, before_dir = sys.argv[1:6]
+all_dir, one_dir, cores, plain_dir, before_dir, dense_dir = sys.argv[1:7]
+dense = json.load(open(f"{dense_dir}/summary.json"))
 s = json.load(open(f"{all_dir}/summary.json"))
 one = json.load(open(f"{one_dir}/summary.json"))
 plain = json.load(open(f"{plain_dir}/summary.json"))
@@ -53,11 +69,16 @@ print(f"| plain scene (--plain-scene), {cores} cores | {plain['steps_per_second'
 bt = before["final_true_error"]
 print(f"| before the realistic scene (no render block: the tag alone, no noise), {cores} cores | {before['steps_per_second']:.1f} steps per second, "
       f"{before['iterations']} steps, final TRUE error {bt['translation_mm']:.2f} mm / {bt['rotation_deg']:.3f} deg |")
+dt = dense["final_true_error"]
+print(f"| regions drawn whole (render.sparse_regions: false), {cores} cores | {dense['steps_per_second']:.1f} steps per second, "
+      f"{dense['iterations']} steps, final TRUE error {dt['translation_mm']:.2f} mm / {dt['rotation_deg']:.3f} deg |")
+print(f"| regions drawn sparse | {sc['sparse_regions']} of the run's regions, {sc['sparse_redrawn']} of them drawn again whole |")
+print(f"| sparse / whole regions steps per second | {s['steps_per_second'] / dense['steps_per_second']:.2f} |")
 print(f"| realistic / plain steps per second | {s['steps_per_second'] / plain['steps_per_second']:.2f} |")
 print(f"| realistic / before steps per second | {s['steps_per_second'] / before['steps_per_second']:.2f} |")
 print("\nMedian time per step (ms; render and detect: the slower camera; capture: both cameras on their threads):\n")
 keys = ["render_ms", "detect_ms", "capture_ms", "reacquire_ms", "estimate_ms", "control_ms", "observer_ms", "step_ms"]
 print("| run | " + " | ".join(k[:-3] for k in keys) + " |\n|---|" + "---|" * len(keys))
-for name, run in (("realistic", s), ("plain", plain), ("before", before)):
+for name, run in (("realistic", s), ("regions whole", dense), ("plain", plain), ("before", before)):
     print(f"| {name} | " + " | ".join(f"{run['step_time_ms'][k]:.3f}" for k in keys) + " |")
 PY

@@ -182,7 +182,9 @@ nlohmann::json sceneJson(const Scenario& sc, const SimulationResult& r) {
           {"foreign_detections_ignored", foreign},
           {"wrong_size_detections_ignored", wrong_size},
           {"frames_with_foreign_detections", frames_with},
-          {"ambiguous_frames", ambiguous}};
+          {"ambiguous_frames", ambiguous},
+          {"sparse_regions", r.sparse_regions},
+          {"sparse_redrawn", r.sparse_redrawn}};
 }
 }  // namespace
 

@@ -56,6 +56,11 @@ struct StereoCameraSim::Impl {
   std::unique_ptr<AprilTagDetector> binned[2];
   std::vector<Eigen::AlignedBox2d> boxes[2];
   SceneFrame last_frame[2];
+  // Every tag each camera found in its last two frames (where a region's pixels will be read, see
+  // predictTags), and the pixels a region draws.
+  std::vector<TagDetection> seen[2], seen_before[2];
+  PixelMask mask[2];
+  long sparse_regions[2] = {0, 0}, sparse_redrawn[2] = {0, 0};  ///< regions drawn sparse; of them, drawn again whole
   Worker second;  ///< camera 2's render and detection, on the other core
 };
 
@@ -158,6 +163,72 @@ SceneFrame sceneFrame(const SceneSpec& scene, const TagRenderer& renderer, int c
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+/// A tag expected in a region of this frame: where its corners should be, and how far they may be
+/// from there for the pixels drawn around them to hold all the detector reads.
+struct PredictedTag {
+  int id = -1;
+  std::vector<Eigen::Vector2d> corners;
+  double slack_px = 0;
+};
+
+/// The tags of the last frame lying inside region r (3 px from its edges, as the detector keeps
+/// them), each moved on by its motion since the frame before (constant velocity), with a slack of
+/// 1.5 px plus a fifth of that motion (6 px when there is no frame before to tell it). Empty when
+/// a tag moves too fast for the pixels around it to be cheaper than the region (slack > 6 px).
+std::vector<PredictedTag> predictTags(const std::vector<TagDetection>& last, const std::vector<TagDetection>& before, const Eigen::AlignedBox2i& r) {
+  std::vector<PredictedTag> out;
+  for (const TagDetection& d : last) {
+    if (d.corners.size() != 4) continue;
+    const bool inside = std::all_of(d.corners.begin(), d.corners.end(), [&](const Eigen::Vector2d& c) {
+      return c.x() >= r.min().x() + 3 && c.y() >= r.min().y() + 3 && c.x() <= r.max().x() - 4 && c.y() <= r.max().y() - 4;
+    });
+    if (!inside) continue;
+    const TagDetection* prev = nullptr;
+    for (const TagDetection& e : before) {
+      if (e.id != d.id || e.corners.size() != 4 || (e.corners[0] - d.corners[0]).norm() > 40) continue;
+      if (!prev || (e.corners[0] - d.corners[0]).norm() < (prev->corners[0] - d.corners[0]).norm()) prev = &e;
+    }
+    PredictedTag t;
+    t.id = d.id;
+    double motion = 0;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const Eigen::Vector2d v = prev ? Eigen::Vector2d(d.corners[k] - prev->corners[k]) : Eigen::Vector2d::Zero();
+      motion = std::max(motion, v.norm());
+      t.corners.push_back(d.corners[k] + v);
+    }
+    // Measured on the default run: within 1.2 px of the prediction at up to 9.5 px of motion per frame.
+    t.slack_px = prev ? 1.5 + 0.2 * motion : 6.0;
+    if (t.slack_px > 6.0) return {};
+    out.push_back(t);
+  }
+  return out;
+}
+
+/// The pixels libapriltag reads in region r at integer decimation `dec` when the tags found there
+/// are those predicted (addAprilTagReads). False when they are not fewer than 60% of the region's
+/// (the region is then drawn whole).
+bool sparseMask(const std::vector<PredictedTag>& tags, const Eigen::AlignedBox2i& r, int dec, int W, int H, PixelMask& mask) {
+  const int x0 = std::clamp(r.min().x(), 0, W), y0 = std::clamp(r.min().y(), 0, H), x1 = std::clamp(r.max().x(), x0, W), y1 = std::clamp(r.max().y(), y0, H);
+  mask.reset(x0, y0, x1 - x0, y1 - y0);
+  mask.addGrid(x0, y0, dec);
+  for (const PredictedTag& t : tags)
+    if (!addAprilTagReads(mask, t.corners, dec, t.slack_px)) return false;
+  return static_cast<double>(mask.count()) < 0.6 * static_cast<double>(mask.width) * static_cast<double>(mask.height);
+}
+
+/// Whether a region's detections are the tags predicted there, each corner within its slack: then
+/// every pixel the detector read was drawn (sparseMask).
+bool asPredicted(const std::vector<TagDetection>& found, const std::vector<PredictedTag>& tags) {
+  if (found.size() != tags.size()) return false;
+  return std::all_of(tags.begin(), tags.end(), [&](const PredictedTag& t) {
+    return std::any_of(found.begin(), found.end(), [&](const TagDetection& d) {
+      if (d.id != t.id || d.corners.size() != 4) return false;
+      for (std::size_t k = 0; k < 4; ++k)
+        if ((d.corners[k] - t.corners[k]).norm() > t.slack_px) return false;
+      return true;
+    });
+  });
+}
 }  // namespace
 
 StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t frame, bool occluded, bool motion_blur) {
@@ -179,6 +250,8 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
     if (occluded) {
       image = vpImage<unsigned char>(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), ro.background);
       impl_->boxes[k].clear();
+      impl_->seen_before[k] = std::move(impl_->seen[k]);
+      impl_->seen[k].clear();
       return;
     }
     if (impl_->scene[k]) {
@@ -197,25 +270,6 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
         render_s[k] += secondsSince(t0);
       }
       std::vector<TagDetection> found;
-      const auto inRegion = [&](const Eigen::AlignedBox2d& b) {
-        // A quarter of the box, at least 24 px: a tag that moved further is found by the whole-image pass.
-        const Eigen::AlignedBox2i r = searchRegion(b, 0.25, 24);
-        // The decimation by the tag's size: its black square kept >= 48 px wide in the decimated
-        // image (up to 4; never below the scenario's).
-        const double side = 0.8 * b.sizes().maxCoeff();  // the box spans the black square, seen at an angle
-        detector.setDecimate(std::clamp(std::floor(side / 48.0), std::max(1.0, scene_.detector_decimate), 4.0));
-        if (!whole) {
-          const auto t0 = std::chrono::steady_clock::now();
-          sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), image);
-          render_s[k] += secondsSince(t0);
-        }
-        const auto t0 = std::chrono::steady_clock::now();
-        mergeDetections(found, detector.detect(image, r.min().x(), r.min().y(), r.max().x(), r.max().y()));
-        detect_s[k] += secondsSince(t0);
-      };
-      std::vector<Eigen::AlignedBox2d>& boxes = impl_->boxes[k];
-      for (const Eigen::AlignedBox2d& b : boxes) inRegion(b);
-      std::vector<Eigen::AlignedBox2d> now = tagBoxes(found, scene_.tag_id);
       // Every kSurveyPeriod-th frame the whole image is looked over too: a camera that follows one
       // tag of the target's id must still notice another coming into view (the target itself).
       // Every 16th, not every 8th: on the realistic scene a survey's detection costs 12-20 ms
@@ -223,6 +277,46 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
       // (docs/benchmarks.md, "The survey frames").
       constexpr std::int64_t kSurveyPeriod = 16;
       const bool survey = frame >= 0 && frame % kSurveyPeriod == kSurveyPeriod - 1;
+      const auto inRegion = [&](const Eigen::AlignedBox2d& b) {
+        // A quarter of the box, at least 24 px: a tag that moved further is found by the whole-image pass.
+        const Eigen::AlignedBox2i r = searchRegion(b, 0.25, 24);
+        // The decimation by the tag's size: its black square kept >= 48 px wide in the decimated
+        // image (up to 4; never below the scenario's).
+        const double side = 0.8 * b.sizes().maxCoeff();  // the box spans the black square, seen at an angle
+        const double dec = std::clamp(std::floor(side / 48.0), std::max(1.0, scene_.detector_decimate), 4.0);
+        detector.setDecimate(dec);
+        // Where the tags are known from the last two frames, only the pixels the detector reads
+        // are drawn (sparseMask); if it then finds other than what was predicted, the region is
+        // drawn whole and detected again. A tag that was not there and is not found on those
+        // pixels is found when the region is drawn whole again: on survey frames.
+        auto t0 = std::chrono::steady_clock::now();
+        std::vector<PredictedTag> expect;
+        bool sparse = false;
+        if (scene_.sparse_regions && !whole && !survey && sf.blur_sigma_px == 0 && sf.supersample == 1 && dec == std::floor(dec)) {
+          expect = predictTags(impl_->seen[k], impl_->seen_before[k], r);
+          sparse = !expect.empty() && sparseMask(expect, r, static_cast<int>(dec), model.width(), model.height(), impl_->mask[k]);
+        }
+        if (sparse) sr.renderPixels(sf, impl_->mask[k], image);
+        else if (!whole) sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), image);
+        render_s[k] += secondsSince(t0);
+        t0 = std::chrono::steady_clock::now();
+        std::vector<TagDetection> dets = detector.detect(image, r.min().x(), r.min().y(), r.max().x(), r.max().y());
+        detect_s[k] += secondsSince(t0);
+        if (sparse && !asPredicted(dets, expect)) {
+          t0 = std::chrono::steady_clock::now();
+          sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), image);
+          render_s[k] += secondsSince(t0);
+          t0 = std::chrono::steady_clock::now();
+          dets = detector.detect(image, r.min().x(), r.min().y(), r.max().x(), r.max().y());
+          detect_s[k] += secondsSince(t0);
+          ++impl_->sparse_redrawn[k];
+        }
+        if (sparse) ++impl_->sparse_regions[k];
+        mergeDetections(found, dets);
+      };
+      std::vector<Eigen::AlignedBox2d>& boxes = impl_->boxes[k];
+      for (const Eigen::AlignedBox2d& b : boxes) inRegion(b);
+      std::vector<Eigen::AlignedBox2d> now = tagBoxes(found, scene_.tag_id);
       if (now.empty() || now.size() < boxes.size() || survey) {
         const int bin = static_cast<int>(std::lround(2.0 * std::max(1.0, scene_.detector_decimate)));
         auto t0 = std::chrono::steady_clock::now();
@@ -240,6 +334,8 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
         now = tagBoxes(found, scene_.tag_id);
       }
       features.detections = found;
+      impl_->seen_before[k] = std::move(impl_->seen[k]);
+      impl_->seen[k] = found;
       boxes = now;
       impl_->blind[k] = now.empty() ? impl_->blind[k] + 1 : 0;
       if (now.empty()) impl_->last_box[k].reset();
@@ -277,6 +373,10 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
   f.render_s = std::max(render_s[0], render_s[1]);
   f.detect_s = std::max(detect_s[0], detect_s[1]);
   return f;
+}
+
+StereoCameraSim::SparseCounts StereoCameraSim::sparseCounts() const {
+  return SparseCounts{impl_->sparse_regions[0] + impl_->sparse_regions[1], impl_->sparse_redrawn[0] + impl_->sparse_redrawn[1]};
 }
 
 void StereoCameraSim::drawWhole(const Exposure& x, std::int64_t frame, bool occluded, bool motion_blur, Frame& f) const {
@@ -323,6 +423,8 @@ void StereoCameraSim::warmUp(const Pose& rMe) {
     impl_->last_box[k].reset();
     impl_->boxes[k].clear();
     impl_->blind[k] = 0;
+    impl_->seen[k].clear();
+    impl_->seen_before[k].clear();
   }
 }
 

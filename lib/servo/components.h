@@ -49,6 +49,11 @@ struct SceneSpec {
   /// the tag alone on a uniform field (TagRenderer). On, each frame draws only what its detector
   /// reads unless whole frames are asked for (StereoCameraSim::setWholeFrames).
   bool realistic = false;
+  /// Realistic scene: a region where the last two frames predict the tags is drawn as only the
+  /// pixels the detector reads there (addAprilTagReads), and drawn again whole whenever the
+  /// detector finds other than predicted, so the detections are the whole region's. False: every
+  /// region drawn whole.
+  bool sparse_regions = true;
   SceneOptions scene;
   double frame_period_s = 1.0 / 30;  ///< frame k is exposed at k * frame_period_s unless told otherwise
   TargetSpec tagSpec() const;         ///< the tag as the detector looks for it (tag36h11 of tag_size_m)
@@ -100,6 +105,13 @@ class StereoCameraSim {
   /// poses); the features are not recomputed.
   void drawWhole(const Exposure& exposure, std::int64_t frame, bool occluded, bool motion_blur, Frame& f) const;
   const SceneSpec& scene() const { return scene_; }
+  /// Realistic scene, both cameras since construction: the regions drawn as the pixels the
+  /// detector reads (the tags where the last two frames predicted them), and of those, the ones
+  /// drawn again whole because the detector found other than predicted.
+  struct SparseCounts {
+    long regions = 0, redrawn = 0;
+  };
+  SparseCounts sparseCounts() const;
 
  private:
   struct Impl;

@@ -115,7 +115,7 @@ namespace {
 /// The `render:` block: the image's options and the realistic scene (docs/scene.md).
 void readRender(const std::string& file, const io::Field& root, Scenario& s) {
   const io::Field r = root["render"];
-  r.allowOnly({"supersample", "noise_sigma", "blur_sigma_px", "detector_decimate", "detector_quad_sigma", "scene"});
+  r.allowOnly({"supersample", "noise_sigma", "blur_sigma_px", "detector_decimate", "detector_quad_sigma", "scene", "sparse_regions"});
   for (const char* key : {"supersample", "noise_sigma", "detector_decimate", "detector_quad_sigma"}) {
     if (r.has(key) && root.has(key)) r[key].fail(std::string("either render.") + key + " or the top-level " + key + ", not both");
   }
@@ -124,6 +124,11 @@ void readRender(const std::string& file, const io::Field& root, Scenario& s) {
   if (r.has("blur_sigma_px")) s.render.blur_sigma_px = r["blur_sigma_px"].number(0, 20);
   if (r.has("detector_decimate")) s.detector_decimate = r["detector_decimate"].number(1, 4);
   if (r.has("detector_quad_sigma")) s.detector_quad_sigma = r["detector_quad_sigma"].number(0, 10);
+  if (r.has("sparse_regions")) {
+    const std::string v = r["sparse_regions"].text();
+    if (v != "true" && v != "false") r["sparse_regions"].fail("true or false");
+    s.sparse_regions = v == "true";
+  }
   if (!r.has("scene")) return;
   // The scene inline, or in a file of its own (paths in it relative to that file).
   std::string scene_file = file;
@@ -378,6 +383,7 @@ SceneSpec Scenario::scene() const {
   s.detector_decimate = detector_decimate;
   s.detector_quad_sigma = detector_quad_sigma;
   s.realistic = realistic;
+  s.sparse_regions = sparse_regions;
   s.scene = scene_options;
   s.frame_period_s = dt_s;
   return s;

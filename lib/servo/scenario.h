@@ -85,6 +85,9 @@ struct Scenario {
   /// `render: {scene: ...}`: the realistic scene (photographs, lighting, distractors); without it
   /// the tag alone on a uniform gray field.
   bool realistic = false;
+  /// `render: {sparse_regions: false}`: a tracked tag's region is drawn whole rather than as the
+  /// pixels the detector reads (the same detections, slower: for comparison).
+  bool sparse_regions = true;
   SceneOptions scene_options;
   std::vector<std::string> scene_photo_files;  ///< the photographs scene_options.photos came from
   PbvsOptions pbvs;

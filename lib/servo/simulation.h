@@ -94,6 +94,9 @@ struct SimulationResult {
   /// controller before it.
   double sim_time_s = 0, wall_time_s = 0, setup_wall_s = 0;
   double max_joint_velocity_deg_s = 0;
+  /// Realistic scene: the detection regions drawn as only the pixels the detector reads, and of
+  /// them those drawn again whole (the detector found other than predicted): StereoCameraSim::sparseCounts.
+  long sparse_regions = 0, sparse_redrawn = 0;
   vpImage<unsigned char> first1, first2, last1, last2;  ///< frames for the report
 };
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "vision/scene.h"
 
+#include <Eigen/QR>
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
 
@@ -70,9 +71,18 @@ const cv::Mat& noiseBank() {
 
 // Scratch buffers of a render.
 struct Scratch {
-  std::vector<float> acc, px, py, tj, ti, val, radiance, sensor, vig;  // px .. val: one row
+  std::vector<float> acc, px, py, tj, ti, val, radiance, sensor, x2;  // px .. val, sensor: one row
   std::vector<unsigned char> hit, on, covered;
   std::vector<Eigen::AlignedBox2i> boxes;  // each tag's box in grid samples, for the current pose sample
+  struct Row {
+    int V = 0, count = 0;
+    std::size_t offset = 0;
+  };
+  std::vector<Row> rows;       // the rows of samples drawn
+  std::vector<int> cols;       // a mask's: each drawn sample's column, row after row
+  std::vector<float> gxr, gkx2;  // their rays, gathered
+  std::vector<int> scattered_cols;  // a mask row's pixels outside runs, for the sensor
+  std::vector<float> scattered_rad;
 };
 template <class T>
 cv::Mat view(std::vector<T>& v, int rows, int cols, int type) {
@@ -222,6 +232,20 @@ vpImage<unsigned char> SceneRenderer::render(const SceneFrame& frame, int downsc
 }
 
 void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, int y1, vpImage<unsigned char>& image) const {
+  draw(f, d, x0, y0, x1, y1, nullptr, image);
+}
+
+void SceneRenderer::renderPixels(const SceneFrame& f, const PixelMask& mask, vpImage<unsigned char>& image) const {
+  if (f.blur_sigma_px > 0) throw InputError("SceneRenderer: a pixel set cannot be drawn with optical blur (each pixel needs its neighbours); draw a rectangle");
+  if (f.supersample != 1) throw InputError("SceneRenderer: a pixel set is drawn with supersample 1, got " + std::to_string(f.supersample) + "; draw a rectangle");
+  if (mask.width < 0 || mask.height < 0 || mask.on.size() != static_cast<std::size_t>(mask.width) * static_cast<std::size_t>(mask.height)) {
+    throw InputError("SceneRenderer: the pixel mask's bytes (" + std::to_string(mask.on.size()) + ") do not match its " + std::to_string(mask.width) + " x " +
+                     std::to_string(mask.height) + " rectangle");
+  }
+  draw(f, 1, mask.x0, mask.y0, mask.x0 + mask.width, mask.y0 + mask.height, &mask, image);
+}
+
+void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int y1, const PixelMask* mask, vpImage<unsigned char>& image) const {
   if (d < 1 || d > 8) throw InputError("SceneRenderer: downscale must be 1..8, got " + std::to_string(d));
   if (f.supersample < 1 || f.supersample > 4) throw InputError("SceneRenderer: supersample must be 1..4, got " + std::to_string(f.supersample));
   if (f.cMo.empty() || f.cMo.size() > 64) throw InputError("SceneRenderer: a frame needs 1..64 pose samples, got " + std::to_string(f.cMo.size()));
@@ -231,6 +255,9 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
   const CameraModel& cam = camera_;
   const int W = (cam.width() + d - 1) / d, H = (cam.height() + d - 1) / d;
   if (image.getWidth() != static_cast<unsigned>(W) || image.getHeight() != static_cast<unsigned>(H)) image.resize(static_cast<unsigned>(H), static_cast<unsigned>(W), 0);
+  // A mask's rectangle is kept as it is (its bytes are indexed from its origin); the pixels
+  // outside the image are skipped row by row below.
+  const int mx0 = x0, my0 = y0, mw = x1 - x0;
   x0 = std::clamp(x0, 0, W), x1 = std::clamp(x1, 0, W), y0 = std::clamp(y0, 0, H), y1 = std::clamp(y1, 0, H);
   if (x1 <= x0 || y1 <= y0) return;
   const Impl& m = *impl_;
@@ -262,7 +289,37 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
   }
   const std::lock_guard<std::mutex> lock(impl_->scratch_mutex);
   Scratch& scratch = impl_->scratch;
-  cv::Mat acc = view(scratch.acc, gh, gw, CV_32F);
+  // The rows of samples drawn. A rectangle: every row, every sample. A mask: its rows with a pixel
+  // in the set, each with the columns (U) of its pixels, their rays gathered.
+  using Row = Scratch::Row;  // offset: into the accumulator (and, for a mask, the gathered columns)
+  std::vector<Row>& rows = scratch.rows;
+  rows.clear();
+  std::size_t total = 0;
+  if (mask) {
+    // Branch-free: each column is written, and kept (the count moves on) where the mask is set.
+    scratch.cols.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh) + 1);
+    int* const cols = scratch.cols.data();
+    for (int V = 0; V < gh; ++V) {
+      const unsigned char* on = mask->on.data() + static_cast<std::ptrdiff_t>(by0 + V - my0) * mw + (bx0 - mx0);
+      const std::size_t before = total;
+      for (int U = 0; U < gw; ++U) {
+        cols[total] = U;
+        total += on[U] != 0;
+      }
+      if (total > before) rows.push_back(Row{V, static_cast<int>(total - before), before});
+    }
+    scratch.gxr.resize(total);
+    scratch.gkx2.resize(total);
+    for (std::size_t i = 0; i < total; ++i) {
+      scratch.gxr[i] = xr[static_cast<std::size_t>(scratch.cols[i])];
+      scratch.gkx2[i] = kx2[static_cast<std::size_t>(scratch.cols[i])];
+    }
+  } else {
+    for (int V = 0; V < gh; ++V) rows.push_back(Row{V, gw, static_cast<std::size_t>(V) * static_cast<std::size_t>(gw)});
+    total = static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh);
+  }
+  if (scratch.acc.size() < total) scratch.acc.resize(total);
+  float* const accb = scratch.acc.data();
   // One row of samples at a time, every buffer of a row in L1: the plane points, whether the ray
   // meets the plane, the mosaic's texel (wrapped), the radiance before the light.
   for (std::vector<float>* v : {&scratch.px, &scratch.py, &scratch.tj, &scratch.ti, &scratch.val}) v->resize(static_cast<std::size_t>(gw));
@@ -319,15 +376,28 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
                                  : Eigen::Vector2i(gw, gh));
     }
     const float h00 = Hinv(0, 0), h02 = Hinv(0, 2), h10 = Hinv(1, 0), h12 = Hinv(1, 2), h20 = Hinv(2, 0), h22 = Hinv(2, 2);
-    const float* __restrict xrr = xr.data();
-    const float* __restrict kx2r = kx2.data();
-    for (int V = 0; V < gh; ++V) {
+    for (const Row& row : rows) {
+      const int V = row.V, cnt = row.count;
+      // The row's samples: contiguous (a rectangle) or gathered (a mask; `col` their columns U).
+      const int* const col = mask ? scratch.cols.data() + row.offset : nullptr;
+      const float* __restrict xrr = mask ? scratch.gxr.data() + row.offset : xr.data();
+      const float* __restrict kx2r = mask ? scratch.gkx2.data() + row.offset : kx2.data();
+      // The samples of columns [Ua, Ub): indices [ia, ib) of the row.
+      const auto span = [&](int Ua, int Ub, int& ia, int& ib) {
+        if (!col) {
+          ia = Ua;
+          ib = Ub;
+          return;
+        }
+        ia = static_cast<int>(std::lower_bound(col, col + cnt, Ua) - col);
+        ib = static_cast<int>(std::lower_bound(col, col + cnt, Ub) - col);
+      };
       // The plane point of each sample, and whether its ray meets the plane at all (if not: the
       // point 0, which only the light reads, as gain 1) (vectorised).
       const double Y = by0 * d + (V + 0.5) * step - 0.5 - v0;
       const float yr = static_cast<float>(Y / fy), ky2 = static_cast<float>(k * Y * Y);
       const float a0 = Hinv(0, 1) * yr, a1 = Hinv(1, 1) * yr, a2 = Hinv(2, 1) * yr;
-      for (int U = 0; U < gw; ++U) {
+      for (int U = 0; U < cnt; ++U) {
         const float z = 1.0f - kx2r[U] - ky2, x = xrr[U];
         const float wx = h00 * x + a0 + h02 * z, wy = h10 * x + a1 + h12 * z, wz = h20 * x + a2 + h22 * z;
         const bool hit = z > 0 && wz > 0;
@@ -338,7 +408,7 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
       }
       // The tags first: the first tag covering a sample is what it sees, and the background is
       // looked up only where no tag covers it.
-      std::fill(cov, cov + gw, static_cast<unsigned char>(0));
+      std::fill(cov, cov + cnt, static_cast<unsigned char>(0));
       for (std::size_t t = 0; t < m.tags.size(); ++t) {
         const Eigen::AlignedBox2i& bx = boxes[t];
         if (V < bx.min().y() || V >= bx.max().y()) continue;
@@ -346,7 +416,8 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
         const float c = static_cast<float>(tag.c), sn = static_cast<float>(tag.s), cx = static_cast<float>(tag.centre.x()),
                     cy = static_cast<float>(tag.centre.y()), h = static_cast<float>(tag.h), ip = static_cast<float>(tag.inv_pitch),
                     half = static_cast<float>(tag.half), last = static_cast<float>(tag.tw - 1);
-        const int U0 = bx.min().x(), U1 = bx.max().x();
+        int U0 = 0, U1 = 0;
+        span(bx.min().x(), bx.max().x(), U0, U1);
         // The tag's texel at each sample of the row's span (vectorised), then a bilinear lookup
         // where the sample falls on the tag.
         for (int U = U0; U < U1; ++U) {
@@ -369,12 +440,14 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
           cov[U] = 1;
         }
       }
-      // The background where no tag is: a bilinear lookup in the tiled mosaic, its period wrapped. A row whose
-      // texels fit in one period (nearly all) is wrapped by one shift; others sample by sample.
+      // The background where no tag is: a bilinear lookup in the tiled mosaic, its period wrapped.
+      // The shift that wraps a texel is a whole number of periods and the mosaic is periodic, so a
+      // sample's value does not depend on which shift its row takes. A row whose texels fit in one
+      // period (nearly all) is wrapped by one shift; others sample by sample.
       if (textured) {
         constexpr float kInf = std::numeric_limits<float>::infinity(), kNegInf = -std::numeric_limits<float>::infinity();
         float jmin = kInf, jmax = kNegInf, imin = kInf, imax = kNegInf;
-        for (int U = 0; U < gw; ++U) {
+        for (int U = 0; U < cnt; ++U) {
           const float j = std::min(std::max(t00 * pxr[U] + t02, -1e6f), 1e6f), i = std::min(std::max(t11 * pyr[U] + t12, -1e6f), 1e6f);
           tjr[U] = j;
           tir[U] = i;
@@ -387,12 +460,12 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
         const bool any_hit = jmin <= jmax;  // else every sample is the far wall (gray): any shift will do
         const float sj = any_hit ? pw * std::floor(jmin * ipw) : 0.0f, si = any_hit ? ph * std::floor(imin * iph) : 0.0f;
         if (jmax - sj < pw - 1e-3f && imax - si < ph - 1e-3f) {
-          for (int U = 0; U < gw; ++U) {
+          for (int U = 0; U < cnt; ++U) {
             tjr[U] = std::min(std::max(tjr[U] - sj, 0.0f), pw - 1e-3f);
             tir[U] = std::min(std::max(tir[U] - si, 0.0f), ph - 1e-3f);
           }
         } else {
-          for (int U = 0; U < gw; ++U) {
+          for (int U = 0; U < cnt; ++U) {
             const float j = tjr[U], i = tir[U];
             // floor by truncation (|j| <= 1e6 fits an int; std::floor is a call without SSE4.1)
             const float fj = static_cast<float>(static_cast<int>(j * ipw)), fi = static_cast<float>(static_cast<int>(i * iph));
@@ -405,7 +478,7 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
             tir[U] = std::min(std::max(mi, 0.0f), ph - 1e-3f);
           }
         }
-        for (int U = 0; U < gw; ++U) {
+        for (int U = 0; U < cnt; ++U) {
           if (cov[U]) continue;
           if (!hr[U]) {
             valr[U] = gray;
@@ -420,69 +493,233 @@ void SceneRenderer::render(const SceneFrame& f, int d, int x0, int y0, int x1, i
           valr[U] = top + b * (bottom - top);
         }
       } else {
-        for (int U = 0; U < gw; ++U) valr[U] = cov[U] ? valr[U] : gray;
+        for (int U = 0; U < cnt; ++U) valr[U] = cov[U] ? valr[U] : gray;
       }
       // The light, and the time weight (vectorised).
-      float* __restrict ar = acc.ptr<float>(V);
+      float* __restrict ar = accb + row.offset;
       if (q == 0) {
-        for (int U = 0; U < gw; ++U) ar[U] = wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * valr[U];
+        for (int U = 0; U < cnt; ++U) ar[U] = wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * valr[U];
       } else {
-        for (int U = 0; U < gw; ++U) ar[U] += wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * valr[U];
+        for (int U = 0; U < cnt; ++U) ar[U] += wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * valr[U];
       }
     }
   }
-  // The s x s samples of each output pixel, and the time weights, averaged.
+  // The sensor, one output row at a time, the same arithmetic for a rectangle's and a mask's
+  // pixels: the time weights averaged, the vignetting and exposure gains, the noise, rounded and
+  // saturated to 8 bits.
+  const float inv_weight = static_cast<float>(1.0 / total_weight);
+  const float Vg = static_cast<float>(m.vignetting), G = static_cast<float>(gain_t);
+  const bool vignetted = m.vignetting > 0, noisy = f.noise_sigma > 0;
+  std::vector<float>& X2 = scratch.x2;
+  X2.resize(static_cast<std::size_t>(x1 - x0));
+  for (int u = x0; u < x1; ++u) {
+    const double X = (u * d + 0.5 * d - 0.5 - u0) / fx;
+    X2[static_cast<std::size_t>(u - x0)] = static_cast<float>(X * X);
+  }
+  const cv::Mat& bank = noiseBank();
+  const std::uint64_t hseed = splitmix(f.seed);
+  const int ox = static_cast<int>(hseed & (kNoiseSide - 1)), oy = static_cast<int>((hseed >> 16) & (kNoiseSide - 1));
+  const float noise_scale = static_cast<float>(f.noise_sigma / d);  // binning d x d averages the noise down by d
+  std::vector<float>& sensor = scratch.sensor;
+  sensor.resize(static_cast<std::size_t>(gw));
+  const float* const X2r = X2.data();
+  const auto toByte = [](float value) {
+    const long r = std::lrint(std::min(std::max(value, -1.0f), 256.0f));  // to nearest, ties to even
+    return static_cast<unsigned char>(std::clamp(r, 0L, 255L));
+  };
+  // Row v's pixels: `cnt` radiances at columns x = xfirst + i (col null) or bx0 + col[i]. The same
+  // expressions either way, so a pixel's byte does not depend on which of the two draws it.
+  const auto sensorRow = [&](int v, const float* __restrict rad, int cnt, const int* col, int xfirst) {
+    const double Y = (v * d + 0.5 * d - 0.5 - v0) / fy;
+    const float Y2 = static_cast<float>(1.0 + Y * Y);
+    const float* noise_row = noisy ? bank.ptr<float>((v + oy) & (kNoiseSide - 1)) : nullptr;
+    unsigned char* out = image.bitmap + static_cast<std::ptrdiff_t>(v) * W;
+    float* __restrict sv = sensor.data();
+    for (int i = 0; i < cnt; ++i) sv[i] = n > 1 ? rad[i] * inv_weight : rad[i];
+    if (col) {
+      if (vignetted) {
+        for (int i = 0; i < cnt; ++i) {
+          const float r2 = Y2 + X2r[bx0 + col[i] - x0];
+          sv[i] = sv[i] * (G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2))));  // 1 - V (1 - cos^4 theta)
+        }
+      } else {
+        for (int i = 0; i < cnt; ++i) sv[i] = sv[i] * G;
+      }
+      if (noisy)
+        for (int i = 0; i < cnt; ++i) sv[i] = noise_row[(bx0 + col[i] + ox) & (kNoiseSide - 1)] * noise_scale + sv[i];
+      for (int i = 0; i < cnt; ++i) out[bx0 + col[i]] = toByte(sv[i]);
+      return;
+    }
+    const float* __restrict x2 = X2r + (xfirst - x0);
+    if (vignetted) {
+      for (int i = 0; i < cnt; ++i) {
+        const float r2 = Y2 + x2[i];
+        sv[i] = sv[i] * (G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2))));
+      }
+    } else {
+      for (int i = 0; i < cnt; ++i) sv[i] = sv[i] * G;
+    }
+    if (noisy) {
+      // The bank's row wrapped: up to two contiguous pieces.
+      for (int i = 0; i < cnt;) {
+        const int bu = (xfirst + i + ox) & (kNoiseSide - 1), pieces = std::min(cnt - i, kNoiseSide - bu);
+        const float* __restrict nb = noise_row + bu;
+        float* __restrict sp = sv + i;
+        for (int j = 0; j < pieces; ++j) sp[j] = nb[j] * noise_scale + sp[j];
+        i += pieces;
+      }
+    }
+    unsigned char* __restrict o = out + xfirst;
+    for (int i = 0; i < cnt; ++i) o[i] = toByte(sv[i]);
+  };
+  if (mask) {
+    for (const Row& row : rows) {
+      const int v = by0 + row.V;
+      // Only the columns inside the image (a mask may reach past its edges).
+      const int* c = scratch.cols.data() + row.offset;
+      const int ia = static_cast<int>(std::lower_bound(c, c + row.count, x0 - bx0) - c), ib = static_cast<int>(std::lower_bound(c, c + row.count, x1 - bx0) - c);
+      // Runs of 8 or more adjacent pixels take the vectorised path, the others are gathered.
+      std::vector<int>& sc = scratch.scattered_cols;
+      std::vector<float>& sr = scratch.scattered_rad;
+      sc.clear();
+      sr.clear();
+      const float* rad = accb + row.offset;
+      for (int i = ia; i < ib;) {
+        int j = i + 1;
+        while (j < ib && c[j] == c[j - 1] + 1) ++j;
+        if (j - i >= 8) {
+          sensorRow(v, rad + i, j - i, nullptr, bx0 + c[i]);
+        } else {
+          sc.insert(sc.end(), c + i, c + j);
+          sr.insert(sr.end(), rad + i, rad + j);
+        }
+        i = j;
+      }
+      if (!sc.empty()) sensorRow(v, sr.data(), static_cast<int>(sc.size()), sc.data(), 0);
+    }
+    return;
+  }
+  // A rectangle: the s x s samples of each output pixel averaged, then the optical blur.
+  cv::Mat acc(gh, gw, CV_32F, accb);
   cv::Mat radiance = acc;
   if (s > 1) {
     radiance = view(scratch.radiance, bh, bw, CV_32F);
     cv::resize(acc, radiance, cv::Size(bw, bh), 0, 0, cv::INTER_AREA);
   }
-  if (n > 1) radiance *= 1.0 / total_weight;
   if (blur > 0) cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), blur);
-  // The sensor: vignetting and exposure gains, then noise, rounded and saturated to 8 bits.
-  const cv::Mat exposed = radiance(cv::Rect(x0 - bx0, y0 - by0, x1 - x0, y1 - y0));
-  cv::Mat sensor = view(scratch.sensor, y1 - y0, x1 - x0, CV_32F);
-  if (m.vignetting > 0) {
-    cv::Mat vig = view(scratch.vig, y1 - y0, x1 - x0, CV_32F);
-    std::vector<float> X2(static_cast<std::size_t>(x1 - x0));
-    for (int u = x0; u < x1; ++u) {
-      const double X = (u * d + 0.5 * d - 0.5 - u0) / fx;
-      X2[static_cast<std::size_t>(u - x0)] = static_cast<float>(X * X);
-    }
-    const float V = static_cast<float>(m.vignetting), G = static_cast<float>(gain_t);
-    for (int v = y0; v < y1; ++v) {
-      const double Y = (v * d + 0.5 * d - 0.5 - v0) / fy;
-      const float Y2 = static_cast<float>(1.0 + Y * Y);
-      float* vr = vig.ptr<float>(v - y0);
-      for (int u = 0; u < x1 - x0; ++u) {
-        const float r2 = Y2 + X2[static_cast<std::size_t>(u)];
-        vr[u] = G * (1.0f - V * (1.0f - 1.0f / (r2 * r2)));  // 1 - V (1 - cos^4 theta)
-      }
-    }
-    cv::multiply(exposed, vig, sensor);
-  } else {
-    exposed.convertTo(sensor, CV_32F, gain_t);
-  }
-  if (f.noise_sigma > 0) {
-    // The field shifted by the seed's offset, wrapped: up to four pieces.
-    const cv::Mat& bank = noiseBank();
-    const std::uint64_t h = splitmix(f.seed);
-    const int ox = static_cast<int>(h & (kNoiseSide - 1)), oy = static_cast<int>((h >> 16) & (kNoiseSide - 1));
-    const double scale = f.noise_sigma / d;  // binning d x d averages the noise down by d
-    for (int v = y0; v < y1;) {
-      const int bv = (v + oy) & (kNoiseSide - 1), rows = std::min(y1 - v, kNoiseSide - bv);
-      for (int u = x0; u < x1;) {
-        const int bu = (u + ox) & (kNoiseSide - 1), cols = std::min(x1 - u, kNoiseSide - bu);
-        cv::Mat piece = sensor(cv::Rect(u - x0, v - y0, cols, rows));
-        cv::scaleAdd(bank(cv::Rect(bu, bv, cols, rows)), scale, piece, piece);
-        u += cols;
-      }
-      v += rows;
-    }
-  }
-  cv::Mat out(H, W, CV_8U, image.bitmap);
-  cv::Mat roi = out(cv::Rect(x0, y0, x1 - x0, y1 - y0));
-  sensor.convertTo(roi, CV_8U);  // rounds to nearest, saturates to 0..255
+  for (int v = y0; v < y1; ++v) sensorRow(v, radiance.ptr<float>(v - by0) + (x0 - bx0), x1 - x0, nullptr, x0);
 }
+
+void PixelMask::reset(int x0_px, int y0_px, int width_px, int height_px) {
+  if (width_px < 0 || height_px < 0) throw InputError("PixelMask: the rectangle's size must be >= 0, got " + std::to_string(width_px) + " x " + std::to_string(height_px));
+  x0 = x0_px;
+  y0 = y0_px;
+  width = width_px;
+  height = height_px;
+  on.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0);
+}
+
+void PixelMask::addRect(int xa, int ya, int xb, int yb) {
+  xa = std::max(xa, x0), ya = std::max(ya, y0), xb = std::min(xb, x0 + width), yb = std::min(yb, y0 + height);
+  for (int y = ya; y < yb; ++y)
+    if (xb > xa) std::fill_n(on.data() + static_cast<std::ptrdiff_t>(y - y0) * width + (xa - x0), xb - xa, static_cast<unsigned char>(1));
+}
+
+void PixelMask::addConvex(const std::vector<Eigen::Vector2d>& p) {
+  if (p.size() < 3) return;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double ymin = kInf, ymax = -kInf;
+  for (const Eigen::Vector2d& v : p) {
+    if (!v.allFinite()) throw InputError("PixelMask: a polygon vertex is not finite");
+    ymin = std::min(ymin, v.y());
+    ymax = std::max(ymax, v.y());
+  }
+  // ViSP's convention: pixel (x, y) has its centre at (x, y).
+  const int ya = std::max(y0, static_cast<int>(std::max(std::ceil(ymin), -1e9))), yb = std::min(y0 + height - 1, static_cast<int>(std::min(std::floor(ymax), 1e9)));
+  for (int y = ya; y <= yb; ++y) {
+    // The polygon's chord along the row's centre line.
+    const double yc = y;
+    double xl = kInf, xr = -kInf;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Eigen::Vector2d& a = p[i];
+      const Eigen::Vector2d& b = p[(i + 1) % p.size()];
+      if ((a.y() <= yc && b.y() >= yc) || (b.y() <= yc && a.y() >= yc)) {
+        const double x = a.y() == b.y() ? std::min(a.x(), b.x()) : a.x() + (yc - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
+        const double x2 = a.y() == b.y() ? std::max(a.x(), b.x()) : x;
+        xl = std::min(xl, x);
+        xr = std::max(xr, x2);
+      }
+    }
+    if (!(xl <= xr)) continue;
+    addRect(static_cast<int>(std::clamp(std::ceil(xl), -1e9, 1e9)), y, static_cast<int>(std::clamp(std::floor(xr), -1e9, 1e9)) + 1, y + 1);
+  }
+}
+
+void PixelMask::addGrid(int gx, int gy, int step) {
+  if (step < 1) throw InputError("PixelMask: the grid step must be >= 1, got " + std::to_string(step));
+  const auto first = [step](int origin, int lo) { return origin + ((lo - origin) % step + step) % step; };
+  for (int y = first(gy, y0); y < y0 + height; y += step) {
+    unsigned char* r = on.data() + static_cast<std::ptrdiff_t>(y - y0) * width;
+    for (int x = first(gx, x0); x < x0 + width; x += step) r[x - x0] = 1;
+  }
+}
+
+namespace {
+// The projective map of the unit square's corners (0,0), (1,0), (1,1), (0,1) onto the quad `c`.
+bool squareToQuad(const std::vector<Eigen::Vector2d>& c, Eigen::Matrix3d& H) {
+  Eigen::Matrix<double, 8, 8> A = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 8, 1> b;
+  const double uv[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (int k = 0; k < 4; ++k) {
+    const double u = uv[k][0], v = uv[k][1], x = c[static_cast<std::size_t>(k)].x(), y = c[static_cast<std::size_t>(k)].y();
+    const Eigen::Index r = 2 * static_cast<Eigen::Index>(k);
+    A.row(r) << u, v, 1, 0, 0, 0, -u * x, -v * x;
+    A.row(r + 1) << 0, 0, 0, u, v, 1, -u * y, -v * y;
+    b(r) = x;
+    b(r + 1) = y;
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::Matrix<double, 8, 8>> qr(A);
+  if (qr.rank() < 8) return false;
+  const Eigen::Matrix<double, 8, 1> h = qr.solve(b);
+  H << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1;
+  return H.allFinite();
+}
+}  // namespace
+
+bool addAprilTagReads(PixelMask& mask, const std::vector<Eigen::Vector2d>& corners, int dec, double slack_px) {
+  if (corners.size() != 4) throw InputError("addAprilTagReads: a quad has 4 corners, got " + std::to_string(corners.size()));
+  if (dec < 1) throw InputError("addAprilTagReads: the decimation must be >= 1, got " + std::to_string(dec));
+  if (!(slack_px >= 0) || !std::isfinite(slack_px)) throw InputError("addAprilTagReads: the slack must be >= 0 px");
+  for (const Eigen::Vector2d& c : corners)
+    if (!c.allFinite()) return false;
+  // The refinement reads up to dec + 2 px (and 1 of truncation) either side of the unrefined edge,
+  // which lies within dec + 1 px of the refined one (each sample's offset is a weighted mean over
+  // +-(dec + 1)), which lies within the slack of the predicted one.
+  const double w = 2.0 * dec + 4 + slack_px;
+  for (std::size_t e = 0; e < 4; ++e) {
+    const Eigen::Vector2d& a = corners[e];
+    const Eigen::Vector2d& b = corners[(e + 1) % 4];
+    const double len = (b - a).norm();
+    if (!(len > 1)) return false;
+    const Eigen::Vector2d u = (b - a) / len, n(-u.y(), u.x());
+    mask.addConvex({a - w * u - w * n, b + w * u - w * n, b + w * u + w * n, a - w * u + w * n});
+  }
+  Eigen::Matrix3d H;
+  if (!squareToQuad(corners, H)) return false;
+  const double rc = slack_px + 2.0;  // the bilinear read's 2 x 2 pixels about a point within the slack, and 1 px more
+  for (int i = -1; i <= 8; ++i) {
+    for (int j = -1; j <= 8; ++j) {
+      const Eigen::Vector3d p = H * Eigen::Vector3d((i + 0.5) / 8.0, (j + 0.5) / 8.0, 1.0);
+      if (!(p.z() > 0)) return false;
+      const double px = p.x() / p.z(), py = p.y() / p.z();
+      if (!(std::abs(px) < 1e6 && std::abs(py) < 1e6)) return false;
+      mask.addRect(static_cast<int>(std::floor(px - rc)), static_cast<int>(std::floor(py - rc)), static_cast<int>(std::ceil(px + rc)) + 1,
+                   static_cast<int>(std::ceil(py + rc)) + 1);
+    }
+  }
+  return true;
+}
+
+std::size_t PixelMask::count() const { return static_cast<std::size_t>(std::count_if(on.begin(), on.end(), [](unsigned char b) { return b != 0; })); }
 
 }  // namespace asv

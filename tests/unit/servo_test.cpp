@@ -3,9 +3,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <dirent.h>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <regex>
 #include <thread>
+#include <unistd.h>
 
 #include "geometry/error.h"
 #include "servo/components.h"
@@ -243,6 +248,44 @@ TEST(ServoSimulation, OcclusionStopsWithinOneStepAndRecovers) {
   EXPECT_EQ(r.log[30].state, ServoState::Recovered);
 }
 
+TEST(ServoSimulation, SparseRegionsChangeNothingButTheCost) {
+  // The default run with its tracked regions drawn as the pixels the detector reads, and drawn
+  // whole: step for step the same run.
+  Scenario sc = defaultScenario();
+  ASSERT_TRUE(sc.realistic && sc.sparse_regions);
+  const SimulationResult a = runSimulation(sc);
+  sc.sparse_regions = false;
+  const SimulationResult b = runSimulation(sc);
+  ASSERT_TRUE(a.converged && b.converged);
+  ASSERT_EQ(a.log.size(), b.log.size());
+  for (std::size_t k = 0; k < a.log.size(); ++k) {
+    ASSERT_EQ(a.log[k].true_translation_mm, b.log[k].true_translation_mm) << "step " << k;
+    ASSERT_EQ(a.log[k].foreign_detections, b.log[k].foreign_detections) << "step " << k;
+  }
+  EXPECT_GT(a.sparse_regions, static_cast<long>(a.log.size()));  // most of two cameras' regions
+  EXPECT_LE(a.sparse_redrawn, a.sparse_regions / 10);
+  EXPECT_EQ(b.sparse_regions, 0);
+  // The scenario key, and a bad value refused by name.
+  std::ifstream in(test::sourcePath("config/scenario/default.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text = std::regex_replace(text, std::regex(R"(\.\./)"), test::sourcePath("config/"));
+  const std::string file = (std::filesystem::temp_directory_path() / ("asv_servo_sparse_" + std::to_string(::getpid()) + ".yaml")).string();
+  for (const std::string& value : {std::string("false"), std::string("maybe")}) {
+    std::ofstream(file) << std::regex_replace(text, std::regex("(?:^|\n)render:\n"), "\nrender:\n  sparse_regions: " + value + "\n");
+    if (value == "false") {
+      EXPECT_FALSE(loadScenario(file).sparse_regions);
+    } else {
+      try {
+        loadScenario(file);
+        ADD_FAILURE() << "sparse_regions: maybe was accepted";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("sparse_regions"), std::string::npos) << e.what();
+      }
+    }
+  }
+  std::remove(file.c_str());
+}
+
 TEST(ServoSimulation, WrongHandEyeRotationShowsInTheTrueError) {
   // A 1 deg error in eMc1 alone: the controller's c2Mc1 = eMc2^-1 eMc1 is then off by 1 deg, the
   // inter-camera rotation error of the sensitivity study (Fig. 9: with the least-squares depth the
@@ -384,13 +427,19 @@ TEST(StereoPoseEstimator, OnlyTheTargetsIdAndSizeCount) {
 
 TEST(ServoComponents, RealisticSceneDrawsOnlyWhatIsDetectedAndFindsTheSame) {
   // The default scenario's scene: capture with only the detected regions drawn, and with whole
-  // frames: the same detections, corner for corner, over a few frames of a moving hand.
+  // frames: the same detections, corner for corner, over frames of a hand that moves, speeds up,
+  // stops and turns back. Once the tags are tracked, most regions are drawn as the pixels the
+  // detector reads (sparse), and the detections are still the whole frame's.
   const Scenario sc = loadScenario(test::sourcePath("config/scenario/default.yaml"));
   ASSERT_TRUE(sc.realistic);
   StereoCameraSim lazy(sc.scene()), whole(sc.scene());
   whole.setWholeFrames(true);
-  for (int k = 0; k < 6; ++k) {
-    const Eigen::VectorXd q = sc.q0 + Eigen::VectorXd::Constant(6, 0.004 * k);
+  Eigen::VectorXd q = sc.q0;
+  const Eigen::VectorXd dir = (Eigen::VectorXd(6) << 1, -0.6, 0.8, 0.5, -1, 0.7).finished();
+  for (int k = 0; k < 40; ++k) {
+    // Joint speed per frame (rad): ramps up, holds, stops, reverses.
+    const double speed = k < 10 ? 0.0004 * k : k < 20 ? 0.004 : k < 25 ? 0.0 : -0.003;
+    q += speed * dir;
     const Pose rMe = sc.robot.forwardKinematics(q);
     const StereoCameraSim::Frame a = lazy.capture(rMe, k), b = whole.capture(rMe, k);
     EXPECT_TRUE(b.whole1 && b.whole2);
@@ -400,6 +449,10 @@ TEST(ServoComponents, RealisticSceneDrawsOnlyWhatIsDetectedAndFindsTheSame) {
     for (std::size_t i = 0; i < a.features1.detections.size(); ++i) {
       EXPECT_EQ(a.features1.detections[i].id, b.features1.detections[i].id);
       for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features1.detections[i].corners[c], b.features1.detections[i].corners[c]);
+    }
+    for (std::size_t i = 0; i < a.features2.detections.size(); ++i) {
+      EXPECT_EQ(a.features2.detections[i].id, b.features2.detections[i].id);
+      for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features2.detections[i].corners[c], b.features2.detections[i].corners[c]) << "frame " << k;
     }
     // The target is seen by camera 1 where it projects.
     bool target = false;
@@ -411,4 +464,9 @@ TEST(ServoComponents, RealisticSceneDrawsOnlyWhatIsDetectedAndFindsTheSame) {
     ASSERT_TRUE(c.whole1 && c.whole2);
     for (unsigned i = 0; i < c.image1.getSize(); ++i) ASSERT_EQ(c.image1.bitmap[i], b.image1.bitmap[i]) << "frame " << k << " pixel " << i;
   }
+  // Two cameras, 40 frames, one or two regions each: most drawn sparse, few drawn again.
+  const StereoCameraSim::SparseCounts n = lazy.sparseCounts();
+  EXPECT_GT(n.regions, 60);
+  EXPECT_LT(n.redrawn, n.regions / 4);
+  EXPECT_EQ(whole.sparseCounts().regions, 0);
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <random>
 
 #include <filesystem>
 
@@ -669,6 +670,151 @@ TEST(Scene, ARegionIsTheWholeImagesPixelsByteForByte) {
   EXPECT_GT(changed, 100000);
   const vpImage<unsigned char> again = scene.render(f);
   for (unsigned i = 0; i < again.getSize(); ++i) ASSERT_EQ(again.bitmap[i], blurred.bitmap[i]);
+}
+
+TEST(Scene, APixelSetIsTheWholeImagesPixelsByteForByte) {
+  const SceneRenderer scene(kSceneCamera, 0, 0.1, tableScene());
+  SceneFrame f;
+  f.time_s = 1.3;
+  f.seed = 29;
+  f.noise_sigma = 1.5;
+  // Without and with motion blur (three pose samples): a pixel needs no neighbour either way.
+  for (const std::vector<Pose>& poses :
+       {std::vector<Pose>{sceneView()}, std::vector<Pose>{sceneView(), sceneView() * Pose(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitZ(), 0.02), Eigen::Vector3d(0.004, 0, 0)),
+                                                          sceneView() * Pose(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitZ(), 0.04), Eigen::Vector3d(0.008, 0, 0))}}) {
+    f.cMo = poses;
+    const vpImage<unsigned char> whole = scene.render(f);
+    // A set reaching past the image's left and top edges: a grid, a tilted quadrilateral, blocks.
+    PixelMask mask;
+    mask.reset(-37, -21, 700, 600);
+    mask.addGrid(3, 5, 4);
+    mask.addConvex({Eigen::Vector2d(120.3, 80.7), Eigen::Vector2d(410.2, 140.1), Eigen::Vector2d(380.9, 470.4), Eigen::Vector2d(90.6, 400.2)});
+    mask.addRect(-50, 300, 20, 310);
+    mask.addRect(600, 500, 700, 590);
+    const std::size_t in_set = mask.count();
+    ASSERT_GT(in_set, 40000u);
+    vpImage<unsigned char> part;
+    scene.renderPixels(f, mask, part);
+    ASSERT_EQ(part.getWidth(), 1280u);
+    std::size_t differ = 0, drawn_outside = 0, compared = 0;
+    for (int v = 0; v < 1024; ++v) {
+      for (int u = 0; u < 1280; ++u) {
+        const int mu = u - mask.x0, mv = v - mask.y0;
+        const bool inside = mu >= 0 && mv >= 0 && mu < mask.width && mv < mask.height && mask.on[static_cast<std::size_t>(mv * mask.width + mu)];
+        if (inside) {
+          ++compared;
+          differ += part[v][u] != whole[v][u];
+        } else {
+          drawn_outside += part[v][u] != 0;
+        }
+      }
+    }
+    EXPECT_EQ(differ, 0u);
+    EXPECT_EQ(drawn_outside, 0u);
+    EXPECT_GT(compared, 30000u);  // the set's pixels inside the image
+  }
+  // A mask's convex fill takes exactly the pixels whose centres are inside: a 10 x 4 box (rows
+  // 10-13, columns 5-14), then a diamond of centre (20, 20) and half-diagonal 3.2 (25 pixels).
+  PixelMask box;
+  box.reset(0, 0, 40, 40);
+  box.addConvex({Eigen::Vector2d(4.5, 9.6), Eigen::Vector2d(14.5, 9.6), Eigen::Vector2d(14.5, 13.3), Eigen::Vector2d(4.5, 13.3)});
+  EXPECT_EQ(box.count(), 40u);
+  EXPECT_TRUE(box.on[10 * 40 + 5] && box.on[13 * 40 + 14] && !box.on[9 * 40 + 5] && !box.on[10 * 40 + 4] && !box.on[14 * 40 + 5]);
+  box.reset(0, 0, 40, 40);
+  box.addConvex({Eigen::Vector2d(20, 16.8), Eigen::Vector2d(23.2, 20), Eigen::Vector2d(20, 23.2), Eigen::Vector2d(16.8, 20)});
+  std::size_t diamond = 0;
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 40; ++x) diamond += std::abs(x - 20) + std::abs(y - 20) <= 3;
+  EXPECT_EQ(box.count(), diamond);
+  EXPECT_EQ(diamond, 25u);
+  // Clipped without overflow: row 5 whole, and row 6 at the apex only (its centre on the vertex).
+  box.addConvex({Eigen::Vector2d(-1e300, 5), Eigen::Vector2d(1e300, 5), Eigen::Vector2d(0, 6)});
+  EXPECT_EQ(box.count(), diamond + 41);
+  // What a pixel set cannot draw is refused by name.
+  PixelMask mask;
+  mask.reset(0, 0, 10, 10);
+  vpImage<unsigned char> out;
+  f.cMo = {sceneView()};
+  SceneFrame blurred = f;
+  blurred.blur_sigma_px = 1.0;
+  EXPECT_THROW(scene.renderPixels(blurred, mask, out), InputError);
+  SceneFrame super = f;
+  super.supersample = 2;
+  EXPECT_THROW(scene.renderPixels(super, mask, out), InputError);
+  mask.on.pop_back();
+  EXPECT_THROW(scene.renderPixels(f, mask, out), InputError);
+  EXPECT_THROW(mask.reset(0, 0, -1, 3), InputError);
+  EXPECT_THROW(mask.addGrid(0, 0, 0), InputError);
+}
+
+TEST(Scene, TheDetectorReadsNoPixelOutsideTheAprilTagReadSet) {
+  // The camera loop draws a tracked tag's region as addAprilTagReads' pixels plus the decimated grid.
+  // Here every other pixel is random garbage, and the corners predicted are the true detection's
+  // moved by up to 90% of the slack in random directions: the target's detection must still be the
+  // whole image's, bit for bit, at every decimation, distance and tilt.
+  const SceneRenderer scene(kSceneCamera, 0, 0.1, tableScene());
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  std::uniform_int_distribution<int> byte(0, 255);
+  int compared = 0;
+  for (int view = 0; view < 10; ++view) {
+    const double dist = 0.3 + 0.06 * view;
+    const Eigen::Vector3d tilt_axis(uni(rng), uni(rng), 0);
+    const Pose cMo = Pose(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI), Eigen::Vector3d(0.05 * uni(rng), 0.05 * uni(rng), dist)) *
+                     Pose(Quaternion::fromAxisAngle(tilt_axis.normalized(), 0.45 * std::abs(uni(rng))) * Quaternion::fromAxisAngle(Eigen::Vector3d::UnitZ(), 3 * uni(rng)),
+                          Eigen::Vector3d::Zero());
+    SceneFrame f;
+    f.cMo = {cMo};
+    f.noise_sigma = 1.0;
+    f.seed = static_cast<std::uint64_t>(40 + view);
+    f.time_s = 0.1 * view;
+    const vpImage<unsigned char> whole = scene.render(f);
+    Eigen::AlignedBox2d box;
+    for (const Eigen::Vector2d& l : {Eigen::Vector2d(-0.05, -0.05), Eigen::Vector2d(0.05, -0.05), Eigen::Vector2d(0.05, 0.05), Eigen::Vector2d(-0.05, 0.05)}) {
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(kSceneCamera.project(cMo.act(Eigen::Vector3d(l.x(), l.y(), 0)), uv));
+      box.extend(uv);
+    }
+    const int x0 = std::max(0, static_cast<int>(box.min().x() - 0.25 * box.sizes().x() - 24)) / 8 * 8;
+    const int y0 = std::max(0, static_cast<int>(box.min().y() - 0.25 * box.sizes().y() - 24)) / 8 * 8;
+    const int x1 = std::min(1280, static_cast<int>(box.max().x() + 0.25 * box.sizes().x() + 25));
+    const int y1 = std::min(1024, static_cast<int>(box.max().y() + 0.25 * box.sizes().y() + 25));
+    for (int dec = 1; dec <= 4; ++dec) {
+      AprilTagDetector detector(spec, true, dec);
+      const std::vector<TagDetection> ref = detector.detect(whole, x0, y0, x1, y1);
+      const auto target = std::find_if(ref.begin(), ref.end(), [](const TagDetection& d) { return d.id == 0; });
+      if (target == ref.end()) continue;
+      const double slack = 2.0;
+      std::vector<Eigen::Vector2d> predicted = target->corners;
+      for (Eigen::Vector2d& c : predicted) {
+        const double a = M_PI * uni(rng);
+        c += 0.9 * slack * Eigen::Vector2d(std::cos(a), std::sin(a));
+      }
+      PixelMask mask;
+      mask.reset(x0, y0, x1 - x0, y1 - y0);
+      mask.addGrid(x0, y0, dec);
+      ASSERT_TRUE(addAprilTagReads(mask, predicted, dec, slack));
+      vpImage<unsigned char> garbage(1024, 1280);
+      for (unsigned i = 0; i < garbage.getSize(); ++i) garbage.bitmap[i] = static_cast<unsigned char>(byte(rng));
+      scene.renderPixels(f, mask, garbage);
+      const std::vector<TagDetection> got = detector.detect(garbage, x0, y0, x1, y1);
+      const auto same = std::find_if(got.begin(), got.end(), [](const TagDetection& d) { return d.id == 0; });
+      ASSERT_NE(same, got.end()) << "view " << view << " decimation " << dec;
+      for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(same->corners[c], target->corners[c]) << "view " << view << " decimation " << dec << " corner " << c;
+      // The set is what makes it cheap: well under the region's pixels for a large tag.
+      if (dec >= 3) {
+        EXPECT_LT(static_cast<double>(mask.count()), 0.6 * (x1 - x0) * (y1 - y0)) << "view " << view;
+      }
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 32);
+  // A degenerate quad is refused.
+  PixelMask mask;
+  mask.reset(0, 0, 100, 100);
+  EXPECT_FALSE(addAprilTagReads(mask, {Eigen::Vector2d(10, 10), Eigen::Vector2d(10.2, 10), Eigen::Vector2d(30, 30), Eigen::Vector2d(10, 30)}, 2, 2.0));
+  EXPECT_THROW(addAprilTagReads(mask, {Eigen::Vector2d(10, 10)}, 2, 2.0), InputError);
 }
 
 TEST(Scene, WithoutBackgroundAndLightingItIsTagRenderersImage) {
