@@ -20,6 +20,7 @@
 #include "numerics/timing.h"
 #include "one_thread.h"
 #include "servo/scenario.h"
+#include "vision/detector.h"
 #include "vision/scene.h"
 
 using namespace asv;

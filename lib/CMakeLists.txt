@@ -34,6 +34,7 @@ add_library(asv STATIC
   io/indexed_files.cpp
   vision/target.cpp
   vision/detector.cpp
+  vision/pixel_mask.cpp
   vision/target_pose.cpp
   vision/target_finder.cpp
   vision/renderer.cpp

@@ -94,6 +94,12 @@ std::string Field::text() const {
   return node_.Scalar();
 }
 
+bool Field::boolean() const {
+  const std::string v = text();
+  if (v != "true" && v != "false") fail("true or false");
+  return v == "true";
+}
+
 Eigen::VectorXd Field::vector(std::size_t n) const {
   if (!node_.IsSequence() || node_.size() != n) fail("a sequence of " + std::to_string(n) + " numbers");
   Eigen::VectorXd v(static_cast<Eigen::Index>(n));

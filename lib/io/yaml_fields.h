@@ -28,6 +28,7 @@ class Field {
   double number() const;                                ///< finite double, or throws
   double number(double min, double max) const;          ///< finite double in [min, max], or throws
   std::string text() const;
+  bool boolean() const;                                 ///< true or false, or throws
   Eigen::Vector3d vector3() const;                      ///< sequence of 3 finite numbers
   Eigen::VectorXd vector(std::size_t n) const;          ///< sequence of n finite numbers
   /// {translation_m: [x,y,z], quaternion_wxyz: [w,x,y,z]} or {translation_m, theta_u_rad} or

@@ -296,19 +296,20 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
           expect = predictTags(impl_->seen[k], impl_->seen_before[k], r);
           sparse = !expect.empty() && sparseMask(expect, r, static_cast<int>(dec), model.width(), model.height(), impl_->mask[k]);
         }
-        if (sparse) sr.renderPixels(sf, impl_->mask[k], image);
-        else if (!whole) sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), image);
-        render_s[k] += secondsSince(t0);
-        t0 = std::chrono::steady_clock::now();
-        std::vector<TagDetection> dets = detector.detect(image, r.min().x(), r.min().y(), r.max().x(), r.max().y());
-        detect_s[k] += secondsSince(t0);
-        if (sparse && !asPredicted(dets, expect)) {
-          t0 = std::chrono::steady_clock::now();
-          sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), image);
+        // Draws the region (sparse: the mask's pixels; whole frames: already drawn), then detects in it.
+        const auto drawAndDetect = [&](bool as_mask) {
+          if (as_mask) sr.renderPixels(sf, impl_->mask[k], image);
+          else if (!whole) sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), image);
           render_s[k] += secondsSince(t0);
           t0 = std::chrono::steady_clock::now();
-          dets = detector.detect(image, r.min().x(), r.min().y(), r.max().x(), r.max().y());
+          std::vector<TagDetection> d = detector.detect(image, r.min().x(), r.min().y(), r.max().x(), r.max().y());
           detect_s[k] += secondsSince(t0);
+          return d;
+        };
+        std::vector<TagDetection> dets = drawAndDetect(sparse);
+        if (sparse && !asPredicted(dets, expect)) {
+          t0 = std::chrono::steady_clock::now();
+          dets = drawAndDetect(false);
           ++impl_->sparse_redrawn[k];
         }
         if (sparse) ++impl_->sparse_regions[k];

@@ -60,11 +60,7 @@ void readTracking(const io::Field& f, TrackingOptions& o) {
   num("feedforward_decay_s", o.feedforward_decay_s, 1e-3, 1e3);
   num("max_speed_unseen_m_s", o.max_speed_unseen_m_s, 1e-6, 10);
   num("max_position_sigma_mm", o.max_position_sigma_mm, 1e-3, 1e4);
-  if (f.has("feedforward")) {
-    const std::string v = f["feedforward"].text();
-    if (v != "true" && v != "false") f["feedforward"].fail("true or false");
-    o.feedforward = v == "true";
-  }
+  if (f.has("feedforward")) o.feedforward = f["feedforward"].boolean();
 }
 }  // namespace
 
@@ -124,11 +120,7 @@ void readRender(const std::string& file, const io::Field& root, Scenario& s) {
   if (r.has("blur_sigma_px")) s.render.blur_sigma_px = r["blur_sigma_px"].number(0, 20);
   if (r.has("detector_decimate")) s.detector_decimate = r["detector_decimate"].number(1, 4);
   if (r.has("detector_quad_sigma")) s.detector_quad_sigma = r["detector_quad_sigma"].number(0, 10);
-  if (r.has("sparse_regions")) {
-    const std::string v = r["sparse_regions"].text();
-    if (v != "true" && v != "false") r["sparse_regions"].fail("true or false");
-    s.sparse_regions = v == "true";
-  }
+  if (r.has("sparse_regions")) s.sparse_regions = r["sparse_regions"].boolean();
   if (!r.has("scene")) return;
   // The scene inline, or in a file of its own (paths in it relative to that file).
   std::string scene_file = file;
@@ -238,10 +230,7 @@ void readActive(const io::Field& root, Scenario& s) {
     const io::Field g = root["gaze"];
     g.allowOnly({"enabled", "gain_per_s", "feedforward", "seed"});
     const auto flag = [&](const char* key, bool& v) {
-      if (!g.has(key)) return;
-      const std::string t = g[key].text();
-      if (t != "true" && t != "false") g[key].fail("true or false");
-      v = t == "true";
+      if (g.has(key)) v = g[key].boolean();
     };
     flag("enabled", a.gaze_enabled);
     flag("feedforward", a.gaze.feedforward);
@@ -316,11 +305,7 @@ Scenario loadScenario(const std::string& file) {
   if (root.has("timing")) s.timing = readTiming(root["timing"]);
   if (s.timing.control_rate_hz > 0 && s.timing.control_rate_hz < 1.0 / s.dt_s - 1e-9) root["timing"]["control_rate_hz"].fail("a control rate at least the camera rate");
   if (s.timing.exposure_s >= s.dt_s) root["timing"]["exposure_ms"].fail("an exposure shorter than the camera period");
-  if (root.has("motion_blur")) {
-    const std::string v = root["motion_blur"].text();
-    if (v != "true" && v != "false") root["motion_blur"].fail("true or false");
-    s.motion_blur = v == "true";
-  }
+  if (root.has("motion_blur")) s.motion_blur = root["motion_blur"].boolean();
   if (root.has("controller")) {
     const std::string v = root["controller"].text();
     if (v != "pbvs" && v != "tracking") root["controller"].fail("pbvs or tracking");

@@ -411,8 +411,9 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
   if (last_open && !out.log.empty() && out.log.back().step_wall_s == 0) out.log.back().step_wall_s = since(*last_open);
   out.wall_time_s = since(loop0);
   out.setup_wall_s = std::chrono::duration<double>(loop0 - wall0).count();
-  out.sparse_regions = cameras.sparseCounts().regions;
-  out.sparse_redrawn = cameras.sparseCounts().redrawn;
+  const StereoCameraSim::SparseCounts sparse = cameras.sparseCounts();
+  out.sparse_regions = sparse.regions;
+  out.sparse_redrawn = sparse.redrawn;
   if (sc.realistic) {
     // The report's first and last frames, drawn whole as they were captured (the same seeds and poses).
     const auto whole = [&](const std::optional<LastExposure>& e, vpImage<unsigned char>& image1, vpImage<unsigned char>& image2) {

@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "vision/detector.h"
 
+#include <Eigen/LU>
+#include <Eigen/QR>
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -111,6 +114,62 @@ int aprilGridCorrespondences(const TargetSpec& grid, const std::vector<TagDetect
     ++tags;
   }
   return tags;
+}
+
+namespace {
+// The projective map of the unit square's corners (0,0), (1,0), (1,1), (0,1) onto the quad `c`.
+bool squareToQuad(const std::vector<Eigen::Vector2d>& c, Eigen::Matrix3d& H) {
+  Eigen::Matrix<double, 8, 8> A = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 8, 1> b;
+  const double uv[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (int k = 0; k < 4; ++k) {
+    const double u = uv[k][0], v = uv[k][1], x = c[static_cast<std::size_t>(k)].x(), y = c[static_cast<std::size_t>(k)].y();
+    const Eigen::Index r = 2 * static_cast<Eigen::Index>(k);
+    A.row(r) << u, v, 1, 0, 0, 0, -u * x, -v * x;
+    A.row(r + 1) << 0, 0, 0, u, v, 1, -u * y, -v * y;
+    b(r) = x;
+    b(r + 1) = y;
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::Matrix<double, 8, 8>> qr(A);
+  if (qr.rank() < 8) return false;
+  const Eigen::Matrix<double, 8, 1> h = qr.solve(b);
+  H << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1;
+  return H.allFinite();
+}
+}  // namespace
+
+bool addAprilTagReads(PixelMask& mask, const std::vector<Eigen::Vector2d>& corners, int dec, double slack_px) {
+  if (corners.size() != 4) throw InputError("addAprilTagReads: a quad has 4 corners, got " + std::to_string(corners.size()));
+  if (dec < 1) throw InputError("addAprilTagReads: the decimation must be >= 1, got " + std::to_string(dec));
+  if (!(slack_px >= 0) || !std::isfinite(slack_px)) throw InputError("addAprilTagReads: the slack must be >= 0 px");
+  for (const Eigen::Vector2d& c : corners)
+    if (!c.allFinite()) return false;
+  // The refinement reads up to dec + 2 px (and 1 of truncation) either side of the unrefined edge,
+  // which lies within dec + 1 px of the refined one (each sample's offset is a weighted mean over
+  // +-(dec + 1)), which lies within the slack of the predicted one.
+  const double w = 2.0 * dec + 4 + slack_px;
+  for (std::size_t e = 0; e < 4; ++e) {
+    const Eigen::Vector2d& a = corners[e];
+    const Eigen::Vector2d& b = corners[(e + 1) % 4];
+    const double len = (b - a).norm();
+    if (!(len > 1)) return false;
+    const Eigen::Vector2d u = (b - a) / len, n(-u.y(), u.x());
+    mask.addConvex({a - w * u - w * n, b + w * u - w * n, b + w * u + w * n, a - w * u + w * n});
+  }
+  Eigen::Matrix3d H;
+  if (!squareToQuad(corners, H)) return false;
+  const double rc = slack_px + 2.0;  // the bilinear read's 2 x 2 pixels about a point within the slack, and 1 px more
+  for (int i = -1; i <= 8; ++i) {
+    for (int j = -1; j <= 8; ++j) {
+      const Eigen::Vector3d p = H * Eigen::Vector3d((i + 0.5) / 8.0, (j + 0.5) / 8.0, 1.0);
+      if (!(p.z() > 0)) return false;
+      const double px = p.x() / p.z(), py = p.y() / p.z();
+      if (!(std::abs(px) < 1e6 && std::abs(py) < 1e6)) return false;
+      mask.addRect(static_cast<int>(std::floor(px - rc)), static_cast<int>(std::floor(py - rc)), static_cast<int>(std::ceil(px + rc)) + 1,
+                   static_cast<int>(std::ceil(py + rc)) + 1);
+    }
+  }
+  return true;
 }
 
 }  // namespace asv

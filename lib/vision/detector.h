@@ -10,6 +10,7 @@
 #include <vector>
 #include <visp3/core/vpImage.h>
 
+#include "vision/pixel_mask.h"
 #include "vision/target.h"
 
 namespace asv {
@@ -48,6 +49,16 @@ class AprilTagDetector {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Adds to `mask` the full-resolution pixels libapriltag (as vpDetectorAprilTag runs it) reads
+/// about a tag36h11 quad whose refined corners (ViSP's pixel convention, cyclic order) lie within
+/// `slack_px` of `corners`, at integer quad decimation `dec`: a band along each edge wide enough for
+/// the edge refinement (2 dec + 4 px plus the slack: it reads dec + 3 px either side of the
+/// unrefined edge, which lies within dec + 1 px of the refined one), and a block about each centre of the 10 x 10 cells the
+/// decoder samples (the data bits, the black border and the white one). The quads themselves are
+/// segmented on the decimated grid (PixelMask::addGrid from the region's origin). False for a
+/// degenerate quad (an edge under 1 px, a corner at infinity).
+bool addAprilTagReads(PixelMask& mask, const std::vector<Eigen::Vector2d>& corners, int dec, double slack_px);
 
 /// The AprilGrid tags among `detections`: each one's four corners on the grid (`object`, see
 /// aprilGridTagCorners) and in the image (`pixels`), appended in ViSP's corner order. Detections

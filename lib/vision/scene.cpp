@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "vision/scene.h"
 
-#include <Eigen/QR>
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
 
@@ -83,6 +82,7 @@ struct Scratch {
   std::vector<float> gxr, gkx2;  // their rays, gathered
   std::vector<int> scattered_cols;  // a mask row's pixels outside runs, for the sensor
   std::vector<float> scattered_rad;
+  std::vector<float> gx2, gnoise;   // one row's vignetting radii and noise, gathered for the sensor
 };
 template <class T>
 cv::Mat view(std::vector<T>& v, int rows, int cols, int type) {
@@ -527,50 +527,45 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
     const long r = std::lrint(std::min(std::max(value, -1.0f), 256.0f));  // to nearest, ties to even
     return static_cast<unsigned char>(std::clamp(r, 0L, 255L));
   };
-  // Row v's pixels: `cnt` radiances at columns x = xfirst + i (col null) or bx0 + col[i]. The same
-  // expressions either way, so a pixel's byte does not depend on which of the two draws it.
+  // Row v's pixels: `cnt` radiances at columns x = xfirst + i (col null) or bx0 + col[i]. Each
+  // pixel's terms (its vignetting radius, its noise) are gathered first, then one loop computes
+  // every pixel, so a pixel's byte does not depend on which of the two draws it.
+  std::vector<float>& gx2 = scratch.gx2;
+  std::vector<float>& gnoise = scratch.gnoise;
+  gx2.resize(static_cast<std::size_t>(gw));
+  gnoise.resize(static_cast<std::size_t>(gw));
   const auto sensorRow = [&](int v, const float* __restrict rad, int cnt, const int* col, int xfirst) {
     const double Y = (v * d + 0.5 * d - 0.5 - v0) / fy;
     const float Y2 = static_cast<float>(1.0 + Y * Y);
     const float* noise_row = noisy ? bank.ptr<float>((v + oy) & (kNoiseSide - 1)) : nullptr;
-    unsigned char* out = image.bitmap + static_cast<std::ptrdiff_t>(v) * W;
-    float* __restrict sv = sensor.data();
-    for (int i = 0; i < cnt; ++i) sv[i] = n > 1 ? rad[i] * inv_weight : rad[i];
+    float* __restrict x2 = gx2.data();
+    float* __restrict nz = gnoise.data();
     if (col) {
-      if (vignetted) {
-        for (int i = 0; i < cnt; ++i) {
-          const float r2 = Y2 + X2r[bx0 + col[i] - x0];
-          sv[i] = sv[i] * (G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2))));  // 1 - V (1 - cos^4 theta)
-        }
-      } else {
-        for (int i = 0; i < cnt; ++i) sv[i] = sv[i] * G;
-      }
+      for (int i = 0; i < cnt; ++i) x2[i] = X2r[bx0 + col[i] - x0];
       if (noisy)
-        for (int i = 0; i < cnt; ++i) sv[i] = noise_row[(bx0 + col[i] + ox) & (kNoiseSide - 1)] * noise_scale + sv[i];
-      for (int i = 0; i < cnt; ++i) out[bx0 + col[i]] = toByte(sv[i]);
-      return;
-    }
-    const float* __restrict x2 = X2r + (xfirst - x0);
-    if (vignetted) {
-      for (int i = 0; i < cnt; ++i) {
-        const float r2 = Y2 + x2[i];
-        sv[i] = sv[i] * (G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2))));
-      }
+        for (int i = 0; i < cnt; ++i) nz[i] = noise_row[(bx0 + col[i] + ox) & (kNoiseSide - 1)];
     } else {
-      for (int i = 0; i < cnt; ++i) sv[i] = sv[i] * G;
-    }
-    if (noisy) {
+      std::copy(X2r + (xfirst - x0), X2r + (xfirst - x0) + cnt, x2);
       // The bank's row wrapped: up to two contiguous pieces.
-      for (int i = 0; i < cnt;) {
+      for (int i = 0; noisy && i < cnt;) {
         const int bu = (xfirst + i + ox) & (kNoiseSide - 1), pieces = std::min(cnt - i, kNoiseSide - bu);
-        const float* __restrict nb = noise_row + bu;
-        float* __restrict sp = sv + i;
-        for (int j = 0; j < pieces; ++j) sp[j] = nb[j] * noise_scale + sp[j];
+        std::copy(noise_row + bu, noise_row + bu + pieces, nz + i);
         i += pieces;
       }
     }
-    unsigned char* __restrict o = out + xfirst;
-    for (int i = 0; i < cnt; ++i) o[i] = toByte(sv[i]);
+    float* __restrict sv = sensor.data();
+    for (int i = 0; i < cnt; ++i) {
+      const float r2 = Y2 + x2[i];
+      const float gain = vignetted ? G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2))) : G;  // 1 - V (1 - cos^4 theta)
+      const float value = (n > 1 ? rad[i] * inv_weight : rad[i]) * gain;
+      sv[i] = noisy ? nz[i] * noise_scale + value : value;
+    }
+    unsigned char* out = image.bitmap + static_cast<std::ptrdiff_t>(v) * W;
+    if (col) {
+      for (int i = 0; i < cnt; ++i) out[bx0 + col[i]] = toByte(sv[i]);
+    } else {
+      for (int i = 0; i < cnt; ++i) out[xfirst + i] = toByte(sv[i]);
+    }
   };
   if (mask) {
     for (const Row& row : rows) {
@@ -610,116 +605,5 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
   for (int v = y0; v < y1; ++v) sensorRow(v, radiance.ptr<float>(v - by0) + (x0 - bx0), x1 - x0, nullptr, x0);
 }
 
-void PixelMask::reset(int x0_px, int y0_px, int width_px, int height_px) {
-  if (width_px < 0 || height_px < 0) throw InputError("PixelMask: the rectangle's size must be >= 0, got " + std::to_string(width_px) + " x " + std::to_string(height_px));
-  x0 = x0_px;
-  y0 = y0_px;
-  width = width_px;
-  height = height_px;
-  on.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0);
-}
-
-void PixelMask::addRect(int xa, int ya, int xb, int yb) {
-  xa = std::max(xa, x0), ya = std::max(ya, y0), xb = std::min(xb, x0 + width), yb = std::min(yb, y0 + height);
-  for (int y = ya; y < yb; ++y)
-    if (xb > xa) std::fill_n(on.data() + static_cast<std::ptrdiff_t>(y - y0) * width + (xa - x0), xb - xa, static_cast<unsigned char>(1));
-}
-
-void PixelMask::addConvex(const std::vector<Eigen::Vector2d>& p) {
-  if (p.size() < 3) return;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  double ymin = kInf, ymax = -kInf;
-  for (const Eigen::Vector2d& v : p) {
-    if (!v.allFinite()) throw InputError("PixelMask: a polygon vertex is not finite");
-    ymin = std::min(ymin, v.y());
-    ymax = std::max(ymax, v.y());
-  }
-  // ViSP's convention: pixel (x, y) has its centre at (x, y).
-  const int ya = std::max(y0, static_cast<int>(std::max(std::ceil(ymin), -1e9))), yb = std::min(y0 + height - 1, static_cast<int>(std::min(std::floor(ymax), 1e9)));
-  for (int y = ya; y <= yb; ++y) {
-    // The polygon's chord along the row's centre line.
-    const double yc = y;
-    double xl = kInf, xr = -kInf;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const Eigen::Vector2d& a = p[i];
-      const Eigen::Vector2d& b = p[(i + 1) % p.size()];
-      if ((a.y() <= yc && b.y() >= yc) || (b.y() <= yc && a.y() >= yc)) {
-        const double x = a.y() == b.y() ? std::min(a.x(), b.x()) : a.x() + (yc - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-        const double x2 = a.y() == b.y() ? std::max(a.x(), b.x()) : x;
-        xl = std::min(xl, x);
-        xr = std::max(xr, x2);
-      }
-    }
-    if (!(xl <= xr)) continue;
-    addRect(static_cast<int>(std::clamp(std::ceil(xl), -1e9, 1e9)), y, static_cast<int>(std::clamp(std::floor(xr), -1e9, 1e9)) + 1, y + 1);
-  }
-}
-
-void PixelMask::addGrid(int gx, int gy, int step) {
-  if (step < 1) throw InputError("PixelMask: the grid step must be >= 1, got " + std::to_string(step));
-  const auto first = [step](int origin, int lo) { return origin + ((lo - origin) % step + step) % step; };
-  for (int y = first(gy, y0); y < y0 + height; y += step) {
-    unsigned char* r = on.data() + static_cast<std::ptrdiff_t>(y - y0) * width;
-    for (int x = first(gx, x0); x < x0 + width; x += step) r[x - x0] = 1;
-  }
-}
-
-namespace {
-// The projective map of the unit square's corners (0,0), (1,0), (1,1), (0,1) onto the quad `c`.
-bool squareToQuad(const std::vector<Eigen::Vector2d>& c, Eigen::Matrix3d& H) {
-  Eigen::Matrix<double, 8, 8> A = Eigen::Matrix<double, 8, 8>::Zero();
-  Eigen::Matrix<double, 8, 1> b;
-  const double uv[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-  for (int k = 0; k < 4; ++k) {
-    const double u = uv[k][0], v = uv[k][1], x = c[static_cast<std::size_t>(k)].x(), y = c[static_cast<std::size_t>(k)].y();
-    const Eigen::Index r = 2 * static_cast<Eigen::Index>(k);
-    A.row(r) << u, v, 1, 0, 0, 0, -u * x, -v * x;
-    A.row(r + 1) << 0, 0, 0, u, v, 1, -u * y, -v * y;
-    b(r) = x;
-    b(r + 1) = y;
-  }
-  const Eigen::ColPivHouseholderQR<Eigen::Matrix<double, 8, 8>> qr(A);
-  if (qr.rank() < 8) return false;
-  const Eigen::Matrix<double, 8, 1> h = qr.solve(b);
-  H << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1;
-  return H.allFinite();
-}
-}  // namespace
-
-bool addAprilTagReads(PixelMask& mask, const std::vector<Eigen::Vector2d>& corners, int dec, double slack_px) {
-  if (corners.size() != 4) throw InputError("addAprilTagReads: a quad has 4 corners, got " + std::to_string(corners.size()));
-  if (dec < 1) throw InputError("addAprilTagReads: the decimation must be >= 1, got " + std::to_string(dec));
-  if (!(slack_px >= 0) || !std::isfinite(slack_px)) throw InputError("addAprilTagReads: the slack must be >= 0 px");
-  for (const Eigen::Vector2d& c : corners)
-    if (!c.allFinite()) return false;
-  // The refinement reads up to dec + 2 px (and 1 of truncation) either side of the unrefined edge,
-  // which lies within dec + 1 px of the refined one (each sample's offset is a weighted mean over
-  // +-(dec + 1)), which lies within the slack of the predicted one.
-  const double w = 2.0 * dec + 4 + slack_px;
-  for (std::size_t e = 0; e < 4; ++e) {
-    const Eigen::Vector2d& a = corners[e];
-    const Eigen::Vector2d& b = corners[(e + 1) % 4];
-    const double len = (b - a).norm();
-    if (!(len > 1)) return false;
-    const Eigen::Vector2d u = (b - a) / len, n(-u.y(), u.x());
-    mask.addConvex({a - w * u - w * n, b + w * u - w * n, b + w * u + w * n, a - w * u + w * n});
-  }
-  Eigen::Matrix3d H;
-  if (!squareToQuad(corners, H)) return false;
-  const double rc = slack_px + 2.0;  // the bilinear read's 2 x 2 pixels about a point within the slack, and 1 px more
-  for (int i = -1; i <= 8; ++i) {
-    for (int j = -1; j <= 8; ++j) {
-      const Eigen::Vector3d p = H * Eigen::Vector3d((i + 0.5) / 8.0, (j + 0.5) / 8.0, 1.0);
-      if (!(p.z() > 0)) return false;
-      const double px = p.x() / p.z(), py = p.y() / p.z();
-      if (!(std::abs(px) < 1e6 && std::abs(py) < 1e6)) return false;
-      mask.addRect(static_cast<int>(std::floor(px - rc)), static_cast<int>(std::floor(py - rc)), static_cast<int>(std::ceil(px + rc)) + 1,
-                   static_cast<int>(std::ceil(py + rc)) + 1);
-    }
-  }
-  return true;
-}
-
-std::size_t PixelMask::count() const { return static_cast<std::size_t>(std::count_if(on.begin(), on.end(), [](unsigned char b) { return b != 0; })); }
 
 }  // namespace asv

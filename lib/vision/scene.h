@@ -20,6 +20,7 @@
 
 #include "camera/camera_model.h"
 #include "geometry/pose.h"
+#include "vision/pixel_mask.h"
 
 namespace asv {
 
@@ -70,33 +71,6 @@ struct SceneFrame {
   double exposure = 1.0;        ///< a constant gain on top of the drift
   int supersample = 1;          ///< s x s samples per output pixel (1..4)
 };
-
-/// A set of full-resolution pixels within the rectangle [x0, x0 + width) x [y0, y0 + height) of
-/// the image: one byte per pixel, non-zero where the pixel belongs to the set.
-struct PixelMask {
-  int x0 = 0, y0 = 0, width = 0, height = 0;
-  std::vector<unsigned char> on;
-  /// An empty set over the rectangle (width, height >= 0).
-  void reset(int x0_px, int y0_px, int width_px, int height_px);
-  /// Adds the rectangle [xa, xb) x [ya, yb), clipped to the mask's.
-  void addRect(int xa, int ya, int xb, int yb);
-  /// Adds the pixels whose centre lies in the convex polygon `vertices` (image px, either winding),
-  /// clipped to the mask's rectangle.
-  void addConvex(const std::vector<Eigen::Vector2d>& vertices);
-  /// Adds every `step`-th pixel of every `step`-th row counted from (gx, gy).
-  void addGrid(int gx, int gy, int step);
-  std::size_t count() const;
-};
-
-/// Adds to `mask` the full-resolution pixels libapriltag (as vpDetectorAprilTag runs it) reads
-/// about a tag36h11 quad whose refined corners (ViSP's pixel convention, cyclic order) lie within
-/// `slack_px` of `corners`, at integer quad decimation `dec`: a band along each edge wide enough for
-/// the edge refinement (2 dec + 4 px plus the slack: it reads dec + 3 px either side of the
-/// unrefined edge, which lies within dec + 1 px of the refined one), and a block about each centre of the 10 x 10 cells the
-/// decoder samples (the data bits, the black border and the white one). The quads themselves are
-/// segmented on the decimated grid (PixelMask::addGrid from the region's origin). False for a
-/// degenerate quad (an edge under 1 px, a corner at infinity).
-bool addAprilTagReads(PixelMask& mask, const std::vector<Eigen::Vector2d>& corners, int dec, double slack_px);
 
 class SceneRenderer {
  public:
