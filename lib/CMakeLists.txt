@@ -44,6 +44,7 @@ add_library(asv STATIC
   json/json.cpp
   servo/active_cameras.cpp
   servo/components.cpp
+  servo/camera_sim.cpp
   servo/worker.cpp
   servo/pbvs.cpp
   servo/scenario.cpp
