@@ -46,6 +46,7 @@ struct StereoCameraSim::Impl {
   // predictTags), and the pixels a region draws.
   std::vector<TagDetection> seen[2], seen_before[2];
   PixelMask mask[2];
+  vpImage<unsigned char> canvas[2];  ///< what each camera draws into (the realistic scene)
   long sparse_regions[2] = {0, 0}, sparse_redrawn[2] = {0, 0};  ///< regions drawn sparse; of them, drawn again whole
   Worker second;  ///< camera 2's render and detection, on the other core
 };
@@ -249,10 +250,16 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
       SceneFrame& sf = impl_->last_frame[k];
       sf = sceneFrame(scene_, impl_->renderer, camera, x, frame, motion_blur);
       whole = whole_frames_;
-      image = vpImage<unsigned char>(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), 0);
+      // Drawn into the camera's own canvas, allocated once: a frame that is not drawn whole leaves
+      // f.image empty (nobody reads it), and the canvas keeps whatever earlier frames drew outside
+      // this frame's regions, which no detector reads (Scene.TheDetectorReadsNoPixelOutsideTheAprilTagReadSet).
+      vpImage<unsigned char>& canvas = impl_->canvas[k];
+      if (canvas.getWidth() != static_cast<unsigned>(model.width()) || canvas.getHeight() != static_cast<unsigned>(model.height()))
+        canvas.resize(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), 0);
+      image = vpImage<unsigned char>();
       if (whole) {
         const auto t0 = std::chrono::steady_clock::now();
-        sr.render(sf, 1, 0, 0, model.width(), model.height(), image);
+        sr.render(sf, 1, 0, 0, model.width(), model.height(), canvas);
         render_s[k] += secondsSince(t0);
       }
       std::vector<TagDetection> found;
@@ -284,11 +291,11 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
         }
         // Draws the region (sparse: the mask's pixels; whole frames: already drawn), then detects in it.
         const auto drawAndDetect = [&](bool as_mask) {
-          if (as_mask) sr.renderPixels(sf, impl_->mask[k], image);
-          else if (!whole) sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), image);
+          if (as_mask) sr.renderPixels(sf, impl_->mask[k], canvas);
+          else if (!whole) sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), canvas);
           render_s[k] += secondsSince(t0);
           t0 = std::chrono::steady_clock::now();
-          std::vector<TagDetection> d = detector.detect(image, r.min().x(), r.min().y(), r.max().x(), r.max().y());
+          std::vector<TagDetection> d = detector.detect(canvas, r.min().x(), r.min().y(), r.max().x(), r.max().y());
           detect_s[k] += secondsSince(t0);
           return d;
         };
@@ -321,6 +328,7 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
         now = tagBoxes(found, scene_.tag_id);
       }
       features.detections = found;
+      if (whole) swap(image, canvas);  // the whole frame goes out with the features; the next frame allocates another canvas
       impl_->seen_before[k] = std::move(impl_->seen[k]);
       impl_->seen[k] = found;
       boxes = now;
@@ -386,7 +394,7 @@ bool StereoCameraSim::reacquire(const Frame& frame) {
   for (int k = 0; k < 2; ++k) {
     // Every 4th frame without the tag, so a small tag is found within 4 frames at a quarter of the
     // cost of searching every frame.
-    if (impl_->last_box[k] || impl_->blind[k] % 4 != 1 || images[k]->getSize() == 0) continue;
+    if (impl_->last_box[k] || impl_->blind[k] % 4 != 1 || (!impl_->scene[k] && images[k]->getSize() == 0)) continue;
     if (impl_->scene[k]) {
       // The whole image binned by the decimation: what the full-decimation search reads.
       const int bin = static_cast<int>(std::lround(std::max(1.0, scene_.detector_decimate)));
@@ -404,8 +412,9 @@ bool StereoCameraSim::reacquire(const Frame& frame) {
 
 void StereoCameraSim::warmUp(const Pose& rMe) {
   const Frame f = capture(rMe, -1);
-  impl_->detector1.detect(f.image1);  // the whole-image pass too, whichever path the capture took
-  impl_->detector2.detect(f.image2);
+  // The whole-image pass too, whichever path the capture took (the realistic scene: on the canvas).
+  impl_->detector1.detect(impl_->scene[0] && f.image1.getSize() == 0 ? impl_->canvas[0] : f.image1);
+  impl_->detector2.detect(impl_->scene[1] && f.image2.getSize() == 0 ? impl_->canvas[1] : f.image2);
   for (int k = 0; k < 2; ++k) {
     impl_->last_box[k].reset();
     impl_->boxes[k].clear();

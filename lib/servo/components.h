@@ -73,7 +73,8 @@ class StereoCameraSim {
     Pose c1Mo_true, c2Mo_true;
     double render_s = 0;  ///< wall time the renders took (the simulated exposure): the image exists this long after capture starts
     double detect_s = 0;  ///< wall time of the detections (the slower camera)
-    /// False: only the regions the detectors read were drawn (realistic scene), the rest is 0.
+    /// False (realistic scene): only the regions the detectors read were drawn, into the camera's
+    /// own canvas, and the image is empty; drawWhole() draws it.
     bool whole1 = true, whole2 = true;
   };
   /// Renders (seeded by the frame number) and detects both cameras; `occluded` blanks the tag. Each

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <opencv2/core.hpp>
@@ -91,6 +92,24 @@ cv::Mat view(std::vector<T>& v, int rows, int cols, int type) {
   return cv::Mat(rows, cols, type, v.data());
 }
 
+/// A tag's placement on the table, in floats: rotation (c, s), centre, half of its textured side h,
+/// texels per metre, half of its black square, the last texel.
+struct TagFrame {
+  float c, s, cx, cy, h, ip, half, last;
+};
+/// For samples [U0, U1) of a row: each plane point's texel in the tag (clamped) and whether the
+/// sample sees the tag (its ray meets the plane, no earlier tag covers it, it falls on the tag).
+/// Separate buffers (restrict parameters) and no branch: the loop vectorises.
+void tagTexels(const float* __restrict px, const float* __restrict py, const unsigned char* __restrict hit, const unsigned char* __restrict covered,
+               float* __restrict tj, float* __restrict ti, unsigned char* __restrict on, int U0, int U1, const TagFrame t) {
+  for (int U = U0; U < U1; ++U) {
+    const float dx = px[U] - t.cx, dy = py[U] - t.cy;
+    const float tx = t.c * dx + t.s * dy, ty = -t.s * dx + t.c * dy;
+    tj[U] = std::min(std::max((tx + t.h) * t.ip, 0.0f), t.last);
+    ti[U] = std::min(std::max((t.h - ty) * t.ip, 0.0f), t.last);
+    on[U] = static_cast<unsigned char>((hit[U] != 0) & (covered[U] == 0) & (std::abs(tx) <= t.half) & (std::abs(ty) <= t.half));
+  }
+}
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
@@ -302,7 +321,18 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
     for (int V = 0; V < gh; ++V) {
       const unsigned char* on = mask->on.data() + static_cast<std::ptrdiff_t>(by0 + V - my0) * mw + (bx0 - mx0);
       const std::size_t before = total;
-      for (int U = 0; U < gw; ++U) {
+      // Eight bytes at a time: most of a sparse mask's words are empty.
+      int U = 0;
+      for (; U + 8 <= gw; U += 8) {
+        std::uint64_t word;
+        std::memcpy(&word, on + U, sizeof word);
+        if (word == 0) continue;
+        for (int j = U; j < U + 8; ++j) {
+          cols[total] = j;
+          total += on[j] != 0;
+        }
+      }
+      for (; U < gw; ++U) {
         cols[total] = U;
         total += on[U] != 0;
       }
@@ -420,13 +450,7 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
         span(bx.min().x(), bx.max().x(), U0, U1);
         // The tag's texel at each sample of the row's span (vectorised), then a bilinear lookup
         // where the sample falls on the tag.
-        for (int U = U0; U < U1; ++U) {
-          const float dx = pxr[U] - cx, dy = pyr[U] - cy;
-          const float tx = c * dx + sn * dy, ty = -sn * dx + c * dy;
-          tjr[U] = std::min(std::max((tx + h) * ip, 0.0f), last);
-          tir[U] = std::min(std::max((h - ty) * ip, 0.0f), last);
-          onr[U] = hr[U] && !cov[U] && std::abs(tx) <= half && std::abs(ty) <= half;
-        }
+        tagTexels(pxr, pyr, hr, cov, tjr, tir, onr, U0, U1, TagFrame{c, sn, cx, cy, h, ip, half, last});
         const int tw = tag.tw;
         const float* tex = tag.ftexture.data();
         for (int U = U0; U < U1; ++U) {
@@ -524,8 +548,13 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
   sensor.resize(static_cast<std::size_t>(gw));
   const float* const X2r = X2.data();
   const auto toByte = [](float value) {
-    const long r = std::lrint(std::min(std::max(value, -1.0f), 256.0f));  // to nearest, ties to even
-    return static_cast<unsigned char>(std::clamp(r, 0L, 255L));
+    // To nearest, ties to even (as lrint in the default rounding mode): 1.5 * 2^23 added and taken
+    // away rounds a float of magnitude < 2^22 to an integer; the conversion is then exact. Written
+    // so that it vectorises (lrint does not).
+    constexpr float kRound = 12582912.0f;
+    const float c = std::min(value >= -1.0f ? value : -1.0f, 256.0f);  // NaN: -1, so 0
+    const int r = static_cast<int>((c + kRound) - kRound);
+    return static_cast<unsigned char>(std::min(std::max(r, 0), 255));
   };
   // Row v's pixels: `cnt` radiances at columns x = xfirst + i (col null) or bx0 + col[i]. Each
   // pixel's terms (its vignetting radius, its noise) are gathered first, then one loop computes
