@@ -567,19 +567,27 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
     const double Y = (v * d + 0.5 * d - 0.5 - v0) / fy;
     const float Y2 = static_cast<float>(1.0 + Y * Y);
     const float* noise_row = noisy ? bank.ptr<float>((v + oy) & (kNoiseSide - 1)) : nullptr;
-    float* __restrict x2 = gx2.data();
-    float* __restrict nz = gnoise.data();
+    // Contiguous pixels read their terms in place (the bank's row copied only where it wraps).
+    const float* x2 = gx2.data();
+    const float* nz = gnoise.data();
     if (col) {
-      for (int i = 0; i < cnt; ++i) x2[i] = X2r[bx0 + col[i] - x0];
+      float* __restrict gx = gx2.data();
+      for (int i = 0; i < cnt; ++i) gx[i] = X2r[bx0 + col[i] - x0];
+      float* __restrict gn = gnoise.data();
       if (noisy)
-        for (int i = 0; i < cnt; ++i) nz[i] = noise_row[(bx0 + col[i] + ox) & (kNoiseSide - 1)];
+        for (int i = 0; i < cnt; ++i) gn[i] = noise_row[(bx0 + col[i] + ox) & (kNoiseSide - 1)];
     } else {
-      std::copy(X2r + (xfirst - x0), X2r + (xfirst - x0) + cnt, x2);
-      // The bank's row wrapped: up to two contiguous pieces.
-      for (int i = 0; noisy && i < cnt;) {
-        const int bu = (xfirst + i + ox) & (kNoiseSide - 1), pieces = std::min(cnt - i, kNoiseSide - bu);
-        std::copy(noise_row + bu, noise_row + bu + pieces, nz + i);
-        i += pieces;
+      x2 = X2r + (xfirst - x0);
+      const int bu = (xfirst + ox) & (kNoiseSide - 1);
+      if (noisy && bu + cnt <= kNoiseSide) {
+        nz = noise_row + bu;
+      } else {
+        // The bank's row wrapped: up to two contiguous pieces.
+        for (int i = 0; noisy && i < cnt;) {
+          const int b = (xfirst + i + ox) & (kNoiseSide - 1), pieces = std::min(cnt - i, kNoiseSide - b);
+          std::copy(noise_row + b, noise_row + b + pieces, gnoise.data() + i);
+          i += pieces;
+        }
       }
     }
     float* __restrict sv = sensor.data();
@@ -603,10 +611,14 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
       const int* c = scratch.cols.data() + row.offset;
       const int ia = static_cast<int>(std::lower_bound(c, c + row.count, x0 - bx0) - c), ib = static_cast<int>(std::lower_bound(c, c + row.count, x1 - bx0) - c);
       // Runs of 8 or more adjacent pixels take the vectorised path, the others are gathered.
+      // (Element by element: most runs are one pixel of the decimated grid, and a call per run costs more.)
       std::vector<int>& sc = scratch.scattered_cols;
       std::vector<float>& sr = scratch.scattered_rad;
-      sc.clear();
-      sr.clear();
+      if (sc.size() < static_cast<std::size_t>(std::max(ib - ia, 0))) {
+        sc.resize(static_cast<std::size_t>(ib - ia));
+        sr.resize(static_cast<std::size_t>(ib - ia));
+      }
+      int scattered = 0;
       const float* rad = accb + row.offset;
       for (int i = ia; i < ib;) {
         int j = i + 1;
@@ -614,12 +626,14 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
         if (j - i >= 8) {
           sensorRow(v, rad + i, j - i, nullptr, bx0 + c[i]);
         } else {
-          sc.insert(sc.end(), c + i, c + j);
-          sr.insert(sr.end(), rad + i, rad + j);
+          for (int t = i; t < j; ++t, ++scattered) {
+            sc[static_cast<std::size_t>(scattered)] = c[t];
+            sr[static_cast<std::size_t>(scattered)] = rad[t];
+          }
         }
         i = j;
       }
-      if (!sc.empty()) sensorRow(v, sr.data(), static_cast<int>(sc.size()), sc.data(), 0);
+      if (scattered > 0) sensorRow(v, sr.data(), scattered, sc.data(), 0);
     }
     return;
   }
