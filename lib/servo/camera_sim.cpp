@@ -270,7 +270,9 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
       // (docs/benchmarks.md, "The survey frames").
       constexpr std::int64_t kSurveyPeriod = 16;
       const bool survey = frame >= 0 && frame % kSurveyPeriod == kSurveyPeriod - 1;
-      const auto inRegion = [&](const Eigen::AlignedBox2d& b) {
+      // `sparse_ok`: a region may be drawn as only the pixels the detector reads (its tags predicted
+      // from the last two frames); not a region around a tag the survey has just found.
+      const auto inRegion = [&](const Eigen::AlignedBox2d& b, bool sparse_ok) {
         // A quarter of the box, at least 24 px: a tag that moved further is found by the whole-image pass.
         const Eigen::AlignedBox2i r = searchRegion(b, 0.25, 24);
         // The decimation by the tag's size: its black square kept >= 48 px wide in the decimated
@@ -281,11 +283,12 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
         // Where the tags are known from the last two frames, only the pixels the detector reads
         // are drawn (sparseMask); if it then finds other than what was predicted, the region is
         // drawn whole and detected again. A tag that was not there and is not found on those
-        // pixels is found when the region is drawn whole again: on survey frames.
+        // pixels is found by the survey (every kSurveyPeriod-th frame, below), whose regions are
+        // drawn whole.
         auto t0 = std::chrono::steady_clock::now();
         std::vector<PredictedTag> expect;
         bool sparse = false;
-        if (scene_.sparse_regions && !whole && !survey && sf.blur_sigma_px == 0 && sf.supersample == 1 && dec == std::floor(dec)) {
+        if (sparse_ok && scene_.sparse_regions && !whole && sf.blur_sigma_px == 0 && sf.supersample == 1 && dec == std::floor(dec)) {
           expect = predictTags(impl_->seen[k], impl_->seen_before[k], r);
           sparse = !expect.empty() && sparseMask(expect, r, static_cast<int>(dec), model.width(), model.height(), impl_->mask[k]);
         }
@@ -309,7 +312,7 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
         mergeDetections(found, dets);
       };
       std::vector<Eigen::AlignedBox2d>& boxes = impl_->boxes[k];
-      for (const Eigen::AlignedBox2d& b : boxes) inRegion(b);
+      for (const Eigen::AlignedBox2d& b : boxes) inRegion(b, true);
       std::vector<Eigen::AlignedBox2d> now = tagBoxes(found, scene_.tag_id);
       if (now.empty() || now.size() < boxes.size() || survey) {
         const int bin = static_cast<int>(std::lround(2.0 * std::max(1.0, scene_.detector_decimate)));
@@ -323,7 +326,7 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
         for (const Eigen::AlignedBox2d& b : tagBoxes(coarse_found, scene_.tag_id)) {
           const Eigen::AlignedBox2d full = unbinned(b, bin);
           const bool known = std::any_of(now.begin(), now.end(), [&](const Eigen::AlignedBox2d& n) { return n.contains(full.center()); });
-          if (!known) inRegion(full);
+          if (!known) inRegion(full, !survey);
         }
         now = tagBoxes(found, scene_.tag_id);
       }

@@ -19,6 +19,7 @@
 #include "servo/simulation.h"
 #include "servo/worker.h"
 #include "support/test_util.h"
+#include "vision/scene.h"
 
 using namespace asv;
 
@@ -423,6 +424,58 @@ TEST(StereoPoseEstimator, OnlyTheTargetsIdAndSizeCount) {
   e = est.estimate(&f1, nullptr);
   ASSERT_TRUE(e.c1Mo);
   EXPECT_EQ(e.foreign, 0);
+}
+
+TEST(ServoComponents, TheSurveyFindsASecondTagOfTheTargetsIdComingIntoView) {
+  // Camera 1 looks straight down at the table from 0.45 m and slides along the tag's y axis, so that
+  // the half-size distractor bearing the target's id (config/scenes/table.yaml, at (40, 190) mm)
+  // comes into view while the target stays in it. The target is tracked in its region; the newcomer
+  // is in no region, so only the survey (the whole image binned, every 16th frame) can find it:
+  // within 16 frames of being wholly in view, and with the corners a whole-frame camera finds.
+  const Scenario sc = loadScenario(test::sourcePath("config/scenario/default.yaml"));
+  ASSERT_TRUE(sc.realistic);
+  const SceneSpec spec = sc.scene();
+  StereoCameraSim lazy(spec), whole(spec);
+  whole.setWholeFrames(true);
+  const SceneRenderer truth(spec.camera1, spec.tag_id, spec.tag_size_m, spec.scene);
+  const std::vector<std::vector<Eigen::Vector3d>> tags = truth.tagCorners();
+  ASSERT_EQ(tags.size(), 5u);  // the target, then the distractors in order: the last one has the target's id
+  const auto inView = [&](const Pose& cMo, const std::vector<Eigen::Vector3d>& corners) {
+    for (const Eigen::Vector3d& P : corners) {
+      Eigen::Vector2d uv;
+      if (!spec.camera1.project(cMo.act(P), uv)) return false;
+      if (uv.x() < 10 || uv.y() < 10 || uv.x() > spec.camera1.width() - 11 || uv.y() > spec.camera1.height() - 11) return false;
+    }
+    return true;
+  };
+  const Quaternion down = Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI);  // the camera's z into the table
+  int entered = -1, found = -1;
+  constexpr int kFrames = 48;
+  for (int k = 0; k < kFrames; ++k) {
+    const double y = -0.14 + 0.16 * k / (kFrames - 1);  // the target's y in the camera; the distractor's is y - 0.19 m, entering the view
+    const Pose c1Mo(down, Eigen::Vector3d(0.0, y, 0.45));
+    const Pose rMe = spec.rMo * c1Mo.inverse() * spec.eMc1_true.inverse();
+    ASSERT_TRUE(inView(c1Mo, tags.front())) << "frame " << k << ": the target left the view";
+    if (entered < 0 && inView(c1Mo, tags.back())) entered = k;
+    const StereoCameraSim::Frame a = lazy.capture(rMe, k), b = whole.capture(rMe, k);
+    ASSERT_EQ(a.features1.detections.size(), b.features1.detections.size()) << "frame " << k;
+    for (std::size_t i = 0; i < a.features1.detections.size(); ++i) {
+      EXPECT_EQ(a.features1.detections[i].id, b.features1.detections[i].id);
+      for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features1.detections[i].corners[c], b.features1.detections[i].corners[c]) << "frame " << k;
+    }
+    const long same_id = std::count_if(a.features1.detections.begin(), a.features1.detections.end(), [&](const TagDetection& d) { return d.id == spec.tag_id; });
+    if (k == 0) {
+      ASSERT_EQ(same_id, 1) << "the distractor must start out of view";
+    }
+    if (found < 0 && same_id == 2) found = k;
+  }
+  ASSERT_GE(entered, 1) << "the distractor never came wholly into view";
+  ASSERT_LE(entered, kFrames - 17) << "the distractor came into view too late for a survey to be due";
+  ASSERT_GE(found, entered) << "found before it was wholly in view";
+  EXPECT_LE(found - entered, 16) << "entered at frame " << entered << ", found at " << found;
+  EXPECT_EQ(found % 16, 15) << "found at frame " << found << ", which is not a survey frame";
+  // Before the survey the tracked region is drawn sparse, on the survey frame too.
+  EXPECT_GT(lazy.sparseCounts().regions, kFrames / 2);
 }
 
 TEST(ServoComponents, RealisticSceneDrawsOnlyWhatIsDetectedAndFindsTheSame) {
