@@ -110,6 +110,55 @@ void tagTexels(const float* __restrict px, const float* __restrict py, const uns
     on[U] = static_cast<unsigned char>((hit[U] != 0) & (covered[U] == 0) & (std::abs(tx) <= t.half) & (std::abs(ty) <= t.half));
   }
 }
+/// Each sample's texel (j, i) in the tiled mosaic, unwrapped and held within +-1e6, from its plane
+/// point (px, py) by the affine map (t00, t02; t11, t12), and the bounds of the texels of the samples
+/// whose ray meets the plane (hit). Restrict and branch-free: the loop vectorises.
+void mosaicTexels(const float* __restrict px, const float* __restrict py,
+                                                                                  const unsigned char* __restrict hit, float* __restrict tj,
+                                                                                  float* __restrict ti, int cnt, float t00, float t02, float t11,
+                                                                                  float t12, float& jmin_out, float& jmax_out, float& imin_out,
+                                                                                  float& imax_out) {
+  constexpr float kBig = 3e38f;  // beyond every clamped texel, and finite
+  for (int U = 0; U < cnt; ++U) {
+    tj[U] = std::min(std::max(t00 * px[U] + t02, -1e6f), 1e6f);
+    ti[U] = std::min(std::max(t11 * py[U] + t12, -1e6f), 1e6f);
+  }
+  // The bounds in 8 lanes (a float min/max reduction does not vectorise without finite-math-only;
+  // lanes of selects do), a miss pushed out of them (|texel| + kBig rounds to kBig).
+  constexpr int kLanes = 8;
+  float lo_j[kLanes], hi_j[kLanes], lo_i[kLanes], hi_i[kLanes];
+  for (int l = 0; l < kLanes; ++l) lo_j[l] = lo_i[l] = kBig, hi_j[l] = hi_i[l] = -kBig;
+  int U = 0;
+  for (; U + kLanes <= cnt; U += kLanes) {
+    for (int l = 0; l < kLanes; ++l) {
+      const float off = static_cast<float>(hit[U + l] == 0) * kBig;
+      const float jl = tj[U + l] + off, jh = tj[U + l] - off, il = ti[U + l] + off, ih = ti[U + l] - off;
+      lo_j[l] = jl < lo_j[l] ? jl : lo_j[l];
+      hi_j[l] = jh > hi_j[l] ? jh : hi_j[l];
+      lo_i[l] = il < lo_i[l] ? il : lo_i[l];
+      hi_i[l] = ih > hi_i[l] ? ih : hi_i[l];
+    }
+  }
+  for (; U < cnt; ++U) {
+    const float off = static_cast<float>(hit[U] == 0) * kBig;
+    lo_j[0] = std::min(lo_j[0], tj[U] + off);
+    hi_j[0] = std::max(hi_j[0], tj[U] - off);
+    lo_i[0] = std::min(lo_i[0], ti[U] + off);
+    hi_i[0] = std::max(hi_i[0], ti[U] - off);
+  }
+  float jmin = kBig, jmax = -kBig, imin = kBig, imax = -kBig;
+  for (int l = 0; l < kLanes; ++l) {
+    jmin = std::min(jmin, lo_j[l]);
+    jmax = std::max(jmax, hi_j[l]);
+    imin = std::min(imin, lo_i[l]);
+    imax = std::max(imax, hi_i[l]);
+  }
+  // No hit: the empty bounds (min above max), as the caller tests.
+  jmin_out = jmin == kBig ? std::numeric_limits<float>::infinity() : jmin;
+  jmax_out = jmax == -kBig ? -std::numeric_limits<float>::infinity() : jmax;
+  imin_out = imin == kBig ? std::numeric_limits<float>::infinity() : imin;
+  imax_out = imax == -kBig ? -std::numeric_limits<float>::infinity() : imax;
+}
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
@@ -471,16 +520,7 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
       if (textured) {
         constexpr float kInf = std::numeric_limits<float>::infinity(), kNegInf = -std::numeric_limits<float>::infinity();
         float jmin = kInf, jmax = kNegInf, imin = kInf, imax = kNegInf;
-        for (int U = 0; U < cnt; ++U) {
-          const float j = std::min(std::max(t00 * pxr[U] + t02, -1e6f), 1e6f), i = std::min(std::max(t11 * pyr[U] + t12, -1e6f), 1e6f);
-          tjr[U] = j;
-          tir[U] = i;
-          const bool hit = hr[U] != 0;
-          jmin = std::min(jmin, hit ? j : kInf);
-          jmax = std::max(jmax, hit ? j : kNegInf);
-          imin = std::min(imin, hit ? i : kInf);
-          imax = std::max(imax, hit ? i : kNegInf);
-        }
+        mosaicTexels(pxr, pyr, hr, tjr, tir, cnt, t00, t02, t11, t12, jmin, jmax, imin, imax);
         const bool any_hit = jmin <= jmax;  // else every sample is the far wall (gray): any shift will do
         const float sj = any_hit ? pw * std::floor(jmin * ipw) : 0.0f, si = any_hit ? ph * std::floor(imin * iph) : 0.0f;
         if (jmax - sj < pw - 1e-3f && imax - si < ph - 1e-3f) {
