@@ -8,7 +8,8 @@
 # the four nodes servo: they converge and none dies.
 # (5) tracking: CONFIG's moving target over the four nodes (the estimator's target_state_t, the
 # controller's 1 kHz tracking law), scored from the truth channel, against the same scenario
-# in-process (asv sim): both tracked, RMS errors within 1.5x of each other.
+# in-process (asv sim): both tracked, RMS errors within 1.5x of each other; with camera joints, the
+# heads' readings and gaze commands in the log, camera 1's pan turning.
 # Usage: lcm_netns_test.sh ASV_EXE CONFIG WORKDIR [part...]   (parts: launch replay kill hostile tracking; default the first four)
 # Environment: ASV_LAUNCH_ARGS, extra arguments for asv launch (e.g. --realtime).
 set -euo pipefail
@@ -213,6 +214,22 @@ PY
   "$asv" echo 'ASV_TARGET_STATE' --lcm-url "file://$work/track.lcmlog?speed=0" > "$work/track.jsonl"
   [ "$(grep -c '"type":"target_state_t"' "$work/track.jsonl")" -gt 100 ] || fail "too few target_state_t in the log"
   if grep -q '"error"' "$work/track.jsonl"; then fail "undecodable target_state_t in the log"; fi
+  # Active cameras: the heads turned while tracking (their readings and the gaze commands are in
+  # the log, and camera 1's pan moved by more than a degree).
+  if grep -q "^camera[12]_joints:" "$config"; then
+    "$asv" echo 'ASV_CAMERA_JOINT_.*' --lcm-url "file://$work/track.lcmlog?speed=0" > "$work/track_joints.jsonl"
+    if grep -q '"error"' "$work/track_joints.jsonl"; then fail "undecodable camera-joint messages in the log"; fi
+    python3 - "$work/track_joints.jsonl" <<'PY' || fail "camera joints over LCM (moving target)"
+import json, sys
+msgs = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+state = [m for m in msgs if m["channel"] == "ASV_CAMERA_JOINT_STATE"]
+command = [m for m in msgs if m["channel"] == "ASV_CAMERA_JOINT_COMMAND"]
+assert len(state) > 50 and len(command) > 50, (len(state), len(command))
+pan1 = [s["position_rad"][0] for s in state]
+print(f"camera joints: {len(state)} readings, {len(command)} commands; camera 1's pan {min(pan1) * 57.29578:.2f}..{max(pan1) * 57.29578:.2f} deg")
+assert max(pan1) - min(pan1) > 1.0 / 57.29578, "camera 1's pan did not move"
+PY
+  fi
 fi
 
 # The namespaces must be gone once the test is (the trap does the same on failure and signals).
