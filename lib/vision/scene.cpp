@@ -101,7 +101,7 @@ struct TagFrame {
 /// sample sees the tag (its ray meets the plane, no earlier tag covers it, it falls on the tag).
 /// Separate buffers (restrict parameters) and no branch: the loop vectorises.
 void tagTexels(const float* __restrict px, const float* __restrict py, const unsigned char* __restrict hit, const unsigned char* __restrict covered,
-               float* __restrict tj, float* __restrict ti, unsigned char* __restrict on, int U0, int U1, const TagFrame t) {
+               float* __restrict tj, float* __restrict ti, unsigned char* __restrict on, int U0, int U1, const TagFrame& t) {
   for (int U = U0; U < U1; ++U) {
     const float dx = px[U] - t.cx, dy = py[U] - t.cy;
     const float tx = t.c * dx + t.s * dy, ty = -t.s * dx + t.c * dy;
