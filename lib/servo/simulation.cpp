@@ -261,8 +261,10 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
       log.render_wall_s = frame.render_s;
       log.detect_wall_s = frame.detect_s;
       if (k == 0) {
-        out.first1 = frame.image1;
-        out.first2 = frame.image2;
+        // (A realistic frame not drawn whole carries empty images, drawn after the run: ViSP's
+        // copy of an empty image passes a null pointer to memcpy, so it is not copied.)
+        if (frame.image1.getSize() > 0) out.first1 = frame.image1;
+        if (frame.image2.getSize() > 0) out.first2 = frame.image2;
         first_exposure = LastExposure{x, k, occluded};
       }
       last_exposure = LastExposure{x, k, occluded};

@@ -512,7 +512,9 @@ TEST(ServoComponents, RealisticSceneDrawsOnlyWhatIsDetectedAndFindsTheSame) {
     for (const TagDetection& d : a.features1.detections) target = target || d.id == sc.tag_id;
     EXPECT_TRUE(target) << "frame " << k;
     // The lazily drawn frame drawn whole afterwards is the whole frame.
-    StereoCameraSim::Frame c = a;
+    StereoCameraSim::Frame c;  // not a copy of a: ViSP's copy of an empty image passes memcpy a null pointer
+    c.whole1 = a.whole1;
+    c.whole2 = a.whole2;
     lazy.drawWhole(StereoCameraSim::Exposure{rMe, rMe, sc.rMo, sc.rMo}, k, false, false, c);
     ASSERT_TRUE(c.whole1 && c.whole2);
     for (unsigned i = 0; i < c.image1.getSize(); ++i) ASSERT_EQ(c.image1.bitmap[i], b.image1.bitmap[i]) << "frame " << k << " pixel " << i;
