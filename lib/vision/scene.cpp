@@ -110,54 +110,47 @@ void tagTexels(const float* __restrict px, const float* __restrict py, const uns
     on[U] = static_cast<unsigned char>((hit[U] != 0) & (covered[U] == 0) & (std::abs(tx) <= t.half) & (std::abs(ty) <= t.half));
   }
 }
+/// The bounds of a row's mosaic texels: lowest and highest j and i. Empty (min above max) when no
+/// sample's ray meets the plane.
+struct TexelBounds {
+  float jmin, jmax, imin, imax;
+};
 /// Each sample's texel (j, i) in the tiled mosaic, unwrapped and held within +-1e6, from its plane
 /// point (px, py) by the affine map (t00, t02; t11, t12), and the bounds of the texels of the samples
-/// whose ray meets the plane (hit). Restrict and branch-free: the loop vectorises.
-void mosaicTexels(const float* __restrict px, const float* __restrict py,
-                                                                                  const unsigned char* __restrict hit, float* __restrict tj,
-                                                                                  float* __restrict ti, int cnt, float t00, float t02, float t11,
-                                                                                  float t12, float& jmin_out, float& jmax_out, float& imin_out,
-                                                                                  float& imax_out) {
-  constexpr float kBig = 3e38f;  // beyond every clamped texel, and finite
+/// whose ray meets the plane (hit). Restrict and branch-free: the loops vectorise.
+TexelBounds mosaicTexels(const float* __restrict px, const float* __restrict py, const unsigned char* __restrict hit, float* __restrict tj,
+                         float* __restrict ti, int cnt, float t00, float t02, float t11, float t12) {
   for (int U = 0; U < cnt; ++U) {
     tj[U] = std::min(std::max(t00 * px[U] + t02, -1e6f), 1e6f);
     ti[U] = std::min(std::max(t11 * py[U] + t12, -1e6f), 1e6f);
   }
   // The bounds in 8 lanes (a float min/max reduction does not vectorise without finite-math-only;
-  // lanes of selects do), a miss pushed out of them (|texel| + kBig rounds to kBig).
+  // lanes of selects do), a miss pushed out of them: |texel| + kBig rounds to kBig, so a row
+  // without a hit keeps the empty bounds (kBig, -kBig).
+  constexpr float kBig = 3e38f;
   constexpr int kLanes = 8;
   float lo_j[kLanes], hi_j[kLanes], lo_i[kLanes], hi_i[kLanes];
   for (int l = 0; l < kLanes; ++l) lo_j[l] = lo_i[l] = kBig, hi_j[l] = hi_i[l] = -kBig;
-  int U = 0;
-  for (; U + kLanes <= cnt; U += kLanes) {
-    for (int l = 0; l < kLanes; ++l) {
-      const float off = static_cast<float>(hit[U + l] == 0) * kBig;
-      const float jl = tj[U + l] + off, jh = tj[U + l] - off, il = ti[U + l] + off, ih = ti[U + l] - off;
-      lo_j[l] = jl < lo_j[l] ? jl : lo_j[l];
-      hi_j[l] = jh > hi_j[l] ? jh : hi_j[l];
-      lo_i[l] = il < lo_i[l] ? il : lo_i[l];
-      hi_i[l] = ih > hi_i[l] ? ih : hi_i[l];
-    }
-  }
-  for (; U < cnt; ++U) {
+  const auto take = [&](int l, int U) {
     const float off = static_cast<float>(hit[U] == 0) * kBig;
-    lo_j[0] = std::min(lo_j[0], tj[U] + off);
-    hi_j[0] = std::max(hi_j[0], tj[U] - off);
-    lo_i[0] = std::min(lo_i[0], ti[U] + off);
-    hi_i[0] = std::max(hi_i[0], ti[U] - off);
-  }
-  float jmin = kBig, jmax = -kBig, imin = kBig, imax = -kBig;
+    const float jl = tj[U] + off, jh = tj[U] - off, il = ti[U] + off, ih = ti[U] - off;
+    lo_j[l] = jl < lo_j[l] ? jl : lo_j[l];
+    hi_j[l] = jh > hi_j[l] ? jh : hi_j[l];
+    lo_i[l] = il < lo_i[l] ? il : lo_i[l];
+    hi_i[l] = ih > hi_i[l] ? ih : hi_i[l];
+  };
+  int U = 0;
+  for (; U + kLanes <= cnt; U += kLanes)
+    for (int l = 0; l < kLanes; ++l) take(l, U + l);
+  for (; U < cnt; ++U) take(0, U);
+  TexelBounds b{kBig, -kBig, kBig, -kBig};
   for (int l = 0; l < kLanes; ++l) {
-    jmin = std::min(jmin, lo_j[l]);
-    jmax = std::max(jmax, hi_j[l]);
-    imin = std::min(imin, lo_i[l]);
-    imax = std::max(imax, hi_i[l]);
+    b.jmin = std::min(b.jmin, lo_j[l]);
+    b.jmax = std::max(b.jmax, hi_j[l]);
+    b.imin = std::min(b.imin, lo_i[l]);
+    b.imax = std::max(b.imax, hi_i[l]);
   }
-  // No hit: the empty bounds (min above max), as the caller tests.
-  jmin_out = jmin == kBig ? std::numeric_limits<float>::infinity() : jmin;
-  jmax_out = jmax == -kBig ? -std::numeric_limits<float>::infinity() : jmax;
-  imin_out = imin == kBig ? std::numeric_limits<float>::infinity() : imin;
-  imax_out = imax == -kBig ? -std::numeric_limits<float>::infinity() : imax;
+  return b;
 }
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
@@ -492,14 +485,14 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
         const Eigen::AlignedBox2i& bx = boxes[t];
         if (V < bx.min().y() || V >= bx.max().y()) continue;
         const PlacedTag& tag = m.tags[t];
-        const float c = static_cast<float>(tag.c), sn = static_cast<float>(tag.s), cx = static_cast<float>(tag.centre.x()),
-                    cy = static_cast<float>(tag.centre.y()), h = static_cast<float>(tag.h), ip = static_cast<float>(tag.inv_pitch),
-                    half = static_cast<float>(tag.half), last = static_cast<float>(tag.tw - 1);
+        const TagFrame placed{static_cast<float>(tag.c),         static_cast<float>(tag.s), static_cast<float>(tag.centre.x()),
+                              static_cast<float>(tag.centre.y()), static_cast<float>(tag.h), static_cast<float>(tag.inv_pitch),
+                              static_cast<float>(tag.half),       static_cast<float>(tag.tw - 1)};
         int U0 = 0, U1 = 0;
         span(bx.min().x(), bx.max().x(), U0, U1);
         // The tag's texel at each sample of the row's span (vectorised), then a bilinear lookup
         // where the sample falls on the tag.
-        tagTexels(pxr, pyr, hr, cov, tjr, tir, onr, U0, U1, TagFrame{c, sn, cx, cy, h, ip, half, last});
+        tagTexels(pxr, pyr, hr, cov, tjr, tir, onr, U0, U1, placed);
         const int tw = tag.tw;
         const float* tex = tag.ftexture.data();
         for (int U = U0; U < U1; ++U) {
@@ -518,9 +511,7 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
       // sample's value does not depend on which shift its row takes. A row whose texels fit in one
       // period (nearly all) is wrapped by one shift; others sample by sample.
       if (textured) {
-        constexpr float kInf = std::numeric_limits<float>::infinity(), kNegInf = -std::numeric_limits<float>::infinity();
-        float jmin = kInf, jmax = kNegInf, imin = kInf, imax = kNegInf;
-        mosaicTexels(pxr, pyr, hr, tjr, tir, cnt, t00, t02, t11, t12, jmin, jmax, imin, imax);
+        const auto [jmin, jmax, imin, imax] = mosaicTexels(pxr, pyr, hr, tjr, tir, cnt, t00, t02, t11, t12);
         const bool any_hit = jmin <= jmax;  // else every sample is the far wall (gray): any shift will do
         const float sj = any_hit ? pw * std::floor(jmin * ipw) : 0.0f, si = any_hit ? ph * std::floor(imin * iph) : 0.0f;
         if (jmax - sj < pw - 1e-3f && imax - si < ph - 1e-3f) {
