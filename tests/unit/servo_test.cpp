@@ -9,6 +9,7 @@
 #include <fstream>
 #include <random>
 #include <regex>
+#include <string>
 #include <thread>
 #include <unistd.h>
 
@@ -33,6 +34,14 @@ int threadsNow() {
     closedir(d);
   }
   return n;
+}
+/// Two cameras' features are the same detections: as many, id for id, corner for corner (bit for bit).
+void expectSameDetections(const CameraFeatures& a, const CameraFeatures& b, const std::string& where) {
+  ASSERT_EQ(a.detections.size(), b.detections.size()) << where;
+  for (std::size_t i = 0; i < a.detections.size(); ++i) {
+    EXPECT_EQ(a.detections[i].id, b.detections[i].id) << where;
+    for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.detections[i].corners[c], b.detections[i].corners[c]) << where << ", detection " << i;
+  }
 }
 }  // namespace
 
@@ -184,15 +193,9 @@ TEST(ServoComponents, WarmUpsChangeNoResult) {
   StereoCameraSim cold(sc.scene()), warm(sc.scene());
   warm.warmUp(sc.robot.forwardKinematics(sc.q0 * 0.9));  // somewhere else: tracking must be forgotten
   const StereoCameraSim::Frame a = cold.capture(rMe, 0), b = warm.capture(rMe, 0);
-  ASSERT_EQ(a.features1.detections.size(), b.features1.detections.size());
-  ASSERT_EQ(a.features2.detections.size(), b.features2.detections.size());
+  ASSERT_NO_FATAL_FAILURE(expectSameDetections(a.features1, b.features1, "camera 1"));
+  ASSERT_NO_FATAL_FAILURE(expectSameDetections(a.features2, b.features2, "camera 2"));
   ASSERT_FALSE(a.features1.detections.empty());
-  for (std::size_t k = 0; k < a.features1.detections.size(); ++k) {
-    for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features1.detections[k].corners[c], b.features1.detections[k].corners[c]);
-  }
-  for (std::size_t k = 0; k < a.features2.detections.size(); ++k) {
-    for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features2.detections[k].corners[c], b.features2.detections[k].corners[c]);
-  }
   // And the frames after: the same tracking from there on (the warm-up's state is gone).
   for (int frame = 1; frame < 4; ++frame) {
     const StereoCameraSim::Frame c = cold.capture(rMe, frame), w = warm.capture(rMe, frame);
@@ -458,11 +461,7 @@ TEST(ServoComponents, TheSurveyFindsASecondTagOfTheTargetsIdComingIntoView) {
     ASSERT_TRUE(inView(c1Mo, tags.front())) << "frame " << k << ": the target left the view";
     if (entered < 0 && inView(c1Mo, tags.back())) entered = k;
     const StereoCameraSim::Frame a = lazy.capture(rMe, k), b = whole.capture(rMe, k);
-    ASSERT_EQ(a.features1.detections.size(), b.features1.detections.size()) << "frame " << k;
-    for (std::size_t i = 0; i < a.features1.detections.size(); ++i) {
-      EXPECT_EQ(a.features1.detections[i].id, b.features1.detections[i].id);
-      for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features1.detections[i].corners[c], b.features1.detections[i].corners[c]) << "frame " << k;
-    }
+    ASSERT_NO_FATAL_FAILURE(expectSameDetections(a.features1, b.features1, "frame " + std::to_string(k)));
     const long same_id = std::count_if(a.features1.detections.begin(), a.features1.detections.end(), [&](const TagDetection& d) { return d.id == spec.tag_id; });
     if (k == 0) {
       ASSERT_EQ(same_id, 1) << "the distractor must start out of view";
@@ -497,16 +496,8 @@ TEST(ServoComponents, RealisticSceneDrawsOnlyWhatIsDetectedAndFindsTheSame) {
     const StereoCameraSim::Frame a = lazy.capture(rMe, k), b = whole.capture(rMe, k);
     EXPECT_TRUE(b.whole1 && b.whole2);
     EXPECT_FALSE(a.whole1);
-    ASSERT_EQ(a.features1.detections.size(), b.features1.detections.size()) << "frame " << k;
-    ASSERT_EQ(a.features2.detections.size(), b.features2.detections.size()) << "frame " << k;
-    for (std::size_t i = 0; i < a.features1.detections.size(); ++i) {
-      EXPECT_EQ(a.features1.detections[i].id, b.features1.detections[i].id);
-      for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features1.detections[i].corners[c], b.features1.detections[i].corners[c]);
-    }
-    for (std::size_t i = 0; i < a.features2.detections.size(); ++i) {
-      EXPECT_EQ(a.features2.detections[i].id, b.features2.detections[i].id);
-      for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.features2.detections[i].corners[c], b.features2.detections[i].corners[c]) << "frame " << k;
-    }
+    ASSERT_NO_FATAL_FAILURE(expectSameDetections(a.features1, b.features1, "frame " + std::to_string(k) + ", camera 1"));
+    ASSERT_NO_FATAL_FAILURE(expectSameDetections(a.features2, b.features2, "frame " + std::to_string(k) + ", camera 2"));
     // The target is seen by camera 1 where it projects.
     bool target = false;
     for (const TagDetection& d : a.features1.detections) target = target || d.id == sc.tag_id;
