@@ -4,6 +4,7 @@
 // sparse regions of the realistic scene).
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -45,10 +46,14 @@ struct StereoCameraSim::Impl {
   // Every tag each camera found in its last two frames (where a region's pixels will be read, see
   // predictTags), and the pixels a region draws.
   std::vector<TagDetection> seen[2], seen_before[2];
+  // The regions of both cameras are shared out between the two cores (a camera following two tags
+  // has twice the work of one following one): each core draws with its own mask and detector, into
+  // its own canvas of each camera (canvas[camera][core]; a whole frame is drawn into
+  // canvas[camera][0] and only read by both).
   PixelMask mask[2];
-  vpImage<unsigned char> canvas[2];  ///< what each camera draws into (the realistic scene)
+  vpImage<unsigned char> canvas[2][2];
   long sparse_regions[2] = {0, 0}, sparse_redrawn[2] = {0, 0};  ///< regions drawn sparse; of them, drawn again whole
-  Worker second;  ///< camera 2's render and detection, on the other core
+  Worker second;  ///< the other core: camera 2's render and detection, and a share of both cameras' regions
 };
 
 namespace {
@@ -228,7 +233,7 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
   const RenderOptions ro1 = frameOptions(scene_, 1, frame), ro2 = frameOptions(scene_, 2, frame);
   double render_s[2] = {0, 0}, detect_s[2] = {0, 0};
   const auto one = [&](int camera, const CameraModel& model, const Pose& cMo_open, const Pose& cMo_close, const RenderOptions& ro, AprilTagDetector& detector,
-                       AprilTagDetector& coarse, vpImage<unsigned char>& image, CameraFeatures& features, bool& whole) {
+                       AprilTagDetector& coarse, vpImage<unsigned char>& image, CameraFeatures& features) {
     const int k = camera - 1;
     features.camera = camera;
     features.frame = frame;
@@ -239,105 +244,6 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
       impl_->boxes[k].clear();
       impl_->seen_before[k] = std::move(impl_->seen[k]);
       impl_->seen[k].clear();
-      return;
-    }
-    if (impl_->scene[k]) {
-      // The realistic scene: draw only what is read. Each tag of the target's id seen in the
-      // previous frame is looked for in a region around it; when one was lost (or none was seen),
-      // the whole image binned by twice the decimation finds where they are, and each is then
-      // detected at full resolution in its region.
-      const SceneRenderer& sr = *impl_->scene[k];
-      SceneFrame& sf = impl_->last_frame[k];
-      sf = sceneFrame(scene_, impl_->renderer, camera, x, frame, motion_blur);
-      whole = whole_frames_;
-      // Drawn into the camera's own canvas, allocated once: a frame that is not drawn whole leaves
-      // f.image empty (nobody reads it), and the canvas keeps whatever earlier frames drew outside
-      // this frame's regions, which no detector reads (Scene.TheDetectorReadsNoPixelOutsideTheAprilTagReadSet).
-      vpImage<unsigned char>& canvas = impl_->canvas[k];
-      if (canvas.getWidth() != static_cast<unsigned>(model.width()) || canvas.getHeight() != static_cast<unsigned>(model.height()))
-        canvas.resize(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), 0);
-      image = vpImage<unsigned char>();
-      if (whole) {
-        const auto t0 = std::chrono::steady_clock::now();
-        sr.render(sf, 1, 0, 0, model.width(), model.height(), canvas);
-        render_s[k] += secondsSince(t0);
-      }
-      std::vector<TagDetection> found;
-      // Every kSurveyPeriod-th frame the whole image is looked over too: a camera that follows one
-      // tag of the target's id must still notice another coming into view (the target itself).
-      // Every 16th, not every 8th: on the realistic scene a survey's detection costs 12-20 ms
-      // (libapriltag on the textured 320 x 256 image), which was 2.4 ms of a 13.5 ms mean step
-      // (docs/benchmarks.md, "The survey frames").
-      constexpr std::int64_t kSurveyPeriod = 16;
-      const bool survey = frame >= 0 && frame % kSurveyPeriod == kSurveyPeriod - 1;
-      // `sparse_ok`: a region may be drawn as only the pixels the detector reads (its tags predicted
-      // from the last two frames); not a region around a tag the survey has just found.
-      const auto inRegion = [&](const Eigen::AlignedBox2d& b, bool sparse_ok) {
-        // A quarter of the box, at least 24 px: a tag that moved further is found by the whole-image pass.
-        const Eigen::AlignedBox2i r = searchRegion(b, 0.25, 24);
-        // The decimation by the tag's size: its black square kept >= 48 px wide in the decimated
-        // image (up to 4; never below the scenario's).
-        const double side = 0.8 * b.sizes().maxCoeff();  // the box spans the black square, seen at an angle
-        const double dec = std::clamp(std::floor(side / 48.0), std::max(1.0, scene_.detector_decimate), 4.0);
-        detector.setDecimate(dec);
-        // Where the tags are known from the last two frames, only the pixels the detector reads
-        // are drawn (sparseMask); if it then finds other than what was predicted, the region is
-        // drawn whole and detected again. A tag that was not there and is not found on those
-        // pixels is found by the survey (every kSurveyPeriod-th frame, below), whose regions are
-        // drawn whole.
-        auto t0 = std::chrono::steady_clock::now();
-        std::vector<PredictedTag> expect;
-        bool sparse = false;
-        if (sparse_ok && scene_.sparse_regions && !whole && sf.blur_sigma_px == 0 && sf.supersample == 1 && dec == std::floor(dec)) {
-          expect = predictTags(impl_->seen[k], impl_->seen_before[k], r);
-          sparse = !expect.empty() && sparseMask(expect, r, static_cast<int>(dec), model.width(), model.height(), impl_->mask[k]);
-        }
-        // Draws the region (sparse: the mask's pixels; whole frames: already drawn), then detects in it.
-        const auto drawAndDetect = [&](bool as_mask) {
-          if (as_mask) sr.renderPixels(sf, impl_->mask[k], canvas);
-          else if (!whole) sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), canvas);
-          render_s[k] += secondsSince(t0);
-          t0 = std::chrono::steady_clock::now();
-          std::vector<TagDetection> d = detector.detect(canvas, r.min().x(), r.min().y(), r.max().x(), r.max().y());
-          detect_s[k] += secondsSince(t0);
-          return d;
-        };
-        std::vector<TagDetection> dets = drawAndDetect(sparse);
-        if (sparse && !asPredicted(dets, expect)) {
-          t0 = std::chrono::steady_clock::now();
-          dets = drawAndDetect(false);
-          ++impl_->sparse_redrawn[k];
-        }
-        if (sparse) ++impl_->sparse_regions[k];
-        mergeDetections(found, dets);
-      };
-      std::vector<Eigen::AlignedBox2d>& boxes = impl_->boxes[k];
-      for (const Eigen::AlignedBox2d& b : boxes) inRegion(b, true);
-      std::vector<Eigen::AlignedBox2d> now = tagBoxes(found, scene_.tag_id);
-      if (now.empty() || now.size() < boxes.size() || survey) {
-        const int bin = static_cast<int>(std::lround(2.0 * std::max(1.0, scene_.detector_decimate)));
-        auto t0 = std::chrono::steady_clock::now();
-        vpImage<unsigned char> small;
-        sr.render(sf, bin, 0, 0, (model.width() + bin - 1) / bin, (model.height() + bin - 1) / bin, small);
-        render_s[k] += secondsSince(t0);
-        t0 = std::chrono::steady_clock::now();
-        const std::vector<TagDetection> coarse_found = impl_->binned[k]->detect(small);
-        detect_s[k] += secondsSince(t0);
-        for (const Eigen::AlignedBox2d& b : tagBoxes(coarse_found, scene_.tag_id)) {
-          const Eigen::AlignedBox2d full = unbinned(b, bin);
-          const bool known = std::any_of(now.begin(), now.end(), [&](const Eigen::AlignedBox2d& n) { return n.contains(full.center()); });
-          if (!known) inRegion(full, !survey);
-        }
-        now = tagBoxes(found, scene_.tag_id);
-      }
-      features.detections = found;
-      if (whole) swap(image, canvas);  // the whole frame goes out with the features; the next frame allocates another canvas
-      impl_->seen_before[k] = std::move(impl_->seen[k]);
-      impl_->seen[k] = found;
-      boxes = now;
-      impl_->blind[k] = now.empty() ? impl_->blind[k] + 1 : 0;
-      if (now.empty()) impl_->last_box[k].reset();
-      else impl_->last_box[k] = now.front();
       return;
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -365,12 +271,192 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
     box = tagBox(features.detections, scene_.tag_id);
     detect_s[k] = secondsSince(t1);
   };
+  if (impl_->scene[0] && impl_->scene[1] && !occluded) {
+    captureScene(x, frame, motion_blur, f, render_s, detect_s);
+    f.render_s = std::max(render_s[0], render_s[1]);
+    f.detect_s = std::max(detect_s[0], detect_s[1]);
+    return f;
+  }
   // The two cameras are independent: render and detect them on both cores.
-  impl_->second.alongside([&] { one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2, f.whole2); },
-                          [&] { one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1, f.whole1); });
+  impl_->second.alongside([&] { one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2); },
+                          [&] { one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1); });
   f.render_s = std::max(render_s[0], render_s[1]);
   f.detect_s = std::max(detect_s[0], detect_s[1]);
   return f;
+}
+
+void StereoCameraSim::captureScene(const Exposure& x, std::int64_t frame, bool motion_blur, Frame& f, double render_s[2], double detect_s[2]) {
+  // The realistic scene: draw only what is read. Each tag of the target's id seen in the previous
+  // frame is looked for in a region around it; when one was lost (or none was seen), the whole
+  // image binned by twice the decimation finds where they are, and each is then detected at full
+  // resolution in its region.
+  const CameraModel* models[2] = {&scene_.camera1, &scene_.camera2};
+  CameraFeatures* features[2] = {&f.features1, &f.features2};
+  vpImage<unsigned char>* images[2] = {&f.image1, &f.image2};
+  bool* wholes[2] = {&f.whole1, &f.whole2};
+  AprilTagDetector* detectors[2] = {&impl_->detector1, &impl_->detector2};  // by core
+  const bool whole = whole_frames_;
+  // Every kSurveyPeriod-th frame the whole image is looked over too: a camera that follows one
+  // tag of the target's id must still notice another coming into view (the target itself).
+  // Every 16th, not every 8th: on the realistic scene a survey's detection costs 12-20 ms
+  // (libapriltag on the textured 320 x 256 image), which was 2.4 ms of a 13.5 ms mean step
+  // (docs/benchmarks.md, "The survey frames").
+  constexpr std::int64_t kSurveyPeriod = 16;
+  const bool survey = frame >= 0 && frame % kSurveyPeriod == kSurveyPeriod - 1;
+  // Camera k's canvas on core t. Drawn into the camera's own canvases, allocated once: a frame
+  // that is not drawn whole leaves its image empty (nobody reads it), and a canvas keeps whatever
+  // earlier frames drew outside this frame's regions, which no detector reads
+  // (Scene.TheDetectorReadsNoPixelOutsideTheAprilTagReadSet).
+  const auto canvasOf = [&](int k, int t) -> vpImage<unsigned char>& { return impl_->canvas[k][whole ? 0 : t]; };
+
+  // 1. Each camera's frame: what is drawn, its canvases, and (whole frames) the whole image.
+  const auto prepare = [&](int k) {
+    const CameraModel& model = *models[k];
+    features[k]->camera = k + 1;
+    features[k]->frame = frame;
+    features[k]->width = model.width();
+    features[k]->height = model.height();
+    *wholes[k] = whole;
+    impl_->last_frame[k] = sceneFrame(scene_, impl_->renderer, k + 1, x, frame, motion_blur);
+    for (vpImage<unsigned char>& canvas : impl_->canvas[k])
+      if (canvas.getWidth() != static_cast<unsigned>(model.width()) || canvas.getHeight() != static_cast<unsigned>(model.height()))
+        canvas.resize(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), 0);
+    *images[k] = vpImage<unsigned char>();
+    if (whole) {
+      const auto t0 = std::chrono::steady_clock::now();
+      impl_->scene[k]->render(impl_->last_frame[k], 1, 0, 0, model.width(), model.height(), impl_->canvas[k][0]);
+      render_s[k] += secondsSince(t0);
+    }
+  };
+  if (whole) impl_->second.alongside([&] { prepare(1); }, [&] { prepare(0); });
+  else for (int k = 0; k < 2; ++k) prepare(k);
+
+  // One region of camera k on core t: its detections, times and how it was drawn.
+  struct Region {
+    std::vector<TagDetection> dets;
+    double render_s = 0, detect_s = 0;
+    bool sparse = false, redrawn = false;
+  };
+  // `sparse_ok`: the region may be drawn as only the pixels the detector reads (its tags predicted
+  // from the last two frames); not a region around a tag the survey has just found.
+  const auto inRegion = [&](int k, const Eigen::AlignedBox2d& b, bool sparse_ok, int t) {
+    const CameraModel& model = *models[k];
+    const SceneRenderer& sr = *impl_->scene[k];
+    const SceneFrame& sf = impl_->last_frame[k];
+    vpImage<unsigned char>& canvas = canvasOf(k, t);
+    AprilTagDetector& detector = *detectors[t];
+    Region out;
+    // A quarter of the box, at least 24 px: a tag that moved further is found by the whole-image pass.
+    const Eigen::AlignedBox2i r = searchRegion(b, 0.25, 24);
+    // The decimation by the tag's size: its black square kept >= 48 px wide in the decimated
+    // image (up to 4; never below the scenario's).
+    const double side = 0.8 * b.sizes().maxCoeff();  // the box spans the black square, seen at an angle
+    const double dec = std::clamp(std::floor(side / 48.0), std::max(1.0, scene_.detector_decimate), 4.0);
+    detector.setDecimate(dec);
+    // Where the tags are known from the last two frames, only the pixels the detector reads
+    // are drawn (sparseMask); if it then finds other than what was predicted, the region is
+    // drawn whole and detected again. A tag that was not there and is not found on those
+    // pixels is found by the survey (every kSurveyPeriod-th frame), whose regions are drawn whole.
+    auto t0 = std::chrono::steady_clock::now();
+    std::vector<PredictedTag> expect;
+    if (sparse_ok && scene_.sparse_regions && !whole && sf.blur_sigma_px == 0 && sf.supersample == 1 && dec == std::floor(dec)) {
+      expect = predictTags(impl_->seen[k], impl_->seen_before[k], r);
+      out.sparse = !expect.empty() && sparseMask(expect, r, static_cast<int>(dec), model.width(), model.height(), impl_->mask[t]);
+    }
+    // Draws the region (sparse: the mask's pixels; whole frames: already drawn), then detects in it.
+    const auto drawAndDetect = [&](bool as_mask) {
+      if (as_mask) sr.renderPixels(sf, impl_->mask[t], canvas);
+      else if (!whole) sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), canvas);
+      out.render_s += secondsSince(t0);
+      t0 = std::chrono::steady_clock::now();
+      std::vector<TagDetection> d = detector.detect(canvas, r.min().x(), r.min().y(), r.max().x(), r.max().y());
+      out.detect_s += secondsSince(t0);
+      return d;
+    };
+    out.dets = drawAndDetect(out.sparse);
+    if (out.sparse && !asPredicted(out.dets, expect)) {
+      t0 = std::chrono::steady_clock::now();
+      out.dets = drawAndDetect(false);
+      out.redrawn = true;
+    }
+    return out;
+  };
+  const auto account = [&](int k, const Region& r) {
+    render_s[k] += r.render_s;
+    detect_s[k] += r.detect_s;
+    impl_->sparse_regions[k] += r.sparse ? 1 : 0;
+    impl_->sparse_redrawn[k] += r.redrawn ? 1 : 0;
+  };
+
+  // 2. The regions around the tags each camera saw in its last frame, both cameras' together,
+  // largest first, each taken by whichever core is free.
+  struct Job {
+    int k;
+    std::size_t box;
+    double area;
+    Region out;
+  };
+  std::vector<Job> jobs;
+  for (int k = 0; k < 2; ++k)
+    for (std::size_t i = 0; i < impl_->boxes[k].size(); ++i) jobs.push_back(Job{k, i, impl_->boxes[k][i].volume(), {}});
+  std::vector<std::size_t> order(jobs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return jobs[a].area > jobs[b].area; });
+  std::atomic<std::size_t> next{0};
+  const auto work = [&](int t) {
+    for (std::size_t n = next++; n < jobs.size(); n = next++) {
+      Job& j = jobs[order[n]];
+      j.out = inRegion(j.k, impl_->boxes[j.k][j.box], true, t);
+    }
+  };
+  if (jobs.size() > 1) impl_->second.alongside([&] { work(1); }, [&] { work(0); });
+  else work(0);
+  std::vector<TagDetection> found[2];
+  for (const Job& j : jobs) {  // in each camera's order of its boxes
+    account(j.k, j.out);
+    mergeDetections(found[j.k], j.out.dets);
+  }
+
+  // 3. Each camera on its core: the whole-image pass when a tag was lost, none was seen, or on a
+  // survey frame, and the regions of the tags it finds; then what the camera saw.
+  const auto finish = [&](int k, int t) {
+    const CameraModel& model = *models[k];
+    std::vector<Eigen::AlignedBox2d>& boxes = impl_->boxes[k];
+    std::vector<Eigen::AlignedBox2d> now = tagBoxes(found[k], scene_.tag_id);
+    if (now.empty() || now.size() < boxes.size() || survey) {
+      const int bin = static_cast<int>(std::lround(2.0 * std::max(1.0, scene_.detector_decimate)));
+      auto t0 = std::chrono::steady_clock::now();
+      vpImage<unsigned char> small;
+      impl_->scene[k]->render(impl_->last_frame[k], bin, 0, 0, (model.width() + bin - 1) / bin, (model.height() + bin - 1) / bin, small);
+      render_s[k] += secondsSince(t0);
+      t0 = std::chrono::steady_clock::now();
+      const std::vector<TagDetection> coarse_found = impl_->binned[k]->detect(small);
+      detect_s[k] += secondsSince(t0);
+      for (const Eigen::AlignedBox2d& b : tagBoxes(coarse_found, scene_.tag_id)) {
+        const Eigen::AlignedBox2d full = unbinned(b, bin);
+        const bool known = std::any_of(now.begin(), now.end(), [&](const Eigen::AlignedBox2d& n) { return n.contains(full.center()); });
+        if (known) continue;
+        const Region r = inRegion(k, full, !survey, t);
+        account(k, r);
+        mergeDetections(found[k], r.dets);
+      }
+      now = tagBoxes(found[k], scene_.tag_id);
+    }
+    features[k]->detections = found[k];
+    if (whole) swap(*images[k], impl_->canvas[k][0]);  // the whole frame goes out with the features; the next frame allocates another canvas
+    impl_->seen_before[k] = std::move(impl_->seen[k]);
+    impl_->seen[k] = std::move(found[k]);
+    boxes = now;
+    impl_->blind[k] = now.empty() ? impl_->blind[k] + 1 : 0;
+    if (now.empty()) impl_->last_box[k].reset();
+    else impl_->last_box[k] = now.front();
+  };
+  const auto needsPass = [&](int k) {
+    const std::size_t n = tagBoxes(found[k], scene_.tag_id).size();
+    return survey || n == 0 || n < impl_->boxes[k].size();
+  };
+  if (needsPass(0) && needsPass(1)) impl_->second.alongside([&] { finish(1, 1); }, [&] { finish(0, 0); });
+  else for (int k = 0; k < 2; ++k) finish(k, 0);
 }
 
 StereoCameraSim::SparseCounts StereoCameraSim::sparseCounts() const {
@@ -416,8 +502,8 @@ bool StereoCameraSim::reacquire(const Frame& frame) {
 void StereoCameraSim::warmUp(const Pose& rMe) {
   const Frame f = capture(rMe, -1);
   // The whole-image pass too, whichever path the capture took (the realistic scene: on the canvas).
-  impl_->detector1.detect(impl_->scene[0] && f.image1.getSize() == 0 ? impl_->canvas[0] : f.image1);
-  impl_->detector2.detect(impl_->scene[1] && f.image2.getSize() == 0 ? impl_->canvas[1] : f.image2);
+  impl_->detector1.detect(impl_->scene[0] && f.image1.getSize() == 0 ? impl_->canvas[0][0] : f.image1);
+  impl_->detector2.detect(impl_->scene[1] && f.image2.getSize() == 0 ? impl_->canvas[1][0] : f.image2);
   for (int k = 0; k < 2; ++k) {
     impl_->last_box[k].reset();
     impl_->boxes[k].clear();

@@ -119,6 +119,9 @@ class StereoCameraSim {
   std::unique_ptr<Impl> impl_;
   SceneSpec scene_;
   bool whole_frames_ = false;
+  /// capture() of the realistic scene, not occluded: adds each camera's render and detection
+  /// time (s) to render_s[camera - 1] and detect_s[camera - 1].
+  void captureScene(const Exposure& x, std::int64_t frame, bool motion_blur, Frame& f, double render_s[2], double detect_s[2]);
 };
 
 struct TargetEstimate {

@@ -1,10 +1,26 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "servo/worker.h"
 
+#include <chrono>
 #include <stdexcept>
 #include <utility>
 
 namespace asv {
+
+namespace {
+/// How long a thread that waits (the worker for its next task, the caller for the task's end)
+/// polls before it sleeps on the condition variable. Woken from sleep, a thread of this virtual
+/// machine started 0.1-3 ms late (docs/benchmarks.md, "Sharing the regions out"), a third of a
+/// step; polling, it starts within microseconds. It yields as it polls: another runnable thread
+/// on its core still runs.
+constexpr std::chrono::microseconds kPoll{2000};
+
+template <class Ready>
+void poll(const Ready& ready) {
+  const auto until = std::chrono::steady_clock::now() + kPoll;
+  while (!ready() && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+}
+}  // namespace
 
 Worker::Worker() : thread_([this] { loop(); }) {}
 
@@ -13,6 +29,7 @@ Worker::~Worker() {
     std::unique_lock<std::mutex> lock(mutex_);
     changed_.wait(lock, [this] { return !running_; });
     stop_ = true;
+    stopping_.store(true, std::memory_order_release);
   }
   changed_.notify_all();
   thread_.join();
@@ -26,11 +43,14 @@ void Worker::start(std::function<void()> task) {
     task_ = std::move(task);
     error_ = nullptr;
     running_ = true;
+    pending_.store(true, std::memory_order_release);
+    busy_.store(true, std::memory_order_release);
   }
   changed_.notify_all();
 }
 
 void Worker::wait() {
+  poll([this] { return !busy_.load(std::memory_order_acquire); });
   std::exception_ptr error;
   {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -60,12 +80,14 @@ void Worker::alongside(std::function<void()> there, const std::function<void()>&
 }
 
 void Worker::loop() {
-  std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
+    poll([this] { return pending_.load(std::memory_order_acquire) || stopping_.load(std::memory_order_acquire); });
+    std::unique_lock<std::mutex> lock(mutex_);
     changed_.wait(lock, [this] { return stop_ || (running_ && task_); });
     if (stop_) return;
     std::function<void()> task = std::move(task_);
     task_ = nullptr;
+    pending_.store(false, std::memory_order_release);
     lock.unlock();
     std::exception_ptr error;
     try {
@@ -77,6 +99,8 @@ void Worker::loop() {
     lock.lock();
     error_ = error;
     running_ = false;
+    busy_.store(false, std::memory_order_release);
+    lock.unlock();
     changed_.notify_all();
   }
 }

@@ -4,6 +4,7 @@
 // count come and go; this one lives as long as its owner.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <exception>
 #include <functional>
@@ -37,6 +38,9 @@ class Worker {
   std::function<void()> task_;
   bool running_ = false;  ///< a task was started and has not returned yet
   bool stop_ = false;
+  // The same states, read without the mutex while polling (worker.cpp, kPoll): a task waits to be
+  // taken; a task was started and has not returned; the destructor has set stop_.
+  std::atomic<bool> pending_{false}, busy_{false}, stopping_{false};
   std::exception_ptr error_;
   std::thread thread_;  ///< last: starts after every member it reads
 };

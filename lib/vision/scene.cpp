@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -167,9 +168,34 @@ std::string num(double v) {
 
 struct SceneRenderer::Impl {
   /// Scratch buffers of this renderer, grown and never shrunk (one camera's renders allocate and
-  /// fault in nothing after the first); the mutex makes concurrent renders safe, if serial.
+  /// fault in nothing after the first): one set per render running at once (two regions of one
+  /// camera drawn on both cores), taken from and given back to the free list under the mutex.
   std::mutex scratch_mutex;
-  Scratch scratch;
+  std::vector<std::unique_ptr<Scratch>> free_scratch;
+  /// A scratch set for one render, back on the free list when the render returns (or throws).
+  class Lease {
+   public:
+    explicit Lease(Impl& m) : m_(m) {
+      const std::lock_guard<std::mutex> lock(m_.scratch_mutex);
+      if (m_.free_scratch.empty()) {
+        s_ = std::make_unique<Scratch>();
+      } else {
+        s_ = std::move(m_.free_scratch.back());
+        m_.free_scratch.pop_back();
+      }
+    }
+    ~Lease() {
+      const std::lock_guard<std::mutex> lock(m_.scratch_mutex);
+      m_.free_scratch.push_back(std::move(s_));
+    }
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    Scratch& get() { return *s_; }
+
+   private:
+    Impl& m_;
+    std::unique_ptr<Scratch> s_;
+  };
   std::vector<PlacedTag> tags;  // target first
   // The mosaic and its mirror images, 2W x 2H (plus one wrapped row and column for the bilinear
   // footprint): one period of the mirror tiling, so a lookup only wraps. Empty: uniform gray.
@@ -348,8 +374,8 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
   if (!m.tiled.empty()) {
     to_texel << 1 / m.texel, 0, -m.mosaic_offset.x() / m.texel + 0.5 * m.W - 0.5, 0, -1 / m.texel, m.mosaic_offset.y() / m.texel + 0.5 * m.H - 0.5, 0, 0, 1;
   }
-  const std::lock_guard<std::mutex> lock(impl_->scratch_mutex);
-  Scratch& scratch = impl_->scratch;
+  Impl::Lease lease(*impl_);
+  Scratch& scratch = lease.get();
   // The rows of samples drawn. A rectangle: every row, every sample. A mask: its rows with a pixel
   // in the set, each with the columns (U) of its pixels, their rays gathered.
   using Row = Scratch::Row;  // offset: into the accumulator (and, for a mask, the gathered columns)

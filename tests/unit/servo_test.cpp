@@ -74,6 +74,30 @@ TEST(Worker, RunsEachTaskOnOneThreadThatLivesAsLongAsIt) {
   EXPECT_EQ(threadsNow(), before);
 }
 
+// The worker polls a while for its next task before it sleeps (worker.cpp, kPoll: 2 ms): a task
+// started long after the last still runs, from either state, and an idle worker that sleeps ends.
+TEST(Worker, TakesTasksWhetherPollingOrAsleepAndEndsFromEither) {
+  for (const int idle_ms : {0, 1, 30}) {
+    Worker w;
+    int ran = 0;
+    for (int i = 0; i < 5; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(idle_ms));
+      w.start([&] { ++ran; });
+      w.wait();
+    }
+    EXPECT_EQ(ran, 5) << "idle " << idle_ms << " ms between tasks";
+    // A task that outlasts the caller's poll: wait() sleeps, and is woken when it returns.
+    std::atomic<bool> done{false};
+    w.start([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      done = true;
+    });
+    w.wait();
+    EXPECT_TRUE(done);
+    std::this_thread::sleep_for(std::chrono::milliseconds(idle_ms));
+  }  // each destructor ends a worker polling (0 ms) or asleep (30 ms)
+}
+
 TEST(Worker, RethrowsWhatTheTaskThrewAndRefusesASecondStart) {
   Worker w;
   w.start([] { throw InputError("from the task"); });
