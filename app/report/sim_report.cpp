@@ -184,7 +184,8 @@ nlohmann::json sceneJson(const Scenario& sc, const SimulationResult& r) {
           {"frames_with_foreign_detections", frames_with},
           {"ambiguous_frames", ambiguous},
           {"sparse_regions", r.sparse_regions},
-          {"sparse_redrawn", r.sparse_redrawn}};
+          {"sparse_redrawn", r.sparse_redrawn},
+          {"survey_period", sc.survey_period}};
 }
 }  // namespace
 

@@ -114,7 +114,9 @@ TargetSpec SceneSpec::tagSpec() const {
   return spec;
 }
 
-StereoCameraSim::StereoCameraSim(const SceneSpec& scene) : impl_(std::make_unique<Impl>(scene, scene.tagSpec())), scene_(scene) {}
+StereoCameraSim::StereoCameraSim(const SceneSpec& scene) : impl_(std::make_unique<Impl>(scene, scene.tagSpec())), scene_(scene) {
+  if (scene.survey_period < 1) throw InputError("StereoCameraSim: survey_period must be >= 1 frame, got " + std::to_string(scene.survey_period));
+}
 StereoCameraSim::~StereoCameraSim() = default;
 
 StereoCameraSim::Frame StereoCameraSim::capture(const Pose& rMe, std::int64_t frame, bool occluded) {
@@ -296,13 +298,12 @@ void StereoCameraSim::captureScene(const Exposure& x, std::int64_t frame, bool m
   bool* wholes[2] = {&f.whole1, &f.whole2};
   AprilTagDetector* detectors[2] = {&impl_->detector1, &impl_->detector2};  // by core
   const bool whole = whole_frames_;
-  // Every kSurveyPeriod-th frame the whole image is looked over too: a camera that follows one
-  // tag of the target's id must still notice another coming into view (the target itself).
-  // Every 16th, not every 8th: on the realistic scene a survey's detection costs 12-20 ms
-  // (libapriltag on the textured 320 x 256 image), which was 2.4 ms of a 13.5 ms mean step
-  // (docs/benchmarks.md, "The survey frames").
-  constexpr std::int64_t kSurveyPeriod = 16;
-  const bool survey = frame >= 0 && frame % kSurveyPeriod == kSurveyPeriod - 1;
+  // Every survey_period-th frame the whole image is looked over too: a camera that follows one
+  // tag of the target's id must still notice another coming into view (the target itself). By
+  // default every 16th, not every 8th: on the realistic scene a survey costs 10-14 ms (libapriltag
+  // on the textured 320 x 256 image; docs/benchmarks.md, "The survey frames").
+  const std::int64_t period = scene_.survey_period;
+  const bool survey = frame >= 0 && frame % period == period - 1;
   // Camera k's canvas on core t. Drawn into the camera's own canvases, allocated once: a frame
   // that is not drawn whole leaves its image empty (nobody reads it), and a canvas keeps whatever
   // earlier frames drew outside this frame's regions, which no detector reads
@@ -356,7 +357,7 @@ void StereoCameraSim::captureScene(const Exposure& x, std::int64_t frame, bool m
     // Where the tags are known from the last two frames, only the pixels the detector reads
     // are drawn (sparseMask); if it then finds other than what was predicted, the region is
     // drawn whole and detected again. A tag that was not there and is not found on those
-    // pixels is found by the survey (every kSurveyPeriod-th frame), whose regions are drawn whole.
+    // pixels is found by the survey (every survey_period-th frame), whose regions are drawn whole.
     auto t0 = std::chrono::steady_clock::now();
     std::vector<PredictedTag> expect;
     if (sparse_ok && scene_.sparse_regions && !whole && sf.blur_sigma_px == 0 && sf.supersample == 1 && dec == std::floor(dec)) {

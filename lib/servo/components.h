@@ -54,6 +54,11 @@ struct SceneSpec {
   /// detector finds other than predicted, so the detections are the whole region's. False: every
   /// region drawn whole.
   bool sparse_regions = true;
+  /// Realistic scene: every survey_period-th frame (frames N - 1, 2N - 1, ...) a camera also looks
+  /// over its whole image, binned, for tags of the target's id it does not follow yet: one coming
+  /// into view is noticed within N frames. Each survey costs a whole-image pass (docs/benchmarks.md,
+  /// "The survey frames"). >= 1.
+  int survey_period = 16;
   SceneOptions scene;
   double frame_period_s = 1.0 / 30;  ///< frame k is exposed at k * frame_period_s unless told otherwise
   TargetSpec tagSpec() const;         ///< the tag as the detector looks for it (tag36h11 of tag_size_m)

@@ -111,7 +111,7 @@ namespace {
 /// The `render:` block: the image's options and the realistic scene (docs/scene.md).
 void readRender(const std::string& file, const io::Field& root, Scenario& s) {
   const io::Field r = root["render"];
-  r.allowOnly({"supersample", "noise_sigma", "blur_sigma_px", "detector_decimate", "detector_quad_sigma", "scene", "sparse_regions"});
+  r.allowOnly({"supersample", "noise_sigma", "blur_sigma_px", "detector_decimate", "detector_quad_sigma", "scene", "sparse_regions", "survey_period"});
   for (const char* key : {"supersample", "noise_sigma", "detector_decimate", "detector_quad_sigma"}) {
     if (r.has(key) && root.has(key)) r[key].fail(std::string("either render.") + key + " or the top-level " + key + ", not both");
   }
@@ -121,6 +121,11 @@ void readRender(const std::string& file, const io::Field& root, Scenario& s) {
   if (r.has("detector_decimate")) s.detector_decimate = r["detector_decimate"].number(1, 4);
   if (r.has("detector_quad_sigma")) s.detector_quad_sigma = r["detector_quad_sigma"].number(0, 10);
   if (r.has("sparse_regions")) s.sparse_regions = r["sparse_regions"].boolean();
+  if (r.has("survey_period")) {
+    const double n = r["survey_period"].number(1, 1e6);
+    if (n != std::floor(n)) r["survey_period"].fail("a whole number of frames >= 1");
+    s.survey_period = static_cast<int>(n);
+  }
   if (!r.has("scene")) return;
   // The scene inline, or in a file of its own (paths in it relative to that file).
   std::string scene_file = file;
@@ -369,6 +374,7 @@ SceneSpec Scenario::scene() const {
   s.detector_quad_sigma = detector_quad_sigma;
   s.realistic = realistic;
   s.sparse_regions = sparse_regions;
+  s.survey_period = survey_period;
   s.scene = scene_options;
   s.frame_period_s = dt_s;
   return s;

@@ -88,6 +88,9 @@ struct Scenario {
   /// `render: {sparse_regions: false}`: a tracked tag's region is drawn whole rather than as the
   /// pixels the detector reads (the same detections, slower: for comparison).
   bool sparse_regions = true;
+  /// `render: {survey_period: N}`: every N-th frame the realistic scene's cameras look over their
+  /// whole image too (StereoCameraSim), to notice a tag of the target's id coming into view.
+  int survey_period = 16;
   SceneOptions scene_options;
   std::vector<std::string> scene_photo_files;  ///< the photographs scene_options.photos came from
   PbvsOptions pbvs;

@@ -457,48 +457,76 @@ TEST(ServoComponents, TheSurveyFindsASecondTagOfTheTargetsIdComingIntoView) {
   // Camera 1 looks straight down at the table from 0.45 m and slides along the tag's y axis, so that
   // the half-size distractor bearing the target's id (config/scenes/table.yaml, at (40, 190) mm)
   // comes into view while the target stays in it. The target is tracked in its region; the newcomer
-  // is in no region, so only the survey (the whole image binned, every 16th frame) can find it:
-  // within 16 frames of being wholly in view, and with the corners a whole-frame camera finds.
-  const Scenario sc = loadScenario(test::sourcePath("config/scenario/default.yaml"));
-  ASSERT_TRUE(sc.realistic);
-  const SceneSpec spec = sc.scene();
-  StereoCameraSim lazy(spec), whole(spec);
-  whole.setWholeFrames(true);
-  const SceneRenderer truth(spec.camera1, spec.tag_id, spec.tag_size_m, spec.scene);
-  const std::vector<std::vector<Eigen::Vector3d>> tags = truth.tagCorners();
-  ASSERT_EQ(tags.size(), 5u);  // the target, then the distractors in order: the last one has the target's id
-  const auto inView = [&](const Pose& cMo, const std::vector<Eigen::Vector3d>& corners) {
-    for (const Eigen::Vector3d& P : corners) {
-      Eigen::Vector2d uv;
-      if (!spec.camera1.project(cMo.act(P), uv)) return false;
-      if (uv.x() < 10 || uv.y() < 10 || uv.x() > spec.camera1.width() - 11 || uv.y() > spec.camera1.height() - 11) return false;
+  // is in no region, so only the survey (the whole image binned, every survey_period-th frame: the
+  // default 16, and 5) can find it: within a period of being wholly in view, on a survey frame, and
+  // with the corners a whole-frame camera finds.
+  for (const int period : {16, 5}) {
+    SCOPED_TRACE("survey_period " + std::to_string(period));
+    const Scenario sc = loadScenario(test::sourcePath("config/scenario/default.yaml"));
+    ASSERT_TRUE(sc.realistic);
+    ASSERT_EQ(sc.survey_period, 16);
+    SceneSpec spec = sc.scene();
+    spec.survey_period = period;
+    StereoCameraSim lazy(spec), whole(spec);
+    whole.setWholeFrames(true);
+    const SceneRenderer truth(spec.camera1, spec.tag_id, spec.tag_size_m, spec.scene);
+    const std::vector<std::vector<Eigen::Vector3d>> tags = truth.tagCorners();
+    ASSERT_EQ(tags.size(), 5u);  // the target, then the distractors in order: the last one has the target's id
+    const auto inView = [&](const Pose& cMo, const std::vector<Eigen::Vector3d>& corners) {
+      for (const Eigen::Vector3d& P : corners) {
+        Eigen::Vector2d uv;
+        if (!spec.camera1.project(cMo.act(P), uv)) return false;
+        if (uv.x() < 10 || uv.y() < 10 || uv.x() > spec.camera1.width() - 11 || uv.y() > spec.camera1.height() - 11) return false;
+      }
+      return true;
+    };
+    const Quaternion down = Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI);  // the camera's z into the table
+    int entered = -1, found = -1;
+    constexpr int kFrames = 48;
+    for (int k = 0; k < kFrames; ++k) {
+      const double y = -0.14 + 0.16 * k / (kFrames - 1);  // the target's y in the camera; the distractor's is y - 0.19 m, entering the view
+      const Pose c1Mo(down, Eigen::Vector3d(0.0, y, 0.45));
+      const Pose rMe = spec.rMo * c1Mo.inverse() * spec.eMc1_true.inverse();
+      ASSERT_TRUE(inView(c1Mo, tags.front())) << "frame " << k << ": the target left the view";
+      if (entered < 0 && inView(c1Mo, tags.back())) entered = k;
+      const StereoCameraSim::Frame a = lazy.capture(rMe, k), b = whole.capture(rMe, k);
+      ASSERT_NO_FATAL_FAILURE(expectSameDetections(a.features1, b.features1, "frame " + std::to_string(k)));
+      const long same_id = std::count_if(a.features1.detections.begin(), a.features1.detections.end(), [&](const TagDetection& d) { return d.id == spec.tag_id; });
+      if (k == 0) {
+        ASSERT_EQ(same_id, 1) << "the distractor must start out of view";
+      }
+      if (found < 0 && same_id == 2) found = k;
     }
-    return true;
-  };
-  const Quaternion down = Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI);  // the camera's z into the table
-  int entered = -1, found = -1;
-  constexpr int kFrames = 48;
-  for (int k = 0; k < kFrames; ++k) {
-    const double y = -0.14 + 0.16 * k / (kFrames - 1);  // the target's y in the camera; the distractor's is y - 0.19 m, entering the view
-    const Pose c1Mo(down, Eigen::Vector3d(0.0, y, 0.45));
-    const Pose rMe = spec.rMo * c1Mo.inverse() * spec.eMc1_true.inverse();
-    ASSERT_TRUE(inView(c1Mo, tags.front())) << "frame " << k << ": the target left the view";
-    if (entered < 0 && inView(c1Mo, tags.back())) entered = k;
-    const StereoCameraSim::Frame a = lazy.capture(rMe, k), b = whole.capture(rMe, k);
-    ASSERT_NO_FATAL_FAILURE(expectSameDetections(a.features1, b.features1, "frame " + std::to_string(k)));
-    const long same_id = std::count_if(a.features1.detections.begin(), a.features1.detections.end(), [&](const TagDetection& d) { return d.id == spec.tag_id; });
-    if (k == 0) {
-      ASSERT_EQ(same_id, 1) << "the distractor must start out of view";
-    }
-    if (found < 0 && same_id == 2) found = k;
+    ASSERT_GE(entered, 1) << "the distractor never came wholly into view";
+    ASSERT_LE(entered, kFrames - period - 1) << "the distractor came into view too late for a survey to be due";
+    ASSERT_GE(found, entered) << "found before it was wholly in view";
+    EXPECT_LE(found - entered, period) << "entered at frame " << entered << ", found at " << found;
+    EXPECT_EQ(found % period, period - 1) << "found at frame " << found << ", which is not a survey frame";
+    // Before the survey the tracked region is drawn sparse, on the survey frame too.
+    EXPECT_GT(lazy.sparseCounts().regions, kFrames / 2);
   }
-  ASSERT_GE(entered, 1) << "the distractor never came wholly into view";
-  ASSERT_LE(entered, kFrames - 17) << "the distractor came into view too late for a survey to be due";
-  ASSERT_GE(found, entered) << "found before it was wholly in view";
-  EXPECT_LE(found - entered, 16) << "entered at frame " << entered << ", found at " << found;
-  EXPECT_EQ(found % 16, 15) << "found at frame " << found << ", which is not a survey frame";
-  // Before the survey the tracked region is drawn sparse, on the survey frame too.
-  EXPECT_GT(lazy.sparseCounts().regions, kFrames / 2);
+  // A period of no frames is refused, in code and in a scenario (by its field), as is a fraction.
+  SceneSpec bad = loadScenario(test::sourcePath("config/scenario/default.yaml")).scene();
+  bad.survey_period = 0;
+  EXPECT_THROW(StereoCameraSim{bad}, InputError);
+  std::ifstream in(test::sourcePath("config/scenario/default.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text = std::regex_replace(text, std::regex(R"(\.\./)"), test::sourcePath("config/"));
+  const std::string file = (std::filesystem::temp_directory_path() / ("asv_servo_survey_" + std::to_string(::getpid()) + ".yaml")).string();
+  for (const std::string& value : {std::string("32"), std::string("0"), std::string("2.5"), std::string("often")}) {
+    std::ofstream(file) << std::regex_replace(text, std::regex("(?:^|\n)render:\n"), "\nrender:\n  survey_period: " + value + "\n");
+    if (value == "32") {
+      EXPECT_EQ(loadScenario(file).scene().survey_period, 32);
+      continue;
+    }
+    try {
+      loadScenario(file);
+      ADD_FAILURE() << "survey_period: " << value << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("survey_period"), std::string::npos) << e.what();
+    }
+  }
+  std::remove(file.c_str());
 }
 
 TEST(ServoComponents, RealisticSceneDrawsOnlyWhatIsDetectedAndFindsTheSame) {
