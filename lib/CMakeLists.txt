@@ -71,6 +71,10 @@ add_library(asv_messaging STATIC
   messaging/codec.cpp
   messaging/lcm_url.cpp
   messaging/node.cpp
+  messaging/robot_node.cpp
+  messaging/cameras_node.cpp
+  messaging/estimator_node.cpp
+  messaging/controller_node.cpp
   messaging/mirror.cpp
   messaging/udpm_guard.cpp
   messaging/message_json.cpp
