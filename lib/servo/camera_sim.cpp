@@ -366,7 +366,15 @@ void StereoCameraSim::captureScene(const Exposure& x, std::int64_t frame, bool m
     }
     // Draws the region (sparse: the mask's pixels; whole frames: already drawn), then detects in it.
     const auto drawAndDetect = [&](bool as_mask) {
-      if (as_mask) sr.renderPixels(sf, impl_->mask[t], canvas);
+      if (as_mask) {
+        // The region's other pixels cleared first: the detector reads none of them for the tags
+        // predicted, but may for a quad that was not (which then fails to decode, or is found and
+        // the region drawn whole), and what an earlier frame left there depends on which core drew
+        // that frame's regions; cleared, the detections never do.
+        const PixelMask& m = impl_->mask[t];
+        for (int y = m.y0; y < m.y0 + m.height; ++y) std::fill_n(canvas[static_cast<unsigned>(y)] + m.x0, m.width, static_cast<unsigned char>(0));
+        sr.renderPixels(sf, m, canvas);
+      }
       else if (!whole) sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), canvas);
       out.render_s += secondsSince(t0);
       t0 = std::chrono::steady_clock::now();
@@ -503,8 +511,9 @@ bool StereoCameraSim::reacquire(const Frame& frame) {
 void StereoCameraSim::warmUp(const Pose& rMe) {
   const Frame f = capture(rMe, -1);
   // The whole-image pass too, whichever path the capture took (the realistic scene: on the canvas).
+  // Each detector on the canvas its core drew the whole-image pass's regions into (camera k on core k).
   impl_->detector1.detect(impl_->scene[0] && f.image1.getSize() == 0 ? impl_->canvas[0][0] : f.image1);
-  impl_->detector2.detect(impl_->scene[1] && f.image2.getSize() == 0 ? impl_->canvas[1][0] : f.image2);
+  impl_->detector2.detect(impl_->scene[1] && f.image2.getSize() == 0 ? impl_->canvas[1][1] : f.image2);
   for (int k = 0; k < 2; ++k) {
     impl_->last_box[k].reset();
     impl_->boxes[k].clear();

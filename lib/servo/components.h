@@ -76,8 +76,11 @@ class StereoCameraSim {
     vpImage<unsigned char> image1, image2;
     CameraFeatures features1, features2;
     Pose c1Mo_true, c2Mo_true;
-    double render_s = 0;  ///< wall time the renders took (the simulated exposure): the image exists this long after capture starts
-    double detect_s = 0;  ///< wall time of the detections (the slower camera)
+    /// Time the renders took (the simulated exposure): the image exists this long after capture
+    /// starts. Realistic scene: the camera that drew longest, its regions' times added whichever
+    /// core drew them (two drawn at once count twice: an upper bound).
+    double render_s = 0;
+    double detect_s = 0;  ///< time of the detections, the camera that took longest (added up likewise)
     /// False (realistic scene): only the regions the detectors read were drawn, into the camera's
     /// own canvas, and the image is empty; drawWhole() draws it.
     bool whole1 = true, whole2 = true;

@@ -172,6 +172,7 @@ struct SceneRenderer::Impl {
   /// camera drawn on both cores), taken from and given back to the free list under the mutex.
   std::mutex scratch_mutex;
   std::vector<std::unique_ptr<Scratch>> free_scratch;
+  std::size_t made = 0;  ///< scratch sets made (the most renders that have run at once)
   /// A scratch set for one render, back on the free list when the render returns (or throws).
   class Lease {
    public:
@@ -179,6 +180,8 @@ struct SceneRenderer::Impl {
       const std::lock_guard<std::mutex> lock(m_.scratch_mutex);
       if (m_.free_scratch.empty()) {
         s_ = std::make_unique<Scratch>();
+        // Room on the free list for every set made, so that giving one back cannot allocate (or throw).
+        m_.free_scratch.reserve(++m_.made);
       } else {
         s_ = std::move(m_.free_scratch.back());
         m_.free_scratch.pop_back();
