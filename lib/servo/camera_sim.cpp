@@ -275,13 +275,11 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
   };
   if (impl_->scene[0] && impl_->scene[1] && !occluded) {
     captureScene(x, frame, motion_blur, f, render_s, detect_s);
-    f.render_s = std::max(render_s[0], render_s[1]);
-    f.detect_s = std::max(detect_s[0], detect_s[1]);
-    return f;
+  } else {
+    // The two cameras are independent: render and detect them on both cores.
+    impl_->second.alongside([&] { one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2); },
+                            [&] { one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1); });
   }
-  // The two cameras are independent: render and detect them on both cores.
-  impl_->second.alongside([&] { one(2, scene_.camera2, open2, close2, ro2, impl_->detector2, impl_->coarse2, f.image2, f.features2); },
-                          [&] { one(1, scene_.camera1, open1, close1, ro1, impl_->detector1, impl_->coarse1, f.image1, f.features1); });
   f.render_s = std::max(render_s[0], render_s[1]);
   f.detect_s = std::max(detect_s[0], detect_s[1]);
   return f;
@@ -428,11 +426,15 @@ void StereoCameraSim::captureScene(const Exposure& x, std::int64_t frame, bool m
 
   // 3. Each camera on its core: the whole-image pass when a tag was lost, none was seen, or on a
   // survey frame, and the regions of the tags it finds; then what the camera saw.
+  std::vector<Eigen::AlignedBox2d> now[2];
+  bool pass[2];
+  for (int k = 0; k < 2; ++k) {
+    now[k] = tagBoxes(found[k], scene_.tag_id);
+    pass[k] = survey || now[k].empty() || now[k].size() < impl_->boxes[k].size();
+  }
   const auto finish = [&](int k, int t) {
     const CameraModel& model = *models[k];
-    std::vector<Eigen::AlignedBox2d>& boxes = impl_->boxes[k];
-    std::vector<Eigen::AlignedBox2d> now = tagBoxes(found[k], scene_.tag_id);
-    if (now.empty() || now.size() < boxes.size() || survey) {
+    if (pass[k]) {
       const int bin = static_cast<int>(std::lround(2.0 * std::max(1.0, scene_.detector_decimate)));
       auto t0 = std::chrono::steady_clock::now();
       vpImage<unsigned char> small;
@@ -443,28 +445,24 @@ void StereoCameraSim::captureScene(const Exposure& x, std::int64_t frame, bool m
       detect_s[k] += secondsSince(t0);
       for (const Eigen::AlignedBox2d& b : tagBoxes(coarse_found, scene_.tag_id)) {
         const Eigen::AlignedBox2d full = unbinned(b, bin);
-        const bool known = std::any_of(now.begin(), now.end(), [&](const Eigen::AlignedBox2d& n) { return n.contains(full.center()); });
+        const bool known = std::any_of(now[k].begin(), now[k].end(), [&](const Eigen::AlignedBox2d& n) { return n.contains(full.center()); });
         if (known) continue;
         const Region r = inRegion(k, full, !survey, t);
         account(k, r);
         mergeDetections(found[k], r.dets);
       }
-      now = tagBoxes(found[k], scene_.tag_id);
+      now[k] = tagBoxes(found[k], scene_.tag_id);
     }
     features[k]->detections = found[k];
     if (whole) swap(*images[k], impl_->canvas[k][0]);  // the whole frame goes out with the features; the next frame allocates another canvas
     impl_->seen_before[k] = std::move(impl_->seen[k]);
     impl_->seen[k] = std::move(found[k]);
-    boxes = now;
-    impl_->blind[k] = now.empty() ? impl_->blind[k] + 1 : 0;
-    if (now.empty()) impl_->last_box[k].reset();
-    else impl_->last_box[k] = now.front();
+    impl_->blind[k] = now[k].empty() ? impl_->blind[k] + 1 : 0;
+    if (now[k].empty()) impl_->last_box[k].reset();
+    else impl_->last_box[k] = now[k].front();
+    impl_->boxes[k] = std::move(now[k]);
   };
-  const auto needsPass = [&](int k) {
-    const std::size_t n = tagBoxes(found[k], scene_.tag_id).size();
-    return survey || n == 0 || n < impl_->boxes[k].size();
-  };
-  if (needsPass(0) && needsPass(1)) impl_->second.alongside([&] { finish(1, 1); }, [&] { finish(0, 0); });
+  if (pass[0] && pass[1]) impl_->second.alongside([&] { finish(1, 1); }, [&] { finish(0, 0); });
   else for (int k = 0; k < 2; ++k) finish(k, 0);
 }
 
