@@ -29,7 +29,6 @@ Worker::~Worker() {
     std::unique_lock<std::mutex> lock(mutex_);
     changed_.wait(lock, [this] { return !running_; });
     stop_ = true;
-    stopping_.store(true, std::memory_order_release);
   }
   changed_.notify_all();
   thread_.join();
@@ -43,14 +42,13 @@ void Worker::start(std::function<void()> task) {
     task_ = std::move(task);
     error_ = nullptr;
     running_ = true;
-    pending_.store(true, std::memory_order_release);
-    busy_.store(true, std::memory_order_release);
+    pending_ = true;
   }
   changed_.notify_all();
 }
 
 void Worker::wait() {
-  poll([this] { return !busy_.load(std::memory_order_acquire); });
+  poll([this] { return !running_; });
   std::exception_ptr error;
   {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -81,13 +79,13 @@ void Worker::alongside(std::function<void()> there, const std::function<void()>&
 
 void Worker::loop() {
   for (;;) {
-    poll([this] { return pending_.load(std::memory_order_acquire) || stopping_.load(std::memory_order_acquire); });
+    poll([this] { return pending_ || stop_; });
     std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [this] { return stop_ || (running_ && task_); });
+    changed_.wait(lock, [this] { return stop_ || pending_; });
     if (stop_) return;
     std::function<void()> task = std::move(task_);
     task_ = nullptr;
-    pending_.store(false, std::memory_order_release);
+    pending_ = false;
     lock.unlock();
     std::exception_ptr error;
     try {
@@ -99,7 +97,6 @@ void Worker::loop() {
     lock.lock();
     error_ = error;
     running_ = false;
-    busy_.store(false, std::memory_order_release);
     lock.unlock();
     changed_.notify_all();
   }

@@ -36,11 +36,11 @@ class Worker {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::function<void()> task_;
-  bool running_ = false;  ///< a task was started and has not returned yet
-  bool stop_ = false;
-  // The same states, read without the mutex while polling (worker.cpp, kPoll): a task waits to be
-  // taken; a task was started and has not returned; the destructor has set stop_.
-  std::atomic<bool> pending_{false}, busy_{false}, stopping_{false};
+  // Written under the mutex (the condition variable's predicates), and atomic so that a waiting
+  // thread can poll them without it first (worker.cpp, kPoll).
+  std::atomic<bool> pending_{false};  ///< a task was started and the worker has not taken it yet
+  std::atomic<bool> running_{false};  ///< a task was started and has not returned yet
+  std::atomic<bool> stop_{false};     ///< the destructor asks the thread to end
   std::exception_ptr error_;
   std::thread thread_;  ///< last: starts after every member it reads
 };
