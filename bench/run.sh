@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every benchmark in one go, side by side with the references, then the plots of docs/benchmarks.md:
-#   OUT/stereo.md, OUT/handeye.md, OUT/handeye_heldout.md, OUT/handeye_scale.md, OUT/vision.txt, OUT/scene.md, OUT/servo.md, OUT/lcm_latency.md, OUT/lcm_images.md
+#   OUT/stereo.md, OUT/handeye.md, OUT/handeye_heldout.md, OUT/handeye_scale.md, OUT/vision.txt, OUT/scene.md, OUT/servo.md, OUT/servo_vs_revision.md, OUT/lcm_latency.md, OUT/lcm_images.md
 #   and their CSV data, OUT/stereo_tail.png, OUT/handeye_accuracy.png, OUT/lcm_latency.png (gnuplot).
 # Prints how long each part took. The hand-eye and vision benches run on one thread: they set
 # OpenCV, OpenMP, Eigen (and OpenBLAS, if loaded) to one thread themselves and print the setting;
@@ -43,6 +43,12 @@ if [ -z "${ASV_BENCH_ONLY:-}" ]; then
     part "hand-eye held out" bash "$root/bench/handeye_heldout.sh" "$build" > "$out/handeye_heldout.md"
     part "hand-eye at scale" bash "$root/bench/handeye_scale.sh" "$build" > "$out/handeye_scale.md"
     part servo bash "$root/bench/servo.sh" "$build" > "$out/servo.md"
+    # The loop when issue 17 was filed, built from the history once (bench/servo_vs_revision.sh).
+    if git -C "$root" cat-file -e "3bc352266cbe6637b02217ab8f5dde6a16e47dd7^{commit}" 2> /dev/null; then
+      part "servo against 3bc3522" bash "$root/bench/servo_vs_revision.sh" "" "" "$build" > "$out/servo_vs_revision.md"
+    else
+      echo "== servo against 3bc3522 skipped: the commit is not in this clone's history (git fetch --unshallow)" >&2
+    fi
     part tracking bash "$root/bench/tracking.sh" "$build" > "$out/tracking.md"
     if [ "$(id -u)" -eq 0 ]; then
       part "LCM latency (namespaces)" bash "$root/bench/lcm_latency.sh" "$build" "$out" > "$out/lcm_latency.md"

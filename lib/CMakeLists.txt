@@ -39,6 +39,7 @@ add_library(asv STATIC
   vision/target_finder.cpp
   vision/renderer.cpp
   vision/scene.cpp
+  vision/scene_options.cpp
   stereo/absolute_orientation.cpp
   stereo/target_pose_stereo.cpp
   json/json.cpp

@@ -6,9 +6,11 @@
 // (z = 0 of the target frame {o}), so each pixel's ray meets it through one homography.
 //
 // It renders any rectangle of the image, at full resolution or binned (downscale d: each output
-// pixel is the average of a d x d block), and the pixels of a rectangle are exactly those of the
-// whole image's render: the noise is a function of the pixel and the frame's seed, not of the order
-// in which pixels are drawn. The camera loop draws only what the detector reads.
+// pixel stands for a d x d block, the average of the frame's s x s samples spread over it, d / s px
+// apart, s = 1 the block's centre alone; the noise is that of the d x d average), and the pixels of
+// a rectangle are exactly those of the whole image's render: the noise is a function of the pixel
+// and the frame's seed, not of the order in which pixels are drawn. The camera loop draws only
+// what the detector reads.
 #pragma once
 
 #include <Eigen/Core>

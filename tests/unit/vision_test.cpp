@@ -904,7 +904,7 @@ TEST(Scene, BadOptionsAreRefusedByName) {
   };
   SceneOptions o;
   o.texel_m = -1;
-  refused(o, "texel");
+  refused(o, "texel size must be a length > 0 (m), got -1");
   o = SceneOptions();
   o.vignetting = NAN;
   refused(o, "vignetting");
@@ -913,7 +913,7 @@ TEST(Scene, BadOptionsAreRefusedByName) {
   refused(o, "exposure_amplitude");
   o = SceneOptions();
   o.distractors = {SceneTag{600, 0.05, Eigen::Vector2d(0.2, 0), 0}};
-  refused(o, "distractor 1 id");
+  refused(o, "distractor 1 id must be a tag36h11 id 0..586, got 600");
   o.distractors = {SceneTag{1, 0.0, Eigen::Vector2d(0.2, 0), 0}};
   refused(o, "distractor 1 size_m");
   o = SceneOptions();
