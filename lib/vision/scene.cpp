@@ -152,6 +152,75 @@ TexelBounds mosaicTexels(const float* __restrict px, const float* __restrict py,
   }
   return b;
 }
+/// A mask's rows of samples (one sample per pixel): each row of the grid [bx0, bx0 + gw) x
+/// [by0, by0 + gh) with a pixel in the set (scratch.rows), the columns U of its pixels
+/// (scratch.cols) and their rays gathered (scratch.gxr, gkx2, from the grid's xr and kx2). Returns
+/// the number of samples.
+std::size_t gatherMaskRows(const PixelMask& mask, int bx0, int by0, int gw, int gh, const std::vector<float>& xr, const std::vector<float>& kx2,
+                           Scratch& scratch) {
+  std::size_t total = 0;
+  // Branch-free: each column is written, and kept (the count moves on) where the mask is set.
+  scratch.cols.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh) + 1);
+  int* const cols = scratch.cols.data();
+  for (int V = 0; V < gh; ++V) {
+    const unsigned char* on = mask.on.data() + static_cast<std::ptrdiff_t>(by0 + V - mask.y0) * mask.width + (bx0 - mask.x0);
+    const std::size_t before = total;
+    // Eight bytes at a time: most of a sparse mask's words are empty.
+    int U = 0;
+    for (; U + 8 <= gw; U += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, on + U, sizeof word);
+      if (word == 0) continue;
+      for (int j = U; j < U + 8; ++j) {
+        cols[total] = j;
+        total += on[j] != 0;
+      }
+    }
+    for (; U < gw; ++U) {
+      cols[total] = U;
+      total += on[U] != 0;
+    }
+    if (total > before) scratch.rows.push_back(Scratch::Row{V, static_cast<int>(total - before), before});
+  }
+  scratch.gxr.resize(total);
+  scratch.gkx2.resize(total);
+  for (std::size_t i = 0; i < total; ++i) {
+    scratch.gxr[i] = xr[static_cast<std::size_t>(scratch.cols[i])];
+    scratch.gkx2[i] = kx2[static_cast<std::size_t>(scratch.cols[i])];
+  }
+  return total;
+}
+/// Each tag's box in the grid of samples of one pose sample: its outline projected through cMo, 2
+/// samples of margin, clamped to the gw x gh grid (the whole grid for a tag whose outline does not
+/// project). Sample (U, V) looks at pixel ((ox + U + 0.5) step - 0.5, (oy + V + 0.5) step - 0.5).
+void tagGridBoxes(const std::vector<PlacedTag>& tags, const CameraModel& cam, const Pose& cMo, double step, int ox, int oy, int gw, int gh,
+                  std::vector<Eigen::AlignedBox2i>& boxes) {
+  boxes.clear();
+  for (const PlacedTag& t : tags) {
+    Eigen::AlignedBox2d box;
+    bool bounded = true;
+    for (int e = 0; e < 4 && bounded; ++e) {
+      for (int i = 0; i < 8; ++i) {  // the outline, sampled: a straight edge bends under distortion
+        const double sx = (e == 0 ? -1 + i / 4.0 : e == 1 ? 1 : e == 2 ? 1 - i / 4.0 : -1), sy = (e == 0 ? -1 : e == 1 ? -1 + i / 4.0 : e == 2 ? 1 : 1 - i / 4.0);
+        const Eigen::Vector3d P(t.centre.x() + t.half * (t.c * sx - t.s * sy), t.centre.y() + t.half * (t.s * sx + t.c * sy), 0);
+        Eigen::Vector2d uv;
+        if (!cam.project(cMo.act(P), uv)) {
+          bounded = false;
+          break;
+        }
+        box.extend(uv);
+      }
+    }
+    // In grid samples: X = (ox + U + 0.5) step - 0.5.
+    const auto toU = [&](double X) { return (X + 0.5) / step - 0.5 - ox; };
+    const auto toV = [&](double Y) { return (Y + 0.5) / step - 0.5 - oy; };
+    const auto clampi = [](double v, int lo, int hi) { return static_cast<int>(std::clamp(v, static_cast<double>(lo), static_cast<double>(hi))); };
+    boxes.emplace_back(bounded ? Eigen::Vector2i(clampi(std::floor(toU(box.min().x())) - 2, 0, gw), clampi(std::floor(toV(box.min().y())) - 2, 0, gh))
+                               : Eigen::Vector2i(0, 0),
+                       bounded ? Eigen::Vector2i(clampi(std::ceil(toU(box.max().x())) + 3, 0, gw), clampi(std::ceil(toV(box.max().y())) + 3, 0, gh))
+                               : Eigen::Vector2i(gw, gh));
+  }
+}
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
@@ -159,6 +228,135 @@ std::uint64_t splitmix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
+/// The sensor stage of one render, an output row at a time: each pixel's radiance (the sum of its
+/// pose samples' weighted radiances) to a byte: the time weights averaged, the vignetting and
+/// exposure gains, the noise, rounded and saturated to 8 bits. A rectangle's pixels and a mask's
+/// take the same arithmetic (each pixel's terms, its vignetting radius and its noise, are gathered
+/// first, then one loop computes every pixel), so a pixel's byte does not depend on which of the
+/// two draws it.
+class Sensor {
+ public:
+  /// Output pixels [x0, x1) of the image binned by d; a mask's columns are counted from bx0; rows
+  /// of up to gw pixels.
+  Sensor(const CameraModel& cam, int d, int x0, int x1, int bx0, int gw, float inv_weight, float vignetting, float gain, double noise_sigma,
+         std::uint64_t seed, Scratch& scratch, vpImage<unsigned char>& image)
+      : d_(d), x0_(x0), x1_(x1), bx0_(bx0), W_(static_cast<int>(image.getWidth())), v0_(cam.v0()), fy_(cam.fy()), inv_weight_(inv_weight),
+        Vg_(vignetting), G_(gain), noisy_(noise_sigma > 0), noise_scale_(static_cast<float>(noise_sigma / d)), bank_(noiseBank()),
+        scratch_(scratch), out_(image.bitmap) {
+    // binning d x d averages the noise down by d (noise_scale_)
+    const std::uint64_t hseed = splitmix(seed);
+    ox_ = static_cast<int>(hseed & (kNoiseSide - 1));
+    oy_ = static_cast<int>((hseed >> 16) & (kNoiseSide - 1));
+    std::vector<float>& X2 = scratch.x2;
+    X2.resize(static_cast<std::size_t>(x1 - x0));
+    for (int u = x0; u < x1; ++u) {
+      const double X = (u * d + 0.5 * d - 0.5 - cam.u0()) / cam.fx();
+      X2[static_cast<std::size_t>(u - x0)] = static_cast<float>(X * X);
+    }
+    for (std::vector<float>* v : {&scratch.sensor, &scratch.gx2, &scratch.gnoise}) v->resize(static_cast<std::size_t>(gw));
+  }
+
+  /// Row v's pixels: `cnt` radiances at columns x = xfirst + i (col null) or bx0 + col[i].
+  void row(int v, const float* __restrict rad, int cnt, const int* col, int xfirst) {
+    const double Y = (v * d_ + 0.5 * d_ - 0.5 - v0_) / fy_;
+    const float Y2 = static_cast<float>(1.0 + Y * Y);
+    const float* noise_row = noisy_ ? bank_.ptr<float>((v + oy_) & (kNoiseSide - 1)) : nullptr;
+    const float* const X2r = scratch_.x2.data();
+    // Contiguous pixels read their terms in place (the bank's row copied only where it wraps).
+    const float* x2 = scratch_.gx2.data();
+    const float* nz = scratch_.gnoise.data();
+    if (col) {
+      float* __restrict gx = scratch_.gx2.data();
+      for (int i = 0; i < cnt; ++i) gx[i] = X2r[bx0_ + col[i] - x0_];
+      float* __restrict gn = scratch_.gnoise.data();
+      if (noisy_)
+        for (int i = 0; i < cnt; ++i) gn[i] = noise_row[(bx0_ + col[i] + ox_) & (kNoiseSide - 1)];
+    } else {
+      x2 = X2r + (xfirst - x0_);
+      const int bu = (xfirst + ox_) & (kNoiseSide - 1);
+      if (noisy_ && bu + cnt <= kNoiseSide) {
+        nz = noise_row + bu;
+      } else {
+        // The bank's row wrapped: up to two contiguous pieces.
+        for (int i = 0; noisy_ && i < cnt;) {
+          const int b = (xfirst + i + ox_) & (kNoiseSide - 1), pieces = std::min(cnt - i, kNoiseSide - b);
+          std::copy(noise_row + b, noise_row + b + pieces, scratch_.gnoise.data() + i);
+          i += pieces;
+        }
+      }
+    }
+    // Branch-free, so that it vectorises: without vignetting Vg is 0 and the gain G * 1 exactly;
+    // with one pose sample the weight is 1 exactly.
+    float* __restrict sv = scratch_.sensor.data();
+    const float inv_weight = inv_weight_, Vg = Vg_, G = G_, noise_scale = noise_scale_;
+    if (noisy_) {
+      for (int i = 0; i < cnt; ++i) {
+        const float r2 = Y2 + x2[i];
+        sv[i] = nz[i] * noise_scale + rad[i] * inv_weight * (G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2))));  // 1 - V (1 - cos^4 theta)
+      }
+    } else {
+      for (int i = 0; i < cnt; ++i) {
+        const float r2 = Y2 + x2[i];
+        sv[i] = rad[i] * inv_weight * (G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2))));
+      }
+    }
+    unsigned char* out = out_ + static_cast<std::ptrdiff_t>(v) * W_;
+    if (col) {
+      for (int i = 0; i < cnt; ++i) out[bx0_ + col[i]] = toByte(sv[i]);
+    } else {
+      for (int i = 0; i < cnt; ++i) out[xfirst + i] = toByte(sv[i]);
+    }
+  }
+
+  /// A mask's row v: `count` radiances at columns bx0 + c[i], those outside [x0, x1) skipped (a
+  /// mask may reach past the image's edges).
+  void maskRow(int v, const float* rad, const int* c, int count) {
+    const int ia = static_cast<int>(std::lower_bound(c, c + count, x0_ - bx0_) - c), ib = static_cast<int>(std::lower_bound(c, c + count, x1_ - bx0_) - c);
+    // Runs of 8 or more adjacent pixels take the vectorised path, the others are gathered.
+    // (Element by element: most runs are one pixel of the decimated grid, and a call per run costs more.)
+    std::vector<int>& sc = scratch_.scattered_cols;
+    std::vector<float>& sr = scratch_.scattered_rad;
+    if (sc.size() < static_cast<std::size_t>(std::max(ib - ia, 0))) {
+      sc.resize(static_cast<std::size_t>(ib - ia));
+      sr.resize(static_cast<std::size_t>(ib - ia));
+    }
+    int scattered = 0;
+    for (int i = ia; i < ib;) {
+      int j = i + 1;
+      while (j < ib && c[j] == c[j - 1] + 1) ++j;
+      if (j - i >= 8) {
+        row(v, rad + i, j - i, nullptr, bx0_ + c[i]);
+      } else {
+        for (int t = i; t < j; ++t, ++scattered) {
+          sc[static_cast<std::size_t>(scattered)] = c[t];
+          sr[static_cast<std::size_t>(scattered)] = rad[t];
+        }
+      }
+      i = j;
+    }
+    if (scattered > 0) row(v, sr.data(), scattered, sc.data(), 0);
+  }
+
+ private:
+  /// To nearest, ties to even (as lrint in the default rounding mode): 1.5 * 2^23 added and taken
+  /// away rounds a float of magnitude < 2^22 to an integer; the conversion is then exact. Written
+  /// so that it vectorises (lrint does not).
+  static unsigned char toByte(float value) {
+    constexpr float kRound = 12582912.0f;
+    const float c = std::min(value >= -1.0f ? value : -1.0f, 256.0f);  // NaN: -1, so 0
+    const int r = static_cast<int>((c + kRound) - kRound);
+    return static_cast<unsigned char>(std::min(std::max(r, 0), 255));
+  }
+  const int d_, x0_, x1_, bx0_, W_;
+  const double v0_, fy_;
+  const float inv_weight_, Vg_, G_;
+  const bool noisy_;
+  const float noise_scale_;
+  const cv::Mat& bank_;
+  Scratch& scratch_;
+  unsigned char* const out_;
+  int ox_ = 0, oy_ = 0;
+};
 }  // namespace
 
 struct SceneRenderer::Impl {
@@ -296,9 +494,8 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
   const CameraModel& cam = camera_;
   const int W = (cam.width() + d - 1) / d, H = (cam.height() + d - 1) / d;
   if (image.getWidth() != static_cast<unsigned>(W) || image.getHeight() != static_cast<unsigned>(H)) image.resize(static_cast<unsigned>(H), static_cast<unsigned>(W), 0);
-  // A mask's rectangle is kept as it is (its bytes are indexed from its origin); the pixels
-  // outside the image are skipped row by row below.
-  const int mx0 = x0, my0 = y0, mw = x1 - x0;
+  // The rectangle clamped to the image. A mask's bytes stay indexed from its own origin
+  // (gatherMaskRows); its pixels outside the image are skipped row by row below.
   x0 = std::clamp(x0, 0, W), x1 = std::clamp(x1, 0, W), y0 = std::clamp(y0, 0, H), y1 = std::clamp(y1, 0, H);
   if (x1 <= x0 || y1 <= y0) return;
   const Impl& m = *impl_;
@@ -337,35 +534,7 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
   rows.clear();
   std::size_t total = 0;
   if (mask) {
-    // Branch-free: each column is written, and kept (the count moves on) where the mask is set.
-    scratch.cols.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh) + 1);
-    int* const cols = scratch.cols.data();
-    for (int V = 0; V < gh; ++V) {
-      const unsigned char* on = mask->on.data() + static_cast<std::ptrdiff_t>(by0 + V - my0) * mw + (bx0 - mx0);
-      const std::size_t before = total;
-      // Eight bytes at a time: most of a sparse mask's words are empty.
-      int U = 0;
-      for (; U + 8 <= gw; U += 8) {
-        std::uint64_t word;
-        std::memcpy(&word, on + U, sizeof word);
-        if (word == 0) continue;
-        for (int j = U; j < U + 8; ++j) {
-          cols[total] = j;
-          total += on[j] != 0;
-        }
-      }
-      for (; U < gw; ++U) {
-        cols[total] = U;
-        total += on[U] != 0;
-      }
-      if (total > before) rows.push_back(Row{V, static_cast<int>(total - before), before});
-    }
-    scratch.gxr.resize(total);
-    scratch.gkx2.resize(total);
-    for (std::size_t i = 0; i < total; ++i) {
-      scratch.gxr[i] = xr[static_cast<std::size_t>(scratch.cols[i])];
-      scratch.gkx2[i] = kx2[static_cast<std::size_t>(scratch.cols[i])];
-    }
+    total = gatherMaskRows(*mask, bx0, by0, gw, gh, xr, kx2, scratch);
   } else {
     for (int V = 0; V < gh; ++V) rows.push_back(Row{V, gw, static_cast<std::size_t>(V) * static_cast<std::size_t>(gw)});
     total = static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh);
@@ -400,33 +569,8 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
     Hm << R.col(0), R.col(1), cMo.t;
     const Eigen::Matrix3f Hinv = Hm.inverse().cast<float>();  // camera ray -> plane point
     const float wq = static_cast<float>(n == 1 || q == 0 || q == n - 1 ? 1.0 : 2.0);
-    // Each tag's box in grid samples (its outline projected; 2 samples of margin).
     std::vector<Eigen::AlignedBox2i>& boxes = scratch.boxes;
-    boxes.clear();
-    for (const PlacedTag& t : m.tags) {
-      Eigen::AlignedBox2d box;
-      bool bounded = true;
-      for (int e = 0; e < 4 && bounded; ++e) {
-        for (int i = 0; i < 8; ++i) {  // the outline, sampled: a straight edge bends under distortion
-          const double sx = (e == 0 ? -1 + i / 4.0 : e == 1 ? 1 : e == 2 ? 1 - i / 4.0 : -1), sy = (e == 0 ? -1 : e == 1 ? -1 + i / 4.0 : e == 2 ? 1 : 1 - i / 4.0);
-          const Eigen::Vector3d P(t.centre.x() + t.half * (t.c * sx - t.s * sy), t.centre.y() + t.half * (t.s * sx + t.c * sy), 0);
-          Eigen::Vector2d uv;
-          if (!cam.project(cMo.act(P), uv)) {
-            bounded = false;
-            break;
-          }
-          box.extend(uv);
-        }
-      }
-      // In grid samples: X = bx0 d + (U + 0.5) step - 0.5.
-      const auto toU = [&](double X) { return (X + 0.5) / step - 0.5 - bx0 * s; };
-      const auto toV = [&](double Y) { return (Y + 0.5) / step - 0.5 - by0 * s; };
-      const auto clampi = [](double v, int lo, int hi) { return static_cast<int>(std::clamp(v, static_cast<double>(lo), static_cast<double>(hi))); };
-      boxes.emplace_back(bounded ? Eigen::Vector2i(clampi(std::floor(toU(box.min().x())) - 2, 0, gw), clampi(std::floor(toV(box.min().y())) - 2, 0, gh))
-                                 : Eigen::Vector2i(0, 0),
-                         bounded ? Eigen::Vector2i(clampi(std::ceil(toU(box.max().x())) + 3, 0, gw), clampi(std::ceil(toV(box.max().y())) + 3, 0, gh))
-                                 : Eigen::Vector2i(gw, gh));
-    }
+    tagGridBoxes(m.tags, cam, cMo, step, bx0 * s, by0 * s, gw, gh, boxes);
     const float h00 = Hinv(0, 0), h02 = Hinv(0, 2), h10 = Hinv(1, 0), h12 = Hinv(1, 2), h20 = Hinv(2, 0), h22 = Hinv(2, 2);
     for (const Row& row : rows) {
       const int V = row.V, cnt = row.count;
@@ -539,113 +683,11 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
       }
     }
   }
-  // The sensor, one output row at a time, the same arithmetic for a rectangle's and a mask's
-  // pixels: the time weights averaged, the vignetting and exposure gains, the noise, rounded and
-  // saturated to 8 bits.
-  const float inv_weight = static_cast<float>(1.0 / total_weight);
-  const float Vg = static_cast<float>(m.vignetting), G = static_cast<float>(gain_t);
-  const bool vignetted = m.vignetting > 0, noisy = f.noise_sigma > 0;
-  std::vector<float>& X2 = scratch.x2;
-  X2.resize(static_cast<std::size_t>(x1 - x0));
-  for (int u = x0; u < x1; ++u) {
-    const double X = (u * d + 0.5 * d - 0.5 - u0) / fx;
-    X2[static_cast<std::size_t>(u - x0)] = static_cast<float>(X * X);
-  }
-  const cv::Mat& bank = noiseBank();
-  const std::uint64_t hseed = splitmix(f.seed);
-  const int ox = static_cast<int>(hseed & (kNoiseSide - 1)), oy = static_cast<int>((hseed >> 16) & (kNoiseSide - 1));
-  const float noise_scale = static_cast<float>(f.noise_sigma / d);  // binning d x d averages the noise down by d
-  std::vector<float>& sensor = scratch.sensor;
-  sensor.resize(static_cast<std::size_t>(gw));
-  const float* const X2r = X2.data();
-  const auto toByte = [](float value) {
-    // To nearest, ties to even (as lrint in the default rounding mode): 1.5 * 2^23 added and taken
-    // away rounds a float of magnitude < 2^22 to an integer; the conversion is then exact. Written
-    // so that it vectorises (lrint does not).
-    constexpr float kRound = 12582912.0f;
-    const float c = std::min(value >= -1.0f ? value : -1.0f, 256.0f);  // NaN: -1, so 0
-    const int r = static_cast<int>((c + kRound) - kRound);
-    return static_cast<unsigned char>(std::min(std::max(r, 0), 255));
-  };
-  // Row v's pixels: `cnt` radiances at columns x = xfirst + i (col null) or bx0 + col[i]. Each
-  // pixel's terms (its vignetting radius, its noise) are gathered first, then one loop computes
-  // every pixel, so a pixel's byte does not depend on which of the two draws it.
-  std::vector<float>& gx2 = scratch.gx2;
-  std::vector<float>& gnoise = scratch.gnoise;
-  gx2.resize(static_cast<std::size_t>(gw));
-  gnoise.resize(static_cast<std::size_t>(gw));
-  const auto sensorRow = [&](int v, const float* __restrict rad, int cnt, const int* col, int xfirst) {
-    const double Y = (v * d + 0.5 * d - 0.5 - v0) / fy;
-    const float Y2 = static_cast<float>(1.0 + Y * Y);
-    const float* noise_row = noisy ? bank.ptr<float>((v + oy) & (kNoiseSide - 1)) : nullptr;
-    // Contiguous pixels read their terms in place (the bank's row copied only where it wraps).
-    const float* x2 = gx2.data();
-    const float* nz = gnoise.data();
-    if (col) {
-      float* __restrict gx = gx2.data();
-      for (int i = 0; i < cnt; ++i) gx[i] = X2r[bx0 + col[i] - x0];
-      float* __restrict gn = gnoise.data();
-      if (noisy)
-        for (int i = 0; i < cnt; ++i) gn[i] = noise_row[(bx0 + col[i] + ox) & (kNoiseSide - 1)];
-    } else {
-      x2 = X2r + (xfirst - x0);
-      const int bu = (xfirst + ox) & (kNoiseSide - 1);
-      if (noisy && bu + cnt <= kNoiseSide) {
-        nz = noise_row + bu;
-      } else {
-        // The bank's row wrapped: up to two contiguous pieces.
-        for (int i = 0; noisy && i < cnt;) {
-          const int b = (xfirst + i + ox) & (kNoiseSide - 1), pieces = std::min(cnt - i, kNoiseSide - b);
-          std::copy(noise_row + b, noise_row + b + pieces, gnoise.data() + i);
-          i += pieces;
-        }
-      }
-    }
-    float* __restrict sv = sensor.data();
-    for (int i = 0; i < cnt; ++i) {
-      const float r2 = Y2 + x2[i];
-      const float gain = vignetted ? G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2))) : G;  // 1 - V (1 - cos^4 theta)
-      const float value = (n > 1 ? rad[i] * inv_weight : rad[i]) * gain;
-      sv[i] = noisy ? nz[i] * noise_scale + value : value;
-    }
-    unsigned char* out = image.bitmap + static_cast<std::ptrdiff_t>(v) * W;
-    if (col) {
-      for (int i = 0; i < cnt; ++i) out[bx0 + col[i]] = toByte(sv[i]);
-    } else {
-      for (int i = 0; i < cnt; ++i) out[xfirst + i] = toByte(sv[i]);
-    }
-  };
+  // The sensor, one output row at a time.
+  Sensor sensor(cam, d, x0, x1, bx0, gw, static_cast<float>(1.0 / total_weight), static_cast<float>(m.vignetting), static_cast<float>(gain_t),
+                f.noise_sigma, f.seed, scratch, image);
   if (mask) {
-    for (const Row& row : rows) {
-      const int v = by0 + row.V;
-      // Only the columns inside the image (a mask may reach past its edges).
-      const int* c = scratch.cols.data() + row.offset;
-      const int ia = static_cast<int>(std::lower_bound(c, c + row.count, x0 - bx0) - c), ib = static_cast<int>(std::lower_bound(c, c + row.count, x1 - bx0) - c);
-      // Runs of 8 or more adjacent pixels take the vectorised path, the others are gathered.
-      // (Element by element: most runs are one pixel of the decimated grid, and a call per run costs more.)
-      std::vector<int>& sc = scratch.scattered_cols;
-      std::vector<float>& sr = scratch.scattered_rad;
-      if (sc.size() < static_cast<std::size_t>(std::max(ib - ia, 0))) {
-        sc.resize(static_cast<std::size_t>(ib - ia));
-        sr.resize(static_cast<std::size_t>(ib - ia));
-      }
-      int scattered = 0;
-      const float* rad = accb + row.offset;
-      for (int i = ia; i < ib;) {
-        int j = i + 1;
-        while (j < ib && c[j] == c[j - 1] + 1) ++j;
-        if (j - i >= 8) {
-          sensorRow(v, rad + i, j - i, nullptr, bx0 + c[i]);
-        } else {
-          for (int t = i; t < j; ++t, ++scattered) {
-            sc[static_cast<std::size_t>(scattered)] = c[t];
-            sr[static_cast<std::size_t>(scattered)] = rad[t];
-          }
-        }
-        i = j;
-      }
-      if (scattered > 0) sensorRow(v, sr.data(), scattered, sc.data(), 0);
-    }
+    for (const Row& row : rows) sensor.maskRow(by0 + row.V, accb + row.offset, scratch.cols.data() + row.offset, row.count);
     return;
   }
   // A rectangle: the s x s samples of each output pixel averaged, then the optical blur.
@@ -656,7 +698,7 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
     cv::resize(acc, radiance, cv::Size(bw, bh), 0, 0, cv::INTER_AREA);
   }
   if (blur > 0) cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), blur);
-  for (int v = y0; v < y1; ++v) sensorRow(v, radiance.ptr<float>(v - by0) + (x0 - bx0), x1 - x0, nullptr, x0);
+  for (int v = y0; v < y1; ++v) sensor.row(v, radiance.ptr<float>(v - by0) + (x0 - bx0), x1 - x0, nullptr, x0);
 }
 
 
