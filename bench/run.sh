@@ -45,7 +45,9 @@ if [ -z "${ASV_BENCH_ONLY:-}" ]; then
     part servo bash "$root/bench/servo.sh" "$build" > "$out/servo.md"
     # The loop when issue 17 was filed, built from the history once (bench/servo_vs_revision.sh).
     if git -C "$root" cat-file -e "3bc352266cbe6637b02217ab8f5dde6a16e47dd7^{commit}" 2> /dev/null; then
-      part "servo against 3bc3522" bash "$root/bench/servo_vs_revision.sh" "" "" "$build" > "$out/servo_vs_revision.md"
+      # A revision that no longer builds here (another toolchain) is reported, not fatal.
+      part "servo against 3bc3522" bash "$root/bench/servo_vs_revision.sh" "" "" "$build" > "$out/servo_vs_revision.md" ||
+        echo "== servo against 3bc3522 failed (see above); the other parts go on" >&2
     else
       echo "== servo against 3bc3522 skipped: the commit is not in this clone's history (git fetch --unshallow)" >&2
     fi

@@ -9,7 +9,7 @@
 # in this tree) into a cache directory, and reused by the following runs.
 #
 # Default revision: 3bc3522, the loop when issue 17 (the realistic scene, and the loop twice as
-# fast) was filed: the tag alone on a uniform field, 95-97 steps/s then on this 2-core machine.
+# fast) was filed: the tag alone on a uniform field (the issue gave it 95-97 steps/s on 2 cores).
 #
 # Usage: bench/servo_vs_revision.sh [REVISION] [PAIRS] [BUILD_DIR]
 #   REVISION  a commit of this repository's history (default 3bc3522)
@@ -31,14 +31,17 @@ sha="$(git -C "$root" rev-parse --verify --quiet "$rev^{commit}")" ||
 
 cache="${ASV_BENCH_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/asv-bench}/$sha"
 ref="$cache/build/bin/asv"
-if [ ! -x "$ref" ] || [ ! -f "$cache/built" ]; then
+# Built again when the cached binary no longer runs (a system library upgraded since).
+if [ ! -f "$cache/built" ] || ! "$ref" --help > /dev/null 2>&1; then
   echo "$me: building ${sha:0:12} in $cache (once; the next runs reuse it)" >&2
   rm -rf "$cache"
   mkdir -p "$cache/src"
   git -C "$root" archive "$sha" | tar -x -C "$cache/src"
-  generator=()
+  generator=(-G "Unix Makefiles")
   command -v ninja > /dev/null && generator=(-G Ninja)
-  cmake -S "$cache/src" -B "$cache/build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release > "$cache/configure.log" 2>&1 ||
+  # asv_cli alone: the revision's tests, benchmarks and Python module are not configured.
+  cmake -S "$cache/src" -B "$cache/build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release -DASV_BUILD_TESTS=OFF -DASV_BUILD_BENCH=OFF \
+    -DASV_BUILD_PYTHON=OFF > "$cache/configure.log" 2>&1 ||
     { echo "$me: configuring ${sha:0:12} failed, see $cache/configure.log" >&2; exit 1; }
   cmake --build "$cache/build" -j "$(nproc)" --target asv_cli > "$cache/build.log" 2>&1 ||
     { echo "$me: building ${sha:0:12} failed, see $cache/build.log" >&2; exit 1; }
@@ -55,6 +58,9 @@ run() {  # WHICH PAIR
   if [ "$1" = new ]; then "$asv" sim --config "$cfg_new" --out "$out" --json > /dev/null
   else "$ref" sim --config "$cfg_old" --out "$out" --json > /dev/null; fi
 }
+# One untimed run of each first, so that no pair starts on cold caches (or right after the build).
+run old 0
+run new 0
 for ((i = 1; i <= pairs; ++i)); do
   if ((i % 2)); then run old "$i"; run new "$i"; else run new "$i"; run old "$i"; fi
 done
@@ -68,7 +74,7 @@ print(f"`asv sim`, default scenario, {cores} cores: this tree ({now_name}) again
 print(f"| pair | {then_name} steps/s | {now_name} steps/s | ratio |\n|---|---|---|---|")
 ratios = []
 for i, (t, n) in enumerate(runs, 1):
-    ratios.append(n["steps_per_second"] / t["steps_per_second"])
+    ratios.append(n["steps_per_second"] / t["steps_per_second"] if t["steps_per_second"] else float("nan"))
     print(f"| {i} | {t['steps_per_second']:.1f} | {n['steps_per_second']:.1f} | {ratios[-1]:.2f} |")
 med = lambda which: statistics.median(r[which]["steps_per_second"] for r in runs)
 print(f"| median | {med(0):.1f} | {med(1):.1f} | {statistics.median(ratios):.2f} (pairs {min(ratios):.2f}-{max(ratios):.2f}) |\n")
@@ -76,6 +82,7 @@ print("| revision | steps | final TRUE error | the same in every pair |\n|---|--
 for name, k in ((then_name, 0), (now_name, 1)):
     r = runs[0][k]
     e = r["final_true_error"]
+    fmt = lambda v, f: "n/a" if v is None else format(v, f)  # a non-finite error is null in summary.json
     same = all(x[k]["iterations"] == r["iterations"] and x[k]["final_true_error"] == e for x in runs)
-    print(f"| {name} | {r['iterations']} | {e['translation_mm']:.2f} mm / {e['rotation_deg']:.3f} deg | {'yes' if same else 'no'} |")
+    print(f"| {name} | {r['iterations']} | {fmt(e['translation_mm'], '.2f')} mm / {fmt(e['rotation_deg'], '.3f')} deg | {'yes' if same else 'no'} |")
 PY

@@ -15,7 +15,10 @@ namespace asv {
 
 void checkSceneOptions(const SceneOptions& o) {
   const auto bad = [](const std::string& field, const std::string& expected, double got) {
-    std::ostringstream value;  // 600, -1, 1e-09, nan: as written, not to_string's six decimals
+    // 600, -1, 1.0000001, 1e-09, nan: to 15 significant digits, not to_string's six decimals
+    // (1.0000001 would read "1" at the stream's default six digits).
+    std::ostringstream value;
+    value.precision(15);
     value << got;
     throw InputError("scene: " + field + " must be " + expected + ", got " + value.str());
   };

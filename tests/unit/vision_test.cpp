@@ -902,9 +902,21 @@ TEST(Scene, BadOptionsAreRefusedByName) {
       EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
     }
   };
+  // The value as written, to the digit that breaks the bound (not to_string's "-1.000000").
+  const auto message = [](const SceneOptions& o) {
+    try {
+      checkSceneOptions(o);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
   SceneOptions o;
   o.texel_m = -1;
-  refused(o, "texel size must be a length > 0 (m), got -1");
+  EXPECT_EQ(message(o), "scene: texel size must be a length > 0 (m), got -1");
+  o = SceneOptions();
+  o.vignetting = 1.0000001;
+  EXPECT_EQ(message(o), "scene: vignetting must be in [0, 1], got 1.0000001");
   o = SceneOptions();
   o.vignetting = NAN;
   refused(o, "vignetting");
@@ -913,7 +925,7 @@ TEST(Scene, BadOptionsAreRefusedByName) {
   refused(o, "exposure_amplitude");
   o = SceneOptions();
   o.distractors = {SceneTag{600, 0.05, Eigen::Vector2d(0.2, 0), 0}};
-  refused(o, "distractor 1 id must be a tag36h11 id 0..586, got 600");
+  EXPECT_EQ(message(o), "scene: distractor 1 id must be a tag36h11 id 0..586, got 600");
   o.distractors = {SceneTag{1, 0.0, Eigen::Vector2d(0.2, 0), 0}};
   refused(o, "distractor 1 size_m");
   o = SceneOptions();
