@@ -286,19 +286,14 @@ class Sensor {
       }
     }
     // Branch-free, so that it vectorises: without vignetting Vg is 0 and the gain G * 1 exactly;
-    // with one pose sample the weight is 1 exactly.
+    // with one pose sample the weight is 1 exactly. The noise's test stays outside the loops.
     float* __restrict sv = scratch_.sensor.data();
     const float inv_weight = inv_weight_, Vg = Vg_, G = G_, noise_scale = noise_scale_;
+    const auto exposed = [=](float radiance, float r2) { return radiance * inv_weight * (G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2)))); };  // 1 - V (1 - cos^4 theta)
     if (noisy_) {
-      for (int i = 0; i < cnt; ++i) {
-        const float r2 = Y2 + x2[i];
-        sv[i] = nz[i] * noise_scale + rad[i] * inv_weight * (G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2))));  // 1 - V (1 - cos^4 theta)
-      }
+      for (int i = 0; i < cnt; ++i) sv[i] = nz[i] * noise_scale + exposed(rad[i], Y2 + x2[i]);
     } else {
-      for (int i = 0; i < cnt; ++i) {
-        const float r2 = Y2 + x2[i];
-        sv[i] = rad[i] * inv_weight * (G * (1.0f - Vg * (1.0f - 1.0f / (r2 * r2))));
-      }
+      for (int i = 0; i < cnt; ++i) sv[i] = exposed(rad[i], Y2 + x2[i]);
     }
     unsigned char* out = out_ + static_cast<std::ptrdiff_t>(v) * W_;
     if (col) {
