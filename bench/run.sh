@@ -21,12 +21,13 @@ trials="${ASV_BENCH_TRIALS:-20}"
 command -v gnuplot >/dev/null || { echo "bench/run.sh: gnuplot not found (scripts/install-deps.sh installs gnuplot-nox)" >&2; exit 2; }
 
 started=$SECONDS
-part() {  # NAME COMMAND...: runs it and prints how long it took
-  local name="$1" t0=$SECONDS
+part() {  # NAME COMMAND...: runs it and prints how long it took; returns its status
+  local name="$1" t0=$SECONDS rc=0
   shift
   echo "== $name" >&2
-  "$@"
-  echo "== $name: $((SECONDS - t0)) s" >&2
+  "$@" || rc=$?  # (set -e does not reach inside a function called before ||)
+  echo "== $name: $((SECONDS - t0)) s$([ "$rc" = 0 ] || echo ", failed with status $rc")" >&2
+  return "$rc"
 }
 one_thread() { OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 "$@"; }
 
@@ -43,14 +44,11 @@ if [ -z "${ASV_BENCH_ONLY:-}" ]; then
     part "hand-eye held out" bash "$root/bench/handeye_heldout.sh" "$build" > "$out/handeye_heldout.md"
     part "hand-eye at scale" bash "$root/bench/handeye_scale.sh" "$build" > "$out/handeye_scale.md"
     part servo bash "$root/bench/servo.sh" "$build" > "$out/servo.md"
-    # The loop when issue 17 was filed, built from the history once (bench/servo_vs_revision.sh).
-    if git -C "$root" cat-file -e "3bc352266cbe6637b02217ab8f5dde6a16e47dd7^{commit}" 2> /dev/null; then
-      # A revision that no longer builds here (another toolchain) is reported, not fatal.
-      part "servo against 3bc3522" bash "$root/bench/servo_vs_revision.sh" "" "" "$build" > "$out/servo_vs_revision.md" ||
-        echo "== servo against 3bc3522 failed (see above); the other parts go on" >&2
-    else
-      echo "== servo against 3bc3522 skipped: the commit is not in this clone's history (git fetch --unshallow)" >&2
-    fi
+    # The loop when issue 17 was filed, built from the history once (bench/servo_vs_revision.sh,
+    # its default revision). Not fatal: a clone without that history, or a revision that no longer
+    # builds here, is reported by the script, and the other parts go on.
+    part "servo against the loop of issue 17" bash "$root/bench/servo_vs_revision.sh" "" "" "$build" > "$out/servo_vs_revision.md" ||
+      echo "== servo against the loop of issue 17 skipped (the reason above); the other parts go on" >&2
     part tracking bash "$root/bench/tracking.sh" "$build" > "$out/tracking.md"
     if [ "$(id -u)" -eq 0 ]; then
       part "LCM latency (namespaces)" bash "$root/bench/lcm_latency.sh" "$build" "$out" > "$out/lcm_latency.md"
