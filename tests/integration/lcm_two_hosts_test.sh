@@ -333,11 +333,12 @@ for p in $parts; do
     for k in robot controller cameras estimator; do
       pid=${node_pid_of[$k]}
       # A node of A's that has just ended with the launch is not sampled; one that died is caught below.
-      [ -r "/proc/$pid/status" ] || continue
-      rss=$(awk '/^VmRSS/ {print $2}' "/proc/$pid/status"); thr=$(awk '/^Threads/ {print $2}' "/proc/$pid/status")
-      fds=$(ls "/proc/$pid/fd" | wc -l)
-      # CPU time so far (user, system; clock ticks), fields 14 and 15 of /proc/PID/stat.
-      cpu=$(sed 's/.*) //' "/proc/$pid/stat" | awk '{print $12, $13}')
+      # It may end between any two of these reads (seen: /proc/PID/stat gone after its status was
+      # read), or be a zombie without VmRSS: then the sample is skipped, not the test failed.
+      # CPU time so far (user, system; clock ticks): fields 14 and 15 of /proc/PID/stat.
+      { rss=$(awk '/^VmRSS/ {print $2}' "/proc/$pid/status") && thr=$(awk '/^Threads/ {print $2}' "/proc/$pid/status") &&
+        fds=$(ls "/proc/$pid/fd" | wc -l) && cpu=$(sed 's/.*) //' "/proc/$pid/stat" | awk '{print $12, $13}'); } 2> /dev/null || continue
+      [ -n "$rss" ] && [ -n "$thr" ] && [ -n "$cpu" ] || continue
       echo "$(now_us) $k $rss $thr $fds $cpu" >> "$work/soak.resources"
     done
     sleep 2
