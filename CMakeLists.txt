@@ -9,6 +9,8 @@ option(ASV_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(ASV_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang; instruments everything for coverage)" OFF)
 # ViSP's real hand-eye recordings, shipped in the repository (data/visp/README.md: provenance).
 set(ASV_DATASETS_DIR "${PROJECT_SOURCE_DIR}/data/visp")
+# J.-Y. Bouguet's stereo pairs as Debian's opencv-doc installs them (scripts/install-deps.sh).
+set(ASV_OPENCV_SAMPLES_DIR "/usr/share/doc/opencv-doc/examples/data" CACHE PATH "OpenCV's sample data (left01.jpg .. right14.jpg)")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

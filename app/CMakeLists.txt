@@ -3,6 +3,7 @@ add_executable(asv_cli
   common.cpp
   cmd_fk.cpp
   cmd_reconstruct.cpp
+  cmd_stereo_calibrate.cpp
   cmd_paper.cpp
   cmd_handeye.cpp
   cmd_poses.cpp

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// asv reconstruct: 3D points in C1 from pixel pairs with a calibrated stereo rig.
+// asv reconstruct: 3D points in C1 from pixel pairs, or a target's corners from two images, with a
+// calibrated stereo rig.
+#include <array>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -8,6 +10,7 @@
 
 #include "common.h"
 #include "geometry/error.h"
+#include "servo/stereo_images.h"
 #include "stereo/rig_io.h"
 
 namespace asv::app {
@@ -45,29 +48,73 @@ std::vector<PixelPair> readPointsCsv(const std::string& file) {
   return out;
 }
 
+/// The target's corners from two images, reconstructed with the rig.
+int runImages(const StereoRig& rig, const std::string& left, const std::string& right, const std::string& target,
+              const std::string& corners, const StereoOptions& opt, bool json) {
+  const TargetSpec spec = parseTargetSpec(target);
+  const ImagePairReconstruction r = reconstructImagePair(rig, left, right, spec, parseChessboardCorners(corners), opt.method);
+  nlohmann::json pts = nlohmann::json::array(), status = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.points_m.size(); ++i) {
+    pts.push_back({r.points_m[i].x(), r.points_m[i].y(), r.points_m[i].z()});
+    status.push_back(toString(r.status[i]));
+  }
+  nlohmann::json j = {{"points_m", pts},
+                      {"status", status},
+                      {"count", r.points_m.size()},
+                      {"square_edge_rms_mm", r.errors.square_edge_rms_mm},
+                      {"planarity_rms_mm", r.errors.planarity_rms_mm},
+                      {"edges", r.errors.edges},
+                      {"right_corners_reordered", r.reordered},
+                      {"target", target}};
+  if (spec.kind == TargetSpec::Kind::Chessboard) j["cols"] = spec.cols;
+  if (json) {
+    printJson(j);
+    return 0;
+  }
+  std::cout << "x_m,y_m,z_m,status\n" << std::setprecision(12);
+  for (std::size_t i = 0; i < r.points_m.size(); ++i) {
+    std::cout << r.points_m[i].x() << "," << r.points_m[i].y() << "," << r.points_m[i].z() << "," << toString(r.status[i]) << "\n";
+  }
+  std::cerr << "square edges RMS " << r.errors.square_edge_rms_mm << " mm over " << r.errors.edges << " edges, planarity RMS "
+            << r.errors.planarity_rms_mm << " mm\n";
+  return 0;
+}
+
 }  // namespace
 
 void addReconstruct(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto cmd = std::make_unique<Subcommand>();
   auto* state = cmd.get();
-  state->app = root.add_subcommand("reconstruct", "Reconstruct 3D points (in camera 1) from pixel pairs with a stereo rig");
+  state->app = root.add_subcommand("reconstruct", "Reconstruct 3D points (in camera 1) with a stereo rig: pixel pairs, or a target in two images");
   auto rig_file = std::make_shared<std::string>();
   auto points_file = std::make_shared<std::string>();
   auto method = std::make_shared<std::string>("auto");
   auto threshold = std::make_shared<double>(StereoOptions{}.near_singular_threshold);
   state->app->add_option("--rig", *rig_file, "Stereo rig YAML (camera1, camera2, c2Mc1)")->required();
-  state->app->add_option("--points", *points_file, "CSV of pixel pairs u1,v1,u2,v2 (px, ViSP convention)")->required();
+  auto images = std::make_shared<std::array<std::string, 4>>();  // left, right, target, corners
+  (*images)[3] = "sb";
+  CLI::Option* points_opt = state->app->add_option("--points", *points_file, "CSV of pixel pairs u1,v1,u2,v2 (px as measured, distortion included; ViSP convention)");
+  CLI::Option* left_opt = state->app->add_option("--left-image", (*images)[0], "Camera 1's image of the target (instead of --points)");
+  state->app->add_option("--right-image", (*images)[1], "Camera 2's image of the target")->needs(left_opt);
+  state->app->add_option("--target", (*images)[2], "With the images: chessboard:COLSxROWS:SQUARE_M | aprilgrid:...")->needs(left_opt);
+  state->app->add_option("--corners", (*images)[3], "Chessboard corners: sb | classic")->check(CLI::IsMember({"sb", "classic"}))->capture_default_str();
+  points_opt->excludes(left_opt);
   state->app->add_option("--method", *method, "paper (eq 21) | lsq | optimal | auto")
       ->check(CLI::IsMember({"paper", "lsq", "optimal", "auto"}))
       ->capture_default_str();
   state->app->add_option("--near-singular", *threshold, "Conditioning below which a point is near-singular")->capture_default_str();
   state->app->add_flag("--json", state->json, "Print one JSON object");
-  state->run = [state, rig_file, points_file, method, threshold]() {
+  state->run = [state, rig_file, points_file, method, threshold, images]() {
     const RigFile rig = loadRig(*rig_file);
-    const std::vector<PixelPair> pairs = readPointsCsv(*points_file);
     StereoOptions opt;
     opt.method = parseStereoMethod(*method);
     opt.near_singular_threshold = *threshold;
+    if (!(*images)[0].empty()) {
+      if ((*images)[1].empty() || (*images)[2].empty()) throw InputError("--left-image needs --right-image and --target");
+      return runImages(rig.rig, (*images)[0], (*images)[1], (*images)[2], (*images)[3], opt, state->json);
+    }
+    if (points_file->empty()) throw InputError("give --points PIX.csv, or --left-image, --right-image and --target");
+    const std::vector<PixelPair> pairs = readPointsCsv(*points_file);
     std::map<std::string, int> counts;
     nlohmann::json pts = nlohmann::json::array();
     if (!state->json) std::cout << "x_m,y_m,z_m,status,conditioning,method\n" << std::setprecision(12);

@@ -35,6 +35,7 @@ struct Subcommand {
 
 void addFk(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addReconstruct(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
+void addStereoCalibrate(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addPaper(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);

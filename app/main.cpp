@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<asv::app::Subcommand>> commands;
   asv::app::addFk(root, commands);
   asv::app::addReconstruct(root, commands);
+  asv::app::addStereoCalibrate(root, commands);
   asv::app::addPaper(root, commands);
   asv::app::addHandEye(root, commands);
   asv::app::addCompare(root, commands);

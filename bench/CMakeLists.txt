@@ -31,3 +31,8 @@ add_executable(asv_bench_scene scene_bench.cpp)
 set_target_properties(asv_bench_scene PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(asv_bench_scene PRIVATE asv asv_warnings)
 target_compile_definitions(asv_bench_scene PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(asv_bench_stereo_calibration stereo_calibration_bench.cpp)
+set_target_properties(asv_bench_stereo_calibration PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(asv_bench_stereo_calibration PRIVATE asv asv_warnings)
+target_compile_definitions(asv_bench_stereo_calibration PRIVATE ASV_OPENCV_SAMPLES_DIR="${ASV_OPENCV_SAMPLES_DIR}")

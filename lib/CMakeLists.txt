@@ -9,6 +9,8 @@ add_library(asv STATIC
   robot/inverse_kinematics.cpp
   camera/camera_model.cpp
   camera/camera_io.cpp
+  camera/lens_distortion.cpp
+  camera/camera_formats.cpp
   stereo/general_solution.cpp
   stereo/batch.cpp
   stereo/rig_io.cpp
@@ -24,6 +26,7 @@ add_library(asv STATIC
   calibration/peers.cpp
   calibration/synthetic.cpp
   calibration/second_camera.cpp
+  calibration/stereo_calibration.cpp
   calibration/joint_axis.cpp
   calibration/active_rig.cpp
   calibration/compare.cpp
@@ -55,6 +58,7 @@ add_library(asv STATIC
   servo/target_motion.cpp
   servo/tracking.cpp
   servo/rig_calibration.cpp
+  servo/stereo_images.cpp
   io/quiet_stdout.cpp
 )
 target_include_directories(asv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${VISP_INCLUDE_DIRS})

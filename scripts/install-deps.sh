@@ -12,6 +12,7 @@ PACKAGES=(
   gnuplot-nox iproute2 nftables
   pybind11-dev python3-dev python3-numpy python3-pytest
   clang libclang-rt-14-dev libomp-dev cppcheck clang-tidy
+  opencv-doc
 )
 
 missing=()

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "camera/camera_io.h"
 
+#include "camera/camera_formats.h"
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -11,10 +13,6 @@
 
 namespace asv {
 namespace {
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 /// `raw` without leading and trailing white space.
 std::string trimmed(const std::string& raw) {
   const std::size_t b = raw.find_first_not_of(" \t\r\n"), e = raw.find_last_not_of(" \t\r\n");
@@ -106,12 +104,30 @@ void writeVispCameraXml(const std::string& file, const CameraModel& cam, const s
 }
 
 CameraModel cameraFromYaml(const io::Field& f) {
+  f.allowOnly({"fx_px", "mu", "u0_px", "v0_px", "k_px2", "width_px", "height_px", "distortion"});
   const double fx = f["fx_px"].number(1e-9, 1e9);
   const double mu = f["mu"].number(1e-3, 1e3);
   const double k = f.has("k_px2") ? f["k_px2"].number(-1.0, 1.0) : 0.0;
   const int w = f.has("width_px") ? static_cast<int>(f["width_px"].number(0, 1e6)) : 0;
   const int h = f.has("height_px") ? static_cast<int>(f["height_px"].number(0, 1e6)) : 0;
-  return CameraModel(fx, mu, f["u0_px"].number(), f["v0_px"].number(), k, w, h);
+  const double u0 = f["u0_px"].number(), v0 = f["v0_px"].number();
+  if (!f.has("distortion")) return CameraModel(fx, mu, u0, v0, k, w, h);
+  const io::Field d = f["distortion"];
+  d.allowOnly({"model", "coefficients"});
+  const DistortionModel model = parseDistortionModel(d["model"].text(), d.path());
+  if (model == DistortionModel::Paper) d["model"].fail("brown_conrady, rational or none (the paper's model is the camera's k_px2)");
+  if (k != 0.0) f["k_px2"].fail("no k_px2 beside a 'distortion' lens model (a camera has one or the other)");
+  const io::Field c = d.has("coefficients") ? d["coefficients"] : d;
+  Eigen::VectorXd coefficients;
+  if (d.has("coefficients")) {
+    if (!c.node().IsSequence()) c.fail("a sequence of numbers in OpenCV's order (k1, k2, p1, p2, k3[, k4, k5, k6])");
+    coefficients = c.vector(c.size());
+  }
+  try {
+    return CameraModel(fx, mu, u0, v0, LensDistortion(model, coefficients), w, h);
+  } catch (const InputError& e) {
+    d.fail(std::string("a valid lens model: ") + e.what());
+  }
 }
 
 CameraModel readCameraYaml(const std::string& file) { return cameraFromYaml(io::Field::load(file)); }
@@ -119,9 +135,18 @@ CameraModel readCameraYaml(const std::string& file) { return cameraFromYaml(io::
 void emitCamera(YAML::Emitter& out, const CameraModel& c) {
   out.SetDoublePrecision(17);
   out << YAML::BeginMap << YAML::Key << "fx_px" << YAML::Value << c.fx() << YAML::Key << "mu" << YAML::Value << c.mu()
-      << YAML::Key << "u0_px" << YAML::Value << c.u0() << YAML::Key << "v0_px" << YAML::Value << c.v0() << YAML::Key
-      << "k_px2" << YAML::Value << c.k() << YAML::Key << "width_px" << YAML::Value << c.width() << YAML::Key
-      << "height_px" << YAML::Value << c.height() << YAML::EndMap;
+      << YAML::Key << "u0_px" << YAML::Value << c.u0() << YAML::Key << "v0_px" << YAML::Value << c.v0();
+  if (c.hasLens()) {
+    out << YAML::Key << "distortion" << YAML::Value << YAML::BeginMap << YAML::Key << "model" << YAML::Value
+        << toString(c.lens().model()) << YAML::Key << "coefficients" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    const Eigen::VectorXd coefficients = c.lens().coefficients();
+    for (Eigen::Index i = 0; i < coefficients.size(); ++i) out << coefficients[i];
+    out << YAML::EndSeq << YAML::EndMap;
+  } else {
+    out << YAML::Key << "k_px2" << YAML::Value << c.k();
+  }
+  out << YAML::Key << "width_px" << YAML::Value << c.width() << YAML::Key << "height_px" << YAML::Value << c.height()
+      << YAML::EndMap;
 }
 
 void writeCameraYaml(const std::string& file, const CameraModel& cam) {
@@ -132,12 +157,17 @@ void writeCameraYaml(const std::string& file, const CameraModel& cam) {
 }
 
 CameraModel readCamera(const std::string& file) {
-  if (endsWith(file, ".xml")) {
-    const VispCamera c = readVispCameraXml(file);
-    return CameraModel::fromVisp(c.parameters, static_cast<int>(c.width), static_cast<int>(c.height));
+  const CameraFileFormat format = cameraFileFormat(file);
+  switch (format) {
+    case CameraFileFormat::Visp: {
+      const VispCamera c = readVispCameraXml(file);
+      return CameraModel::fromVisp(c.parameters, static_cast<int>(c.width), static_cast<int>(c.height));
+    }
+    case CameraFileFormat::OpenCv: return readOpenCvCamera(file);
+    case CameraFileFormat::Kalibr: return readKalibrCamchain(file).front().camera;
+    case CameraFileFormat::Asv: return readCameraYaml(file);
   }
-  if (endsWith(file, ".yaml") || endsWith(file, ".yml")) return readCameraYaml(file);
-  throw InputError(file + ": unknown camera file type (expected .xml for ViSP or .yaml for asv)");
+  return readCameraYaml(file);
 }
 
 }  // namespace asv

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "camera/camera_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -8,23 +9,79 @@
 
 namespace asv {
 
+namespace {
+/// Newton's tolerance for a lens model's inverse: 1e-7 px in the larger focal length.
+double lensTolerance(double fx, double fy) { return 1e-7 / std::max(fx, fy); }
+}  // namespace
+
 CameraModel::CameraModel(double fx, double mu, double u0, double v0, double k, int width, int height)
     : fx_(fx), mu_(mu), u0_(u0), v0_(v0), k_(k), width_(width), height_(height) {
+  check();
+}
+
+CameraModel::CameraModel(double fx, double mu, double u0, double v0, const LensDistortion& lens, int width, int height)
+    : fx_(fx), mu_(mu), u0_(u0), v0_(v0), width_(width), height_(height), lens_(lens) {
+  check();
+}
+
+void CameraModel::check() const {
   std::ostringstream msg;
-  if (!std::isfinite(fx) || fx <= 0.0) msg << "fx = " << fx << " px (expected a finite value > 0)";
-  else if (!std::isfinite(mu) || mu <= 0.0) msg << "mu = fy/fx = " << mu << " (expected a finite value > 0)";
-  else if (!std::isfinite(u0) || !std::isfinite(v0)) msg << "principal point (" << u0 << ", " << v0 << ") is not finite";
-  else if (!std::isfinite(k)) msg << "k = " << k << " (expected finite, in px^-2)";
-  else if (width < 0 || height < 0) msg << "image size " << width << "x" << height << " (expected >= 0)";
+  if (!std::isfinite(fx_) || fx_ <= 0.0) msg << "fx = " << fx_ << " px (expected a finite value > 0)";
+  else if (!std::isfinite(mu_) || mu_ <= 0.0) msg << "mu = fy/fx = " << mu_ << " (expected a finite value > 0)";
+  else if (!std::isfinite(u0_) || !std::isfinite(v0_)) msg << "principal point (" << u0_ << ", " << v0_ << ") is not finite";
+  else if (!std::isfinite(k_)) msg << "k = " << k_ << " (expected finite, in px^-2)";
+  else if (width_ < 0 || height_ < 0) msg << "image size " << width_ << "x" << height_ << " (expected >= 0)";
   if (!msg.str().empty()) throw InputError("CameraModel: " + msg.str());
 }
 
+DistortionModel CameraModel::distortionModel() const {
+  if (hasLens()) return lens_.model();
+  return k_ != 0.0 ? DistortionModel::Paper : DistortionModel::None;
+}
+
+CameraModel CameraModel::pinhole() const { return CameraModel(fx_, mu_, u0_, v0_, 0.0, width_, height_); }
+
+CameraModel CameraModel::withSize(int width, int height) const {
+  CameraModel c = *this;
+  c.width_ = width;
+  c.height_ = height;
+  c.check();
+  return c;
+}
+
+bool CameraModel::tryUndistortToNormalized(const Eigen::Vector2d& uv, Eigen::Vector2d& xn) const noexcept {
+  if (!uv.allFinite()) return false;
+  if (!hasLens()) {
+    if (!inDistortionDomain(uv)) return false;
+    const Eigen::Vector2d xy_u = undistortCentered({uv.x() - u0_, uv.y() - v0_});
+    xn = {xy_u.x() / fx_, xy_u.y() / fy()};
+    return true;
+  }
+  const Eigen::Vector2d xd((uv.x() - u0_) / fx_, (uv.y() - v0_) / fy());
+  return lens_.undistort(xd, xn, lensTolerance(fx_, fy()));
+}
+
 Eigen::Vector2d CameraModel::undistortCentered(const Eigen::Vector2d& xy_i) const {
+  if (hasLens()) {
+    Eigen::Vector2d xn;
+    if (!lens_.undistort({xy_i.x() / fx_, xy_i.y() / fy()}, xn, lensTolerance(fx_, fy()))) return {NAN, NAN};
+    return {xn.x() * fx_, xn.y() * fy()};
+  }
   const double rho2 = mu_ * mu_ * xy_i.x() * xy_i.x() + xy_i.y() * xy_i.y();
   return xy_i / (1.0 - k_ * rho2);  // eq 4-5
 }
 
 Eigen::Vector2d CameraModel::distortCentered(const Eigen::Vector2d& xy_u) const {
+  if (hasLens()) {
+    const Eigen::Vector2d xn(xy_u.x() / fx_, xy_u.y() / fy());
+    if (!(xn.norm() < lens_.foldRadius())) {
+      std::ostringstream msg;
+      msg << "CameraModel: undistorted point (" << xy_u.x() << ", " << xy_u.y() << ") px lies past the lens model's fold radius " << lens_.foldRadius();
+      throw DegenerateError(msg.str());
+    }
+    const Eigen::Vector2d xd = lens_.distort(xn);
+    return {xd.x() * fx_, xd.y() * fy()};
+  }
   const double rho2 = mu_ * mu_ * xy_u.x() * xy_u.x() + xy_u.y() * xy_u.y();
   const double disc = 1.0 + 4.0 * k_ * rho2;
   if (disc < 0.0) {
@@ -37,6 +94,13 @@ Eigen::Vector2d CameraModel::distortCentered(const Eigen::Vector2d& xy_u) const 
 
 bool CameraModel::project(const Eigen::Vector3d& P_c, Eigen::Vector2d& uv) const noexcept {
   if (!(P_c.z() > 0.0) || !P_c.allFinite()) return false;
+  if (hasLens()) {
+    const Eigen::Vector2d xn(P_c.x() / P_c.z(), P_c.y() / P_c.z());
+    if (!(xn.norm() < lens_.foldRadius())) return false;
+    const Eigen::Vector2d xd = lens_.distort(xn);
+    uv = {u0_ + fx_ * xd.x(), v0_ + fy() * xd.y()};
+    return true;
+  }
   const double xu = fx_ * P_c.x() / P_c.z();
   const double yu = fy() * P_c.y() / P_c.z();
   const double disc = 1.0 + 4.0 * k_ * (mu_ * mu_ * xu * xu + yu * yu);
@@ -57,16 +121,34 @@ Eigen::Vector2d CameraModel::project(const Eigen::Vector3d& P_c) const {
 }
 
 Eigen::Vector2d CameraModel::undistortToNormalized(const Eigen::Vector2d& uv) const {
+  if (hasLens()) {
+    Eigen::Vector2d xn;
+    if (!tryUndistortToNormalized(uv, xn)) {
+      std::ostringstream msg;
+      msg << "CameraModel: pixel (" << uv.x() << ", " << uv.y() << ") lies where the " << toString(lens_.model())
+          << " lens model cannot be inverted (past its fold radius " << lens_.foldRadius() << ")";
+      throw DegenerateError(msg.str());
+    }
+    return xn;
+  }
   const Eigen::Vector2d xy_u = undistortCentered({uv.x() - u0_, uv.y() - v0_});
   return {xy_u.x() / fx_, xy_u.y() / fy()};
 }
 
 bool CameraModel::inDistortionDomain(const Eigen::Vector2d& uv) const {
+  if (hasLens()) {
+    Eigen::Vector2d xn;
+    return tryUndistortToNormalized(uv, xn);
+  }
   const double x = uv.x() - u0_, y = uv.y() - v0_;
   return std::abs(k_) * (mu_ * mu_ * x * x + y * y) < 1.0;
 }
 
 vpCameraParameters CameraModel::toVisp() const {
+  if (hasLens()) {
+    throw InputError(std::string("CameraModel::toVisp: ViSP 3.5's camera model has no ") + toString(lens_.model()) +
+                     " distortion; this path needs a camera with the paper's k or none");
+  }
   if (k_ == 0.0) return vpCameraParameters(fx_, fy(), u0_, v0_);
   const double fy2 = fy() * fy();
   return vpCameraParameters(fx_, fy(), u0_, v0_, -k_ * fy2, k_ * fy2);

@@ -109,6 +109,24 @@ Eigen::VectorXd Field::vector(std::size_t n) const {
 
 Eigen::Vector3d Field::vector3() const { return vector(3); }
 
+Quaternion Field::rotationMatrix() const {
+  if (!node_.IsSequence() || node_.size() != 3) fail("a rotation matrix as 3 rows of 3 numbers");
+  Eigen::Matrix3d R;
+  for (std::size_t i = 0; i < 3; ++i) R.row(static_cast<Eigen::Index>(i)) = (*this)[i].vector3().transpose();
+  return checkedRotation(R, "");
+}
+
+Quaternion Field::checkedRotation(const Eigen::Matrix3d& R, const std::string& what) const {
+  const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(off <= 1e-6) || !(R.determinant() > 0.0)) {
+    std::ostringstream msg;
+    msg << (what.empty() ? "" : what + " ") << "an orthonormal rotation (|R^T R - I| <= 1e-6, det R = +1); got |R^T R - I| = " << off
+        << ", det R = " << R.determinant();
+    fail(msg.str());
+  }
+  return Quaternion::fromRotationMatrix(R);
+}
+
 Pose Field::pose() const {
   Eigen::Vector3d t;
   if (has("translation_m")) {
@@ -127,11 +145,12 @@ Pose Field::pose() const {
     return {std::abs(Q.norm() - 1.0) <= 4 * std::numeric_limits<double>::epsilon() ? Q : Q.normalized(), t};
   }
   if (has("theta_u_rad")) return {Quaternion::fromRotationVector((*this)["theta_u_rad"].vector3()), t};
+  if (has("rotation_matrix")) return {(*this)["rotation_matrix"].rotationMatrix(), t};
   if (has("euler_xyz_deg")) {
     const Eigen::Vector3d e = (*this)["euler_xyz_deg"].vector3() * kRadPerDeg;
     return Pose::fromEulerXYZ({e.x(), e.y(), e.z()}, t);
   }
-  fail("a rotation as 'quaternion_wxyz', 'theta_u_rad' or 'euler_xyz_deg'");
+  fail("a rotation as 'quaternion_wxyz', 'theta_u_rad', 'rotation_matrix' or 'euler_xyz_deg'");
 }
 
 void emitPose(YAML::Emitter& out, const Pose& p) {

@@ -32,8 +32,13 @@ class Field {
   Eigen::Vector3d vector3() const;                      ///< sequence of 3 finite numbers
   Eigen::VectorXd vector(std::size_t n) const;          ///< sequence of n finite numbers
   /// {translation_m: [x,y,z], quaternion_wxyz: [w,x,y,z]} or {translation_m, theta_u_rad} or
-  /// {translation_mm, euler_xyz_deg} (fixed-axis XYZ, docs/math.md §0).
+  /// {translation_m, rotation_matrix: [[...], [...], [...]]} or {translation_mm, euler_xyz_deg}
+  /// (fixed-axis XYZ, docs/math.md §0).
   Pose pose() const;
+  /// 3 rows of 3 numbers forming a rotation (orthonormal within 1e-6, det +1), or throws.
+  Quaternion rotationMatrix() const;
+  /// `R` as a quaternion if it is a rotation (as above); else fails naming this field and `what`.
+  Quaternion checkedRotation(const Eigen::Matrix3d& R, const std::string& what) const;
 
   /// Throws asv::InputError naming the first key of this mapping that is not in `allowed` (a
   /// misspelt option must not be silently ignored), and listing the allowed ones.

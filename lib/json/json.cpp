@@ -15,6 +15,48 @@ nlohmann::json pose(const Pose& p) {
           {"theta_u_rad", {tu.x(), tu.y(), tu.z()}}};
 }
 
+nlohmann::json camera(const CameraModel& c) {
+  nlohmann::json d = {{"model", toString(c.distortionModel())}};
+  if (c.distortionModel() == DistortionModel::Paper) d["k_px2"] = c.k();
+  const Eigen::VectorXd k = c.lens().coefficients();
+  d["coefficients"] = std::vector<double>(k.data(), k.data() + k.size());
+  return {{"fx", c.fx()}, {"fy", c.fy()}, {"u0", c.u0()}, {"v0", c.v0()}, {"width", c.width()}, {"height", c.height()}, {"distortion", d}};
+}
+
+namespace {
+nlohmann::json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json intrinsicsSigma(const IntrinsicsSigma& s) {
+  return {{"fx", s.fx}, {"fy", s.fy}, {"u0", s.u0}, {"v0", s.v0},
+          {"distortion", std::vector<double>(s.distortion.data(), s.distortion.data() + s.distortion.size())}};
+}
+}  // namespace
+
+nlohmann::json stereoCalibration(const StereoCalibration& c) {
+  nlohmann::json pairs = nlohmann::json::array(), refused = nlohmann::json::array();
+  for (const StereoPairResult& p : c.pairs) {
+    pairs.push_back({{"index", p.index}, {"label", p.label}, {"rms_px", p.rms_px}, {"rms1_px", p.rms1_px}, {"rms2_px", p.rms2_px},
+                     {"outlier", p.outlier}, {"reordered", p.reordered}, {"eq18_rotation_deg", p.eq18_rotation_deg},
+                     {"eq18_translation_mm", p.eq18_translation_mm}, {"c1Mo", pose(p.c1Mo)}});
+  }
+  for (const RefusedPair& r : c.refused) refused.push_back({{"index", r.index}, {"label", r.label}, {"reason", r.reason}});
+  const StereoUncertainty& u = c.uncertainty;
+  return {{"camera1", camera(c.camera1)},
+          {"camera2", camera(c.camera2)},
+          {"c2Mc1", pose(c.c2Mc1)},
+          {"c2Mc1_eq18", pose(c.c2Mc1_initial)},
+          {"baseline_mm", c.c2Mc1.t.norm() * 1e3},
+          {"reprojection_rms_px", {c.rms1_px, c.rms2_px}},
+          {"joint_rms_px", c.rms_px},
+          {"initial_rms_px", c.initial_rms_px},
+          {"uncertainty", {{"baseline_mm", u.baseline_mm}, {"rotation_deg", vec3(u.rotation_deg)}, {"translation_mm", vec3(u.translation_mm)},
+                           {"camera1", intrinsicsSigma(u.camera1)}, {"camera2", intrinsicsSigma(u.camera2)}}},
+          {"per_pair", pairs},
+          {"refused", refused},
+          {"iterations", c.iterations},
+          {"converged", c.converged}};
+}
+
 nlohmann::json poseError(const PoseDistance& d) {
   return {{"rotation_deg", d.rotation_rad * kDegPerRad}, {"translation_mm", d.translation_m * 1e3}};
 }

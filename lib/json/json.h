@@ -12,6 +12,8 @@
 #include "calibration/cross_validation.h"
 #include "calibration/hand_eye.h"
 #include "calibration/joint_axis.h"
+#include "calibration/stereo_calibration.h"
+#include "camera/camera_model.h"
 #include "geometry/pose.h"
 
 namespace asv::json {
@@ -25,6 +27,15 @@ nlohmann::json poseError(const PoseDistance& d);
 /// A camera joint's fit: {"axis_in_E", "point_in_E_mm", "zero_offset_deg", "gain", "views",
 /// "residual": {"angle_rms_deg", "axis_rms_deg", "translation_rms_mm"}}.
 nlohmann::json jointAxisFit(const JointAxisFit& fit);
+
+/// {"fx", "fy", "u0", "v0" (px), "width", "height", "distortion": {"model", "coefficients"
+/// (OpenCV's order) | "k_px2"}}.
+nlohmann::json camera(const CameraModel& c);
+
+/// The object `asv stereo-calibrate --json` is built on: camera1, camera2, c2Mc1, baseline_mm,
+/// reprojection_rms_px [cam1, cam2], joint_rms_px, initial_rms_px, uncertainty, per_pair, refused,
+/// iterations.
+nlohmann::json stereoCalibration(const StereoCalibration& c);
 
 /// `j` as text; never throws on strings that are not UTF-8 (they get U+FFFD).
 std::string dump(const nlohmann::json& j, int indent = -1);

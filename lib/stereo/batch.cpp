@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "stereo/batch.h"
 
+#include <algorithm>
+#include <cmath>
 #include <thread>
 
 #include "geometry/error.h"
@@ -74,6 +76,33 @@ LoopFn pick(StereoMethod m, bool strided) {
   }
   return strided ? loopAutoStrided : loopAuto;
 }
+/// A lens model's inverse is iterative: its pixels are undistorted a chunk at a time into dense
+/// buffers of undistorted pixels, which the kernel (with k = 0 for that camera) then solves.
+void undistortedChunks(const StereoRig& rig, const RigConstants& r, LoopFn loop, const PixelPairsView& in,
+                       const PointsView& out, std::size_t begin, std::size_t end) {
+  constexpr std::size_t kChunk = 256;
+  double u1[kChunk], v1[kChunk], u2[kChunk], v2[kChunk];
+  bool bad[kChunk];
+  const std::size_t si = in.stride, so = out.stride;
+  for (std::size_t b = begin; b < end; b += kChunk) {
+    const std::size_t n = std::min(kChunk, end - b);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t k = (b + i) * si;
+      const bool ok1 = stereo_detail::undistortedPixel(rig.camera1(), in.u1[k], in.v1[k], u1[i], v1[i]);
+      const bool ok2 = stereo_detail::undistortedPixel(rig.camera2(), in.u2[k], in.v2[k], u2[i], v2[i]);
+      bad[i] = !ok1 || !ok2;
+    }
+    std::uint8_t* status = out.status ? out.status + b : nullptr;
+    double* cond = out.conditioning ? out.conditioning + b : nullptr;
+    loop(r, u1, v1, u2, v2, out.x + b * so, out.y + b * so, out.z + b * so, status, cond, 0, n, 1, so);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!bad[i]) continue;
+      out.x[(b + i) * so] = out.y[(b + i) * so] = out.z[(b + i) * so] = NAN;
+      if (status) status[i] = std::uint8_t(PointStatus::OutsideDistortion);
+      if (cond) cond[i] = 0.0;
+    }
+  }
+}
 }  // namespace
 
 void reconstructBatch(const StereoRig& rig, const PixelPairsView& in, const PointsView& out, const BatchOptions& options) {
@@ -85,8 +114,14 @@ void reconstructBatch(const StereoRig& rig, const PixelPairsView& in, const Poin
     throw InputError("reconstructBatch: threads must be 1 or 2, got " + std::to_string(options.threads));
   }
   const RigConstants r = stereo_detail::makeConstants(rig, options.stereo.near_singular_threshold);
+  const bool lens = rig.camera1().hasLens() || rig.camera2().hasLens();
   const LoopFn loop = pick(options.stereo.method, in.stride != 1 || out.stride != 1);
+  const LoopFn chunk_loop = pick(options.stereo.method, out.stride != 1);
   const auto run = [&](std::size_t b, std::size_t e) {
+    if (lens) {
+      undistortedChunks(rig, r, chunk_loop, in, out, b, e);
+      return;
+    }
     loop(r, in.u1, in.v1, in.u2, in.v2, out.x, out.y, out.z, out.status, out.conditioning, b, e, in.stride, out.stride);
   };
   if (options.threads == 1 || in.size < 4096) {

@@ -91,12 +91,22 @@ StereoPoint reconstruct(const StereoRig& rig, const Eigen::Vector2d& uv1, const 
     throw InputError(msg.str());
   }
   const RigConstants r = makeConstants(rig, options.near_singular_threshold);
+  double u1 = 0, v1 = 0, u2 = 0, v2 = 0;
+  const bool ok1 = undistortedPixel(rig.camera1(), uv1.x(), uv1.y(), u1, v1);
+  const bool ok2 = undistortedPixel(rig.camera2(), uv2.x(), uv2.y(), u2, v2);
+  if (!ok1 || !ok2) {
+    StereoPoint p;
+    p.P_c1.setConstant(NAN);
+    p.status = PointStatus::OutsideDistortion;
+    p.method = options.method;
+    return p;
+  }
   KernelOut o{};
   switch (options.method) {
-    case StereoMethod::Paper: o = solvePoint<StereoMethod::Paper, true>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
-    case StereoMethod::Lsq: o = solvePoint<StereoMethod::Lsq, true>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
-    case StereoMethod::Optimal: o = solvePoint<StereoMethod::Optimal, true>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
-    case StereoMethod::Auto: o = solvePoint<StereoMethod::Auto, true>(r, uv1.x(), uv1.y(), uv2.x(), uv2.y()); break;
+    case StereoMethod::Paper: o = solvePoint<StereoMethod::Paper, true>(r, u1, v1, u2, v2); break;
+    case StereoMethod::Lsq: o = solvePoint<StereoMethod::Lsq, true>(r, u1, v1, u2, v2); break;
+    case StereoMethod::Optimal: o = solvePoint<StereoMethod::Optimal, true>(r, u1, v1, u2, v2); break;
+    case StereoMethod::Auto: o = solvePoint<StereoMethod::Auto, true>(r, u1, v1, u2, v2); break;
   }
   StereoPoint p;
   p.P_c1 = {o.X, o.Y, o.Z};

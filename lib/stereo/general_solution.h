@@ -26,7 +26,7 @@ enum class PointStatus : std::uint8_t {
   NearSingular = 1,       ///< eq 21 ill-conditioned here (conditioning < threshold); Lsq/Optimal are fine
   RaysParallel = 2,       ///< the two viewing rays are parallel within 1e-10 rad: no depth
   BehindCamera = 3,       ///< the solution lies behind camera 1 or camera 2
-  OutsideDistortion = 4,  ///< a pixel lies where the radial model is not one-to-one (|k| rho^2 >= 1)
+  OutsideDistortion = 4,  ///< a pixel lies where the distortion is not one-to-one (|k| rho^2 >= 1; a lens past its fold)
   InvalidInput = 5,       ///< a pixel coordinate is not finite
 };
 

@@ -25,6 +25,25 @@ struct RigConstants {
 
 RigConstants makeConstants(const StereoRig& rig, double near_singular_threshold);
 
+/// A lens-model camera's distorted pixel as the undistorted pixel the kernel reads with k = 0:
+/// (u0 + fx x, v0 + fy y) of the undistorted normalised ray. Other cameras: the pixel itself.
+/// False (outputs NaN) where the lens's inverse fails or the pixel is not finite.
+inline bool undistortedPixel(const CameraModel& c, double u, double v, double& uu, double& vu) {
+  if (!c.hasLens()) {
+    uu = u;
+    vu = v;
+    return true;
+  }
+  Eigen::Vector2d xn;
+  if (!c.tryUndistortToNormalized({u, v}, xn)) {
+    uu = vu = NAN;
+    return false;
+  }
+  uu = c.u0() + c.fx() * xn.x();
+  vu = c.v0() + c.fy() * xn.y();
+  return true;
+}
+
 struct KernelOut {
   double X, Y, Z;            // in C1 (m)
   double a, b, c;            // eq 21 on the (undistorted, possibly corrected) pixels used for the depth

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // Stereo rig files: {camera1: <camera>, camera2: <camera>, c2Mc1: <pose>}, where a camera is an
 // inline asv camera mapping or a path (relative to the rig file) to a ViSP XML or asv YAML camera,
-// and a pose is {translation_m, quaternion_wxyz | theta_u_rad}. Optional eMc1, eMc2 are kept.
+// and a pose is {translation_m, quaternion_wxyz | theta_u_rad | rotation_matrix}. Optional eMc1,
+// eMc2 are kept. Every camera needs its image size. A Kalibr camchain (cam0 = camera1, cam1 =
+// camera2, T_cn_cnm1 = c2Mc1) is read as a rig file too.
 #pragma once
 
 #include <optional>

@@ -16,17 +16,52 @@
 
 namespace asv {
 
-bool detectChessboard(const vpImage<unsigned char>& image, const TargetSpec& spec, std::vector<Eigen::Vector2d>& corners) {
+
+namespace {
+/// cornerSubPix with the largest window that keeps clear of the neighbouring corners: a half-size
+/// of a third of the shortest side between neighbouring corners in this image (2 .. 11 px). A
+/// fixed 11 (a 23 px window) reaches into the next corners of a board seen small or obliquely.
+void refineScaled(const cv::Mat& mat, const TargetSpec& spec, std::vector<cv::Point2f>& found) {
+  double shortest = 1e9;
+  const auto at = [&](int r, int c) { return found[static_cast<std::size_t>(r * spec.cols + c)]; };
+  for (int r = 0; r < spec.rows; ++r) {
+    for (int c = 0; c < spec.cols; ++c) {
+      if (c + 1 < spec.cols) shortest = std::min(shortest, static_cast<double>(cv::norm(at(r, c) - at(r, c + 1))));
+      if (r + 1 < spec.rows) shortest = std::min(shortest, static_cast<double>(cv::norm(at(r, c) - at(r + 1, c))));
+    }
+  }
+  const int half = std::clamp(static_cast<int>(shortest / 3.0), 2, 11);
+  cv::cornerSubPix(mat, found, cv::Size(half, half), cv::Size(-1, -1), cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
+}
+}  // namespace
+
+ChessboardCorners parseChessboardCorners(const std::string& name) {
+  if (name == "classic") return ChessboardCorners::Classic;
+  if (name == "sb") return ChessboardCorners::SectorBased;
+  throw InputError("unknown chessboard corner detector '" + name + "' (expected classic or sb)");
+}
+
+bool detectChessboard(const vpImage<unsigned char>& image, const TargetSpec& spec, std::vector<Eigen::Vector2d>& corners,
+                      ChessboardCorners method) {
   if (spec.kind != TargetSpec::Kind::Chessboard) throw InputError("detectChessboard: the target is not a chessboard");
   cv::Mat mat;
   vpImageConvert::convert(image, mat);
   std::vector<cv::Point2f> found;
   const cv::Size size(spec.cols, spec.rows);
-  if (!cv::findChessboardCorners(mat, size, found, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_FAST_CHECK | cv::CALIB_CB_NORMALIZE_IMAGE)) {
-    return false;
+  const int classic_flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_FAST_CHECK | cv::CALIB_CB_NORMALIZE_IMAGE;
+  if (method == ChessboardCorners::SectorBased) {
+    // The sector-based detector, else the classic one; either way the scaled refinement.
+    if (!cv::findChessboardCornersSB(mat, size, found, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY) &&
+        !cv::findChessboardCorners(mat, size, found, classic_flags)) {
+      return false;
+    }
+    if (static_cast<int>(found.size()) != spec.cols * spec.rows) return false;
+    refineScaled(mat, spec, found);
+  } else {
+    if (!cv::findChessboardCorners(mat, size, found, classic_flags)) return false;
+    cv::cornerSubPix(mat, found, cv::Size(11, 11), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.1));
   }
-  cv::cornerSubPix(mat, found, cv::Size(11, 11), cv::Size(-1, -1),
-                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.1));
   corners.clear();
   for (const cv::Point2f& p : found) corners.emplace_back(p.x, p.y);
   return static_cast<int>(corners.size()) == spec.cols * spec.rows;

@@ -23,7 +23,17 @@ struct TagDetection {
 
 /// OpenCV findChessboardCorners + cornerSubPix (11x11 window, 30 iterations or 0.1 px), as ViSP's
 /// tutorials do. Returns false if the board is not found (all inner corners).
-bool detectChessboard(const vpImage<unsigned char>& image, const TargetSpec& spec, std::vector<Eigen::Vector2d>& corners);
+/// Which OpenCV chessboard detector: findChessboardCorners + cornerSubPix (half-size 11, OpenCV's
+/// sample), or the sector-based findChessboardCornersSB (CALIB_CB_ACCURACY; the classic detector
+/// where it finds nothing) refined by cornerSubPix with a window scaled to the board's squares in
+/// the image (a third of the shortest side). The second's order on a symmetric board may come out
+/// turned by 180 deg: callers that pair images must check it (servo/stereo_images.h).
+enum class ChessboardCorners { Classic, SectorBased };
+/// "classic" | "sb"; throws asv::InputError otherwise.
+ChessboardCorners parseChessboardCorners(const std::string& name);
+
+bool detectChessboard(const vpImage<unsigned char>& image, const TargetSpec& spec, std::vector<Eigen::Vector2d>& corners,
+                      ChessboardCorners method = ChessboardCorners::Classic);
 
 /// AprilTag 36h11 detection (vpDetectorAprilTag). Keep one detector per image stream: building the
 /// family's decode tables costs far more than detecting. Tags with a corner within 3 px of the

@@ -191,7 +191,8 @@ TEST(Cli, ReconstructMatchesLibraryAndFlagsDegenerateRig) {
   }
   // Zero baseline: well-formed, unsolvable -> exit 3.
   const std::string zero = temp("asv_cli_zero_rig.yaml",
-                                "camera1: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0}\ncamera2: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0}\n"
+                                "camera1: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0, width_px: 640, height_px: 480}\n"
+                                "camera2: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0, width_px: 640, height_px: 480}\n"
                                 "c2Mc1: {translation_m: [0, 0, 0], quaternion_wxyz: [1, 0, 0, 0]}\n");
   const CommandResult d = run("reconstruct --rig " + zero + " --points " + points + " --json");
   EXPECT_EQ(d.code, 3);

@@ -1,8 +1,9 @@
-foreach(room geometry robot camera stereo paper calibration handeye vision servo)
+foreach(room geometry robot camera stereo paper calibration handeye vision servo stereo_calibration)
   add_executable(${room}_test ${room}_test.cpp)
   target_link_libraries(${room}_test PRIVATE asv GTest::gtest_main asv_warnings)
   target_include_directories(${room}_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(${room}_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}")
+  target_compile_definitions(${room}_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}"
+                             ASV_OPENCV_SAMPLES_DIR="${ASV_OPENCV_SAMPLES_DIR}")
   gtest_discover_tests(${room}_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
 endforeach()
 

@@ -171,3 +171,158 @@ TEST(CameraIo, YamlRoundTripAndErrors) {
   std::ofstream(garbage) << "<root><camera><px>abc";
   EXPECT_THROW(readVispCameraXml(garbage), InputError);
 }
+
+// --- Lens models (Brown-Conrady, rational), their files -------------------------------------------
+
+#include <opencv2/calib3d.hpp>
+
+#include "camera/camera_formats.h"
+#include "stereo/rig_io.h"
+
+namespace {
+/// A Point Grey Bumblebee2-like wide lens (k1 = -0.36, k2 = +0.18) with tangential terms.
+CameraModel wideLens(DistortionModel model = DistortionModel::BrownConrady) {
+  Eigen::VectorXd c(model == DistortionModel::Rational ? 8 : 5);
+  c.head<5>() << -0.36, 0.18, 1.2e-3, -8e-4, -0.02;
+  if (model == DistortionModel::Rational) c.tail<3>() << 0.05, 0.01, 0.002;
+  return CameraModel(400.0, 1.01, 322.5, 241.0, LensDistortion(model, c), 640, 480);
+}
+
+std::string tempFile(const std::string& name, const std::string& text = "") {
+  const std::string f = (std::filesystem::temp_directory_path() / name).string();
+  if (!text.empty()) std::ofstream(f) << text;
+  return f;
+}
+}  // namespace
+
+TEST(Lens, ProjectionMatchesOpenCvsProjectPoints) {
+  // An independent formulation of the forward model: cv::projectPoints with the same K and D.
+  for (const DistortionModel model : {DistortionModel::BrownConrady, DistortionModel::Rational}) {
+    const CameraModel cam = wideLens(model);
+    const cv::Matx33d K(cam.fx(), 0, cam.u0(), 0, cam.fy(), cam.v0(), 0, 0, 1);
+    const Eigen::VectorXd d = cam.lens().coefficients();
+    std::vector<double> D(d.data(), d.data() + d.size());
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> xy(-0.7, 0.7), z(0.3, 3.0);
+    std::vector<cv::Point3d> P;
+    for (int i = 0; i < 200; ++i) {
+      const double Z = z(rng);
+      P.emplace_back(xy(rng) * Z, xy(rng) * Z * 0.75, Z);
+    }
+    std::vector<cv::Point2d> uv;
+    cv::projectPoints(P, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, uv);
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      const Eigen::Vector2d ours = cam.project(Eigen::Vector3d(P[i].x, P[i].y, P[i].z));
+      EXPECT_LT((ours - Eigen::Vector2d(uv[i].x, uv[i].y)).norm(), 1e-9) << toString(model) << " point " << i;
+    }
+  }
+}
+
+TEST(Lens, UndistortionInvertsTheModelTo1e6PxOverTheImage) {
+  for (const DistortionModel model : {DistortionModel::BrownConrady, DistortionModel::Rational}) {
+    const CameraModel cam = wideLens(model);
+    double worst = 0;
+    for (int v = 0; v < 480; v += 8) {
+      for (int u = 0; u < 640; u += 8) {
+        Eigen::Vector2d xn;
+        ASSERT_TRUE(cam.tryUndistortToNormalized({u, v}, xn)) << "(" << u << ", " << v << ")";
+        worst = std::max(worst, (cam.project(Eigen::Vector3d(xn.x(), xn.y(), 1.0)) - Eigen::Vector2d(u, v)).norm());
+      }
+    }
+    EXPECT_LT(worst, 1e-6) << toString(model);
+  }
+}
+
+TEST(Lens, PastTheFoldTheInverseFailsWithAStatus) {
+  // k1 = -0.36 alone: r (1 + k1 r^2) stops increasing at r = 1 / sqrt(3 * 0.36) = 0.9623; its
+  // image, r_d = 0.6415 (px: 400 * 0.6415 = 256.6 from the centre), is the largest distorted radius.
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(5);
+  c[0] = -0.36;
+  const CameraModel cam(400.0, 1.0, 320.0, 240.0, LensDistortion(DistortionModel::BrownConrady, c), 640, 480);
+  EXPECT_NEAR(cam.lens().foldRadius(), 1.0 / std::sqrt(1.08), 1e-9);
+  Eigen::Vector2d xn;
+  EXPECT_TRUE(cam.tryUndistortToNormalized({320.0 + 250.0, 240.0}, xn));
+  EXPECT_LT(xn.norm(), cam.lens().foldRadius());
+  EXPECT_FALSE(cam.tryUndistortToNormalized({320.0 + 260.0, 240.0}, xn));  // no undistorted point maps there
+  EXPECT_FALSE(cam.inDistortionDomain({320.0 + 300.0, 240.0 + 100.0}));
+  EXPECT_THROW(cam.undistortToNormalized({320.0 + 300.0, 240.0}), DegenerateError);
+  Eigen::Vector2d uv;
+  EXPECT_FALSE(cam.project(Eigen::Vector3d(1.0, 0.0, 1.0), uv));  // r = 1 > the fold
+  EXPECT_THROW(cam.toVisp(), InputError);  // ViSP 3.5 holds no Brown-Conrady model
+}
+
+TEST(Lens, FilesRoundTripInEveryFormat) {
+  const CameraModel cam = wideLens();
+  const CameraModel rational = wideLens(DistortionModel::Rational);
+  const auto same = [](const CameraModel& a, const CameraModel& b) {
+    EXPECT_NEAR(a.fx(), b.fx(), 1e-9);
+    EXPECT_NEAR(a.fy(), b.fy(), 1e-9);
+    EXPECT_NEAR(a.u0(), b.u0(), 1e-9);
+    EXPECT_EQ(a.distortionModel(), b.distortionModel());
+    EXPECT_LT((a.lens().coefficients() - b.lens().coefficients()).norm(), 1e-12);
+    EXPECT_EQ(a.width(), b.width());
+    EXPECT_EQ(a.height(), b.height());
+  };
+  const std::string yaml = tempFile("asv_lens.yaml");
+  writeCameraYaml(yaml, rational);
+  same(readCamera(yaml), rational);
+  for (const std::string ext : {".yml", ".xml"}) {
+    const std::string f = tempFile("asv_lens_opencv" + ext);
+    writeOpenCvCamera(f, cam);
+    EXPECT_EQ(cameraFileFormat(f), CameraFileFormat::OpenCv);
+    same(readCamera(f), cam);
+  }
+  // Kalibr's radtan holds k1 k2 p1 p2 only.
+  Eigen::VectorXd c4 = cam.lens().coefficients();
+  c4[4] = 0.0;
+  const CameraModel radtan(cam.fx(), cam.mu(), cam.u0(), cam.v0(), LensDistortion(DistortionModel::BrownConrady, c4), 640, 480);
+  const Pose c2Mc1(Quaternion::fromAxisAngle(Eigen::Vector3d(0.2, 1, 0).normalized(), 0.05), {-0.12, 0.002, 0.001});
+  const std::string chain = tempFile("asv_camchain.yaml");
+  EXPECT_THROW(writeKalibrCamchain(chain, cam, cam, c2Mc1), InputError);  // k3 != 0
+  writeKalibrCamchain(chain, radtan, radtan, c2Mc1);
+  const RigFile rig = loadRig(chain);
+  same(rig.rig.camera1(), radtan);
+  EXPECT_LT(distance(rig.rig.c2Mc1(), c2Mc1).rotation_rad, 1e-12);
+  EXPECT_LT((rig.rig.c2Mc1().t - c2Mc1.t).norm(), 1e-15);
+  // The rig file keeps the lens models.
+  const std::string rig_file = tempFile("asv_lens_rig.yaml");
+  saveRig(rig_file, {StereoRig(cam, rational, c2Mc1), std::nullopt, std::nullopt});
+  same(loadRig(rig_file).rig.camera2(), rational);
+}
+
+TEST(Lens, ReadsOpenCvsOwnCalibrationSampleFile) {
+  // left_intrinsics.yml as OpenCV's calibration sample wrote it (Debian's opencv-doc).
+  const CameraModel c = readCamera(std::string(ASV_OPENCV_SAMPLES_DIR) + "/left_intrinsics.yml");
+  EXPECT_DOUBLE_EQ(c.fx(), 5.3591573396163199e+02);
+  EXPECT_DOUBLE_EQ(c.u0(), 3.4228315473308373e+02);
+  EXPECT_EQ(c.width(), 640);
+  EXPECT_EQ(c.height(), 480);
+  EXPECT_EQ(c.distortionModel(), DistortionModel::BrownConrady);
+  EXPECT_DOUBLE_EQ(c.lens().coefficients()[4], 2.3839153080878486e-01);
+}
+
+TEST(Lens, BadCameraAndRigFilesAreRefusedByName) {
+  const auto refused = [](const std::string& file, const std::string& expect) {
+    try {
+      (void)loadRig(file);
+      ADD_FAILURE() << file << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  const std::string cam = "{fx_px: 500, mu: 1, u0_px: 320, v0_px: 240, width_px: 640, height_px: 480";
+  const std::string t = "c2Mc1: {translation_m: [0.1, 0, 0], quaternion_wxyz: [1, 0, 0, 0]}\n";
+  refused(tempFile("asv_bad_model.yaml", "camera1: " + cam + ", distortion: {model: fisheye, coefficients: [0.1]}}\ncamera2: " + cam + "}\n" + t),
+          "unknown distortion model 'fisheye'");
+  refused(tempFile("asv_bad_nan.yaml", "camera1: " + cam + ", distortion: {model: brown_conrady, coefficients: [0.1, .nan, 0, 0, 0]}}\ncamera2: " + cam + "}\n" + t),
+          "camera1.distortion.coefficients");
+  refused(tempFile("asv_bad_count.yaml", "camera1: " + cam + ", distortion: {model: rational, coefficients: [0.1, 0, 0]}}\ncamera2: " + cam + "}\n" + t),
+          "rational takes 8 coefficients");
+  refused(tempFile("asv_bad_rot.yaml", "camera1: " + cam + "}\ncamera2: " + cam + "}\nc2Mc1: {translation_m: [0.1, 0, 0], rotation_matrix: [[1, 0, 0], [0, 1, 0.1], [0, 0, 1]]}\n"),
+          "orthonormal");
+  refused(tempFile("asv_bad_size.yaml", "camera1: {fx_px: 500, mu: 1, u0_px: 320, v0_px: 240}\ncamera2: " + cam + "}\n" + t), "image size");
+  const std::string cv12 = tempFile("asv_bad_cv12.yml", "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                                    "   data: [500., 0., 320., 0., 500., 240., 0., 0., 1.]\ndistortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 12\n   dt: d\n"
+                                    "   data: [0.1, 0., 0., 0., 0., 0., 0., 0., 0.01, 0., 0., 0.]\n");
+  EXPECT_THROW(readCamera(cv12), InputError);
+}

@@ -308,7 +308,7 @@ TEST(RigIo, RoundTripAndErrors) {
   EXPECT_TRUE(back.eMc1.has_value());
   EXPECT_FALSE(back.eMc2.has_value());
   const std::string mm = (std::filesystem::temp_directory_path() / "asv_rig_mm.yaml").string();
-  std::ofstream(mm) << "camera1: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0}\ncamera2: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0}\n"
+  std::ofstream(mm) << "camera1: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0, width_px: 640, height_px: 480}\ncamera2: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0, width_px: 640, height_px: 480}\n"
                        "c2Mc1: {translation_m: [120, 0, 0], quaternion_wxyz: [1, 0, 0, 0]}\n";
   EXPECT_THROW(loadRig(mm), InputError);
   std::ofstream(mm) << "camera1: ../nope.xml\ncamera2: {fx_px: 800, mu: 1, u0_px: 0, v0_px: 0}\n"

@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "camera/lens_distortion.h"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <sstream>
+
+#include "geometry/error.h"
+
+namespace asv {
+namespace {
+constexpr double kScanLimit = 20.0;  // normalised radius (87 deg off axis): the scan for a fold stops here
+
+/// Radial factor g(r^2) = n / d and its derivative dg/d(r^2); d is returned for the domain check.
+struct Radial {
+  double g, dg, den;
+};
+
+Radial radial(const std::array<double, 8>& c, double r2) {
+  const double r4 = r2 * r2, r6 = r4 * r2;
+  const double n = 1.0 + c[0] * r2 + c[1] * r4 + c[4] * r6;
+  const double d = 1.0 + c[5] * r2 + c[6] * r4 + c[7] * r6;
+  const double dn = c[0] + 2.0 * c[1] * r2 + 3.0 * c[4] * r4;
+  const double dd = c[5] + 2.0 * c[6] * r2 + 3.0 * c[7] * r4;
+  return {n / d, (dn * d - n * dd) / (d * d), d};
+}
+
+/// d/dr of r g(r^2) is g + 2 r^2 g'; the map is one-to-one while it stays > 0 (and d > 0).
+bool increasing(const std::array<double, 8>& c, double r) {
+  const Radial q = radial(c, r * r);
+  return q.den > 0.0 && q.g + 2.0 * r * r * q.dg > 0.0;
+}
+
+double findFoldRadius(const std::array<double, 8>& c) {
+  double r = 0.0;
+  while (r < kScanLimit) {
+    const double next = r + 2e-3 * (1.0 + r);
+    if (!increasing(c, next)) {
+      double lo = r, hi = next;  // bisection to 1e-12
+      while (hi - lo > 1e-12) {
+        const double mid = 0.5 * (lo + hi);
+        (increasing(c, mid) ? lo : hi) = mid;
+      }
+      return lo;
+    }
+    r = next;
+  }
+  return 1e300;
+}
+}  // namespace
+
+const char* toString(DistortionModel m) {
+  switch (m) {
+    case DistortionModel::None: return "none";
+    case DistortionModel::Paper: return "paper";
+    case DistortionModel::BrownConrady: return "brown_conrady";
+    case DistortionModel::Rational: return "rational";
+  }
+  return "none";
+}
+
+DistortionModel parseDistortionModel(const std::string& name, const std::string& where) {
+  for (const DistortionModel m : {DistortionModel::None, DistortionModel::Paper, DistortionModel::BrownConrady, DistortionModel::Rational}) {
+    if (name == toString(m)) return m;
+  }
+  throw InputError(where + ": unknown distortion model '" + name + "' (expected none, paper, brown_conrady or rational)");
+}
+
+LensDistortion::LensDistortion(DistortionModel model, const Eigen::VectorXd& coefficients) : model_(model) {
+  const Eigen::Index n = coefficients.size();
+  std::ostringstream msg;
+  if (model == DistortionModel::Paper) msg << "the paper's model is CameraModel's k, not a lens model";
+  else if (model == DistortionModel::None && n != 0) msg << "model none takes no coefficients, got " << n;
+  else if (model == DistortionModel::BrownConrady && n != 4 && n != 5) msg << "brown_conrady takes 4 or 5 coefficients (k1 k2 p1 p2 [k3]), got " << n;
+  else if (model == DistortionModel::Rational && n != 5 && n != 8) msg << "rational takes 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6), got " << n;
+  else if (!coefficients.allFinite()) msg << "coefficients must be finite, got [" << coefficients.transpose() << "]";
+  if (!msg.str().empty()) throw InputError("lens distortion: " + msg.str());
+  for (Eigen::Index i = 0; i < n; ++i) c_[static_cast<std::size_t>(i)] = coefficients[i];
+  if (model != DistortionModel::None) fold_radius_ = findFoldRadius(c_);
+}
+
+Eigen::VectorXd LensDistortion::coefficients() const {
+  const int n = model_ == DistortionModel::Rational ? 8 : model_ == DistortionModel::BrownConrady ? 5 : 0;
+  Eigen::VectorXd out(n);
+  for (int i = 0; i < n; ++i) out[i] = c_[static_cast<std::size_t>(i)];
+  return out;
+}
+
+Eigen::Vector2d LensDistortion::distort(const Eigen::Vector2d& xy, Eigen::Matrix2d* J) const { return distortNormalized(c_, xy, J); }
+
+Eigen::Vector2d distortNormalized(const std::array<double, 8>& c_, const Eigen::Vector2d& xy, Eigen::Matrix2d* J) {
+  const double x = xy.x(), y = xy.y(), r2 = x * x + y * y;
+  const double p1 = c_[2], p2 = c_[3];
+  const Radial q = radial(c_, r2);
+  const Eigen::Vector2d out(x * q.g + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
+                            y * q.g + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y);
+  if (J) {
+    const double cross = 2.0 * x * y * q.dg + 2.0 * p1 * x + 2.0 * p2 * y;
+    (*J) << q.g + 2.0 * x * x * q.dg + 2.0 * p1 * y + 6.0 * p2 * x, cross,  //
+        cross, q.g + 2.0 * y * y * q.dg + 6.0 * p1 * y + 2.0 * p2 * x;
+  }
+  return out;
+}
+
+bool LensDistortion::undistort(const Eigen::Vector2d& xd, Eigen::Vector2d& xy, double tolerance) const noexcept {
+  if (!xd.allFinite()) return false;
+  if (model_ == DistortionModel::None) {
+    xy = xd;
+    return true;
+  }
+  const double limit2 = fold_radius_ * fold_radius_;
+  // Start from the radial-only inverse's first step: x0 = xd / g(|xd|^2) (xd itself past the fold).
+  const Radial q0 = radial(c_, xd.squaredNorm());
+  Eigen::Vector2d x = q0.g > 0.1 && xd.squaredNorm() < limit2 ? Eigen::Vector2d(xd / q0.g) : xd;
+  if (x.squaredNorm() >= limit2) x *= 0.5 * fold_radius_ / x.norm();
+  Eigen::Matrix2d J;
+  Eigen::Vector2d e = distort(x, &J) - xd;
+  for (int it = 0; it < 50 && e.norm() > tolerance; ++it) {
+    const double det = J.determinant();
+    if (!(det > 0.0)) return false;
+    const Eigen::Vector2d step = J.inverse() * e;
+    // Backtrack: the step must lower the residual and stay on this side of the fold.
+    double s = 1.0;
+    Eigen::Vector2d trial = x - step, e_trial = e;
+    Eigen::Matrix2d J_trial;
+    for (int b = 0; b < 30; ++b, s *= 0.5, trial = x - s * step) {
+      if (trial.squaredNorm() >= limit2) continue;
+      e_trial = distort(trial, &J_trial) - xd;
+      if (e_trial.norm() < e.norm()) break;
+    }
+    if (!(e_trial.norm() < e.norm()) || trial.squaredNorm() >= limit2) return false;
+    x = trial;
+    e = e_trial;
+    J = J_trial;
+  }
+  if (!(e.norm() <= tolerance) || !(J.determinant() > 0.0) || x.squaredNorm() >= limit2) return false;
+  xy = x;
+  return true;
+}
+
+}  // namespace asv
