@@ -235,6 +235,28 @@ int main(int argc, char** argv) {
     }
   }
 
+  // The same cameras with real-lens models (Brown-Conrady, a Bumblebee2-like k1 = -0.36, k2 = 0.18
+  // and tangential terms): the pixels are undistorted iteratively before the same kernel.
+  {
+    const auto withLens = [](const CameraModel& c) {
+      Eigen::VectorXd d(5);
+      d << -0.36, 0.18, 1e-3, -5e-4, 0.0;
+      return CameraModel(c.fx(), c.mu(), c.u0(), c.v0(), LensDistortion(DistortionModel::BrownConrady, d), c.width(), c.height());
+    };
+    const StereoRig lens_rig(withLens(rig.camera1()), withLens(rig.camera2()), rig.c2Mc1());
+    const Data lens_exact = makeData(lens_rig, n, 0.0, seed), lens_noisy = makeData(lens_rig, n, noise_px, seed);
+    for (unsigned threads : {1u, 2u}) {
+      BatchOptions opt;
+      opt.threads = threads;
+      const PixelPairsView in{lens_exact.u1.data(), lens_exact.v1.data(), lens_exact.u2.data(), lens_exact.v2.data(), n};
+      const PointsView out{x.data(), y.data(), z.data()};
+      const double t = bestSeconds(repeat, [&] { reconstructBatch(lens_rig, in, out, opt); });
+      const PixelPairsView in_noisy{lens_noisy.u1.data(), lens_noisy.v1.data(), lens_noisy.u2.data(), lens_noisy.v2.data(), n};
+      reconstructBatch(lens_rig, in_noisy, out, opt);
+      rows.push_back({std::string("asv auto, Brown-Conrady lenses") + (threads == 2 ? " (2 threads)" : ""), t, stats(lens_noisy, x, y, z), true});
+    }
+  }
+
   // cv::triangulatePoints on undistorted pixels (OpenCV has no model of the paper's k), best of
   // `repeat` runs like every other row.
   const double t_cv = triangulateCv(rig, noisy, x, y, z, repeat);

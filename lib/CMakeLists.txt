@@ -67,7 +67,7 @@ target_link_libraries(asv
   PRIVATE PkgConfig::APRILTAG ${APRILTAG_UTILS_LIBRARY} asv_warnings)
 # The batch kernels are hot: full optimisation even in Debug-less builds.
 # -fno-math-errno / -fno-trapping-math let sqrt and guarded divisions vectorise; no reassociation.
-set_source_files_properties(stereo/batch.cpp vision/scene.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+set_source_files_properties(stereo/batch.cpp vision/scene.cpp camera/lens_distortion.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
 
 # LCM lives here only (docs/architecture.md): message codecs, safe decoding and the nodes.
 add_library(asv_messaging STATIC

@@ -138,4 +138,44 @@ bool LensDistortion::undistort(const Eigen::Vector2d& xd, Eigen::Vector2d& xy, d
   return true;
 }
 
+void LensDistortion::undistortMany(const double* __restrict xd_in, const double* __restrict yd_in, double* __restrict x,
+                                   double* __restrict y, std::uint8_t* __restrict ok, std::size_t n, double tolerance) const noexcept {
+  const double k1 = c_[0], k2 = c_[1], p1 = c_[2], p2 = c_[3], k3 = c_[4], k4 = c_[5], k5 = c_[6], k6 = c_[7];
+  const double limit2 = fold_radius_ < 1e150 ? fold_radius_ * fold_radius_ : 1e300, tol2 = tolerance * tolerance;
+  // One Newton step (step = true) or the residual alone, on all eight coefficients.
+  const bool rational = model_ == DistortionModel::Rational;
+  const auto newton = [=](double xd, double yd, double& u, double& v, double& ex, double& ey, double& det) {
+    const double r2 = u * u + v * v, r4 = r2 * r2, r6 = r4 * r2;
+    const double num = 1.0 + k1 * r2 + k2 * r4 + k3 * r6, den = 1.0 + k4 * r2 + k5 * r4 + k6 * r6;
+    const double iden = rational ? 1.0 / den : 1.0, g = num * iden;
+    const double dg = ((k1 + 2.0 * k2 * r2 + 3.0 * k3 * r4) - g * (k4 + 2.0 * k5 * r2 + 3.0 * k6 * r4)) * iden;
+    ex = u * g + 2.0 * p1 * u * v + p2 * (r2 + 2.0 * u * u) - xd;
+    ey = v * g + p1 * (r2 + 2.0 * v * v) + 2.0 * p2 * u * v - yd;
+    const double cross = 2.0 * u * v * dg + 2.0 * p1 * u + 2.0 * p2 * v;
+    const double j00 = g + 2.0 * u * u * dg + 2.0 * p1 * v + 6.0 * p2 * u, j11 = g + 2.0 * v * v * dg + 6.0 * p1 * v + 2.0 * p2 * u;
+    det = j00 * j11 - cross * cross;
+    const double inv = 1.0 / det;
+    u -= (j11 * ex - cross * ey) * inv;
+    v -= (j00 * ey - cross * ex) * inv;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xd = xd_in[i], yd = yd_in[i];
+    double u = xd, v = yd, ex = 0.0, ey = 0.0, det = 1.0;
+    for (int it = 0; it < 5; ++it) newton(xd, yd, u, v, ex, ey, det);
+    double u2 = u, v2 = v;
+    newton(xd, yd, u2, v2, ex, ey, det);  // the residual and Jacobian at the fifth iterate
+    x[i] = u;
+    y[i] = v;
+    ok[i] = (ex * ex + ey * ey <= tol2) & (det > 0.0) & (u * u + v * v < limit2);
+  }
+  // What five steps leave unconverged (far out, or past the fold) the careful inverse decides.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (ok[i]) continue;
+    Eigen::Vector2d xy;
+    ok[i] = undistort({xd_in[i], yd_in[i]}, xy, tolerance) ? 1 : 0;
+    x[i] = ok[i] ? xy.x() : NAN;
+    y[i] = ok[i] ? xy.y() : NAN;
+  }
+}
+
 }  // namespace asv

@@ -60,6 +60,11 @@ class LensDistortion {
   /// `tolerance` (normalised units). False (xy untouched) when the inverse does not converge inside
   /// the fold radius with a positive Jacobian determinant.
   bool undistort(const Eigen::Vector2d& xd, Eigen::Vector2d& xy, double tolerance) const noexcept;
+  /// The same for n points (xd, yd distorted in; x, y undistorted out; ok[i] = 0 where the inverse
+  /// fails, x and y then NaN): five Newton steps without branches on the data (so the loop
+  /// vectorises), checked, and the careful undistort() above for any point they leave unconverged.
+  void undistortMany(const double* xd, const double* yd, double* x, double* y, std::uint8_t* ok, std::size_t n,
+                     double tolerance) const noexcept;
 
  private:
   DistortionModel model_ = DistortionModel::None;

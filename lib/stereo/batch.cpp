@@ -78,25 +78,47 @@ LoopFn pick(StereoMethod m, bool strided) {
 }
 /// A lens model's inverse is iterative: its pixels are undistorted a chunk at a time into dense
 /// buffers of undistorted pixels, which the kernel (with k = 0 for that camera) then solves.
+/// One camera's pixels of a chunk as the undistorted pixels the kernel reads with k = 0.
+void undistortChunk(const CameraModel& c, const double* u, const double* v, std::size_t stride, std::size_t n, double* uu, double* vu,
+                    std::uint8_t* ok) {
+  if (!c.hasLens()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      uu[i] = u[i * stride];
+      vu[i] = v[i * stride];
+      ok[i] = 1;
+    }
+    return;
+  }
+  double xd[256] = {}, yd[256] = {};  // (zeroed: gcc cannot see that n <= 256 entries are written)
+  const double ifx = 1.0 / c.fx(), ify = 1.0 / c.fy();
+  for (std::size_t i = 0; i < n; ++i) {
+    xd[i] = (u[i * stride] - c.u0()) * ifx;
+    yd[i] = (v[i * stride] - c.v0()) * ify;
+  }
+  c.lens().undistortMany(xd, yd, uu, vu, ok, n, 1e-7 * std::min(ifx, ify));
+  for (std::size_t i = 0; i < n; ++i) {
+    uu[i] = c.u0() + c.fx() * uu[i];
+    vu[i] = c.v0() + c.fy() * vu[i];
+  }
+}
+
+/// A lens model's inverse is iterative: its pixels are undistorted a chunk at a time into dense
+/// buffers of undistorted pixels, which the kernel (with k = 0 for that camera) then solves.
 void undistortedChunks(const StereoRig& rig, const RigConstants& r, LoopFn loop, const PixelPairsView& in,
                        const PointsView& out, std::size_t begin, std::size_t end) {
   constexpr std::size_t kChunk = 256;
   double u1[kChunk], v1[kChunk], u2[kChunk], v2[kChunk];
-  bool bad[kChunk];
+  std::uint8_t ok1[kChunk], ok2[kChunk];
   const std::size_t si = in.stride, so = out.stride;
   for (std::size_t b = begin; b < end; b += kChunk) {
     const std::size_t n = std::min(kChunk, end - b);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t k = (b + i) * si;
-      const bool ok1 = stereo_detail::undistortedPixel(rig.camera1(), in.u1[k], in.v1[k], u1[i], v1[i]);
-      const bool ok2 = stereo_detail::undistortedPixel(rig.camera2(), in.u2[k], in.v2[k], u2[i], v2[i]);
-      bad[i] = !ok1 || !ok2;
-    }
+    undistortChunk(rig.camera1(), in.u1 + b * si, in.v1 + b * si, si, n, u1, v1, ok1);
+    undistortChunk(rig.camera2(), in.u2 + b * si, in.v2 + b * si, si, n, u2, v2, ok2);
     std::uint8_t* status = out.status ? out.status + b : nullptr;
     double* cond = out.conditioning ? out.conditioning + b : nullptr;
     loop(r, u1, v1, u2, v2, out.x + b * so, out.y + b * so, out.z + b * so, status, cond, 0, n, 1, so);
     for (std::size_t i = 0; i < n; ++i) {
-      if (!bad[i]) continue;
+      if (ok1[i] && ok2[i]) continue;
       out.x[(b + i) * so] = out.y[(b + i) * so] = out.z[(b + i) * so] = NAN;
       if (status) status[i] = std::uint8_t(PointStatus::OutsideDistortion);
       if (cond) cond[i] = 0.0;

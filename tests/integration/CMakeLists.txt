@@ -1,7 +1,8 @@
 add_executable(cli_test cli_test.cpp)
 target_link_libraries(cli_test PRIVATE asv GTest::gtest_main nlohmann_json::nlohmann_json asv_warnings)
 target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_compile_definitions(cli_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}" ASV_EXE="$<TARGET_FILE:asv_cli>")
+target_compile_definitions(cli_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}" ASV_EXE="$<TARGET_FILE:asv_cli>"
+                           ASV_OPENCV_SAMPLES_DIR="${ASV_OPENCV_SAMPLES_DIR}")
 add_dependencies(cli_test asv_cli)
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
 

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // The `asv` command as a user runs it: JSON layout, exit codes 0/2/3, --help on every subcommand.
 #include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -660,4 +663,67 @@ TEST(Cli, NodeTakesACalibratedRigInsteadOfCalibrating) {
   const CommandResult missing = run("node controller --rig /nonexistent/rig.yaml --config " + config + " --lcm-url memq:// --duration 0.2 --json");
   EXPECT_EQ(missing.code, 2) << missing.out;
   EXPECT_NE(missing.out.find("/nonexistent/rig.yaml"), std::string::npos) << missing.out;
+}
+
+TEST(Cli, StereoCalibrateWritesARigThatReconstructsTheBoardFromTwoImages) {
+  const std::string d = ASV_OPENCV_SAMPLES_DIR;
+  const std::string rig = (std::filesystem::temp_directory_path() / "asv_cli_stereo_rig.yaml").string();
+  const CommandResult r = run("stereo-calibrate --left '" + d + "/left%02d.jpg' --right '" + d + "/right%02d.jpg' --target chessboard:9x6:0.030 --output-rig " + rig + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  EXPECT_NEAR(j["baseline_mm"].get<double>(), 99.80, 0.5);
+  EXPECT_EQ(j["pairs_used"].get<int>(), 13);
+  ASSERT_EQ(j["pairs_skipped"].size(), 1u);
+  EXPECT_EQ(j["pairs_skipped"][0]["index"].get<int>(), 10);
+  EXPECT_EQ(j["camera1"]["distortion"]["model"].get<std::string>(), "brown_conrady");
+  EXPECT_EQ(j["camera1"]["distortion"]["coefficients"].size(), 5u);
+  EXPECT_EQ(j["reprojection_rms_px"].size(), 2u);
+  EXPECT_LE(j["joint_rms_px"].get<double>(), j["opencv"]["reprojection_rms_px"].get<double>() + 1e-9);
+  EXPECT_GT(j["uncertainty"]["baseline_mm"].get<double>(), 0.0);
+  EXPECT_EQ(j["uncertainty"]["camera2"]["distortion"].size(), 5u);
+  EXPECT_EQ(j["per_pair"].size(), 13u);
+  EXPECT_TRUE(j["c2Mc1"].contains("quaternion_wxyz"));
+  const CommandResult rec = run("reconstruct --rig " + rig + " --left-image " + d + "/left03.jpg --right-image " + d +
+                                "/right03.jpg --target chessboard:9x6:0.030 --json");
+  ASSERT_EQ(rec.code, 0) << rec.out;
+  const nlohmann::json k = json(rec);
+  ASSERT_EQ(k["points_m"].size(), 54u);
+  EXPECT_EQ(k["cols"].get<int>(), 9);
+  EXPECT_LT(k["square_edge_rms_mm"].get<double>(), 0.65);
+  EXPECT_LT(k["planarity_rms_mm"].get<double>(), 1.0);
+  // The rig reconstructs pixel pairs as measured (distortion included), as the images do.
+  const std::string pts = temp("asv_cli_lens_points.csv", "u1,v1,u2,v2\n300,200,250,210\n");
+  const CommandResult p = run("reconstruct --rig " + rig + " --points " + pts + " --json");
+  ASSERT_EQ(p.code, 0) << p.out;
+  EXPECT_EQ(json(p)["points"][0]["status"].get<std::string>(), "ok");
+}
+
+TEST(Cli, StereoCalibrateRefusesBadInputByName) {
+  const std::string d = ASV_OPENCV_SAMPLES_DIR;
+  const std::string dir = (std::filesystem::temp_directory_path() / "asv_cli_stereo_bad").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  // Images of different sizes within a camera.
+  for (int i = 1; i <= 3; ++i) {
+    std::filesystem::copy_file(d + "/left0" + std::to_string(i) + ".jpg", dir + "/l" + std::to_string(i) + ".jpg");
+    std::filesystem::copy_file(d + "/right0" + std::to_string(i) + ".jpg", dir + "/r" + std::to_string(i) + ".jpg");
+  }
+  cv::Mat half;
+  cv::resize(cv::imread(d + "/left04.jpg"), half, cv::Size(320, 240));
+  cv::imwrite(dir + "/l4.jpg", half);
+  std::filesystem::copy_file(d + "/right04.jpg", dir + "/r4.jpg");
+  const std::string target = " --target chessboard:9x6:0.030 --json";
+  const CommandResult sizes = run("stereo-calibrate --left '" + dir + "/l%d.jpg' --right '" + dir + "/r%d.jpg'" + target);
+  EXPECT_EQ(sizes.code, 2) << sizes.out;
+  EXPECT_NE(sizes.out.find("l4.jpg"), std::string::npos) << sizes.out;
+  // A pattern that matches nothing.
+  const CommandResult none = run("stereo-calibrate --left '" + dir + "/x%d.jpg' --right '" + dir + "/r%d.jpg'" + target);
+  EXPECT_EQ(none.code, 2) << none.out;
+  EXPECT_NE(none.out.find("matches no file"), std::string::npos) << none.out;
+  // Fewer than 3 usable pairs.
+  std::filesystem::remove(dir + "/l4.jpg");
+  std::filesystem::remove(dir + "/l3.jpg");
+  const CommandResult few = run("stereo-calibrate --left '" + dir + "/l%d.jpg' --right '" + dir + "/r%d.jpg'" + target);
+  EXPECT_EQ(few.code, 2) << few.out;
+  EXPECT_NE(few.out.find("usable pairs"), std::string::npos) << few.out;
 }

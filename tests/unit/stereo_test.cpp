@@ -315,3 +315,50 @@ TEST(RigIo, RoundTripAndErrors) {
                        "c2Mc1: {translation_m: [0.1, 0, 0], quaternion_wxyz: [1, 0, 0, 0]}\n";
   EXPECT_THROW(loadRig(mm), InputError);
 }
+
+TEST(StereoLens, BrownConradyRigsReconstructExactlyInEveryMethodAndTheBatchAgrees) {
+  // Pixels projected through strong lens models (camera 1: k1 = -0.36 alone, which folds at
+  // r = 0.962, i.e. 0.641 distorted; camera 2: rational): every method recovers the points, the
+  // batch (chunked undistortion) gives the scalar API's answer, and a pixel past camera 1's largest
+  // distorted radius is flagged outside_distortion, not solved.
+  std::mt19937_64 rng(41);
+  Eigen::VectorXd c(5);
+  c << -0.36, 0.0, 1e-3, -5e-4, 0.0;
+  const CameraModel c1(400.0, 1.0, 322.0, 241.0, LensDistortion(DistortionModel::BrownConrady, c), 640, 480);
+  Eigen::VectorXd r(8);
+  r << -0.30, 0.09, -4e-4, 2e-4, 0.01, 0.02, 0.004, 0.001;
+  const CameraModel c2(420.0, 0.99, 318.0, 236.0, LensDistortion(DistortionModel::Rational, r), 640, 480);
+  const StereoRig rig(c1, c2, Pose(Quaternion::fromAxisAngle(Eigen::Vector3d(0, 1, 0), 0.08), {-0.12, 0.003, 0.002}));
+  std::uniform_real_distribution<double> xy(-0.6, 0.6), z(0.4, 3.0);
+  std::vector<double> u1, v1, u2, v2;
+  std::vector<Eigen::Vector3d> truth;
+  while (truth.size() < 300) {
+    const double Z = z(rng);
+    const Eigen::Vector3d P(xy(rng) * Z, xy(rng) * Z * 0.7, Z);
+    Eigen::Vector2d a, b;
+    if (!c1.project(P, a) || !c2.project(rig.c2Mc1().act(P), b)) continue;
+    truth.push_back(P);
+    u1.push_back(a.x()); v1.push_back(a.y()); u2.push_back(b.x()); v2.push_back(b.y());
+  }
+  u1[7] = 322.0 + 400.0 * 0.75;  // distorted radius 0.75 > 0.641: no undistorted point maps there
+  for (const StereoMethod m : {StereoMethod::Paper, StereoMethod::Lsq, StereoMethod::Optimal, StereoMethod::Auto}) {
+    std::vector<double> x(truth.size()), y(truth.size()), zz(truth.size());
+    std::vector<std::uint8_t> st(truth.size());
+    BatchOptions opt;
+    opt.stereo.method = m;
+    reconstructBatch(rig, {u1.data(), v1.data(), u2.data(), v2.data(), truth.size(), 1}, {x.data(), y.data(), zz.data(), st.data(), nullptr, 1}, opt);
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      const StereoPoint p = reconstruct(rig, {u1[i], v1[i]}, {u2[i], v2[i]}, {m});
+      ASSERT_EQ(st[i], std::uint8_t(p.status)) << toString(m) << " point " << i;
+      if (i == 7) {
+        EXPECT_EQ(p.status, PointStatus::OutsideDistortion);
+        EXPECT_TRUE(std::isnan(zz[i]));
+        continue;
+      }
+      if (p.status == PointStatus::NearSingular && m == StereoMethod::Paper) continue;
+      EXPECT_LE(relError(p.P_c1, truth[i]), 1e-8) << toString(m) << " point " << i;
+      // The batch undistorts by its own (branch-free) Newton steps, to the same 1e-7 px: the same truth.
+      EXPECT_LE(relError(Eigen::Vector3d(x[i], y[i], zz[i]), truth[i]), 1e-8) << toString(m) << " batch point " << i;
+    }
+  }
+}
