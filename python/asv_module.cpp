@@ -25,6 +25,7 @@
 #include "messaging/message_json.h"
 #include "robot/robot_io.h"
 #include "robot/screw_chain.h"
+#include "servo/stereo_images.h"
 #include "stereo/batch.h"
 #include "stereo/rig_io.h"
 
@@ -489,6 +490,42 @@ PYBIND11_MODULE(_asv, m) {
       .def("jacobian", &jacobian, py::arg("q"), py::arg("frame") = "base",
            "Geometric Jacobian (6, dof) of the tool: rows (v, omega) of the tool origin; frame 'base'\n"
            "(expressed in {R}) or 'tool' (in the tool frame, ViSP's eJe). q (N, dof) gives (N, 6, dof).");
+
+  m.def(
+      "stereo_calibrate",
+      [](const std::string& left, const std::string& right, const std::string& target, const std::string& model, const std::string& corners,
+         bool no_k3, bool cross_validate) {
+        using namespace asv;
+        const TargetSpec spec = parseTargetSpec(target);
+        const StereoImageSet set = loadStereoPairs(left, right, spec, parseChessboardCorners(corners));
+        StereoCalibrationOptions o;
+        o.model = parseDistortionModel(model, "model");
+        o.estimate_k3 = !no_k3;
+        o.width1 = set.width1;
+        o.height1 = set.height1;
+        o.width2 = set.width2;
+        o.height2 = set.height2;
+        const StereoCalibration c = calibrateStereo(set.views, o);
+        const OpenCvStereoCalibration cv = openCvStereoCalibrate(viewsAsUsed(set.views, c), o);
+        nlohmann::json j = json::stereoCalibration(c);
+        j["pairs_used"] = c.pairs.size();
+        j["pairs_skipped"] = nlohmann::json::array();
+        for (const SkippedPair& k : set.skipped) j["pairs_skipped"].push_back({{"index", k.index}, {"label", k.label}, {"reason", k.reason}});
+        j["opencv"] = {{"baseline_mm", cv.c2Mc1.t.norm() * 1e3}, {"reprojection_rms_px", cv.rms_px}, {"c2Mc1", json::pose(cv.c2Mc1)}};
+        if (cross_validate) {
+          for (const HeldOutPair& h : crossValidateStereo(viewsAsUsed(set.views, c), o, targetEdge(spec), true)) {
+            j["cross_validation"].push_back({{"index", h.index}, {"square_edge_rms_mm", h.asv.square_edge_rms_mm},
+                                             {"opencv_square_edge_rms_mm", h.opencv.square_edge_rms_mm}});
+          }
+        }
+        return toPython(j);
+      },
+      py::arg("left"), py::arg("right"), py::arg("target"), py::arg("model") = "brown_conrady", py::arg("corners") = "sb",
+      py::arg("no_k3") = false, py::arg("cross_validate") = false,
+      "Calibrates a stereo pair from its own image pairs (printf patterns 'DIR/left%02d.jpg', the same\n"
+      "indices), as `asv stereo-calibrate --json`: a dict with camera1, camera2 (fx, fy, u0, v0, distortion),\n"
+      "c2Mc1, baseline_mm, reprojection_rms_px [cam1, cam2], uncertainty (1 sigma), per_pair, pairs_skipped,\n"
+      "refused, opencv (cv::stereoCalibrate on the same corners) and, with cross_validate, each pair held out.");
 
   py::class_<LogReader>(m, "LcmLogReader", "Iterator over an LCM log: (utime, channel, message dict).")
       .def("__iter__", [](LogReader& r) -> LogReader& { return r; })

@@ -20,9 +20,10 @@ from ._asv import (
     hand_eye_verdict,
     read_lcm_log,
     read_pose_pairs,
+    stereo_calibrate,
 )
 
 __all__ = [
     "POINT_STATUS", "DegenerateError", "HandEyeResult", "InputError", "LcmLogReader", "Robot", "StereoRig",
-    "compare", "cross_validate_hand_eye", "hand_eye", "hand_eye_verdict", "read_lcm_log", "read_pose_pairs",
+    "compare", "cross_validate_hand_eye", "hand_eye", "hand_eye_verdict", "read_lcm_log", "read_pose_pairs", "stereo_calibrate",
 ]

@@ -342,3 +342,20 @@ def test_the_worked_example_of_docs_python_runs(tmp_path, monkeypatch, capsys):
     exec(compile(blocks[0], "docs/python.md", "exec"), {})
     printed = capsys.readouterr().out
     assert "ViSP calibrate" in printed and "steps; joint 1 moved" in printed
+
+
+OPENCV_SAMPLES = pathlib.Path("/usr/share/doc/opencv-doc/examples/data")
+
+
+def test_stereo_calibrate_on_bouguets_pairs():
+    """asv.stereo_calibrate gives the CLI's dict: Bouguet's baseline (99.80 mm) within 0.5%, and a
+    joint RMS no larger than cv::stereoCalibrate's on the same corners."""
+    r = asv.stereo_calibrate(str(OPENCV_SAMPLES / "left%02d.jpg"), str(OPENCV_SAMPLES / "right%02d.jpg"), "chessboard:9x6:0.030")
+    assert abs(r["baseline_mm"] - 99.80) < 0.5
+    assert r["pairs_used"] == 13
+    assert [s["index"] for s in r["pairs_skipped"]] == [10]
+    assert r["joint_rms_px"] <= r["opencv"]["reprojection_rms_px"] + 1e-9
+    assert r["camera1"]["distortion"]["model"] == "brown_conrady"
+    assert r["uncertainty"]["baseline_mm"] > 0
+    with pytest.raises(asv.InputError):
+        asv.stereo_calibrate(str(OPENCV_SAMPLES / "none%02d.jpg"), str(OPENCV_SAMPLES / "right%02d.jpg"), "chessboard:9x6:0.030")
