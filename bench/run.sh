@@ -39,6 +39,7 @@ if [ -z "${ASV_BENCH_ONLY:-}" ]; then
   part "hand-eye ($trials trials per cell)" \
     one_thread "$build/bin/asv_bench_handeye" --trials "$trials" --markdown "$out/handeye.md" --csv "$out/handeye.csv" > /dev/null
   part vision one_thread "$build/bin/asv_bench_vision" > "$out/vision.txt"
+  [ -x "$build/bin/asv_bench_stereo_calibration" ] && part "stereo calibration (Bouguet's pairs)" "$build/bin/asv_bench_stereo_calibration" > "$out/stereo_calibration.md"
   [ -x "$build/bin/asv_bench_scene" ] && part "scene renderer" one_thread "$build/bin/asv_bench_scene" > "$out/scene.md"
   if [ -x "$build/bin/asv" ]; then
     part "hand-eye held out" bash "$root/bench/handeye_heldout.sh" "$build" > "$out/handeye_heldout.md"

@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
     }
     std::printf("Stereo calibration on %s (%zu pairs with SB corners, %zu with classic; Bouguet: 99.80 mm)\n\n", dir.c_str(), used_sb.size(), used_cl.size());
     std::printf("| calibration | baseline (mm) | vs Bouguet | reprojection RMS (px) | time (ms) |\n|---|---|---|---|---|\n");
-    for (const Row& r : rows) std::printf("| %s | %.2f | %+.2f%% | %.4f | %.1f |\n", r.name.c_str(), r.baseline_mm, 100.0 * (r.baseline_mm / 99.80 - 1.0), r.rms_px, r.time_ms);
+    for (const Row& r : rows) std::printf("| %s | %.2f | %+.2f%% | %.6f | %.1f |\n", r.name.c_str(), r.baseline_mm, 100.0 * (r.baseline_mm / 99.80 - 1.0), r.rms_px, r.time_ms);
     std::printf("\nHeld-out pairs (%zu folds), RMS error of the square edges against 30 mm:\n\n| corners, rig | median (mm) | worst (mm) |\n|---|---|---|\n", both_sb.size());
     for (const auto& [name, v] : {std::pair{"each pipeline's own: asv (SB corners)", f.asv_own}, std::pair{"each pipeline's own: OpenCV (classic corners)", f.opencv_own},
                                   std::pair{"asv's corners fixed: asv's rig", f.asv_fixed}, std::pair{"asv's corners fixed: OpenCV's rig", f.opencv_fixed}}) {

@@ -257,6 +257,12 @@ Scenario loadScenario(const std::string& file) {
   s.name = root.has("name") ? root["name"].text() : file;
   s.camera1 = readCamera(io::resolveRelative(file, root["camera1"].text()));
   s.camera2 = readCamera(io::resolveRelative(file, root["camera2"].text()));
+  for (const auto* c : {&s.camera1, &s.camera2}) {
+    if (c->hasLens()) {
+      root[c == &s.camera1 ? "camera1" : "camera2"].fail(std::string("a camera with the paper's k or none (the scene renderer does not draw a ") +
+                                                          toString(c->lens().model()) + " lens yet)");
+    }
+  }
   s.eMc1_true = root["eMc1"].pose();
   s.eMc2_true = root["eMc2"].pose();
   s.eMc1 = s.eMc1_true;
