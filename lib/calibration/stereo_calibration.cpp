@@ -43,12 +43,14 @@ CameraModel cameraFromCv(const cv::Mat& K, const cv::Mat& D, const StereoCalibra
 
 std::vector<cv::Point3f> cvObject(const StereoView& v) {
   std::vector<cv::Point3f> out;
+  out.reserve(v.object.size());
   for (const Eigen::Vector3d& p : v.object) out.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
   return out;
 }
 
 std::vector<cv::Point2f> cvPixels(const std::vector<Eigen::Vector2d>& px) {
   std::vector<cv::Point2f> out;
+  out.reserve(px.size());
   for (const Eigen::Vector2d& p : px) out.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
   return out;
 }
@@ -217,8 +219,8 @@ struct Problem {
     }
   }
   std::vector<Eigen::Index> rowStarts() const {
-    std::vector<Eigen::Index> s{0};
-    for (const StereoView& v : *views) s.push_back(s.back() + static_cast<Eigen::Index>(4 * v.object.size()));
+    std::vector<Eigen::Index> s(views->size() + 1, 0);
+    for (std::size_t k = 0; k < views->size(); ++k) s[k + 1] = s[k] + static_cast<Eigen::Index>(4 * (*views)[k].object.size());
     return s;
   }
   /// The residuals and, by central differences on each pair's own block only, their Jacobian.
@@ -228,8 +230,8 @@ struct Problem {
     for (std::size_t k = 0; k < views->size(); ++k) pair(x, k, r.data() + rows[k]);
     if (!J) return;
     J->setZero(rows.back(), L.size);
-    std::vector<int> cols;
-    for (int c = 0; c < L.poses; ++c) cols.push_back(c);
+    std::vector<int> cols(static_cast<std::size_t>(L.poses));
+    std::iota(cols.begin(), cols.end(), 0);
     Eigen::VectorXd xp = x, rp, rm;
     for (std::size_t k = 0; k < views->size(); ++k) {
       const Eigen::Index m = rows[k + 1] - rows[k];

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "camera/camera_formats.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <opencv2/core.hpp>
@@ -37,8 +38,12 @@ cv::Mat1d matrixNode(const cv::FileStorage& fs, const std::string& file, const s
   if (m.empty() || m.channels() != 1) throw InputError(file + ": '" + name + "' is not a one-channel matrix");
   cv::Mat1d out;
   m.convertTo(out, CV_64F);
-  for (const double v : out) {
-    if (!std::isfinite(v)) throw InputError(file + ": '" + name + "' has a value that is not finite");
+  if (!std::all_of(out.begin(), out.end(), [](double v) { return std::isfinite(v); })) {
+    std::string msg = file;
+    msg += ": '";
+    msg += name;
+    msg += "' has a value that is not finite";
+    throw InputError(msg);
   }
   return out;
 }

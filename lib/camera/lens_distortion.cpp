@@ -92,7 +92,7 @@ Eigen::Vector2d distortNormalized(const std::array<double, 8>& c_, const Eigen::
   const double x = xy.x(), y = xy.y(), r2 = x * x + y * y;
   const double p1 = c_[2], p2 = c_[3];
   const Radial q = radial(c_, r2);
-  const Eigen::Vector2d out(x * q.g + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
+  Eigen::Vector2d out(x * q.g + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
                             y * q.g + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y);
   if (J) {
     const double cross = 2.0 * x * y * q.dg + 2.0 * p1 * x + 2.0 * p2 * y;

@@ -87,7 +87,7 @@ bool findTargetCorners(const vpImage<unsigned char>& image, const TargetSpec& sp
 
 std::vector<std::vector<std::size_t>> symmetricOrders(const TargetSpec& spec) {
   if (spec.kind != TargetSpec::Kind::Chessboard) return {};
-  const auto n = static_cast<std::size_t>(spec.cols * spec.rows);
+  const std::size_t n = static_cast<std::size_t>(spec.cols) * static_cast<std::size_t>(spec.rows);
   std::vector<std::vector<std::size_t>> out(1, std::vector<std::size_t>(n));
   for (std::size_t i = 0; i < n; ++i) out[0][i] = n - 1 - i;  // 180 deg: (r, c) -> (R-1-r, C-1-c)
   if (spec.cols == spec.rows) {

@@ -23,7 +23,7 @@ namespace {
 /// fixed 11 (a 23 px window) reaches into the next corners of a board seen small or obliquely.
 void refineScaled(const cv::Mat& mat, const TargetSpec& spec, std::vector<cv::Point2f>& found) {
   double shortest = 1e9;
-  const auto at = [&](int r, int c) { return found[static_cast<std::size_t>(r * spec.cols + c)]; };
+  const auto at = [&](int r, int c) { return found[static_cast<std::size_t>(r) * static_cast<std::size_t>(spec.cols) + static_cast<std::size_t>(c)]; };
   for (int r = 0; r < spec.rows; ++r) {
     for (int c = 0; c < spec.cols; ++c) {
       if (c + 1 < spec.cols) shortest = std::min(shortest, static_cast<double>(cv::norm(at(r, c) - at(r, c + 1))));
