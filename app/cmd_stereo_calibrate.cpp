@@ -20,22 +20,6 @@ struct Options {
   double outlier_ratio = 4.0;
 };
 
-nlohmann::json skippedJson(const StereoImageSet& set) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const SkippedPair& s : set.skipped) out.push_back({{"index", s.index}, {"label", s.label}, {"reason", s.reason}});
-  return out;
-}
-
-nlohmann::json heldOutJson(const std::vector<HeldOutPair>& folds) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const HeldOutPair& h : folds) {
-    out.push_back({{"index", h.index}, {"label", h.label}, {"square_edge_rms_mm", h.asv.square_edge_rms_mm},
-                   {"planarity_rms_mm", h.asv.planarity_rms_mm}, {"baseline_mm", h.asv_baseline_mm},
-                   {"opencv_square_edge_rms_mm", h.opencv.square_edge_rms_mm}, {"opencv_baseline_mm", h.opencv_baseline_mm}});
-  }
-  return out;
-}
-
 void printText(const nlohmann::json& j) {
   const auto& c1 = j["camera1"];
   const auto& c2 = j["camera2"];
@@ -67,32 +51,12 @@ void printText(const nlohmann::json& j) {
   }
 }
 
-double medianOf(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n == 0 ? NAN : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-nlohmann::json crossValidationJson(const std::vector<HeldOutPair>& folds) {
-  std::vector<double> a, o;
-  for (const HeldOutPair& h : folds) {
-    a.push_back(h.asv.square_edge_rms_mm);
-    o.push_back(h.opencv.square_edge_rms_mm);
-  }
-  return {{"per_pair", heldOutJson(folds)}, {"median_square_edge_rms_mm", medianOf(a)}, {"worst_square_edge_rms_mm", *std::max_element(a.begin(), a.end())},
-          {"opencv_median_square_edge_rms_mm", medianOf(o)}, {"opencv_worst_square_edge_rms_mm", *std::max_element(o.begin(), o.end())}};
-}
-
 StereoCalibrationOptions solveOptions(const Options& o, const StereoImageSet& set) {
-  StereoCalibrationOptions s;
+  StereoCalibrationOptions s = stereoOptionsFor(set);
   s.model = parseDistortionModel(o.model, "--model");
   s.estimate_k3 = !o.no_k3;
   if (!o.camera1.empty()) s.camera1 = readCamera(o.camera1);
   if (!o.camera2.empty()) s.camera2 = readCamera(o.camera2);
-  s.width1 = set.width1;
-  s.height1 = set.height1;
-  s.width2 = set.width2;
-  s.height2 = set.height2;
   s.outlier_ratio = o.outlier_ratio;
   return s;
 }
@@ -102,20 +66,18 @@ int run(const Options& o, bool json) {
   const StereoImageSet set = loadStereoPairs(o.left, o.right, spec, parseChessboardCorners(o.corners));
   if (set.views.size() < 3) {
     std::string why;
-    for (const SkippedPair& s : set.skipped) why += "\n  " + std::to_string(s.index) + " (" + s.label + "): " + s.reason;
+    for (const PairNote& s : set.skipped) why += "\n  " + std::to_string(s.index) + " (" + s.label + "): " + s.reason;
     throw InputError("stereo-calibrate: " + std::to_string(set.views.size()) + " usable pairs (need at least 3); skipped:" + why);
   }
   const StereoCalibrationOptions so = solveOptions(o, set);
   const StereoCalibration c = calibrateStereo(set.views, so);
   const OpenCvStereoCalibration cv = openCvStereoCalibrate(viewsAsUsed(set.views, c), so);
   nlohmann::json j = json::stereoCalibration(c);
-  j["pairs_used"] = c.pairs.size();
-  j["pairs_skipped"] = skippedJson(set);
+  j["pairs_skipped"] = json::pairNotes(set.skipped);
   j["target"] = o.target;
   j["corners"] = o.corners;
-  j["opencv"] = {{"baseline_mm", cv.c2Mc1.t.norm() * 1e3}, {"reprojection_rms_px", cv.rms_px}, {"c2Mc1", json::pose(cv.c2Mc1)},
-                 {"camera1", json::camera(cv.camera1)}, {"camera2", json::camera(cv.camera2)}};
-  if (o.cross_validate) j["cross_validation"] = crossValidationJson(crossValidateStereo(viewsAsUsed(set.views, c), so, targetEdge(spec), true));
+  j["opencv"] = json::openCvStereo(cv);
+  if (o.cross_validate) j["cross_validation"] = json::stereoCrossValidation(crossValidateStereo(viewsAsUsed(set.views, c), so, targetEdge(spec), true));
   const StereoRig rig(c.camera1, c.camera2, c.c2Mc1);
   if (!o.output_rig.empty()) saveRig(o.output_rig, {rig, std::nullopt, std::nullopt});
   if (!o.output_kalibr.empty()) writeKalibrCamchain(o.output_kalibr, c.camera1, c.camera2, c.c2Mc1);

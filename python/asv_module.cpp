@@ -498,26 +498,15 @@ PYBIND11_MODULE(_asv, m) {
         using namespace asv;
         const TargetSpec spec = parseTargetSpec(target);
         const StereoImageSet set = loadStereoPairs(left, right, spec, parseChessboardCorners(corners));
-        StereoCalibrationOptions o;
+        StereoCalibrationOptions o = stereoOptionsFor(set);
         o.model = parseDistortionModel(model, "model");
         o.estimate_k3 = !no_k3;
-        o.width1 = set.width1;
-        o.height1 = set.height1;
-        o.width2 = set.width2;
-        o.height2 = set.height2;
         const StereoCalibration c = calibrateStereo(set.views, o);
         const OpenCvStereoCalibration cv = openCvStereoCalibrate(viewsAsUsed(set.views, c), o);
         nlohmann::json j = json::stereoCalibration(c);
-        j["pairs_used"] = c.pairs.size();
-        j["pairs_skipped"] = nlohmann::json::array();
-        for (const SkippedPair& k : set.skipped) j["pairs_skipped"].push_back({{"index", k.index}, {"label", k.label}, {"reason", k.reason}});
-        j["opencv"] = {{"baseline_mm", cv.c2Mc1.t.norm() * 1e3}, {"reprojection_rms_px", cv.rms_px}, {"c2Mc1", json::pose(cv.c2Mc1)}};
-        if (cross_validate) {
-          for (const HeldOutPair& h : crossValidateStereo(viewsAsUsed(set.views, c), o, targetEdge(spec), true)) {
-            j["cross_validation"].push_back({{"index", h.index}, {"square_edge_rms_mm", h.asv.square_edge_rms_mm},
-                                             {"opencv_square_edge_rms_mm", h.opencv.square_edge_rms_mm}});
-          }
-        }
+              j["pairs_skipped"] = json::pairNotes(set.skipped);
+        j["opencv"] = json::openCvStereo(cv);
+        if (cross_validate) j["cross_validation"] = json::stereoCrossValidation(crossValidateStereo(viewsAsUsed(set.views, c), o, targetEdge(spec), true));
         return toPython(j);
       },
       py::arg("left"), py::arg("right"), py::arg("target"), py::arg("model") = "brown_conrady", py::arg("corners") = "sb",

@@ -11,6 +11,7 @@
 #include "geometry/error.h"
 #include "geometry/units.h"
 #include "numerics/least_squares.h"
+#include "numerics/statistics.h"
 
 namespace asv {
 namespace {
@@ -71,10 +72,8 @@ CameraModel initialCamera(const std::vector<StereoView>& views, int camera, cons
   cv::Mat K, D, sd_in, sd_ex, per_view;
   std::vector<cv::Mat> rvecs, tvecs;
   cv::calibrateCamera(object, pixels, cv::Size(w, h), K, D, rvecs, tvecs, sd_in, sd_ex, per_view, cvFlags(o));
-  std::vector<double> errors(per_view.begin<double>(), per_view.end<double>());
-  std::vector<double> sorted = errors;
-  std::sort(sorted.begin(), sorted.end());
-  const double limit = std::max(1.0, 5.0 * sorted[sorted.size() / 2]);
+  const std::vector<double> errors(per_view.begin<double>(), per_view.end<double>());
+  const double limit = std::max(1.0, 5.0 * finiteQuantile(errors, 0.5));
   std::vector<std::vector<cv::Point3f>> object_kept;
   std::vector<std::vector<cv::Point2f>> pixels_kept;
   for (std::size_t i = 0; i < errors.size(); ++i) {
@@ -118,18 +117,15 @@ bool agree(const Pose& a, const Pose& b) {
   return rotationDeg(a, b) < 5.0 && (a.t - b.t).norm() < 0.2 * std::max(a.t.norm(), b.t.norm());
 }
 
-/// The quaternion mean (principal eigenvector of sum q q^T) and the arithmetic mean of translations.
+/// The quaternion mean (asv::meanRotation) and the arithmetic mean of translations.
 Pose meanPose(const std::vector<Pose>& poses) {
-  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+  std::vector<Quaternion> qs;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   for (const Pose& p : poses) {
-    const Eigen::Vector4d q(p.q.w, p.q.x, p.q.y, p.q.z);
-    M += q * q.transpose();
+    qs.push_back(p.q);
     t += p.t;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(M);
-  const Eigen::Vector4d q = es.eigenvectors().col(3);
-  return Pose(Quaternion(q[0], q[1], q[2], q[3]).normalized(), t / static_cast<double>(poses.size()));
+  return Pose(meanRotation(qs), t / static_cast<double>(poses.size()));
 }
 
 /// The mean of the poses within 3 median deviations (at least 0.1 deg, 0.5 mm) of the first mean.
@@ -140,18 +136,13 @@ Pose robustMean(const std::vector<Pose>& poses) {
     dr.push_back(rotationDeg(p, first));
     dt.push_back((p.t - first.t).norm());
   }
-  const auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
-  const double lim_r = std::max(0.1, 3.0 * median(dr)), lim_t = std::max(5e-4, 3.0 * median(dt));
+  const double lim_r = std::max(0.1, 3.0 * finiteQuantile(dr, 0.5)), lim_t = std::max(5e-4, 3.0 * finiteQuantile(dt, 0.5));
   std::vector<Pose> kept;
   for (std::size_t i = 0; i < poses.size(); ++i) {
     if (dr[i] <= lim_r && dt[i] <= lim_t) kept.push_back(poses[i]);
   }
   return kept.size() >= 2 ? meanPose(kept) : first;
 }
-
 
 /// Where each block of the refinement's parameters sits: [camera 1 | camera 2 | c2Mc1 | c1Mo_k...].
 /// Cameras: fx, fy, u0, v0 and the active coefficients (none when given); poses: (dtheta, dt) on
@@ -386,10 +377,10 @@ CameraModel solvedCamera(const Problem& p, const Eigen::VectorXd& x, int camera,
   return CameraModel(i.fx, i.fy / i.fx, i.u0, i.v0, LensDistortion(o.model, c), w, h);
 }
 
-double rms(const double* r, std::size_t n) {
+double sumOfSquares(const double* r, std::size_t n) {
   double s = 0;
   for (std::size_t i = 0; i < n; ++i) s += r[i] * r[i];
-  return n ? std::sqrt(s / (0.5 * static_cast<double>(n))) : 0.0;  // per point: sqrt(mean |e|^2)
+  return s;
 }
 
 void fillPairs(const Problem& p, const Eigen::VectorXd& x, const std::vector<StereoView>& used, StereoCalibration& out, double ratio) {
@@ -397,37 +388,31 @@ void fillPairs(const Problem& p, const Eigen::VectorXd& x, const std::vector<Ste
   p.evaluate(x, r, nullptr);
   const std::vector<Eigen::Index> rows = p.rowStarts();
   std::vector<double> all;
+  double s1 = 0, s2 = 0;
+  std::size_t points = 0;
   for (std::size_t k = 0; k < used.size(); ++k) {
     StereoPairResult& pr = out.pairs[k];
     const std::size_t n = used[k].object.size();
     const double* b = r.data() + rows[k];
+    const double e1 = sumOfSquares(b, 2 * n), e2 = sumOfSquares(b + 2 * n, 2 * n);
     pr.c1Mo = p.c1Mo(x, k);
-    pr.rms1_px = rms(b, 2 * n);
-    pr.rms2_px = rms(b + 2 * n, 2 * n);
-    pr.rms_px = rms(b, 4 * n);
+    pr.rms1_px = std::sqrt(e1 / static_cast<double>(n));  // per point: sqrt(mean |e|^2)
+    pr.rms2_px = std::sqrt(e2 / static_cast<double>(n));
+    pr.rms_px = std::sqrt((e1 + e2) / static_cast<double>(2 * n));
     for (std::size_t i = 0; i < n; ++i) {
       pr.residuals1.emplace_back(b[2 * i], b[2 * i + 1]);
       pr.residuals2.emplace_back(b[2 * (n + i)], b[2 * (n + i) + 1]);
     }
     all.push_back(pr.rms_px);
+    s1 += e1;
+    s2 += e2;
+    points += n;
   }
-  std::vector<double> sorted = all;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted[sorted.size() / 2];
+  const double median = finiteQuantile(all, 0.5);
   for (StereoPairResult& pr : out.pairs) pr.outlier = pr.rms_px > ratio * median;
-  double s1 = 0, s2 = 0;
-  std::size_t n1 = 0;
-  for (std::size_t k = 0; k < used.size(); ++k) {
-    const std::size_t n = used[k].object.size();
-    for (std::size_t i = 0; i < 2 * n; ++i) {
-      s1 += r[rows[k] + static_cast<Eigen::Index>(i)] * r[rows[k] + static_cast<Eigen::Index>(i)];
-      s2 += r[rows[k] + static_cast<Eigen::Index>(2 * n + i)] * r[rows[k] + static_cast<Eigen::Index>(2 * n + i)];
-    }
-    n1 += n;
-  }
-  out.rms1_px = std::sqrt(s1 / static_cast<double>(n1));
-  out.rms2_px = std::sqrt(s2 / static_cast<double>(n1));
-  out.rms_px = std::sqrt((s1 + s2) / static_cast<double>(2 * n1));
+  out.rms1_px = std::sqrt(s1 / static_cast<double>(points));
+  out.rms2_px = std::sqrt(s2 / static_cast<double>(points));
+  out.rms_px = std::sqrt((s1 + s2) / static_cast<double>(2 * points));
 }
 
 /// The pairs calibrateStereo keeps, camera 2's corners in the chosen order.
@@ -448,7 +433,7 @@ std::vector<StereoView> applyOrders(const std::vector<StereoView>& views, const 
     StereoPairResult pr;
     pr.index = v.index;
     pr.label = v.label;
-    pr.reordered = choice.order[k] > 0;
+    pr.order = choice.order[k];
     pr.c2Mc1_eq18 = choice.c2Mc1[k];
     out.pairs.push_back(pr);
   }
@@ -502,18 +487,7 @@ std::vector<StereoView> viewsAsUsed(const std::vector<StereoView>& views, const 
     const auto it = std::find_if(views.begin(), views.end(), [&](const StereoView& v) { return v.index == pr.index && v.label == pr.label; });
     if (it == views.end()) throw InputError("viewsAsUsed: pair " + pr.label + " is not among the views");
     StereoView v = *it;
-    if (pr.reordered) {
-      // The kept order is the alternative whose eq-18 pose matches this pair's result.
-      for (const auto& order : v.alternative_orders2) {
-        StereoView w = v;
-        w.pixels2 = reordered(v.pixels2, order);
-        if (agree(poseFromPixels(calibration.camera2, w.object, w.pixels2) * poseFromPixels(calibration.camera1, w.object, w.pixels1).inverse(),
-                  calibration.c2Mc1)) {
-          v = w;
-          break;
-        }
-      }
-    }
+    if (pr.order > 0) v.pixels2 = reordered(v.pixels2, v.alternative_orders2.at(static_cast<std::size_t>(pr.order - 1)));
     v.alternative_orders2.clear();
     used.push_back(v);
   }

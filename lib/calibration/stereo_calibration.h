@@ -61,13 +61,32 @@ struct StereoPairResult {
   double eq18_translation_mm = 0.0;
   double rms1_px = 0.0, rms2_px = 0.0, rms_px = 0.0;
   std::vector<Eigen::Vector2d> residuals1, residuals2;  ///< measured - projected, per point
-  bool reordered = false;  ///< camera 2's corners were taken in another order (alternative_orders2)
+  int order = 0;           ///< camera 2's corner order kept: 0 as given, i alternative_orders2[i - 1]
+  bool reordered() const { return order > 0; }
   bool outlier = false;    ///< rms_px above outlier_ratio x the median pair's
 };
 
-struct RefusedPair {
+/// A pair left out, and why: skipped before the solve (no file, target not seen) or refused by it.
+struct PairNote {
   int index = 0;
   std::string label, reason;
+};
+
+/// The RMS error (mm) of the target's edges (neighbouring corners one square / tag side apart)
+/// between reconstructed points and the size they have on the target, and the RMS distance (mm) of
+/// the points from their least-squares plane (servo/stereo_images.h: boardErrors).
+struct BoardErrors {
+  double square_edge_rms_mm = 0.0;
+  double planarity_rms_mm = 0.0;
+  std::size_t edges = 0;
+};
+
+/// One pair held out: the rest calibrated by asv and by OpenCV, its corners reconstructed with each.
+struct HeldOutPair {
+  int index = 0;
+  std::string label;
+  BoardErrors asv, opencv;
+  double asv_baseline_mm = 0.0, opencv_baseline_mm = 0.0;
 };
 
 struct StereoCalibration {
@@ -77,7 +96,7 @@ struct StereoCalibration {
   double rms1_px = 0.0, rms2_px = 0.0, rms_px = 0.0;  ///< over all corners of the pairs used
   double initial_rms_px = 0.0;                        ///< before the joint refinement
   std::vector<StereoPairResult> pairs;
-  std::vector<RefusedPair> refused;  ///< pairs whose corner order agrees with no other pair
+  std::vector<PairNote> refused;  ///< pairs whose corner order agrees with no other pair
   StereoUncertainty uncertainty;
   int iterations = 0;
   bool converged = false;

@@ -39,16 +39,6 @@ DistortionModel CameraModel::distortionModel() const {
   return k_ != 0.0 ? DistortionModel::Paper : DistortionModel::None;
 }
 
-CameraModel CameraModel::pinhole() const { return CameraModel(fx_, mu_, u0_, v0_, 0.0, width_, height_); }
-
-CameraModel CameraModel::withSize(int width, int height) const {
-  CameraModel c = *this;
-  c.width_ = width;
-  c.height_ = height;
-  c.check();
-  return c;
-}
-
 bool CameraModel::tryUndistortToNormalized(const Eigen::Vector2d& uv, Eigen::Vector2d& xn) const noexcept {
   if (!uv.allFinite()) return false;
   if (!hasLens()) {
@@ -57,14 +47,41 @@ bool CameraModel::tryUndistortToNormalized(const Eigen::Vector2d& uv, Eigen::Vec
     xn = {xy_u.x() / fx_, xy_u.y() / fy()};
     return true;
   }
-  const Eigen::Vector2d xd((uv.x() - u0_) / fx_, (uv.y() - v0_) / fy());
-  return lens_.undistort(xd, xn, lensTolerance(fx_, fy()));
+  double x = 0, y = 0;
+  std::uint8_t ok = 0;
+  undistortToNormalizedMany(&uv.x(), &uv.y(), 1, 1, &x, &y, &ok);
+  if (ok) xn = {x, y};
+  return ok != 0;
+}
+
+void CameraModel::undistortToNormalizedMany(const double* u, const double* v, std::size_t stride, std::size_t n, double* x, double* y,
+                                            std::uint8_t* ok) const noexcept {
+  if (!hasLens()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      Eigen::Vector2d xn(NAN, NAN);
+      ok[i] = tryUndistortToNormalized({u[i * stride], v[i * stride]}, xn) ? 1 : 0;
+      x[i] = xn.x();
+      y[i] = xn.y();
+    }
+    return;
+  }
+  constexpr std::size_t kBlock = 64;
+  double xd[kBlock] = {}, yd[kBlock] = {};
+  const double ifx = 1.0 / fx_, ify = 1.0 / fy();
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t m = std::min(kBlock, n - b);
+    for (std::size_t i = 0; i < m; ++i) {
+      xd[i] = (u[(b + i) * stride] - u0_) * ifx;
+      yd[i] = (v[(b + i) * stride] - v0_) * ify;
+    }
+    lens_.undistortMany(xd, yd, x + b, y + b, ok + b, m, lensTolerance(fx_, fy()));
+  }
 }
 
 Eigen::Vector2d CameraModel::undistortCentered(const Eigen::Vector2d& xy_i) const {
   if (hasLens()) {
     Eigen::Vector2d xn;
-    if (!lens_.undistort({xy_i.x() / fx_, xy_i.y() / fy()}, xn, lensTolerance(fx_, fy()))) return {NAN, NAN};
+    if (!tryUndistortToNormalized({u0_ + xy_i.x(), v0_ + xy_i.y()}, xn)) return {NAN, NAN};
     return {xn.x() * fx_, xn.y() * fy()};
   }
   const double rho2 = mu_ * mu_ * xy_i.x() * xy_i.x() + xy_i.y() * xy_i.y();

@@ -50,10 +50,6 @@ class CameraModel {
   /// None, Paper (k != 0), BrownConrady or Rational.
   DistortionModel distortionModel() const;
   bool hasLens() const { return !lens_.isIdentity(); }
-  /// The same camera without distortion (k = 0, no lens).
-  CameraModel pinhole() const;
-  /// The same intrinsics with other image-size fields.
-  CameraModel withSize(int width, int height) const;
 
   /// Camera-frame point -> distorted pixel (u, v). Returns false (pixel untouched) if z <= 0 or the
   /// point lies outside the distortion model's domain (1 + 4 k rho_u^2 < 0). Never throws.
@@ -72,6 +68,11 @@ class CameraModel {
   Eigen::Vector2d undistortToNormalized(const Eigen::Vector2d& uv) const;
   /// The same, false (xn untouched) instead of throwing, or for a pixel that is not finite.
   bool tryUndistortToNormalized(const Eigen::Vector2d& uv, Eigen::Vector2d& xn) const noexcept;
+  /// n pixels (u[i * stride], v[i * stride]) -> normalised rays (x[i], y[i]), ok[i] = 0 (rays NaN)
+  /// where tryUndistortToNormalized would fail. A lens model's pixels go through
+  /// LensDistortion::undistortMany (the one inverse every lens path uses); others one at a time.
+  void undistortToNormalizedMany(const double* u, const double* v, std::size_t stride, std::size_t n, double* x, double* y,
+                                 std::uint8_t* ok) const noexcept;
   /// Whether (u, v) lies where undistortion is one-to-one (|k| rho_i^2 < 1; a lens model: its
   /// inverse converges inside the fold radius).
   bool inDistortionDomain(const Eigen::Vector2d& uv) const;

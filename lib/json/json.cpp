@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "json/json.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "geometry/units.h"
@@ -33,13 +34,12 @@ nlohmann::json intrinsicsSigma(const IntrinsicsSigma& s) {
 }  // namespace
 
 nlohmann::json stereoCalibration(const StereoCalibration& c) {
-  nlohmann::json pairs = nlohmann::json::array(), refused = nlohmann::json::array();
+  nlohmann::json pairs = nlohmann::json::array();
   for (const StereoPairResult& p : c.pairs) {
     pairs.push_back({{"index", p.index}, {"label", p.label}, {"rms_px", p.rms_px}, {"rms1_px", p.rms1_px}, {"rms2_px", p.rms2_px},
-                     {"outlier", p.outlier}, {"reordered", p.reordered}, {"eq18_rotation_deg", p.eq18_rotation_deg},
+                     {"outlier", p.outlier}, {"reordered", p.reordered()}, {"eq18_rotation_deg", p.eq18_rotation_deg},
                      {"eq18_translation_mm", p.eq18_translation_mm}, {"c1Mo", pose(p.c1Mo)}});
   }
-  for (const RefusedPair& r : c.refused) refused.push_back({{"index", r.index}, {"label", r.label}, {"reason", r.reason}});
   const StereoUncertainty& u = c.uncertainty;
   return {{"camera1", camera(c.camera1)},
           {"camera2", camera(c.camera2)},
@@ -52,9 +52,45 @@ nlohmann::json stereoCalibration(const StereoCalibration& c) {
           {"uncertainty", {{"baseline_mm", u.baseline_mm}, {"rotation_deg", vec3(u.rotation_deg)}, {"translation_mm", vec3(u.translation_mm)},
                            {"camera1", intrinsicsSigma(u.camera1)}, {"camera2", intrinsicsSigma(u.camera2)}}},
           {"per_pair", pairs},
-          {"refused", refused},
+          {"pairs_used", c.pairs.size()},
+          {"refused", pairNotes(c.refused)},
           {"iterations", c.iterations},
           {"converged", c.converged}};
+}
+
+nlohmann::json pairNotes(const std::vector<PairNote>& notes) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const PairNote& n : notes) out.push_back({{"index", n.index}, {"label", n.label}, {"reason", n.reason}});
+  return out;
+}
+
+nlohmann::json openCvStereo(const OpenCvStereoCalibration& c) {
+  return {{"baseline_mm", c.c2Mc1.t.norm() * 1e3}, {"reprojection_rms_px", c.rms_px}, {"c2Mc1", pose(c.c2Mc1)},
+          {"camera1", camera(c.camera1)}, {"camera2", camera(c.camera2)}};
+}
+
+namespace {
+double medianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? NAN : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double worstOf(const std::vector<double>& v) { return v.empty() ? NAN : *std::max_element(v.begin(), v.end()); }
+}  // namespace
+
+nlohmann::json stereoCrossValidation(const std::vector<HeldOutPair>& folds) {
+  nlohmann::json per_pair = nlohmann::json::array();
+  std::vector<double> a, o;
+  for (const HeldOutPair& h : folds) {
+    per_pair.push_back({{"index", h.index}, {"label", h.label}, {"square_edge_rms_mm", h.asv.square_edge_rms_mm},
+                        {"planarity_rms_mm", h.asv.planarity_rms_mm}, {"baseline_mm", h.asv_baseline_mm},
+                        {"opencv_square_edge_rms_mm", h.opencv.square_edge_rms_mm}, {"opencv_baseline_mm", h.opencv_baseline_mm}});
+    a.push_back(h.asv.square_edge_rms_mm);
+    o.push_back(h.opencv.square_edge_rms_mm);
+  }
+  return {{"per_pair", per_pair}, {"median_square_edge_rms_mm", medianOf(a)}, {"worst_square_edge_rms_mm", worstOf(a)},
+          {"opencv_median_square_edge_rms_mm", medianOf(o)}, {"opencv_worst_square_edge_rms_mm", worstOf(o)}};
 }
 
 nlohmann::json poseError(const PoseDistance& d) {

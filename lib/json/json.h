@@ -33,9 +33,19 @@ nlohmann::json jointAxisFit(const JointAxisFit& fit);
 nlohmann::json camera(const CameraModel& c);
 
 /// The object `asv stereo-calibrate --json` is built on: camera1, camera2, c2Mc1, baseline_mm,
-/// reprojection_rms_px [cam1, cam2], joint_rms_px, initial_rms_px, uncertainty, per_pair, refused,
+/// reprojection_rms_px [cam1, cam2], joint_rms_px, initial_rms_px, uncertainty, per_pair, pairs_used, refused,
 /// iterations.
 nlohmann::json stereoCalibration(const StereoCalibration& c);
+
+/// [{"index", "label", "reason"}, ...]: pairs skipped or refused.
+nlohmann::json pairNotes(const std::vector<PairNote>& notes);
+
+/// {"baseline_mm", "reprojection_rms_px", "c2Mc1", "camera1", "camera2"} of cv::stereoCalibrate.
+nlohmann::json openCvStereo(const OpenCvStereoCalibration& c);
+
+/// {"per_pair": [...], "median_square_edge_rms_mm", "worst_square_edge_rms_mm" and OpenCV's two}
+/// (the median of an even count is the mean of the middle two).
+nlohmann::json stereoCrossValidation(const std::vector<HeldOutPair>& folds);
 
 /// `j` as text; never throws on strings that are not UTF-8 (they get U+FFFD).
 std::string dump(const nlohmann::json& j, int indent = -1);

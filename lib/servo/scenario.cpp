@@ -244,6 +244,81 @@ void readActive(const io::Field& root, Scenario& s) {
   }
   s.active = std::move(active);
 }
+
+/// calibration_error: the calibrated rig is the true one perturbed (and not beside 'calibration').
+void readCalibrationError(const io::Field& root, Scenario& s) {
+  if (root.has("calibration_error") && root.has("calibration")) {
+    root["calibration"].fail("either 'calibration' or 'calibration_error', not both");
+  }
+  if (root.has("calibration_error")) {
+    const io::Field e = root["calibration_error"];
+    const double r = e["rotation_deg"].number(0, 10), t = e["translation_mm"].number(0, 100);
+    s.eMc1 = perturb(s.eMc1_true, r, t, 1.0);
+    s.eMc2 = perturb(s.eMc2_true, r, t, -1.0);
+    s.calibration_note = "the true rig perturbed by " + e["rotation_deg"].text() + " deg / " + e["translation_mm"].text() + " mm";
+  }
+}
+
+/// occlusion_steps or occlusion_s: the frames in which the tag is hidden.
+void readOcclusion(const io::Field& root, Scenario& s) {
+  if (root.has("occlusion_steps")) {
+    const Eigen::VectorXd w = root["occlusion_steps"].vector(2);
+    if (!(w[0] >= 0 && w[1] >= w[0])) root["occlusion_steps"].fail("[start, end) with 0 <= start <= end");
+    s.occlusion_start = static_cast<int>(w[0]);
+    s.occlusion_end = static_cast<int>(w[1]);
+  }
+  if (root.has("occlusion_s")) {
+    if (root.has("occlusion_steps")) root["occlusion_s"].fail("either occlusion_steps or occlusion_s, not both");
+    const Eigen::VectorXd w = root["occlusion_s"].vector(2);
+    if (!(w[0] >= 0 && w[1] >= w[0])) root["occlusion_s"].fail("[start, end) in s with 0 <= start <= end");
+    // Frames whose exposure starts inside the window.
+    s.occlusion_start = static_cast<int>(std::ceil(w[0] / s.dt_s - 1e-9));
+    s.occlusion_end = static_cast<int>(std::ceil(w[1] / s.dt_s - 1e-9));
+  }
+}
+
+/// controller (pbvs | tracking) and cameras (stereo | mono).
+void readModes(const io::Field& root, Scenario& s) {
+  if (root.has("controller")) {
+    const std::string v = root["controller"].text();
+    if (v != "pbvs" && v != "tracking") root["controller"].fail("pbvs or tracking");
+    s.controller = v == "pbvs" ? ControllerKind::Pbvs : ControllerKind::Tracking;
+  }
+  if (root.has("cameras")) {
+    const std::string v = root["cameras"].text();
+    if (v != "stereo" && v != "mono") root["cameras"].fail("stereo or mono");
+    s.cameras = v == "mono" ? CameraMode::Mono : CameraMode::Stereo;
+  }
+}
+
+/// calibration: a rig file, or the simulated calibration run to do before the loop.
+void readCalibration(const std::string& file, const io::Field& c, Scenario& s) {
+  if (c.has("rig")) {
+    const std::string rig_file = io::resolveRelative(file, c["rig"].text());
+    const RigFile rig = loadRig(rig_file);
+    if (!rig.eMc1 || !rig.eMc2) c["rig"].fail("a rig file with eMc1 and eMc2 (asv calibrate-sim --output-rig writes one)");
+    s.eMc1 = *rig.eMc1;
+    s.eMc2 = *rig.eMc2;
+    s.calibration_note = "from the rig file " + rig_file;
+  } else {
+    RigCalibrationOptions o;
+    if (c.has("target")) {
+      o.grid = parseTargetSpec(c["target"].text());
+      if (o.grid.kind != TargetSpec::Kind::AprilGrid) c["target"].fail("an AprilGrid (aprilgrid:COLSxROWS:TAG_M:SPACING or aprilgrid:FILE.yaml)");
+    }
+    if (c.has("views")) o.views = static_cast<int>(c["views"].number(3, 1000));
+    if (c.has("seed")) o.seed = static_cast<std::uint64_t>(c["seed"].number(0, 1e15));
+    if (c.has("noise_sigma")) o.render.noise_sigma = c["noise_sigma"].number(0, 50);
+    o.render.seed = o.seed;
+    s.calibration_to_run = o;
+    s.calibration_note = "the simulated calibration run, not run yet";
+  }
+}
+
+/// The scene renderer draws the paper's k only: a lens-model camera is refused by name, not drawn wrongly.
+void refuseLensCamera(const CameraModel& c, const io::Field& f) {
+  if (c.hasLens()) f.fail(std::string("a camera with the paper's k or none (the scene renderer does not draw a ") + toString(c.lens().model()) + " lens yet)");
+}
 }  // namespace
 
 Scenario loadScenario(const std::string& file) {
@@ -257,26 +332,13 @@ Scenario loadScenario(const std::string& file) {
   s.name = root.has("name") ? root["name"].text() : file;
   s.camera1 = readCamera(io::resolveRelative(file, root["camera1"].text()));
   s.camera2 = readCamera(io::resolveRelative(file, root["camera2"].text()));
-  for (const auto* c : {&s.camera1, &s.camera2}) {
-    if (c->hasLens()) {
-      root[c == &s.camera1 ? "camera1" : "camera2"].fail(std::string("a camera with the paper's k or none (the scene renderer does not draw a ") +
-                                                          toString(c->lens().model()) + " lens yet)");
-    }
-  }
+  refuseLensCamera(s.camera1, root["camera1"]);
+  refuseLensCamera(s.camera2, root["camera2"]);
   s.eMc1_true = root["eMc1"].pose();
   s.eMc2_true = root["eMc2"].pose();
   s.eMc1 = s.eMc1_true;
   s.eMc2 = s.eMc2_true;
-  if (root.has("calibration_error") && root.has("calibration")) {
-    root["calibration"].fail("either 'calibration' or 'calibration_error', not both");
-  }
-  if (root.has("calibration_error")) {
-    const io::Field e = root["calibration_error"];
-    const double r = e["rotation_deg"].number(0, 10), t = e["translation_mm"].number(0, 100);
-    s.eMc1 = perturb(s.eMc1_true, r, t, 1.0);
-    s.eMc2 = perturb(s.eMc2_true, r, t, -1.0);
-    s.calibration_note = "the true rig perturbed by " + e["rotation_deg"].text() + " deg / " + e["translation_mm"].text() + " mm";
-  }
+  readCalibrationError(root, s);
   const io::Field tag = root["tag"];
   s.tag_id = static_cast<int>(tag["id"].number(0, 586));
   s.tag_size_m = tag["size_m"].number(1e-3, 2.0);
@@ -292,20 +354,7 @@ Scenario loadScenario(const std::string& file) {
   if (root.has("detector_decimate")) s.detector_decimate = root["detector_decimate"].number(1, 4);
   if (root.has("detector_quad_sigma")) s.detector_quad_sigma = root["detector_quad_sigma"].number(0, 10);
   if (root.has("render")) readRender(file, root, s);
-  if (root.has("occlusion_steps")) {
-    const Eigen::VectorXd w = root["occlusion_steps"].vector(2);
-    if (!(w[0] >= 0 && w[1] >= w[0])) root["occlusion_steps"].fail("[start, end) with 0 <= start <= end");
-    s.occlusion_start = static_cast<int>(w[0]);
-    s.occlusion_end = static_cast<int>(w[1]);
-  }
-  if (root.has("occlusion_s")) {
-    if (root.has("occlusion_steps")) root["occlusion_s"].fail("either occlusion_steps or occlusion_s, not both");
-    const Eigen::VectorXd w = root["occlusion_s"].vector(2);
-    if (!(w[0] >= 0 && w[1] >= w[0])) root["occlusion_s"].fail("[start, end) in s with 0 <= start <= end");
-    // Frames whose exposure starts inside the window.
-    s.occlusion_start = static_cast<int>(std::ceil(w[0] / s.dt_s - 1e-9));
-    s.occlusion_end = static_cast<int>(std::ceil(w[1] / s.dt_s - 1e-9));
-  }
+  readOcclusion(root, s);
   if (root.has("target_motion")) s.target_motion = readTargetMotion(root["target_motion"]);
   if (root.has("duration_s")) s.duration_s = root["duration_s"].number(1e-3, 1e5);
   if (s.moving() && s.duration_s == 0) root["target_motion"].fail("a duration_s beside a moving target (it runs that long, without stopping at convergence)");
@@ -317,16 +366,7 @@ Scenario loadScenario(const std::string& file) {
   if (s.timing.control_rate_hz > 0 && s.timing.control_rate_hz < 1.0 / s.dt_s - 1e-9) root["timing"]["control_rate_hz"].fail("a control rate at least the camera rate");
   if (s.timing.exposure_s >= s.dt_s) root["timing"]["exposure_ms"].fail("an exposure shorter than the camera period");
   if (root.has("motion_blur")) s.motion_blur = root["motion_blur"].boolean();
-  if (root.has("controller")) {
-    const std::string v = root["controller"].text();
-    if (v != "pbvs" && v != "tracking") root["controller"].fail("pbvs or tracking");
-    s.controller = v == "pbvs" ? ControllerKind::Pbvs : ControllerKind::Tracking;
-  }
-  if (root.has("cameras")) {
-    const std::string v = root["cameras"].text();
-    if (v != "stereo" && v != "mono") root["cameras"].fail("stereo or mono");
-    s.cameras = v == "mono" ? CameraMode::Mono : CameraMode::Stereo;
-  }
+  readModes(root, s);
   if (root.has("tracking")) readTracking(root["tracking"], s.tracking);
   if (root.has("camera1_joints") || root.has("camera2_joints")) {
     readActive(root, s);
@@ -340,29 +380,7 @@ Scenario loadScenario(const std::string& file) {
   } catch (const InputError& e) {
     throw InputError(file + ": " + e.what());
   }
-  if (root.has("calibration")) {
-    const io::Field c = root["calibration"];
-    if (c.has("rig")) {
-      const std::string rig_file = io::resolveRelative(file, c["rig"].text());
-      const RigFile rig = loadRig(rig_file);
-      if (!rig.eMc1 || !rig.eMc2) c["rig"].fail("a rig file with eMc1 and eMc2 (asv calibrate-sim --output-rig writes one)");
-      s.eMc1 = *rig.eMc1;
-      s.eMc2 = *rig.eMc2;
-      s.calibration_note = "from the rig file " + rig_file;
-    } else {
-      RigCalibrationOptions o;
-      if (c.has("target")) {
-        o.grid = parseTargetSpec(c["target"].text());
-        if (o.grid.kind != TargetSpec::Kind::AprilGrid) c["target"].fail("an AprilGrid (aprilgrid:COLSxROWS:TAG_M:SPACING or aprilgrid:FILE.yaml)");
-      }
-      if (c.has("views")) o.views = static_cast<int>(c["views"].number(3, 1000));
-      if (c.has("seed")) o.seed = static_cast<std::uint64_t>(c["seed"].number(0, 1e15));
-      if (c.has("noise_sigma")) o.render.noise_sigma = c["noise_sigma"].number(0, 50);
-      o.render.seed = o.seed;
-      s.calibration_to_run = o;
-      s.calibration_note = "the simulated calibration run, not run yet";
-    }
-  }
+  if (root.has("calibration")) readCalibration(file, root["calibration"], s);
   return s;
 }
 

@@ -34,6 +34,9 @@ class CornerFinder {
     }
     return aprilGridCorrespondences(spec_, tags_->detect(image), object, pixels) >= 2;
   }
+  /// The target in both images of a pair, its points seen by both in `v` (camera 1's order). Which
+  /// image it was not found in: 0 none, 1 the left, 2 the right, 3 both.
+  int findPair(const vpImage<unsigned char>& I1, const vpImage<unsigned char>& I2, StereoView& v);
 
  private:
   TargetSpec spec_;
@@ -66,6 +69,14 @@ void commonPoints(const std::vector<Eigen::Vector3d>& o1, const std::vector<Eige
   }
 }
 
+int CornerFinder::findPair(const vpImage<unsigned char>& I1, const vpImage<unsigned char>& I2, StereoView& v) {
+  std::vector<Eigen::Vector3d> o1, o2;
+  std::vector<Eigen::Vector2d> p1, p2;
+  const bool f1 = find(I1, o1, p1), f2 = find(I2, o2, p2);
+  if (f1 && f2) commonPoints(o1, p1, o2, p2, v);
+  return (f1 ? 0 : 1) | (f2 ? 0 : 2);
+}
+
 /// Each camera's images must share one size; the first fixes it.
 void checkSize(const vpImage<unsigned char>& I, const std::string& file, int& w, int& h, const char* camera) {
   const int iw = static_cast<int>(I.getWidth()), ih = static_cast<int>(I.getHeight());
@@ -80,9 +91,13 @@ void checkSize(const vpImage<unsigned char>& I, const std::string& file, int& w,
 
 }  // namespace
 
-bool findTargetCorners(const vpImage<unsigned char>& image, const TargetSpec& spec, ChessboardCorners method,
-                       std::vector<Eigen::Vector3d>& object, std::vector<Eigen::Vector2d>& pixels) {
-  return CornerFinder(spec, method).find(image, object, pixels);
+StereoCalibrationOptions stereoOptionsFor(const StereoImageSet& set) {
+  StereoCalibrationOptions o;
+  o.width1 = set.width1;
+  o.height1 = set.height1;
+  o.width2 = set.width2;
+  o.height2 = set.height2;
+  return o;
 }
 
 std::vector<std::vector<std::size_t>> symmetricOrders(const TargetSpec& spec) {
@@ -128,17 +143,14 @@ StereoImageSet loadStereoPairs(const std::string& left_pattern, const std::strin
     }
     checkSize(I1, l->second, out.width1, out.height1, "left");
     checkSize(I2, r->second, out.width2, out.height2, "right");
-    std::vector<Eigen::Vector3d> o1, o2;
-    std::vector<Eigen::Vector2d> p1, p2;
-    const bool f1 = finder.find(I1, o1, p1), f2 = finder.find(I2, o2, p2);
-    if (!f1 || !f2) {
-      out.skipped.push_back({i, label, !f1 && !f2 ? "target not found in either image" : std::string("target seen whole only in the ") + (f1 ? "left" : "right") + " image"});
-      continue;
-    }
     StereoView v;
     v.index = i;
     v.label = label;
-    commonPoints(o1, p1, o2, p2, v);
+    const int missing = finder.findPair(I1, I2, v);
+    if (missing != 0) {
+      out.skipped.push_back({i, label, missing == 3 ? "target not found in either image" : std::string("target seen whole only in the ") + (missing == 2 ? "left" : "right") + " image"});
+      continue;
+    }
     if (v.object.size() < 6) {
       out.skipped.push_back({i, label, std::to_string(v.object.size()) + " corners seen in both images (need 6)"});
       continue;
@@ -181,10 +193,13 @@ BoardErrors boardErrors(const std::vector<Eigen::Vector3d>& object, const std::v
   return e;
 }
 
-std::vector<Eigen::Vector3d> reconstructCorners(const StereoRig& rig, const StereoView& view, StereoMethod method) {
+std::vector<Eigen::Vector3d> reconstructCorners(const StereoRig& rig, const StereoView& view, StereoMethod method,
+                                                std::vector<PointStatus>* status) {
   std::vector<Eigen::Vector3d> out;
+  if (status) status->clear();
   for (std::size_t i = 0; i < view.object.size(); ++i) {
     const StereoPoint p = reconstruct(rig, view.pixels1[i], view.pixels2[i], {method});
+    if (status) status->push_back(p.status);
     out.push_back(p.status == PointStatus::Ok || p.status == PointStatus::NearSingular ? p.P_c1 : Eigen::Vector3d::Constant(NAN));
   }
   return out;
@@ -257,21 +272,13 @@ ImagePairReconstruction reconstructImagePair(const StereoRig& rig, const std::st
   vpImage<unsigned char> I1, I2;
   readImageFor(left_image, rig.camera1(), "left (camera 1)", I1);
   readImageFor(right_image, rig.camera2(), "right (camera 2)", I2);
-  CornerFinder finder(spec, method);
-  std::vector<Eigen::Vector3d> o1, o2;
-  std::vector<Eigen::Vector2d> p1, p2;
-  const bool f1 = finder.find(I1, o1, p1), f2 = finder.find(I2, o2, p2);
-  if (!f1 || !f2) throw DegenerateError(std::string("the target was not found whole in the ") + (!f1 ? left_image : right_image));
   ImagePairReconstruction out;
   out.view.label = left_image + " / " + right_image;
-  commonPoints(o1, p1, o2, p2, out.view);
+  const int missing = CornerFinder(spec, method).findPair(I1, I2, out.view);
+  if (missing != 0) throw DegenerateError(std::string("the target was not found whole in the ") + (missing & 1 ? left_image : right_image));
   if (out.view.object.size() < 3) throw DegenerateError("fewer than 3 target points are seen in both images");
   if (spec.kind == TargetSpec::Kind::Chessboard) out.reordered = matchOrder(rig, out.view, spec);
-  for (std::size_t i = 0; i < out.view.object.size(); ++i) {
-    const StereoPoint p = reconstruct(rig, out.view.pixels1[i], out.view.pixels2[i], {stereo_method});
-    out.status.push_back(p.status);
-    out.points_m.push_back(p.status == PointStatus::Ok || p.status == PointStatus::NearSingular ? p.P_c1 : Eigen::Vector3d::Constant(NAN));
-  }
+  out.points_m = reconstructCorners(rig, out.view, stereo_method, &out.status);
   out.errors = boardErrors(out.view.object, out.points_m, targetEdge(spec));
   return out;
 }

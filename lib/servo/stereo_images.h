@@ -16,21 +16,14 @@
 
 namespace asv {
 
-struct SkippedPair {
-  int index = 0;
-  std::string label, reason;
-};
-
 struct StereoImageSet {
   std::vector<StereoView> views;
-  std::vector<SkippedPair> skipped;  ///< missing files, target not seen whole in both, unreadable
+  std::vector<PairNote> skipped;  ///< missing files, target not seen whole in both, unreadable
   int width1 = 0, height1 = 0, width2 = 0, height2 = 0;
 };
 
-/// The target's corners in one image: chessboard corners in OpenCV's order, or every AprilGrid tag's
-/// four corners (ids in `ids`). False when the target is not found (a chessboard not whole).
-bool findTargetCorners(const vpImage<unsigned char>& image, const TargetSpec& spec, ChessboardCorners method,
-                       std::vector<Eigen::Vector3d>& object, std::vector<Eigen::Vector2d>& pixels);
+/// Default solve options with the set's image sizes.
+StereoCalibrationOptions stereoOptionsFor(const StereoImageSet& set);
 
 /// The orders of a chessboard's corners that its symmetry allows besides the identity: turned by
 /// 180 deg, and by +-90 deg for a square board. None for an AprilGrid (its tags have ids).
@@ -44,29 +37,18 @@ std::vector<std::vector<std::size_t>> symmetricOrders(const TargetSpec& spec);
 StereoImageSet loadStereoPairs(const std::string& left_pattern, const std::string& right_pattern, const TargetSpec& spec,
                                ChessboardCorners method = ChessboardCorners::SectorBased);
 
-/// The RMS error (mm) of the target's edges (neighbouring corners one square / tag side apart)
-/// between `points` (reconstructed, m) and the size they have on the target, and the RMS distance
-/// (mm) of the points from their least-squares plane. Non-finite points are left out.
-struct BoardErrors {
-  double square_edge_rms_mm = 0.0;
-  double planarity_rms_mm = 0.0;
-  std::size_t edges = 0;
-};
+/// The board's errors (calibration/stereo_calibration.h) of reconstructed points against the target.
 BoardErrors boardErrors(const std::vector<Eigen::Vector3d>& object, const std::vector<Eigen::Vector3d>& points, double edge_m);
 /// The edge length boardErrors() measures: the square side or the tag side.
 double targetEdge(const TargetSpec& spec);
 
-/// Every corner of a pair reconstructed with a rig (the general solution, `method`).
-std::vector<Eigen::Vector3d> reconstructCorners(const StereoRig& rig, const StereoView& view, StereoMethod method = StereoMethod::Auto);
+/// Every corner of a pair reconstructed with a rig (the general solution, `method`): NaN where a
+/// point is not usable; each point's status in `status` when given.
+std::vector<Eigen::Vector3d> reconstructCorners(const StereoRig& rig, const StereoView& view, StereoMethod method = StereoMethod::Auto,
+                                                std::vector<PointStatus>* status = nullptr);
 
 /// Leave each pair out: calibrate on the others, reconstruct the held-out pair's corners, and its
 /// board errors; the same folds with OpenCV's stereoCalibrate when `opencv` is set.
-struct HeldOutPair {
-  int index = 0;
-  std::string label;
-  BoardErrors asv, opencv;
-  double asv_baseline_mm = 0.0, opencv_baseline_mm = 0.0;
-};
 std::vector<HeldOutPair> crossValidateStereo(const std::vector<StereoView>& used, const StereoCalibrationOptions& options,
                                              double edge_m, bool opencv);
 

@@ -76,8 +76,6 @@ LoopFn pick(StereoMethod m, bool strided) {
   }
   return strided ? loopAutoStrided : loopAuto;
 }
-/// A lens model's inverse is iterative: its pixels are undistorted a chunk at a time into dense
-/// buffers of undistorted pixels, which the kernel (with k = 0 for that camera) then solves.
 /// One camera's pixels of a chunk as the undistorted pixels the kernel reads with k = 0.
 void undistortChunk(const CameraModel& c, const double* u, const double* v, std::size_t stride, std::size_t n, double* uu, double* vu,
                     std::uint8_t* ok) {
@@ -89,13 +87,7 @@ void undistortChunk(const CameraModel& c, const double* u, const double* v, std:
     }
     return;
   }
-  double xd[256] = {}, yd[256] = {};  // (zeroed: gcc cannot see that n <= 256 entries are written)
-  const double ifx = 1.0 / c.fx(), ify = 1.0 / c.fy();
-  for (std::size_t i = 0; i < n; ++i) {
-    xd[i] = (u[i * stride] - c.u0()) * ifx;
-    yd[i] = (v[i * stride] - c.v0()) * ify;
-  }
-  c.lens().undistortMany(xd, yd, uu, vu, ok, n, 1e-7 * std::min(ifx, ify));
+  c.undistortToNormalizedMany(u, v, stride, n, uu, vu, ok);
   for (std::size_t i = 0; i < n; ++i) {
     uu[i] = c.u0() + c.fx() * uu[i];
     vu[i] = c.v0() + c.fy() * vu[i];

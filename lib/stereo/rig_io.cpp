@@ -19,7 +19,6 @@ CameraModel cameraField(const io::Field& f, const std::string& rig_file) {
   return readCamera(io::resolveRelative(rig_file, f.text()));
 }
 
-
 void requireSize(const CameraModel& c, const io::Field& f, const std::string& rig_file) {
   if (c.width() > 0 && c.height() > 0) return;
   if (f.node().IsScalar()) throw InputError(rig_file + ": " + f.path() + " (" + f.text() + ") has no image size (a rig's cameras need width and height)");

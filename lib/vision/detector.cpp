@@ -16,7 +16,6 @@
 
 namespace asv {
 
-
 namespace {
 /// cornerSubPix with the largest window that keeps clear of the neighbouring corners: a half-size
 /// of a third of the shortest side between neighbouring corners in this image (2 .. 11 px). A

@@ -100,8 +100,8 @@ TEST(StereoCalibration, RecoversASyntheticRigAndRefusesMismatchedCorners) {
   ASSERT_EQ(c.refused.size(), 1u);
   EXPECT_EQ(c.refused[0].index, 5);
   ASSERT_EQ(c.pairs.size(), 11u);
-  EXPECT_TRUE(c.pairs[2].reordered);
-  EXPECT_FALSE(c.pairs[0].reordered);
+  EXPECT_TRUE(c.pairs[2].reordered());
+  EXPECT_FALSE(c.pairs[0].reordered());
   EXPECT_LT((c.c2Mc1.t - truth.c2Mc1.t).norm(), 3.0 * 1e-3 * c.uncertainty.translation_mm.norm() + 1e-5);
   EXPECT_LT(std::abs(c.c2Mc1.t.norm() - truth.c2Mc1.t.norm()) * 1e3, 3.0 * c.uncertainty.baseline_mm);
   EXPECT_LT(distance(c.c2Mc1, truth.c2Mc1).rotation_rad / kRadPerDeg, 3.0 * c.uncertainty.rotation_deg.norm());
