@@ -257,6 +257,18 @@ int main(int argc, char** argv) {
     }
   }
 
+  // The lens path's cost against the paper-k path's (issue 32 asks for at most 2x).
+  double lens_ratio = NAN;
+  {
+    const auto rate = [&](const std::string& name) {
+      for (const Row& r : rows) {
+        if (r.name == name) return static_cast<double>(n) / r.seconds;
+      }
+      return static_cast<double>(NAN);
+    };
+    lens_ratio = rate("asv auto") / rate("asv auto, Brown-Conrady lenses");
+  }
+
   // cv::triangulatePoints on undistorted pixels (OpenCV has no model of the paper's k), best of
   // `repeat` runs like every other row.
   const double t_cv = triangulateCv(rig, noisy, x, y, z, repeat);
@@ -302,6 +314,8 @@ int main(int argc, char** argv) {
          << (t_cv / auto_row.seconds >= 100 ? "yes" : "no") << " |\n"
          << "| auto >= 100x cv::triangulatePoints (2 threads) | " << t_cv / auto2_row.seconds << "x | "
          << (t_cv / auto2_row.seconds >= 100 ? "yes" : "no") << " |\n"
+         << "| auto with Brown-Conrady lenses <= 2x the time with the paper's k (1 thread, issue 32) | " << lens_ratio << "x | "
+         << (lens_ratio <= 2.0 ? "yes" : "no") << " |\n"
          << std::scientific << "| auto p99.99 rel. error <= cv's | " << auto_row.err.p9999 << " vs " << cv_row.err.p9999
          << " | " << (auto_row.err.p9999 <= cv_row.err.p9999 ? "yes" : "no") << " |\n"
          << "| auto max rel. error <= cv's | " << auto_row.err.max << " vs " << cv_row.err.max << " | "
@@ -312,7 +326,8 @@ int main(int argc, char** argv) {
   checks << "\nError quantiles against cv::triangulatePoints (method / cv - 1, seed " << seed << "):\n\n"
          << "| method | p50 | p99 | p99.99 | max |\n|---|---|---|---|---|\n" << std::fixed;
   for (const Row& r : rows) {
-    if (!r.has_err || &r == &cv_row || r.name.find("threads") != std::string::npos) continue;
+    // The lens rows solve other pixels (the same points through other lenses): not cv's data.
+    if (!r.has_err || &r == &cv_row || r.name.find("threads") != std::string::npos || r.name.find("lenses") != std::string::npos) continue;
     const auto gap = [](double a, double b) {
       std::ostringstream g;
       g << std::fixed << std::showpos << std::setprecision(std::fabs(a / b - 1) < 0.1 ? 3 : 0) << 100.0 * (a / b - 1) << "%";

@@ -2,6 +2,8 @@
 #include "camera/lens_distortion.h"
 
 #include <Eigen/LU>
+#include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -47,6 +49,21 @@ double findFoldRadius(const std::array<double, 8>& c) {
   }
   return 1e300;
 }
+/// Least squares of r_u / r_d - 1 on r_d^2 .. r_d^8 over 200 undistorted radii up to the fold (or
+/// 1.2, 50 deg off axis, where cameras with these models image): the start of undistortMany, not its
+/// answer, so its error only costs speed (a point it starts too far from goes to the careful inverse).
+std::array<double, 4> fitRadialInverse(const std::array<double, 8>& c, double fold_radius) {
+  const double top = std::min(1.2, 0.999 * fold_radius);
+  Eigen::Matrix<double, 200, 4> A;
+  Eigen::Matrix<double, 200, 1> b;
+  for (int i = 0; i < 200; ++i) {
+    const double ru = top * (i + 1) / 200.0, rd = ru * radial(c, ru * ru).g, rd2 = rd * rd;
+    A.row(i) << rd2, rd2 * rd2, rd2 * rd2 * rd2, rd2 * rd2 * rd2 * rd2;
+    b[i] = ru / rd - 1.0;
+  }
+  const Eigen::Vector4d a = A.colPivHouseholderQr().solve(b);
+  return {a[0], a[1], a[2], a[3]};
+}
 }  // namespace
 
 const char* toString(DistortionModel m) {
@@ -76,7 +93,10 @@ LensDistortion::LensDistortion(DistortionModel model, const Eigen::VectorXd& coe
   else if (!coefficients.allFinite()) msg << "coefficients must be finite, got [" << coefficients.transpose() << "]";
   if (!msg.str().empty()) throw InputError("lens distortion: " + msg.str());
   for (Eigen::Index i = 0; i < n; ++i) c_[static_cast<std::size_t>(i)] = coefficients[i];
-  if (model != DistortionModel::None) fold_radius_ = findFoldRadius(c_);
+  if (model != DistortionModel::None) {
+    fold_radius_ = findFoldRadius(c_);
+    inverse_ = fitRadialInverse(c_, fold_radius_);
+  }
 }
 
 Eigen::VectorXd LensDistortion::coefficients() const {
@@ -138,10 +158,11 @@ bool LensDistortion::undistort(const Eigen::Vector2d& xd, Eigen::Vector2d& xy, d
   return true;
 }
 
-void LensDistortion::undistortMany(const double* __restrict xd_in, const double* __restrict yd_in, double* __restrict x,
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void LensDistortion::undistortMany(const double* __restrict xd_in, const double* __restrict yd_in, double* __restrict x,
                                    double* __restrict y, std::uint8_t* __restrict ok, std::size_t n, double tolerance) const noexcept {
   const double k1 = c_[0], k2 = c_[1], p1 = c_[2], p2 = c_[3], k3 = c_[4], k4 = c_[5], k5 = c_[6], k6 = c_[7];
   const double limit2 = fold_radius_ < 1e150 ? fold_radius_ * fold_radius_ : 1e300, tol2 = tolerance * tolerance;
+  const double a1 = inverse_[0], a2 = inverse_[1], a3 = inverse_[2], a4 = inverse_[3];
   // One Newton step (step = true) or the residual alone, on all eight coefficients.
   const bool rational = model_ == DistortionModel::Rational;
   const auto newton = [=](double xd, double yd, double& u, double& v, double& ex, double& ey, double& det) {
@@ -158,17 +179,34 @@ void LensDistortion::undistortMany(const double* __restrict xd_in, const double*
     u -= (j11 * ex - cross * ey) * inv;
     v -= (j00 * ey - cross * ex) * inv;
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    const double xd = xd_in[i], yd = yd_in[i];
-    double u = xd, v = yd, ex = 0.0, ey = 0.0, det = 1.0;
-    for (int it = 0; it < 5; ++it) newton(xd, yd, u, v, ex, ey, det);
-    double u2 = u, v2 = v;
-    newton(xd, yd, u2, v2, ex, ey, det);  // the residual and Jacobian at the fifth iterate
-    x[i] = u;
-    y[i] = v;
-    ok[i] = (ex * ex + ey * ey <= tol2) & (det > 0.0) & (u * u + v * v < limit2);
+  // Blocks of 64: the convergence test is kept as a double (a byte store beside the doubles keeps
+  // gcc from vectorising the loop), then turned into ok[].
+  constexpr std::size_t kBlock = 64;
+  double good[kBlock];
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t m = std::min(kBlock, n - b);
+    const double* __restrict xb = xd_in + b;
+    const double* __restrict yb = yd_in + b;
+    double* __restrict xo = x + b;
+    double* __restrict yo = y + b;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double xd = xb[i], yd = yb[i], rd2 = xd * xd + yd * yd;
+      const double s0 = 1.0 + rd2 * (a1 + rd2 * (a2 + rd2 * (a3 + rd2 * a4)));
+      // The tangential terms, evaluated at xd, taken off first (to first order).
+      const double tx = 2.0 * p1 * xd * yd + p2 * (rd2 + 2.0 * xd * xd), ty = p1 * (rd2 + 2.0 * yd * yd) + 2.0 * p2 * xd * yd;
+      double u = (xd - tx) * s0, v = (yd - ty) * s0, ex = 0.0, ey = 0.0, det = 1.0;
+      // Two steps, written out: a loop here would keep gcc from vectorising the outer one.
+      newton(xd, yd, u, v, ex, ey, det);
+      newton(xd, yd, u, v, ex, ey, det);
+      double u2 = u, v2 = v;
+      newton(xd, yd, u2, v2, ex, ey, det);  // the residual and Jacobian at the second iterate
+      xo[i] = u;
+      yo[i] = v;
+      good[i] = (ex * ex + ey * ey <= tol2 && det > 0.0 && u * u + v * v < limit2) ? 1.0 : 0.0;
+    }
+    for (std::size_t i = 0; i < m; ++i) ok[b + i] = good[i] != 0.0 ? 1 : 0;
   }
-  // What five steps leave unconverged (far out, or past the fold) the careful inverse decides.
+  // What two steps leave unconverged (far out, or past the fold) the careful inverse decides.
   for (std::size_t i = 0; i < n; ++i) {
     if (ok[i]) continue;
     Eigen::Vector2d xy;

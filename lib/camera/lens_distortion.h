@@ -61,8 +61,9 @@ class LensDistortion {
   /// the fold radius with a positive Jacobian determinant.
   bool undistort(const Eigen::Vector2d& xd, Eigen::Vector2d& xy, double tolerance) const noexcept;
   /// The same for n points (xd, yd distorted in; x, y undistorted out; ok[i] = 0 where the inverse
-  /// fails, x and y then NaN): five Newton steps without branches on the data (so the loop
-  /// vectorises), checked, and the careful undistort() above for any point they leave unconverged.
+  /// fails, x and y then NaN): from a fitted radial inverse, two Newton steps without branches on
+  /// the data (so the loop vectorises), the residual checked against `tolerance`, and the careful
+  /// undistort() above for any point they leave unconverged: the same answer, to the tolerance.
   void undistortMany(const double* xd, const double* yd, double* x, double* y, std::uint8_t* ok, std::size_t n,
                      double tolerance) const noexcept;
 
@@ -70,6 +71,9 @@ class LensDistortion {
   DistortionModel model_ = DistortionModel::None;
   std::array<double, 8> c_{};  ///< k1, k2, p1, p2, k3, k4, k5, k6
   double fold_radius_ = 1e300;
+  /// The radial inverse fitted once, the start of undistortMany's Newton steps:
+  /// r_u / r_d ~ 1 + a1 r_d^2 + a2 r_d^4 + a3 r_d^6 + a4 r_d^8 over the model's one-to-one range.
+  std::array<double, 4> inverse_{};
 };
 
 }  // namespace asv
