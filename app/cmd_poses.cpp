@@ -6,6 +6,7 @@
 #include <visp3/io/vpImageIo.h>
 
 #include "calibration/dataset_io.h"
+#include "camera/camera_formats.h"
 #include "camera/camera_io.h"
 #include "common.h"
 #include "geometry/error.h"
@@ -24,7 +25,10 @@ void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("poses", "Find the target in each image and write ViSP pose_cPo_%d.yaml files for asv handeye");
   state->app->add_option("--images", opt->images, "Images with one %d index, e.g. 'DIR/franka_image-%d.png'")->required();
-  state->app->add_option("--camera", opt->camera, "ViSP camera XML (kud/kdu distortion honoured)")->required();
+  state->app->add_option("--camera", opt->camera,
+                         "Camera file: ViSP XML (its kud/kdu model as ViSP applies it), asv YAML, OpenCV FileStorage or Kalibr "
+                         "camchain (their lens models honoured)")
+      ->required();
   state->app->add_option("--target", opt->target,
                          "chessboard:COLSxROWS:SQUARE_M | apriltag:36h11:SIZE_M | aprilgrid:COLSxROWS:TAG_M:SPACING | aprilgrid:KALIBR.yaml")
       ->required();
@@ -34,7 +38,12 @@ void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_flag("--json", state->json, "Print one JSON object");
   state->run = [state, opt]() {
     const TargetSpec spec = parseTargetSpec(opt->target);
-    const VispCamera cam = readVispCameraXml(opt->camera);
+    // ViSP's XML through ViSP's own model (its results reproduced); any other file as an asv camera.
+    const bool visp_xml = cameraFileFormat(opt->camera) == CameraFileFormat::Visp;
+    const VispCamera cam = visp_xml ? readVispCameraXml(opt->camera) : VispCamera{};
+    const std::optional<CameraModel> model = visp_xml ? std::nullopt : std::optional<CameraModel>(readCamera(opt->camera));
+    const unsigned width = visp_xml ? cam.width : static_cast<unsigned>(model->width());
+    const unsigned height = visp_xml ? cam.height : static_cast<unsigned>(model->height());
     const std::map<int, std::string> images = io::expandIndexedPattern(opt->images);
     if (images.empty()) throw InputError("--images '" + opt->images + "': no image matches");
     std::filesystem::create_directories(opt->output_dir);
@@ -48,11 +57,11 @@ void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       } catch (const std::exception& e) {
         throw InputError(file + ": cannot read image: " + e.what());
       }
-      if (cam.width && (I.getWidth() != cam.width || I.getHeight() != cam.height)) {
+      if (width && (I.getWidth() != width || I.getHeight() != height)) {
         throw InputError(file + ": image is " + std::to_string(I.getWidth()) + "x" + std::to_string(I.getHeight()) + " but " +
-                         opt->camera + " was calibrated at " + std::to_string(cam.width) + "x" + std::to_string(cam.height));
+                         opt->camera + " was calibrated at " + std::to_string(width) + "x" + std::to_string(height));
       }
-      const std::optional<TargetPose> pose = finder.find(I, cam.parameters);
+      const std::optional<TargetPose> pose = visp_xml ? finder.find(I, cam.parameters) : finder.find(I, *model);
       if (!pose) {
         not_found.push_back(index);
         if (!state->json) std::cerr << "asv: " << file << ": target not found, skipped\n";

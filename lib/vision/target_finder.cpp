@@ -4,6 +4,7 @@
 #include <visp3/core/vpPoint.h>
 #include <visp3/detection/vpDetectorAprilTag.h>
 
+#include "geometry/error.h"
 #include "geometry/visp_bridge.h"
 #include "vision/detector.h"
 
@@ -31,21 +32,15 @@ TargetFinder::TargetFinder(const TargetSpec& spec, bool visp_compatible) : impl_
 TargetFinder::~TargetFinder() = default;
 
 std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image, const vpCameraParameters& cam) {
-  const TargetSpec& spec = impl_->spec;
-  if (spec.kind == TargetSpec::Kind::Chessboard) {
-    std::vector<Eigen::Vector2d> corners;
-    if (!detectChessboard(image, spec, corners)) return std::nullopt;
-    return estimateTargetPose(chessboardPoints(spec), corners, cam);
-  }
   if (impl_->visp) {
     std::vector<vpHomogeneousMatrix> poses;
-    impl_->visp->detect(image, spec.tag_size_m, cam, poses);
+    impl_->visp->detect(image, impl_->spec.tag_size_m, cam, poses);
     if (poses.empty()) return std::nullopt;
     TargetPose out;
     out.cMo = visp::fromVisp(poses.front());
     const std::vector<int> ids = impl_->visp->getTagsId();
     const std::vector<vpImagePoint> corners = impl_->visp->getTagsCorners().front();
-    const std::vector<vpPoint> pts = impl_->visp->getTagsPoints3D(ids, {{ids.front(), spec.tag_size_m}}).front();
+    const std::vector<vpPoint> pts = impl_->visp->getTagsPoints3D(ids, {{ids.front(), impl_->spec.tag_size_m}}).front();
     std::vector<Eigen::Vector3d> object;
     std::vector<Eigen::Vector2d> pixels;
     for (std::size_t k = 0; k < corners.size(); ++k) {
@@ -55,16 +50,34 @@ std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image
     out.reprojection_rms_px = reprojectionRms(object, pixels, cam, out.cMo);
     return out;
   }
+  return findWith(image, [&cam](const auto& object, const auto& pixels) { return estimateTargetPose(object, pixels, cam); });
+}
+
+std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image, const CameraModel& cam) {
+  if (impl_->visp) {
+    if (cam.hasLens()) throw InputError("ViSP-compatible AprilTag poses (vpDetectorAprilTag::getPose) need a ViSP camera model, not a lens model");
+    return find(image, cam.toVisp());
+  }
+  return findWith(image, [&cam](const auto& object, const auto& pixels) { return estimateTargetPose(object, pixels, cam); });
+}
+
+std::optional<TargetPose> TargetFinder::findWith(const vpImage<unsigned char>& image, const Estimate& estimate) {
+  const TargetSpec& spec = impl_->spec;
+  if (spec.kind == TargetSpec::Kind::Chessboard) {
+    std::vector<Eigen::Vector2d> corners;
+    if (!detectChessboard(image, spec, corners)) return std::nullopt;
+    return estimate(chessboardPoints(spec), corners);
+  }
   const std::vector<TagDetection> tags = impl_->tags->detect(image);
   if (spec.kind == TargetSpec::Kind::AprilGrid) {
     // Every grid tag seen: its four corners at their place on the grid (at least 2 tags).
     std::vector<Eigen::Vector3d> object;
     std::vector<Eigen::Vector2d> pixels;
     if (aprilGridCorrespondences(spec, tags, object, pixels) < 2) return std::nullopt;
-    return estimateTargetPose(object, pixels, cam);
+    return estimate(object, pixels);
   }
   if (tags.empty()) return std::nullopt;
-  return estimateTargetPose(tags.front().object, tags.front().corners, cam);
+  return estimate(tags.front().object, tags.front().corners);
 }
 
 std::optional<TargetPose> targetPoseFromImage(const vpImage<unsigned char>& image, const TargetSpec& spec,

@@ -2,6 +2,7 @@
 // The target (chessboard, AprilTag, AprilGrid) found in an image and its pose cMo.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <visp3/core/vpImage.h>
@@ -27,10 +28,16 @@ class TargetFinder {
   TargetFinder(const TargetFinder&) = delete;
   TargetFinder& operator=(const TargetFinder&) = delete;
   std::optional<TargetPose> find(const vpImage<unsigned char>& image, const vpCameraParameters& cam);
+  /// With an asv camera (any lens model; estimateTargetPose's CameraModel form). Throws
+  /// asv::InputError for --visp-compatible AprilTags with a lens model (ViSP's getPose has none).
+  std::optional<TargetPose> find(const vpImage<unsigned char>& image, const CameraModel& cam);
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  using Estimate = std::function<TargetPose(const std::vector<Eigen::Vector3d>&, const std::vector<Eigen::Vector2d>&)>;
+  /// The target's points in the image, then `estimate` (ViSP's compatible AprilTag path aside).
+  std::optional<TargetPose> findWith(const vpImage<unsigned char>& image, const Estimate& estimate);
 };
 
 }  // namespace asv

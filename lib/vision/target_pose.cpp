@@ -59,4 +59,21 @@ TargetPose estimateTargetPose(const std::vector<Eigen::Vector3d>& object, const 
   return out;
 }
 
+TargetPose estimateTargetPose(const std::vector<Eigen::Vector3d>& object, const std::vector<Eigen::Vector2d>& pixels,
+                              const CameraModel& cam) {
+  if (!cam.hasLens()) return estimateTargetPose(object, pixels, cam.toVisp());
+  std::vector<Eigen::Vector2d> rays;
+  rays.reserve(pixels.size());
+  for (const Eigen::Vector2d& p : pixels) rays.push_back(p.allFinite() ? cam.undistortToNormalized(p) : p);
+  TargetPose out = estimateTargetPose(object, rays, vpCameraParameters(1.0, 1.0, 0.0, 0.0));
+  double sum = 0;
+  for (std::size_t i = 0; i < object.size(); ++i) {
+    Eigen::Vector2d uv;
+    if (!cam.project(out.cMo.act(object[i]), uv)) throw DegenerateError("target pose: point " + std::to_string(i) + " projects outside the lens model");
+    sum += (uv - pixels[i]).squaredNorm();
+  }
+  out.reprojection_rms_px = std::sqrt(sum / static_cast<double>(object.size()));
+  return out;
+}
+
 }  // namespace asv

@@ -8,6 +8,7 @@
 #include <vector>
 #include <visp3/core/vpCameraParameters.h>
 
+#include "camera/camera_model.h"
 #include "geometry/pose.h"
 
 namespace asv {
@@ -26,5 +27,12 @@ double reprojectionRms(const std::vector<Eigen::Vector3d>& object, const std::ve
 /// vpPose fails.
 TargetPose estimateTargetPose(const std::vector<Eigen::Vector3d>& object, const std::vector<Eigen::Vector2d>& pixels,
                               const vpCameraParameters& cam);
+
+/// The same with an asv camera: a lens model's (Brown-Conrady, rational) pixels become undistorted
+/// rays and vpPose runs on a unit pinhole; a camera with the paper's k or none goes through ViSP's
+/// model as CameraModel::toVisp() gives it (the path above). The RMS is in pixels through `cam`.
+/// Throws as above, and asv::DegenerateError for a corner where the lens cannot be inverted.
+TargetPose estimateTargetPose(const std::vector<Eigen::Vector3d>& object, const std::vector<Eigen::Vector2d>& pixels,
+                              const CameraModel& cam);
 
 }  // namespace asv

@@ -727,3 +727,28 @@ TEST(Cli, StereoCalibrateRefusesBadInputByName) {
   EXPECT_EQ(few.code, 2) << few.out;
   EXPECT_NE(few.out.find("usable pairs"), std::string::npos) << few.out;
 }
+
+TEST(Cli, PosesHonourALensModelFromAnOpenCvCameraFile) {
+  // OpenCV's own calibration of Bouguet's left camera (left_intrinsics.yml, Brown-Conrady): each
+  // image's reprojection RMS is the one OpenCV's calibration sample stored in that file
+  // (per_view_reprojection_errors, the same classic corners); the same camera without its lens
+  // (written as an asv YAML with k = 0) reprojects worse on every image.
+  const std::string d = ASV_OPENCV_SAMPLES_DIR;
+  const std::string out = (std::filesystem::temp_directory_path() / "asv_cli_lens_poses").string();
+  const CommandResult lens = run("poses --images '" + d + "/left%02d.jpg' --camera " + d + "/left_intrinsics.yml --target chessboard:9x6:0.030 --output-dir " + out + " --json");
+  ASSERT_EQ(lens.code, 0) << lens.out;
+  const asv::CameraModel cv = asv::readCamera(d + "/left_intrinsics.yml");
+  const std::string pin = temp("asv_cli_pinhole.yaml", "fx_px: " + std::to_string(cv.fx()) + "\nmu: " + std::to_string(cv.mu()) + "\nu0_px: " +
+                                                           std::to_string(cv.u0()) + "\nv0_px: " + std::to_string(cv.v0()) + "\nwidth_px: 640\nheight_px: 480\n");
+  const CommandResult plain = run("poses --images '" + d + "/left%02d.jpg' --camera " + pin + " --target chessboard:9x6:0.030 --output-dir " + out + " --json");
+  ASSERT_EQ(plain.code, 0) << plain.out;
+  const nlohmann::json a = json(lens)["poses"], b = json(plain)["poses"];
+  ASSERT_EQ(a.size(), 13u);
+  ASSERT_EQ(b.size(), a.size());
+  const std::vector<double> opencv = {0.192965463, 1.18204820, 0.173180386, 0.193417311, 0.159574091, 0.179683909, 0.230989486,
+                                      0.241952404, 0.296267658, 0.167184874, 0.202002615, 0.381039530, 0.174401343};
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(a[i]["reprojection_rms_px"].get<double>(), opencv[i], 0.01) << a[i]["image"];
+    EXPECT_GT(b[i]["reprojection_rms_px"].get<double>(), a[i]["reprojection_rms_px"].get<double>()) << a[i]["image"];
+  }
+}

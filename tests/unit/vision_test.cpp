@@ -947,3 +947,21 @@ TEST(Scene, BadOptionsAreRefusedByName) {
   EXPECT_THROW(scene.render(f, 9), InputError);
   EXPECT_THROW(SceneRenderer(CameraModel(800, 1, 640, 512, 0, 0, 0), 0, 0.1, SceneOptions()), InputError);
 }
+
+TEST(TargetPoseLens, RecoversThePoseThroughABrownConradyLens) {
+  // Corners projected through a strong lens (k1 = -0.36, k2 = 0.18): the CameraModel form of
+  // estimateTargetPose recovers the pose exactly, where ignoring the lens would not.
+  Eigen::VectorXd c(5);
+  c << -0.36, 0.18, 1e-3, -5e-4, 0.0;
+  const CameraModel cam(400.0, 1.01, 322.0, 241.0, LensDistortion(DistortionModel::BrownConrady, c), 640, 480);
+  const std::vector<Eigen::Vector3d> board = chessboardPoints(parseTargetSpec("chessboard:9x6:0.030"));
+  const Pose cMo(Quaternion::fromAxisAngle(Eigen::Vector3d(1, 0.3, 0).normalized(), 0.4), {-0.12, -0.07, 0.30});  // the board fills the image
+  std::vector<Eigen::Vector2d> px;
+  for (const Eigen::Vector3d& X : board) px.push_back(cam.project(cMo.act(X)));
+  const TargetPose p = estimateTargetPose(board, px, cam);
+  EXPECT_LT(distance(p.cMo, cMo).translation_m, 1e-9);
+  EXPECT_LT(distance(p.cMo, cMo).rotation_rad, 1e-9);
+  EXPECT_LT(p.reprojection_rms_px, 1e-6);
+  const TargetPose pinhole = estimateTargetPose(board, px, CameraModel(400.0, 1.01, 322.0, 241.0, 0.0, 640, 480));
+  EXPECT_GT(pinhole.reprojection_rms_px, 1.0);
+}
