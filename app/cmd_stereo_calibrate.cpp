@@ -7,6 +7,7 @@
 #include "camera/camera_formats.h"
 #include "camera/camera_io.h"
 #include "common.h"
+#include "report/stereo_report.h"
 #include "geometry/error.h"
 #include "servo/stereo_images.h"
 #include "stereo/rig_io.h"
@@ -15,7 +16,7 @@ namespace asv::app {
 namespace {
 
 struct Options {
-  std::string left, right, target, camera1, camera2, output_rig, output_kalibr, output_opencv, corners = "sb", model = "brown_conrady";
+  std::string left, right, target, camera1, camera2, output_rig, output_kalibr, output_opencv, report, corners = "sb", model = "brown_conrady";
   bool no_k3 = false, cross_validate = false;
   double outlier_ratio = 4.0;
 };
@@ -71,13 +72,17 @@ int run(const Options& o, bool json) {
   }
   const StereoCalibrationOptions so = solveOptions(o, set);
   const StereoCalibration c = calibrateStereo(set.views, so);
-  const OpenCvStereoCalibration cv = openCvStereoCalibrate(viewsAsUsed(set.views, c), so);
+  const std::vector<StereoView> used = viewsAsUsed(set.views, c);
+  const OpenCvStereoCalibration cv = openCvStereoCalibrate(used, so);  // the same corners
   nlohmann::json j = json::stereoCalibration(c);
   j["pairs_skipped"] = json::pairNotes(set.skipped);
   j["target"] = o.target;
   j["corners"] = o.corners;
   j["opencv"] = json::openCvStereo(cv);
-  if (o.cross_validate) j["cross_validation"] = json::stereoCrossValidation(crossValidateStereo(viewsAsUsed(set.views, c), so, targetEdge(spec), true));
+  std::vector<HeldOutPair> folds;
+  if (o.cross_validate || !o.report.empty()) folds = crossValidateStereo(used, so, targetEdge(spec), true);
+  if (!folds.empty()) j["cross_validation"] = json::stereoCrossValidation(folds);
+  if (!o.report.empty()) report::writeStereoReport(o.report, c, used, folds, j);
   const StereoRig rig(c.camera1, c.camera2, c.c2Mc1);
   if (!o.output_rig.empty()) saveRig(o.output_rig, {rig, std::nullopt, std::nullopt});
   if (!o.output_kalibr.empty()) writeKalibrCamchain(o.output_kalibr, c.camera1, c.camera2, c.c2Mc1);
@@ -111,6 +116,7 @@ void addStereoCalibrate(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>
       ->capture_default_str();
   a->add_option("--outlier-ratio", o->outlier_ratio, "A pair is a probable outlier above this many times the median pair's RMS")->capture_default_str();
   a->add_flag("--cross-validate", o->cross_validate, "Leave each pair out, calibrate on the rest, reconstruct it (asv and OpenCV on the same folds)");
+  a->add_option("--report", o->report, "Write DIR/report.md with residual fields, per-pair bars and the worst held-out board (implies --cross-validate)");
   a->add_option("--output-rig", o->output_rig, "Write the rig YAML (camera1 = left, camera2 = right, c2Mc1)");
   a->add_option("--output-kalibr", o->output_kalibr, "Write a Kalibr camchain YAML (needs --no-k3 or --model none)");
   a->add_option("--output-opencv", o->output_opencv, "Write PREFIX_camera1.yml and PREFIX_camera2.yml (OpenCV FileStorage)");

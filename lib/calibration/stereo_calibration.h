@@ -87,6 +87,8 @@ struct HeldOutPair {
   std::string label;
   BoardErrors asv, opencv;
   double asv_baseline_mm = 0.0, opencv_baseline_mm = 0.0;
+  std::vector<Eigen::Vector3d> object;    ///< the pair's target points
+  std::vector<Eigen::Vector3d> points_m;  ///< reconstructed in camera 1 with asv's rig from the rest (NaN: unusable)
 };
 
 struct StereoCalibration {

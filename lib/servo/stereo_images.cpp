@@ -218,7 +218,9 @@ std::vector<HeldOutPair> crossValidateStereo(const std::vector<StereoView>& used
     h.label = used[k].label;
     const StereoCalibration c = calibrateStereo(rest, options);
     const StereoRig rig(c.camera1, c.camera2, c.c2Mc1);
-    h.asv = boardErrors(used[k].object, reconstructCorners(rig, used[k]), edge_m);
+    h.object = used[k].object;
+    h.points_m = reconstructCorners(rig, used[k]);
+    h.asv = boardErrors(h.object, h.points_m, edge_m);
     h.asv_baseline_mm = c.c2Mc1.t.norm() * 1e3;
     if (opencv) {
       const OpenCvStereoCalibration o = openCvStereoCalibrate(viewsAsUsed(rest, c), options);

@@ -668,9 +668,24 @@ TEST(Cli, NodeTakesACalibratedRigInsteadOfCalibrating) {
 TEST(Cli, StereoCalibrateWritesARigThatReconstructsTheBoardFromTwoImages) {
   const std::string d = ASV_OPENCV_SAMPLES_DIR;
   const std::string rig = (std::filesystem::temp_directory_path() / "asv_cli_stereo_rig.yaml").string();
-  const CommandResult r = run("stereo-calibrate --left '" + d + "/left%02d.jpg' --right '" + d + "/right%02d.jpg' --target chessboard:9x6:0.030 --output-rig " + rig + " --json");
+  const std::string report = (std::filesystem::temp_directory_path() / "asv_cli_stereo_report").string();
+  std::filesystem::remove_all(report);
+  const CommandResult r = run("stereo-calibrate --left '" + d + "/left%02d.jpg' --right '" + d + "/right%02d.jpg' --target chessboard:9x6:0.030 --output-rig " +
+                              rig + " --report " + report + " --json");
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json j = json(r);
+  // The report: every corner's residual in each camera, one bar per pair, the worst held-out board.
+  const auto lines = [](const std::string& f) {
+    std::ifstream in(f);
+    return static_cast<int>(std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n'));
+  };
+  EXPECT_EQ(lines(report + "/residuals1.csv"), 1 + 13 * 54);
+  EXPECT_EQ(lines(report + "/residuals2.csv"), 1 + 13 * 54);
+  EXPECT_EQ(lines(report + "/pairs.csv"), 1 + 13);
+  EXPECT_EQ(lines(report + "/worst_board.csv"), 1 + 54);
+  for (const char* png : {"residuals1.png", "residuals2.png", "pairs.png", "worst_board.png"}) EXPECT_TRUE(std::filesystem::exists(report + "/" + png)) << png;
+  ASSERT_TRUE(j.contains("cross_validation"));  // --report implies it
+  EXPECT_LE(j["cross_validation"]["worst_square_edge_rms_mm"].get<double>(), 0.65);
   EXPECT_NEAR(j["baseline_mm"].get<double>(), 99.80, 0.5);
   EXPECT_EQ(j["pairs_used"].get<int>(), 13);
   ASSERT_EQ(j["pairs_skipped"].size(), 1u);
