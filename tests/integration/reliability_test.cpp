@@ -128,6 +128,14 @@ void makeFixtures(const fs::path& tmp) {
   std::ofstream(tmp / "rig_nonunit.yaml") << cams << "c2Mc1: {translation_m: [-0.12, 0, 0], quaternion_wxyz: [0.9, 0.1, 0, 0]}\n";
   std::ofstream(tmp / "rig_mm.yaml") << cams << "c2Mc1: {translation_m: [-120, 0, 0], quaternion_wxyz: [1, 0, 0, 0]}\n";
   std::ofstream(tmp / "rig.yaml") << cams << "c2Mc1: {translation_m: [-0.12, 0, 0], quaternion_wxyz: [1, 0, 0, 0]}\n";
+  // Lens models and rig files (issue 32).
+  const std::string cam = "{fx_px: 500, mu: 1, u0_px: 320, v0_px: 240, width_px: 640, height_px: 480";
+  const std::string t = "c2Mc1: {translation_m: [-0.12, 0, 0], quaternion_wxyz: [1, 0, 0, 0]}\n";
+  std::ofstream(tmp / "rig_fisheye.yaml") << "camera1: " << cam << ", distortion: {model: fisheye, coefficients: [0.1]}}\ncamera2: " << cam << "}\n" << t;
+  std::ofstream(tmp / "rig_nancoef.yaml") << "camera1: " << cam << ", distortion: {model: brown_conrady, coefficients: [-0.3, .nan, 0, 0, 0]}}\ncamera2: " << cam << "}\n" << t;
+  std::ofstream(tmp / "rig_rotation.yaml") << "camera1: " << cam << "}\ncamera2: " << cam << "}\n"
+                                           << "c2Mc1: {translation_m: [-0.12, 0, 0], rotation_matrix: [[1, 0, 0], [0, 1, 0.2], [0, 0, 1]]}\n";
+  std::ofstream(tmp / "rig_nosize.yaml") << "camera1: {fx_px: 500, mu: 1, u0_px: 320, v0_px: 240}\ncamera2: " << cam << "}\n" << t;
   std::ofstream(tmp / "nan.csv") << "u1,v1,u2,v2\n640,512,600,512\n640,nan,600,512\n";
   // Rays that meet behind the cameras: the second camera's pixel lies on the wrong side.
   std::ofstream(tmp / "behind.csv") << "u1,v1,u2,v2\n640,512,700,512\n";
