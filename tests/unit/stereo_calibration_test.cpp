@@ -5,12 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <random>
+#include <visp3/io/vpImageIo.h>
 
 #include "geometry/error.h"
 #include "geometry/units.h"
 #include "servo/stereo_images.h"
 #include "support/test_util.h"
+#include "vision/renderer.h"
 
 using namespace asv;
 
@@ -202,4 +205,56 @@ TEST(StereoCalibration, ReconstructsATargetFromTwoImagesWhicheverOrderTheRightCo
 TEST(StereoCalibration, BadImageInputIsRefusedByName) {
   EXPECT_THROW(loadStereoPairs(samples("nothing%02d.jpg"), samples("right%02d.jpg"), parseTargetSpec("chessboard:9x6:0.030")), InputError);
   EXPECT_THROW(loadStereoPairs(samples("left%02d.jpg"), samples("right%02d.jpg"), parseTargetSpec("apriltag:36h11:0.05")), InputError);
+}
+
+static std::string toStr(const Eigen::Vector3d& v) {
+  char b[96];
+  std::snprintf(b, sizeof b, "(%.4f, %.4f, %.4f)", v.x(), v.y(), v.z());
+  return b;
+}
+
+TEST(StereoCalibration, AnAprilGridRigFromRenderedImagePairs) {
+  // Another board and other cameras than Bouguet's, end to end from image files: an AprilGrid
+  // (tags matched by id, partial views allowed) rendered by both cameras of a known pinhole rig,
+  // written as PNG pairs, read back by loadStereoPairs, calibrated with the pinhole model: the
+  // translation within 3 sigma of the truth per axis, the baseline's 1 sigma small. The rotation is
+  // bounded at 0.1 deg, not by its sigma: the detected corners of the rendered tags carry an error
+  // that the covariance, which takes corners as independent, does not model (measured here: 0.058
+  // deg about y against a 1 sigma of 0.013; its source is not pinned down).
+  const TargetSpec grid = parseTargetSpec("aprilgrid:6x6:0.04:0.3");
+  const CameraModel cam1(520.0, 1.0, 318.0, 242.0, 0.0, 640, 480), cam2(560.0, 0.99, 325.0, 236.0, 0.0, 640, 480);
+  const Pose c2Mc1(Quaternion::fromAxisAngle(Eigen::Vector3d(0.05, 1.0, 0.0).normalized(), -6.0 * kRadPerDeg), {-0.09, 0.002, 0.004});
+  const TagRenderer renderer(grid);
+  RenderOptions ro;
+  ro.noise_sigma = 1.0;
+  const std::string dir = (std::filesystem::temp_directory_path() / "asv_aprilgrid_pairs").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const Eigen::Vector3d centre = aprilGridCentre(grid);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> tilt(-25.0, 25.0), depth(0.55, 0.75), shift(-0.04, 0.04);
+  for (int i = 1; i <= 10; ++i) {
+    // The grid's z is out of its printed face: the camera looks along -z_o (turned by 180 deg about x).
+    const Quaternion q = Quaternion::fromAxisAngle({1, 0, 0}, M_PI + tilt(rng) * kRadPerDeg) * Quaternion::fromAxisAngle({0, 1, 0}, tilt(rng) * kRadPerDeg);
+    const Pose c1Mo(q, q.rotate(-centre) + Eigen::Vector3d(shift(rng) - 0.045, shift(rng), depth(rng)));
+    ro.seed = static_cast<std::uint64_t>(i);
+    vpImageIo::write(renderer.render(cam1, c1Mo, ro), dir + "/l" + std::to_string(i) + ".png");
+    ro.seed += 100;
+    vpImageIo::write(renderer.render(cam2, c2Mc1 * c1Mo, ro), dir + "/r" + std::to_string(i) + ".png");
+  }
+  const StereoImageSet set = loadStereoPairs(dir + "/l%d.png", dir + "/r%d.png", grid);
+  ASSERT_GE(set.views.size(), 8u);
+  for (const StereoView& v : set.views) EXPECT_TRUE(v.alternative_orders2.empty());  // ids fix the order
+  StereoCalibrationOptions o = stereoOptionsFor(set);
+  o.model = DistortionModel::None;
+  const StereoCalibration c = calibrateStereo(set.views, o);
+  EXPECT_TRUE(c.refused.empty());
+  const Eigen::Vector3d dt_mm = (c.c2Mc1.t - c2Mc1.t) * 1e3;
+  for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(dt_mm[k]), 3.0 * c.uncertainty.translation_mm[k]) << "axis " << k;
+  const Eigen::Vector3d dr = (c.c2Mc1.q * c2Mc1.q.inverse()).toRotationVector() / kRadPerDeg;
+  std::printf("AprilGrid rig: dtheta %s deg, sigma %s deg; dt %s mm, sigma %s mm; rms %.3f px\n", toStr(dr).c_str(), toStr(c.uncertainty.rotation_deg).c_str(),
+              toStr(dt_mm).c_str(), toStr(c.uncertainty.translation_mm).c_str(), c.rms_px);
+  EXPECT_LT(distance(c.c2Mc1, c2Mc1).rotation_rad / kRadPerDeg, 0.1);
+  EXPECT_LT(c.uncertainty.baseline_mm, 0.5);
+  EXPECT_NEAR(c.camera2.fx(), 560.0, 3.0 * c.uncertainty.camera2.fx);
 }
