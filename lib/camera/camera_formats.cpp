@@ -100,13 +100,8 @@ bool isKalibrCamchain(const std::string& file) {
   return text.find("cam0") != std::string::npos && text.find("camera_model") != std::string::npos;
 }
 
-CameraModel readOpenCvCamera(const std::string& file) {
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(file, cv::FileStorage::READ)) throw InputError(file + ": cannot open as an OpenCV FileStorage file");
-  } catch (const cv::Exception& e) {
-    throw InputError(file + ": not a valid OpenCV FileStorage file: " + e.what());
-  }
+namespace {
+CameraModel cameraFromStorage(const cv::FileStorage& fs, const std::string& file) {
   const cv::Mat1d K = matrixNode(fs, file, "camera_matrix");
   if (K.rows != 3 || K.cols != 3) throw InputError(file + ": camera_matrix must be 3x3, got " + std::to_string(K.rows) + "x" + std::to_string(K.cols));
   if (K(0, 1) != 0.0 || K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0) {
@@ -118,6 +113,19 @@ CameraModel readOpenCvCamera(const std::string& file) {
   for (Eigen::Index i = 0; i < d.size(); ++i) d[i] = D(static_cast<int>(i));
   const LensDistortion lens = lensFromCoefficients(d, file + ": distortion_coefficients");
   return makeCamera(K(0, 0), K(1, 1), K(0, 2), K(1, 2), lens, sizeNode(fs, file, "image_width"), sizeNode(fs, file, "image_height"), file);
+}
+}  // namespace
+
+CameraModel readOpenCvCamera(const std::string& file) {
+  // OpenCV's parser reports malformed input as cv::Exception anywhere (opening, node lookup,
+  // conversion): every one becomes an asv::InputError naming the file.
+  try {
+    cv::FileStorage fs;
+    if (!fs.open(file, cv::FileStorage::READ)) throw InputError(file + ": cannot open as an OpenCV FileStorage file");
+    return cameraFromStorage(fs, file);
+  } catch (const cv::Exception& e) {
+    throw InputError(file + ": not a valid OpenCV FileStorage file: " + e.what());
+  }
 }
 
 void writeOpenCvCamera(const std::string& file, const CameraModel& c) {
