@@ -29,6 +29,13 @@ std::string head(const std::string& file, std::size_t bytes) {
 cv::Mat1d matrixNode(const cv::FileStorage& fs, const std::string& file, const std::string& name) {
   const cv::FileNode n = fs[name];
   if (n.empty()) throw InputError(file + ": no '" + name + "' node (an OpenCV calibration file has camera_matrix, distortion_coefficients, image_width, image_height)");
+  // The declared size is checked before OpenCV allocates it (a mangled 'rows' would ask for
+  // gigabytes): a small matrix whose data has rows x cols numbers.
+  const cv::FileNode rows = n["rows"], cols = n["cols"], data = n["data"];
+  if (!n.isMap() || !rows.isInt() || !cols.isInt() || !data.isSeq() || static_cast<int>(rows) < 1 || static_cast<int>(rows) > 16 ||
+      static_cast<int>(cols) < 1 || static_cast<int>(cols) > 16 || data.size() != static_cast<std::size_t>(static_cast<int>(rows) * static_cast<int>(cols))) {
+    throw InputError(file + ": '" + name + "' must be an opencv-matrix of at most 16 x 16 with rows, cols and rows x cols data");
+  }
   cv::Mat m;
   try {
     n >> m;
@@ -117,13 +124,16 @@ CameraModel cameraFromStorage(const cv::FileStorage& fs, const std::string& file
 }  // namespace
 
 CameraModel readOpenCvCamera(const std::string& file) {
-  // OpenCV's parser reports malformed input as cv::Exception anywhere (opening, node lookup,
-  // conversion): every one becomes an asv::InputError naming the file.
+  // OpenCV's parser reports malformed input by throwing anywhere (opening, node lookup,
+  // conversion), cv::Exception or a standard one (std::length_error on a mangled header, seen by
+  // the fuzzer): every one becomes an asv::InputError naming the file.
   try {
     cv::FileStorage fs;
     if (!fs.open(file, cv::FileStorage::READ)) throw InputError(file + ": cannot open as an OpenCV FileStorage file");
     return cameraFromStorage(fs, file);
-  } catch (const cv::Exception& e) {
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
     throw InputError(file + ": not a valid OpenCV FileStorage file: " + e.what());
   }
 }
@@ -157,7 +167,9 @@ std::vector<KalibrCamera> readKalibrCamchain(const std::string& file) {
     const Eigen::VectorXd in = cam["intrinsics"].vector(4);
     const Eigen::VectorXd d = model == "radtan" ? cam["distortion_coeffs"].vector(4) : Eigen::VectorXd();
     const Eigen::VectorXd res = cam["resolution"].vector(2);
-    if (res[0] < 1 || res[1] < 1 || res[0] != std::floor(res[0]) || res[1] != std::floor(res[1])) cam["resolution"].fail("[width, height] in whole pixels >= 1");
+    if (res[0] < 1 || res[1] < 1 || res[0] > 1e6 || res[1] > 1e6 || res[0] != std::floor(res[0]) || res[1] != std::floor(res[1])) {
+      cam["resolution"].fail("[width, height] in whole pixels, 1 .. 1000000");
+    }
     KalibrCamera k{makeCamera(in[0], in[1], in[2], in[3], lensFromCoefficients(d, file + ": " + cam.path() + ".distortion_coeffs"),
                               static_cast<int>(res[0]), static_cast<int>(res[1]), file + ": " + cam.path()),
                    std::nullopt};

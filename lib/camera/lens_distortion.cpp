@@ -158,52 +158,64 @@ bool LensDistortion::undistort(const Eigen::Vector2d& xd, Eigen::Vector2d& xy, d
   return true;
 }
 
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void LensDistortion::undistortMany(const double* __restrict xd_in, const double* __restrict yd_in, double* __restrict x,
-                                   double* __restrict y, std::uint8_t* __restrict ok, std::size_t n, double tolerance) const noexcept {
-  const double k1 = c_[0], k2 = c_[1], p1 = c_[2], p2 = c_[3], k3 = c_[4], k4 = c_[5], k5 = c_[6], k6 = c_[7];
-  const double limit2 = fold_radius_ < 1e150 ? fold_radius_ * fold_radius_ : 1e300, tol2 = tolerance * tolerance;
-  const double a1 = inverse_[0], a2 = inverse_[1], a3 = inverse_[2], a4 = inverse_[3];
-  // One Newton step (step = true) or the residual alone, on all eight coefficients.
-  const bool rational = model_ == DistortionModel::Rational;
-  const auto newton = [=](double xd, double yd, double& u, double& v, double& ex, double& ey, double& det) {
-    const double r2 = u * u + v * v, r4 = r2 * r2, r6 = r4 * r2;
-    const double num = 1.0 + k1 * r2 + k2 * r4 + k3 * r6, den = 1.0 + k4 * r2 + k5 * r4 + k6 * r6;
-    const double iden = rational ? 1.0 / den : 1.0, g = num * iden;
-    const double dg = ((k1 + 2.0 * k2 * r2 + 3.0 * k3 * r4) - g * (k4 + 2.0 * k5 * r2 + 3.0 * k6 * r4)) * iden;
-    ex = u * g + 2.0 * p1 * u * v + p2 * (r2 + 2.0 * u * u) - xd;
-    ey = v * g + p1 * (r2 + 2.0 * v * v) + 2.0 * p2 * u * v - yd;
-    const double cross = 2.0 * u * v * dg + 2.0 * p1 * u + 2.0 * p2 * v;
-    const double j00 = g + 2.0 * u * u * dg + 2.0 * p1 * v + 6.0 * p2 * u, j11 = g + 2.0 * v * v * dg + 6.0 * p1 * v + 2.0 * p2 * u;
-    det = j00 * j11 - cross * cross;
-    const double inv = 1.0 / det;
-    u -= (j11 * ex - cross * ey) * inv;
-    v -= (j00 * ey - cross * ex) * inv;
-  };
-  // Blocks of 64: the convergence test is kept as a double (a byte store beside the doubles keeps
-  // gcc from vectorising the loop), then turned into ok[].
+namespace {
+/// The eight coefficients as plain numbers, for the vectorised block below.
+struct Coefficients {
+  double k1, k2, p1, p2, k3, k4, k5, k6;
+};
+
+/// One Newton step from (u, v), leaving the residual (ex, ey) and the Jacobian's determinant at (u, v).
+inline __attribute__((always_inline)) void newtonStep(const Coefficients& k, double xd, double yd, double& u, double& v,
+                                                      double& ex, double& ey, double& det) {
+  const double r2 = u * u + v * v, r4 = r2 * r2, r6 = r4 * r2;
+  const double num = 1.0 + k.k1 * r2 + k.k2 * r4 + k.k3 * r6, den = 1.0 + k.k4 * r2 + k.k5 * r4 + k.k6 * r6;
+  const double iden = 1.0 / den, g = num * iden;  // den = 1 exactly without k4-k6
+  const double dg = ((k.k1 + 2.0 * k.k2 * r2 + 3.0 * k.k3 * r4) - g * (k.k4 + 2.0 * k.k5 * r2 + 3.0 * k.k6 * r4)) * iden;
+  ex = u * g + 2.0 * k.p1 * u * v + k.p2 * (r2 + 2.0 * u * u) - xd;
+  ey = v * g + k.p1 * (r2 + 2.0 * v * v) + 2.0 * k.p2 * u * v - yd;
+  const double cross = 2.0 * u * v * dg + 2.0 * k.p1 * u + 2.0 * k.p2 * v;
+  const double j00 = g + 2.0 * u * u * dg + 2.0 * k.p1 * v + 6.0 * k.p2 * u, j11 = g + 2.0 * v * v * dg + 6.0 * k.p1 * v + 2.0 * k.p2 * u;
+  det = j00 * j11 - cross * cross;
+  const double inv = 1.0 / det;
+  u -= (j11 * ex - cross * ey) * inv;
+  v -= (j00 * ey - cross * ex) * inv;
+}
+
+/// undistortMany's fast part on one block of at most 64 points: the fitted start, two Newton steps,
+/// the residual; good[i] = 1 where the point converged inside the fold. A free function (cloned for
+/// x86-64-v4, x86-64-v3 and a baseline, as the batch kernels are) so that the loop vectorises.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void newtonBlock(
+    const Coefficients k, const double a1, const double a2, const double a3, const double a4, double limit2, double tol2,
+    const double* __restrict xb, const double* __restrict yb, double* __restrict xo, double* __restrict yo, double* __restrict good,
+    std::size_t m) {
+  for (std::size_t i = 0; i < m; ++i) {
+    const double xd = xb[i], yd = yb[i], rd2 = xd * xd + yd * yd;
+    const double s0 = 1.0 + rd2 * (a1 + rd2 * (a2 + rd2 * (a3 + rd2 * a4)));
+    // The tangential terms, evaluated at xd, taken off first (to first order).
+    const double tx = 2.0 * k.p1 * xd * yd + k.p2 * (rd2 + 2.0 * xd * xd), ty = k.p1 * (rd2 + 2.0 * yd * yd) + 2.0 * k.p2 * xd * yd;
+    double u = (xd - tx) * s0, v = (yd - ty) * s0, ex = 0.0, ey = 0.0, det = 1.0;
+    // Two steps, written out: a loop here would keep gcc from vectorising the outer one.
+    newtonStep(k, xd, yd, u, v, ex, ey, det);
+    newtonStep(k, xd, yd, u, v, ex, ey, det);
+    double u2 = u, v2 = v;
+    newtonStep(k, xd, yd, u2, v2, ex, ey, det);  // the residual and Jacobian at the second iterate
+    xo[i] = u;
+    yo[i] = v;
+    // Kept as a double: a byte store beside the doubles keeps gcc from vectorising the loop.
+    good[i] = (ex * ex + ey * ey <= tol2 && det > 0.0 && u * u + v * v < limit2) ? 1.0 : 0.0;
+  }
+}
+}  // namespace
+
+void LensDistortion::undistortMany(const double* xd_in, const double* yd_in, double* x, double* y, std::uint8_t* ok, std::size_t n,
+                                   double tolerance) const noexcept {
+  const double limit2 = fold_radius_ < 1e150 ? fold_radius_ * fold_radius_ : 1e300;
   constexpr std::size_t kBlock = 64;
   double good[kBlock];
   for (std::size_t b = 0; b < n; b += kBlock) {
     const std::size_t m = std::min(kBlock, n - b);
-    const double* __restrict xb = xd_in + b;
-    const double* __restrict yb = yd_in + b;
-    double* __restrict xo = x + b;
-    double* __restrict yo = y + b;
-    for (std::size_t i = 0; i < m; ++i) {
-      const double xd = xb[i], yd = yb[i], rd2 = xd * xd + yd * yd;
-      const double s0 = 1.0 + rd2 * (a1 + rd2 * (a2 + rd2 * (a3 + rd2 * a4)));
-      // The tangential terms, evaluated at xd, taken off first (to first order).
-      const double tx = 2.0 * p1 * xd * yd + p2 * (rd2 + 2.0 * xd * xd), ty = p1 * (rd2 + 2.0 * yd * yd) + 2.0 * p2 * xd * yd;
-      double u = (xd - tx) * s0, v = (yd - ty) * s0, ex = 0.0, ey = 0.0, det = 1.0;
-      // Two steps, written out: a loop here would keep gcc from vectorising the outer one.
-      newton(xd, yd, u, v, ex, ey, det);
-      newton(xd, yd, u, v, ex, ey, det);
-      double u2 = u, v2 = v;
-      newton(xd, yd, u2, v2, ex, ey, det);  // the residual and Jacobian at the second iterate
-      xo[i] = u;
-      yo[i] = v;
-      good[i] = (ex * ex + ey * ey <= tol2 && det > 0.0 && u * u + v * v < limit2) ? 1.0 : 0.0;
-    }
+    newtonBlock({c_[0], c_[1], c_[2], c_[3], c_[4], c_[5], c_[6], c_[7]}, inverse_[0], inverse_[1], inverse_[2], inverse_[3],
+                limit2, tolerance * tolerance, xd_in + b, yd_in + b, x + b, y + b, good, m);
     for (std::size_t i = 0; i < m; ++i) ok[b + i] = good[i] != 0.0 ? 1 : 0;
   }
   // What two steps leave unconverged (far out, or past the fold) the careful inverse decides.

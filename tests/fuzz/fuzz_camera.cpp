@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-// Camera files: ViSP camera XML and asv camera YAML, through readCamera (it picks by suffix).
+// Camera files through readCamera (it tells ViSP XML, OpenCV FileStorage, Kalibr camchains and asv
+// YAML apart by suffix and content); the corpus holds a seed of each.
 #include "camera/camera_io.h"
 #include "fuzz_common.h"
 
