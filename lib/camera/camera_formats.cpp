@@ -33,7 +33,7 @@ cv::Mat1d matrixNode(const cv::FileStorage& fs, const std::string& file, const s
   // gigabytes): a small matrix whose data has rows x cols numbers.
   const cv::FileNode rows = n["rows"], cols = n["cols"], data = n["data"];
   if (!n.isMap() || !rows.isInt() || !cols.isInt() || !data.isSeq() || static_cast<int>(rows) < 1 || static_cast<int>(rows) > 16 ||
-      static_cast<int>(cols) < 1 || static_cast<int>(cols) > 16 || data.size() != static_cast<std::size_t>(static_cast<int>(rows) * static_cast<int>(cols))) {
+      static_cast<int>(cols) < 1 || static_cast<int>(cols) > 16 || data.size() != static_cast<std::size_t>(static_cast<int>(rows)) * static_cast<std::size_t>(static_cast<int>(cols))) {
     throw InputError(file + ": '" + name + "' must be an opencv-matrix of at most 16 x 16 with rows, cols and rows x cols data");
   }
   cv::Mat m;

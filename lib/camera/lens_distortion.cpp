@@ -185,7 +185,7 @@ inline __attribute__((always_inline)) void newtonStep(const Coefficients& k, dou
 /// the residual; good[i] = 1 where the point converged inside the fold. A free function (cloned for
 /// x86-64-v4, x86-64-v3 and a baseline, as the batch kernels are) so that the loop vectorises.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void newtonBlock(
-    const Coefficients k, const double a1, const double a2, const double a3, const double a4, double limit2, double tol2,
+    const Coefficients& k, const double a1, const double a2, const double a3, const double a4, double limit2, double tol2,
     const double* __restrict xb, const double* __restrict yb, double* __restrict xo, double* __restrict yo, double* __restrict good,
     std::size_t m) {
   for (std::size_t i = 0; i < m; ++i) {
