@@ -22,6 +22,17 @@ CameraModel::CameraModel(double fx, double mu, double u0, double v0, double k, i
 CameraModel::CameraModel(double fx, double mu, double u0, double v0, const LensDistortion& lens, int width, int height)
     : fx_(fx), mu_(mu), u0_(u0), v0_(v0), width_(width), height_(height), lens_(lens) {
   check();
+  if (width_ > 0 && height_ > 0 && hasLens()) {
+    // The batch inverse's start fitted to the image's farthest corner, with a margin of 5%.
+    double r2 = 0.0;
+    for (const double u : {0.0, static_cast<double>(width_)}) {
+      for (const double v : {0.0, static_cast<double>(height_)}) {
+        const double x = (u - u0_) / fx_, y = (v - v0_) / fy();
+        r2 = std::max(r2, x * x + y * y);
+      }
+    }
+    if (r2 > 0.0) lens_.fitInverseWithin(1.05 * std::sqrt(r2));
+  }
 }
 
 void CameraModel::check() const {
@@ -56,25 +67,44 @@ bool CameraModel::tryUndistortToNormalized(const Eigen::Vector2d& uv, Eigen::Vec
 
 void CameraModel::undistortToNormalizedMany(const double* u, const double* v, std::size_t stride, std::size_t n, double* x, double* y,
                                             std::uint8_t* ok) const noexcept {
-  if (!hasLens()) {
-    for (std::size_t i = 0; i < n; ++i) {
-      Eigen::Vector2d xn(NAN, NAN);
-      ok[i] = tryUndistortToNormalized({u[i * stride], v[i * stride]}, xn) ? 1 : 0;
-      x[i] = xn.x();
-      y[i] = xn.y();
-    }
+  undistortMany(u, v, stride, n, x, y, ok, PixelMap{});
+}
+
+void CameraModel::undistortPixelsMany(const double* u, const double* v, std::size_t stride, std::size_t n, double* uu, double* vu,
+                                      std::uint8_t* ok) const noexcept {
+  undistortMany(u, v, stride, n, uu, vu, ok, PixelMap{u0_, v0_, fx_, fy()});
+}
+
+void CameraModel::undistortMany(const double* u, const double* v, std::size_t stride, std::size_t n, double* a, double* b, std::uint8_t* ok,
+                                const PixelMap& out) const noexcept {
+  if (hasLens()) {
+    lensMany(u, v, stride, n, a, b, ok, out);
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Vector2d xn(NAN, NAN);
+    ok[i] = tryUndistortToNormalized({u[i * stride], v[i * stride]}, xn) ? 1 : 0;
+    a[i] = out.u0 + out.fx * xn.x();
+    b[i] = out.v0 + out.fy * xn.y();
+  }
+}
+
+void CameraModel::lensMany(const double* u, const double* v, std::size_t stride, std::size_t n, double* a, double* b, std::uint8_t* ok,
+                           const PixelMap& out) const noexcept {
+  const PixelMap in{u0_, v0_, fx_, fy()};
+  if (stride == 1) {
+    lens_.undistortMany(u, v, a, b, ok, n, lensTolerance(fx_, fy()), in, out);
     return;
   }
   constexpr std::size_t kBlock = 64;
-  double xd[kBlock] = {}, yd[kBlock] = {};
-  const double ifx = 1.0 / fx_, ify = 1.0 / fy();
-  for (std::size_t b = 0; b < n; b += kBlock) {
-    const std::size_t m = std::min(kBlock, n - b);
+  double ub[kBlock], vb[kBlock];  // written before they are read
+  for (std::size_t s = 0; s < n; s += kBlock) {
+    const std::size_t m = std::min(kBlock, n - s);
     for (std::size_t i = 0; i < m; ++i) {
-      xd[i] = (u[(b + i) * stride] - u0_) * ifx;
-      yd[i] = (v[(b + i) * stride] - v0_) * ify;
+      ub[i] = u[(s + i) * stride];
+      vb[i] = v[(s + i) * stride];
     }
-    lens_.undistortMany(xd, yd, x + b, y + b, ok + b, m, lensTolerance(fx_, fy()));
+    lens_.undistortMany(ub, vb, a + s, b + s, ok + s, m, lensTolerance(fx_, fy()), in, out);
   }
 }
 

@@ -73,6 +73,9 @@ class CameraModel {
   /// LensDistortion::undistortMany (the one inverse every lens path uses); others one at a time.
   void undistortToNormalizedMany(const double* u, const double* v, std::size_t stride, std::size_t n, double* x, double* y,
                                  std::uint8_t* ok) const noexcept;
+  /// The same as pixels of the undistorted pinhole: (u0 + fx x, v0 + fy y), in one pass.
+  void undistortPixelsMany(const double* u, const double* v, std::size_t stride, std::size_t n, double* uu, double* vu,
+                           std::uint8_t* ok) const noexcept;
   /// Whether (u, v) lies where undistortion is one-to-one (|k| rho_i^2 < 1; a lens model: its
   /// inverse converges inside the fold radius).
   bool inDistortionDomain(const Eigen::Vector2d& uv) const;
@@ -85,6 +88,12 @@ class CameraModel {
 
  private:
   void check() const;
+  /// Either of the two above: rays through `out` (the identity: normalised).
+  void undistortMany(const double* u, const double* v, std::size_t stride, std::size_t n, double* a, double* b, std::uint8_t* ok,
+                     const PixelMap& out) const noexcept;
+  /// A lens model's pixels through undistortMany, gathered a block at a time when strided.
+  void lensMany(const double* u, const double* v, std::size_t stride, std::size_t n, double* a, double* b, std::uint8_t* ok,
+                const PixelMap& out) const noexcept;
   double fx_ = 1.0, mu_ = 1.0, u0_ = 0.0, v0_ = 0.0, k_ = 0.0;
   int width_ = 0, height_ = 0;
   LensDistortion lens_;

@@ -36,8 +36,18 @@ DistortionModel parseDistortionModel(const std::string& name, const std::string&
 /// vary the coefficients.
 Eigen::Vector2d distortNormalized(const std::array<double, 8>& c, const Eigen::Vector2d& xy, Eigen::Matrix2d* J = nullptr);
 
+/// Pixels of normalised points: (u0 + fx x, v0 + fy y); the identity by default.
+struct PixelMap {
+  double u0 = 0.0, v0 = 0.0, fx = 1.0, fy = 1.0;
+};
+
 class LensDistortion {
  public:
+  /// The fitted radial inverse's terms: r_u / r_d - 1 in r_d^2 .. r_d^(2 kInverseTerms).
+  static constexpr int kInverseTerms = 6;
+  using InverseFit = std::array<double, kInverseTerms>;
+
+
   /// No distortion.
   LensDistortion() = default;
   /// `coefficients` in OpenCV's order; 4 (k1 k2 p1 p2, as Kalibr's radtan), 5 (brown_conrady) or
@@ -54,26 +64,33 @@ class LensDistortion {
   /// Undistorted radius (normalised) beyond which the forward map folds back; +inf if it never does.
   double foldRadius() const { return fold_radius_; }
 
+  /// Fits undistortMany's start to distorted radii up to `distorted_radius` (normalised), the
+  /// image's corners for a camera, where it is needed.
+  /// Only speed depends on it. Throws asv::InputError unless the radius is finite and > 0.
+  void fitInverseWithin(double distorted_radius);
+
   /// Undistorted normalised (x, y) -> distorted normalised; the 2x2 Jacobian when `J` is given.
   Eigen::Vector2d distort(const Eigen::Vector2d& xy, Eigen::Matrix2d* J = nullptr) const;
   /// Distorted normalised -> undistorted normalised by Newton's method until |distort(x) - xd| <=
   /// `tolerance` (normalised units). False (xy untouched) when the inverse does not converge inside
   /// the fold radius with a positive Jacobian determinant.
   bool undistort(const Eigen::Vector2d& xd, Eigen::Vector2d& xy, double tolerance) const noexcept;
-  /// The same for n points (xd, yd distorted in; x, y undistorted out; ok[i] = 0 where the inverse
-  /// fails, x and y then NaN): from a fitted radial inverse, two Newton steps without branches on
-  /// the data (so the loop vectorises), the residual checked against `tolerance`, and the careful
-  /// undistort() above for any point they leave unconverged: the same answer, to the tolerance.
-  void undistortMany(const double* xd, const double* yd, double* x, double* y, std::uint8_t* ok, std::size_t n,
-                     double tolerance) const noexcept;
+  /// The same for n points, pixels to pixels: (u, v) maps through `in` to distorted normalised
+  /// points, the undistorted ones through `out` to (uu, vu) (both identities by default: normalised
+  /// in and out); ok[i] = 0 where the inverse fails, uu and vu then NaN. From a fitted radial
+  /// inverse, two Newton steps without branches on the data (so the loop vectorises), the residual
+  /// checked against `tolerance` (normalised), and the careful undistort() above for any point they
+  /// leave unconverged: the same answer, to the tolerance.
+  void undistortMany(const double* u, const double* v, double* uu, double* vu, std::uint8_t* ok, std::size_t n, double tolerance,
+                     const PixelMap& in = {}, const PixelMap& out = {}) const noexcept;
 
  private:
   DistortionModel model_ = DistortionModel::None;
   std::array<double, 8> c_{};  ///< k1, k2, p1, p2, k3, k4, k5, k6
   double fold_radius_ = 1e300;
-  /// The radial inverse fitted once, the start of undistortMany's Newton steps:
-  /// r_u / r_d ~ 1 + a1 r_d^2 + a2 r_d^4 + a3 r_d^6 + a4 r_d^8 over the model's one-to-one range.
-  std::array<double, 4> inverse_{};
+  /// undistortMany's start, r_u / r_d ~ 1 + a1 r_d^2 + ... + a6 r_d^12, fitted over the image
+  /// (fitInverseWithin) or to undistorted radii of 1.2 (50 deg off axis), the fold if nearer.
+  InverseFit inverse_{};
 };
 
 }  // namespace asv

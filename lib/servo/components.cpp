@@ -67,7 +67,7 @@ std::vector<const TagDetection*> StereoPoseEstimator::uncontradicted(int k, cons
   for (const TagDetection* d : candidates) {
     bool contradicted = false;
     try {
-      const Pose oMt = otherMown * estimateTargetPose(object_, d->corners, own.toVisp()).cMo;
+      const Pose oMt = otherMown * estimateTargetPose(object_, d->corners, own).cMo;
       Eigen::AlignedBox2d box;
       bool inside = true;
       for (const Eigen::Vector3d& corner : object_) {
@@ -167,10 +167,10 @@ TargetEstimate StereoPoseEstimator::estimate(const CameraFeatures* f1, const Cam
       out.c1Mo = stereoTargetPose(rig_, object_, d1->corners, d2->corners).c1Mo;
       out.cameras = 2;
     } else if (d1) {
-      out.c1Mo = estimateTargetPose(object_, d1->corners, camera1_.toVisp()).cMo;
+      out.c1Mo = estimateTargetPose(object_, d1->corners, camera1_).cMo;
       out.cameras = 1;
     } else if (d2) {
-      out.c1Mo = eMc1_.inverse() * eMc2_ * estimateTargetPose(object_, d2->corners, camera2_.toVisp()).cMo;
+      out.c1Mo = eMc1_.inverse() * eMc2_ * estimateTargetPose(object_, d2->corners, camera2_).cMo;
       out.cameras = 1;
     }
   } catch (const Error&) {

@@ -315,10 +315,6 @@ void readCalibration(const std::string& file, const io::Field& c, Scenario& s) {
   }
 }
 
-/// The scene renderer draws the paper's k only: a lens-model camera is refused by name, not drawn wrongly.
-void refuseLensCamera(const CameraModel& c, const io::Field& f) {
-  if (c.hasLens()) f.fail(std::string("a camera with the paper's k or none (the scene renderer does not draw a ") + toString(c.lens().model()) + " lens yet)");
-}
 }  // namespace
 
 Scenario loadScenario(const std::string& file) {
@@ -332,8 +328,6 @@ Scenario loadScenario(const std::string& file) {
   s.name = root.has("name") ? root["name"].text() : file;
   s.camera1 = readCamera(io::resolveRelative(file, root["camera1"].text()));
   s.camera2 = readCamera(io::resolveRelative(file, root["camera2"].text()));
-  refuseLensCamera(s.camera1, root["camera1"]);
-  refuseLensCamera(s.camera2, root["camera2"]);
   s.eMc1_true = root["eMc1"].pose();
   s.eMc2_true = root["eMc2"].pose();
   s.eMc1 = s.eMc1_true;

@@ -18,7 +18,7 @@ using stereo_detail::solvePoint;
 // copied to the stack so that stores to the outputs cannot alias them.
 // Strided: the strides are those of the views; dense: both are the constant 1, so that the
 // compiler sees contiguous loads and stores.
-template <StereoMethod M, bool Strided>
+template <StereoMethod M, bool Strided, bool Pinhole = false>
 ASV_KERNEL_INLINE void loopBody(const RigConstants& constants, const double* __restrict u1, const double* __restrict v1,
                      const double* __restrict u2, const double* __restrict v2, double* __restrict x,
                      double* __restrict y, double* __restrict z, std::uint8_t* __restrict status,
@@ -27,7 +27,7 @@ ASV_KERNEL_INLINE void loopBody(const RigConstants& constants, const double* __r
   const std::size_t si = Strided ? in_stride : 1, so = Strided ? out_stride : 1;
   if (status == nullptr && cond == nullptr) {
     for (std::size_t i = begin; i < end; ++i) {
-      const auto o = solvePoint<M, false>(r, u1[i * si], v1[i * si], u2[i * si], v2[i * si]);
+      const auto o = solvePoint<M, false, Pinhole>(r, u1[i * si], v1[i * si], u2[i * si], v2[i * si]);
       x[i * so] = o.X;
       y[i * so] = o.Y;
       z[i * so] = o.Z;
@@ -37,7 +37,7 @@ ASV_KERNEL_INLINE void loopBody(const RigConstants& constants, const double* __r
   std::uint8_t st_scratch = 0;
   double cond_scratch = 0.0;
   for (std::size_t i = begin; i < end; ++i) {
-    const auto o = solvePoint<M, true>(r, u1[i * si], v1[i * si], u2[i * si], v2[i * si]);
+    const auto o = solvePoint<M, true, Pinhole>(r, u1[i * si], v1[i * si], u2[i * si], v2[i * si]);
     x[i * so] = o.X;
     y[i * so] = o.Y;
     z[i * so] = o.Z;
@@ -46,28 +46,41 @@ ASV_KERNEL_INLINE void loopBody(const RigConstants& constants, const double* __r
   }
 }
 
-#define ASV_BATCH_LOOP(NAME, METHOD, STRIDED)                                                                      \
+#define ASV_BATCH_LOOP(NAME, METHOD, STRIDED, PINHOLE)                                                             \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void NAME(                       \
       const RigConstants& r, const double* u1, const double* v1, const double* u2, const double* v2, double* x,   \
       double* y, double* z, std::uint8_t* status, double* cond, std::size_t begin, std::size_t end,              \
       std::size_t in_stride, std::size_t out_stride) {                                                           \
-    loopBody<METHOD, STRIDED>(r, u1, v1, u2, v2, x, y, z, status, cond, begin, end, in_stride, out_stride);       \
+    loopBody<METHOD, STRIDED, PINHOLE>(r, u1, v1, u2, v2, x, y, z, status, cond, begin, end, in_stride, out_stride); \
   }
 
-ASV_BATCH_LOOP(loopPaper, StereoMethod::Paper, false)
-ASV_BATCH_LOOP(loopLsq, StereoMethod::Lsq, false)
-ASV_BATCH_LOOP(loopOptimal, StereoMethod::Optimal, false)
-ASV_BATCH_LOOP(loopAuto, StereoMethod::Auto, false)
-ASV_BATCH_LOOP(loopPaperStrided, StereoMethod::Paper, true)
-ASV_BATCH_LOOP(loopLsqStrided, StereoMethod::Lsq, true)
-ASV_BATCH_LOOP(loopOptimalStrided, StereoMethod::Optimal, true)
-ASV_BATCH_LOOP(loopAutoStrided, StereoMethod::Auto, true)
+ASV_BATCH_LOOP(loopPaper, StereoMethod::Paper, false, false)
+ASV_BATCH_LOOP(loopLsq, StereoMethod::Lsq, false, false)
+ASV_BATCH_LOOP(loopOptimal, StereoMethod::Optimal, false, false)
+ASV_BATCH_LOOP(loopAuto, StereoMethod::Auto, false, false)
+ASV_BATCH_LOOP(loopPaperStrided, StereoMethod::Paper, true, false)
+ASV_BATCH_LOOP(loopLsqStrided, StereoMethod::Lsq, true, false)
+ASV_BATCH_LOOP(loopOptimalStrided, StereoMethod::Optimal, true, false)
+ASV_BATCH_LOOP(loopAutoStrided, StereoMethod::Auto, true, false)
+// Dense loops for rigs whose pixels are undistorted (both k = 0): a lens model's after its inverse.
+ASV_BATCH_LOOP(loopPaperPinhole, StereoMethod::Paper, false, true)
+ASV_BATCH_LOOP(loopLsqPinhole, StereoMethod::Lsq, false, true)
+ASV_BATCH_LOOP(loopOptimalPinhole, StereoMethod::Optimal, false, true)
+ASV_BATCH_LOOP(loopAutoPinhole, StereoMethod::Auto, false, true)
 #undef ASV_BATCH_LOOP
 
 using LoopFn = void (*)(const RigConstants&, const double*, const double*, const double*, const double*, double*, double*,
                         double*, std::uint8_t*, double*, std::size_t, std::size_t, std::size_t, std::size_t);
 
-LoopFn pick(StereoMethod m, bool strided) {
+LoopFn pick(StereoMethod m, bool strided, bool pinhole) {
+  if (pinhole && !strided) {
+    switch (m) {
+      case StereoMethod::Paper: return loopPaperPinhole;
+      case StereoMethod::Lsq: return loopLsqPinhole;
+      case StereoMethod::Optimal: return loopOptimalPinhole;
+      case StereoMethod::Auto: return loopAutoPinhole;
+    }
+  }
   switch (m) {
     case StereoMethod::Paper: return strided ? loopPaperStrided : loopPaper;
     case StereoMethod::Lsq: return strided ? loopLsqStrided : loopLsq;
@@ -87,11 +100,7 @@ void undistortChunk(const CameraModel& c, const double* u, const double* v, std:
     }
     return;
   }
-  c.undistortToNormalizedMany(u, v, stride, n, uu, vu, ok);
-  for (std::size_t i = 0; i < n; ++i) {
-    uu[i] = c.u0() + c.fx() * uu[i];
-    vu[i] = c.v0() + c.fy() * vu[i];
-  }
+  c.undistortPixelsMany(u, v, stride, n, uu, vu, ok);
 }
 
 /// A lens model's inverse is iterative: its pixels are undistorted a chunk at a time into dense
@@ -129,8 +138,9 @@ void reconstructBatch(const StereoRig& rig, const PixelPairsView& in, const Poin
   }
   const RigConstants r = stereo_detail::makeConstants(rig, options.stereo.near_singular_threshold);
   const bool lens = rig.camera1().hasLens() || rig.camera2().hasLens();
-  const LoopFn loop = pick(options.stereo.method, in.stride != 1 || out.stride != 1);
-  const LoopFn chunk_loop = pick(options.stereo.method, out.stride != 1);
+  const bool pinhole = r.k1 == 0.0 && r.k2 == 0.0;  // a lens camera's k is 0 in the constants
+  const LoopFn loop = pick(options.stereo.method, in.stride != 1 || out.stride != 1, pinhole);
+  const LoopFn chunk_loop = pick(options.stereo.method, out.stride != 1, pinhole);
   const auto run = [&](std::size_t b, std::size_t e) {
     if (lens) {
       undistortedChunks(rig, r, chunk_loop, in, out, b, e);

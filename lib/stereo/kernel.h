@@ -93,22 +93,24 @@ ASV_KERNEL_INLINE Cov2 undistortionCovariance(double x, double y, double s, doub
 
 /// One point. kDiagnostics = false computes only X, Y, Z (and what Auto needs to choose), with a
 /// single division for Paper/Lsq: the undistortion factors are carried homogeneously.
-template <StereoMethod M, bool kDiagnostics>
+/// kPinhole = true when both cameras' k are 0 (undistorted pixels, as a lens model's are after its
+/// inverse): the same answer without the undistortion's arithmetic (d = 1, identity covariances).
+template <StereoMethod M, bool kDiagnostics, bool kPinhole = false>
 ASV_KERNEL_INLINE KernelOut solvePoint(const RigConstants& r, double u1, double v1, double u2, double v2) {
   KernelOut o{};
   // Pixels from the principal point (distorted); eq 4-5: undistorted = (x, y) / d.
   double x1 = u1 - r.u01, y1 = v1 - r.v01, x2 = u2 - r.u02, y2 = v2 - r.v02;
-  const double rho1 = r.mu1sq * x1 * x1 + y1 * y1;
-  const double rho2 = r.mu2sq * x2 * x2 + y2 * y2;
-  double d1 = 1.0 - r.k1 * rho1, d2 = 1.0 - r.k2 * rho2;
+  const double rho1 = kPinhole ? 0.0 : r.mu1sq * x1 * x1 + y1 * y1;
+  const double rho2 = kPinhole ? 0.0 : r.mu2sq * x2 * x2 + y2 * y2;
+  double d1 = kPinhole ? 1.0 : 1.0 - r.k1 * rho1, d2 = kPinhole ? 1.0 : 1.0 - r.k2 * rho2;
 
   if constexpr (M == StereoMethod::Optimal || M == StereoMethod::Auto) {
     // Euclidean undistorted pixels (one division for both), then Lindstrom's niter2.
-    const double inv = 1.0 / (d1 * d2);
+    const double inv = kPinhole ? 1.0 : 1.0 / (d1 * d2);
     const double s1 = d2 * inv, s2 = d1 * inv;
     // The noise is in the distorted pixels: its covariance after undistortion sets the metric.
-    const Cov2 S1 = undistortionCovariance(x1, y1, s1, r.k1, r.mu1sq);
-    const Cov2 S2 = undistortionCovariance(x2, y2, s2, r.k2, r.mu2sq);
+    const Cov2 S1 = kPinhole ? Cov2{1.0, 0.0, 1.0} : undistortionCovariance(x1, y1, s1, r.k1, r.mu1sq);
+    const Cov2 S2 = kPinhole ? Cov2{1.0, 0.0, 1.0} : undistortionCovariance(x2, y2, s2, r.k2, r.mu2sq);
     x1 *= s1; y1 *= s1; x2 *= s2; y2 *= s2;
     d1 = 1.0; d2 = 1.0;
     const double* F = r.F;

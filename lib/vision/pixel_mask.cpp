@@ -57,7 +57,8 @@ void PixelMask::addConvex(const std::vector<Eigen::Vector2d>& p) {
 
 void PixelMask::addGrid(int gx, int gy, int step) {
   if (step < 1) throw InputError("PixelMask: the grid step must be >= 1, got " + std::to_string(step));
-  const auto first = [step](int origin, int lo) { return origin + ((lo - origin) % step + step) % step; };
+  // The first coordinate >= lo on the grid (congruent to origin modulo step).
+  const auto first = [step](int origin, int lo) { return lo + ((origin - lo) % step + step) % step; };
   for (int y = first(gy, y0); y < y0 + height; y += step) {
     unsigned char* r = on.data() + static_cast<std::ptrdiff_t>(y - y0) * width;
     for (int x = first(gx, x0); x < x0 + width; x += step) r[x - x0] = 1;

@@ -212,14 +212,23 @@ vpImage<unsigned char> TagRenderer::Impl::render(const CameraModel& camera, cons
   // so that the smear spans exactly the motion; equal weights would widen it by n / (n - 1).
   const auto weight = [n](int k) { return n == 1 || k == 0 || k == n - 1 ? 1 : 2; };
   const int total_weight = n == 1 ? 1 : 2 * (n - 1);
-  const bool distorted = camera.k() != 0.0;
+  const bool distorted = camera.k() != 0.0 || camera.hasLens();  // a lens's inverse is NaN past its fold: background there
   // Only the part of the image the tag covers is rendered, for a motion the union of the samples'
   // regions; the rest of the image is background.
   Eigen::AlignedBox2d extent;
+  bool folded = false;
   for (const Eigen::Vector2d& p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(W, 0), Eigen::Vector2d(0, H), Eigen::Vector2d(W, H),
                                    Eigen::Vector2d(0.5 * W, 0), Eigen::Vector2d(0.5 * W, H), Eigen::Vector2d(0, 0.5 * H), Eigen::Vector2d(W, 0.5 * H)}) {
     const Eigen::Vector2d xi(p.x() - 0.5 - camera.u0(), p.y() - 0.5 - camera.v0());
-    extent.extend(distorted ? camera.undistortCentered(xi) : xi);
+    const Eigen::Vector2d xu = distorted ? camera.undistortCentered(xi) : xi;
+    if (xu.allFinite()) extent.extend(xu);
+    folded = folded || !xu.allFinite();
+  }
+  // A lens that folds inside the image has no undistorted point there: the fold bounds the extent.
+  if (folded) {
+    const double r = camera.lens().foldRadius();
+    extent.extend(Eigen::Vector2d(-r * camera.fx(), -r * camera.fy()));
+    extent.extend(Eigen::Vector2d(r * camera.fx(), r * camera.fy()));
   }
   std::vector<View> views;
   views.reserve(poses.size());
@@ -352,6 +361,7 @@ vpImage<unsigned char> TagRenderer::Impl::render(const CameraModel& camera, cons
           const Eigen::Vector2d xi((U - off) / s - camera.u0(), (V - off) / s - camera.v0());
           const Eigen::Vector2d xu = distorted ? camera.undistortCentered(xi) : xi;
           const double fu = (xu.x() - cu0) * s + off, fv = (xu.y() - cv0) * s + off;
+          if (!std::isfinite(fu) || !std::isfinite(fv)) continue;  // past a lens's fold: background
           const int iu = static_cast<int>(std::floor(fu)), iv = static_cast<int>(std::floor(fv));
           if (iu < 0 || iv < 0 || iu + 1 >= cw_hi || iv + 1 >= ch_hi) continue;  // background
           const double a = fu - iu, b = fv - iv;

@@ -81,6 +81,9 @@ struct Scratch {
   std::vector<Row> rows;       // the rows of samples drawn
   std::vector<int> cols;       // a mask's: each drawn sample's column, row after row
   std::vector<float> gxr, gkx2;  // their rays, gathered
+  std::vector<float> lx, ly, lz;  // a lens camera's: each drawn sample's ray (x, y, z), z = 0 where it has none
+  std::vector<double> lu, lv, lnx, lny;  // one row's pixels and rays, for the lens's inverse
+  std::vector<std::uint8_t> lok;
   std::vector<int> scattered_cols;  // a mask row's pixels outside runs, for the sensor
   std::vector<float> scattered_rad;
   std::vector<float> gx2, gnoise;   // one row's vignetting radii and noise, gathered for the sensor
@@ -189,6 +192,51 @@ std::size_t gatherMaskRows(const PixelMask& mask, int bx0, int by0, int gw, int 
     scratch.gkx2[i] = kx2[static_cast<std::size_t>(scratch.cols[i])];
   }
   return total;
+}
+
+/// The plane points of rays (x, y, z) through Hinv (camera ray -> plane point), and whether each
+/// ray meets the plane (z > 0 and in front): the general form of the paper camera's row loop.
+void planePoints(const float* __restrict x, const float* __restrict y, const float* __restrict z, const Eigen::Matrix3f& Hinv, int n,
+                 float* __restrict px, float* __restrict py, unsigned char* __restrict hit) {
+  const float h00 = Hinv(0, 0), h01 = Hinv(0, 1), h02 = Hinv(0, 2), h10 = Hinv(1, 0), h11 = Hinv(1, 1), h12 = Hinv(1, 2);
+  const float h20 = Hinv(2, 0), h21 = Hinv(2, 1), h22 = Hinv(2, 2);
+  for (int U = 0; U < n; ++U) {
+    const float wx = h00 * x[U] + h01 * y[U] + h02 * z[U], wy = h10 * x[U] + h11 * y[U] + h12 * z[U];
+    const float wz = h20 * x[U] + h21 * y[U] + h22 * z[U];
+    const bool h = z[U] > 0 && wz > 0;
+    const float iz = 1.0f / (h ? wz : 1.0f);
+    px[U] = h ? wx * iz : 0.0f;
+    py[U] = h ? wy * iz : 0.0f;
+    hit[U] = h ? 1 : 0;
+  }
+}
+
+/// A lens camera's rays, which do not separate into columns and rows as the paper's do: each drawn
+/// sample's undistorted normalised ray through the lens's inverse, one row at a time, into
+/// scratch.lx/ly/lz at the rows' offsets. A sample whose pixel the lens cannot invert (past its
+/// fold) gets z = 0, and sees the far wall.
+void lensRays(const CameraModel& cam, int bx0, int by0, int d, double step, bool masked, Scratch& scratch) {
+  std::size_t total = 0;
+  for (const Scratch::Row& row : scratch.rows) total = std::max(total, row.offset + static_cast<std::size_t>(row.count));
+  for (std::vector<float>* v : {&scratch.lx, &scratch.ly, &scratch.lz}) v->resize(total);
+  for (const Scratch::Row& row : scratch.rows) {
+    const auto cnt = static_cast<std::size_t>(row.count);
+    for (std::vector<double>* v : {&scratch.lu, &scratch.lv, &scratch.lnx, &scratch.lny}) v->resize(cnt);
+    scratch.lok.resize(cnt);
+    const double v = by0 * d + (row.V + 0.5) * step - 0.5;
+    for (std::size_t i = 0; i < cnt; ++i) {
+      const int U = masked ? scratch.cols[row.offset + i] : static_cast<int>(i);
+      scratch.lu[i] = bx0 * d + (U + 0.5) * step - 0.5;
+      scratch.lv[i] = v;
+    }
+    cam.undistortToNormalizedMany(scratch.lu.data(), scratch.lv.data(), 1, cnt, scratch.lnx.data(), scratch.lny.data(), scratch.lok.data());
+    for (std::size_t i = 0; i < cnt; ++i) {
+      const bool ok = scratch.lok[i] != 0;
+      scratch.lx[row.offset + i] = ok ? static_cast<float>(scratch.lnx[i]) : 0.0f;
+      scratch.ly[row.offset + i] = ok ? static_cast<float>(scratch.lny[i]) : 0.0f;
+      scratch.lz[row.offset + i] = ok ? 1.0f : 0.0f;
+    }
+  }
 }
 /// Each tag's box in the grid of samples of one pose sample: its outline projected through cMo, 2
 /// samples of margin, clamped to the gw x gh grid (the whole grid for a tag whose outline does not
@@ -536,6 +584,8 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
   }
   if (scratch.acc.size() < total) scratch.acc.resize(total);
   float* const accb = scratch.acc.data();
+  const bool lens = cam.hasLens();
+  if (lens) lensRays(cam, bx0, by0, d, step, mask != nullptr, scratch);
   // One row of samples at a time, every buffer of a row in L1: the plane points, whether the ray
   // meets the plane, the mosaic's texel (wrapped), the radiance before the light.
   for (std::vector<float>* v : {&scratch.px, &scratch.py, &scratch.tj, &scratch.ti, &scratch.val}) v->resize(static_cast<std::size_t>(gw));
@@ -588,14 +638,18 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
       const double Y = by0 * d + (V + 0.5) * step - 0.5 - v0;
       const float yr = static_cast<float>(Y / fy), ky2 = static_cast<float>(k * Y * Y);
       const float a0 = Hinv(0, 1) * yr, a1 = Hinv(1, 1) * yr, a2 = Hinv(2, 1) * yr;
-      for (int U = 0; U < cnt; ++U) {
-        const float z = 1.0f - kx2r[U] - ky2, x = xrr[U];
-        const float wx = h00 * x + a0 + h02 * z, wy = h10 * x + a1 + h12 * z, wz = h20 * x + a2 + h22 * z;
-        const bool hit = z > 0 && wz > 0;
-        const float iz = 1.0f / (hit ? wz : 1.0f);
-        pxr[U] = hit ? wx * iz : 0.0f;
-        pyr[U] = hit ? wy * iz : 0.0f;
-        hr[U] = hit ? 1 : 0;
+      if (lens) {
+        planePoints(scratch.lx.data() + row.offset, scratch.ly.data() + row.offset, scratch.lz.data() + row.offset, Hinv, cnt, pxr, pyr, hr);
+      } else {
+        for (int U = 0; U < cnt; ++U) {
+          const float z = 1.0f - kx2r[U] - ky2, x = xrr[U];
+          const float wx = h00 * x + a0 + h02 * z, wy = h10 * x + a1 + h12 * z, wz = h20 * x + a2 + h22 * z;
+          const bool hit = z > 0 && wz > 0;
+          const float iz = 1.0f / (hit ? wz : 1.0f);
+          pxr[U] = hit ? wx * iz : 0.0f;
+          pyr[U] = hit ? wy * iz : 0.0f;
+          hr[U] = hit ? 1 : 0;
+        }
       }
       // The tags first: the first tag covering a sample is what it sees, and the background is
       // looked up only where no tag covers it.

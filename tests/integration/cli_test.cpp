@@ -559,6 +559,22 @@ TEST(Cli, SimWritesItsReport) {
   for (const char* f : {"report.md", "summary.json", "log.csv", "frame_last_camera1.png"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
 }
 
+TEST(Cli, SimThroughLensCamerasConverges) {
+  // The default scenario with both cameras behind Brown-Conrady lenses (config/scenario/lens.yaml):
+  // the scene drawn through them, the tags detected and the poses solved through them. Measured:
+  // 0.43 mm estimated, 0.97 mm true (0.25 mm with the paper's cameras): the detector fits straight
+  // lines to edges the lens bends, which moves its corners by a few tenths of a pixel.
+  const std::string out = (std::filesystem::temp_directory_path() / "asv_cli_sim_lens").string();
+  std::filesystem::remove_all(out);
+  const CommandResult r = run("sim --json --out " + out + " --config " + asv::test::sourcePath("config/scenario/lens.yaml"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_LT(j["final_estimated_error"]["translation_mm"].get<double>(), 0.5);
+  EXPECT_LT(j["final_true_error"]["translation_mm"].get<double>(), 1.5);
+  EXPECT_LT(j["final_true_error"]["rotation_deg"].get<double>(), 0.2);
+}
+
 TEST(Cli, SimMovingTargetExitCodesAndTrackingJson) {
   // conveyor.yaml shortened to 6 s: tracking follows (exit 0), plain PBVS lags by v / lambda and
   // never gets inside the 5 mm tolerance (exit 3); --json prints the summary either way.

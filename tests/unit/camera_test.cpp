@@ -233,6 +233,59 @@ TEST(Lens, UndistortionInvertsTheModelTo1e6PxOverTheImage) {
   }
 }
 
+TEST(Lens, TheBatchInverseIsTheCarefulOneInAndBeyondTheImage) {
+  // The batch path (a start fitted to the image, a float and a double Newton step, the residual's
+  // check) against the careful backtracking inverse, point by point: inside the image, up to twice
+  // as far out (past the fitted range, where the careful inverse takes over), past a fold, NaN.
+  Eigen::VectorXd fold = Eigen::VectorXd::Zero(5);
+  fold[0] = -0.36;
+  const std::vector<CameraModel> cams = {wideLens(), wideLens(DistortionModel::Rational),
+                                         CameraModel(400.0, 1.0, 320.0, 240.0, LensDistortion(DistortionModel::BrownConrady, fold), 640, 480)};
+  std::vector<double> u, v;
+  for (int j = -240; j <= 720; j += 12) {
+    for (int i = -320; i <= 960; i += 12) {
+      u.push_back(i + 0.37);
+      v.push_back(j + 0.61);
+    }
+  }
+  u.push_back(NAN);
+  v.push_back(100.0);
+  const std::size_t n = u.size();
+  for (const CameraModel& cam : cams) {
+    std::vector<double> uu(n), vu(n), xs(n), ys(n), strided(2 * n);
+    std::vector<std::uint8_t> ok(n), ok_n(n), ok_s(n);
+    cam.undistortPixelsMany(u.data(), v.data(), 1, n, uu.data(), vu.data(), ok.data());
+    cam.undistortToNormalizedMany(u.data(), v.data(), 1, n, xs.data(), ys.data(), ok_n.data());
+    for (std::size_t i = 0; i < n; ++i) strided[2 * i] = u[i], strided[2 * i + 1] = v[i];
+    std::vector<double> us(n), vs(n);
+    cam.undistortPixelsMany(strided.data(), strided.data() + 1, 2, n, us.data(), vs.data(), ok_s.data());
+    int inside = 0, failed = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      Eigen::Vector2d careful;
+      const bool c_ok = std::isfinite(u[i]) &&
+                        cam.lens().undistort({(u[i] - cam.u0()) / cam.fx(), (v[i] - cam.v0()) / cam.fy()}, careful, 1e-7 / cam.fx());
+      ASSERT_EQ(ok[i] != 0, c_ok) << toString(cam.distortionModel()) << " (" << u[i] << ", " << v[i] << ")";
+      ASSERT_EQ(ok_n[i], ok[i]);
+      ASSERT_EQ(ok_s[i], ok[i]);
+      if (!c_ok) {
+        EXPECT_TRUE(std::isnan(uu[i]) && std::isnan(xs[i]));
+        ++failed;
+        continue;
+      }
+      EXPECT_LT(std::hypot(uu[i] - (cam.u0() + cam.fx() * careful.x()), vu[i] - (cam.v0() + cam.fy() * careful.y())), 1e-6);
+      EXPECT_LT(std::hypot(xs[i] - careful.x(), ys[i] - careful.y()) * cam.fx(), 1e-6);
+      EXPECT_EQ(us[i], uu[i]);
+      EXPECT_EQ(vs[i], vu[i]);
+      inside += u[i] >= 0 && u[i] < 640 && v[i] >= 0 && v[i] < 480;
+    }
+    EXPECT_GT(inside, 1000);  // of the 2,120 grid points in the image (the folding lens images fewer)
+    EXPECT_GE(failed, 1);  // at least the NaN; the folding lens fails on every pixel past r_d = 256.6 px
+  }
+  LensDistortion lens = cams[0].lens();
+  EXPECT_THROW(lens.fitInverseWithin(NAN), InputError);
+  EXPECT_THROW(lens.fitInverseWithin(0.0), InputError);
+}
+
 TEST(Lens, PastTheFoldTheInverseFailsWithAStatus) {
   // k1 = -0.36 alone: r (1 + k1 r^2) stops increasing at r = 1 / sqrt(3 * 0.36) = 0.9623; its
   // image, r_d = 0.6415 (px: 400 * 0.6415 = 256.6 from the centre), is the largest distorted radius.

@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <fstream>
 #include <random>
 
 #include <filesystem>
 
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <visp3/io/vpImageIo.h>
 
 #include "calibration/dataset_io.h"
@@ -603,6 +606,16 @@ TEST(AbsoluteOrientation, ExactAndDegenerate) {
 namespace {
 const CameraModel kSceneCamera(800, 1.02, 640, 512, 2e-8, 1280, 1024);
 
+/// A Brown-Conrady lens of a common 6 mm lens's size (k1 = -0.08, k2 = 0.02, tangential terms) on
+/// the scene's 1280 x 1024 camera: 10-40 px between the lens's image and a pinhole's off the axis.
+/// (A stronger lens bends a tag's edges enough that the detector's corners, intersections of
+/// straight lines fitted to them, leave the true corners: that is the detector, not the image.)
+CameraModel lensSceneCamera() {
+  Eigen::VectorXd c(5);
+  c << -0.08, 0.02, 5e-4, -3e-4, 0.0;
+  return CameraModel(800, 1.02, 641.5, 509.0, LensDistortion(DistortionModel::BrownConrady, c), 1280, 1024);
+}
+
 SceneOptions tableScene() {
   SceneOptions o;
   o.photos = loadScenePhotos({test::datasetPath("visp-3.7-franka-eye-in-hand/franka_image-3.png"),
@@ -747,6 +760,25 @@ TEST(Scene, APixelSetIsTheWholeImagesPixelsByteForByte) {
   EXPECT_THROW(mask.addGrid(0, 0, 0), InputError);
 }
 
+TEST(PixelMask, AGridIsEveryStepthPixelWhereverTheMaskStarts) {
+  // Against the definition, pixel by pixel: (x - gx) and (y - gy) multiples of the step, for masks
+  // that start before, at and after the grid's origin.
+  for (const Eigen::Vector2i& origin : {Eigen::Vector2i(-37, -21), Eigen::Vector2i(3, 5), Eigen::Vector2i(250, 150)}) {
+    PixelMask mask;
+    mask.reset(origin.x(), origin.y(), 41, 23);
+    mask.addGrid(3, 5, 4);
+    std::size_t expected = 0;
+    for (int y = origin.y(); y < origin.y() + 23; ++y) {
+      for (int x = origin.x(); x < origin.x() + 41; ++x) {
+        const bool on_grid = ((x - 3) % 4 + 4) % 4 == 0 && ((y - 5) % 4 + 4) % 4 == 0;
+        expected += on_grid;
+        EXPECT_EQ(mask.on[static_cast<std::size_t>((y - origin.y()) * 41 + (x - origin.x()))] != 0, on_grid) << x << ", " << y;
+      }
+    }
+    EXPECT_EQ(mask.count(), expected);
+  }
+}
+
 TEST(Scene, TheDetectorReadsNoPixelOutsideTheAprilTagReadSet) {
   // The camera loop draws a tracked tag's region as addAprilTagReads' pixels plus the decimated grid.
   // Here every other pixel is random garbage, and the corners predicted are the true detection's
@@ -866,31 +898,43 @@ TEST(Scene, BinnedImageIsTheBlockAverage) {
 }
 
 TEST(Scene, TargetAndDistractorsAreDetectedWhereTheyAre) {
-  const SceneOptions o = tableScene();
-  const SceneRenderer scene(kSceneCamera, 0, 0.1, o);
-  SceneFrame f;
-  f.cMo = {sceneView()};
-  f.noise_sigma = 1.0;
-  f.time_s = 1.1;
-  const vpImage<unsigned char> I = scene.render(f);
-  AprilTagDetector detector(parseTargetSpec("apriltag:36h11:0.1"), true, 2.0);
-  const std::vector<TagDetection> found = detector.detect(I);
-  const std::vector<std::vector<Eigen::Vector3d>> corners = scene.tagCorners();
-  ASSERT_EQ(corners.size(), 3u);
-  // Every tag drawn is found, at its projection (the target, id 5, and the small id 0).
-  std::vector<int> matched(3, 0);
-  for (const TagDetection& d : found) {
-    for (std::size_t t = 0; t < corners.size(); ++t) {
-      std::vector<Eigen::Vector2d> truth;
-      for (const Eigen::Vector3d& P : corners[t]) truth.push_back(kSceneCamera.project(sceneView().act(P)));
-      if (worstCorner(d.corners, truth) < 0.5) {
-        ++matched[t];
-        EXPECT_EQ(d.id, t == 1 ? 5 : 0);
+  // The paper's camera and a lens camera (the scene drawn through the lens's inverse): every tag
+  // is found at its projection through the camera's own model (the target, id 5, and the small
+  // id 0); through the lens, none where a pinhole would image it.
+  const CameraModel pinhole(800, 1.02, 641.5, 509.0, 0.0, 1280, 1024);
+  for (const CameraModel& cam : {kSceneCamera, lensSceneCamera()}) {
+    const SceneRenderer scene(cam, 0, 0.1, tableScene());
+    SceneFrame f;
+    f.cMo = {sceneView()};
+    f.noise_sigma = 1.0;
+    f.time_s = 1.1;
+    const vpImage<unsigned char> I = scene.render(f);
+    AprilTagDetector detector(parseTargetSpec("apriltag:36h11:0.1"), true, 2.0);
+    const std::vector<TagDetection> found = detector.detect(I);
+    const std::vector<std::vector<Eigen::Vector3d>> corners = scene.tagCorners();
+    ASSERT_EQ(corners.size(), 3u);
+    std::vector<int> matched(3, 0);
+    double pinhole_worst = 0;
+    for (const TagDetection& d : found) {
+      for (std::size_t t = 0; t < corners.size(); ++t) {
+        std::vector<Eigen::Vector2d> truth, flat;
+        for (const Eigen::Vector3d& P : corners[t]) {
+          truth.push_back(cam.project(sceneView().act(P)));
+          flat.push_back(pinhole.project(sceneView().act(P)));
+        }
+        pinhole_worst = std::max(pinhole_worst, worstCorner(d.corners, flat));
+        if (worstCorner(d.corners, truth) < 0.5) {
+          ++matched[t];
+          EXPECT_EQ(d.id, t == 1 ? 5 : 0);
+        }
       }
     }
+    EXPECT_EQ(matched, std::vector<int>({1, 1, 1})) << toString(cam.distortionModel());
+    EXPECT_EQ(found.size(), 3u) << "a detection that is none of the tags drawn";
+    if (cam.hasLens()) {
+      EXPECT_GT(pinhole_worst, 5.0);  // the pinhole's corners are pixels away
+    }
   }
-  EXPECT_EQ(matched, std::vector<int>({1, 1, 1}));
-  EXPECT_EQ(found.size(), 3u) << "a detection that is none of the tags drawn";
 }
 
 TEST(Scene, BadOptionsAreRefusedByName) {
@@ -964,4 +1008,68 @@ TEST(TargetPoseLens, RecoversThePoseThroughABrownConradyLens) {
   EXPECT_LT(p.reprojection_rms_px, 1e-6);
   const TargetPose pinhole = estimateTargetPose(board, px, CameraModel(400.0, 1.01, 322.0, 241.0, 0.0, 640, 480));
   EXPECT_GT(pinhole.reprojection_rms_px, 1.0);
+}
+
+// ---- lens-model cameras in both renderers --------------------------------------------------------
+
+
+TEST(RendererLens, OpenCvsUndistortionOfTheRenderIsThePinholeImage) {
+  // An independent formulation of the lens: OpenCV's undistortion map (initUndistortRectifyMap with
+  // the same K and coefficients) turns the image drawn through a strong lens (k1 = -0.30) back into
+  // the pinhole camera's, where the detector finds the tag at its pinhole projection. Drawn straight,
+  // the same corners are pixels away from the pinhole's (the lens was drawn).
+  Eigen::VectorXd c(5);
+  c << -0.30, 0.12, 8e-4, -6e-4, 0.0;
+  const CameraModel cam(800, 1.02, 641.5, 509.0, LensDistortion(DistortionModel::BrownConrady, c), 1280, 1024);
+  const CameraModel pinhole(800, 1.02, 641.5, 509.0, 0.0, 1280, 1024);
+  const cv::Matx33d K(cam.fx(), 0, cam.u0(), 0, cam.fy(), cam.v0(), 0, 0, 1);
+  cv::Mat map1, map2;
+  cv::initUndistortRectifyMap(K, std::vector<double>(c.data(), c.data() + 5), cv::Mat(), K, cv::Size(1280, 1024), CV_32FC1, map1, map2);
+  const TargetSpec spec = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(spec, 7);
+  AprilTagDetector detector(spec, true);
+  std::mt19937_64 rng(52);
+  double sum2 = 0, drawn_worst = 0;
+  const int n = 8;
+  for (int k = 0; k < n; ++k) {
+    Pose cMo = randomTagPose(rng, 0.45);
+    cMo.t.x() += k % 2 ? 0.12 : -0.12;  // off the axis, where the lens bends most
+    const vpImage<unsigned char> I = renderer.render(cam, cMo);
+    cv::Mat drawn(1024, 1280, CV_8UC1, I.bitmap), straight;
+    cv::remap(drawn, straight, map1, map2, cv::INTER_LINEAR);
+    vpImage<unsigned char> J(1024, 1280);
+    std::memcpy(J.bitmap, straight.data, 1280 * 1024);
+    std::vector<Eigen::Vector2d> flat;
+    for (const auto& P : renderer.corners()) flat.push_back(pinhole.project(cMo.act(P)));
+    const auto found = detector.detect(J), found_drawn = detector.detect(I);
+    ASSERT_EQ(found.size(), 1u) << "pose " << k;
+    ASSERT_EQ(found_drawn.size(), 1u) << "pose " << k;
+    sum2 += std::pow(cornerRms(found[0].corners, flat), 2);
+    drawn_worst = std::max(drawn_worst, cornerRms(found_drawn[0].corners, flat));
+  }
+  EXPECT_LE(std::sqrt(sum2 / n), 0.15);  // the renderer's 0.12 px with a remap, and OpenCV's remap
+  EXPECT_GT(drawn_worst, 5.0);
+}
+
+TEST(SceneLens, ARegionAndAPixelSetAreTheWholeImagesPixels) {
+  // Through a lens camera's rays, a region and a pixel set of the image are its pixels, byte for byte.
+  const SceneRenderer scene(lensSceneCamera(), 0, 0.1, tableScene());
+  SceneFrame f;
+  f.cMo = {sceneView()};
+  f.noise_sigma = 1.0;
+  f.time_s = 1.1;
+  const vpImage<unsigned char> I = scene.render(f);
+  vpImage<unsigned char> part;
+  scene.render(f, 1, 301, 207, 777, 650, part);
+  PixelMask mask;
+  mask.reset(250, 150, 500, 500);
+  mask.addGrid(3, 5, 4);
+  vpImage<unsigned char> pixels;
+  scene.renderPixels(f, mask, pixels);
+  int differ = 0;
+  for (int v = 207; v < 650; ++v)
+    for (int u = 301; u < 777; ++u) differ += part[v][u] != I[v][u];
+  for (int v = 150; v < 650; ++v)
+    for (int u = 250; u < 750; ++u) differ += mask.on[static_cast<std::size_t>((v - 150) * 500 + (u - 250))] && pixels[v][u] != I[v][u];
+  EXPECT_EQ(differ, 0);
 }
