@@ -6,11 +6,17 @@ option(ASV_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(ASV_BUILD_PYTHON "Build the Python module in python/ (when pybind11-dev is installed)" ON)
 option(ASV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ASV_WERROR "Treat warnings as errors (on in CI)" OFF)
+# In CI (scripts/build.sh with CI=true): every test must be registered; what one needs and the
+# machine lacks (pybind11 for the Python module, opencv-doc's sample pairs) fails the configure step.
+option(ASV_REQUIRE_ALL_TESTS "Fail the configure step when a test cannot be registered" OFF)
 option(ASV_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang; instruments everything for coverage)" OFF)
 # ViSP's real hand-eye recordings, shipped in the repository (data/visp/README.md: provenance).
 set(ASV_DATASETS_DIR "${PROJECT_SOURCE_DIR}/data/visp")
 # J.-Y. Bouguet's stereo pairs as Debian's opencv-doc installs them (scripts/install-deps.sh).
 set(ASV_OPENCV_SAMPLES_DIR "/usr/share/doc/opencv-doc/examples/data" CACHE PATH "OpenCV's sample data (left01.jpg .. right14.jpg)")
+if(ASV_REQUIRE_ALL_TESTS AND ASV_BUILD_TESTS AND NOT EXISTS "${ASV_OPENCV_SAMPLES_DIR}/left01.jpg")
+  message(FATAL_ERROR "asv: ${ASV_OPENCV_SAMPLES_DIR}/left01.jpg not found (apt install opencv-doc): the stereo-calibration tests need Bouguet's pairs")
+endif()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

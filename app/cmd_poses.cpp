@@ -75,7 +75,7 @@ void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
                   << " px -> " << out_file << "\n";
       }
     }
-    if (written.empty()) throw DegenerateError("the target was found in none of the " + std::to_string(images.size()) + " images");
+    if (written.empty()) throw DegenerateError("the target was found in none of the " + std::to_string(images.size()) + " images" + targetNotFoundHint(spec));
     if (state->json) printJson({{"poses", written}, {"not_found", not_found}, {"output_dir", opt->output_dir}});
     return 0;
   };

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "common.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -22,6 +23,26 @@ std::string defaultConfig(const std::string& relative) {
 }
 
 void printJson(const nlohmann::json& j) { std::cout << std::setprecision(17) << json::dump(j, 2) << std::endl; }
+
+std::string nearestName(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  std::size_t best_d = std::string::npos;
+  for (const std::string& n : names) {
+    std::vector<std::size_t> row(n.size() + 1);
+    for (std::size_t j = 0; j <= n.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= word.size(); ++i) {
+      std::size_t diag = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= n.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (word[i - 1] == n[j - 1] ? 0 : 1)});
+        diag = up;
+      }
+    }
+    if (row[n.size()] < best_d) best_d = row[n.size()], best = n;
+  }
+  return best_d != std::string::npos && 3 * best_d <= std::max<std::size_t>(best.size(), 3) ? best : "";
+}
 
 std::string printableText(const std::string& text) {
   std::string out;

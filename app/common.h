@@ -22,6 +22,9 @@ void printJson(const nlohmann::json& j);
 /// `text` with every byte that is not printable UTF-8 (control characters, invalid or truncated
 /// sequences) written as \xNN, and a note saying so: error messages quote the user's bytes.
 std::string printableText(const std::string& text);
+/// Of `names`, the nearest to `word` by edit distance (insertions, deletions, substitutions), or ""
+/// when even the nearest differs in more than a third of its letters.
+std::string nearestName(const std::string& word, const std::vector<std::string>& names);
 
 /// Parses "a,b,c" into doubles; throws asv::InputError naming `what` on a bad element.
 std::vector<double> parseList(const std::string& text, const std::string& what);

@@ -50,6 +50,16 @@ int main(int argc, char** argv) {
   asv::app::addLaunch(root, commands);
   asv::app::addEcho(root, commands);
 
+  // A first word that names no command is named back, with the nearest command's name.
+  if (argc > 1 && argv[1][0] != '-' && root.get_subcommands([&](CLI::App* c) { return c->get_name() == argv[1]; }).empty()) {
+    std::vector<std::string> names;
+    for (const CLI::App* c : root.get_subcommands({})) names.push_back(c->get_name());
+    const std::string near = asv::app::nearestName(argv[1], names);
+    bool json = false;
+    for (int i = 1; i < argc; ++i) json = json || std::string(argv[i]) == "--json";
+    return reportError(json, "input", std::string("unknown command '") + argv[1] + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?") +
+                                          " (asv --help lists the commands)", 2);
+  }
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -18,5 +18,9 @@ if(TARGET asv_python)
     ENVIRONMENT "PYTHONPATH=${ASV_PYTHON_DIR};ASV_EXE=$<TARGET_FILE:asv_cli>;ASV_SOURCE_DIR=${PROJECT_SOURCE_DIR};LCM_DEFAULT_URL=memq://")
 endif()
 
+# Every figure a doc quotes from a run of asv is that run's current output (<!-- figure: ... --> marks).
+add_test(NAME Docs.QuotedFiguresAreTheRunsOutput COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_figures_test.py $<TARGET_FILE:asv_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(Docs.QuotedFiguresAreTheRunsOutput PROPERTIES TIMEOUT 300 ENVIRONMENT "LCM_DEFAULT_URL=memq://")
+
 # docs/math.md: every equation with the code that implements it, and that code exists.
 add_test(NAME Docs.MathNamesCodeThatExists COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/math_doc_test.py ${PROJECT_SOURCE_DIR})

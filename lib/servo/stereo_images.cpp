@@ -158,6 +158,14 @@ StereoImageSet loadStereoPairs(const std::string& left_pattern, const std::strin
     v.alternative_orders2 = symmetricOrders(spec);
     out.views.push_back(std::move(v));
   }
+  // No pair read had the target in either image: say so, with what the target's text counts.
+  const auto count = [&](const char* prefix) {
+    return std::count_if(out.skipped.begin(), out.skipped.end(), [&](const PairNote& n) { return n.reason.rfind(prefix, 0) == 0; });
+  };
+  const auto not_found = count("target not found in either image"), seen_once = count("target seen whole only") + count("corners seen");
+  if (out.views.empty() && not_found > 0 && seen_once == 0) {
+    throw DegenerateError("the target was found in none of the " + std::to_string(not_found) + " pairs read" + targetNotFoundHint(spec));
+  }
   return out;
 }
 
@@ -277,7 +285,9 @@ ImagePairReconstruction reconstructImagePair(const StereoRig& rig, const std::st
   ImagePairReconstruction out;
   out.view.label = left_image + " / " + right_image;
   const int missing = CornerFinder(spec, method).findPair(I1, I2, out.view);
-  if (missing != 0) throw DegenerateError(std::string("the target was not found whole in the ") + (missing & 1 ? left_image : right_image));
+  if (missing != 0) {
+    throw DegenerateError(std::string("the target was not found whole in the ") + (missing & 1 ? left_image : right_image) + targetNotFoundHint(spec));
+  }
   if (out.view.object.size() < 3) throw DegenerateError("fewer than 3 target points are seen in both images");
   if (spec.kind == TargetSpec::Kind::Chessboard) out.reordered = matchOrder(rig, out.view, spec);
   out.points_m = reconstructCorners(rig, out.view, stereo_method, &out.status);

@@ -44,7 +44,12 @@ void TrackingController::measurement(double t, const Eigen::VectorXd& q, const T
     return;
   }
   const Pose rMc1 = robot_.forwardKinematics(q) * eMc1_;
-  filter_.update(t, rMc1 * *estimate.c1Mo, measurementCovariance(estimate.cameras, rMc1));
+  // A pose the filter's gate refused is no sighting: the target is unseen from t on, as for a
+  // frame without it (the command follows the prediction, its speed capped).
+  if (!filter_.update(t, rMc1 * *estimate.c1Mo, measurementCovariance(estimate.cameras, rMc1))) {
+    unseen();
+    return;
+  }
   seen_ = true;
   last_cameras_ = estimate.cameras;
 }

@@ -45,6 +45,8 @@ class TrackingController {
   ServoController::Output command(double t, const Eigen::VectorXd& q, double dt);
 
   const TargetFilter& filter() const { return filter_; }
+  /// Whether the newest frame saw the target: a measurement the filter's gate accepted.
+  bool seen() const { return seen_; }
   /// The prediction the last command used, and the measurements received so far.
   const TargetFilter::State& lastPrediction() const { return prediction_; }
   int iterations() const { return iterations_; }

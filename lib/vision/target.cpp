@@ -21,6 +21,14 @@ bool wholeNumber(const std::string& v, double& x) {
 }
 }  // namespace
 
+std::string targetNotFoundHint(const TargetSpec& spec) {
+  if (spec.kind != TargetSpec::Kind::Chessboard) return "";
+  const std::string c = std::to_string(spec.cols), r = std::to_string(spec.rows);
+  return " (chessboard:" + c + "x" + r + " asks for " + c + " x " + r + " inner corners, a board of " + std::to_string(spec.cols + 1) + " x " +
+         std::to_string(spec.rows + 1) + " squares; a board of " + c + " x " + r + " squares is chessboard:" + std::to_string(spec.cols - 1) + "x" +
+         std::to_string(spec.rows - 1) + ")";
+}
+
 TargetSpec parseTargetSpec(const std::string& text) {
   // libstdc++'s std::regex recurses per character: a long text would overflow the stack.
   if (text.size() > 4096) throw InputError("target spec of " + std::to_string(text.size()) + " characters: expected at most 4096");

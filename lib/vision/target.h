@@ -24,6 +24,10 @@ struct TargetSpec {
 /// value above 2 looks like millimetres).
 TargetSpec parseTargetSpec(const std::string& text);
 
+/// What to check when a target is found in no image: for a chessboard, that COLSxROWS counts inner
+/// corners (a board of 10 x 7 squares is chessboard:9x6); "" for the other kinds.
+std::string targetNotFoundHint(const TargetSpec& spec);
+
 /// AprilGrid (Kalibr's layout, tag36h11, ids 0 .. rows*cols-1): tag id i sits in row i / cols,
 /// column i % cols; the grid frame {o} has its origin at the outer corner of tag 0's black square,
 /// x along the columns, y along the rows, z out of the printed face (so each tag's corners are in

@@ -757,6 +757,21 @@ TEST(Cli, StereoCalibrateRefusesBadInputByName) {
   const CommandResult few = run("stereo-calibrate --left '" + dir + "/l%d.jpg' --right '" + dir + "/r%d.jpg'" + target);
   EXPECT_EQ(few.code, 2) << few.out;
   EXPECT_NE(few.out.find("usable pairs"), std::string::npos) << few.out;
+  // The board's squares given where its inner corners are meant (10 x 7 squares, 9 x 6 corners):
+  // found in no pair, and the message says what COLSxROWS counts.
+  const CommandResult squares = run("stereo-calibrate --left '" + dir + "/l%d.jpg' --right '" + dir + "/r%d.jpg' --target chessboard:10x7:0.030 --json");
+  EXPECT_EQ(squares.code, 3) << squares.out;
+  EXPECT_NE(squares.out.find("found in none of the 2 pairs read"), std::string::npos) << squares.out;
+  EXPECT_NE(squares.out.find("a board of 10 x 7 squares is chessboard:9x6"), std::string::npos) << squares.out;
+}
+
+TEST(Cli, AnUnknownCommandIsNamedWithTheNearestOne) {
+  const CommandResult typo = run("handeyes --json");
+  EXPECT_EQ(typo.code, 2) << typo.out;
+  EXPECT_NE(typo.out.find("unknown command 'handeyes'; did you mean 'handeye'?"), std::string::npos) << typo.out;
+  const CommandResult far = run("xyzzy --json");
+  EXPECT_EQ(far.code, 2) << far.out;
+  EXPECT_NE(far.out.find("unknown command 'xyzzy' (asv --help lists the commands)"), std::string::npos) << far.out;
 }
 
 TEST(Cli, PosesHonourALensModelFromAnOpenCvCameraFile) {

@@ -295,6 +295,29 @@ TEST(Tracking, OcclusionOfAMovingTargetIsBridgedByThePrediction) {
   EXPECT_LT(predicting, 60);
 }
 
+TEST(Tracking, APoseTheGateRefusesIsNoSighting) {
+  // A steady target, then one pose 0.3 m off (the filter's gate refuses it): that frame leaves the
+  // target unseen, as a frame without it would; the next good pose is a sighting again.
+  const Scenario& sc = calibratedDefault();
+  TrackingController tc = sc.makeTrackingController();
+  const Pose c1Mo(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI), Eigen::Vector3d(0.01, -0.07, 0.35));
+  TargetEstimate good;
+  good.c1Mo = c1Mo;
+  good.cameras = 2;
+  double t = 0;
+  for (int i = 0; i < 10; ++i, t += 1.0 / 30) tc.measurement(t, sc.q0, good);
+  EXPECT_TRUE(tc.seen());
+  TargetEstimate wild = good;
+  wild.c1Mo = Pose(c1Mo.q, c1Mo.t + Eigen::Vector3d(0.3, 0, 0));
+  const int refused_before = tc.filter().refused();
+  tc.measurement(t, sc.q0, wild);
+  t += 1.0 / 30;
+  EXPECT_EQ(tc.filter().refused(), refused_before + 1);
+  EXPECT_FALSE(tc.seen());
+  tc.measurement(t, sc.q0, good);
+  EXPECT_TRUE(tc.seen());
+}
+
 TEST(Tracking, StaticTargetConvergesAsBefore) {
   Scenario sc = calibratedDefault();
   sc.controller = ControllerKind::Tracking;
