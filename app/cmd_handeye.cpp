@@ -84,19 +84,88 @@ void printCrossValidation(std::ostream& os, const CrossValidation& cv, const std
   }
 }
 
+
+/// `asv handeye`'s options.
+struct HandEyeCli {
+  PoseInputs in;
+  std::string method = "refined", noise_model = "auto", output;
+  bool consecutive = false, cross_validate = false, drop_outliers = false;
+  double rotation_noise_deg = 0.0, translation_noise_mm = 0.0, outlier_ratio = 4.0;
+  int max_partners = 32;
+};
+
+void printPose(const std::string& name, const Pose& p) {
+  const Eigen::Vector3d tu = p.q.canonical().toRotationVector();
+  std::cout << std::fixed << std::setprecision(6) << name << ": t = (" << p.t.x() << ", " << p.t.y() << ", " << p.t.z()
+            << ") m, theta-u = (" << tu.x() << ", " << tu.y() << ", " << tu.z() << ") rad\n";
+}
+
+/// The solve: views, the noise model chosen, X and F, ViSP's residual, per view, 1 sigma, conditioning.
+void printHandEyeResult(const HandEyeResult& r, const std::vector<int>& kept, const HandEyeOptions& o, const HandEyeCli& opt) {
+  const std::string x_name = opt.in.eye_to_hand ? "rMc" : "eMc", f_name = opt.in.eye_to_hand ? "eMo" : "rMo";
+  std::cout << "views " << kept.size() << ", motion pairs used " << r.pairs_used << ", rejected " << r.pairs_rejected << ", method " << opt.method << "\n";
+  if (o.method == HandEyeMethod::Refined) {
+    std::cout << "noise model " << toString(r.noise_model_used);
+    if (!r.noise_model_reason.empty()) std::cout << " (" << opt.noise_model << ": " << r.noise_model_reason << ")";
+    std::cout << "\n";
+    for (const HandEyeModelScore& sc : r.model_scores) {
+      std::cout << "  held-out " << std::left << std::setw(15) << toString(sc.model) << std::right << std::fixed << std::setprecision(4)
+                << sc.rotation_deg << " deg, " << sc.translation_mm << " mm\n";
+    }
+  }
+  printPose(x_name, r.X);
+  printPose(f_name, r.F);
+  std::cout << std::setprecision(4) << "mean " << f_name << " residual (as ViSP computes it): " << r.residual_rotation_deg << " deg, "
+            << r.residual_translation_mm << " mm\n";
+  for (std::size_t i = 0; i < r.per_view.size(); ++i) {
+    std::cout << "  view " << kept[i] << ": " << r.per_view[i].rotation_deg << " deg, " << r.per_view[i].translation_mm << " mm\n";
+  }
+  if (r.uncertainty) {
+    const HandEyeUncertainty& u = *r.uncertainty;
+    const auto sigmas = [](const Eigen::Vector3d& v) {
+      std::ostringstream s;
+      s << std::setprecision(3) << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+      return s.str();
+    };
+    std::cout << "1 sigma " << x_name << ": rotation " << sigmas(u.X_rotation_deg) << " deg, translation " << sigmas(u.X_translation_mm)
+              << " mm\n1 sigma " << f_name << ": rotation " << sigmas(u.F_rotation_deg) << " deg, translation " << sigmas(u.F_translation_mm)
+              << " mm\n";
+    for (const std::string& w : u.warnings) std::cout << "warning: " << w << "\n";
+  }
+  std::cout << "condition numbers: rotation " << r.condition_rotation << ", translation " << r.condition_translation;
+  if (r.iterations) std::cout << "; refinement iterations " << r.iterations;
+  std::cout << "\n";
+}
+
+/// The text output: the solve, the held-out validation (before and after a drop), the verdict.
+void printHandEyeText(const HandEyeSession& s, HandEyeSetup setup, const HandEyeCli& opt) {
+  HandEyeOptions o;
+  o.method = parseHandEyeMethod(opt.method);
+  printHandEyeResult(s.result, s.kept, o, opt);
+  if (s.validation) {
+    printCrossValidation(std::cout, *s.validation, s.given, opt.cross_validate);
+    if (opt.drop_outliers) {
+      std::cout << (s.dropped.empty() ? "no view dropped" : "dropped views " + list(s.dropped)) << "; the result above is from " << s.rMe.size()
+                << " views\n";
+      if (s.after_drop) {
+        std::cout << "after the drop:\n";
+        printCrossValidation(std::cout, *s.after_drop, s.kept, false);
+      }
+    }
+  }
+  if (!s.validation_failed.empty()) std::cout << "held-out validation not possible: " << s.validation_failed << "\n";
+  if (s.result.uncertainty) {
+    const CrossValidation* verdict_cv = s.after_drop ? &*s.after_drop : (s.validation ? &*s.validation : nullptr);
+    std::cout << "verdict:\n";
+    for (const std::string& line : handEyeVerdict(s.result, setup, s.rMe.size(), verdict_cv, s.kept).lines) std::cout << "  " << line << "\n";
+  }
+}
 }  // namespace
 
 void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto cmd = std::make_unique<Subcommand>();
   auto* state = cmd.get();
-  struct Options {
-    PoseInputs in;
-    std::string method = "refined", noise_model = "auto", output;
-    bool consecutive = false, cross_validate = false, drop_outliers = false;
-    double rotation_noise_deg = 0.0, translation_noise_mm = 0.0, outlier_ratio = 4.0;
-    int max_partners = 32;
-  };
-  auto opt = std::make_shared<Options>();
+  auto opt = std::make_shared<HandEyeCli>();
   state->app = root.add_subcommand("handeye", "Hand-eye calibration AX = XB (eye-in-hand or eye-to-hand) from ViSP pose files");
   addPoseInputs(state->app, opt->in, true);
   state->app->add_option("--method", opt->method, "paper (eq 14-17) | robust (quaternion null vector) | refined (absolute chain)")
@@ -124,132 +193,39 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--output", opt->output, "Write the result (eMc, or rMc with --eye-to-hand) as ViSP pose YAML");
   state->app->add_flag("--json", state->json, "Print one JSON object");
   state->run = [state, opt]() {
-    PosePairs pairs = loadPairs(opt->in, state->json);
-    HandEyeOptions o;
-    o.method = parseHandEyeMethod(opt->method);
-    o.noise_model = parseHandEyeNoiseModel(opt->noise_model);
-    o.all_pairs = !opt->consecutive;
-    o.max_partners = opt->max_partners;
+    const PosePairs pairs = loadPairs(opt->in, state->json);
+    HandEyeSessionOptions so;
+    so.solve.method = parseHandEyeMethod(opt->method);
+    so.solve.noise_model = parseHandEyeNoiseModel(opt->noise_model);
+    so.solve.all_pairs = !opt->consecutive;
+    so.solve.max_partners = opt->max_partners;
     if ((opt->rotation_noise_deg > 0) != (opt->translation_noise_mm > 0)) {
       throw InputError("--rotation-noise-deg and --translation-noise-mm go together (both > 0)");
     }
-    o.rotation_noise_rad = opt->rotation_noise_deg * kRadPerDeg;
-    o.translation_noise_m = opt->translation_noise_mm * 1e-3;
+    so.solve.rotation_noise_rad = opt->rotation_noise_deg * kRadPerDeg;
+    so.solve.translation_noise_m = opt->translation_noise_mm * 1e-3;
+    so.validation.outlier_ratio = opt->outlier_ratio;
+    so.validation.peers = opt->cross_validate;
+    so.validate = opt->cross_validate;
+    so.drop_outliers = opt->drop_outliers;
+    // The text output's verdict validates asv's rows too, up to 200 views (N solves would dominate).
+    const std::size_t n = pairs.rMe.size();
+    so.validate_if_possible = !state->json && so.solve.method == HandEyeMethod::Refined && n <= 200 && n >= 4;
     const HandEyeSetup setup = opt->in.eye_to_hand ? HandEyeSetup::EyeToHand : HandEyeSetup::EyeInHand;
-    // The solve first (its errors are the ones to report), then held-out validation: asked for
-    // (every method), for --drop-outliers (then the solve again without the flagged views), or for
-    // the verdict of the text output (asv's rows only, not beyond 200 views, whose N solves would
-    // dominate; a failure there is said, not fatal).
-    HandEyeResult r = calibrateHandEye(pairs.rMe, pairs.cMo, setup, o);
-    const std::size_t n_given = pairs.rMe.size();
-    const bool text_verdict = !state->json && o.method == HandEyeMethod::Refined && n_given <= 200 && n_given >= 4;
-    std::optional<CrossValidation> cv, cv_after;
-    std::string cv_failed;
-    std::vector<int> dropped;
-    CrossValidationOptions co;
-    co.asv = o;
-    co.outlier_ratio = opt->outlier_ratio;
-    co.peers = opt->cross_validate;
-    if (opt->cross_validate || opt->drop_outliers) {
-      cv = crossValidateHandEye(pairs.rMe, pairs.cMo, setup, co);
-    } else if (text_verdict) {
-      try {
-        cv = crossValidateHandEye(pairs.rMe, pairs.cMo, setup, co);
-      } catch (const Error& e) {
-        cv_failed = e.what();
-      }
-    }
-    if (opt->drop_outliers && !cv->outliers.empty()) {
-      for (std::size_t k : cv->outliers) dropped.push_back(pairs.indices[k]);
-      pairs.rMe = withoutViews(pairs.rMe, cv->outliers);
-      pairs.cMo = withoutViews(pairs.cMo, cv->outliers);
-      pairs.indices = withoutViews(pairs.indices, cv->outliers);
-      r = calibrateHandEye(pairs.rMe, pairs.cMo, setup, o);
-      if (pairs.rMe.size() >= 4) cv_after = crossValidateHandEye(pairs.rMe, pairs.cMo, setup, co);
-    }
-    const std::string x_name = opt->in.eye_to_hand ? "rMc" : "eMc", f_name = opt->in.eye_to_hand ? "eMo" : "rMo";
-    if (!opt->output.empty()) {
-      writeVispPoseYaml(opt->output, r.X, x_name + " estimated by asv handeye --method " + opt->method);
-    }
+    const HandEyeSession s = runHandEyeSession(pairs.rMe, pairs.cMo, pairs.indices, setup, so);
+    const std::string x_name = opt->in.eye_to_hand ? "rMc" : "eMc";
+    if (!opt->output.empty()) writeVispPoseYaml(opt->output, s.result.X, x_name + " estimated by asv handeye --method " + opt->method);
     if (state->json) {
-      nlohmann::json j = json::handEye(r, setup, o.method, {pairs.indices, pairs.only_first, pairs.only_second});
-      if (cv) {
-        // Before a drop, the views as given: their indices include the dropped ones.
-        std::vector<int> given = pairs.indices;
-        if (!dropped.empty()) {
-          given.insert(given.end(), dropped.begin(), dropped.end());
-          std::sort(given.begin(), given.end());
-        }
-        j["cross_validation"] = json::crossValidation(*cv, given);
-        if (opt->drop_outliers) j["dropped_views"] = dropped;
-        if (cv_after) j["cross_validation_after_drop"] = json::crossValidation(*cv_after, pairs.indices);
+      nlohmann::json j = json::handEye(s.result, setup, so.solve.method, {s.kept, pairs.only_first, pairs.only_second});
+      if (s.validation) {
+        j["cross_validation"] = json::crossValidation(*s.validation, s.given);
+        if (opt->drop_outliers) j["dropped_views"] = s.dropped;
+        if (s.after_drop) j["cross_validation_after_drop"] = json::crossValidation(*s.after_drop, s.kept);
       }
       printJson(j);
       return 0;
     }
-    const auto print = [](const std::string& name, const Pose& p) {
-      const Eigen::Vector3d tu = p.q.canonical().toRotationVector();
-      std::cout << std::fixed << std::setprecision(6) << name << ": t = (" << p.t.x() << ", " << p.t.y() << ", " << p.t.z()
-                << ") m, theta-u = (" << tu.x() << ", " << tu.y() << ", " << tu.z() << ") rad\n";
-    };
-    std::cout << "views " << pairs.indices.size() << ", motion pairs used " << r.pairs_used << ", rejected " << r.pairs_rejected
-              << ", method " << opt->method << "\n";
-    if (o.method == HandEyeMethod::Refined) {
-      std::cout << "noise model " << toString(r.noise_model_used);
-      if (!r.noise_model_reason.empty()) std::cout << " (" << opt->noise_model << ": " << r.noise_model_reason << ")";
-      std::cout << "\n";
-      for (const HandEyeModelScore& sc : r.model_scores) {
-        std::cout << "  held-out " << std::left << std::setw(15) << toString(sc.model) << std::right << std::fixed << std::setprecision(4)
-                  << sc.rotation_deg << " deg, " << sc.translation_mm << " mm\n";
-      }
-    }
-    print(x_name, r.X);
-    print(f_name, r.F);
-    std::cout << std::setprecision(4) << "mean " << f_name << " residual (as ViSP computes it): " << r.residual_rotation_deg
-              << " deg, " << r.residual_translation_mm << " mm\n";
-    for (std::size_t i = 0; i < r.per_view.size(); ++i) {
-      std::cout << "  view " << pairs.indices[i] << ": " << r.per_view[i].rotation_deg << " deg, " << r.per_view[i].translation_mm
-                << " mm\n";
-    }
-    if (r.uncertainty) {
-      const HandEyeUncertainty& u = *r.uncertainty;
-      const auto sigmas = [](const Eigen::Vector3d& v) {
-        std::ostringstream s;
-        s << std::setprecision(3) << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
-        return s.str();
-      };
-      std::cout << "1 sigma " << x_name << ": rotation " << sigmas(u.X_rotation_deg) << " deg, translation " << sigmas(u.X_translation_mm)
-                << " mm\n1 sigma " << f_name << ": rotation " << sigmas(u.F_rotation_deg) << " deg, translation "
-                << sigmas(u.F_translation_mm) << " mm\n";
-      for (const std::string& w : u.warnings) std::cout << "warning: " << w << "\n";
-    }
-    std::cout << "condition numbers: rotation " << r.condition_rotation << ", translation " << r.condition_translation;
-    if (r.iterations) std::cout << "; refinement iterations " << r.iterations;
-    std::cout << "\n";
-    if (cv) {
-      std::vector<int> given = pairs.indices;
-      if (!dropped.empty()) {
-        given.insert(given.end(), dropped.begin(), dropped.end());
-        std::sort(given.begin(), given.end());
-      }
-      printCrossValidation(std::cout, *cv, given, opt->cross_validate);
-      if (opt->drop_outliers) {
-        std::cout << (dropped.empty() ? "no view dropped" : "dropped views " + list(dropped)) << "; the result above is from "
-                  << pairs.rMe.size() << " views\n";
-        if (cv_after) {
-          std::cout << "after the drop:\n";
-          printCrossValidation(std::cout, *cv_after, pairs.indices, false);
-        }
-      }
-    }
-    if (!cv_failed.empty()) std::cout << "held-out validation not possible: " << cv_failed << "\n";
-    if (r.uncertainty) {
-      const CrossValidation* verdict_cv = cv_after ? &*cv_after : (cv ? &*cv : nullptr);
-      std::cout << "verdict:\n";
-      for (const std::string& line : handEyeVerdict(r, setup, pairs.rMe.size(), verdict_cv, pairs.indices).lines) {
-        std::cout << "  " << line << "\n";
-      }
-    }
+    printHandEyeText(s, setup, *opt);
     if (!opt->output.empty()) std::cout << "wrote " << opt->output << "\n";
     return 0;
   };

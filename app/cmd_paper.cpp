@@ -80,7 +80,8 @@ void addPaperReconstruct(CLI::App* paper, std::vector<std::unique_ptr<Subcommand
     std::cout << std::scientific << std::setprecision(3) << "rig: " << (opt->truth ? "true" : "calibrated (Tsai, eq 14-17, eq 18)")
               << ", depth: " << opt->method << "\npoints: " << r.points.size() << "\nmax 3D error in {R}: " << r.max_error_m * 1e3
               << " mm (paper: within -2e-11 .. 8e-11 mm)\nmax |error| x, y, z: " << m.x() << ", " << m.y() << ", " << m.z()
-              << " mm\npoints not ok: " << r.not_ok << "\n";
+              << " mm\npoints by status: " << report::statusCounts(r) << " (near_singular: near eq 21's singular plane, solved by "
+              << "least squares)\n";
     if (!opt->truth) std::cout << "parameter errors: " << json::dump(params) << "\n";
     if (!opt->out_dir.empty()) std::cout << "report: " << opt->out_dir << "/report.md\n";
     return 0;

@@ -45,14 +45,10 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
                        "distractors); noise and blur stay");
   state->app->add_flag("--json", state->json, "Print summary.json on stdout");
   state->run = [state, opt]() {
-    Scenario sc = loadCalibratedScenario(opt->config);
+    Scenario sc = loadCalibratedScenario(opt->config, opt->duration_s);
     if (opt->plain_scene) sc.realistic = false;
     if (!opt->controller.empty()) sc.controller = opt->controller == "pbvs" ? ControllerKind::Pbvs : ControllerKind::Tracking;
     if (!opt->cameras.empty()) sc.cameras = opt->cameras == "mono" ? CameraMode::Mono : CameraMode::Stereo;
-    if (opt->duration_s > 0) {
-      sc.duration_s = opt->duration_s;
-      checkReach(sc);
-    }
     const msg::Channels channels = msg::Channels::withOverrides(opt->channels);
     std::unique_ptr<lcm::LCM> lcm;
     std::unique_ptr<msg::LcmMirror> mirror;

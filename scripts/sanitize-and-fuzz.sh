@@ -26,7 +26,9 @@ fi
 targets=()
 for room in geometry robot camera stereo paper calibration handeye vision servo messaging; do targets+=("${room}_test"); done
 for h in pose_yaml camera scenario lcm; do targets+=("fuzz_$h"); done
+t_build=$SECONDS
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}" >&2
+echo "== clang build of the unit tests and harnesses: $((SECONDS - t_build)) s" >&2
 
 echo "== cppcheck on lib/" >&2
 cppcheck --std=c++17 --language=c++ --enable=warning,performance,portability --inline-suppr --quiet --error-exitcode=1 \
@@ -35,17 +37,20 @@ cppcheck --std=c++17 --language=c++ --enable=warning,performance,portability --i
 # clang-tidy on every lib/ source with the checks of .clang-tidy (warnings are errors), in the
 # clang build's compile database (after the build: the LCM headers are generated).
 echo "== clang-tidy on lib/" >&2
+t_tidy=$SECONDS
 if ! run-clang-tidy -quiet -j "$(nproc)" -p "$build" "$root/lib/.*\.cpp\$" > "$build/clang-tidy.log" 2>&1; then
   grep -E "(error|warning):" "$build/clang-tidy.log" | sort -u >&2 || true
   echo "FAILED: clang-tidy on lib/, see $build/clang-tidy.log" >&2
   exit 1
 fi
+echo "== clang-tidy: $((SECONDS - t_tidy)) s" >&2
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp"
 export LCM_DEFAULT_URL=memq://
 echo "== unit tests under ASan + UBSan" >&2
+t_asan=$SECONDS
 status=0
 for room in geometry robot camera stereo paper calibration handeye vision servo messaging; do
   t="$build/tests/unit/${room}_test"
@@ -61,6 +66,7 @@ for room in geometry robot camera stereo paper calibration handeye vision servo 
   fi
 done
 
+echo "== unit tests under the sanitizers: $((SECONDS - t_asan)) s" >&2
 echo "== fuzzing, ${seconds} s per harness" >&2
 for h in pose_yaml camera scenario lcm; do
   work="$build/fuzz-$h"

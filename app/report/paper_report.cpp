@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 
 #include "common.h"
 #include "geometry/units.h"
@@ -56,6 +57,14 @@ void writeMonteCarloSummary(const std::string& file, const std::vector<paper::Mo
 
 }  // namespace
 
+std::string statusCounts(const paper::ReconstructionReport& r) {
+  std::map<std::string, int> n;
+  for (const paper::PointError& p : r.points) ++n[toString(p.stereo.status)];
+  std::string out;
+  for (const auto& [name, count] : n) out += (out.empty() ? "" : ", ") + name + " " + std::to_string(count);
+  return out;
+}
+
 void writeReconstructionReport(const std::string& dir, const paper::ReconstructionReport& r, const nlohmann::json& summary,
                          const std::string& rig_name, const Pose& rMe, const Pose& eMc1) {
   std::filesystem::create_directories(dir);
@@ -90,7 +99,9 @@ void writeReconstructionReport(const std::string& dir, const paper::Reconstructi
      << "cameras at pose P, reconstructed and mapped into {R}.\n\n| figure | value | paper |\n|---|---|---|\n"
      << "| max 3D error | " << r.max_error_m * 1e3 << " mm | errors within -2e-11 .. 8e-11 mm |\n"
      << "| max abs x / y / z | " << r.max_abs_error_m.x() * 1e3 << " / " << r.max_abs_error_m.y() * 1e3 << " / "
-     << r.max_abs_error_m.z() * 1e3 << " mm | z largest |\n| points not ok | " << r.not_ok << " | |\n\n"
+     << r.max_abs_error_m.z() * 1e3 << " mm | z largest |\n| points by status | " << statusCounts(r) << " | |\n\n"
+     << "A point near eq 21's singular plane (the plane through camera 2's optical axis and camera 1's centre, where a / (b - c) is "
+     << "0 / 0) is `near_singular`: its conditioning is below 0.1, and `auto` takes its least-squares depth instead (docs/math.md §5).\n\n"
      << fig5 << "\n\n" << fig6 << "\n\nData: `points.csv`, `summary.json`.\n" << plots.failuresMarkdown();
 }
 

@@ -13,6 +13,9 @@ namespace asv::app::report {
 
 /// DIR/points.csv, summary.json (`summary`), report.md and the Fig. 5/6 plots of one reconstruction,
 /// mapped into {R} by rMe (at the reconstruction pose) and eMc1.
+/// "ok 297, near_singular 28": the hemisphere's points by their status.
+std::string statusCounts(const paper::ReconstructionReport& r);
+
 void writeReconstructionReport(const std::string& dir, const paper::ReconstructionReport& r, const nlohmann::json& summary,
                                const std::string& rig_name, const Pose& rMe, const Pose& eMc1);
 

@@ -263,6 +263,32 @@ nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
   return j;
 }
 
+namespace {
+/// The parts of a step's median time, in ms to 3 significant digits: the step, then its parts.
+std::string stepTimes(const nlohmann::json& ms) {
+  std::ostringstream o;
+  o << std::setprecision(3) << ms["step_ms"].get<double>() << " ms: capture " << ms["capture_ms"].get<double>() << " (render "
+    << ms["render_ms"].get<double>() << ", detect " << ms["detect_ms"].get<double>() << "), estimate " << ms["estimate_ms"].get<double>()
+    << ", control " << ms["control_ms"].get<double>();
+  return o.str();
+}
+
+/// "SERVOING 54, ONE_CAMERA 43, ...", the most frequent first.
+std::string stateList(const nlohmann::json& counts) {
+  std::vector<std::pair<int, std::string>> v;
+  for (auto it = counts.begin(); it != counts.end(); ++it) v.emplace_back(it.value().get<int>(), it.key());
+  std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+  std::string out;
+  for (const auto& [n, name] : v) out += (out.empty() ? "" : ", ") + name + " " + std::to_string(n);
+  return out;
+}
+
+constexpr const char* kStateLegend =
+    "States: SERVOING, both cameras see the target (stereo pose); ONE_CAMERA, one does (monocular pose); PREDICTING, neither does "
+    "and the tracking controller follows its prediction; TARGET_LOST, no pose and no prediction to follow (the arm stops); "
+    "RECOVERED, the first step after a loss; STALE_POSE, the newest pose is too old to act on (zero command; docs/messages.md).";
+}  // namespace
+
 void writeSimReport(const std::string& dir, const std::string& config, const Scenario& sc, const SimulationResult& r) {
   std::filesystem::create_directories(dir);
   const nlohmann::json summary = simSummary(sc, r);
@@ -279,7 +305,7 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
   const auto columns = [](int first, int count) {
     return "[k=" + std::to_string(first) + ":" + std::to_string(first + count - 1) + "]";
   };
-  const std::string p_err = plots.plot("error", "set title 'PBVS error'\nset xlabel 'time (s)'\nset ylabel 'translation (mm)'\nset y2label 'rotation (deg)'\n"
+  const std::string p_err = plots.plot("error", "set title 'Servo error (" + std::string(sc.controller == ControllerKind::Pbvs ? "PBVS" : "tracking") + " controller)'\nset xlabel 'time (s)'\nset ylabel 'translation (mm)'\nset y2label 'rotation (deg)'\n"
                                                 "set y2tics\nset logscale y\nset logscale y2\n"
                                                 "plot '" + log + "' using 1:4 with lines lw 2 title 'estimated |t|', '' using 1:6 with lines dt 2 lw 2 title 'true |t|', "
                                                 "'' using 1:5 axes x1y2 with lines lw 2 title 'estimated theta', '' using 1:7 axes x1y2 with lines dt 2 lw 2 title 'true theta'\n");
@@ -288,7 +314,7 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
   const std::string p_q = plots.plot("joints", "set title 'Joint positions (limits: see limits.csv)'\nset xlabel 'time (s)'\nset ylabel 'deg'\n"
                                                "plot for " + columns(kFirstJointColumn, static_cast<int>(sc.robot.dof())) + " '" + log +
                                                "' using 1:k with lines lw 2\n");
-  const std::string p_path = plots.plot("path", "set title 'Camera 1 path in {R} (PBVS: a straight line expected)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
+  const std::string p_path = plots.plot("path", "set title 'Camera 1 path in {R} (PBVS on a still target: a straight line expected)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
                                                 "set zlabel 'z (m)'\nset view 60,30\nsplot '" + log + "' using " + std::to_string(kFirstCameraColumn) + ":" +
                                                 std::to_string(kFirstCameraColumn + 1) + ":" + std::to_string(kFirstCameraColumn + 2) +
                                                 " with linespoints pt 7 ps 0.4 title 'camera 1'\n");
@@ -321,23 +347,24 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
   std::ofstream md = openOut(dir + "/report.md");
   md << std::setprecision(4) << "# asv sim: " << sc.name << "\n\nScenario: `" << config << "`. The renderer uses the TRUE rig, "
      << "the controller the calibrated one (" << sc.calibration_note << "); camera " << 1.0 / sc.dt_s << " Hz" << (r.timing.synchronous() ? ", control at camera rate" : "") << ".\n\n"
-     << "| figure | value |\n|---|---|\n| converged | " << (r.converged ? "yes" : "no") << " |\n| iterations | " << r.iterations
+     << "| figure | value |\n|---|---|\n| " << (r.moving ? "tracked to the end" : "converged") << " | "
+     << ((r.moving ? r.tracking.tracked : r.converged) ? "yes" : "no") << " |\n| iterations | " << r.iterations
      << " |\n| simulated time | " << r.sim_time_s << " s |\n| final estimated error | " << last.estimated_translation_mm << " mm, "
      << last.estimated_rotation_deg << " deg (thresholds " << sc.converged_translation_mm << " mm, " << sc.converged_rotation_deg << " deg) |\n"
      << "| final TRUE error | " << last.true_translation_mm << " mm, " << last.true_rotation_deg << " deg |\n"
      << "| max joint velocity | " << r.max_joint_velocity_deg_s << " deg/s |\n| steps per second | " << summary["steps_per_second"].get<double>()
-     << " |\n| median time per step (ms) | " << json::dump(summary["step_time_ms"]) << " |\n| scene | "
+     << " |\n| median time per step | " << stepTimes(summary["step_time_ms"]) << " |\n| scene | "
      << (sc.realistic ? std::to_string(sc.scene_options.photos.size()) + " background photographs, " + std::to_string(sc.scene_options.distractors.size()) + " distractor tags"
                       : std::string("the tag alone on a uniform field"))
      << " |\n| foreign detections seen and ignored | " << summary["scene"]["foreign_detections_ignored"].get<int>() << " (of which "
      << summary["scene"]["wrong_size_detections_ignored"].get<int>() << " of the target's id and the wrong size; in "
      << summary["scene"]["frames_with_foreign_detections"].get<int>() << " frames; " << summary["scene"]["ambiguous_frames"].get<int>()
-     << " frames ambiguous) |\n| states | " << json::dump(summary["states"]) << " |\n"
+     << " frames ambiguous) |\n| states (steps) | " << stateList(summary["states"]) << " |\n"
      << "| steps with the stereo pose (both cameras) | " << summary["views"]["stereo_steps"].get<int>() << " of " << r.log.size() << " |\n"
      << (sc.active ? "| servoed frame | the hand (active cameras, gaze " + std::string(sc.active->gaze_enabled ? "on" : "off") + "): " +
                          json::dump(summary["views"]) + " |\n"
                    : std::string("| servoed frame | camera 1 (fixed rig) |\n"))
-     << "\n"
+     << "\n" << kStateLegend << "\n\n"
      << trackingMarkdown(sc, r) << p_track << (p_track.empty() ? "" : "\n\n") << p_err << "\n\n" << p_vel << "\n\n" << p_q << "\n\n" << p_path << "\n\n"
      << "First frames (detections in red):\n\n![c1](frame_first_camera1.png) ![c2](frame_first_camera2.png)\n\n"
      << "Last frames:\n\n![c1](frame_last_camera1.png) ![c2](frame_last_camera2.png)\n\nData: `log.csv`, `summary.json`, `limits.csv`.\n"

@@ -253,4 +253,36 @@ CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::ve
   return out;
 }
 
+HandEyeSession runHandEyeSession(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, const std::vector<int>& indices,
+                                 HandEyeSetup setup, const HandEyeSessionOptions& options) {
+  if (indices.size() != rMe.size()) throw InputError("hand-eye session: " + std::to_string(indices.size()) + " indices for " + std::to_string(rMe.size()) + " views");
+  HandEyeSession s;
+  s.rMe = rMe;
+  s.cMo = cMo;
+  s.kept = s.given = indices;
+  // The solve first: its errors are the ones to report.
+  s.result = calibrateHandEye(rMe, cMo, setup, options.solve);
+  CrossValidationOptions co = options.validation;
+  co.asv = options.solve;
+  if (options.validate || options.drop_outliers) {
+    s.validation = crossValidateHandEye(rMe, cMo, setup, co);
+  } else if (options.validate_if_possible) {
+    try {
+      s.validation = crossValidateHandEye(rMe, cMo, setup, co);
+    } catch (const Error& e) {
+      s.validation_failed = e.what();
+    }
+  }
+  if (options.drop_outliers && !s.validation->outliers.empty()) {
+    for (std::size_t k : s.validation->outliers) s.dropped.push_back(indices[k]);
+    s.rMe = withoutViews(rMe, s.validation->outliers);
+    s.cMo = withoutViews(cMo, s.validation->outliers);
+    s.kept = withoutViews(indices, s.validation->outliers);
+    s.result = calibrateHandEye(s.rMe, s.cMo, setup, options.solve);
+    if (s.rMe.size() >= 4) s.after_drop = crossValidateHandEye(s.rMe, s.cMo, setup, co);
+  }
+  std::sort(s.given.begin(), s.given.end());
+  return s;
+}
+
 }  // namespace asv

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,30 @@ struct CrossValidation {
 /// pose or outlier_ratio <= 1, and asv::DegenerateError when the reference method fails on every fold.
 CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
                                      const CrossValidationOptions& options = {});
+
+/// What `asv handeye` runs: the solve, held-out validation when asked for (or for a verdict, where a
+/// failure is reported, not thrown), and with drop_outliers the solve again without the flagged
+/// views and their validation.
+struct HandEyeSessionOptions {
+  HandEyeOptions solve;
+  CrossValidationOptions validation;   ///< its `asv` is `solve`
+  bool validate = false;               ///< held-out validation whatever happens
+  bool validate_if_possible = false;   ///< the same, a failure kept in `validation_failed`
+  bool drop_outliers = false;
+};
+struct HandEyeSession {
+  HandEyeResult result;                          ///< on the views kept
+  std::optional<CrossValidation> validation;     ///< on the views as given
+  std::optional<CrossValidation> after_drop;     ///< on the views kept, when some were dropped (and 4 remain)
+  std::string validation_failed;                 ///< why validate_if_possible's validation failed
+  std::vector<int> dropped;                      ///< the dropped views' indices
+  std::vector<int> given;                        ///< the indices as given (ascending), dropped ones included
+  std::vector<int> kept;                         ///< the indices the result is from
+  std::vector<Pose> rMe, cMo;                    ///< the views the result is from
+};
+/// `indices` name the views (as PosePairs' do). Throws as calibrateHandEye and crossValidateHandEye do.
+HandEyeSession runHandEyeSession(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, const std::vector<int>& indices,
+                                 HandEyeSetup setup, const HandEyeSessionOptions& options);
 
 /// The views without the flagged ones (positions ascending), for re-solving.
 template <class T>

@@ -346,8 +346,8 @@ void runScenarioCalibration(Scenario& s) {
   s.calibration_to_run.reset();
 }
 
-Scenario loadCalibratedScenario(const std::string& file) {
-  Scenario s = loadScenario(file);
+Scenario loadCalibratedScenario(const std::string& file, double duration_s) {
+  Scenario s = loadScenario(file, duration_s);
   runScenarioCalibration(s);
   return s;
 }

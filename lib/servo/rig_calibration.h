@@ -73,6 +73,6 @@ void applyJointCalibration(Scenario& scenario, const std::vector<JointCalibratio
 void runScenarioCalibration(Scenario& scenario);
 
 /// loadScenario, then runScenarioCalibration: the scenario as the estimator and the controller use it.
-Scenario loadCalibratedScenario(const std::string& file);
+Scenario loadCalibratedScenario(const std::string& file, double duration_s = 0);  ///< duration_s: as loadScenario's
 
 }  // namespace asv

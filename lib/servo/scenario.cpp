@@ -317,7 +317,7 @@ void readCalibration(const std::string& file, const io::Field& c, Scenario& s) {
 
 }  // namespace
 
-Scenario loadScenario(const std::string& file) {
+Scenario loadScenario(const std::string& file, double duration_s) {
   const io::Field root = io::Field::load(file);
   root.allowOnly({"name", "robot", "camera1", "camera2", "eMc1", "eMc2", "calibration", "calibration_error", "tag", "initial_joints_deg", "cdMo",
                   "camera_rate_hz", "max_steps", "supersample", "noise_sigma", "detector_decimate", "detector_quad_sigma", "occlusion_steps",
@@ -368,6 +368,10 @@ Scenario loadScenario(const std::string& file) {
     for (const char* key : {"eMo_desired", "gaze"}) {
       if (root.has(key)) root[key].fail("camera1_joints or camera2_joints beside it (it belongs to active cameras)");
     }
+  }
+  if (duration_s != 0) {
+    if (!(duration_s > 0) || !std::isfinite(duration_s)) throw InputError(file + ": a run's duration must be finite and > 0 s, got " + std::to_string(duration_s));
+    s.duration_s = duration_s;  // the caller's, in place of the file's: the reach is checked once, for it
   }
   try {
     checkReach(s);

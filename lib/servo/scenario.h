@@ -140,7 +140,9 @@ LoopTiming movingTargetTiming();
 /// Runs nothing: a `calibration:` block without `rig:` only sets calibration_to_run. A moving
 /// target's path is checked against the arm's reach (inverse kinematics of the desired camera
 /// pose every 0.1 s of the run): the error says when it leaves it.
-Scenario loadScenario(const std::string& file);
+/// `duration_s` > 0 runs that many simulated seconds instead of the file's duration_s (the reach of a
+/// moving target is checked for it); 0 keeps the file's.
+Scenario loadScenario(const std::string& file, double duration_s = 0);
 /// The reach check alone (after changing a scenario in code): throws asv::InputError naming the
 /// simulated time at which the desired camera pose has no inverse kinematics solution.
 void checkReach(const Scenario& s);

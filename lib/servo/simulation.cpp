@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "servo/simulation.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -122,58 +123,101 @@ void scoreTrueError(const Scenario& sc, const std::vector<TimedError>& samples, 
   if (f.frames == 0) f.max_translation_mm = f.max_rotation_deg = NAN;
 }
 
-SimulationResult runSimulation(const Scenario& sc, const std::function<void(int, int)>& progress, SimulationObserver* observer) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  StereoPoseEstimator estimator = sc.makeEstimator();
-  LoopController controller(sc);
-  SimulatedArm arm(sc.robot, sc.q0);
-  // Active cameras: each camera's joints integrated as a small arm of their own (velocity and
-  // position limits), read through encoders, believed on the calibrated eMci(0).
-  const ActiveCameras* active = sc.active ? &*sc.active : nullptr;
-  std::optional<SimulatedArm> camera_joints[2];
-  std::optional<CameraMount> believed[2];
-  std::mt19937_64 encoder_rng(active ? active->seed : 0);
-  if (active) {
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+std::int64_t utimeOf(double t) { return static_cast<std::int64_t>(std::llround(t * 1e6)); }
+
+/// Active cameras in the loop: each camera's joints integrated as a small arm of their own
+/// (velocity and position limits), read through encoders, believed on the calibrated eMci(0).
+class CameraHeads {
+ public:
+  explicit CameraHeads(const Scenario& sc) : sc_(sc), active_(sc.active ? &*sc.active : nullptr), rng_(active_ ? active_->seed : 0) {
+    if (!active_) return;
     for (int k = 0; k < 2; ++k) {
-      const CameraMount& m = active->truth(k + 1);
-      if (m.chain()) camera_joints[k].emplace(*m.chain(), active->theta0[k]);
-      believed[k].emplace(active->model(k + 1, k == 0 ? sc.eMc1 : sc.eMc2));
+      const CameraMount& m = active_->truth(k + 1);
+      if (m.chain()) joints_[k].emplace(*m.chain(), active_->theta0[k]);
+      believed_[k].emplace(active_->model(k + 1, k == 0 ? sc.eMc1 : sc.eMc2));
     }
   }
-  const auto thetaOf = [&](int k) { return camera_joints[k] ? camera_joints[k]->q() : Eigen::VectorXd(); };
-  const auto rateOf = [&](int k) { return camera_joints[k] ? camera_joints[k]->qdot() : Eigen::VectorXd(); };
-  StereoCameraSim cameras(sc.scene());
-  const auto loop0 = std::chrono::steady_clock::now();
-  const auto since = [](std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  std::optional<std::chrono::steady_clock::time_point> last_open;
-  const LoopTiming& timing = sc.timing;
-  const double frame_dt = sc.dt_s;
-  const double control_dt = timing.control_rate_hz > 0 ? 1.0 / timing.control_rate_hz : frame_dt;
-  const int frames = sc.frames();
-  const double end_s = frames * frame_dt;
-  const bool stop_at_convergence = !sc.moving();
-  const auto utimeOf = [](double t) { return static_cast<std::int64_t>(std::llround(t * 1e6)); };
-
-  SimulationResult out;
-  out.moving = sc.moving();
-  out.timing = timing;
-  out.controller = sc.controller;
-  out.cameras = sc.cameras;
-  out.log.reserve(static_cast<std::size_t>(frames));
-
-  // The event clock. Events at the same instant run in this order: a frame opens, it closes
-  // (render, detect, estimate), a pose reaches the controller, the controller runs, a command
-  // reaches the arm. With no delays and one command per frame this is the frame-synchronous loop.
-  double t = 0;  // the arm is integrated up to t
-  const auto advance = [&](double to) {
-    if (to > t) {
-      arm.step(to - t);
-      for (auto& j : camera_joints) {
-        if (j) j->step(to - t);
-      }
-      t = to;
+  const ActiveCameras* active() const { return active_; }
+  Eigen::VectorXd theta(int k) const { return joints_[k] ? joints_[k]->q() : Eigen::VectorXd(); }
+  Eigen::VectorXd rate(int k) const { return joints_[k] ? joints_[k]->qdot() : Eigen::VectorXd(); }
+  void step(double dt) {
+    for (auto& j : joints_) {
+      if (j) j->step(dt);
     }
-  };
+  }
+  /// The rig of a frame from the encoders read at capture (`theta` the true joints then), on the
+  /// believed joints: eMc of each camera, and the readings.
+  void believedRig(const std::array<Eigen::VectorXd, 2>& theta, Pose (&eMc)[2], Eigen::VectorXd (&reading)[2]) {
+    for (int c = 0; c < 2; ++c) {
+      reading[c] = active_->encoders[c].read(theta[c], rng_);
+      eMc[c] = believed_[c]->eMc(active_->believed(c + 1, reading[c]));
+    }
+  }
+  /// Gaze: each camera turns to centre the tag where this frame's estimate puts it (c1Mo, camera
+  /// 1's frame); no estimate, no motion.
+  void gaze(const std::optional<Pose>& c1Mo, const Pose (&eMc)[2], const Eigen::Matrix<double, 6, 1>& v_e, double frame_dt) {
+    for (int c = 0; c < 2; ++c) {
+      if (!joints_[c]) continue;
+      Eigen::VectorXd rate = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(believed_[c]->dof()));
+      if (c1Mo) {
+        const Eigen::Vector3d cP = (eMc[c].inverse() * eMc[0] * *c1Mo).t;
+        const Eigen::VectorXd theta_now = active_->believed(c + 1, active_->encoders[c].read(joints_[c]->q(), rng_));
+        rate = gazeStep(*believed_[c], eMc[c], theta_now, cP, v_e, active_->gaze, frame_dt);
+      }
+      joints_[c]->command(rate);
+    }
+  }
+
+ private:
+  const Scenario& sc_;
+  const ActiveCameras* active_;
+  std::optional<SimulatedArm> joints_[2];
+  std::optional<CameraMount> believed_[2];
+  std::mt19937_64 rng_;
+};
+
+/// The simulated loop on its event clock (docs/tracking.md §3). Events at the same instant run in
+/// this order: a frame opens, it closes (render, detect, estimate), a pose reaches the controller,
+/// the controller runs, a command reaches the arm. With no delays and one command per frame this is
+/// the frame-synchronous loop. Each event is a method; run() picks the next one.
+class SimulationLoop {
+ public:
+  SimulationLoop(const Scenario& sc, const std::function<void(int, int)>& progress, SimulationObserver* observer)
+      : sc_(sc), progress_(progress), observer_(observer), estimator_(sc.makeEstimator()), controller_(sc), arm_(sc.robot, sc.q0),
+        heads_(sc), cameras_(sc.scene()), timing_(sc.timing), frame_dt_(sc.dt_s),
+        control_dt_(timing_.control_rate_hz > 0 ? 1.0 / timing_.control_rate_hz : frame_dt_), frames_(sc.frames()),
+        end_s_(frames_ * frame_dt_) {
+    out_.moving = sc.moving();
+    out_.timing = timing_;
+    out_.controller = sc.controller;
+    out_.cameras = sc.cameras;
+    out_.log.reserve(static_cast<std::size_t>(frames_));
+  }
+
+  SimulationResult run(Clock::time_point wall0) {
+    loop0_ = Clock::now();
+    while (!stop_) {
+      const double t_open = next_frame_ < frames_ ? next_frame_ * frame_dt_ : INFINITY;
+      const double t_close = open_ ? open_->frame * frame_dt_ + timing_.exposure_s : INFINITY;
+      const double t_pose = poses_.empty() ? INFINITY : poses_.front().at;
+      const double t_tick = static_cast<double>(tick_) * control_dt_;
+      const double t_cmd = commands_.empty() ? INFINITY : commands_.front().first;
+      const double t_next = std::min({t_open, t_close, t_pose, t_tick, t_cmd});
+      if (!(t_next < end_s_ - 1e-12)) break;
+      advance(t_next);
+      if (t_next == t_open && !open_) openFrame();
+      else if (t_next == t_close && open_) closeFrame();
+      else if (t_next == t_pose) deliverPose();
+      else if (t_next == t_tick) controlTick();
+      else if (t_next == t_cmd) applyCommand();
+    }
+    return finish(wall0);
+  }
+
+ private:
   struct Open {
     int frame;
     Pose rMe;
@@ -187,255 +231,294 @@ SimulationResult runSimulation(const Scenario& sc, const std::function<void(int,
     Eigen::VectorXd q_capture;
     TargetEstimate estimate;
   };
-  std::optional<Open> open;
-  std::deque<Pending> poses;
-  std::deque<std::pair<double, Eigen::VectorXd>> commands;
-  std::deque<int> awaiting;  // frames whose pose reached the controller and no command used yet
-  struct LastExposure {
+  struct Exposed {
     StereoCameraSim::Exposure x;
     int frame;
     bool occluded;
   };
-  std::optional<LastExposure> first_exposure, last_exposure;  // the report's frames, drawn whole after the run
-  int next_frame = 0;
-  long tick = 0;
-  bool stop = false;
-  const auto seen = [&](const CameraFeatures& f) {
-    for (const TagDetection& d : f.detections) {
-      if (d.id == sc.tag_id) return 1;
-    }
-    return 0;
-  };
 
-  while (!stop) {
-    const double t_open = next_frame < frames ? next_frame * frame_dt : INFINITY;
-    const double t_close = open ? open->frame * frame_dt + timing.exposure_s : INFINITY;
-    const double t_pose = poses.empty() ? INFINITY : poses.front().at;
-    const double t_tick = static_cast<double>(tick) * control_dt;
-    const double t_cmd = commands.empty() ? INFINITY : commands.front().first;
-    const double t_next = std::min({t_open, t_close, t_pose, t_tick, t_cmd});
-    if (!(t_next < end_s - 1e-12)) break;
-    advance(t_next);
-    if (t_next == t_open && !open) {
-      const auto now = std::chrono::steady_clock::now();
-      if (last_open && !out.log.empty()) out.log.back().step_wall_s = std::chrono::duration<double>(now - *last_open).count();
-      last_open = now;
-      open = Open{next_frame, arm.rMe(), arm.q(), {{thetaOf(0), thetaOf(1)}}};
-      StepLog log;
-      log.time_s = t_open;
-      log.q = arm.q();
-      log.theta1 = open->theta[0];
-      log.theta2 = open->theta[1];
-      log.camera_position_m = (open->rMe * (active ? active->true1.eMc(open->theta[0]) : sc.eMc1_true)).t;
-      if (observer) {
-        const auto t0 = std::chrono::steady_clock::now();
-        observer->jointState(utimeOf(t_open), next_frame, arm.q(), arm.qdot());
-        log.observer_wall_s += since(t0);
-      }
-      out.log.push_back(log);
-      ++next_frame;
-      if (progress) progress(next_frame, frames);
-      continue;
+  /// The arm (and the camera joints) integrated up to `to`.
+  void advance(double to) {
+    if (to <= t_) return;
+    arm_.step(to - t_);
+    heads_.step(to - t_);
+    t_ = to;
+  }
+
+  /// A shutter opens: the frame's log row, the joints as they are.
+  void openFrame() {
+    const double t_open = next_frame_ * frame_dt_;
+    const auto now = Clock::now();
+    if (last_open_ && !out_.log.empty()) out_.log.back().step_wall_s = std::chrono::duration<double>(now - *last_open_).count();
+    last_open_ = now;
+    open_ = Open{next_frame_, arm_.rMe(), arm_.q(), {{heads_.theta(0), heads_.theta(1)}}};
+    StepLog log;
+    log.time_s = t_open;
+    log.q = arm_.q();
+    log.theta1 = open_->theta[0];
+    log.theta2 = open_->theta[1];
+    const ActiveCameras* active = heads_.active();
+    log.camera_position_m = (open_->rMe * (active ? active->true1.eMc(open_->theta[0]) : sc_.eMc1_true)).t;
+    if (observer_) {
+      const auto t0 = Clock::now();
+      observer_->jointState(utimeOf(t_open), next_frame_, arm_.q(), arm_.qdot());
+      log.observer_wall_s += since(t0);
     }
-    if (t_next == t_close && open) {
-      const int k = open->frame;
-      StepLog& log = out.log[static_cast<std::size_t>(k)];
-      log.capture_s = log.time_s + 0.5 * timing.exposure_s;
-      const bool occluded = k >= sc.occlusion_start && k < sc.occlusion_end;
-      StereoCameraSim::Exposure x{open->rMe, arm.rMe(), sc.rMoAt(log.time_s), sc.rMoAt(t)};
-      x.t_open_s = log.time_s;
-      if (active) {
-        // The camera joints move little in an exposure: their pose as the shutter opened.
-        x.eMc1_true = active->true1.eMc(open->theta[0]);
-        x.eMc2_true = active->true2.eMc(open->theta[1]);
-      }
-      // Frames are drawn whole only when images are mirrored; the report's first and last frames
-      // are drawn whole after the run, off the loop's clock (the same seeds and poses: the same pixels).
-      cameras.setWholeFrames(observer && observer->wantsImages());
-      auto t0 = std::chrono::steady_clock::now();
-      const StereoCameraSim::Frame frame = cameras.capture(x, k, occluded, sc.motion_blur);
-      log.capture_wall_s = since(t0);
-      t0 = std::chrono::steady_clock::now();
-      cameras.reacquire(frame);
-      log.reacquire_wall_s = since(t0);
-      log.render_wall_s = frame.render_s;
-      log.detect_wall_s = frame.detect_s;
-      if (k == 0) {
-        // (A realistic frame not drawn whole carries empty images, drawn after the run: ViSP's
-        // copy of an empty image passes a null pointer to memcpy, so it is not copied.)
-        if (frame.image1.getSize() > 0) out.first1 = frame.image1;
-        if (frame.image2.getSize() > 0) out.first2 = frame.image2;
-        first_exposure = LastExposure{x, k, occluded};
-      }
-      last_exposure = LastExposure{x, k, occluded};
-      if (!sc.realistic) {
-        out.last1 = frame.image1;
-        out.last2 = frame.image2;
-      }
+    out_.log.push_back(log);
+    ++next_frame_;
+    if (progress_) progress_(next_frame_, frames_);
+  }
+
+  /// The shutter closes: capture, estimate, score the frame; the pose leaves for the controller.
+  void closeFrame() {
+    const int k = open_->frame;
+    StepLog& log = out_.log[static_cast<std::size_t>(k)];
+    log.capture_s = log.time_s + 0.5 * timing_.exposure_s;
+    const bool occluded = k >= sc_.occlusion_start && k < sc_.occlusion_end;
+    StereoCameraSim::Exposure x{open_->rMe, arm_.rMe(), sc_.rMoAt(log.time_s), sc_.rMoAt(t_)};
+    x.t_open_s = log.time_s;
+    if (const ActiveCameras* active = heads_.active()) {
+      // The camera joints move little in an exposure: their pose as the shutter opened.
+      x.eMc1_true = active->true1.eMc(open_->theta[0]);
+      x.eMc2_true = active->true2.eMc(open_->theta[1]);
+    }
+    const StereoCameraSim::Frame frame = capture(x, k, occluded, log);
+    Pose eMc_believed[2] = {sc_.eMc1, sc_.eMc2};
+    const TargetEstimate estimate = estimateTarget(frame, k, log, eMc_believed);
+    score(x, frame, estimate, log);
+    // The joints at mid-exposure, as a driver interpolates its encoder stream to the image's stamp.
+    const Eigen::VectorXd q_capture = 0.5 * (open_->q + arm_.q());
+    log.available_s = t_ + timing_.processing_s;
+    if (heads_.active() && heads_.active()->gaze_enabled) {
+      const Eigen::Matrix<double, 6, 1> v_e = sc_.robot.jacobianTool(arm_.q()) * arm_.qdot();
+      heads_.gaze(estimate.c1Mo, eMc_believed, v_e, frame_dt_);
+    }
+    TargetEstimate servoed = estimate;
+    if (heads_.active() && servoed.c1Mo) servoed.c1Mo = eMc_believed[0] * *servoed.c1Mo;  // eMo: the hand is the servoed frame
+    poses_.push_back({log.available_s, k, log.capture_s, q_capture, servoed});
+    open_.reset();
+  }
+
+  /// Both cameras' frame k, its images kept for the report and mirrored to the observer.
+  StereoCameraSim::Frame capture(const StereoCameraSim::Exposure& x, int k, bool occluded, StepLog& log) {
+    // Frames are drawn whole only when images are mirrored; the report's first and last frames
+    // are drawn whole after the run, off the loop's clock (the same seeds and poses: the same pixels).
+    cameras_.setWholeFrames(observer_ && observer_->wantsImages());
+    auto t0 = Clock::now();
+    StereoCameraSim::Frame frame = cameras_.capture(x, k, occluded, sc_.motion_blur);
+    log.capture_wall_s = since(t0);
+    t0 = Clock::now();
+    cameras_.reacquire(frame);
+    log.reacquire_wall_s = since(t0);
+    log.render_wall_s = frame.render_s;
+    log.detect_wall_s = frame.detect_s;
+    if (k == 0) {
+      // (A realistic frame not drawn whole carries empty images, drawn after the run: ViSP's
+      // copy of an empty image passes a null pointer to memcpy, so it is not copied.)
+      if (frame.image1.getSize() > 0) out_.first1 = frame.image1;
+      if (frame.image2.getSize() > 0) out_.first2 = frame.image2;
+      first_exposure_ = Exposed{x, k, occluded};
+    }
+    last_exposure_ = Exposed{x, k, occluded};
+    if (!sc_.realistic) {
+      out_.last1 = frame.image1;
+      out_.last2 = frame.image2;
+    }
+    if (observer_) {
+      t0 = Clock::now();
       const std::int64_t capture_utime = utimeOf(log.capture_s);
-      if (observer) {
-        t0 = std::chrono::steady_clock::now();
-        observer->frame(capture_utime, frame);
-        observer->features(capture_utime, frame.features1);
-        observer->features(capture_utime, frame.features2);
-        log.observer_wall_s += since(t0);
-      }
-      const bool mono = sc.cameras == CameraMode::Mono;
-      t0 = std::chrono::steady_clock::now();
-      Pose eMc_believed[2] = {sc.eMc1, sc.eMc2};
-      Eigen::VectorXd reading[2];
-      if (active) {
-        // The rig of this frame from the encoders read at capture, on the believed joints.
-        for (int c = 0; c < 2; ++c) {
-          reading[c] = active->encoders[c].read(open->theta[c], encoder_rng);
-          eMc_believed[c] = believed[c]->eMc(active->believed(c + 1, reading[c]));
-        }
-        estimator.setRig(eMc_believed[0], eMc_believed[1]);
-      }
-      const TargetEstimate estimate = estimator.estimate(&frame.features1, mono ? nullptr : &frame.features2);
-      log.estimate_wall_s = since(t0);
-      log.foreign_detections = estimate.foreign;
-      log.wrong_size = estimate.wrong_size;
-      log.ambiguous = estimate.ambiguous;
+      observer_->frame(capture_utime, frame);
+      observer_->features(capture_utime, frame.features1);
+      observer_->features(capture_utime, frame.features2);
+      log.observer_wall_s += since(t0);
+    }
+    return frame;
+  }
+
+  /// The target's pose from the frame's features, on this frame's believed rig (active cameras:
+  /// from the encoders), mirrored to the observer; eMc_believed gets that rig.
+  TargetEstimate estimateTarget(const StereoCameraSim::Frame& frame, int k, StepLog& log, Pose (&eMc_believed)[2]) {
+    const ActiveCameras* active = heads_.active();
+    auto t0 = Clock::now();
+    Eigen::VectorXd reading[2];
+    if (active) {
+      heads_.believedRig(open_->theta, eMc_believed, reading);
+      estimator_.setRig(eMc_believed[0], eMc_believed[1]);
+    }
+    const bool mono = sc_.cameras == CameraMode::Mono;
+    TargetEstimate estimate = estimator_.estimate(&frame.features1, mono ? nullptr : &frame.features2);
+    log.estimate_wall_s = since(t0);
+    log.foreign_detections = estimate.foreign;
+    log.wrong_size = estimate.wrong_size;
+    log.ambiguous = estimate.ambiguous;
+    if (observer_) {
+      t0 = Clock::now();
+      const std::int64_t capture_utime = utimeOf(log.capture_s);
       TargetEstimate servoed = estimate;
-      if (active && servoed.c1Mo) servoed.c1Mo = eMc_believed[0] * *servoed.c1Mo;  // eMo: the hand is the servoed frame
-      if (observer) {
-        t0 = std::chrono::steady_clock::now();
-        if (active) {
-          const CameraJointLayout layout = active->layout();
-          observer->cameraJoints(capture_utime, k, layout.join(reading[0], reading[1]), layout.join(rateOf(0), rateOf(1)));
-        }
-        observer->targetPose(capture_utime, k, servoed, active ? "e" : "c1");
-        log.observer_wall_s += since(t0);
+      if (active && servoed.c1Mo) servoed.c1Mo = eMc_believed[0] * *servoed.c1Mo;
+      if (active) {
+        const CameraJointLayout layout = active->layout();
+        observer_->cameraJoints(capture_utime, k, layout.join(reading[0], reading[1]), layout.join(heads_.rate(0), heads_.rate(1)));
       }
-      log.tags_seen = seen(frame.features1) + seen(frame.features2);
-      log.cameras_used = estimate.cameras;
-      // The servoed frame's TRUE error: camera 1 (fixed rig) or the hand (active cameras).
-      const Pose sMo_true = active ? *x.eMc1_true * frame.c1Mo_true : frame.c1Mo_true;
-      const PoseDistance true_err = distance(sc.servoGoal() * sMo_true.inverse(), Pose());
-      log.true_translation_mm = true_err.translation_m * 1e3;
-      log.true_rotation_deg = true_err.rotation_rad * kDegPerRad;
-      const Pose rMo_true = sc.rMoAt(log.capture_s);
-      log.target_true_m = rMo_true.t;
-      log.target_velocity_true_m_s = sc.target_motion.twist(sc.rMo, log.capture_s).v;
-      if (estimate.c1Mo) {
-        log.estimate_error_c1_mm = (estimate.c1Mo->t - frame.c1Mo_true.t) * 1e3;
-        log.estimate_rotation_error_deg = angularDistance(estimate.c1Mo->q, frame.c1Mo_true.q) * kDegPerRad;
-      }
-      // The joints at mid-exposure, as a driver interpolates its encoder stream to the image's stamp.
-      const Eigen::VectorXd q_capture = 0.5 * (open->q + arm.q());
-      log.available_s = t + timing.processing_s;
-      if (active && active->gaze_enabled) {
-        // Gaze: each camera turns to centre the tag where this frame's estimate puts it; no estimate, no motion.
-        const Jacobian eJe = sc.robot.jacobianTool(arm.q());
-        const Eigen::Matrix<double, 6, 1> v_e = eJe * arm.qdot();
-        for (int c = 0; c < 2; ++c) {
-          if (!camera_joints[c]) continue;
-          Eigen::VectorXd rate = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(believed[c]->dof()));
-          if (estimate.c1Mo) {
-            const Pose& eMc = eMc_believed[c];
-            const Eigen::Vector3d cP = (eMc.inverse() * eMc_believed[0] * *estimate.c1Mo).t;
-            const Eigen::VectorXd theta_now = active->believed(c + 1, active->encoders[c].read(camera_joints[c]->q(), encoder_rng));
-            rate = gazeStep(*believed[c], eMc, theta_now, cP, v_e, active->gaze, frame_dt);
-          }
-          camera_joints[c]->command(rate);
-        }
-      }
-      poses.push_back({log.available_s, k, log.capture_s, q_capture, servoed});
-      open.reset();
-      continue;
+      observer_->targetPose(capture_utime, k, servoed, active ? "e" : "c1");
+      log.observer_wall_s += since(t0);
     }
-    if (t_next == t_pose) {
-      const Pending p = poses.front();
-      poses.pop_front();
-      controller.measurement(p.capture_s, p.q_capture, p.estimate);
-      awaiting.push_back(p.frame);
-      continue;
-    }
-    if (t_next == t_tick) {
-      const long seq = tick++;
-      const double t_act = t + timing.command_delay_s;
-      const Eigen::VectorXd q_act = arm.q() + arm.qdot() * timing.command_delay_s;
-      std::optional<ServoController::Output> control;
-      const auto c0 = std::chrono::steady_clock::now();
-      try {
-        control = controller.command(t_act, sc.robot.positionLimitViolations(q_act).empty() ? q_act : arm.q(), control_dt, frame_dt);
-      } catch (const DegenerateError&) {
-        control = ServoController::Output();  // a singular step commands zero, never a jump
-        control->qdot = Eigen::VectorXd::Zero(arm.q().size());
-      }
-      const double control_s = since(c0);
-      if (!out.log.empty()) out.log.back().control_wall_s += control_s;
-      if (!control) continue;
-      if (observer) {
-        const auto t0 = std::chrono::steady_clock::now();
-        observer->command(utimeOf(t), seq, utimeOf(t), control->qdot);
-        observer->status(utimeOf(t), seq, *control, controller.iterations());
-        if (!out.log.empty()) out.log.back().observer_wall_s += since(t0);
-      }
-      const std::optional<TargetFilter::State> belief = controller.belief();
-      for (int k : awaiting) {
-        StepLog& log = out.log[static_cast<std::size_t>(k)];
-        log.state = control->state;
-        log.v_c = control->v_c;
-        log.qdot = control->qdot;
-        log.estimated_translation_mm = control->estimated_translation_mm;
-        log.estimated_rotation_deg = control->estimated_rotation_deg;
-        log.command_s = t_act;
-        if (belief) {
-          log.target_estimated_m = belief->rMo.t;
-          log.target_velocity_estimated_m_s = belief->v;
-        }
-      }
-      const bool consumed = !awaiting.empty();
-      awaiting.clear();
-      if (consumed && control->converged && stop_at_convergence) {
-        out.converged = true;
-        out.log.resize(static_cast<std::size_t>(next_frame));
-        stop = true;
-        continue;
-      }
-      commands.emplace_back(t_act, control->qdot);
-      continue;
-    }
-    if (t_next == t_cmd) {
-      arm.command(commands.front().second);
-      commands.pop_front();
-      for (Eigen::Index i = 0; i < arm.qdot().size(); ++i) {
-        out.max_joint_velocity_deg_s = std::max(out.max_joint_velocity_deg_s, std::abs(arm.qdot()[i]) * kDegPerRad);
-      }
-      continue;
-    }
+    return estimate;
   }
-  if (!stop) advance(end_s);
-  // A frame still exposed when the run ended has no picture: it is not part of the run.
-  if (open) out.log.pop_back();
-  if (last_open && !out.log.empty() && out.log.back().step_wall_s == 0) out.log.back().step_wall_s = since(*last_open);
-  out.wall_time_s = since(loop0);
-  out.setup_wall_s = std::chrono::duration<double>(loop0 - wall0).count();
-  const StereoCameraSim::SparseCounts sparse = cameras.sparseCounts();
-  out.sparse_regions = sparse.regions;
-  out.sparse_redrawn = sparse.redrawn;
-  if (sc.realistic) {
-    // The report's first and last frames, drawn whole as they were captured (the same seeds and poses).
-    const auto whole = [&](const std::optional<LastExposure>& e, vpImage<unsigned char>& image1, vpImage<unsigned char>& image2) {
-      if (!e) return;
-      StereoCameraSim::Frame f;
-      f.whole1 = f.whole2 = false;
-      cameras.drawWhole(e->x, e->frame, e->occluded, sc.motion_blur, f);
-      image1 = f.image1;
-      image2 = f.image2;
+
+  /// The frame's TRUE errors: of the servoed frame (camera 1, or the hand with active cameras), of
+  /// the estimate, and the target's true motion.
+  void score(const StereoCameraSim::Exposure& x, const StereoCameraSim::Frame& frame, const TargetEstimate& estimate, StepLog& log) const {
+    const auto seen = [&](const CameraFeatures& f) {
+      return std::any_of(f.detections.begin(), f.detections.end(), [&](const TagDetection& d) { return d.id == sc_.tag_id; }) ? 1 : 0;
     };
-    if (!(observer && observer->wantsImages())) whole(first_exposure, out.first1, out.first2);
-    whole(last_exposure, out.last1, out.last2);
+    log.tags_seen = seen(frame.features1) + seen(frame.features2);
+    log.cameras_used = estimate.cameras;
+    const Pose sMo_true = heads_.active() ? *x.eMc1_true * frame.c1Mo_true : frame.c1Mo_true;
+    const PoseDistance true_err = distance(sc_.servoGoal() * sMo_true.inverse(), Pose());
+    log.true_translation_mm = true_err.translation_m * 1e3;
+    log.true_rotation_deg = true_err.rotation_rad * kDegPerRad;
+    log.target_true_m = sc_.rMoAt(log.capture_s).t;
+    log.target_velocity_true_m_s = sc_.target_motion.twist(sc_.rMo, log.capture_s).v;
+    if (estimate.c1Mo) {
+      log.estimate_error_c1_mm = (estimate.c1Mo->t - frame.c1Mo_true.t) * 1e3;
+      log.estimate_rotation_error_deg = angularDistance(estimate.c1Mo->q, frame.c1Mo_true.q) * kDegPerRad;
+    }
   }
-  for (StepLog& l : out.log) {
-    if (l.qdot.size() == 0) l.qdot = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.robot.dof()));
+
+  /// A pose reaches the controller.
+  void deliverPose() {
+    const Pending p = poses_.front();
+    poses_.pop_front();
+    controller_.measurement(p.capture_s, p.q_capture, p.estimate);
+    awaiting_.push_back(p.frame);
   }
-  out.iterations = static_cast<int>(out.log.size());
-  out.sim_time_s = stop ? out.iterations * sc.dt_s : end_s;
-  if (out.moving) out.tracking = trackingFigures(sc, out);
-  return out;
+
+  /// The controller's tick: a command (a singular step commands zero, never a jump), logged on the
+  /// frames it answers; on a still target, the run stops at convergence.
+  void controlTick() {
+    const long seq = tick_++;
+    const double t_act = t_ + timing_.command_delay_s;
+    const Eigen::VectorXd q_act = arm_.q() + arm_.qdot() * timing_.command_delay_s;
+    std::optional<ServoController::Output> control;
+    const auto c0 = Clock::now();
+    try {
+      control = controller_.command(t_act, sc_.robot.positionLimitViolations(q_act).empty() ? q_act : arm_.q(), control_dt_, frame_dt_);
+    } catch (const DegenerateError&) {
+      control = ServoController::Output();
+      control->qdot = Eigen::VectorXd::Zero(arm_.q().size());
+    }
+    if (!out_.log.empty()) out_.log.back().control_wall_s += since(c0);
+    if (!control) return;
+    if (observer_) {
+      const auto t0 = Clock::now();
+      observer_->command(utimeOf(t_), seq, utimeOf(t_), control->qdot);
+      observer_->status(utimeOf(t_), seq, *control, controller_.iterations());
+      if (!out_.log.empty()) out_.log.back().observer_wall_s += since(t0);
+    }
+    logCommand(*control, t_act);
+    const bool consumed = !awaiting_.empty();
+    awaiting_.clear();
+    if (consumed && control->converged && !sc_.moving()) {
+      out_.converged = true;
+      out_.log.resize(static_cast<std::size_t>(next_frame_));
+      stop_ = true;
+      return;
+    }
+    commands_.emplace_back(t_act, control->qdot);
+  }
+
+  /// The command on the log rows of the frames whose poses it is the first to use.
+  void logCommand(const ServoController::Output& control, double t_act) {
+    const std::optional<TargetFilter::State> belief = controller_.belief();
+    for (int k : awaiting_) {
+      StepLog& log = out_.log[static_cast<std::size_t>(k)];
+      log.state = control.state;
+      log.v_c = control.v_c;
+      log.qdot = control.qdot;
+      log.estimated_translation_mm = control.estimated_translation_mm;
+      log.estimated_rotation_deg = control.estimated_rotation_deg;
+      log.command_s = t_act;
+      if (belief) {
+        log.target_estimated_m = belief->rMo.t;
+        log.target_velocity_estimated_m_s = belief->v;
+      }
+    }
+  }
+
+  /// A command reaches the arm.
+  void applyCommand() {
+    arm_.command(commands_.front().second);
+    commands_.pop_front();
+    for (Eigen::Index i = 0; i < arm_.qdot().size(); ++i) {
+      out_.max_joint_velocity_deg_s = std::max(out_.max_joint_velocity_deg_s, std::abs(arm_.qdot()[i]) * kDegPerRad);
+    }
+  }
+
+  /// The run's end: the last partial frame dropped, the report's frames drawn whole, the figures.
+  SimulationResult finish(Clock::time_point wall0) {
+    if (!stop_) advance(end_s_);
+    // A frame still exposed when the run ended has no picture: it is not part of the run.
+    if (open_) out_.log.pop_back();
+    if (last_open_ && !out_.log.empty() && out_.log.back().step_wall_s == 0) out_.log.back().step_wall_s = since(*last_open_);
+    out_.wall_time_s = since(loop0_);
+    out_.setup_wall_s = std::chrono::duration<double>(loop0_ - wall0).count();
+    const StereoCameraSim::SparseCounts sparse = cameras_.sparseCounts();
+    out_.sparse_regions = sparse.regions;
+    out_.sparse_redrawn = sparse.redrawn;
+    if (sc_.realistic) {
+      // The report's first and last frames, drawn whole as they were captured (the same seeds and poses).
+      const auto whole = [&](const std::optional<Exposed>& e, vpImage<unsigned char>& image1, vpImage<unsigned char>& image2) {
+        if (!e) return;
+        StereoCameraSim::Frame f;
+        f.whole1 = f.whole2 = false;
+        cameras_.drawWhole(e->x, e->frame, e->occluded, sc_.motion_blur, f);
+        image1 = f.image1;
+        image2 = f.image2;
+      };
+      if (!(observer_ && observer_->wantsImages())) whole(first_exposure_, out_.first1, out_.first2);
+      whole(last_exposure_, out_.last1, out_.last2);
+    }
+    for (StepLog& l : out_.log) {
+      if (l.qdot.size() == 0) l.qdot = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc_.robot.dof()));
+    }
+    out_.iterations = static_cast<int>(out_.log.size());
+    out_.sim_time_s = stop_ ? out_.iterations * sc_.dt_s : end_s_;
+    if (out_.moving) out_.tracking = trackingFigures(sc_, out_);
+    return std::move(out_);
+  }
+
+  const Scenario& sc_;
+  const std::function<void(int, int)>& progress_;
+  SimulationObserver* observer_;
+  StereoPoseEstimator estimator_;
+  LoopController controller_;
+  SimulatedArm arm_;
+  CameraHeads heads_;
+  StereoCameraSim cameras_;
+  const LoopTiming& timing_;
+  const double frame_dt_, control_dt_;
+  const int frames_;
+  const double end_s_;
+  SimulationResult out_;
+  Clock::time_point loop0_;
+  std::optional<Clock::time_point> last_open_;
+  double t_ = 0;  // the arm is integrated up to t_
+  std::optional<Open> open_;
+  std::deque<Pending> poses_;
+  std::deque<std::pair<double, Eigen::VectorXd>> commands_;
+  std::deque<int> awaiting_;  // frames whose pose reached the controller and no command used yet
+  std::optional<Exposed> first_exposure_, last_exposure_;  // the report's frames, drawn whole after the run
+  int next_frame_ = 0;
+  long tick_ = 0;
+  bool stop_ = false;
+};
+}  // namespace
+
+SimulationResult runSimulation(const Scenario& sc, const std::function<void(int, int)>& progress, SimulationObserver* observer) {
+  const auto wall0 = Clock::now();
+  SimulationLoop loop(sc, progress, observer);
+  return loop.run(wall0);
 }
 
 }  // namespace asv

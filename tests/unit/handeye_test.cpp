@@ -129,6 +129,37 @@ TEST(HandEyeCrossValidation, RobotWorldPeersReturnTheirFixedPose) {
   }
 }
 
+TEST(HandEyeSession, DroppingOutliersIsTheSolveWithoutTheFlaggedViews) {
+  // The session `asv handeye --drop-outliers` runs, against its parts: one view of 12 (file index
+  // 107) off by 3 deg / 20 mm is flagged, dropped by its index, and the result is calibrateHandEye
+  // on the other 11, validated again; without drop_outliers nothing is dropped.
+  SyntheticHandEye d = synthetic(12, 0.1, 0.3, 105);
+  d.cMo[5] = corrupt(d.cMo[5], 3.0, 20.0);
+  std::vector<int> indices;
+  for (int i = 0; i < 12; ++i) indices.push_back(102 + i);
+  HandEyeSessionOptions o;
+  o.validation.peers = false;
+  o.drop_outliers = true;
+  const HandEyeSession s = runHandEyeSession(d.rMe, d.cMo, indices, HandEyeSetup::EyeInHand, o);
+  ASSERT_TRUE(s.validation);
+  ASSERT_EQ(s.validation->outliers, std::vector<std::size_t>{5});
+  EXPECT_EQ(s.dropped, std::vector<int>{107});
+  EXPECT_EQ(s.given, indices);
+  ASSERT_EQ(s.kept.size(), 11u);
+  EXPECT_EQ(std::count(s.kept.begin(), s.kept.end(), 107), 0);
+  const HandEyeResult alone = calibrateHandEye(withoutViews(d.rMe, {5}), withoutViews(d.cMo, {5}), HandEyeSetup::EyeInHand);
+  EXPECT_LT(distance(s.result.X, alone.X).translation_m, 1e-12);
+  ASSERT_TRUE(s.after_drop);
+  EXPECT_TRUE(s.after_drop->outliers.empty());
+  EXPECT_LT(distance(s.result.X, d.eMc).translation_m, distance(calibrateHandEye(d.rMe, d.cMo, HandEyeSetup::EyeInHand).X, d.eMc).translation_m);
+  o.drop_outliers = false;
+  const HandEyeSession kept = runHandEyeSession(d.rMe, d.cMo, indices, HandEyeSetup::EyeInHand, o);
+  EXPECT_FALSE(kept.validation);
+  EXPECT_TRUE(kept.dropped.empty());
+  EXPECT_EQ(kept.kept, indices);
+  EXPECT_THROW(runHandEyeSession(d.rMe, d.cMo, {1, 2}, HandEyeSetup::EyeInHand, o), InputError);
+}
+
 TEST(HandEyeCrossValidation, ACorruptedViewIsFlaggedAndDroppingItRecoversTheResult) {
   // 100 sets (25 each of 8, 12, 20, 50 views at 0.1 deg / 0.3 mm), each with one view's camera pose
   // off by 3 deg and 20 mm: the flag finds it (and only it), and the re-solve without it is closer

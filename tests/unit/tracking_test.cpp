@@ -295,6 +295,23 @@ TEST(Tracking, OcclusionOfAMovingTargetIsBridgedByThePrediction) {
   EXPECT_LT(predicting, 60);
 }
 
+TEST(TrackingScenario, ADurationGivenByTheCallerIsTheOneCheckedForReach) {
+  // The conveyor carries the tag out of the arm's reach given time: a run of 1000 s is refused by
+  // name, one of 2 s is the caller's, whatever the file says; a duration <= 0 (other than 0, the
+  // file's) or NaN is refused.
+  const std::string file = test::sourcePath("config/scenario/conveyor.yaml");
+  EXPECT_DOUBLE_EQ(loadScenario(file, 2.0).duration_s, 2.0);
+  EXPECT_GT(loadScenario(file).duration_s, 2.0);
+  try {
+    loadScenario(file, 1000.0);
+    ADD_FAILURE() << "a 1000 s conveyor run was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("out of the arm's reach"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(loadScenario(file, -1.0), InputError);
+  EXPECT_THROW(loadScenario(file, NAN), InputError);
+}
+
 TEST(Tracking, APoseTheGateRefusesIsNoSighting) {
   // A steady target, then one pose 0.3 m off (the filter's gate refuses it): that frame leaves the
   // target unseen, as a frame without it would; the next good pose is a sighting again.
