@@ -9,7 +9,7 @@
 #include "common.h"
 #include "geometry/error.h"
 #include "paper/active_hemisphere.h"
-#include "servo/rig_calibration.h"
+#include "sim/rig_calibration.h"
 #include "stereo/rig_io.h"
 #include "geometry/units.h"
 
@@ -156,44 +156,26 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
     std::vector<JointCalibrationResult> joints;
     std::optional<paper::ActiveHemisphereResult> hemisphere;
     if (sc.active) {
-      // Active cameras: each joint from views about it alone, on the rig just calibrated (the
-      // cameras' poses at the kinematic zero).
-      Scenario calibrated = sc;
-      calibrated.eMc1 = r.eMc1;
-      calibrated.eMc2 = r.eMc2;
-      JointCalibrationOptions jo;
-      jo.grid = o.grid;
-      jo.seed = opt->seed;
-      if (opt->joint_settings % 2 == 0) throw InputError("--joint-settings " + std::to_string(opt->joint_settings) + ": expected an odd count");
-      jo.settings = opt->joint_settings;
-      jo.span_deg = opt->joint_span_deg;
-      jo.readings_per_view = opt->readings_per_view;
-      jo.render.noise_sigma = opt->noise_sigma;
-      joints = calibrateCameraJointsInSimulation(calibrated, jo, opt->refine_together ? &views : nullptr);
-      if (!opt->refine_together) {
-        j["camera_joints"] = jointCalibrationJson(joints);
-        applyJointCalibration(calibrated, joints);
-      } else {
-        // Then every joint together, on the rig's and the joints' views of both cameras.
-        const ActiveRigCalibrationResult together = refineActiveRigInSimulation(calibrated, joints, views, opt->together);
-        j["camera_joints"] = jointCalibrationJson(together.joints);
-        j["camera_joints_alone"] = jointCalibrationJson(together.alone);
-        j["active_rig"] = activeRigJson(together);
-        applyActiveRigCalibration(calibrated, together);
-        joints = together.joints;
+      paper::ActiveCalibrationOptions ao;
+      ao.joints.grid = o.grid;
+      ao.joints.seed = opt->seed;
+      ao.joints.settings = opt->joint_settings;
+      ao.joints.span_deg = opt->joint_span_deg;
+      ao.joints.readings_per_view = opt->readings_per_view;
+      ao.joints.render.noise_sigma = opt->noise_sigma;
+      ao.refine_together = opt->refine_together;
+      ao.together = opt->together;
+      ao.hemisphere_settings = opt->hemisphere_settings;
+      ao.exact_encoders = opt->exact_encoders;
+      const paper::ActiveCalibrationRun run = paper::calibrateActiveCamerasInSimulation(sc, r, ao, views, paper_setup ? &*paper_setup : nullptr);
+      joints = run.joints;
+      j["camera_joints"] = jointCalibrationJson(run.joints);
+      if (run.together) {
+        j["camera_joints_alone"] = jointCalibrationJson(run.together->alone);
+        j["active_rig"] = activeRigJson(*run.together);
       }
-      if (paper_setup) {
-        // The paper's hemisphere with c2Mc1 from the joints just calibrated, against the fixed rig.
-        if (opt->exact_encoders) {
-          auto exact = std::make_shared<ActiveCameras>(*calibrated.active);
-          for (CameraEncoders& e : exact->encoders) e.noise_sigma_rad.setZero();
-          calibrated.active = exact;
-        }
-        const paper::FixedRig fixed{r.eMc1, r.eMc2};
-        hemisphere = paper::reconstructHemisphereWithCameraJoints(*paper_setup, calibrated, opt->hemisphere_settings, opt->joint_span_deg,
-                                                                  opt->seed, &fixed);
-        j["hemisphere"] = hemisphereJson(*hemisphere);
-      }
+      hemisphere = run.hemisphere;
+      if (hemisphere) j["hemisphere"] = hemisphereJson(*hemisphere);
     }
     if (state->json) {
       printJson(j);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <string>
 
@@ -87,6 +88,35 @@ ActiveHemisphereResult reconstructHemisphereWithCameraJoints(const ReferenceSetu
     out.settings.push_back(r);
   }
   return out;
+}
+
+ActiveCalibrationRun calibrateActiveCamerasInSimulation(const Scenario& scenario, const RigCalibrationResult& rig, const ActiveCalibrationOptions& options,
+                                                        std::vector<ActiveRigView>& views, const ReferenceSetup* paper) {
+  if (!scenario.active) throw InputError("camera-joint calibration: the scenario has no camera joints");
+  if (options.joints.settings % 2 == 0) throw InputError("--joint-settings " + std::to_string(options.joints.settings) + ": expected an odd count");
+  Scenario calibrated = scenario;
+  calibrated.eMc1 = rig.eMc1;
+  calibrated.eMc2 = rig.eMc2;
+  ActiveCalibrationRun run;
+  run.joints = calibrateCameraJointsInSimulation(calibrated, options.joints, options.refine_together ? &views : nullptr);
+  if (!options.refine_together) {
+    applyJointCalibration(calibrated, run.joints);
+  } else {
+    run.together = refineActiveRigInSimulation(calibrated, run.joints, views, options.together);
+    applyActiveRigCalibration(calibrated, *run.together);
+    run.joints = run.together->joints;
+  }
+  if (paper && options.hemisphere_settings > 0) {
+    if (options.exact_encoders) {
+      auto exact = std::make_shared<ActiveCameras>(*calibrated.active);
+      for (CameraEncoders& e : exact->encoders) e.noise_sigma_rad.setZero();
+      calibrated.active = exact;
+    }
+    const FixedRig fixed{rig.eMc1, rig.eMc2};
+    run.hemisphere = reconstructHemisphereWithCameraJoints(*paper, calibrated, options.hemisphere_settings, options.joints.span_deg,
+                                                           options.joints.seed, &fixed);
+  }
+  return run;
 }
 
 }  // namespace asv::paper

@@ -7,10 +7,12 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "paper/reference_setup.h"
-#include "servo/scenario.h"
+#include "sim/rig_calibration.h"
+#include "sim/scenario.h"
 
 namespace asv::paper {
 
@@ -57,5 +59,25 @@ struct FixedRig {
 };
 ActiveHemisphereResult reconstructHemisphereWithCameraJoints(const ReferenceSetup& paper, const Scenario& scenario, int settings,
                                                              double span_deg, std::uint64_t seed, const FixedRig* fixed_rig = nullptr);
+
+/// `asv calibrate-sim`'s second half for cameras on joints: each joint from views about it alone on
+/// the rig just calibrated (`rig`, the cameras' poses at the kinematic zero), optionally every joint
+/// refined together on `views` (the rig's, from calibrateRigInSimulation, and the joints'), then the
+/// paper's hemisphere with c2Mc1 from the calibrated joints against the fixed rig.
+struct ActiveCalibrationOptions {
+  JointCalibrationOptions joints;
+  bool refine_together = false;
+  ActiveRigOptions together;
+  int hemisphere_settings = 0;    ///< 0: no hemisphere
+  bool exact_encoders = false;    ///< the hemisphere's encoders read without noise
+};
+struct ActiveCalibrationRun {
+  std::vector<JointCalibrationResult> joints;               ///< the joints as the scenario now believes them
+  std::optional<ActiveRigCalibrationResult> together;       ///< with refine_together
+  std::optional<ActiveHemisphereResult> hemisphere;         ///< with a paper set-up and settings > 0
+};
+/// Throws asv::InputError for a scenario without camera joints or an even joint_settings count.
+ActiveCalibrationRun calibrateActiveCamerasInSimulation(const Scenario& scenario, const RigCalibrationResult& rig, const ActiveCalibrationOptions& options,
+                                                        std::vector<ActiveRigView>& views, const ReferenceSetup* paper);
 
 }  // namespace asv::paper

@@ -349,7 +349,8 @@ for p in $parts; do
   grep -q "node .* exited" "$work/soak.launch.json" && fail "soak: $(cat "$work/soak.launch.json")"
   unset 'node_pid_of[robot]' 'node_pid_of[controller]'
   stop_nodes
-  python3 - "$work/soak.resources" "$work/soak.a.jsonl" "$secs" "$work/soak.launch.json" <<'PY' || fail "soak"
+  tol_mm=$(python3 -c 'import re,sys; m=re.search(r"^tracking_tolerance_mm:\s*([0-9.]+)", open(sys.argv[1]).read(), re.M); print(m.group(1) if m else 5.0)' "$config")
+  python3 - "$work/soak.resources" "$work/soak.a.jsonl" "$secs" "$work/soak.launch.json" "$tol_mm" <<'PY' || fail "soak"
 import json, sys
 rows = [l.split() for l in open(sys.argv[1]) if l.strip()]
 secs = float(sys.argv[3])
@@ -364,7 +365,7 @@ for kind in ("robot", "controller", "cameras", "estimator"):
     # CPU share (of one core) over the first and the last third after warm-up.
     share = lambda xs: round((xs[-1][4] - xs[0][4]) / 100 / max(1e-9, (xs[-1][0] - xs[0][0]) / 1e6), 3) if len(xs) > 1 else None
     # Flat: a few MiB of allocator noise at most; threads and descriptors never more at the end
-    # than at the start. (Camera 2 renders on a persistent thread, servo/worker.h: a thread made
+    # than at the start. (Camera 2 renders on a persistent thread, sim/worker.h: a thread made
     # per frame came and went between samples and failed this check by chance.)
     growth_kib = end[1] - warm[1]
     out["nodes"][kind] = {"rss_kib_warm": warm[1], "rss_kib_end": end[1], "rss_growth_kib": growth_kib, "rss_kib_max": max(x[1] for x in r),
@@ -414,6 +415,11 @@ launch = json.load(open(sys.argv[4]))
 out["tracking"] = launch["tracking"]
 print("soak: " + json.dumps(out))
 assert launch["tracking"]["tracked"], f"the moving target was not tracked: {json.dumps(launch['tracking'])}"
+# The TRUE error over the whole soak (from the truth channel, after the settling time): within the
+# scenario's tracking tolerance at every frame. Measured on a quiet 2-core machine: 1.08 mm RMS,
+# 2.07 mm at worst over 60 s (in-process, the same scenario: 1.1 mm RMS).
+tol_mm = float(sys.argv[5])
+assert launch["tracking"]["max_translation_mm"] <= tol_mm, f"TRUE error up to {launch['tracking']['max_translation_mm']:.2f} mm (limit {tol_mm} mm)"
 PY
 done
 

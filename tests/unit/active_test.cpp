@@ -19,8 +19,8 @@
 #include "calibration/joint_axis.h"
 #include "paper/active_hemisphere.h"
 #include "servo/active_cameras.h"
-#include "servo/rig_calibration.h"
-#include "servo/simulation.h"
+#include "sim/rig_calibration.h"
+#include "sim/simulation.h"
 #include "support/test_util.h"
 
 using namespace asv;
@@ -580,6 +580,18 @@ Scenario exactActive() {
   return sc;
 }
 }  // namespace
+
+TEST(ActiveHemisphere, TheCameraJointPipelineRefusesWhatItCannotRun) {
+  // calibrateActiveCamerasInSimulation (asv calibrate-sim's second half): a fixed rig has no joints
+  // to calibrate, and the joint settings must be odd (the middle one is the zero).
+  const Scenario fixed = loadScenario(test::sourcePath("config/scenario/default.yaml"));
+  std::vector<ActiveRigView> views;
+  RigCalibrationResult rig;
+  paper::ActiveCalibrationOptions o;
+  EXPECT_THROW(paper::calibrateActiveCamerasInSimulation(fixed, rig, o, views, nullptr), InputError);
+  o.joints.settings = 4;
+  EXPECT_THROW(paper::calibrateActiveCamerasInSimulation(exactActive(), rig, o, views, nullptr), InputError);
+}
 
 TEST(ActiveHemisphere, TrueJointsAndRigReconstructThePaperHemisphereExactly) {
   // Believed = true (joints, rig, readings): the composition eMci(theta) = exp(xi theta) eMci(0)
