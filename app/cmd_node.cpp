@@ -9,7 +9,7 @@
 #include "messaging/node.h"
 #include "messaging/realtime.h"
 #include "messaging/udpm_guard.h"
-#include "servo/rig_calibration.h"
+#include "sim/rig_calibration.h"
 #include "stereo/rig_io.h"
 
 namespace asv::app {

@@ -8,7 +8,7 @@
 #include "messaging/mirror.h"
 #include "messaging/node.h"
 #include "report/sim_report.h"
-#include "servo/rig_calibration.h"
+#include "sim/rig_calibration.h"
 
 namespace asv::app {
 

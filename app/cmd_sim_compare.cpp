@@ -9,8 +9,8 @@
 #include "common.h"
 #include "report/plot.h"
 #include "report/sim_report.h"
-#include "servo/comparison.h"
-#include "servo/rig_calibration.h"
+#include "sim/comparison.h"
+#include "sim/rig_calibration.h"
 
 namespace asv::app {
 namespace {

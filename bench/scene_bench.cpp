@@ -19,7 +19,7 @@
 
 #include "numerics/timing.h"
 #include "one_thread.h"
-#include "servo/scenario.h"
+#include "sim/scenario.h"
 #include "vision/detector.h"
 #include "vision/scene.h"
 

@@ -48,16 +48,16 @@ add_library(asv STATIC
   json/json.cpp
   servo/active_cameras.cpp
   servo/components.cpp
-  servo/camera_sim.cpp
-  servo/worker.cpp
+  sim/camera_sim.cpp
+  sim/worker.cpp
   servo/pbvs.cpp
-  servo/scenario.cpp
-  servo/simulation.cpp
-  servo/comparison.cpp
+  sim/scenario.cpp
+  sim/simulation.cpp
+  sim/comparison.cpp
   servo/target_filter.cpp
-  servo/target_motion.cpp
+  sim/target_motion.cpp
   servo/tracking.cpp
-  servo/rig_calibration.cpp
+  sim/rig_calibration.cpp
   servo/stereo_images.cpp
   io/quiet_stdout.cpp
 )

@@ -11,8 +11,9 @@ LEVELS = {
     "numerics": 1, "io": 1,
     "robot": 2, "camera": 2,
     "calibration": 3, "stereo": 3, "vision": 3,
-    "paper": 5, "servo": 4, "json": 4,
-    "messaging": 5,
+    "servo": 4, "json": 4,
+    "sim": 5,
+    "paper": 6, "messaging": 6,
 }
 
 lib = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).resolve().parents[1] / "lib")

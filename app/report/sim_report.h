@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "servo/simulation.h"
+#include "sim/simulation.h"
 
 namespace asv::app::report {
 

@@ -19,7 +19,7 @@
 #include "messaging/lcm_url.h"
 #include "messaging/node.h"
 #include "messaging/udpm_guard.h"
-#include "servo/rig_calibration.h"
+#include "sim/rig_calibration.h"
 #include "stereo/rig_io.h"
 
 namespace asv::msg {

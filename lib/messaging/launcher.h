@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "servo/simulation.h"
+#include "sim/simulation.h"
 
 namespace asv::msg {
 

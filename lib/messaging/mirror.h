@@ -8,7 +8,7 @@
 #include <string>
 
 #include "messaging/channels.h"
-#include "servo/simulation.h"
+#include "sim/simulation.h"
 
 namespace asv::msg {
 

@@ -23,7 +23,7 @@
 #include "messaging/wire.h"
 #include "robot/simulated_arm.h"
 #include "servo/active_cameras.h"
-#include "servo/simulation.h"
+#include "sim/simulation.h"
 #include "servo/tracking.h"
 
 namespace asv::msg {

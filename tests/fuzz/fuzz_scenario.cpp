@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "fuzz_common.h"
-#include "servo/simulation.h"
+#include "sim/simulation.h"
 
 namespace {
 std::string scenarioFile() {

@@ -38,13 +38,12 @@ set_tests_properties(LcmMultiProcess.ActiveCamerasLaunchConvergesWithTheCameraJo
 add_test(NAME LcmMultiProcess.MovingTargetTrackedAsInProcess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>
                  ${PROJECT_SOURCE_DIR}/config/scenario/conveyor.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns_tracking tracking)
-# Exit 77: skipped, when the machine cannot keep the cameras' rate over LCM (the script says so).
-set_tests_properties(LcmMultiProcess.MovingTargetTrackedAsInProcess PROPERTIES RUN_SERIAL TRUE TIMEOUT 180 SKIP_RETURN_CODE 77)
+set_tests_properties(LcmMultiProcess.MovingTargetTrackedAsInProcess PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
 # The same with both cameras on pan joints (conveyor_active.yaml): the gaze follows the moving target.
 add_test(NAME LcmMultiProcess.MovingTargetWithActiveCamerasTrackedAsInProcess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>
                  ${PROJECT_SOURCE_DIR}/config/scenario/conveyor_active.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns_tracking_active tracking)
-set_tests_properties(LcmMultiProcess.MovingTargetWithActiveCamerasTrackedAsInProcess PROPERTIES RUN_SERIAL TRUE TIMEOUT 180 SKIP_RETURN_CODE 77)
+set_tests_properties(LcmMultiProcess.MovingTargetWithActiveCamerasTrackedAsInProcess PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
 
 # The loop split over two hosts (two namespaces joined by a veth pair), under faults injected with
 # nftables: loss, partitions, restarts, clock offsets, and a 60 s soak (bench/lcm_two_hosts.sh: 10 min).

@@ -187,18 +187,20 @@ if [[ " $parts " == *" tracking "* ]]; then
   ip netns exec "$ns" lcm-logger --lcm-url="$url&recv_buf_size=8388608" --quiet "$work/track.lcmlog" &
   logger=$!; pids+=("$logger")
   sleep 0.3
-  ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$config" --timeout 60 --json > "$work/track_launch.json" \
+  # The nodes run SCHED_FIFO where the machine allows it (as on a real rig): a loaded machine's
+  # ordinary jobs (a build beside the suite) then cannot take the cameras node's frame rate.
+  track_rt=()
+  chrt -f 1 true 2>/dev/null && track_rt=(--realtime)
+  ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$config" --timeout 60 --json "${track_rt[@]}" > "$work/track_launch.json" \
     || fail "asv launch (moving target) exited $?: $(cat "$work/track_launch.json")"
   sleep 0.3
   kill -INT "$logger"; wait "$logger" || true
   "$asv" sim --config "$config" --out "$work/track_sim" --json > "$work/track_sim.json" || fail "asv sim (moving target) failed"
-  # The comparison holds only if the cameras node kept its rate: on a machine too loaded to keep 30 Hz
-  # over LCM (the old binary too: 46 of 90 frames on one), the run is reported as skipped (77), loudly.
+  # The comparison holds only if the cameras node kept its rate (at real-time priority it does
+  # whatever else the machine runs; without, a loaded machine kept 46 of 90 frames): fewer than 60
+  # of the window's 90 frames fail the test, naming the count.
   kept=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["tracking"]["frames"])' "$work/track_launch.json")
-  if [ "$kept" -lt 60 ]; then
-    echo "SKIPPED: the cameras node kept $kept of the window's 90 frames over LCM (under 60: too loaded a machine); LCM vs in-process not compared" >&2
-    exit 77
-  fi
+  [ "$kept" -ge 60 ] || fail "the cameras node kept $kept of the window's 90 frames over LCM (real-time: ${track_rt[*]:-not permitted}); LCM vs in-process not compared"
   python3 - "$work/track_launch.json" "$work/track_sim.json" <<'PY' || fail "tracking over LCM vs in-process"
 import json, sys
 lcm = json.load(open(sys.argv[1]))["tracking"]

@@ -20,7 +20,7 @@
 #include "messaging/mirror.h"
 #include "messaging/node.h"
 #include "messaging/udpm_guard.h"
-#include "servo/rig_calibration.h"
+#include "sim/rig_calibration.h"
 #include "support/test_util.h"
 
 namespace asv::msg {

@@ -16,9 +16,9 @@
 #include "geometry/error.h"
 #include "servo/components.h"
 #include "robot/inverse_kinematics.h"
-#include "servo/rig_calibration.h"
-#include "servo/simulation.h"
-#include "servo/worker.h"
+#include "sim/rig_calibration.h"
+#include "sim/simulation.h"
+#include "sim/worker.h"
 #include "support/test_util.h"
 #include "vision/scene.h"
 

@@ -13,10 +13,10 @@
 
 #include "geometry/error.h"
 #include "geometry/units.h"
-#include "servo/rig_calibration.h"
-#include "servo/simulation.h"
+#include "sim/rig_calibration.h"
+#include "sim/simulation.h"
 #include "servo/target_filter.h"
-#include "servo/target_motion.h"
+#include "sim/target_motion.h"
 #include "support/test_util.h"
 
 using namespace asv;

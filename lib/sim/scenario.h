@@ -2,7 +2,7 @@
 // A servo scenario (config/scenario/*.yaml): the arm, both cameras, the TRUE rig the renderer uses,
 // the rig the controller believes, the tag, the desired pose and the loop's settings. Reading one
 // is quick; a scenario whose rig comes from the simulated calibration run says so
-// (calibration_to_run), and runScenarioCalibration (servo/rig_calibration.h) performs it.
+// (calibration_to_run), and runScenarioCalibration (sim/rig_calibration.h) performs it.
 #pragma once
 
 #include <Eigen/Core>
@@ -16,15 +16,16 @@
 #include "camera/camera_model.h"
 #include "robot/screw_chain.h"
 #include "servo/components.h"
+#include "sim/camera_sim.h"
 #include "servo/pbvs.h"
-#include "servo/target_motion.h"
+#include "sim/target_motion.h"
 #include "servo/tracking.h"
 #include "vision/renderer.h"
 #include "vision/target.h"
 
 namespace asv {
 
-/// How the simulated calibration run takes its views (servo/rig_calibration.h).
+/// How the simulated calibration run takes its views (sim/rig_calibration.h).
 struct RigCalibrationOptions {
   TargetSpec grid = parseTargetSpec("aprilgrid:6x6:0.04:0.3");
   Pose rMo;                           ///< the grid in {R}; identity: centred where the scenario's tag is, same orientation

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "geometry/error.h"
-#include "servo/components.h"
-#include "servo/worker.h"
+#include "sim/camera_sim.h"
+#include "sim/worker.h"
 
 namespace asv {
 

@@ -9,7 +9,7 @@
 
 #include "calibration/active_rig.h"
 #include "calibration/joint_axis.h"
-#include "servo/scenario.h"
+#include "sim/scenario.h"
 
 namespace asv {
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-#include "servo/simulation.h"
+#include "sim/simulation.h"
 
 #include <algorithm>
 #include <array>

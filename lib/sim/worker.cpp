@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-#include "servo/worker.h"
+#include "sim/worker.h"
 
 #include <chrono>
 #include <stdexcept>

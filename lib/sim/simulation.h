@@ -14,7 +14,7 @@
 #include <visp3/core/vpImage.h>
 
 #include "servo/components.h"
-#include "servo/scenario.h"
+#include "sim/scenario.h"
 
 namespace asv {
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-#include "servo/target_motion.h"
+#include "sim/target_motion.h"
 
 #include <cmath>
 

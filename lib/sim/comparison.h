@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "servo/scenario.h"
-#include "servo/simulation.h"
+#include "sim/scenario.h"
+#include "sim/simulation.h"
 
 namespace asv {
 

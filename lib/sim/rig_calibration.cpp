@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-#include "servo/rig_calibration.h"
+#include "sim/rig_calibration.h"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -15,7 +15,7 @@
 #include "vision/detector.h"
 #include "vision/target_pose.h"
 #include "geometry/units.h"
-#include "servo/worker.h"
+#include "sim/worker.h"
 
 namespace asv {
 namespace {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-#include "servo/comparison.h"
+#include "sim/comparison.h"
 
 #include <Eigen/Dense>
 #include <cmath>

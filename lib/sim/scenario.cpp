@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
-#include "servo/scenario.h"
+#include "sim/scenario.h"
 
 #include <algorithm>
 #include <cmath>
