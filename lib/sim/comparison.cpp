@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "geometry/error.h"
@@ -106,6 +107,85 @@ ComparisonResult compareControllers(const Scenario& base, const ComparisonOption
       }
     }
   }
+  return out;
+}
+
+namespace {
+double meanOf(const std::vector<double>& v) {
+  double s = 0;
+  int n = 0;
+  for (double x : v) {
+    if (std::isfinite(x)) {
+      s += x;
+      ++n;
+    }
+  }
+  return n ? s / n : NAN;
+}
+/// The largest (sign > 0) or smallest (sign < 0) finite value; NaN when there is none.
+double extremeOf(const std::vector<double>& v, double sign) {
+  double m = NAN;
+  for (double x : v) {
+    if (std::isfinite(x)) m = std::isnan(m) || sign * x > sign * m ? x : m;
+  }
+  return m;
+}
+struct Samples {
+  std::vector<double> rms_t, max_t, rms_r, depth, lost, final_t, final_r, settle, both;
+};
+}  // namespace
+
+std::string configurationLabel(const ComparisonRun& r, bool joints) {
+  return std::string(toString(r.controller)) + " " + toString(r.cameras) + (joints ? (r.gaze ? " gaze" : " held") : "");
+}
+
+ComparisonSummary summarizeComparison(const ComparisonResult& result, bool joints) {
+  std::vector<std::string> order;
+  std::map<std::string, std::pair<ConfigurationSummary, Samples>> agg;
+  for (const ComparisonRun& r : result.runs) {
+    const std::string key = configurationLabel(r, joints);
+    if (!agg.count(key)) order.push_back(key);
+    auto& [c, x] = agg[key];
+    const TrackingFigures& f = r.moving.tracking;
+    ++c.runs;
+    c.tracked += f.tracked;
+    c.static_converged += r.static_converged;
+    x.rms_t.push_back(f.rms_translation_mm);
+    x.max_t.push_back(f.max_translation_mm);
+    x.rms_r.push_back(f.rms_rotation_deg);
+    x.depth.push_back(f.estimate_rms_depth_mm);
+    x.lost.push_back(f.lost_steps);
+    x.final_t.push_back(r.static_final_translation_mm);
+    x.final_r.push_back(r.static_final_rotation_deg);
+    x.settle.push_back(r.static_settling_s);
+    x.both.push_back(r.both_cameras_fraction);
+  }
+  ComparisonSummary out;
+  for (const std::string& key : order) {
+    auto& [c, x] = agg[key];
+    c.label = key;
+    c.both_cameras_mean = meanOf(x.both), c.both_cameras_min = extremeOf(x.both, -1);
+    c.rms_translation_mm = meanOf(x.rms_t), c.worst_rms_translation_mm = extremeOf(x.rms_t, 1);
+    c.max_translation_mm = meanOf(x.max_t), c.worst_max_translation_mm = extremeOf(x.max_t, 1);
+    c.rms_rotation_deg = meanOf(x.rms_r), c.worst_rms_rotation_deg = extremeOf(x.rms_r, 1);
+    c.lost_steps = meanOf(x.lost), c.worst_lost_steps = extremeOf(x.lost, 1);
+    c.estimate_rms_depth_mm = meanOf(x.depth);
+    c.static_settling_s = meanOf(x.settle), c.worst_static_settling_s = extremeOf(x.settle, 1);
+    c.static_final_translation_mm = meanOf(x.final_t), c.worst_static_final_translation_mm = extremeOf(x.final_t, 1);
+    c.static_final_rotation_deg = meanOf(x.final_r), c.worst_static_final_rotation_deg = extremeOf(x.final_r, 1);
+    out.configurations.push_back(c);
+  }
+  // The ratios: active cameras (gaze on) when there are joints.
+  const std::string rig = joints ? " gaze" : "";
+  const auto figure = [&](const std::string& key, double ConfigurationSummary::*field) {
+    const auto it = agg.find(key);
+    return it == agg.end() ? NAN : it->second.first.*field;
+  };
+  out.pbvs_over_tracking_rms = figure("pbvs stereo" + rig, &ConfigurationSummary::rms_translation_mm) /
+                               figure("tracking stereo" + rig, &ConfigurationSummary::rms_translation_mm);
+  out.depth_ratio_measured = figure("tracking stereo" + rig, &ConfigurationSummary::estimate_rms_depth_mm) /
+                             figure("tracking mono" + rig, &ConfigurationSummary::estimate_rms_depth_mm);
+  out.depth_ratio_bound = result.crb_depth_stereo_mm_per_px / result.crb_depth_mono_mm_per_px;
   return out;
 }
 

@@ -45,6 +45,28 @@ struct ComparisonResult {
 ComparisonResult compareControllers(const Scenario& scenario, const ComparisonOptions& options,
                                     const std::function<void(int, int)>& progress = {});
 
+/// One configuration's figures over its seeds: means, and the worst (largest; the smallest for the
+/// both-cameras fraction). NaN figures (a run without them) are left out of both.
+struct ConfigurationSummary {
+  std::string label;  ///< "tracking stereo"; with camera joints "tracking stereo gaze" / "... held"
+  int runs = 0, tracked = 0, static_converged = 0;
+  double both_cameras_mean = NAN, both_cameras_min = NAN;
+  double rms_translation_mm = NAN, worst_rms_translation_mm = NAN, max_translation_mm = NAN, worst_max_translation_mm = NAN;
+  double rms_rotation_deg = NAN, worst_rms_rotation_deg = NAN, lost_steps = NAN, worst_lost_steps = NAN, estimate_rms_depth_mm = NAN;
+  double static_settling_s = NAN, worst_static_settling_s = NAN, static_final_translation_mm = NAN, worst_static_final_translation_mm = NAN;
+  double static_final_rotation_deg = NAN, worst_static_final_rotation_deg = NAN;
+};
+struct ComparisonSummary {
+  std::vector<ConfigurationSummary> configurations;  ///< in the order the runs first name them
+  /// Tracking RMS of PBVS over tracking, stereo (active cameras: gaze on); the pose depth error's
+  /// stereo / mono ratio, measured on the tracking runs and from the Cramer-Rao bound.
+  double pbvs_over_tracking_rms = NAN, depth_ratio_measured = NAN, depth_ratio_bound = NAN;
+};
+/// The label of a run's configuration (ConfigurationSummary::label).
+std::string configurationLabel(const ComparisonRun& run, bool joints);
+/// The runs aggregated per configuration; `joints`: the scenario has camera joints.
+ComparisonSummary summarizeComparison(const ComparisonResult& result, bool joints);
+
 /// The Cramer-Rao bound of the depth (along camera 1's z) of a square tag of `tag_size_m` at c1Mo,
 /// seen by camera 1 alone (stereo false) or by both (c2Mc1), its corners measured with 1 px
 /// isotropic noise: sqrt of the z-z element of the inverse Fisher information of the 6-dof pose.

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "geometry/error.h"
+#include "sim/comparison.h"
 #include "geometry/units.h"
 #include "sim/rig_calibration.h"
 #include "sim/simulation.h"
@@ -293,6 +294,40 @@ TEST(Tracking, OcclusionOfAMovingTargetIsBridgedByThePrediction) {
   for (const StepLog& l : b.log) predicting += l.state == ServoState::Predicting;
   EXPECT_GT(predicting, 10);
   EXPECT_LT(predicting, 60);
+}
+
+TEST(SimCompare, ConfigurationsAreMeansAndWorstsOfTheirFiniteRuns) {
+  // Two tracking-stereo runs (RMS 1 and 3 mm, one without a settling time), one tracking-mono and
+  // one PBVS-stereo run: means and worsts per configuration, NaN left out, in the runs' order.
+  const auto run = [](ControllerKind k, CameraMode m, double rms_mm, double depth_mm, double settle_s) {
+    ComparisonRun r{k, m};
+    r.moving.tracking.rms_translation_mm = rms_mm;
+    r.moving.tracking.estimate_rms_depth_mm = depth_mm;
+    r.moving.tracking.tracked = rms_mm < 2;
+    r.static_settling_s = settle_s;
+    r.both_cameras_fraction = m == CameraMode::Stereo ? 0.8 : 0.0;
+    return r;
+  };
+  ComparisonResult res;
+  res.runs = {run(ControllerKind::Tracking, CameraMode::Stereo, 1.0, 0.05, 3.0), run(ControllerKind::Tracking, CameraMode::Mono, 1.2, 0.2, 3.5),
+              run(ControllerKind::Tracking, CameraMode::Stereo, 3.0, 0.07, NAN), run(ControllerKind::Pbvs, CameraMode::Stereo, 40.0, 0.06, 3.1)};
+  res.crb_depth_stereo_mm_per_px = 1.0;
+  res.crb_depth_mono_mm_per_px = 2.5;
+  const ComparisonSummary s = summarizeComparison(res, false);
+  ASSERT_EQ(s.configurations.size(), 3u);
+  EXPECT_EQ(s.configurations[0].label, "tracking stereo");
+  EXPECT_EQ(s.configurations[1].label, "tracking mono");
+  EXPECT_EQ(s.configurations[2].label, "pbvs stereo");
+  const ConfigurationSummary& ts = s.configurations[0];
+  EXPECT_EQ(ts.runs, 2);
+  EXPECT_EQ(ts.tracked, 1);
+  EXPECT_DOUBLE_EQ(ts.rms_translation_mm, 2.0);
+  EXPECT_DOUBLE_EQ(ts.worst_rms_translation_mm, 3.0);
+  EXPECT_DOUBLE_EQ(ts.static_settling_s, 3.0);  // the NaN left out
+  EXPECT_DOUBLE_EQ(s.pbvs_over_tracking_rms, 20.0);
+  EXPECT_DOUBLE_EQ(s.depth_ratio_measured, 0.06 / 0.2);
+  EXPECT_DOUBLE_EQ(s.depth_ratio_bound, 0.4);
+  EXPECT_EQ(configurationLabel(res.runs[0], true), "tracking stereo gaze");
 }
 
 TEST(TrackingScenario, ADurationGivenByTheCallerIsTheOneCheckedForReach) {
