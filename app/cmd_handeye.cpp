@@ -160,6 +160,106 @@ void printHandEyeText(const HandEyeSession& s, HandEyeSetup setup, const HandEye
     for (const std::string& line : handEyeVerdict(s.result, setup, s.rMe.size(), verdict_cv, s.kept).lines) std::cout << "  " << line << "\n";
   }
 }
+/// `asv compare`'s options.
+struct CompareCli {
+  PoseInputs in;
+  int synthetic = 0, repeat = 5;
+  double noise_deg = 0.2, noise_mm = 0.5, eMc_angle_deg = 5.0;
+  std::uint64_t seed = 1;
+  std::string true_eMc, markdown;
+  bool cross_validate = false, drop_outliers = false;
+  double outlier_ratio = 4.0;
+};
+
+/// The views `asv compare` compares on: a synthetic set or ViSP pose files, the truth if known.
+struct CompareInput {
+  std::vector<Pose> rMe, cMo;
+  std::vector<int> indices;
+  std::optional<Pose> truth;
+  HandEyeSetup setup = HandEyeSetup::EyeInHand;
+  std::string source;
+};
+
+CompareInput loadCompareInput(const CompareCli& opt, bool json) {
+  CompareInput in;
+  in.setup = opt.in.eye_to_hand ? HandEyeSetup::EyeToHand : HandEyeSetup::EyeInHand;
+  if (opt.synthetic > 0) {
+    if (!opt.in.rMe_pattern.empty()) throw InputError("--synthetic and --rMe/--cMo exclude each other");
+    SyntheticHandEyeOptions so = defaultSyntheticOptions();
+    so.views = opt.synthetic;
+    so.rotation_noise_deg = opt.noise_deg;
+    so.translation_noise_mm = opt.noise_mm;
+    so.seed = opt.seed;
+    so.eMc = syntheticEMc(opt.eMc_angle_deg);
+    const SyntheticHandEye d = makeSyntheticHandEye(so);
+    in.rMe = d.rMe;
+    in.cMo = d.cMo;
+    in.truth = d.eMc;
+    in.setup = HandEyeSetup::EyeInHand;
+    std::ostringstream s;
+    s << "synthetic: " << opt.synthetic << " views, noise " << opt.noise_deg << " deg / " << opt.noise_mm << " mm, eMc rotation "
+      << opt.eMc_angle_deg << " deg, seed " << opt.seed;
+    in.source = s.str();
+  } else {
+    if (opt.in.rMe_pattern.empty() || opt.in.cMo_pattern.empty()) throw InputError("give --rMe and --cMo, or --synthetic N");
+    const PosePairs p = loadPairs(opt.in, json);
+    in.rMe = p.rMe;
+    in.cMo = p.cMo;
+    in.indices = p.indices;
+    in.source = opt.in.rMe_pattern + " + " + opt.in.cMo_pattern + " (" + std::to_string(p.indices.size()) + " views)";
+  }
+  if (!opt.true_eMc.empty()) {
+    const std::vector<double> v = parseList(opt.true_eMc, "--true-eMc");
+    if (v.size() != 6) throw InputError("--true-eMc: expected 6 values tx,ty,tz,tux,tuy,tuz (m, rad)");
+    in.truth = Pose(Quaternion::fromRotationVector({v[3], v[4], v[5]}), Eigen::Vector3d(v[0], v[1], v[2]));
+  }
+  return in;
+}
+
+/// The comparison as markdown: each method's eMc, error, residual and time; the held-out table.
+std::string compareMarkdown(const CompareInput& in, const std::vector<MethodRun>& runs, const std::optional<CrossValidation>& cv) {
+  const std::optional<Pose>& truth = in.truth;
+  const std::string& source = in.source;
+  const std::vector<int>& indices = in.indices;
+  const std::string x_name = in.setup == HandEyeSetup::EyeToHand ? "rMc" : "eMc";
+  std::ostringstream md;
+  md << "Data: " << source << "\n\n| method | " << x_name << " t (mm) | " << x_name << " theta-u (deg) | "
+     << (truth ? "error (deg / mm) | " : "") << "rMo residual (deg / mm) | time per solve (us) |\n|---|---|---|"
+     << (truth ? "---|" : "") << "---|---|\n";
+  for (const MethodRun& r : runs) {
+    md << "| " << r.name << " | ";
+    if (!r.ok) {
+      md << "failed: " << r.note << " |" << " |" << (truth ? " |" : "") << " | " << std::fixed << std::setprecision(1) << r.time_us << " |\n";
+      continue;
+    }
+    const Eigen::Vector3d tu = r.X.q.canonical().toRotationVector() * kDegPerRad;
+    md << std::fixed << std::setprecision(2) << r.X.t.x() * 1e3 << ", " << r.X.t.y() * 1e3 << ", " << r.X.t.z() * 1e3 << " | "
+       << std::setprecision(3) << tu.x() << ", " << tu.y() << ", " << tu.z() << " | ";
+    if (truth) md << std::setprecision(4) << *r.error_rotation_deg << " / " << *r.error_translation_mm << " | ";
+    md << std::setprecision(4) << r.residual_rotation_deg << " / " << r.residual_translation_mm << " | " << std::setprecision(1)
+       << r.time_us << " |\n";
+  }
+  if (cv) {
+    md << "\nHeld-out error: each view left out in turn, its target pose cMo predicted from its robot pose by the "
+          "solution of the others (median over "
+       << cv->outlier_score.size() << " folds).\n\n| method | fixed pose | rotation (deg) | translation (mm) | folds failed |\n|---|---|---|---|---|\n";
+    for (const CrossValidationRow& row : cv->rows) {
+      md << "| " << row.method << " | " << (row.fixed_pose_estimated ? "estimated" : "averaged") << " | ";
+      if (std::isfinite(row.median_rotation_deg)) {
+        md << std::fixed << std::setprecision(4) << row.median_rotation_deg << " | " << row.median_translation_mm << " | ";
+      } else {
+        md << "failed | failed | ";
+      }
+      md << row.folds_failed << " |\n";
+    }
+    md << "\nProbable outliers (held-out error of asv refined > " << cv->outlier_ratio << "x its median): ";
+    if (cv->outliers.empty()) md << "none";
+    for (std::size_t k : cv->outliers) md << (k == cv->outliers.front() ? "" : ", ") << "view " << (k < indices.size() ? indices[k] : static_cast<int>(k));
+    md << "\n";
+  }
+  return md.str();
+}
+
 }  // namespace
 
 void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
@@ -235,16 +335,7 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
 void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto cmd = std::make_unique<Subcommand>();
   auto* state = cmd.get();
-  struct Options {
-    PoseInputs in;
-    int synthetic = 0, repeat = 5;
-    double noise_deg = 0.2, noise_mm = 0.5, eMc_angle_deg = 5.0;
-    std::uint64_t seed = 1;
-    std::string true_eMc, markdown;
-    bool cross_validate = false, drop_outliers = false;
-    double outlier_ratio = 4.0;
-  };
-  auto opt = std::make_shared<Options>();
+  auto opt = std::make_shared<CompareCli>();
   state->app = root.add_subcommand("compare", "Every hand-eye solver (asv, ViSP, OpenCV) on the same data, one table");
   addPoseInputs(state->app, opt->in, false);
   state->app->add_option("--synthetic", opt->synthetic, "Instead of files: N synthetic views (hemisphere 0.4-0.6 m)");
@@ -264,103 +355,34 @@ void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       ->capture_default_str();
   state->app->add_flag("--json", state->json, "Print one JSON object");
   state->run = [state, opt]() {
-    std::vector<Pose> rMe, cMo;
-    std::vector<int> indices;
-    std::optional<Pose> truth;
-    HandEyeSetup setup = opt->in.eye_to_hand ? HandEyeSetup::EyeToHand : HandEyeSetup::EyeInHand;
-    std::string source;
-    if (opt->synthetic > 0) {
-      if (!opt->in.rMe_pattern.empty()) throw InputError("--synthetic and --rMe/--cMo exclude each other");
-      SyntheticHandEyeOptions so = defaultSyntheticOptions();
-      so.views = opt->synthetic;
-      so.rotation_noise_deg = opt->noise_deg;
-      so.translation_noise_mm = opt->noise_mm;
-      so.seed = opt->seed;
-      so.eMc = syntheticEMc(opt->eMc_angle_deg);
-      const SyntheticHandEye d = makeSyntheticHandEye(so);
-      rMe = d.rMe;
-      cMo = d.cMo;
-      truth = d.eMc;
-      setup = HandEyeSetup::EyeInHand;
-      std::ostringstream s;
-      s << "synthetic: " << opt->synthetic << " views, noise " << opt->noise_deg << " deg / " << opt->noise_mm << " mm, eMc rotation "
-        << opt->eMc_angle_deg << " deg, seed " << opt->seed;
-      source = s.str();
-    } else {
-      if (opt->in.rMe_pattern.empty() || opt->in.cMo_pattern.empty()) throw InputError("give --rMe and --cMo, or --synthetic N");
-      const PosePairs p = loadPairs(opt->in, state->json);
-      rMe = p.rMe;
-      cMo = p.cMo;
-      indices = p.indices;
-      source = opt->in.rMe_pattern + " + " + opt->in.cMo_pattern + " (" + std::to_string(p.indices.size()) + " views)";
-    }
-    if (!opt->true_eMc.empty()) {
-      const std::vector<double> v = parseList(opt->true_eMc, "--true-eMc");
-      if (v.size() != 6) throw InputError("--true-eMc: expected 6 values tx,ty,tz,tux,tuy,tuz (m, rad)");
-      truth = Pose(Quaternion::fromRotationVector({v[3], v[4], v[5]}), Eigen::Vector3d(v[0], v[1], v[2]));
-    }
-    const std::string x_name = setup == HandEyeSetup::EyeToHand ? "rMc" : "eMc";
+    CompareInput in = loadCompareInput(*opt, state->json);
     std::optional<CrossValidation> cv;
     std::vector<int> dropped;  // file indices (positions for synthetic data)
     if (opt->cross_validate || opt->drop_outliers) {
       CrossValidationOptions co;
       co.outlier_ratio = opt->outlier_ratio;
-      cv = crossValidateHandEye(rMe, cMo, setup, co);
+      cv = crossValidateHandEye(in.rMe, in.cMo, in.setup, co);
       if (opt->drop_outliers && !cv->outliers.empty()) {
-        for (std::size_t k : cv->outliers) dropped.push_back(k < indices.size() ? indices[k] : static_cast<int>(k));
-        rMe = withoutViews(rMe, cv->outliers);
-        cMo = withoutViews(cMo, cv->outliers);
-        source += ", without view(s) " + list(dropped) + " (probable outliers)";
+        for (std::size_t k : cv->outliers) dropped.push_back(k < in.indices.size() ? in.indices[k] : static_cast<int>(k));
+        in.rMe = withoutViews(in.rMe, cv->outliers);
+        in.cMo = withoutViews(in.cMo, cv->outliers);
+        in.source += ", without view(s) " + list(dropped) + " (probable outliers)";
       }
     }
-    const std::vector<MethodRun> runs = compareHandEye(rMe, cMo, setup, opt->repeat, truth);
+    const std::vector<MethodRun> runs = compareHandEye(in.rMe, in.cMo, in.setup, opt->repeat, in.truth);
     if (state->json) {
       nlohmann::json rows = nlohmann::json::array();
-      for (const MethodRun& r : runs) rows.push_back(json::methodRun(r, setup));
-      nlohmann::json j{{"source", source}, {"methods", rows}};
-      if (cv) j["cross_validation"] = json::crossValidation(*cv, indices);
+      for (const MethodRun& r : runs) rows.push_back(json::methodRun(r, in.setup));
+      nlohmann::json j{{"source", in.source}, {"methods", rows}};
+      if (cv) j["cross_validation"] = json::crossValidation(*cv, in.indices);
       if (opt->drop_outliers) j["dropped_views"] = dropped;
       printJson(j);
     }
-    std::ostringstream md;
-    md << "Data: " << source << "\n\n| method | " << x_name << " t (mm) | " << x_name << " theta-u (deg) | "
-       << (truth ? "error (deg / mm) | " : "") << "rMo residual (deg / mm) | time per solve (us) |\n|---|---|---|"
-       << (truth ? "---|" : "") << "---|---|\n";
-    for (const MethodRun& r : runs) {
-      md << "| " << r.name << " | ";
-      if (!r.ok) {
-        md << "failed: " << r.note << " |" << " |" << (truth ? " |" : "") << " | " << std::fixed << std::setprecision(1) << r.time_us << " |\n";
-        continue;
-      }
-      const Eigen::Vector3d tu = r.X.q.canonical().toRotationVector() * kDegPerRad;
-      md << std::fixed << std::setprecision(2) << r.X.t.x() * 1e3 << ", " << r.X.t.y() * 1e3 << ", " << r.X.t.z() * 1e3 << " | "
-         << std::setprecision(3) << tu.x() << ", " << tu.y() << ", " << tu.z() << " | ";
-      if (truth) md << std::setprecision(4) << *r.error_rotation_deg << " / " << *r.error_translation_mm << " | ";
-      md << std::setprecision(4) << r.residual_rotation_deg << " / " << r.residual_translation_mm << " | " << std::setprecision(1)
-         << r.time_us << " |\n";
-    }
-    if (cv) {
-      md << "\nHeld-out error: each view left out in turn, its target pose cMo predicted from its robot pose by the "
-            "solution of the others (median over "
-         << cv->outlier_score.size() << " folds).\n\n| method | fixed pose | rotation (deg) | translation (mm) | folds failed |\n|---|---|---|---|---|\n";
-      for (const CrossValidationRow& row : cv->rows) {
-        md << "| " << row.method << " | " << (row.fixed_pose_estimated ? "estimated" : "averaged") << " | ";
-        if (std::isfinite(row.median_rotation_deg)) {
-          md << std::fixed << std::setprecision(4) << row.median_rotation_deg << " | " << row.median_translation_mm << " | ";
-        } else {
-          md << "failed | failed | ";
-        }
-        md << row.folds_failed << " |\n";
-      }
-      md << "\nProbable outliers (held-out error of asv refined > " << cv->outlier_ratio << "x its median): ";
-      if (cv->outliers.empty()) md << "none";
-      for (std::size_t k : cv->outliers) md << (k == cv->outliers.front() ? "" : ", ") << "view " << (k < indices.size() ? indices[k] : static_cast<int>(k));
-      md << "\n";
-    }
-    if (!state->json) std::cout << md.str();
+    const std::string md = compareMarkdown(in, runs, cv);
+    if (!state->json) std::cout << md;
     if (!opt->markdown.empty()) {
       std::ofstream f(opt->markdown);
-      if (!(f << md.str())) throw InputError(opt->markdown + ": cannot write");
+      if (!(f << md)) throw InputError(opt->markdown + ": cannot write");
     }
     return 0;
   };
