@@ -25,6 +25,7 @@ fi
 # Only what runs here: the unit tests and the harnesses (not the app, the benchmarks, the CLI tests).
 targets=()
 for room in geometry robot camera stereo paper calibration handeye vision servo messaging; do targets+=("${room}_test"); done
+targets+=(stereo_calibration_test)
 for h in pose_yaml camera scenario lcm; do targets+=("fuzz_$h"); done
 t_build=$SECONDS
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}" >&2
@@ -66,6 +67,14 @@ for room in geometry robot camera stereo paper calibration handeye vision servo 
   fi
 done
 
+# Stereo calibration from image pairs: the synthetic rig (every solver path), the refusals and the
+# AprilGrid pairs rendered and read back (the corner finder, the image loader); Bouguet's 13 real
+# pairs are the same code at 40 times the work, left to the plain build.
+if ! (cd "$build" && "$build/tests/unit/stereo_calibration_test" --gtest_brief=1 \
+      --gtest_filter='StereoCalibration.RecoversASyntheticRigAndRefusesMismatchedCorners:StereoCalibration.BadImageInputIsRefusedByName:StereoCalibration.AnAprilGridRigFromRenderedImagePairs' >&2); then
+  echo "FAILED under sanitizers: stereo_calibration_test" >&2
+  status=1
+fi
 echo "== unit tests under the sanitizers: $((SECONDS - t_asan)) s" >&2
 echo "== fuzzing, ${seconds} s per harness" >&2
 for h in pose_yaml camera scenario lcm; do

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <opencv2/imgproc.hpp>
 #include <visp3/core/vpImageConvert.h>
@@ -20,23 +21,46 @@
 namespace asv::app::report {
 namespace {
 
-void writeFrame(const std::string& file, const vpImage<unsigned char>& I, const TargetSpec& spec) {
+/// A frame with its detections: each tag outlined in red with its id; the target (`target_px`: its
+/// true centre's pixel, when it projects) outlined in green and labelled "target", the other tags
+/// of its id being distractors.
+void writeFrame(const std::string& file, const vpImage<unsigned char>& I, const TargetSpec& spec, int target_id,
+                const std::optional<Eigen::Vector2d>& target_px) {
   cv::Mat gray, color;
   vpImageConvert::convert(I, gray);
   cv::cvtColor(gray, color, cv::COLOR_GRAY2BGR);
   AprilTagDetector detector(spec, true);
   for (const TagDetection& d : detector.detect(I)) {
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    double side = 0;
+    for (std::size_t k = 0; k < d.corners.size(); ++k) {
+      centre += d.corners[k] / static_cast<double>(d.corners.size());
+      side = std::max(side, (d.corners[k] - d.corners[(k + 1) % d.corners.size()]).norm());
+    }
+    const bool target = d.id == target_id && target_px && (centre - *target_px).norm() < 0.5 * side;
+    const cv::Scalar outline = target ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255);
     for (std::size_t k = 0; k < d.corners.size(); ++k) {
       const auto& a = d.corners[k];
       const auto& b = d.corners[(k + 1) % d.corners.size()];
-      cv::line(color, cv::Point2d(a.x(), a.y()), cv::Point2d(b.x(), b.y()), cv::Scalar(0, 0, 255), 2);
+      cv::line(color, cv::Point2d(a.x(), a.y()), cv::Point2d(b.x(), b.y()), outline, 2);
     }
-    cv::putText(color, "id " + std::to_string(d.id), cv::Point2d(d.corners[0].x(), d.corners[0].y()), cv::FONT_HERSHEY_SIMPLEX, 1.0,
-                cv::Scalar(0, 255, 0), 2);
+    cv::putText(color, "id " + std::to_string(d.id) + (target ? " (target)" : ""), cv::Point2d(d.corners[0].x(), d.corners[0].y()),
+                cv::FONT_HERSHEY_SIMPLEX, 1.0, cv::Scalar(0, 255, 0), 2);
   }
   vpImage<vpRGBa> out;
   vpImageConvert::convert(color, out);
   vpImageIo::write(out, file);
+}
+
+/// Where camera `c` (1 or 2) images the target's true centre in a step's frame (the hand as the
+/// shutter opened, the target at mid-exposure); none when it does not project.
+std::optional<Eigen::Vector2d> targetPixel(const Scenario& sc, const StepLog& log, int c) {
+  Pose eMc = c == 1 ? sc.eMc1_true : sc.eMc2_true;
+  if (sc.active) eMc = c == 1 ? sc.active->true1.eMc(log.theta1) : sc.active->true2.eMc(log.theta2);
+  const Eigen::Vector3d P = (sc.robot.forwardKinematics(log.q) * eMc).inverse().act(sc.rMoAt(log.capture_s).t);
+  Eigen::Vector2d uv;
+  if (!(c == 1 ? sc.camera1 : sc.camera2).project(P, uv)) return std::nullopt;
+  return uv;
 }
 
 std::map<std::string, int> stateCounts(const SimulationResult& r) {
@@ -295,10 +319,12 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
   openOut(dir + "/summary.json") << json::dump(summary, 2) << "\n";
   writeLogs(dir, sc, r);
   const TargetSpec spec = sc.scene().tagSpec();
-  writeFrame(dir + "/frame_first_camera1.png", r.first1, spec);
-  writeFrame(dir + "/frame_first_camera2.png", r.first2, spec);
-  writeFrame(dir + "/frame_last_camera1.png", r.last1, spec);
-  writeFrame(dir + "/frame_last_camera2.png", r.last2, spec);
+  if (!r.log.empty()) {
+    writeFrame(dir + "/frame_first_camera1.png", r.first1, spec, sc.tag_id, targetPixel(sc, r.log.front(), 1));
+    writeFrame(dir + "/frame_first_camera2.png", r.first2, spec, sc.tag_id, targetPixel(sc, r.log.front(), 2));
+    writeFrame(dir + "/frame_last_camera1.png", r.last1, spec, sc.tag_id, targetPixel(sc, r.log.back(), 1));
+    writeFrame(dir + "/frame_last_camera2.png", r.last2, spec, sc.tag_id, targetPixel(sc, r.log.back(), 2));
+  }
 
   Plotter plots(dir);
   const std::string log = dir + "/log.csv";
