@@ -103,7 +103,7 @@ fi
 
 if [[ " $parts " == *" kill "* ]]; then
   newns k
-  ip netns exec "$ns" "$asv" echo ASV_JOINT_STATE --lcm-url "$url" > "$work/states.jsonl" &
+  ip netns exec "$ns" "$asv" echo 'ASV_JOINT_STATE|ASV_JOINT_COMMAND' --lcm-url "$url" > "$work/states.jsonl" &
   echo_pid=$!; pids+=("$echo_pid")
   node_pids=()
   declare -A prio=([robot]=80 [cameras]=50 [estimator]=60 [controller]=70)
@@ -135,10 +135,10 @@ if [[ " $parts " == *" kill "* ]]; then
   # Kill the controller while the arm moves (the servo takes ~3 s from the default start).
   for _ in $(seq 200); do
     sleep 0.05
-    if tail -n 1 "$work/states.jsonl" 2>/dev/null | grep -q '"stopped":0'; then break; fi
+    if grep '"type":"joint_state_t"' "$work/states.jsonl" 2>/dev/null | tail -n 1 | grep -q '"stopped":0'; then break; fi
   done
   sleep 0.5
-  tail -n 1 "$work/states.jsonl" | grep -q '"stopped":0' || fail "the arm was not moving before the kill"
+  grep '"type":"joint_state_t"' "$work/states.jsonl" | tail -n 1 | grep -q '"stopped":0' || fail "the arm was not moving before the kill"
   kill_us=$(date +%s%6N)
   kill -9 "$controller"
   sleep 0.4
@@ -147,18 +147,27 @@ if [[ " $parts " == *" kill "* ]]; then
   python3 - "$work/states.jsonl" "$kill_us" <<'PY'
 import json, sys
 kill = int(sys.argv[2])
-states = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+lines = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+states = [m for m in lines if m.get("type") == "joint_state_t"]
+commands = [m for m in lines if m.get("type") == "joint_command_t"]
 after = [s for s in states if s["utime"] >= kill]
 stop = next((s for s in after if s["stopped"] == 1 and not any(s["velocity_rad_s"])), None)
 if stop is None:
     sys.exit(f"kill: the robot never stopped ({len(after)} states after the kill)")
-dt_ms = (stop["utime"] - kill) / 1000
 moving = [s for s in after if s["utime"] > stop["utime"] and any(s["velocity_rad_s"])]
 if moving:
     sys.exit("kill: the robot moved again after stopping")
-if dt_ms > 105:
-    sys.exit(f"kill: the robot stopped {dt_ms:.1f} ms after kill -9 of the controller (limit 100 ms + a robot period)")
-print(f"kill: robot stopped {dt_ms:.1f} ms after kill -9 of the controller")
+# The watchdog's window, measured between the two messages' own stamps (the controller's last
+# command, the robot's first stopped state), so that neither this script's nor the logger's
+# scheduling enters it: not before the 100 ms watchdog, and within it plus a few robot periods
+# (1 ms each) and the transit.
+last = max((c for c in commands if c["utime"] <= stop["utime"]), key=lambda c: c["utime"], default=None)
+if last is None:
+    sys.exit("kill: no joint command before the stop")
+dt_ms = (stop["utime"] - last["utime"]) / 1000
+if not 99.0 <= dt_ms <= 105.0:
+    sys.exit(f"kill: the robot stopped {dt_ms:.1f} ms after the controller's last command (window 99-105 ms: the 100 ms watchdog and a few robot periods)")
+print(f"kill: robot stopped {dt_ms:.1f} ms after the controller's last command, {(stop['utime'] - kill) / 1000:.1f} ms after kill -9")
 PY
 fi
 if [[ " $parts " == *" hostile "* ]]; then
