@@ -839,13 +839,17 @@ TEST(MessagingNodes, ControllerCommandsZeroOnAStalePoseAndActsOnlyOnTheNewest) {
 }
 
 // The fuzzer publishes mutated copies of valid messages of every type on every channel of ours.
+// It is paced by the loop's own work, not the clock: kPerFrame messages of each type for every frame
+// the cameras node has captured (2000 a second at 30 Hz), so that the garbage's share of the traffic
+// is the same on any machine, sanitizers or not.
 struct Fuzzer : Node {
-  Fuzzer(lcm::LCM& l, const Channels& c) : Node(l, c) {}
+  Fuzzer(lcm::LCM& l, const Channels& c, const CamerasNode& cameras) : Node(l, c), cameras_(cameras) {}
   const char* name() const override { return "fuzzer"; }
   std::int64_t tick(std::int64_t now) override {
     if (now < next) return next;  // ticks also come after every batch of messages
-    next = now + 5000;            // 2000 mutated messages per type and second
-    for (int burst = 0; burst < 10 && sent < kPerType; ++burst, ++sent) {
+    next = now + 5000;
+    const long allowed = std::min<long>(kPerType, 10 + kPerFrame * static_cast<long>(cameras_.frames()));
+    for (; sent < allowed; ++sent) {
       one(g.jointState(), ch_.joint_state);
       one(g.jointCommand(), ch_.joint_command);
       one(g.features(), rng() % 2 ? ch_.features1 : ch_.features2);
@@ -866,6 +870,8 @@ struct Fuzzer : Node {
     lcm_.publish(channel, b.data(), static_cast<unsigned>(b.size()));
   }
   static constexpr int kPerType = 10000;  // mutated messages per type
+  static constexpr long kPerFrame = 67;   // of each type per captured frame
+  const CamerasNode& cameras_;
   int sent = 0;
   std::int64_t next = 0;
   Gen g;
@@ -880,11 +886,12 @@ TEST(MessagingNodes, FuzzingEveryChannelLeavesTheNodesServoingWithoutLeaks) {
   CamerasNode cameras(lcm, ch, sc);
   EstimatorNode estimator(lcm, ch, sc);
   ControllerNode controller(lcm, ch, sc);
-  Fuzzer fuzzer(lcm, ch);
+  Fuzzer fuzzer(lcm, ch, cameras);
   std::atomic<bool> stop{false};
   const long rss0 = residentKiB();
   const std::int64_t t0 = wallMicros();
-  // Phases: fuzzing (about 5 s), then 3 s of clean traffic. Counts of valid work at each boundary.
+  // Phases: fuzzing (about 150 frames, 5 s at 30 Hz), then 20 frames of clean traffic. Counts of
+  // valid work at each boundary. The deadline only stops a hung loop.
   struct Watch : Node {
     Watch(lcm::LCM& l, const Channels& c, const Fuzzer& f, const CamerasNode& m, const EstimatorNode& e, const ControllerNode& k,
           const RobotNode& r, std::atomic<bool>& s)
