@@ -50,6 +50,10 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp"
 export LCM_DEFAULT_URL=memq://
+# One OpenMP thread: Eigen's parallel GEMM (the clang build links libomp) spins on its workers'
+# flags, and under ASan two such spinning threads on two cores were seen to make no progress for
+# 10 minutes in stereo_calibration_test; the same code runs threaded in the plain build.
+export OMP_NUM_THREADS=1
 echo "== unit tests under ASan + UBSan" >&2
 t_asan=$SECONDS
 status=0
