@@ -49,7 +49,10 @@ double findFoldRadius(const std::array<double, 8>& c) {
   }
   return 1e300;
 }
-/// Least squares of r_u / r_d - 1 on r_d^2 .. r_d^8 over 200 undistorted radii up to `top`: the
+/// The distorted radius r g(r^2) of the undistorted radius `ru`.
+double distortedRadius(const std::array<double, 8>& c, double ru) { return ru * radial(c, ru * ru).g; }
+
+/// Least squares of r_u / r_d - 1 on r_d^2 .. r_d^(2 kInverseTerms) over 200 undistorted radii up to `top`: the
 /// start of undistortMany, not its answer, so its error only costs speed (a point it starts too far
 /// from goes to the careful inverse).
 LensDistortion::InverseFit fitRadialInverse(const std::array<double, 8>& c, double top) {
@@ -57,7 +60,7 @@ LensDistortion::InverseFit fitRadialInverse(const std::array<double, 8>& c, doub
   Eigen::Matrix<double, 200, kTerms> A;
   Eigen::Matrix<double, 200, 1> b;
   for (int i = 0; i < 200; ++i) {
-    const double ru = top * (i + 1) / 200.0, rd = ru * radial(c, ru * ru).g, rd2 = rd * rd;
+    const double ru = top * (i + 1) / 200.0, rd = distortedRadius(c, ru), rd2 = rd * rd;
     double p = rd2;
     for (int j = 0; j < kTerms; ++j, p *= rd2) A(i, j) = p;
     b[i] = ru / rd - 1.0;
@@ -67,8 +70,6 @@ LensDistortion::InverseFit fitRadialInverse(const std::array<double, 8>& c, doub
   for (int j = 0; j < kTerms; ++j) out[static_cast<std::size_t>(j)] = a[j];
   return out;
 }
-/// The distorted radius r g(r^2) of the undistorted radius `ru`.
-double distortedRadius(const std::array<double, 8>& c, double ru) { return ru * radial(c, ru * ru).g; }
 }  // namespace
 
 const char* toString(DistortionModel m) {

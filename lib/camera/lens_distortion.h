@@ -47,7 +47,6 @@ class LensDistortion {
   static constexpr int kInverseTerms = 6;
   using InverseFit = std::array<double, kInverseTerms>;
 
-
   /// No distortion.
   LensDistortion() = default;
   /// `coefficients` in OpenCV's order; 4 (k1 k2 p1 p2, as Kalibr's radtan), 5 (brown_conrady) or

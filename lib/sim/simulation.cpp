@@ -284,7 +284,11 @@ class SimulationLoop {
     }
     const StereoCameraSim::Frame frame = capture(x, k, occluded, log);
     Pose eMc_believed[2] = {sc_.eMc1, sc_.eMc2};
-    const TargetEstimate estimate = estimateTarget(frame, k, log, eMc_believed);
+    Eigen::VectorXd reading[2];
+    const TargetEstimate estimate = estimateTarget(frame, log, eMc_believed, reading);
+    TargetEstimate servoed = estimate;
+    if (heads_.active() && servoed.c1Mo) servoed.c1Mo = eMc_believed[0] * *servoed.c1Mo;  // eMo: the hand is the servoed frame
+    if (observer_) observeEstimate(k, log, servoed, reading);
     score(x, frame, estimate, log);
     // The joints at mid-exposure, as a driver interpolates its encoder stream to the image's stamp.
     const Eigen::VectorXd q_capture = 0.5 * (open_->q + arm_.q());
@@ -293,8 +297,6 @@ class SimulationLoop {
       const Eigen::Matrix<double, 6, 1> v_e = sc_.robot.jacobianTool(arm_.q()) * arm_.qdot();
       heads_.gaze(estimate.c1Mo, eMc_believed, v_e, frame_dt_);
     }
-    TargetEstimate servoed = estimate;
-    if (heads_.active() && servoed.c1Mo) servoed.c1Mo = eMc_believed[0] * *servoed.c1Mo;  // eMo: the hand is the servoed frame
     poses_.push_back({log.available_s, k, log.capture_s, q_capture, servoed});
     open_.reset();
   }
@@ -336,12 +338,10 @@ class SimulationLoop {
   }
 
   /// The target's pose from the frame's features, on this frame's believed rig (active cameras:
-  /// from the encoders), mirrored to the observer; eMc_believed gets that rig.
-  TargetEstimate estimateTarget(const StereoCameraSim::Frame& frame, int k, StepLog& log, Pose (&eMc_believed)[2]) {
-    const ActiveCameras* active = heads_.active();
-    auto t0 = Clock::now();
-    Eigen::VectorXd reading[2];
-    if (active) {
+  /// from the encoders, `reading`); eMc_believed gets that rig.
+  TargetEstimate estimateTarget(const StereoCameraSim::Frame& frame, StepLog& log, Pose (&eMc_believed)[2], Eigen::VectorXd (&reading)[2]) {
+    const auto t0 = Clock::now();
+    if (heads_.active()) {
       heads_.believedRig(open_->theta, eMc_believed, reading);
       estimator_.setRig(eMc_believed[0], eMc_believed[1]);
     }
@@ -351,19 +351,20 @@ class SimulationLoop {
     log.foreign_detections = estimate.foreign;
     log.wrong_size = estimate.wrong_size;
     log.ambiguous = estimate.ambiguous;
-    if (observer_) {
-      t0 = Clock::now();
-      const std::int64_t capture_utime = utimeOf(log.capture_s);
-      TargetEstimate servoed = estimate;
-      if (active && servoed.c1Mo) servoed.c1Mo = eMc_believed[0] * *servoed.c1Mo;
-      if (active) {
-        const CameraJointLayout layout = active->layout();
-        observer_->cameraJoints(capture_utime, k, layout.join(reading[0], reading[1]), layout.join(heads_.rate(0), heads_.rate(1)));
-      }
-      observer_->targetPose(capture_utime, k, servoed, active ? "e" : "c1");
-      log.observer_wall_s += since(t0);
-    }
     return estimate;
+  }
+
+  /// Frame k's estimate of the servoed frame (and the camera joints' readings) to the observer.
+  void observeEstimate(int k, StepLog& log, const TargetEstimate& servoed, const Eigen::VectorXd (&reading)[2]) {
+    const auto t0 = Clock::now();
+    const std::int64_t capture_utime = utimeOf(log.capture_s);
+    const ActiveCameras* active = heads_.active();
+    if (active) {
+      const CameraJointLayout layout = active->layout();
+      observer_->cameraJoints(capture_utime, k, layout.join(reading[0], reading[1]), layout.join(heads_.rate(0), heads_.rate(1)));
+    }
+    observer_->targetPose(capture_utime, k, servoed, active ? "e" : "c1");
+    log.observer_wall_s += since(t0);
   }
 
   /// The frame's TRUE errors: of the servoed frame (camera 1, or the hand with active cameras), of

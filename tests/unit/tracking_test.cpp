@@ -300,7 +300,9 @@ TEST(SimCompare, ConfigurationsAreMeansAndWorstsOfTheirFiniteRuns) {
   // Two tracking-stereo runs (RMS 1 and 3 mm, one without a settling time), one tracking-mono and
   // one PBVS-stereo run: means and worsts per configuration, NaN left out, in the runs' order.
   const auto run = [](ControllerKind k, CameraMode m, double rms_mm, double depth_mm, double settle_s) {
-    ComparisonRun r{k, m};
+    ComparisonRun r;
+    r.controller = k;
+    r.cameras = m;
     r.moving.tracking.rms_translation_mm = rms_mm;
     r.moving.tracking.estimate_rms_depth_mm = depth_mm;
     r.moving.tracking.tracked = rms_mm < 2;
