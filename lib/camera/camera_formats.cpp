@@ -108,34 +108,72 @@ bool isKalibrCamchain(const std::string& file) {
 }
 
 namespace {
-CameraModel cameraFromStorage(const cv::FileStorage& fs, const std::string& file) {
-  const cv::Mat1d K = matrixNode(fs, file, "camera_matrix");
+/// K, D and the image size of an OpenCV calibration file, whichever parser read them.
+struct OpenCvParts {
+  cv::Mat1d K, D;
+  int width = 0, height = 0;
+};
+
+CameraModel cameraFromParts(const OpenCvParts& p, const std::string& file) {
+  const cv::Mat1d& K = p.K;
   if (K.rows != 3 || K.cols != 3) throw InputError(file + ": camera_matrix must be 3x3, got " + std::to_string(K.rows) + "x" + std::to_string(K.cols));
   if (K(0, 1) != 0.0 || K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0) {
     throw InputError(file + ": camera_matrix must be [fx 0 cx; 0 fy cy; 0 0 1] (asv models no skew)");
   }
-  const cv::Mat1d D = matrixNode(fs, file, "distortion_coefficients");
-  if (D.rows != 1 && D.cols != 1) throw InputError(file + ": distortion_coefficients must be a row or a column");
-  Eigen::VectorXd d(static_cast<Eigen::Index>(D.total()));
-  for (Eigen::Index i = 0; i < d.size(); ++i) d[i] = D(static_cast<int>(i));
+  if (p.D.rows != 1 && p.D.cols != 1) throw InputError(file + ": distortion_coefficients must be a row or a column");
+  Eigen::VectorXd d(static_cast<Eigen::Index>(p.D.total()));
+  for (Eigen::Index i = 0; i < d.size(); ++i) d[i] = p.D(static_cast<int>(i));
   const LensDistortion lens = lensFromCoefficients(d, file + ": distortion_coefficients");
-  return makeCamera(K(0, 0), K(1, 1), K(0, 2), K(1, 2), lens, sizeNode(fs, file, "image_width"), sizeNode(fs, file, "image_height"), file);
+  return makeCamera(K(0, 0), K(1, 1), K(0, 2), K(1, 2), lens, p.width, p.height, file);
 }
-}  // namespace
 
-CameraModel readOpenCvCamera(const std::string& file) {
-  // OpenCV's parser reports malformed input by throwing anywhere (opening, node lookup,
-  // conversion), cv::Exception or a standard one (std::length_error on a mangled header, seen by
-  // the fuzzer): every one becomes an asv::InputError naming the file.
+/// A whole number in [lo, hi] from a YAML field, or an error naming it.
+int wholeField(const io::Field& f, int lo, int hi) {
+  const double v = f.number();
+  if (v != std::floor(v) || v < lo || v > hi) f.fail("a whole number in " + std::to_string(lo) + " .. " + std::to_string(hi));
+  return static_cast<int>(v);
+}
+
+cv::Mat1d matrixField(const io::Field& root, const std::string& file, const std::string& name) {
+  if (!root.has(name)) throw InputError(file + ": no '" + name + "' node (an OpenCV calibration file has camera_matrix, distortion_coefficients, image_width, image_height)");
+  const io::Field m = root[name];
+  const int rows = wholeField(m["rows"], 1, 16), cols = wholeField(m["cols"], 1, 16);
+  const io::Field data = m["data"];
+  if (data.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols)) {
+    data.fail("rows x cols = " + std::to_string(rows * cols) + " numbers, got " + std::to_string(data.size()));
+  }
+  cv::Mat1d out(rows, cols);
+  for (int i = 0; i < rows * cols; ++i) out(i / cols, i % cols) = data[static_cast<std::size_t>(i)].number();
+  return out;
+}
+
+/// OpenCV's YAML files are read by yaml-cpp: OpenCV 4.6's own YAML parser loops forever on some
+/// malformed input (a stray '-' after an indented sequence entry, found by the fuzzer), and its
+/// files are plain YAML 1.0 with an 'opencv-matrix' tag that yaml-cpp reads as any map.
+OpenCvParts yamlParts(const std::string& file) {
+  const io::Field root = io::Field::load(file);
+  return {matrixField(root, file, "camera_matrix"), matrixField(root, file, "distortion_coefficients"), wholeField(root["image_width"], 1, 1000000),
+          wholeField(root["image_height"], 1, 1000000)};
+}
+
+/// OpenCV's XML files are read by FileStorage, which reports malformed input by throwing
+/// anywhere (opening, node lookup, conversion), cv::Exception or a standard one.
+OpenCvParts xmlParts(const std::string& file) {
   try {
     cv::FileStorage fs;
     if (!fs.open(file, cv::FileStorage::READ)) throw InputError(file + ": cannot open as an OpenCV FileStorage file");
-    return cameraFromStorage(fs, file);
+    return {matrixNode(fs, file, "camera_matrix"), matrixNode(fs, file, "distortion_coefficients"), sizeNode(fs, file, "image_width"),
+            sizeNode(fs, file, "image_height")};
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
     throw InputError(file + ": not a valid OpenCV FileStorage file: " + e.what());
   }
+}
+}  // namespace
+
+CameraModel readOpenCvCamera(const std::string& file) {
+  return cameraFromParts(endsWith(file, ".xml") ? xmlParts(file) : yamlParts(file), file);
 }
 
 void writeOpenCvCamera(const std::string& file, const CameraModel& c) {

@@ -37,7 +37,8 @@ void Field::fail(const std::string& expected) const {
 void Field::allowOnly(const std::vector<std::string>& allowed) const {
   if (!node_.IsMap()) fail("a mapping");
   for (const auto& kv : node_) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) fail("keys that are plain names (a '?' complex key is not one)");
+    const std::string key = kv.first.Scalar();
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
     std::string expected = "a known key (unknown key '" + key + "'; allowed:";
     for (const std::string& a : allowed) expected.append(" ").append(a);

@@ -315,7 +315,7 @@ ActiveRigCalibrationResult refineActiveRigInSimulation(const Scenario& sc, const
     r.fit.point_in_E = a.point_in_E;
     r.fit.zero_offset_rad = a.zero_offset_rad;
     r.fit.reprojection_rms = out.refinement.rms_after_camera[r.camera - 1];
-    const ScrewJoint& truth = sc.active->truth(r.camera).joints()[static_cast<std::size_t>(r.joint - 1)];
+    const ScrewJoint truth = sc.active->truth(r.camera).joints()[static_cast<std::size_t>(r.joint - 1)];
     r.error = lineError(a.axis_in_E, a.point_in_E, truth.axis, truth.point);
     const Eigen::VectorXd& offsets = sc.active->encoders[r.camera - 1].zero_offset_rad;
     r.zero_offset_error_rad = a.zero_offset_rad - (r.joint - 1 < offsets.size() ? offsets[r.joint - 1] : 0.0);

@@ -132,7 +132,7 @@ std::int64_t utimeOf(double t) { return static_cast<std::int64_t>(std::llround(t
 /// (velocity and position limits), read through encoders, believed on the calibrated eMci(0).
 class CameraHeads {
  public:
-  explicit CameraHeads(const Scenario& sc) : sc_(sc), active_(sc.active ? &*sc.active : nullptr), rng_(active_ ? active_->seed : 0) {
+  explicit CameraHeads(const Scenario& sc) : active_(sc.active ? &*sc.active : nullptr), rng_(active_ ? active_->seed : 0) {
     if (!active_) return;
     for (int k = 0; k < 2; ++k) {
       const CameraMount& m = active_->truth(k + 1);
@@ -172,7 +172,6 @@ class CameraHeads {
   }
 
  private:
-  const Scenario& sc_;
   const ActiveCameras* active_;
   std::optional<SimulatedArm> joints_[2];
   std::optional<CameraMount> believed_[2];

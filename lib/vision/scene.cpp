@@ -110,7 +110,8 @@ void tagTexels(const float* __restrict px, const float* __restrict py, const uns
     const float tx = t.c * dx + t.s * dy, ty = -t.s * dx + t.c * dy;
     tj[U] = std::min(std::max((tx + t.h) * t.ip, 0.0f), t.last);
     ti[U] = std::min(std::max((t.h - ty) * t.ip, 0.0f), t.last);
-    on[U] = static_cast<unsigned char>((hit[U] != 0) & (covered[U] == 0) & (std::abs(tx) <= t.half) & (std::abs(ty) <= t.half));
+    on[U] = static_cast<unsigned char>(static_cast<int>(hit[U] != 0) & static_cast<int>(covered[U] == 0) & static_cast<int>(std::abs(tx) <= t.half) &
+                                       static_cast<int>(std::abs(ty) <= t.half));
   }
 }
 /// The bounds of a row's mosaic texels: lowest and highest j and i. Empty (min above max) when no

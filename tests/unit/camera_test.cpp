@@ -378,4 +378,21 @@ TEST(Lens, BadCameraAndRigFilesAreRefusedByName) {
                                     "   data: [500., 0., 320., 0., 500., 240., 0., 0., 1.]\ndistortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 12\n   dt: d\n"
                                     "   data: [0.1, 0., 0., 0., 0., 0., 0., 0., 0.01, 0., 0., 0.]\n");
   EXPECT_THROW(readCamera(cv12), InputError);
+  // OpenCV 4.6's YAML parser never returns on this input (found by fuzz_camera); asv's reader
+  // refuses it with the line yaml-cpp stopped at.
+  const std::string hang = tempFile("asv_cv_hang.yml", "%YAML 1.0\n -p\np\n-");
+  try {
+    (void)readCamera(hang);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(hang), std::string::npos) << e.what();
+  }
+  const std::string short_data = tempFile("asv_cv_short.yml", "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                                          "   data: [500., 0., 320., 0., 500., 240., 0., 0.]\n");
+  try {
+    (void)readCamera(short_data);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera_matrix.data"), std::string::npos) << e.what();
+  }
 }
