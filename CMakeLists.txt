@@ -29,8 +29,8 @@ endif()
 
 # --- dependencies (Debian 12 packages only; scripts/install-deps.sh installs them) ---
 find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vision visp_detection visp_robot visp_vs
-             visp_visual_features visp_io)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d)
+             visp_visual_features visp_io visp_sensor)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -57,6 +57,19 @@ if(ASV_FUZZ)
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
+
+option(ASV_PCH "Precompile the headers every file of a target includes (compile time only)" ON)
+# LLVM's linker where the compiler takes it: the test executables link the static libasv (with
+# the sanitizers, instrumented) several times over, and lld does it in a fraction of ld's time.
+option(ASV_LLD "Link with lld when the compiler accepts -fuse-ld=lld" ON)
+if(ASV_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" ASV_HAVE_LLD)
+  if(ASV_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+include(cmake/precompiled.cmake)
 
 add_subdirectory(lcm_types)
 add_subdirectory(lib)

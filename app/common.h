@@ -43,6 +43,7 @@ void addPaper(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
+void addTrack(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addSimCompare(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);
 void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out);

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   asv::app::addHandEye(root, commands);
   asv::app::addCompare(root, commands);
   asv::app::addPoses(root, commands);
+  asv::app::addTrack(root, commands);
   asv::app::addCalibrateSim(root, commands);
   asv::app::addCameraJoints(root, commands);
   asv::app::addSim(root, commands);

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Every benchmark in one go, side by side with the references, then the plots of docs/benchmarks.md:
+# Every benchmark in one go, side by side with the references, the plots, and the page
+# docs/benchmarks.md made from their output (bench/page.sh; ASV_BENCH_PAGE writes it elsewhere):
 #   OUT/stereo.md, OUT/handeye.md, OUT/handeye_heldout.md, OUT/handeye_scale.md, OUT/vision.txt, OUT/scene.md, OUT/servo.md, OUT/servo_vs_revision.md, OUT/lcm_latency.md, OUT/lcm_images.md
 #   and their CSV data, OUT/stereo_tail.png, OUT/handeye_accuracy.png, OUT/lcm_latency.png (gnuplot).
 # Prints how long each part took. The hand-eye and vision benches run on one thread: they set
@@ -8,7 +9,8 @@
 # Usage: bench/run.sh [OUT_DIR] [BUILD_DIR]   (default out/bench, build). The servo and LCM parts need
 # the asv executable; the LCM part needs root (network namespace, SCHED_FIFO): without them those parts
 # are skipped and say so.
-# Environment: ASV_BENCH_TRIALS (hand-eye trials per cell, default 20), ASV_LCM_RUNS (LCM latency runs
+# Environment: ASV_BENCH_TRIALS (hand-eye trials per cell, default 20), ASV_TWO_HOSTS_SECONDS (the
+# two-host soak, default 600), ASV_LCM_RUNS (LCM latency runs
 # per scheduling mode, default 1; see bench/lcm_latency.sh), ASV_BENCH_ONLY (plots only: skip the runs
 # and plot the CSV files already in OUT_DIR).
 set -euo pipefail
@@ -18,6 +20,8 @@ build="${2:-$root/build}"
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
 trials="${ASV_BENCH_TRIALS:-20}"
+two_hosts_s="${ASV_TWO_HOSTS_SECONDS:-600}"
+page="${ASV_BENCH_PAGE:-$root/docs/benchmarks.md}"
 command -v gnuplot >/dev/null || { echo "bench/run.sh: gnuplot not found (scripts/install-deps.sh installs gnuplot-nox)" >&2; exit 2; }
 
 started=$SECONDS
@@ -51,14 +55,19 @@ if [ -z "${ASV_BENCH_ONLY:-}" ]; then
     part "servo against the loop of issue 17" bash "$root/bench/servo_vs_revision.sh" "" "" "$build" > "$out/servo_vs_revision.md" ||
       echo "== servo against the loop of issue 17 skipped (the reason above); the other parts go on" >&2
     part tracking bash "$root/bench/tracking.sh" "$build" > "$out/tracking.md"
+    part "active cameras" bash "$root/bench/active.sh" "$build" > "$out/active.md"
     if [ "$(id -u)" -eq 0 ]; then
       part "LCM latency (namespaces)" bash "$root/bench/lcm_latency.sh" "$build" "$out" > "$out/lcm_latency.md"
       part "LCM images (namespaces)" bash "$root/bench/lcm_images.sh" "$build" > "$out/lcm_images.md"
+      part "LCM across two hosts (${two_hosts_s} s)" bash "$root/bench/lcm_two_hosts.sh" "$build" "$two_hosts_s" > "$out/lcm_two_hosts.md"
     else
       echo "== LCM skipped: needs root (ip netns, SCHED_FIFO)" >&2
     fi
   else
     echo "== servo and LCM skipped: $build/bin/asv missing" >&2
+  fi
+  if [ -d "$build/python/asv" ]; then
+    part python env PYTHONPATH="$build/python" /usr/bin/python3 "$root/bench/python_bench.py" --build "$build" > "$out/python.md"
   fi
   echo "== all benchmarks: $((SECONDS - started)) s" >&2
 fi
@@ -133,3 +142,6 @@ plot'
   done
   plot lcm_latency "$body"
 fi
+
+# The page: every part's output, stamped (bench/page.sh).
+bash "$root/bench/page.sh" "$out" "$page" "$(dirname "$page")/img/bench"

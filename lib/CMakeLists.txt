@@ -8,6 +8,9 @@ add_library(asv STATIC
   robot/simulated_arm.cpp
   robot/inverse_kinematics.cpp
   camera/camera_model.cpp
+  capture/frame_source.cpp
+  capture/file_sources.cpp
+  capture/devices.cpp
   camera/camera_io.cpp
   camera/lens_distortion.cpp
   camera/camera_formats.cpp
@@ -59,6 +62,7 @@ add_library(asv STATIC
   servo/tracking.cpp
   sim/rig_calibration.cpp
   servo/stereo_images.cpp
+  servo/footage_tracker.cpp
   io/quiet_stdout.cpp
 )
 target_include_directories(asv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${VISP_INCLUDE_DIRS})
@@ -67,7 +71,17 @@ target_link_libraries(asv
   PRIVATE PkgConfig::APRILTAG ${APRILTAG_UTILS_LIBRARY} asv_warnings)
 # The batch kernels are hot: full optimisation even in Debug-less builds.
 # -fno-math-errno / -fno-trapping-math let sqrt and guarded divisions vectorise; no reassociation.
-set_source_files_properties(stereo/batch.cpp vision/scene.cpp camera/lens_distortion.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+# (Their flags change predefined macros, so they take no precompiled header.) Not in the sanitizer
+# build, where -O3 only costs compile time.
+set(asv_hot_sources stereo/batch.cpp vision/scene.cpp camera/lens_distortion.cpp)
+if(NOT ASV_SANITIZE)
+  set_source_files_properties(${asv_hot_sources} PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+endif()
+# The standard library, Eigen and the ViSP image type are parsed once per target, not once per
+# file (ASV_PCH; cmake/precompiled.cmake).
+asv_precompile(asv <algorithm> <cmath> <functional> <memory> <optional> <sstream> <string> <vector> <Eigen/Dense> <Eigen/Geometry>
+               <visp3/core/vpImage.h>)
+set_source_files_properties(${asv_hot_sources} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 
 # LCM lives here only (docs/architecture.md): message codecs, safe decoding and the nodes.
 add_library(asv_messaging STATIC
@@ -88,3 +102,5 @@ add_library(asv_messaging STATIC
 )
 target_include_directories(asv_messaging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(asv_messaging PUBLIC asv asv_lcm_types nlohmann_json::nlohmann_json PRIVATE asv_warnings)
+asv_precompile(asv_messaging <algorithm> <cmath> <functional> <memory> <optional> <string> <vector> <Eigen/Dense> <lcm/lcm-cpp.hpp>
+               <nlohmann/json.hpp>)

@@ -20,11 +20,14 @@
 #include "calibration/dataset_io.h"
 #include "calibration/hand_eye.h"
 #include "calibration/verdict.h"
+#include "camera/camera_io.h"
+#include "capture/frame_source.h"
 #include "geometry/error.h"
 #include "json/json.h"
 #include "messaging/message_json.h"
 #include "robot/robot_io.h"
 #include "robot/screw_chain.h"
+#include "servo/footage_tracker.h"
 #include "servo/stereo_images.h"
 #include "stereo/batch.h"
 #include "stereo/rig_io.h"
@@ -515,6 +518,32 @@ PYBIND11_MODULE(_asv, m) {
       "indices), as `asv stereo-calibrate --json`: a dict with camera1, camera2 (fx, fy, u0, v0, distortion),\n"
       "c2Mc1, baseline_mm, reprojection_rms_px [cam1, cam2], uncertainty (1 sigma), per_pair, pairs_skipped,\n"
       "refused, opencv (cv::stereoCalibrate on the same corners) and, with cross_validate, each pair held out.");
+
+  m.def(
+      "track",
+      [](const std::string& source, const std::string& camera, const std::string& target, int ahead) {
+        using namespace asv;
+        nlohmann::json frames = nlohmann::json::array(), summary;
+        {
+          py::gil_scoped_release release;
+          const TargetSpec spec = parseTargetSpec(target);
+          std::unique_ptr<FrameSource> src = openFrameSource(source);
+          FootageTrackerOptions o;
+          o.ahead = ahead;
+          FootageTracker tracker(spec, readCamera(camera), o);
+          while (std::optional<CapturedFrame> f = src->next()) frames.push_back(json::trackedFrame(tracker.track(*f)));
+          summary = json::trackSummary(tracker.summary(static_cast<int>(src->skipped().size())), *src, ahead);
+        }
+        py::dict d;
+        d["frames"] = toPython(frames);
+        d["summary"] = toPython(summary);
+        return d;
+      },
+      py::arg("source"), py::arg("camera"), py::arg("target"), py::arg("ahead") = 3,
+      "Follows a target through real frames, as `asv track --json`: source 'images:PATTERN[?fps=F]',\n"
+      "'video:FILE', 'v4l2:/dev/videoN' or 'dc1394:GUID'; camera any camera file asv reads; target\n"
+      "'chessboard:COLSxROWS:SQUARE_M' or 'apriltag:36h11:SIZE_M[:ID]'. -> {'frames': [{'index', 't_s',\n"
+      "'detected', 'cMo', 'cMo_filtered', 'cMo_predicted', 'cMo_predicted_ahead', ...}], 'summary': {...}}.");
 
   py::class_<LogReader>(m, "LcmLogReader", "Iterator over an LCM log: (utime, channel, message dict).")
       .def("__iter__", [](LogReader& r) -> LogReader& { return r; })

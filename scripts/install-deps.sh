@@ -11,7 +11,7 @@ PACKAGES=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   gnuplot-nox iproute2 nftables
   pybind11-dev python3-dev python3-numpy python3-pytest
-  clang libclang-rt-14-dev libomp-dev cppcheck clang-tidy
+  clang libclang-rt-14-dev libomp-dev cppcheck clang-tidy lld
   opencv-doc
 )
 

@@ -24,7 +24,7 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
 fi
 # Only what runs here: the unit tests and the harnesses (not the app, the benchmarks, the CLI tests).
 targets=()
-for room in geometry robot camera stereo paper calibration handeye vision servo messaging; do targets+=("${room}_test"); done
+for room in geometry robot camera capture stereo paper calibration handeye vision servo messaging; do targets+=("${room}_test"); done
 targets+=(stereo_calibration_test)
 for h in pose_yaml camera scenario lcm; do targets+=("fuzz_$h"); done
 t_build=$SECONDS
@@ -39,13 +39,25 @@ cppcheck --std=c++17 --language=c++ --enable=warning,performance,portability --i
 # clang build's compile database (after the build: the LCM headers are generated).
 echo "== clang-tidy on lib/" >&2
 t_tidy=$SECONDS
-if ! run-clang-tidy -quiet -j "$(nproc)" -p "$build" "$root/lib/.*\.cpp\$" > "$build/clang-tidy.log" 2>&1; then
+# Each file as written, without the precompiled header the build force-includes (ASV_PCH): with it
+# every file's syntax tree holds all of Eigen and ViSP's image, and a small file takes 5x longer.
+mkdir -p "$build/tidy"
+python3 - "$build/compile_commands.json" "$build/tidy/compile_commands.json" <<'PY'
+import json, re, sys
+commands = json.load(open(sys.argv[1]))
+for c in commands:
+    c["command"] = re.sub(r" -Xclang -include-pch -Xclang \S+ -Xclang -include -Xclang \S+", "", c["command"])
+json.dump(commands, open(sys.argv[2], "w"))
+PY
+if ! run-clang-tidy -quiet -j "$(nproc)" -p "$build/tidy" "$root/lib/.*\.cpp\$" > "$build/clang-tidy.log" 2>&1; then
   grep -E "(error|warning):" "$build/clang-tidy.log" | sort -u >&2 || true
   echo "FAILED: clang-tidy on lib/, see $build/clang-tidy.log" >&2
   exit 1
 fi
 echo "== clang-tidy: $((SECONDS - t_tidy)) s" >&2
 
+# (Before OMP_NUM_THREADS is set below: nproc reads it.)
+jobs_max="$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp"
@@ -54,38 +66,59 @@ export LCM_DEFAULT_URL=memq://
 # flags, and under ASan two such spinning threads on two cores were seen to make no progress for
 # 10 minutes in stereo_calibration_test; the same code runs threaded in the plain build.
 export OMP_NUM_THREADS=1
-echo "== unit tests under ASan + UBSan" >&2
-t_asan=$SECONDS
-status=0
-for room in geometry robot camera stereo paper calibration handeye vision servo messaging; do
-  t="$build/tests/unit/${room}_test"
-  # Whole servo runs repeat the same code: under the sanitizers one run with the default scenario
-  # and the occlusion run cover it; the 20-start sweep, the wrong-hand-eye pair and the perfect
-  # calibration run are left to the plain build (each takes minutes here). So are the hand-eye
-  # statistics over hundreds of seeded sets (the uncertainty's coverage, the outlier flag's rates):
-  # the same code as the single-set tests, 50 times slower under the sanitizers.
-  if ! (cd "$build" && "$t" --gtest_brief=1 \
-        --gtest_filter='-ServoSimulation.TwentySeededStartsConvergeWithinLimits:ServoSimulation.WrongHandEyeRotationShowsInTheTrueError:ServoSimulation.PerfectCalibrationReachesTheTrueGoal:HandEye.UncertaintyCoversTheTrueError:HandEyeCrossValidation.ACorruptedViewIsFlaggedAndDroppingItRecoversTheResult' >&2); then
-    echo "FAILED under sanitizers: $(basename "$t")" >&2
-    status=1
-  fi
-done
-
+# The test binaries run two at a time (each is one process on one core), longest first, each into
+# its own log; a failure prints its log.
+logs="$build/sanitizer-logs"
+rm -rf "$logs"
+mkdir -p "$logs"
+# run_job NAME COMMAND...: in the background once a slot is free; NAME.status holds its exit code.
+run_job() {
+  local name="$1"; shift
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
+  ( set +e; "$@" > "$logs/$name.log" 2>&1; echo $? > "$logs/$name.status" ) &
+}
+# Whole servo runs repeat the same code: under the sanitizers one run with the default scenario
+# and the occlusion run cover it; the 20-start sweep, the wrong-hand-eye pair and the perfect
+# calibration run are left to the plain build (each takes minutes here). So are the hand-eye
+# statistics over hundreds of seeded sets (the uncertainty's coverage, the outlier flag's rates):
+# the same code as the single-set tests, 50 times slower under the sanitizers.
+unit_filter='-ServoSimulation.TwentySeededStartsConvergeWithinLimits:ServoSimulation.WrongHandEyeRotationShowsInTheTrueError:ServoSimulation.PerfectCalibrationReachesTheTrueGoal:HandEye.UncertaintyCoversTheTrueError:HandEyeCrossValidation.ACorruptedViewIsFlaggedAndDroppingItRecoversTheResult'
 # Stereo calibration from image pairs: the synthetic rig (every solver path), the refusals and the
 # AprilGrid pairs rendered and read back (the corner finder, the image loader); Bouguet's 13 real
 # pairs are the same code at 40 times the work, left to the plain build.
-if ! (cd "$build" && "$build/tests/unit/stereo_calibration_test" --gtest_brief=1 \
-      --gtest_filter='StereoCalibration.RecoversASyntheticRigAndRefusesMismatchedCorners:StereoCalibration.BadImageInputIsRefusedByName:StereoCalibration.AnAprilGridRigFromRenderedImagePairs' >&2); then
-  echo "FAILED under sanitizers: stereo_calibration_test" >&2
-  status=1
-fi
+stereo_filter='StereoCalibration.RecoversASyntheticRigAndRefusesMismatchedCorners:StereoCalibration.BadImageInputIsRefusedByName:StereoCalibration.AnAprilGridRigFromRenderedImagePairs'
+echo "== unit tests under ASan + UBSan, $jobs_max at a time" >&2
+t_asan=$SECONDS
+cd "$build"
+for room in servo messaging handeye vision calibration capture stereo paper camera robot geometry; do
+  run_job "${room}_test" "$build/tests/unit/${room}_test" --gtest_filter="$unit_filter"
+  [ "$room" = "messaging" ] && run_job stereo_calibration_test "$build/tests/unit/stereo_calibration_test" --gtest_filter="$stereo_filter"
+done
+wait
+status=0
+for f in "$logs"/*.status; do
+  name="$(basename "$f" .status)"
+  if [ "$(cat "$f")" != "0" ]; then
+    cat "$logs/$name.log" >&2
+    echo "FAILED under sanitizers: $name" >&2
+    status=1
+  else
+    echo "$name: $(grep -E '^\[==========\] .* ran' "$logs/$name.log" | tail -1)" >&2
+  fi
+done
 echo "== unit tests under the sanitizers: $((SECONDS - t_asan)) s" >&2
-echo "== fuzzing, ${seconds} s per harness" >&2
+
+echo "== fuzzing, ${seconds} s per harness, $jobs_max at a time" >&2
+t_fuzz=$SECONDS
 for h in pose_yaml camera scenario lcm; do
   work="$build/fuzz-$h"
   mkdir -p "$work/corpus"
-  if ! (cd "$work" && "$build/tests/fuzz/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-        "$work/corpus" "$root/tests/fuzz/corpus/$h" > "$work/log.txt" 2>&1); then
+  run_job "fuzz_$h" bash -c "cd '$work' && '$build/tests/fuzz/fuzz_$h' -max_total_time='$seconds' -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 '$work/corpus' '$root/tests/fuzz/corpus/$h' > '$work/log.txt' 2>&1"
+done
+wait
+for h in pose_yaml camera scenario lcm; do
+  work="$build/fuzz-$h"
+  if [ "$(cat "$logs/fuzz_$h.status")" != "0" ]; then
     echo "FAILED: fuzz_$h found a problem; see $work/log.txt and the crash-* file there" >&2
     tail -40 "$work/log.txt" >&2
     status=1
@@ -93,4 +126,5 @@ for h in pose_yaml camera scenario lcm; do
     echo "fuzz_$h: $(grep -E 'stat::number_of_executed_units' "$work/log.txt" | awk '{print $2}') runs, no finding" >&2
   fi
 done
+echo "== fuzzing: $((SECONDS - t_fuzz)) s" >&2
 exit $status

@@ -9,10 +9,10 @@ import sys
 LEVELS = {
     "geometry": 0,
     "numerics": 1, "io": 1,
-    "robot": 2, "camera": 2,
+    "robot": 2, "camera": 2, "capture": 2,
     "calibration": 3, "stereo": 3, "vision": 3,
-    "servo": 4, "json": 4,
-    "sim": 5,
+    "servo": 4,
+    "sim": 5, "json": 5,
     "paper": 6, "messaging": 6,
 }
 

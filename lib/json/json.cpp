@@ -206,4 +206,41 @@ nlohmann::json crossValidation(const CrossValidation& cv, const std::vector<int>
   return {{"folds", cv.outlier_score.size()}, {"outlier_ratio", cv.outlier_ratio}, {"asv_noise_model", cv.asv_noise_model}, {"outliers", outliers}, {"rows", rows}, {"outlier_score", scores}};
 }
 
+namespace {
+nlohmann::json poseOrNull(const std::optional<Pose>& p) { return p ? pose(*p) : nlohmann::json(nullptr); }
+nlohmann::json numberOrNull(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+nlohmann::json trackedFrame(const TrackedFrame& f) {
+  return {{"index", f.index},
+          {"t_s", f.t_s},
+          {"detected", f.detected},
+          {"cMo", poseOrNull(f.cMo)},
+          {"cMo_filtered", poseOrNull(f.cMo_filtered)},
+          {"cMo_predicted", poseOrNull(f.cMo_predicted)},
+          {"cMo_predicted_ahead", poseOrNull(f.cMo_predicted_ahead)},
+          {"prediction_error_px", numberOrNull(f.prediction_error_px)},
+          {"ahead_error_px", numberOrNull(f.ahead_error_px)},
+          {"constant_position_error_px", numberOrNull(f.constant_position_error_px)}};
+}
+
+nlohmann::json trackSummary(const TrackSummary& s, const FrameSource& source, int ahead) {
+  nlohmann::json skipped = nlohmann::json::array();
+  for (const SkippedFrame& k : source.skipped()) skipped.push_back({{"index", k.index}, {"reason", k.reason}});
+  return {{"source", source.name()},
+          {"clock", toString(source.clock())},
+          {"frames_read", s.frames},
+          {"detected", s.detected},
+          {"skipped", s.skipped},
+          {"skipped_frames", skipped},
+          {"scored", s.scored},
+          {"prediction_median_px", s.prediction_median_px},
+          {"prediction_rms_px", s.prediction_rms_px},
+          {"ahead_frames", ahead},
+          {"ahead_median_px", s.ahead_median_px},
+          {"constant_position_median_px", s.constant_position_median_px},
+          {"prediction_over_constant_position", s.ratio}};
+}
+
 }  // namespace asv::json

@@ -15,6 +15,7 @@
 #include "calibration/stereo_calibration.h"
 #include "camera/camera_model.h"
 #include "geometry/pose.h"
+#include "servo/footage_tracker.h"
 
 namespace asv::json {
 
@@ -48,6 +49,14 @@ nlohmann::json openCvStereo(const OpenCvStereoCalibration& c);
 nlohmann::json stereoCrossValidation(const std::vector<HeldOutPair>& folds);
 
 /// `j` as text; never throws on strings that are not UTF-8 (they get U+FFFD).
+/// One frame of `asv track`: {"index", "t_s", "detected", "cMo", "cMo_filtered", "cMo_predicted",
+/// "cMo_predicted_ahead" (poses or null), "prediction_error_px", "ahead_error_px",
+/// "constant_position_error_px" (px or null)}.
+nlohmann::json trackedFrame(const TrackedFrame& f);
+/// The summary of `asv track` over a source: its name and clock, frames read / detected / skipped
+/// (each skipped frame's index and reason), the prediction medians and their ratio.
+nlohmann::json trackSummary(const TrackSummary& s, const FrameSource& source, int ahead);
+
 std::string dump(const nlohmann::json& j, int indent = -1);
 
 /// Where the views of a hand-eye solve came from: the file index of each view and the indices

@@ -185,10 +185,9 @@ class CameraHeads {
 class SimulationLoop {
  public:
   SimulationLoop(const Scenario& sc, const std::function<void(int, int)>& progress, SimulationObserver* observer)
-      : sc_(sc), progress_(progress), observer_(observer), estimator_(sc.makeEstimator()), controller_(sc), arm_(sc.robot, sc.q0),
-        heads_(sc), cameras_(sc.scene()), timing_(sc.timing), frame_dt_(sc.dt_s),
-        control_dt_(timing_.control_rate_hz > 0 ? 1.0 / timing_.control_rate_hz : frame_dt_), frames_(sc.frames()),
-        end_s_(frames_ * frame_dt_) {
+      : cameras_(sc.scene()), controller_(sc), sc_(sc), progress_(progress), observer_(observer), timing_(sc.timing), frame_dt_(sc.dt_s),
+        control_dt_(timing_.control_rate_hz > 0 ? 1.0 / timing_.control_rate_hz : frame_dt_), end_s_(sc.frames() * frame_dt_),
+        arm_(sc.robot, sc.q0), estimator_(sc.makeEstimator()), heads_(sc), frames_(sc.frames()) {
     out_.moving = sc.moving();
     out_.timing = timing_;
     out_.controller = sc.controller;
@@ -488,29 +487,30 @@ class SimulationLoop {
     return std::move(out_);
   }
 
+  // (In the order that packs them: clang-analyzer's optin.performance.Padding.)
+  StereoCameraSim cameras_;
+  LoopController controller_;
   const Scenario& sc_;
   const std::function<void(int, int)>& progress_;
   SimulationObserver* observer_;
-  StereoPoseEstimator estimator_;
-  LoopController controller_;
-  SimulatedArm arm_;
-  CameraHeads heads_;
-  StereoCameraSim cameras_;
   const LoopTiming& timing_;
   const double frame_dt_, control_dt_;
-  const int frames_;
   const double end_s_;
-  SimulationResult out_;
   Clock::time_point loop0_;
-  std::optional<Clock::time_point> last_open_;
   double t_ = 0;  // the arm is integrated up to t_
-  std::optional<Open> open_;
+  long tick_ = 0;
+  std::optional<Clock::time_point> last_open_;
+  SimulatedArm arm_;
   std::deque<Pending> poses_;
   std::deque<std::pair<double, Eigen::VectorXd>> commands_;
   std::deque<int> awaiting_;  // frames whose pose reached the controller and no command used yet
+  std::optional<Open> open_;
   std::optional<Exposed> first_exposure_, last_exposure_;  // the report's frames, drawn whole after the run
+  SimulationResult out_;
+  StereoPoseEstimator estimator_;
+  CameraHeads heads_;
+  const int frames_;
   int next_frame_ = 0;
-  long tick_ = 0;
   bool stop_ = false;
 };
 }  // namespace

@@ -53,11 +53,18 @@ TargetSpec parseTargetSpec(const std::string& text) {
     s.square_m = size(m[3].str(), "square size");
     return s;
   }
-  if (std::regex_match(text, m, std::regex("apriltag:([0-9a-zA-Z]+):([^:]+)"))) {
+  if (std::regex_match(text, m, std::regex("apriltag:([0-9a-zA-Z]+):([^:]+)(?::([^:]*))?"))) {
     s.kind = TargetSpec::Kind::AprilTag;
     s.family = m[1].str();
     if (s.family != "36h11") throw InputError("target '" + text + "': only the 36h11 family is supported");
     s.tag_size_m = size(m[2].str(), "tag size");
+    if (m[3].matched) {
+      const std::string id = m[3].str();
+      if (!std::regex_match(id, std::regex("[0-9]{1,3}")) || std::stoi(id) > 586) {
+        throw InputError("target '" + text + "': tag id '" + id + "' (expected 0 .. 586, the ids of tag36h11)");
+      }
+      s.tag_id = std::stoi(id);
+    }
     return s;
   }
   if (std::regex_match(text, m, std::regex("aprilgrid:([0-9]+)x([0-9]+):([^:]+):([^:]+)"))) {

@@ -16,9 +16,10 @@ struct TargetSpec {
   std::string family;          ///< AprilTag family, e.g. "36h11"
   double tag_size_m = 0.0;     ///< AprilTag black square side (ViSP's definition)
   double tag_spacing = 0.0;    ///< AprilGrid: gap between black squares / tag size (Kalibr's tagSpacing)
+  int tag_id = -1;             ///< AprilTag: the one tag that is the target (-1: the first one detected)
 };
 
-/// "chessboard:COLSxROWS:SQUARE_M", "apriltag:36h11:SIZE_M", "aprilgrid:COLSxROWS:SIZE_M:SPACING"
+/// "chessboard:COLSxROWS:SQUARE_M", "apriltag:36h11:SIZE_M[:ID]", "aprilgrid:COLSxROWS:SIZE_M:SPACING"
 /// or "aprilgrid:FILE.yaml" (Kalibr's target YAML: target_type 'aprilgrid', tagCols, tagRows,
 /// tagSize, tagSpacing); throws asv::InputError naming the part that is wrong (sizes in metres: a
 /// value above 2 looks like millimetres).

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "vision/target_finder.h"
 
+#include <algorithm>
+
 #include <visp3/core/vpPoint.h>
 #include <visp3/detection/vpDetectorAprilTag.h>
 
@@ -35,12 +37,14 @@ std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image
   if (impl_->visp) {
     std::vector<vpHomogeneousMatrix> poses;
     impl_->visp->detect(image, impl_->spec.tag_size_m, cam, poses);
-    if (poses.empty()) return std::nullopt;
-    TargetPose out;
-    out.cMo = visp::fromVisp(poses.front());
     const std::vector<int> ids = impl_->visp->getTagsId();
-    const std::vector<vpImagePoint> corners = impl_->visp->getTagsCorners().front();
-    const std::vector<vpPoint> pts = impl_->visp->getTagsPoints3D(ids, {{ids.front(), impl_->spec.tag_size_m}}).front();
+    const auto found = std::find_if(ids.begin(), ids.end(), [this](int id) { return impl_->spec.tag_id < 0 || id == impl_->spec.tag_id; });
+    if (poses.empty() || found == ids.end()) return std::nullopt;
+    const auto k_tag = static_cast<std::size_t>(found - ids.begin());
+    TargetPose out;
+    out.cMo = visp::fromVisp(poses[k_tag]);
+    const std::vector<vpImagePoint> corners = impl_->visp->getTagsCorners()[k_tag];
+    const std::vector<vpPoint> pts = impl_->visp->getTagsPoints3D({*found}, {{*found, impl_->spec.tag_size_m}}).front();
     std::vector<Eigen::Vector3d> object;
     std::vector<Eigen::Vector2d> pixels;
     for (std::size_t k = 0; k < corners.size(); ++k) {
@@ -61,23 +65,32 @@ std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image
   return findWith(image, [&cam](const auto& object, const auto& pixels) { return estimateTargetPose(object, pixels, cam); });
 }
 
-std::optional<TargetPose> TargetFinder::findWith(const vpImage<unsigned char>& image, const Estimate& estimate) {
+std::optional<TargetPoints> TargetFinder::points(const vpImage<unsigned char>& image) {
   const TargetSpec& spec = impl_->spec;
+  TargetPoints p;
   if (spec.kind == TargetSpec::Kind::Chessboard) {
-    std::vector<Eigen::Vector2d> corners;
-    if (!detectChessboard(image, spec, corners)) return std::nullopt;
-    return estimate(chessboardPoints(spec), corners);
+    if (!detectChessboard(image, spec, p.pixels)) return std::nullopt;
+    p.object = chessboardPoints(spec);
+    return p;
   }
+  if (!impl_->tags) throw InputError("TargetFinder::points: ViSP-compatible AprilTag poses come from ViSP's detector, not from corners");
   const std::vector<TagDetection> tags = impl_->tags->detect(image);
   if (spec.kind == TargetSpec::Kind::AprilGrid) {
     // Every grid tag seen: its four corners at their place on the grid (at least 2 tags).
-    std::vector<Eigen::Vector3d> object;
-    std::vector<Eigen::Vector2d> pixels;
-    if (aprilGridCorrespondences(spec, tags, object, pixels) < 2) return std::nullopt;
-    return estimate(object, pixels);
+    if (aprilGridCorrespondences(spec, tags, p.object, p.pixels) < 2) return std::nullopt;
+    return p;
   }
-  if (tags.empty()) return std::nullopt;
-  return estimate(tags.front().object, tags.front().corners);
+  const auto tag = std::find_if(tags.begin(), tags.end(), [&spec](const TagDetection& t) { return spec.tag_id < 0 || t.id == spec.tag_id; });
+  if (tag == tags.end()) return std::nullopt;
+  p.object = tag->object;
+  p.pixels = tag->corners;
+  return p;
+}
+
+std::optional<TargetPose> TargetFinder::findWith(const vpImage<unsigned char>& image, const Estimate& estimate) {
+  const std::optional<TargetPoints> p = points(image);
+  if (!p) return std::nullopt;
+  return estimate(p->object, p->pixels);
 }
 
 std::optional<TargetPose> targetPoseFromImage(const vpImage<unsigned char>& image, const TargetSpec& spec,

@@ -19,6 +19,12 @@ namespace asv {
 std::optional<TargetPose> targetPoseFromImage(const vpImage<unsigned char>& image, const TargetSpec& spec,
                                               const vpCameraParameters& cam, bool visp_compatible);
 
+/// The target's points found in an image: object points in {o} and their pixels, in one order.
+struct TargetPoints {
+  std::vector<Eigen::Vector3d> object;
+  std::vector<Eigen::Vector2d> pixels;
+};
+
 /// The same for a stream of images: the AprilTag detector (whose decode tables cost far more to
 /// build than a detection) is made once.
 class TargetFinder {
@@ -31,6 +37,9 @@ class TargetFinder {
   /// With an asv camera (any lens model; estimateTargetPose's CameraModel form). Throws
   /// asv::InputError for --visp-compatible AprilTags with a lens model (ViSP's getPose has none).
   std::optional<TargetPose> find(const vpImage<unsigned char>& image, const CameraModel& cam);
+  /// The points alone (nullopt if the target is not found), for a caller that estimates the pose
+  /// itself; not for --visp-compatible AprilTags (ViSP's detector gives a pose, not asv's corners).
+  std::optional<TargetPoints> points(const vpImage<unsigned char>& image);
 
  private:
   struct Impl;

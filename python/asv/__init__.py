@@ -21,9 +21,11 @@ from ._asv import (
     read_lcm_log,
     read_pose_pairs,
     stereo_calibrate,
+    track,
 )
 
 __all__ = [
     "POINT_STATUS", "DegenerateError", "HandEyeResult", "InputError", "LcmLogReader", "Robot", "StereoRig",
     "compare", "cross_validate_hand_eye", "hand_eye", "hand_eye_verdict", "read_lcm_log", "read_pose_pairs", "stereo_calibrate",
+    "track",
 ]

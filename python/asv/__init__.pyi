@@ -73,3 +73,10 @@ class LcmLogReader(Iterator[Tuple[int, str, dict[str, Any]]]):
 
 def read_lcm_log(path: str, channels: str = ".*") -> LcmLogReader:
     """(utime, channel, message dict) for each event of an LCM log whose channel matches `channels`."""
+
+def stereo_calibrate(left: str, right: str, target: str, model: str = "brown_conrady", corners: str = "sb",
+                     no_k3: bool = False, cross_validate: bool = False) -> dict[str, Any]:
+    """A stereo pair calibrated from its image pairs, as `asv stereo-calibrate --json`."""
+
+def track(source: str, camera: str, target: str, ahead: int = 3) -> dict[str, Any]:
+    """A target followed through real frames, as `asv track --json`: {'frames': [...], 'summary': {...}}."""

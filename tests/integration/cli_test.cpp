@@ -4,6 +4,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <visp3/core/vpImageConvert.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -797,4 +799,54 @@ TEST(Cli, PosesHonourALensModelFromAnOpenCvCameraFile) {
     EXPECT_NEAR(a[i]["reprojection_rms_px"].get<double>(), opencv[i], 0.01) << a[i]["image"];
     EXPECT_GT(b[i]["reprojection_rms_px"].get<double>(), a[i]["reprojection_rms_px"].get<double>()) << a[i]["image"];
   }
+}
+
+TEST(Cli, TrackFollowsARenderedTagThroughAVideoAndRefusesBadSources) {
+  // A tag sliding across the view at constant speed, written as an MJPG AVI: the JSON holds every
+  // frame, the poses near the truth, and the prediction beats holding the last pose.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "asv_cli_track";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const asv::CameraModel cam(600.0, 1.0, 320.0, 240.0, asv::LensDistortion(), 640, 480);
+  asv::writeCameraYaml((dir / "cam.yaml").string(), cam);
+  const asv::TargetSpec tag = asv::parseTargetSpec("apriltag:36h11:0.1:0");
+  const asv::TagRenderer renderer(tag, 0);
+  const auto truth = [](int k) {
+    return asv::Pose(asv::Quaternion::fromAxisAngle(Eigen::Vector3d(1, 0, 0), M_PI + 0.01 * k), Eigen::Vector3d(-0.08 + 0.004 * k, 0.01, 0.55));
+  };
+  {
+    cv::VideoWriter w((dir / "clip.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, cv::Size(640, 480), false);
+    ASSERT_TRUE(w.isOpened());
+    for (int k = 0; k < 40; ++k) {
+      cv::Mat m;
+      vpImageConvert::convert(renderer.render(cam, truth(k)), m);
+      w.write(m);
+    }
+  }
+  const std::string common = " --camera " + (dir / "cam.yaml").string() + " --target apriltag:36h11:0.1:0";
+  const CommandResult r = run("track --json --source video:" + (dir / "clip.avi").string() + common + " --output-dir " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = json(r);
+  ASSERT_EQ(j["frames"].size(), 40u);
+  EXPECT_EQ(j["summary"]["clock"], "container");
+  EXPECT_EQ(j["summary"]["detected"], 40);
+  for (int k = 0; k < 40; ++k) {
+    const nlohmann::json& f = j["frames"][static_cast<std::size_t>(k)];
+    EXPECT_NEAR(f["t_s"].get<double>(), k / 25.0, 1e-6);
+    const Eigen::Vector3d t(f["cMo"]["translation_m"][0].get<double>(), f["cMo"]["translation_m"][1].get<double>(), f["cMo"]["translation_m"][2].get<double>());
+    EXPECT_LT((t - truth(k).t).norm(), 0.003) << "frame " << k;
+    if (k == 0) {
+      EXPECT_TRUE(f["cMo_predicted"].is_null());
+    }
+    if (k > 0) expectPoseLayout(f["cMo_predicted"]);
+  }
+  EXPECT_LT(j["summary"]["prediction_over_constant_position"].get<double>(), 0.6);
+  EXPECT_TRUE(fs::exists(dir / "out" / "frames.csv"));
+  // Another tag id is never found: exit 3; bad sources exit 2 naming them.
+  EXPECT_EQ(run("track --source video:" + (dir / "clip.avi").string() + " --camera " + (dir / "cam.yaml").string() + " --target apriltag:36h11:0.1:7").code, 3);
+  const CommandResult absent = run("track --json --source v4l2:/dev/video_asv_absent" + common);
+  EXPECT_EQ(absent.code, 2);
+  EXPECT_NE(absent.out.find("/dev/video_asv_absent"), std::string::npos) << absent.out;
+  EXPECT_EQ(run("track --source images:" + (dir / "none-%d.png").string() + common).code, 2);
 }

@@ -359,3 +359,18 @@ def test_stereo_calibrate_on_bouguets_pairs():
     assert r["uncertainty"]["baseline_mm"] > 0
     with pytest.raises(asv.InputError):
         asv.stereo_calibrate(str(OPENCV_SAMPLES / "none%02d.jpg"), str(OPENCV_SAMPLES / "right%02d.jpg"), "chessboard:9x6:0.030")
+
+
+def test_track_is_the_clis_on_bouguets_left_images():
+    """asv.track gives the dict `asv track --json` prints on the same frames: Bouguet's left images
+    (left01 .. left14 without left10), his left camera from OpenCV's sample file."""
+    src = "images:" + str(OPENCV_SAMPLES / "left%02d.jpg")
+    cam, target = str(OPENCV_SAMPLES / "left_intrinsics.yml"), "chessboard:9x6:0.030"
+    r = asv.track(src, cam, target)
+    assert_same(r, cli("track", "--source", src, "--camera", cam, "--target", target), rel=1e-12)
+    s = r["summary"]
+    assert (s["frames_read"], s["detected"], s["skipped"], s["clock"]) == (13, 13, 1, "fps")
+    assert s["skipped_frames"][0]["index"] == 10
+    assert all(f["cMo"] is None or 0.2 < f["cMo"]["translation_m"][2] < 1.0 for f in r["frames"])
+    with pytest.raises(asv.InputError):
+        asv.track("webcam:0", cam, target)

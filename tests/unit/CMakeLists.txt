@@ -1,4 +1,4 @@
-foreach(room geometry robot camera stereo paper calibration handeye vision servo stereo_calibration)
+foreach(room geometry robot camera capture stereo paper calibration handeye vision servo stereo_calibration)
   add_executable(${room}_test ${room}_test.cpp)
   target_link_libraries(${room}_test PRIVATE asv GTest::gtest_main asv_warnings)
   target_include_directories(${room}_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)

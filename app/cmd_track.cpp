@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// asv track: a target followed through real frames (images, a video, a camera), its pose
+// filtered and predicted before each frame is used (lib/servo/footage_tracker.h).
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+
+#include "camera/camera_io.h"
+#include "capture/frame_source.h"
+#include "common.h"
+#include "geometry/error.h"
+#include "json/json.h"
+#include "report/plot.h"
+#include "servo/footage_tracker.h"
+
+namespace asv::app {
+namespace {
+
+struct TrackOptions {
+  std::string source, camera, target, filter = "cv", output_dir;
+  int ahead = 3;
+};
+
+/// DIR/frames.csv and the plots of the pose and the prediction errors over time.
+void writeOutputs(const std::string& dir, const std::vector<TrackedFrame>& frames) {
+  std::filesystem::create_directories(dir);
+  std::ofstream csv = report::openOut(dir + "/frames.csv");
+  csv << "index,t_s,detected,x_m,y_m,z_m,filtered_x_m,filtered_y_m,filtered_z_m,prediction_error_px,ahead_error_px,constant_position_error_px\n";
+  const auto cell = [](const std::optional<double>& v) { return v ? std::to_string(*v) : std::string(); };
+  for (const TrackedFrame& f : frames) {
+    csv << f.index << ',' << f.t_s << ',' << (f.detected ? 1 : 0);
+    for (int k = 0; k < 3; ++k) csv << ',' << (f.cMo ? std::to_string(f.cMo->t[k]) : "");
+    for (int k = 0; k < 3; ++k) csv << ',' << (f.cMo_filtered ? std::to_string(f.cMo_filtered->t[k]) : "");
+    csv << ',' << cell(f.prediction_error_px) << ',' << cell(f.ahead_error_px) << ',' << cell(f.constant_position_error_px) << '\n';
+  }
+  csv.close();
+  report::Plotter plotter(dir);
+  plotter.plot("position", "set title \"target position in the camera frame\"\nset xlabel \"t (s)\"\nset ylabel \"m\"\n"
+                           "plot for [c=4:6] 'frames.csv' using 2:c with points title columnhead, for [c=7:9] 'frames.csv' using 2:c with lines title columnhead");
+  plotter.plot("prediction_error", "set title \"predicted against detected points\"\nset xlabel \"t (s)\"\nset ylabel \"mean error (px)\"\n"
+                                   "plot for [c=10:12] 'frames.csv' using 2:c with linespoints title columnhead");
+}
+
+}  // namespace
+
+void addTrack(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
+  auto cmd = std::make_unique<Subcommand>();
+  auto* state = cmd.get();
+  auto opt = std::make_shared<TrackOptions>();
+  state->app = root.add_subcommand("track", "Follow a target through real frames: its pose in each, filtered, and predicted before the frame is used");
+  state->app->add_option("--source", opt->source, "images:PATTERN[?fps=F] | video:FILE[?fps=F] | v4l2:/dev/videoN[?width=W&height=H&fps=F] | dc1394:GUID")->required();
+  state->app->add_option("--camera", opt->camera, "Camera file: asv YAML, ViSP XML, OpenCV FileStorage or Kalibr camchain")->required();
+  state->app->add_option("--target", opt->target, "chessboard:COLSxROWS:SQUARE_M | apriltag:36h11:SIZE_M[:ID] | aprilgrid:COLSxROWS:TAG_M:SPACING")->required();
+  state->app->add_option("--filter", opt->filter, "Motion model of the Kalman filter: cv (constant velocity)")->check(CLI::IsMember({"cv"}));
+  state->app->add_option("--ahead", opt->ahead, "Second prediction's horizon in frames (the delay a loop bridges)")->check(CLI::Range(1, 100));
+  state->app->add_option("--output-dir", opt->output_dir, "Write frames.csv and the plots there");
+  state->app->add_flag("--json", state->json, "Print one JSON object: frames and summary");
+  state->run = [state, opt]() {
+    const TargetSpec target = parseTargetSpec(opt->target);
+    const CameraModel camera = readCamera(opt->camera);
+    std::unique_ptr<FrameSource> source = openFrameSource(opt->source);
+    FootageTrackerOptions options;
+    options.ahead = opt->ahead;
+    FootageTracker tracker(target, camera, options);
+    std::vector<TrackedFrame> frames;
+    while (std::optional<CapturedFrame> f = source->next()) frames.push_back(tracker.track(*f));
+    const TrackSummary s = tracker.summary(static_cast<int>(source->skipped().size()));
+    if (!opt->output_dir.empty()) writeOutputs(opt->output_dir, frames);
+    if (s.detected == 0) throw DegenerateError("the target was found in none of the " + std::to_string(s.frames) + " frames of " + opt->source + targetNotFoundHint(target));
+    if (state->json) {
+      nlohmann::json list = nlohmann::json::array();
+      for (const TrackedFrame& f : frames) list.push_back(json::trackedFrame(f));
+      printJson({{"frames", list}, {"summary", json::trackSummary(s, *source, opt->ahead)}});
+      return 0;
+    }
+    std::cout << std::fixed << std::setprecision(3) << source->name() << " (times: " << toString(source->clock()) << "): " << s.frames
+              << " frames read, target in " << s.detected << ", " << s.skipped << " skipped\n"
+              << "prediction one frame ahead: median " << s.prediction_median_px << " px, RMS " << s.prediction_rms_px
+              << " px; holding the last pose: median " << s.constant_position_median_px << " px (ratio " << s.ratio << ", "
+              << s.scored << " frames)\n"
+              << opt->ahead << " frames ahead: median " << s.ahead_median_px << " px\n";
+    for (const SkippedFrame& k : source->skipped()) std::cout << "skipped frame " << k.index << ": " << k.reason << "\n";
+    return 0;
+  };
+  out.push_back(std::move(cmd));
+}
+
+}  // namespace asv::app
