@@ -12,13 +12,15 @@
 #include "json/json.h"
 #include "report/plot.h"
 #include "servo/footage_tracker.h"
+#include "stereo/rig_io.h"
 
 namespace asv::app {
 namespace {
 
 struct TrackOptions {
-  std::string source, camera, target, filter = "cv", output_dir;
+  std::string source, source2, camera, rig, target, filter = "cv", output_dir;
   int ahead = 3;
+  double max_skew_ms = 10.0;
 };
 
 /// DIR/frames.csv and the plots of the pose and the prediction errors over time.
@@ -41,6 +43,16 @@ void writeOutputs(const std::string& dir, const std::vector<TrackedFrame>& frame
                                    "plot for [c=10:12] 'frames.csv' using 2:c with linespoints title columnhead");
 }
 
+void printSummary(const TrackSummary& s, const FrameSource& source, int ahead) {
+  std::cout << std::fixed << std::setprecision(3) << source.name() << " (times: " << toString(source.clock()) << "): " << s.frames
+            << " frames read, target in " << s.detected << ", " << s.skipped << " skipped\n"
+            << "prediction one frame ahead: median " << s.prediction_median_px << " px, RMS " << s.prediction_rms_px
+            << " px; holding the last pose: median " << s.constant_position_median_px << " px (ratio " << s.ratio << ", " << s.scored
+            << " frames)\n"
+            << ahead << " frames ahead: median " << s.ahead_median_px << " px\n";
+  for (const SkippedFrame& k : source.skipped()) std::cout << "skipped frame " << k.index << ": " << k.reason << "\n";
+}
+
 }  // namespace
 
 void addTrack(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
@@ -49,37 +61,43 @@ void addTrack(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto opt = std::make_shared<TrackOptions>();
   state->app = root.add_subcommand("track", "Follow a target through real frames: its pose in each, filtered, and predicted before the frame is used");
   state->app->add_option("--source", opt->source, "images:PATTERN[?fps=F] | video:FILE[?fps=F] | v4l2:/dev/videoN[?width=W&height=H&fps=F] | dc1394:GUID")->required();
-  state->app->add_option("--camera", opt->camera, "Camera file: asv YAML, ViSP XML, OpenCV FileStorage or Kalibr camchain")->required();
+  state->app->add_option("--camera", opt->camera, "Camera file: asv YAML, ViSP XML, OpenCV FileStorage or Kalibr camchain (one camera)");
+  state->app->add_option("--source2", opt->source2, "The second camera's frames (with --rig): pairs by capture time, poses from both");
+  state->app->add_option("--rig", opt->rig, "Rig file of the two cameras (camera1 = --source, camera2 = --source2, c2Mc1)");
+  state->app->add_option("--max-skew-ms", opt->max_skew_ms, "Two sources: frames further apart in time are not paired")->check(CLI::Range(0.0, 1000.0));
   state->app->add_option("--target", opt->target, "chessboard:COLSxROWS:SQUARE_M | apriltag:36h11:SIZE_M[:ID] | aprilgrid:COLSxROWS:TAG_M:SPACING")->required();
   state->app->add_option("--filter", opt->filter, "Motion model of the Kalman filter: cv (constant velocity)")->check(CLI::IsMember({"cv"}));
   state->app->add_option("--ahead", opt->ahead, "Second prediction's horizon in frames (the delay a loop bridges)")->check(CLI::Range(1, 100));
   state->app->add_option("--output-dir", opt->output_dir, "Write frames.csv and the plots there");
   state->app->add_flag("--json", state->json, "Print one JSON object: frames and summary");
   state->run = [state, opt]() {
+    if (opt->source2.empty() != opt->rig.empty()) throw InputError("--source2 and --rig go together (the rig's second camera and its frames)");
+    if (opt->source2.empty() == opt->camera.empty()) throw InputError("give --camera for one camera, or --source2 with --rig for two (not both)");
     const TargetSpec target = parseTargetSpec(opt->target);
-    const CameraModel camera = readCamera(opt->camera);
-    std::unique_ptr<FrameSource> source = openFrameSource(opt->source);
     FootageTrackerOptions options;
     options.ahead = opt->ahead;
-    FootageTracker tracker(target, camera, options);
-    std::vector<TrackedFrame> frames;
-    while (std::optional<CapturedFrame> f = source->next()) frames.push_back(tracker.track(*f));
-    const TrackSummary s = tracker.summary(static_cast<int>(source->skipped().size()));
+    std::unique_ptr<FrameSource> source = openFrameSource(opt->source);
+    std::optional<StereoFrameSource> pairs;
+    std::optional<FootageTracker> tracker;
+    if (opt->rig.empty()) {
+      tracker.emplace(target, readCamera(opt->camera), options);
+    } else {
+      tracker.emplace(target, loadRig(opt->rig).rig, options);
+      pairs.emplace(std::move(source), openFrameSource(opt->source2), opt->max_skew_ms * 1e-3);
+    }
+    const std::vector<TrackedFrame> frames = pairs ? trackAll(*tracker, *pairs) : trackAll(*tracker, *source);
+    const FrameSource& first = pairs ? pairs->source(1) : *source;
+    const TrackSummary s = tracker->summary(static_cast<int>(first.skipped().size()));
     if (!opt->output_dir.empty()) writeOutputs(opt->output_dir, frames);
     if (s.detected == 0) throw DegenerateError("the target was found in none of the " + std::to_string(s.frames) + " frames of " + opt->source + targetNotFoundHint(target));
     if (state->json) {
       nlohmann::json list = nlohmann::json::array();
       for (const TrackedFrame& f : frames) list.push_back(json::trackedFrame(f));
-      printJson({{"frames", list}, {"summary", json::trackSummary(s, *source, opt->ahead)}});
+      printJson({{"frames", list}, {"summary", pairs ? json::trackSummary(s, *pairs, opt->ahead) : json::trackSummary(s, first, opt->ahead)}});
       return 0;
     }
-    std::cout << std::fixed << std::setprecision(3) << source->name() << " (times: " << toString(source->clock()) << "): " << s.frames
-              << " frames read, target in " << s.detected << ", " << s.skipped << " skipped\n"
-              << "prediction one frame ahead: median " << s.prediction_median_px << " px, RMS " << s.prediction_rms_px
-              << " px; holding the last pose: median " << s.constant_position_median_px << " px (ratio " << s.ratio << ", "
-              << s.scored << " frames)\n"
-              << opt->ahead << " frames ahead: median " << s.ahead_median_px << " px\n";
-    for (const SkippedFrame& k : source->skipped()) std::cout << "skipped frame " << k.index << ": " << k.reason << "\n";
+    printSummary(s, first, opt->ahead);
+    if (pairs) std::cout << "unpaired frames: " << pairs->unpaired(1) << " of camera 1, " << pairs->unpaired(2) << " of camera 2\n";
     return 0;
   };
   out.push_back(std::move(cmd));

@@ -36,3 +36,7 @@ add_executable(asv_bench_stereo_calibration stereo_calibration_bench.cpp)
 set_target_properties(asv_bench_stereo_calibration PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(asv_bench_stereo_calibration PRIVATE asv asv_warnings)
 target_compile_definitions(asv_bench_stereo_calibration PRIVATE ASV_OPENCV_SAMPLES_DIR="${ASV_OPENCV_SAMPLES_DIR}")
+
+add_executable(asv_bench_track track_bench.cpp)
+set_target_properties(asv_bench_track PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(asv_bench_track PRIVATE asv asv_warnings)

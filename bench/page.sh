@@ -64,6 +64,7 @@ section() {
   section "Servo loop" servo.md
   section "Servo loop against an earlier revision" servo_vs_revision.md
   section "Tracking a moving target" tracking.md
+  section "asv track: prediction and speed on footage" track.md
   section "Active cameras" active.md
   section "LCM latency" lcm_latency.md lcm_latency
   section "LCM images" lcm_images.md

@@ -45,6 +45,7 @@ if [ -z "${ASV_BENCH_ONLY:-}" ]; then
   part vision one_thread "$build/bin/asv_bench_vision" > "$out/vision.txt"
   [ -x "$build/bin/asv_bench_stereo_calibration" ] && part "stereo calibration (Bouguet's pairs)" "$build/bin/asv_bench_stereo_calibration" > "$out/stereo_calibration.md"
   [ -x "$build/bin/asv_bench_scene" ] && part "scene renderer" one_thread "$build/bin/asv_bench_scene" > "$out/scene.md"
+  [ -x "$build/bin/asv_bench_track" ] && part "asv track on rendered footage" one_thread "$build/bin/asv_bench_track" > "$out/track.md"
   if [ -x "$build/bin/asv" ]; then
     part "hand-eye held out" bash "$root/bench/handeye_heldout.sh" "$build" > "$out/handeye_heldout.md"
     part "hand-eye at scale" bash "$root/bench/handeye_scale.sh" "$build" > "$out/handeye_scale.md"

@@ -521,29 +521,41 @@ PYBIND11_MODULE(_asv, m) {
 
   m.def(
       "track",
-      [](const std::string& source, const std::string& camera, const std::string& target, int ahead) {
+      [](const std::string& source, const std::optional<std::string>& camera, const std::string& target, int ahead,
+         const std::optional<std::string>& source2, const std::optional<std::string>& rig, double max_skew_ms) {
         using namespace asv;
+        if (source2.has_value() != rig.has_value()) throw InputError("source2 and rig go together (the rig's second camera and its frames)");
+        if (source2.has_value() == camera.has_value()) throw InputError("give camera for one camera, or source2 with rig for two (not both)");
         nlohmann::json frames = nlohmann::json::array(), summary;
         {
           py::gil_scoped_release release;
           const TargetSpec spec = parseTargetSpec(target);
-          std::unique_ptr<FrameSource> src = openFrameSource(source);
           FootageTrackerOptions o;
           o.ahead = ahead;
-          FootageTracker tracker(spec, readCamera(camera), o);
-          while (std::optional<CapturedFrame> f = src->next()) frames.push_back(json::trackedFrame(tracker.track(*f)));
-          summary = json::trackSummary(tracker.summary(static_cast<int>(src->skipped().size())), *src, ahead);
+          std::unique_ptr<FrameSource> src = openFrameSource(source);
+          if (rig) {
+            FootageTracker tracker(spec, loadRig(*rig).rig, o);
+            StereoFrameSource pairs(std::move(src), openFrameSource(*source2), max_skew_ms * 1e-3);
+            for (const TrackedFrame& f : trackAll(tracker, pairs)) frames.push_back(json::trackedFrame(f));
+            summary = json::trackSummary(tracker.summary(static_cast<int>(pairs.source(1).skipped().size())), pairs, ahead);
+          } else {
+            FootageTracker tracker(spec, readCamera(*camera), o);
+            for (const TrackedFrame& f : trackAll(tracker, *src)) frames.push_back(json::trackedFrame(f));
+            summary = json::trackSummary(tracker.summary(static_cast<int>(src->skipped().size())), *src, ahead);
+          }
         }
         py::dict d;
         d["frames"] = toPython(frames);
         d["summary"] = toPython(summary);
         return d;
       },
-      py::arg("source"), py::arg("camera"), py::arg("target"), py::arg("ahead") = 3,
+      py::arg("source"), py::arg("camera") = py::none(), py::arg("target") = "", py::arg("ahead") = 3, py::arg("source2") = py::none(),
+      py::arg("rig") = py::none(), py::arg("max_skew_ms") = 10.0,
       "Follows a target through real frames, as `asv track --json`: source 'images:PATTERN[?fps=F]',\n"
-      "'video:FILE', 'v4l2:/dev/videoN' or 'dc1394:GUID'; camera any camera file asv reads; target\n"
-      "'chessboard:COLSxROWS:SQUARE_M' or 'apriltag:36h11:SIZE_M[:ID]'. -> {'frames': [{'index', 't_s',\n"
-      "'detected', 'cMo', 'cMo_filtered', 'cMo_predicted', 'cMo_predicted_ahead', ...}], 'summary': {...}}.");
+      "'video:FILE', 'v4l2:/dev/videoN' or 'dc1394:GUID'; camera any camera file asv reads (one camera), or\n"
+      "source2 and rig (two cameras paired by time within max_skew_ms); target 'chessboard:COLSxROWS:SQUARE_M'\n"
+      "or 'apriltag:36h11:SIZE_M[:ID]'. -> {'frames': [{'index', 't_s', 'detected', 'stereo', 'cMo',\n"
+      "'cMo_filtered', 'cMo_predicted', 'cMo_predicted_ahead', ...}], 'summary': {...}}.");
 
   py::class_<LogReader>(m, "LcmLogReader", "Iterator over an LCM log: (utime, channel, message dict).")
       .def("__iter__", [](LogReader& r) -> LogReader& { return r; })

@@ -7,11 +7,18 @@
 #     (default 20) from the committed seed corpus tests/fuzz/corpus/NAME; a crash, a sanitizer
 #     report, a leak or an exception other than asv::Error fails the run and leaves the input in
 #     build-asan/fuzz-NAME/ (commit it as a regression seed).
+# Usage: scripts/sanitize-and-fuzz.sh [static|run]: `static` builds and runs cppcheck and clang-tidy
+# only (scripts/test.sh runs it at the lowest priority beside ctest), `run` the tests and the
+# fuzzers of a build made before; neither, both in turn.
 # Environment: ASV_ASAN_BUILD_DIR (default build-asan), ASV_FUZZ_SECONDS.
 set -euo pipefail
+mode="${1:-all}"
+case "$mode" in static | run | all) ;; *) echo "usage: $0 [static|run]" >&2; exit 2 ;; esac
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${ASV_ASAN_BUILD_DIR:-$root/build-asan}"
 seconds="${ASV_FUZZ_SECONDS:-20}"
+# --- static: the build, cppcheck, clang-tidy ---
+if [ "$mode" != run ]; then
 "$root/scripts/install-deps.sh"
 generator=()
 command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
@@ -56,6 +63,10 @@ if ! run-clang-tidy -quiet -j "$(nproc)" -p "$build/tidy" "$root/lib/.*\.cpp\$" 
 fi
 echo "== clang-tidy: $((SECONDS - t_tidy)) s" >&2
 
+fi
+[ "$mode" = static ] && exit 0
+
+# --- run: the unit tests and the fuzzers ---
 # (Before OMP_NUM_THREADS is set below: nproc reads it.)
 jobs_max="$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"

@@ -216,6 +216,7 @@ nlohmann::json trackedFrame(const TrackedFrame& f) {
   return {{"index", f.index},
           {"t_s", f.t_s},
           {"detected", f.detected},
+          {"stereo", f.stereo},
           {"cMo", poseOrNull(f.cMo)},
           {"cMo_filtered", poseOrNull(f.cMo_filtered)},
           {"cMo_predicted", poseOrNull(f.cMo_predicted)},
@@ -225,15 +226,21 @@ nlohmann::json trackedFrame(const TrackedFrame& f) {
           {"constant_position_error_px", numberOrNull(f.constant_position_error_px)}};
 }
 
-nlohmann::json trackSummary(const TrackSummary& s, const FrameSource& source, int ahead) {
+namespace {
+nlohmann::json skippedList(const FrameSource& source) {
   nlohmann::json skipped = nlohmann::json::array();
   for (const SkippedFrame& k : source.skipped()) skipped.push_back({{"index", k.index}, {"reason", k.reason}});
+  return skipped;
+}
+}  // namespace
+
+nlohmann::json trackSummary(const TrackSummary& s, const FrameSource& source, int ahead) {
   return {{"source", source.name()},
           {"clock", toString(source.clock())},
           {"frames_read", s.frames},
           {"detected", s.detected},
           {"skipped", s.skipped},
-          {"skipped_frames", skipped},
+          {"skipped_frames", skippedList(source)},
           {"scored", s.scored},
           {"prediction_median_px", s.prediction_median_px},
           {"prediction_rms_px", s.prediction_rms_px},
@@ -241,6 +248,14 @@ nlohmann::json trackSummary(const TrackSummary& s, const FrameSource& source, in
           {"ahead_median_px", s.ahead_median_px},
           {"constant_position_median_px", s.constant_position_median_px},
           {"prediction_over_constant_position", s.ratio}};
+}
+
+nlohmann::json trackSummary(const TrackSummary& s, const StereoFrameSource& source, int ahead) {
+  nlohmann::json j = trackSummary(s, source.source(1), ahead);
+  j["source2"] = source.source(2).name();
+  j["skipped2"] = skippedList(source.source(2));
+  j["unpaired"] = {source.unpaired(1), source.unpaired(2)};
+  return j;
 }
 
 }  // namespace asv::json

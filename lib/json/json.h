@@ -56,6 +56,8 @@ nlohmann::json trackedFrame(const TrackedFrame& f);
 /// The summary of `asv track` over a source: its name and clock, frames read / detected / skipped
 /// (each skipped frame's index and reason), the prediction medians and their ratio.
 nlohmann::json trackSummary(const TrackSummary& s, const FrameSource& source, int ahead);
+/// The same over two sources paired by time: "source2", "skipped2", "unpaired" [camera 1, camera 2].
+nlohmann::json trackSummary(const TrackSummary& s, const StereoFrameSource& source, int ahead);
 
 std::string dump(const nlohmann::json& j, int indent = -1);
 

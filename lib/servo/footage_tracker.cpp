@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "geometry/error.h"
+#include "stereo/target_pose_stereo.h"
 #include "vision/target_pose.h"
 
 namespace asv {
@@ -16,6 +17,13 @@ double median(std::vector<double> v) {
   std::nth_element(v.begin(), mid, v.end());
   if (v.size() % 2 == 1) return *mid;
   return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+void checkSize(const CapturedFrame& f, const CameraModel& c, const std::string& which) {
+  if (static_cast<int>(f.image.getWidth()) != c.width() || static_cast<int>(f.image.getHeight()) != c.height()) {
+    throw InputError("frame " + std::to_string(f.index) + " is " + std::to_string(f.image.getWidth()) + "x" + std::to_string(f.image.getHeight()) +
+                     " but " + which + " was calibrated at " + std::to_string(c.width()) + "x" + std::to_string(c.height()));
+  }
 }
 
 }  // namespace
@@ -35,41 +43,84 @@ std::optional<double> FootageTracker::meanError(const Pose& cMo, const TargetPoi
   return sum / static_cast<double>(detected.object.size());
 }
 
-TrackedFrame FootageTracker::track(const CapturedFrame& frame) {
-  if (static_cast<int>(frame.image.getWidth()) != camera_.width() || static_cast<int>(frame.image.getHeight()) != camera_.height()) {
-    throw InputError("frame " + std::to_string(frame.index) + " is " + std::to_string(frame.image.getWidth()) + "x" +
-                     std::to_string(frame.image.getHeight()) + " but the camera was calibrated at " + std::to_string(camera_.width()) + "x" +
-                     std::to_string(camera_.height()));
-  }
+FootageTracker::FootageTracker(const TargetSpec& target, const StereoRig& rig, const FootageTrackerOptions& options)
+    : FootageTracker(target, rig.camera1(), options) {
+  rig_ = rig;
+}
+
+TrackedFrame FootageTracker::predicted(int index, double t_s) const {
   TrackedFrame out;
-  out.index = frame.index;
-  out.t_s = frame.t_s;
-  // The predictions first, from the frames before this one only.
+  out.index = index;
+  out.t_s = t_s;
+  if (filter_.initialized() && t_s >= filter_.state().t) out.cMo_predicted = filter_.predict(t_s).rMo;
   const bool have_history = history_.size() == static_cast<std::size_t>(options_.ahead);
-  if (filter_.initialized() && frame.t_s >= filter_.state().t) out.cMo_predicted = filter_.predict(frame.t_s).rMo;
-  if (have_history && history_.front().initialized() && frame.t_s >= history_.front().state().t) {
-    out.cMo_predicted_ahead = history_.front().predict(frame.t_s).rMo;
+  if (have_history && history_.front().initialized() && t_s >= history_.front().state().t) {
+    out.cMo_predicted_ahead = history_.front().predict(t_s).rMo;
   }
+  return out;
+}
+
+void FootageTracker::monoPose(const TargetPoints& points, TrackedFrame& out) const {
+  try {
+    const TargetPose measured = estimateTargetPose(points.object, points.pixels, camera_);
+    out.detected = true;
+    out.cMo = measured.cMo;
+    out.reprojection_rms_px = measured.reprojection_rms_px;
+  } catch (const DegenerateError&) {
+    out.detected = false;  // points found but no pose from them: as not seen
+  }
+}
+
+TrackedFrame FootageTracker::track(const CapturedFrame& frame) {
+  checkSize(frame, camera_, "the camera");
+  TrackedFrame out = predicted(frame.index, frame.t_s);
   const std::optional<TargetPoints> points = finder_.points(frame.image);
-  if (points) {
+  if (points) monoPose(*points, out);
+  return finish(std::move(out), points);
+}
+
+TrackedFrame FootageTracker::track(const CapturedFrame& frame1, const CapturedFrame& frame2) {
+  if (!rig_) throw InputError("tracker: a pair of frames needs a tracker made with a stereo rig");
+  checkSize(frame1, rig_->camera1(), "camera 1");
+  checkSize(frame2, rig_->camera2(), "camera 2");
+  TrackedFrame out = predicted(frame1.index, frame1.t_s);
+  const std::optional<TargetPoints> p1 = finder_.points(frame1.image), p2 = finder_.points(frame2.image);
+  if (p1 && p2) {
+    // The points both cameras found (an AprilGrid's tags may differ), matched by their place on the target.
+    std::vector<Eigen::Vector3d> object;
+    std::vector<Eigen::Vector2d> px1, px2;
+    for (std::size_t i = 0; i < p1->object.size(); ++i) {
+      const auto j = std::find(p2->object.begin(), p2->object.end(), p1->object[i]);
+      if (j == p2->object.end()) continue;
+      object.push_back(p1->object[i]);
+      px1.push_back(p1->pixels[i]);
+      px2.push_back(p2->pixels[static_cast<std::size_t>(j - p2->object.begin())]);
+    }
     try {
-      const TargetPose measured = estimateTargetPose(points->object, points->pixels, camera_);
-      out.detected = true;
-      out.cMo = measured.cMo;
-      out.reprojection_rms_px = measured.reprojection_rms_px;
+      const StereoTargetPose s = stereoTargetPose(*rig_, object, px1, px2);
+      out.detected = out.stereo = true;
+      out.cMo = s.c1Mo;
+      out.reprojection_rms_px = s.reprojection_rms_px;
     } catch (const DegenerateError&) {
-      out.detected = false;  // points found but no pose from them: as not seen
+      out.detected = false;
     }
   }
-  if (out.detected) {
+  if (!out.detected && p1) monoPose(*p1, out);
+  return finish(std::move(out), p1);
+}
+
+TrackedFrame FootageTracker::finish(TrackedFrame out, const std::optional<TargetPoints>& points) {
+  if (out.detected && points) {
     if (out.cMo_predicted) out.prediction_error_px = meanError(*out.cMo_predicted, *points);
     if (out.cMo_predicted_ahead) out.ahead_error_px = meanError(*out.cMo_predicted_ahead, *points);
     if (last_measured_) out.constant_position_error_px = meanError(*last_measured_, *points);
+  }
+  if (out.detected) {
     // Frames come in time order; a repeated time (a duplicated frame) is not a measurement.
-    if (!filter_.initialized() || frame.t_s > filter_.state().t) filter_.update(frame.t_s, *out.cMo, options_.measurement);
+    if (!filter_.initialized() || out.t_s > filter_.state().t) filter_.update(out.t_s, *out.cMo, options_.measurement);
     last_measured_ = out.cMo;
   }
-  if (filter_.initialized()) out.cMo_filtered = filter_.predict(std::max(frame.t_s, filter_.state().t)).rMo;
+  if (filter_.initialized()) out.cMo_filtered = filter_.predict(std::max(out.t_s, filter_.state().t)).rMo;
   history_.push_back(filter_);
   if (history_.size() > static_cast<std::size_t>(options_.ahead)) history_.pop_front();
   frames_.push_back(out);
@@ -98,6 +149,18 @@ TrackSummary FootageTracker::summary(int skipped) const {
   s.ahead_median_px = median(ahead);
   s.ratio = s.constant_position_median_px > 0 ? s.prediction_median_px / s.constant_position_median_px : 0.0;
   return s;
+}
+
+std::vector<TrackedFrame> trackAll(FootageTracker& tracker, FrameSource& source) {
+  std::vector<TrackedFrame> out;
+  while (std::optional<CapturedFrame> f = source.next()) out.push_back(tracker.track(*f));
+  return out;
+}
+
+std::vector<TrackedFrame> trackAll(FootageTracker& tracker, StereoFrameSource& source) {
+  std::vector<TrackedFrame> out;
+  while (std::optional<StereoFrameSource::Pair> p = source.next()) out.push_back(tracker.track(p->first, p->second));
+  return out;
 }
 
 }  // namespace asv

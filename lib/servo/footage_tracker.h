@@ -14,12 +14,24 @@
 #include "camera/camera_model.h"
 #include "capture/frame_source.h"
 #include "servo/target_filter.h"
+#include "stereo/general_solution.h"
 #include "vision/target_finder.h"
 
 namespace asv {
 
+/// The filter's process noise for targets moved by hand or by a robot in view (accelerations of a
+/// few m/s^2, turns of a few rad/s^2): the simulation's defaults (0.1 m s^-1.5, 0.2 rad s^-1.5) are
+/// for conveyors, and on hand-held-like paths they predict no better than holding the last pose
+/// (asv_bench_track: 0.99x against 0.17x at these values).
+inline TargetFilterOptions footageMotion() {
+  TargetFilterOptions o;
+  o.acceleration_sigma_m_s2 = 2.0;
+  o.angular_acceleration_sigma_rad_s2 = 6.0;
+  return o;
+}
+
 struct FootageTrackerOptions {
-  TargetFilterOptions filter;
+  TargetFilterOptions filter = footageMotion();
   PoseCovariance measurement;  ///< the measured pose's covariance in {c}
   int ahead = 3;               ///< the second prediction's horizon (frames): the delay a loop bridges
 };
@@ -28,6 +40,7 @@ struct TrackedFrame {
   int index = 0;
   double t_s = 0.0;
   bool detected = false;
+  bool stereo = false;  ///< the pose is the two cameras' (stereoTargetPose), not camera 1's alone
   std::optional<Pose> cMo, cMo_filtered, cMo_predicted, cMo_predicted_ahead;
   double reprojection_rms_px = 0.0;
   /// Mean distance (px) between the detected points and the points projected from the pose
@@ -50,15 +63,28 @@ class FootageTracker {
  public:
   /// Throws asv::InputError for a non-positive horizon.
   FootageTracker(const TargetSpec& target, const CameraModel& camera, const FootageTrackerOptions& options = {});
+  /// Two cameras: the poses are camera 1's (c1Mo), from both images where both see the target
+  /// (stereoTargetPose on the points they share), else from camera 1's alone.
+  FootageTracker(const TargetSpec& target, const StereoRig& rig, const FootageTrackerOptions& options = {});
   /// One frame: predicts, finds the target, scores the prediction, then updates the filter.
   /// Throws asv::InputError for a frame of another size than the camera's.
   TrackedFrame track(const CapturedFrame& frame);
+  /// A pair of frames of the rig's cameras (taken at frame1's time); scored in camera 1. Throws
+  /// asv::InputError without a rig or for frames of other sizes than the cameras'.
+  TrackedFrame track(const CapturedFrame& frame1, const CapturedFrame& frame2);
   /// Over the frames tracked so far; `skipped` is the source's count.
   TrackSummary summary(int skipped) const;
 
  private:
   std::optional<double> meanError(const Pose& cMo, const TargetPoints& detected) const;
+  /// The frame's record with the predictions made before it is used.
+  TrackedFrame predicted(int index, double t_s) const;
+  /// Scores the predictions against `points` (camera 1's), updates the filter and keeps the record.
+  TrackedFrame finish(TrackedFrame out, const std::optional<TargetPoints>& points);
+  /// The pose from camera 1's points alone, into `out` (not detected if the points give none).
+  void monoPose(const TargetPoints& points, TrackedFrame& out) const;
   CameraModel camera_;
+  std::optional<StereoRig> rig_;
   FootageTrackerOptions options_;
   TargetFinder finder_;
   TargetFilter filter_;
@@ -66,5 +92,10 @@ class FootageTracker {
   std::optional<Pose> last_measured_;
   std::vector<TrackedFrame> frames_;
 };
+
+/// Every frame of `source` through `tracker`, in order.
+std::vector<TrackedFrame> trackAll(FootageTracker& tracker, FrameSource& source);
+/// Every pair of `source` (a tracker made with the rig).
+std::vector<TrackedFrame> trackAll(FootageTracker& tracker, StereoFrameSource& source);
 
 }  // namespace asv

@@ -78,5 +78,6 @@ def stereo_calibrate(left: str, right: str, target: str, model: str = "brown_con
                      no_k3: bool = False, cross_validate: bool = False) -> dict[str, Any]:
     """A stereo pair calibrated from its image pairs, as `asv stereo-calibrate --json`."""
 
-def track(source: str, camera: str, target: str, ahead: int = 3) -> dict[str, Any]:
+def track(source: str, camera: Optional[str] = None, target: str = "", ahead: int = 3, source2: Optional[str] = None,
+          rig: Optional[str] = None, max_skew_ms: float = 10.0) -> dict[str, Any]:
     """A target followed through real frames, as `asv track --json`: {'frames': [...], 'summary': {...}}."""

@@ -27,6 +27,7 @@
 #include "vision/renderer.h"
 #include "vision/target.h"
 #include "stereo/general_solution.h"
+#include "stereo/rig_io.h"
 #include "support/process.h"
 #include "support/test_util.h"
 
@@ -849,4 +850,24 @@ TEST(Cli, TrackFollowsARenderedTagThroughAVideoAndRefusesBadSources) {
   EXPECT_EQ(absent.code, 2);
   EXPECT_NE(absent.out.find("/dev/video_asv_absent"), std::string::npos) << absent.out;
   EXPECT_EQ(run("track --source images:" + (dir / "none-%d.png").string() + common).code, 2);
+  // Two cameras: the second's video and the rig; every frame paired and its pose from both.
+  const asv::Pose c2Mc1(asv::Quaternion::fromAxisAngle(Eigen::Vector3d::UnitY(), -0.05), Eigen::Vector3d(-0.1, 0.0, 0.0));
+  asv::saveRig((dir / "rig.yaml").string(), {asv::StereoRig(cam, cam, c2Mc1), std::nullopt, std::nullopt});
+  {
+    cv::VideoWriter w((dir / "clip2.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, cv::Size(640, 480), false);
+    for (int k = 0; k < 40; ++k) {
+      cv::Mat m;
+      vpImageConvert::convert(renderer.render(cam, c2Mc1 * truth(k)), m);
+      w.write(m);
+    }
+  }
+  const CommandResult st = run("track --json --source video:" + (dir / "clip.avi").string() + " --source2 video:" + (dir / "clip2.avi").string() +
+                               " --rig " + (dir / "rig.yaml").string() + " --target apriltag:36h11:0.1:0");
+  ASSERT_EQ(st.code, 0) << st.out;
+  const nlohmann::json s2 = json(st);
+  EXPECT_EQ(s2["summary"]["unpaired"], nlohmann::json::array({0, 0}));
+  EXPECT_EQ(s2["frames"].size(), 40u);
+  for (const nlohmann::json& f : s2["frames"]) EXPECT_TRUE(f["stereo"].get<bool>()) << f["index"];
+  // --source2 without --rig, or --camera with both: refused.
+  EXPECT_EQ(run("track --source video:" + (dir / "clip.avi").string() + " --source2 video:" + (dir / "clip2.avi").string() + common).code, 2);
 }

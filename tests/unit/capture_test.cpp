@@ -285,3 +285,47 @@ TEST(FootageTracker, FindsTheBoardInEveryRealImageWhereOpenCvFindsItOnItsOwn) {
   EXPECT_GE(opencv, 12);
   EXPECT_GE(both, static_cast<int>(std::ceil(0.99 * opencv)));
 }
+
+TEST(FootageTracker, TwoCamerasPairedByTimeGiveTheStereoPose) {
+  // The moving tag of the footage test seen by a rig (12 cm baseline, camera 2 turned 3 deg in):
+  // two image folders, paired by time within 10 ms.
+  const fs::path d = freshDir("stereo_footage");
+  const TargetSpec tag = parseTargetSpec("apriltag:36h11:0.1");
+  const TagRenderer renderer(tag, 0);
+  const CameraModel cam = footageCamera();
+  const Pose c2Mc1(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitY(), -3.0 * M_PI / 180), Eigen::Vector3d(-0.12, 0.0, 0.0));
+  const StereoRig rig(cam, cam, c2Mc1);
+  RenderOptions ro;
+  ro.noise_sigma = 1.0;
+  constexpr int kFrames = 30;
+  for (int k = 0; k < kFrames; ++k) {
+    ro.seed = static_cast<std::uint64_t>(k + 1);
+    vpImageIo::write(renderer.render(cam, trueCMo(k / 30.0), ro), (d / ("a-" + std::to_string(k) + ".png")).string());
+    ro.seed += 1000;
+    vpImageIo::write(renderer.render(cam, c2Mc1 * trueCMo(k / 30.0), ro), (d / ("b-" + std::to_string(k) + ".png")).string());
+  }
+  StereoFrameSource pairs(openFrameSource("images:" + (d / "a-%d.png").string() + "?fps=30"),
+                          openFrameSource("images:" + (d / "b-%d.png").string() + "?fps=30"), 0.010);
+  FootageTracker stereo(tag, rig);
+  const std::vector<TrackedFrame> frames = trackAll(stereo, pairs);
+  ASSERT_EQ(frames.size(), static_cast<std::size_t>(kFrames));
+  EXPECT_EQ(pairs.unpaired(1) + pairs.unpaired(2), 0);
+  auto mono_source = openFrameSource("images:" + (d / "a-%d.png").string() + "?fps=30");
+  FootageTracker mono(tag, cam);
+  const std::vector<TrackedFrame> alone = trackAll(mono, *mono_source);
+  double stereo_err = 0, mono_err = 0;
+  for (int k = 0; k < kFrames; ++k) {
+    const TrackedFrame& f = frames[static_cast<std::size_t>(k)];
+    ASSERT_TRUE(f.detected && f.stereo) << "frame " << k;
+    stereo_err += (f.cMo->t - trueCMo(f.t_s).t).norm() / kFrames;
+    mono_err += (alone[static_cast<std::size_t>(k)].cMo->t - trueCMo(f.t_s).t).norm() / kFrames;
+  }
+  std::printf("stereo footage: mean position error %.3f mm with both cameras, %.3f mm with camera 1 alone; ratio %.3f\n", 1e3 * stereo_err,
+              1e3 * mono_err, stereo.summary(0).ratio);
+  EXPECT_LT(stereo_err, 0.002);
+  EXPECT_LT(stereo_err, mono_err);  // the baseline fixes the depth a 10 cm tag alone leaves loose
+  EXPECT_LT(stereo.summary(0).ratio, 0.6);
+  // A pair needs a tracker made with a rig.
+  const CapturedFrame blank{0, 0.0, vpImage<unsigned char>(480, 640, 0)};
+  EXPECT_THROW(mono.track(blank, blank), InputError);
+}
