@@ -5,14 +5,12 @@
 #include <iomanip>
 #include <iostream>
 
-#include "camera/camera_io.h"
 #include "capture/frame_source.h"
 #include "common.h"
 #include "geometry/error.h"
 #include "json/json.h"
 #include "report/plot.h"
 #include "servo/footage_tracker.h"
-#include "stereo/rig_io.h"
 
 namespace asv::app {
 namespace {
@@ -71,33 +69,22 @@ void addTrack(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--output-dir", opt->output_dir, "Write frames.csv and the plots there");
   state->app->add_flag("--json", state->json, "Print one JSON object: frames and summary");
   state->run = [state, opt]() {
-    if (opt->source2.empty() != opt->rig.empty()) throw InputError("--source2 and --rig go together (the rig's second camera and its frames)");
-    if (opt->source2.empty() == opt->camera.empty()) throw InputError("give --camera for one camera, or --source2 with --rig for two (not both)");
-    const TargetSpec target = parseTargetSpec(opt->target);
-    FootageTrackerOptions options;
-    options.ahead = opt->ahead;
-    std::unique_ptr<FrameSource> source = openFrameSource(opt->source);
-    std::optional<StereoFrameSource> pairs;
-    std::optional<FootageTracker> tracker;
-    if (opt->rig.empty()) {
-      tracker.emplace(target, readCamera(opt->camera), options);
-    } else {
-      tracker.emplace(target, loadRig(opt->rig).rig, options);
-      pairs.emplace(std::move(source), openFrameSource(opt->source2), opt->max_skew_ms * 1e-3);
+    // (The library says which of --camera and --source2 / --rig is missing.)
+    FootageRequest request{opt->source, opt->camera, opt->source2, opt->rig, opt->target, {}, opt->max_skew_ms * 1e-3};
+    request.options.ahead = opt->ahead;
+    const FootageRun run = runFootage(request);
+    const TrackSummary& s = run.summary;
+    if (!opt->output_dir.empty()) writeOutputs(opt->output_dir, run.frames);
+    if (s.detected == 0) {
+      throw DegenerateError("the target was found in none of the " + std::to_string(s.frames) + " frames of " + opt->source +
+                            targetNotFoundHint(parseTargetSpec(opt->target)));
     }
-    const std::vector<TrackedFrame> frames = pairs ? trackAll(*tracker, *pairs) : trackAll(*tracker, *source);
-    const FrameSource& first = pairs ? pairs->source(1) : *source;
-    const TrackSummary s = tracker->summary(static_cast<int>(first.skipped().size()));
-    if (!opt->output_dir.empty()) writeOutputs(opt->output_dir, frames);
-    if (s.detected == 0) throw DegenerateError("the target was found in none of the " + std::to_string(s.frames) + " frames of " + opt->source + targetNotFoundHint(target));
     if (state->json) {
-      nlohmann::json list = nlohmann::json::array();
-      for (const TrackedFrame& f : frames) list.push_back(json::trackedFrame(f));
-      printJson({{"frames", list}, {"summary", pairs ? json::trackSummary(s, *pairs, opt->ahead) : json::trackSummary(s, first, opt->ahead)}});
+      printJson(json::footageRun(run, opt->ahead));
       return 0;
     }
-    printSummary(s, first, opt->ahead);
-    if (pairs) std::cout << "unpaired frames: " << pairs->unpaired(1) << " of camera 1, " << pairs->unpaired(2) << " of camera 2\n";
+    printSummary(s, run.first(), opt->ahead);
+    if (run.pairs) std::cout << "unpaired frames: " << run.pairs->unpaired(1) << " of camera 1, " << run.pairs->unpaired(2) << " of camera 2\n";
     return 0;
   };
   out.push_back(std::move(cmd));

@@ -20,8 +20,6 @@
 #include "calibration/dataset_io.h"
 #include "calibration/hand_eye.h"
 #include "calibration/verdict.h"
-#include "camera/camera_io.h"
-#include "capture/frame_source.h"
 #include "geometry/error.h"
 #include "json/json.h"
 #include "messaging/message_json.h"
@@ -524,30 +522,14 @@ PYBIND11_MODULE(_asv, m) {
       [](const std::string& source, const std::optional<std::string>& camera, const std::string& target, int ahead,
          const std::optional<std::string>& source2, const std::optional<std::string>& rig, double max_skew_ms) {
         using namespace asv;
-        if (source2.has_value() != rig.has_value()) throw InputError("source2 and rig go together (the rig's second camera and its frames)");
-        if (source2.has_value() == camera.has_value()) throw InputError("give camera for one camera, or source2 with rig for two (not both)");
-        nlohmann::json frames = nlohmann::json::array(), summary;
+        FootageRequest request{source, camera.value_or(""), source2.value_or(""), rig.value_or(""), target, {}, max_skew_ms * 1e-3};
+        request.options.ahead = ahead;
+        nlohmann::json out;
         {
           py::gil_scoped_release release;
-          const TargetSpec spec = parseTargetSpec(target);
-          FootageTrackerOptions o;
-          o.ahead = ahead;
-          std::unique_ptr<FrameSource> src = openFrameSource(source);
-          if (rig) {
-            FootageTracker tracker(spec, loadRig(*rig).rig, o);
-            StereoFrameSource pairs(std::move(src), openFrameSource(*source2), max_skew_ms * 1e-3);
-            for (const TrackedFrame& f : trackAll(tracker, pairs)) frames.push_back(json::trackedFrame(f));
-            summary = json::trackSummary(tracker.summary(static_cast<int>(pairs.source(1).skipped().size())), pairs, ahead);
-          } else {
-            FootageTracker tracker(spec, readCamera(*camera), o);
-            for (const TrackedFrame& f : trackAll(tracker, *src)) frames.push_back(json::trackedFrame(f));
-            summary = json::trackSummary(tracker.summary(static_cast<int>(src->skipped().size())), *src, ahead);
-          }
+          out = json::footageRun(runFootage(request), ahead);
         }
-        py::dict d;
-        d["frames"] = toPython(frames);
-        d["summary"] = toPython(summary);
-        return d;
+        return toPython(out);
       },
       py::arg("source"), py::arg("camera") = py::none(), py::arg("target") = "", py::arg("ahead") = 3, py::arg("source2") = py::none(),
       py::arg("rig") = py::none(), py::arg("max_skew_ms") = 10.0,

@@ -258,4 +258,10 @@ nlohmann::json trackSummary(const TrackSummary& s, const StereoFrameSource& sour
   return j;
 }
 
+nlohmann::json footageRun(const FootageRun& run, int ahead) {
+  nlohmann::json frames = nlohmann::json::array();
+  for (const TrackedFrame& f : run.frames) frames.push_back(trackedFrame(f));
+  return {{"frames", frames}, {"summary", run.pairs ? trackSummary(run.summary, *run.pairs, ahead) : trackSummary(run.summary, *run.source, ahead)}};
+}
+
 }  // namespace asv::json

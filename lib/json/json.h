@@ -58,6 +58,8 @@ nlohmann::json trackedFrame(const TrackedFrame& f);
 nlohmann::json trackSummary(const TrackSummary& s, const FrameSource& source, int ahead);
 /// The same over two sources paired by time: "source2", "skipped2", "unpaired" [camera 1, camera 2].
 nlohmann::json trackSummary(const TrackSummary& s, const StereoFrameSource& source, int ahead);
+/// What `asv track --json` prints: {"frames": [trackedFrame...], "summary": trackSummary}.
+nlohmann::json footageRun(const FootageRun& run, int ahead);
 
 std::string dump(const nlohmann::json& j, int indent = -1);
 

@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "geometry/error.h"
+#include "camera/camera_io.h"
+#include "stereo/rig_io.h"
 #include "stereo/target_pose_stereo.h"
 #include "vision/target_pose.h"
 
@@ -161,6 +163,25 @@ std::vector<TrackedFrame> trackAll(FootageTracker& tracker, StereoFrameSource& s
   std::vector<TrackedFrame> out;
   while (std::optional<StereoFrameSource::Pair> p = source.next()) out.push_back(tracker.track(p->first, p->second));
   return out;
+}
+
+FootageRun runFootage(const FootageRequest& r) {
+  if (r.source2.empty() != r.rig.empty()) throw InputError("source2 and rig go together (the rig's second camera and its frames)");
+  if (r.source2.empty() == r.camera.empty()) throw InputError("give a camera file for one camera, or source2 with a rig for two (not both)");
+  const TargetSpec target = parseTargetSpec(r.target);
+  FootageRun run;
+  run.source = openFrameSource(r.source);
+  if (r.rig.empty()) {
+    FootageTracker tracker(target, readCamera(r.camera), r.options);
+    run.frames = trackAll(tracker, *run.source);
+    run.summary = tracker.summary(static_cast<int>(run.source->skipped().size()));
+  } else {
+    FootageTracker tracker(target, loadRig(r.rig).rig, r.options);
+    run.pairs.emplace(std::move(run.source), openFrameSource(r.source2), r.max_skew_s);
+    run.frames = trackAll(tracker, *run.pairs);
+    run.summary = tracker.summary(static_cast<int>(run.pairs->source(1).skipped().size()));
+  }
+  return run;
 }
 
 }  // namespace asv

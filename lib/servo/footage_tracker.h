@@ -93,6 +93,30 @@ class FootageTracker {
   std::vector<TrackedFrame> frames_;
 };
 
+/// What `asv track` and asv.track run: a source with one camera file, or two sources with a rig.
+struct FootageRequest {
+  std::string source, camera;  ///< one camera: its frames and its camera file
+  std::string source2, rig;    ///< two cameras: the second's frames and the rig file (camera unset)
+  std::string target;          ///< parseTargetSpec's text
+  FootageTrackerOptions options;
+  double max_skew_s = 0.010;   ///< two sources: frames further apart are not paired
+};
+
+/// The run: every frame tracked, the summary, and the sources (their skipped frames, clocks, the
+/// unpaired counts).
+struct FootageRun {
+  std::vector<TrackedFrame> frames;
+  TrackSummary summary;
+  std::unique_ptr<FrameSource> source;   ///< one camera
+  std::optional<StereoFrameSource> pairs;  ///< two cameras
+  const FrameSource& first() const { return pairs ? pairs->source(1) : *source; }
+};
+
+/// Opens the sources and files of `request` and tracks every frame. Throws asv::InputError for a
+/// request that names both or neither of camera and source2 + rig, and as the sources, files and
+/// tracker do.
+FootageRun runFootage(const FootageRequest& request);
+
 /// Every frame of `source` through `tracker`, in order.
 std::vector<TrackedFrame> trackAll(FootageTracker& tracker, FrameSource& source);
 /// Every pair of `source` (a tracker made with the rig).
