@@ -20,6 +20,8 @@ void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     double duration_s = 0;
     std::vector<std::string> nodes;
     double clock_offset_ms = 0;
+    msg::FootageNodeRequest footage;
+    double max_skew_ms = 10.0;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("launch", "Start the four nodes as separate processes; stop them on SIGINT/SIGTERM");
@@ -37,6 +39,13 @@ void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       ->delimiter(',');
   state->app->add_option("--clock-offset-ms", opt->clock_offset_ms, "Tests: passed to every node (asv node --clock-offset-ms)")
       ->check(CLI::Range(-3.6e6, 3.6e6));
+  state->app->add_option("--source", opt->footage.sources.source, "Run the cameras and the estimator on real frames (asv track's sources) "
+                                                                 "instead of the simulated scene, until they end; needs --target and --camera or --rig");
+  state->app->add_option("--source2", opt->footage.sources.source2, "The second camera's frames (with --rig)");
+  state->app->add_option("--camera", opt->footage.camera, "With --source: the camera file of one camera");
+  state->app->add_option("--rig", opt->footage.rig, "With --source2: the rig file of the two cameras");
+  state->app->add_option("--target", opt->footage.sources.target, "With --source: apriltag:36h11:SIZE_M[:ID] | aprilgrid:COLSxROWS:TAG_M:SPACING");
+  state->app->add_option("--max-skew-ms", opt->max_skew_ms, "Two sources: frames further apart in time are not paired")->check(CLI::Range(0.0, 1000.0));
   state->app->add_flag("--json", state->json, "Print the outcome as JSON");
   state->run = [state, opt]() {
     msg::LaunchOptions o;
@@ -50,6 +59,8 @@ void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     o.duration_s = opt->duration_s;
     o.nodes = opt->nodes;
     o.clock_offset_ms = opt->clock_offset_ms;
+    o.footage = opt->footage;
+    o.footage.sources.max_skew_s = opt->max_skew_ms * 1e-3;
     const msg::LaunchResult r = msg::launchNodes(o, installStopSignals());
     if (state->json) {
       nlohmann::json j = {{"outcome", r.outcome}, {"converged", r.converged}, {"elapsed_s", r.elapsed_s}, {"status_messages", r.status_messages}};

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "common.h"
+#include "messaging/footage_nodes.h"
 #include "messaging/message_json.h"
 #include "messaging/node.h"
 #include "messaging/realtime.h"
@@ -25,6 +26,8 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     int rt_priority = 0;
     std::string rig;
     double clock_offset_ms = 0;
+    msg::FootageNodeRequest footage;
+    double max_skew_ms = 10.0;
   };
   auto opt = std::make_shared<Options>();
   state->app = root.add_subcommand("node", "Run one component of the servo loop as an LCM node (until SIGINT/SIGTERM)");
@@ -43,19 +46,34 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
                          "as on a host whose clock differs")
       ->check(CLI::Range(-3.6e6, 3.6e6))
       ->capture_default_str();
+  state->app->add_option("--source", opt->footage.sources.source, "cameras: real frames instead of the simulated scene (asv track's sources: "
+                                                                 "images:, video:, v4l2:, dc1394:), files replayed at their own rate");
+  state->app->add_option("--source2", opt->footage.sources.source2, "cameras: the second camera's frames, paired by capture time");
+  state->app->add_option("--max-skew-ms", opt->max_skew_ms, "cameras, two sources: frames further apart in time are not paired")
+      ->check(CLI::Range(0.0, 1000.0));
+  state->app->add_option("--target", opt->footage.sources.target, "cameras, estimator on footage: apriltag:36h11:SIZE_M[:ID] | "
+                                                                  "aprilgrid:COLSxROWS:TAG_M:SPACING");
+  state->app->add_flag("--wait-for-arm", opt->footage.sources.wait_for_arm, "cameras on footage: hold the first frame until the robot node's "
+                                                                           "first joint_state (asv launch passes it)");
+  state->app->add_option("--camera", opt->footage.camera, "estimator on footage: the camera file of one camera (as asv track)");
   state->app->add_flag("--json", state->json, "At exit, print the node's message counters as JSON");
   state->run = [state, opt]() {
     const std::atomic<bool>& stop = installStopSignals();
+    // On footage (--target) the cameras and the estimator need no scenario; --rig is then the
+    // cameras' rig file.
+    const bool footage = !opt->footage.sources.target.empty() || !opt->footage.sources.source.empty();
+    opt->footage.sources.max_skew_s = opt->max_skew_ms * 1e-3;
+    if (footage) opt->footage.rig = opt->rig;
     // The arm and the cameras use the true rig only: no calibration run for them.
     Scenario sc = loadScenario(opt->config);
-    if (!opt->rig.empty()) {
+    if (!footage && !opt->rig.empty()) {
       const RigFile rig = loadRig(opt->rig);
       if (!rig.eMc1 || !rig.eMc2) throw InputError(opt->rig + ": a rig file with eMc1 and eMc2 (asv calibrate-sim --output-rig writes one)");
       sc.eMc1 = *rig.eMc1;
       sc.eMc2 = *rig.eMc2;
       sc.calibration_to_run.reset();
       sc.calibration_note = "from the rig file " + opt->rig;
-    } else if (opt->kind == "estimator" || opt->kind == "controller") {
+    } else if (!footage && (opt->kind == "estimator" || opt->kind == "controller")) {
       runScenarioCalibration(sc);
     }
     const msg::Channels ch = msg::Channels::withOverrides(opt->channels);
@@ -66,7 +84,8 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     msg::setClockOffset(static_cast<std::int64_t>(std::llround(opt->clock_offset_ms * 1e3)));
     if (opt->rt_priority != 0) msg::lockMemory(opt->rt_priority, who);
     auto lcm = msg::openLcm(opt->lcm_url);
-    std::unique_ptr<msg::Node> node = msg::makeNode(opt->kind, *lcm, ch, sc, opt->rate_hz, opt->images);
+    std::unique_ptr<msg::Node> node = footage ? msg::makeFootageNode(opt->kind, *lcm, ch, opt->footage, opt->images)
+                                              : msg::makeNode(opt->kind, *lcm, ch, sc, opt->rate_hz, opt->images);
     msg::guardUdpmReceive(opt->lcm_url);  // LCM 1.3.1's fragment overflow (messaging/udpm_guard.h)
     if (opt->rt_priority != 0) msg::enterFifo(opt->rt_priority, who);
     // Scripts wait for this line: the node is subscribed from here on (the estimator and the
@@ -77,7 +96,7 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     const nlohmann::json j{{"node", node->name()}, {"counters", msg::countersJson(node->counters())}};
     if (state->json) printJson(j);
     else std::cerr << (std::string("asv node ") + node->name() + ": " + json::dump(j["counters"]) + "\n") << std::flush;
-    // A file:// log that reached its end is a normal end, not a failure.
+    // A file:// log that reached its end is a normal end, not a failure; so is footage's end.
     return ok || opt->lcm_url.rfind("file://", 0) == 0 ? 0 : 1;
   };
   out.push_back(std::move(cmd));

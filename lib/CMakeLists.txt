@@ -92,6 +92,7 @@ add_library(asv_messaging STATIC
   messaging/node.cpp
   messaging/robot_node.cpp
   messaging/cameras_node.cpp
+  messaging/footage_nodes.cpp
   messaging/estimator_node.cpp
   messaging/controller_node.cpp
   messaging/mirror.cpp

@@ -82,6 +82,42 @@ int launchPriority(const std::string& kind) {
   return 50;
 }
 
+namespace {
+
+/// The command line of `asv node KIND` for a launch (rig_file: the scenario's calibration, run once).
+std::vector<std::string> nodeArgs(const LaunchOptions& o, const std::string& kind, const std::string& rig_file) {
+  std::vector<std::string> args = {o.executable, "node", kind, "--config", o.config, "--rate", std::to_string(o.robot_rate_hz)};
+  if (!o.lcm_url.empty()) args.insert(args.end(), {"--lcm-url", o.lcm_url});
+  for (const std::string& kv : o.channel_overrides) args.insert(args.end(), {"--channel", kv});
+  if (o.clock_offset_ms != 0) args.insert(args.end(), {"--clock-offset-ms", std::to_string(o.clock_offset_ms)});
+  if (o.realtime) args.insert(args.end(), {"--rt-priority", std::to_string(launchPriority(kind))});
+  const FootageNodeRequest& f = o.footage;
+  const bool footage = !f.sources.source.empty() && (kind == "cameras" || kind == "estimator");
+  if (!rig_file.empty() && !footage && (kind == "estimator" || kind == "controller")) args.insert(args.end(), {"--rig", rig_file});
+  if (!footage) return args;
+  args.insert(args.end(), {"--target", f.sources.target});
+  if (kind == "cameras") {
+    args.insert(args.end(), {"--source", f.sources.source, "--wait-for-arm", "--max-skew-ms", std::to_string(f.sources.max_skew_s * 1e3)});
+    if (!f.sources.source2.empty()) args.insert(args.end(), {"--source2", f.sources.source2});
+  } else {
+    if (!f.camera.empty()) args.insert(args.end(), {"--camera", f.camera});
+    if (!f.rig.empty()) args.insert(args.end(), {"--rig", f.rig});
+  }
+  return args;
+}
+
+/// Footage: the estimator and the controller subscribed before the first frame, which waits for
+/// the robot's first joint state.
+void footageOrder(std::vector<std::string>& kinds) {
+  std::vector<std::string> order;
+  for (const char* k : {"estimator", "controller", "robot", "cameras"}) {
+    if (std::find(kinds.begin(), kinds.end(), k) != kinds.end()) order.emplace_back(k);
+  }
+  kinds = order;
+}
+
+}  // namespace
+
 LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) {
   const LcmUrl url = parseLcmUrl(o.lcm_url);  // an empty URL is $LCM_DEFAULT_URL
   if (url.scheme == "memq") {
@@ -101,6 +137,13 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
     }
   }
   const auto has = [&](const char* k) { return std::find(kinds.begin(), kinds.end(), k) != kinds.end(); };
+  const bool footage = !o.footage.sources.source.empty();
+  if (footage) {
+    if (sc.moving()) throw InputError("launch --source: " + o.config + " has a moving target; footage runs with a still target's scenario");
+    if (o.footage.sources.target.empty()) throw InputError("launch --source: --target is required");
+    if (o.footage.camera.empty() == o.footage.rig.empty()) throw InputError("launch --source: give --camera for one camera or --rig for two (not both)");
+    footageOrder(kinds);
+  }
   if (!(std::abs(o.clock_offset_ms) <= 3.6e6)) throw InputError("launch: --clock-offset-ms must be within +-3600000");
   if (!(o.duration_s >= 0) || !std::isfinite(o.duration_s)) throw InputError("launch: --duration must be >= 0 s");
   const double duration_s = o.duration_s > 0 ? o.duration_s : sc.moving() ? sc.duration_s : 0.0;
@@ -155,7 +198,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   // The scenario's calibration run once, here, for the estimator and the controller (--rig): two
   // nodes calibrating side by side took seconds of both cores while the cameras' world clock ran.
   std::string rig_file;
-  if (sc.calibration_to_run && (has("estimator") || has("controller"))) {
+  if (sc.calibration_to_run && ((has("estimator") && !footage) || has("controller"))) {
     Scenario calibrated = sc;
     runScenarioCalibration(calibrated);
     char name[] = "/tmp/asv_launch_rig_XXXXXX";
@@ -175,13 +218,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   for (const std::string& kind : kinds) {
-    std::vector<std::string> args = {o.executable, "node", kind, "--config", o.config, "--rate", std::to_string(o.robot_rate_hz)};
-    if (!o.lcm_url.empty()) args.insert(args.end(), {"--lcm-url", o.lcm_url});
-    for (const std::string& kv : o.channel_overrides) args.insert(args.end(), {"--channel", kv});
-    if (o.clock_offset_ms != 0) args.insert(args.end(), {"--clock-offset-ms", std::to_string(o.clock_offset_ms)});
-    if (o.realtime) args.insert(args.end(), {"--rt-priority", std::to_string(launchPriority(kind))});
-    if (!rig_file.empty() && (kind == "estimator" || kind == "controller")) args.insert(args.end(), {"--rig", rig_file});
-    nodes.spawn("node " + kind, args);
+    nodes.spawn("node " + kind, nodeArgs(o, kind, rig_file));
   }
   r.outcome = "stopped by a signal";
   while (!stop.load()) {
@@ -200,6 +237,12 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
       break;
     }
     const std::string died = nodes.pollExited();
+    if (footage && died == "node cameras exited (code 0)") {
+      // The last frame's pose and command on their way: half a second before the others stop.
+      r.outcome = "the footage ended";
+      for (int i = 0; i < 10; ++i) lcm->handleTimeout(50);
+      break;
+    }
     if (!died.empty()) {
       r.outcome = died;
       r.exit_code = 1;

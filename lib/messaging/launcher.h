@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "messaging/footage_nodes.h"
 #include "sim/simulation.h"
 
 namespace asv::msg {
@@ -56,6 +57,10 @@ struct LaunchOptions {
   /// one host's share of a loop split over machines, the others started on their hosts.
   std::vector<std::string> nodes;
   double clock_offset_ms = 0.0;  ///< passed to every node (asv node --clock-offset-ms): tests only
+  /// footage.sources.source set: the cameras node reads these frames and the estimator estimates
+  /// from them (footage_nodes.h); the robot and the controller are the scenario's (a still target).
+  /// The run ends when the footage does.
+  FootageNodeRequest footage;
 };
 
 struct LaunchResult {

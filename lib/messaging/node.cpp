@@ -115,7 +115,12 @@ bool spin(lcm::LCM& lcm, const std::vector<Node*>& nodes, const std::atomic<bool
       if (r == 0) break;
     }
     now = wallMicros();
-    for (std::size_t k = 0; k < nodes.size(); ++k) next[k] = nodes[k]->tick(now);
+    bool finished = false;
+    for (std::size_t k = 0; k < nodes.size(); ++k) {
+      next[k] = nodes[k]->tick(now);
+      finished = finished || nodes[k]->finished();
+    }
+    if (finished) return true;
   }
   return true;
 }

@@ -110,6 +110,8 @@ class Node {
   /// Does the work due at now_us; called after every batch of messages and at the latest at the
   /// time it returns.
   virtual std::int64_t tick(std::int64_t now_us) = 0;
+  /// True once the node has nothing more to do (a footage source at its end): spin() returns.
+  virtual bool finished() const { return false; }
   const NodeCounters& counters() const { return counters_; }
 
  protected:

@@ -75,40 +75,44 @@ void FootageTracker::monoPose(const TargetPoints& points, TrackedFrame& out) con
 
 TrackedFrame FootageTracker::track(const CapturedFrame& frame) {
   checkSize(frame, camera_, "the camera");
-  TrackedFrame out = predicted(frame.index, frame.t_s);
-  const std::optional<TargetPoints> points = finder_.points(frame.image);
-  if (points) monoPose(*points, out);
-  return finish(std::move(out), points);
+  return trackPoints(frame.index, frame.t_s, finder_.points(frame.image));
 }
 
 TrackedFrame FootageTracker::track(const CapturedFrame& frame1, const CapturedFrame& frame2) {
   if (!rig_) throw InputError("tracker: a pair of frames needs a tracker made with a stereo rig");
   checkSize(frame1, rig_->camera1(), "camera 1");
   checkSize(frame2, rig_->camera2(), "camera 2");
-  TrackedFrame out = predicted(frame1.index, frame1.t_s);
-  const std::optional<TargetPoints> p1 = finder_.points(frame1.image), p2 = finder_.points(frame2.image);
-  if (p1 && p2) {
-    // The points both cameras found (an AprilGrid's tags may differ), matched by their place on the target.
-    std::vector<Eigen::Vector3d> object;
-    std::vector<Eigen::Vector2d> px1, px2;
-    for (std::size_t i = 0; i < p1->object.size(); ++i) {
-      const auto j = std::find(p2->object.begin(), p2->object.end(), p1->object[i]);
-      if (j == p2->object.end()) continue;
-      object.push_back(p1->object[i]);
-      px1.push_back(p1->pixels[i]);
-      px2.push_back(p2->pixels[static_cast<std::size_t>(j - p2->object.begin())]);
-    }
-    try {
-      const StereoTargetPose s = stereoTargetPose(*rig_, object, px1, px2);
-      out.detected = out.stereo = true;
-      out.cMo = s.c1Mo;
-      out.reprojection_rms_px = s.reprojection_rms_px;
-    } catch (const DegenerateError&) {
-      out.detected = false;
-    }
-  }
+  const std::optional<TargetPoints> p1 = finder_.points(frame1.image);
+  return trackPoints(frame1.index, frame1.t_s, p1, finder_.points(frame2.image));
+}
+
+TrackedFrame FootageTracker::trackPoints(int index, double t_s, const std::optional<TargetPoints>& p1, const std::optional<TargetPoints>& p2) {
+  if (p2 && !rig_) throw InputError("tracker: camera 2's points need a tracker made with a stereo rig");
+  TrackedFrame out = predicted(index, t_s);
+  if (p1 && p2) stereoPose(*p1, *p2, out);
   if (!out.detected && p1) monoPose(*p1, out);
   return finish(std::move(out), p1);
+}
+
+void FootageTracker::stereoPose(const TargetPoints& p1, const TargetPoints& p2, TrackedFrame& out) const {
+  // The points both cameras found (an AprilGrid's tags may differ), matched by their place on the target.
+  std::vector<Eigen::Vector3d> object;
+  std::vector<Eigen::Vector2d> px1, px2;
+  for (std::size_t i = 0; i < p1.object.size(); ++i) {
+    const auto j = std::find(p2.object.begin(), p2.object.end(), p1.object[i]);
+    if (j == p2.object.end()) continue;
+    object.push_back(p1.object[i]);
+    px1.push_back(p1.pixels[i]);
+    px2.push_back(p2.pixels[static_cast<std::size_t>(j - p2.object.begin())]);
+  }
+  try {
+    const StereoTargetPose s = stereoTargetPose(*rig_, object, px1, px2);
+    out.detected = out.stereo = true;
+    out.cMo = s.c1Mo;
+    out.reprojection_rms_px = s.reprojection_rms_px;
+  } catch (const DegenerateError&) {
+    out.detected = false;
+  }
 }
 
 TrackedFrame FootageTracker::finish(TrackedFrame out, const std::optional<TargetPoints>& points) {

@@ -72,6 +72,11 @@ class FootageTracker {
   /// A pair of frames of the rig's cameras (taken at frame1's time); scored in camera 1. Throws
   /// asv::InputError without a rig or for frames of other sizes than the cameras'.
   TrackedFrame track(const CapturedFrame& frame1, const CapturedFrame& frame2);
+  /// The target's points already found in a frame (camera 1's; camera 2's only with a rig): what
+  /// track() does after detection, for points that come from elsewhere (a camera's features over
+  /// LCM). Throws asv::InputError for camera 2's points without a rig.
+  TrackedFrame trackPoints(int index, double t_s, const std::optional<TargetPoints>& p1, const std::optional<TargetPoints>& p2 = std::nullopt);
+  bool stereo() const { return rig_.has_value(); }
   /// Over the frames tracked so far; `skipped` is the source's count.
   TrackSummary summary(int skipped) const;
 
@@ -81,6 +86,8 @@ class FootageTracker {
   TrackedFrame predicted(int index, double t_s) const;
   /// Scores the predictions against `points` (camera 1's), updates the filter and keeps the record.
   TrackedFrame finish(TrackedFrame out, const std::optional<TargetPoints>& points);
+  /// The pose from both cameras' points (those they share), into `out` (not detected if none).
+  void stereoPose(const TargetPoints& p1, const TargetPoints& p2, TrackedFrame& out) const;
   /// The pose from camera 1's points alone, into `out` (not detected if the points give none).
   void monoPose(const TargetPoints& points, TrackedFrame& out) const;
   CameraModel camera_;

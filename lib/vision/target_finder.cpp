@@ -65,6 +65,24 @@ std::optional<TargetPose> TargetFinder::find(const vpImage<unsigned char>& image
   return findWith(image, [&cam](const auto& object, const auto& pixels) { return estimateTargetPose(object, pixels, cam); });
 }
 
+std::optional<TargetPoints> targetPoints(const TargetSpec& spec, const std::vector<TagDetection>& tags) {
+  if (spec.kind == TargetSpec::Kind::Chessboard) throw InputError("a chessboard target is not made of AprilTags: its points come from the image");
+  TargetPoints p;
+  if (spec.kind == TargetSpec::Kind::AprilGrid) {
+    // Every grid tag seen: its four corners at their place on the grid (at least 2 tags).
+    if (aprilGridCorrespondences(spec, tags, p.object, p.pixels) < 2) return std::nullopt;
+    return p;
+  }
+  const auto tag = std::find_if(tags.begin(), tags.end(), [&spec](const TagDetection& t) {
+    return (spec.tag_id < 0 || t.id == spec.tag_id) && t.corners.size() == 4;
+  });
+  if (tag == tags.end()) return std::nullopt;
+  const double s = 0.5 * spec.tag_size_m;
+  p.object = {{-s, -s, 0}, {s, -s, 0}, {s, s, 0}, {-s, s, 0}};
+  p.pixels = tag->corners;
+  return p;
+}
+
 std::optional<TargetPoints> TargetFinder::points(const vpImage<unsigned char>& image) {
   const TargetSpec& spec = impl_->spec;
   TargetPoints p;
@@ -74,17 +92,7 @@ std::optional<TargetPoints> TargetFinder::points(const vpImage<unsigned char>& i
     return p;
   }
   if (!impl_->tags) throw InputError("TargetFinder::points: ViSP-compatible AprilTag poses come from ViSP's detector, not from corners");
-  const std::vector<TagDetection> tags = impl_->tags->detect(image);
-  if (spec.kind == TargetSpec::Kind::AprilGrid) {
-    // Every grid tag seen: its four corners at their place on the grid (at least 2 tags).
-    if (aprilGridCorrespondences(spec, tags, p.object, p.pixels) < 2) return std::nullopt;
-    return p;
-  }
-  const auto tag = std::find_if(tags.begin(), tags.end(), [&spec](const TagDetection& t) { return spec.tag_id < 0 || t.id == spec.tag_id; });
-  if (tag == tags.end()) return std::nullopt;
-  p.object = tag->object;
-  p.pixels = tag->corners;
-  return p;
+  return targetPoints(spec, impl_->tags->detect(image));
 }
 
 std::optional<TargetPose> TargetFinder::findWith(const vpImage<unsigned char>& image, const Estimate& estimate) {

@@ -7,6 +7,7 @@
 #include <optional>
 #include <visp3/core/vpImage.h>
 
+#include "vision/detector.h"
 #include "vision/target.h"
 #include "vision/target_pose.h"
 
@@ -24,6 +25,13 @@ struct TargetPoints {
   std::vector<Eigen::Vector3d> object;
   std::vector<Eigen::Vector2d> pixels;
 };
+
+/// The target's points among AprilTag detections (an image's, or a camera's features received over
+/// LCM): an AprilTag target's tag (of its id, else the first) with its corners in ViSP's
+/// getTagsPoints3D order, or an AprilGrid's tags at their places on the grid (at least 2). Object
+/// points from the spec alone, so that every path from detections to a pose agrees bit for bit.
+/// nullopt when the target is not among them; asv::InputError for a chessboard (not made of tags).
+std::optional<TargetPoints> targetPoints(const TargetSpec& spec, const std::vector<TagDetection>& tags);
 
 /// The same for a stream of images: the AprilTag detector (whose decode tables cost far more to
 /// build than a detection) is made once.

@@ -34,6 +34,17 @@ add_test(NAME LcmMultiProcess.ActiveCamerasLaunchConvergesWithTheCameraJointChan
                  ${PROJECT_SOURCE_DIR}/config/scenario/active.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns_active launch)
 set_tests_properties(LcmMultiProcess.ActiveCamerasLaunchConvergesWithTheCameraJointChannels PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
 
+# Recorded footage (rendered, with its camera file) through the four processes: asv launch --source
+# ends with the footage, and the estimator's poses in the lcm-logger log are asv track's.
+add_executable(asv_test_render_footage ${PROJECT_SOURCE_DIR}/tests/support/render_footage.cpp)
+target_link_libraries(asv_test_render_footage PRIVATE asv asv_warnings)
+target_include_directories(asv_test_render_footage PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_test(NAME LcmMultiProcess.RecordedFootageThroughTheFourProcessesGivesAsvTracksPoses
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>
+                 ${PROJECT_SOURCE_DIR}/config/scenario/default.yaml ${CMAKE_CURRENT_BINARY_DIR}/lcm_netns_footage footage)
+set_tests_properties(LcmMultiProcess.RecordedFootageThroughTheFourProcessesGivesAsvTracksPoses PROPERTIES RUN_SERIAL TRUE TIMEOUT 180
+                     ENVIRONMENT "ASV_RENDER_FOOTAGE=$<TARGET_FILE:asv_test_render_footage>")
+
 # A moving target over the four nodes, scored from the truth channel, against the in-process run.
 add_test(NAME LcmMultiProcess.MovingTargetTrackedAsInProcess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_netns_test.sh $<TARGET_FILE:asv_cli>

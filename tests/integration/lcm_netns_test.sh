@@ -10,8 +10,11 @@
 # controller's 1 kHz tracking law), scored from the truth channel, against the same scenario
 # in-process (asv sim): both tracked, RMS errors within 1.5x of each other; with camera joints, the
 # heads' readings and gaze commands in the log, camera 1's pan turning.
-# Usage: lcm_netns_test.sh ASV_EXE CONFIG WORKDIR [part...]   (parts: launch replay kill hostile tracking; default the first four)
-# Environment: ASV_LAUNCH_ARGS, extra arguments for asv launch (e.g. --realtime).
+# (6) footage: a rendered sequence (ASV_RENDER_FOOTAGE writes it) through asv launch --source: the
+# launch ends with the footage, and the estimator's poses in the log are asv track's on the frames.
+# Usage: lcm_netns_test.sh ASV_EXE CONFIG WORKDIR [part...]   (parts: launch replay kill hostile tracking footage; default the first four)
+# Environment: ASV_LAUNCH_ARGS, extra arguments for asv launch (e.g. --realtime); ASV_RENDER_FOOTAGE,
+# the footage renderer (tests/support/render_footage.cpp) for the footage part.
 set -euo pipefail
 asv="$1"; config="$2"; work="$3"; shift 3
 parts="${*:-launch replay kill hostile}"
@@ -98,6 +101,50 @@ diff = [s for s in common if run[s] != replay[s]]
 if diff:
     sys.exit(f"replay: {len(diff)} of {len(common)} poses differ, first seq {diff[0]}: {run[diff[0]]} vs {replay[diff[0]]}")
 print(f"replay: {len(common)} of {len(run)} poses identical bit for bit")
+PY
+fi
+
+if [[ " $parts " == *" footage "* ]]; then
+  [ -x "${ASV_RENDER_FOOTAGE:-}" ] || fail "footage: ASV_RENDER_FOOTAGE must name the footage renderer"
+  rm -rf "$work/footage"
+  "$ASV_RENDER_FOOTAGE" "$work/footage" 45 30
+  src="images:$work/footage/f-%d.png?fps=30"
+  footage_args=(--source "$src" --camera "$work/footage/camera.yaml" --target apriltag:36h11:0.1:0)
+  "$asv" track --json "${footage_args[@]}" > "$work/track.json" || fail "asv track on the footage"
+  newns f
+  rm -f "$work/footage.lcmlog"
+  ip netns exec "$ns" lcm-logger --lcm-url="$url&recv_buf_size=8388608" --quiet "$work/footage.lcmlog" &
+  logger=$!; pids+=("$logger")
+  sleep 0.3
+  ip netns exec "$ns" "$asv" launch --lcm-url "$url" --config "$config" "${footage_args[@]}" --timeout 60 --json > "$work/footage_launch.json" \
+    || fail "asv launch --source: $(cat "$work/footage_launch.json")"
+  sleep 0.3
+  kill -INT "$logger"; wait "$logger" || true
+  grep -q '"outcome": "the footage ended"' "$work/footage_launch.json" || fail "launch --source: $(cat "$work/footage_launch.json")"
+  "$asv" echo ASV_TARGET_POSE --lcm-url "file://$work/footage.lcmlog?speed=0" > "$work/footage_poses.jsonl"
+  python3 - "$work/track.json" "$work/footage_poses.jsonl" <<'PY'
+import json, sys
+track = {f["index"]: f["cMo"] for f in json.load(open(sys.argv[1]))["frames"]}
+loop = {}
+for line in open(sys.argv[2]):
+    m = json.loads(line)
+    loop[m["seq"]] = m if m["valid"] else None
+common = sorted(set(track) & set(loop))
+if len(common) < 0.95 * len(track):
+    sys.exit(f"footage: {len(loop)} poses over LCM for {len(track)} frames, {len(common)} in common")
+worst = 0.0
+for k in common:
+    a, b = track[k], loop[k]
+    if (a is None) != (b is None):
+        sys.exit(f"footage: frame {k} detected by asv track: {a is not None}, over LCM: {b is not None}")
+    if a is None:
+        continue
+    qa, qb = a["quaternion_wxyz"], b["quaternion_wxyz"]
+    dot = abs(sum(x * y for x, y in zip(qa, qb)))
+    worst = max([worst, 1.0 - dot] + [abs(x - y) for x, y in zip(a["translation_m"], b["translation_m"])])
+if worst > 1e-12:
+    sys.exit(f"footage: poses over LCM differ from asv track's by {worst:g}")
+print(f"footage: {len(common)} of {len(track)} frames' poses over the four processes are asv track's (largest difference {worst:.1e})")
 PY
 fi
 

@@ -13,7 +13,7 @@ target_include_directories(tracking_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(tracking_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}")
 gtest_discover_tests(tracking_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
 
-add_executable(messaging_test messaging_test.cpp)
+add_executable(messaging_test messaging_test.cpp footage_nodes_test.cpp)
 target_link_libraries(messaging_test PRIVATE asv_messaging GTest::gtest_main asv_warnings)
 target_include_directories(messaging_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(messaging_test PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_DATASETS_DIR="${ASV_DATASETS_DIR}")

@@ -16,6 +16,7 @@
 #include "capture/frame_source.h"
 #include "geometry/error.h"
 #include "servo/footage_tracker.h"
+#include "support/footage.h"
 #include "vision/renderer.h"
 
 using namespace asv;
@@ -203,35 +204,16 @@ TEST(StereoFrameSource, PairsByNearestTimeWithinTheSkewAndCountsTheRest) {
                InputError);
 }
 
-namespace {
-/// A tag moving on a circle of 6 cm at 0.4 Hz, 0.6 m in front of the camera, turning as it goes.
-Pose trueCMo(double t) {
-  const double w = 2 * M_PI * 0.4;
-  const Eigen::Vector3d p(0.06 * std::cos(w * t), 0.04 * std::sin(w * t), 0.6 + 0.03 * std::sin(0.5 * w * t));
-  const Quaternion q = Quaternion::fromAxisAngle(Eigen::Vector3d(1, 0, 0), M_PI + 0.25 * std::sin(w * t)) *
-                       Quaternion::fromAxisAngle(Eigen::Vector3d(0, 1, 0), 0.2 * std::cos(w * t));
-  return Pose(q, p);
-}
-
-CameraModel footageCamera() { return CameraModel(600.0, 1.0, 320.0, 240.0, LensDistortion(), 640, 480); }
-}  // namespace
+using test::footageCamera;
+using test::trueCMo;
 
 TEST(FootageTracker, RenderedFootageOfAMovingTagIsTrackedAndPredictedBetterThanHoldingThePose) {
   const fs::path d = freshDir("footage");
   const TargetSpec tag = parseTargetSpec("apriltag:36h11:0.1");
-  const TagRenderer renderer(tag, 0);
   const CameraModel cam = footageCamera();
-  RenderOptions ro;
-  ro.noise_sigma = 1.0;
   constexpr int kFrames = 60;
-  constexpr double kFps = 30.0;
-  for (int k = 0; k < kFrames; ++k) {
-    char name[32];
-    std::snprintf(name, sizeof name, "f-%03d.png", k);
-    ro.seed = static_cast<std::uint64_t>(k + 1);
-    vpImageIo::write(renderer.render(cam, trueCMo(k / kFps), ro), (d / name).string());
-  }
-  auto source = openFrameSource("images:" + (d / "f-%03d.png").string() + "?fps=30");
+  test::writeTagFootage(d, "f", tag, kFrames, 30.0);
+  auto source = openFrameSource("images:" + (d / "f-%d.png").string() + "?fps=30");
   FootageTracker tracker(tag, cam);
   double worst_mm = 0.0;
   int detected = 0;
@@ -291,19 +273,12 @@ TEST(FootageTracker, TwoCamerasPairedByTimeGiveTheStereoPose) {
   // two image folders, paired by time within 10 ms.
   const fs::path d = freshDir("stereo_footage");
   const TargetSpec tag = parseTargetSpec("apriltag:36h11:0.1");
-  const TagRenderer renderer(tag, 0);
   const CameraModel cam = footageCamera();
   const Pose c2Mc1(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitY(), -3.0 * M_PI / 180), Eigen::Vector3d(-0.12, 0.0, 0.0));
   const StereoRig rig(cam, cam, c2Mc1);
-  RenderOptions ro;
-  ro.noise_sigma = 1.0;
   constexpr int kFrames = 30;
-  for (int k = 0; k < kFrames; ++k) {
-    ro.seed = static_cast<std::uint64_t>(k + 1);
-    vpImageIo::write(renderer.render(cam, trueCMo(k / 30.0), ro), (d / ("a-" + std::to_string(k) + ".png")).string());
-    ro.seed += 1000;
-    vpImageIo::write(renderer.render(cam, c2Mc1 * trueCMo(k / 30.0), ro), (d / ("b-" + std::to_string(k) + ".png")).string());
-  }
+  test::writeTagFootage(d, "a", tag, kFrames, 30.0);
+  test::writeTagFootage(d, "b", tag, kFrames, 30.0, c2Mc1, 1001);
   StereoFrameSource pairs(openFrameSource("images:" + (d / "a-%d.png").string() + "?fps=30"),
                           openFrameSource("images:" + (d / "b-%d.png").string() + "?fps=30"), 0.010);
   FootageTracker stereo(tag, rig);
