@@ -19,6 +19,7 @@ add_executable(asv_cli
   report/paper_report.cpp
   report/sim_report.cpp
   report/stereo_report.cpp
+  report/track_report.cpp
 )
 set_target_properties(asv_cli PROPERTIES OUTPUT_NAME asv RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_compile_definitions(asv_cli PRIVATE ASV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ASV_VERSION="${PROJECT_VERSION}")

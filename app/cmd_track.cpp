@@ -9,7 +9,7 @@
 #include "common.h"
 #include "geometry/error.h"
 #include "json/json.h"
-#include "report/plot.h"
+#include "report/track_report.h"
 #include "servo/footage_tracker.h"
 
 namespace asv::app {
@@ -19,27 +19,8 @@ struct TrackOptions {
   std::string source, source2, camera, rig, target, filter = "cv", output_dir;
   int ahead = 3;
   double max_skew_ms = 10.0;
+  bool whole_images = false;
 };
-
-/// DIR/frames.csv and the plots of the pose and the prediction errors over time.
-void writeOutputs(const std::string& dir, const std::vector<TrackedFrame>& frames) {
-  std::filesystem::create_directories(dir);
-  std::ofstream csv = report::openOut(dir + "/frames.csv");
-  csv << "index,t_s,detected,x_m,y_m,z_m,filtered_x_m,filtered_y_m,filtered_z_m,prediction_error_px,ahead_error_px,constant_position_error_px\n";
-  const auto cell = [](const std::optional<double>& v) { return v ? std::to_string(*v) : std::string(); };
-  for (const TrackedFrame& f : frames) {
-    csv << f.index << ',' << f.t_s << ',' << (f.detected ? 1 : 0);
-    for (int k = 0; k < 3; ++k) csv << ',' << (f.cMo ? std::to_string(f.cMo->t[k]) : "");
-    for (int k = 0; k < 3; ++k) csv << ',' << (f.cMo_filtered ? std::to_string(f.cMo_filtered->t[k]) : "");
-    csv << ',' << cell(f.prediction_error_px) << ',' << cell(f.ahead_error_px) << ',' << cell(f.constant_position_error_px) << '\n';
-  }
-  csv.close();
-  report::Plotter plotter(dir);
-  plotter.plot("position", "set title \"target position in the camera frame\"\nset xlabel \"t (s)\"\nset ylabel \"m\"\n"
-                           "plot for [c=4:6] 'frames.csv' using 2:c with points title columnhead, for [c=7:9] 'frames.csv' using 2:c with lines title columnhead");
-  plotter.plot("prediction_error", "set title \"predicted against detected points\"\nset xlabel \"t (s)\"\nset ylabel \"mean error (px)\"\n"
-                                   "plot for [c=10:12] 'frames.csv' using 2:c with linespoints title columnhead");
-}
 
 void printSummary(const TrackSummary& s, const FrameSource& source, int ahead) {
   std::cout << std::fixed << std::setprecision(3) << source.name() << " (times: " << toString(source.clock()) << "): " << s.frames
@@ -47,7 +28,8 @@ void printSummary(const TrackSummary& s, const FrameSource& source, int ahead) {
             << "prediction one frame ahead: median " << s.prediction_median_px << " px, RMS " << s.prediction_rms_px
             << " px; holding the last pose: median " << s.constant_position_median_px << " px (ratio " << s.ratio << ", " << s.scored
             << " frames)\n"
-            << ahead << " frames ahead: median " << s.ahead_median_px << " px\n";
+            << ahead << " frames ahead: median " << s.ahead_median_px << " px\n"
+            << "searched first about the target's last place: " << s.region_searches << " frames, found there in " << s.found_in_region << "\n";
   for (const SkippedFrame& k : source.skipped()) std::cout << "skipped frame " << k.index << ": " << k.reason << "\n";
 }
 
@@ -66,15 +48,22 @@ void addTrack(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--target", opt->target, "chessboard:COLSxROWS:SQUARE_M | apriltag:36h11:SIZE_M[:ID] | aprilgrid:COLSxROWS:TAG_M:SPACING")->required();
   state->app->add_option("--filter", opt->filter, "Motion model of the Kalman filter: cv (constant velocity)")->check(CLI::IsMember({"cv"}));
   state->app->add_option("--ahead", opt->ahead, "Second prediction's horizon in frames (the delay a loop bridges)")->check(CLI::Range(1, 100));
-  state->app->add_option("--output-dir", opt->output_dir, "Write frames.csv and the plots there");
+  state->app->add_flag("--whole-images", opt->whole_images, "Search every frame whole (default: first about where the target was)");
+  state->app->add_option("--output-dir", opt->output_dir, "Write frames.csv, the plots, annotated.avi and strip.png there");
   state->app->add_flag("--json", state->json, "Print one JSON object: frames and summary");
   state->run = [state, opt]() {
     // (The library says which of --camera and --source2 / --rig is missing.)
-    FootageRequest request{opt->source, opt->camera, opt->source2, opt->rig, opt->target, {}, opt->max_skew_ms * 1e-3};
+    FootageRequest request{opt->source, opt->camera, opt->source2, opt->rig, opt->target, {}, opt->max_skew_ms * 1e-3, {}};
     request.options.ahead = opt->ahead;
+    request.options.region = !opt->whole_images;
+    std::unique_ptr<report::TrackReport> out_dir;
+    if (!opt->output_dir.empty()) {
+      out_dir = std::make_unique<report::TrackReport>(opt->output_dir);
+      request.on_frame = [&out_dir](const CapturedFrame& f, const TrackedFrame& t) { out_dir->add(f, t); };
+    }
     const FootageRun run = runFootage(request);
     const TrackSummary& s = run.summary;
-    if (!opt->output_dir.empty()) writeOutputs(opt->output_dir, run.frames);
+    if (out_dir) out_dir->finish(run.frames);
     if (s.detected == 0) {
       throw DegenerateError("the target was found in none of the " + std::to_string(s.frames) + " frames of " + opt->source +
                             targetNotFoundHint(parseTargetSpec(opt->target)));

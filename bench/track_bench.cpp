@@ -5,7 +5,8 @@
 // each frame's target points, scored against the points detected in it (median of the mean px
 // error): holding the last measured pose, extrapolating the last two (constant velocity, naive),
 // and asv's Kalman filter one and three frames ahead. Speed: FootageTracker::track per frame
-// (detection, pose, filter) on one thread, beside ViSP's vpDetectorAprilTag::detect alone.
+// (detection in the region about the prediction, pose, filter) on one thread, beside the same
+// tracker searching whole images and ViSP's vpDetectorAprilTag::detect alone.
 // Usage: asv_bench_track [--frames N] [--seeds S] [--accel SIGMA] [--angular SIGMA] (the filter's process noise)
 #include <algorithm>
 #include <chrono>
@@ -84,8 +85,8 @@ double median(std::vector<double> v) {
 }
 
 struct Scores {
-  std::vector<double> held, naive, filter1, held3, filter3;
-  double track_s = 0, visp_s = 0;
+  std::vector<double> held, naive, filter1, held3, filter3, whole1;
+  double track_s = 0, whole_s = 0, visp_s = 0;
   int frames = 0, detected = 0;
 };
 
@@ -94,7 +95,9 @@ void runPath(const Path& path, int frames, const FootageTrackerOptions& options,
   const TagRenderer renderer(tag, 0);
   const CameraModel cam(600.0, 1.0, 320.0, 240.0, LensDistortion(), 640, 480);
   FootageTracker tracker(tag, cam, options);
-  TargetFinder finder(tag, false);
+  FootageTrackerOptions whole_options = options;
+  whole_options.region = false;
+  FootageTracker whole(tag, cam, whole_options);
   vpDetectorAprilTag visp(vpDetectorAprilTag::TAG_36h11);
   std::vector<Pose> measured;
   RenderOptions ro;
@@ -109,20 +112,24 @@ void runPath(const Path& path, int frames, const FootageTrackerOptions& options,
     const TrackedFrame t = tracker.track(f);
     s.track_s += std::chrono::duration<double>(Clock::now() - t0).count();
     t0 = Clock::now();
+    const TrackedFrame w = whole.track(f);
+    s.whole_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    t0 = Clock::now();
     visp.detect(f.image);
     s.visp_s += std::chrono::duration<double>(Clock::now() - t0).count();
     ++s.frames;
     if (!t.detected) continue;
     ++s.detected;
-    const std::optional<TargetPoints> pts = finder.points(f.image);
-    if (!pts) continue;
+    if (w.prediction_error_px) s.whole1.push_back(*w.prediction_error_px);
+    // The points the tracker detected: the 0.1 m tag's corners (ViSP's order) and their pixels.
+    const TargetPoints found{{{-0.05, -0.05, 0}, {0.05, -0.05, 0}, {0.05, 0.05, 0}, {-0.05, 0.05, 0}}, t.detected_px};
     if (t.prediction_error_px && t.constant_position_error_px && measured.size() >= 2) {
       s.held.push_back(*t.constant_position_error_px);
       s.filter1.push_back(*t.prediction_error_px);
-      s.naive.push_back(meanError(cam, extrapolate(measured[measured.size() - 2], measured.back()), *pts));
+      s.naive.push_back(meanError(cam, extrapolate(measured[measured.size() - 2], measured.back()), found));
       if (t.ahead_error_px && measured.size() >= 3) {
         s.filter3.push_back(*t.ahead_error_px);
-        s.held3.push_back(meanError(cam, measured[measured.size() - 3], *pts));
+        s.held3.push_back(meanError(cam, measured[measured.size() - 3], found));
       }
     }
     measured.push_back(*t.cMo);
@@ -147,16 +154,18 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("%d frames per path at 30 fps, 640x480, %d seeds per kind, %s\n\n", frames, seeds, threads.c_str());
-  std::printf("| paths | frames | detected | held pose median (px) | naive constant velocity | asv filter, 1 ahead | held pose 3 frames old (px) | asv filter, 3 ahead | asv track (fps) | ViSP detector alone (fps) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| paths | frames | detected | held pose median (px) | naive constant velocity | asv filter, 1 ahead | held pose 3 frames old (px) | asv filter, 3 ahead | "
+              "asv track (fps) | asv track, whole images (fps) | ViSP detector alone (fps) | asv filter, 1 ahead, whole images (px) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const bool sharp : {false, true}) {
     Scores s;
     for (int seed = 1; seed <= seeds; ++seed) runPath(randomPath(static_cast<std::uint64_t>(seed), sharp), frames, options, s);
     const double held = median(s.held);
     const double held3 = median(s.held3);
-    std::printf("| %s | %d | %d | %.3f | %.3f (%.2fx) | %.3f (%.2fx) | %.3f | %.3f (%.2fx) | %.0f | %.0f |\n", sharp ? "turning sharply" : "smooth",
-                s.frames, s.detected, held, median(s.naive), median(s.naive) / held, median(s.filter1), median(s.filter1) / held, held3,
-                median(s.filter3), median(s.filter3) / held3, s.frames / s.track_s, s.frames / s.visp_s);
+    std::printf("| %s | %d | %d | %.3f | %.3f (%.2fx) | %.3f (%.2fx) | %.3f | %.3f (%.2fx) | %.0f | %.0f | %.0f | %.3f |\n",
+                sharp ? "turning sharply" : "smooth", s.frames, s.detected, held, median(s.naive), median(s.naive) / held, median(s.filter1),
+                median(s.filter1) / held, held3, median(s.filter3), median(s.filter3) / held3, s.frames / s.track_s, s.frames / s.whole_s,
+                s.frames / s.visp_s, median(s.whole1));
   }
   std::printf("\nRatios are to holding the pose measured 1 (or 3) frames before, on the same frames; below 1 predicts better.\n");
   return 0;

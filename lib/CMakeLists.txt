@@ -43,6 +43,7 @@ add_library(asv STATIC
   vision/pixel_mask.cpp
   vision/target_pose.cpp
   vision/target_finder.cpp
+  vision/stream_finder.cpp
   vision/renderer.cpp
   vision/scene.cpp
   vision/scene_options.cpp

@@ -223,7 +223,9 @@ nlohmann::json trackedFrame(const TrackedFrame& f) {
           {"cMo_predicted_ahead", poseOrNull(f.cMo_predicted_ahead)},
           {"prediction_error_px", numberOrNull(f.prediction_error_px)},
           {"ahead_error_px", numberOrNull(f.ahead_error_px)},
-          {"constant_position_error_px", numberOrNull(f.constant_position_error_px)}};
+          {"constant_position_error_px", numberOrNull(f.constant_position_error_px)},
+          {"region", f.region ? nlohmann::json{f.region->x0, f.region->y0, f.region->x1, f.region->y1} : nlohmann::json(nullptr)},
+          {"found_in_region", f.found_in_region}};
 }
 
 namespace {
@@ -247,7 +249,9 @@ nlohmann::json trackSummary(const TrackSummary& s, const FrameSource& source, in
           {"ahead_frames", ahead},
           {"ahead_median_px", s.ahead_median_px},
           {"constant_position_median_px", s.constant_position_median_px},
-          {"prediction_over_constant_position", s.ratio}};
+          {"prediction_over_constant_position", s.ratio},
+          {"region_searches", s.region_searches},
+          {"found_in_region", s.found_in_region}};
 }
 
 nlohmann::json trackSummary(const TrackSummary& s, const StereoFrameSource& source, int ahead) {

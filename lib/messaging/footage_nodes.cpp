@@ -23,13 +23,13 @@ void requireTags(const TargetSpec& target, const std::string& who) {
   }
 }
 
-CameraFeatures featuresOf(int camera, const CapturedFrame& frame, std::int64_t seq, AprilTagDetector& detector) {
+CameraFeatures featuresOf(int camera, const CapturedFrame& frame, std::int64_t seq, StreamFinder& finder) {
   CameraFeatures f;
   f.camera = camera;
   f.frame = seq;
   f.width = static_cast<int>(frame.image.getWidth());
   f.height = static_cast<int>(frame.image.getHeight());
-  f.detections = detector.detect(frame.image);
+  f.detections = finder.nextTags(frame.image);
   return f;
 }
 
@@ -39,7 +39,7 @@ FootageCamerasNode::FootageCamerasNode(lcm::LCM& lcm, Channels ch, const Footage
     : Node(lcm, std::move(ch)), images_(images) {
   const TargetSpec target = parseTargetSpec(s.target);
   requireTags(target, "asv node cameras --source");
-  detector_ = std::make_unique<AprilTagDetector>(target, true);  // as TargetFinder detects for asv track
+  for (auto& f : finder_) f = std::make_unique<StreamFinder>(target, s.region);
   if (s.source2.empty()) {
     mono_ = openFrameSource(s.source);
   } else {
@@ -93,9 +93,9 @@ std::int64_t FootageCamerasNode::tick(std::int64_t now) {
 
 void FootageCamerasNode::publishPending(std::int64_t stamp) {
   const std::int64_t seq = pending_->first.index;
-  const CameraFeatures f1 = featuresOf(1, pending_->first, seq, *detector_);
+  const CameraFeatures f1 = featuresOf(1, pending_->first, seq, *finder_[0]);
   std::optional<CameraFeatures> f2;
-  if (pairs_) f2 = featuresOf(2, pending_->second, seq, *detector_);
+  if (pairs_) f2 = featuresOf(2, pending_->second, seq, *finder_[1]);
   if (images_) {
     publish(ch_.image1, toMessage(stamp, seq, 1, pending_->first.image));
     if (f2) publish(ch_.image2, toMessage(stamp, seq, 2, pending_->second.image));

@@ -14,7 +14,7 @@
 #include "capture/frame_source.h"
 #include "messaging/node.h"
 #include "servo/footage_tracker.h"
-#include "vision/detector.h"
+#include "vision/stream_finder.h"
 
 namespace asv::msg {
 
@@ -25,10 +25,11 @@ struct FootageSources {
   double max_skew_s = 0.010;    ///< two sources: frames further apart are not paired
   /// Hold the first frame until a joint_state_t arrives (the loop's arm is up; asv launch).
   bool wait_for_arm = false;
+  bool region = true;  ///< search each frame first where the target was (FootageTrackerOptions::region)
 };
 
 /// Publishes each frame's AprilTags (image_features_t on features1 / features2, seq = camera 1's
-/// frame index) and, with `images`, the frames (image_t), at the capture time of each frame: the
+/// frame index; those StreamFinder found, the region's when the target is in it, as asv track finds them) and, with `images`, the frames (image_t), at the capture time of each frame: the
 /// first frame at the node's first tick, each later one its source time after it (a file plays at
 /// its own rate; a device delivers in real time). finished() once the source is exhausted. With
 /// wait_for_arm, the first frame waits for the robot node's first joint state.
@@ -51,7 +52,7 @@ class FootageCamerasNode : public Node {
   void publishPending(std::int64_t stamp_us);
   std::unique_ptr<FrameSource> mono_;
   std::optional<StereoFrameSource> pairs_;
-  std::unique_ptr<AprilTagDetector> detector_;
+  std::unique_ptr<StreamFinder> finder_[2];  // each camera's stream, searched as asv track searches it
   bool images_ = false;
   std::optional<StereoFrameSource::Pair> pending_;  // second unused with one source
   std::int64_t start_us_ = 0;

@@ -31,7 +31,7 @@ void checkSize(const CapturedFrame& f, const CameraModel& c, const std::string& 
 }  // namespace
 
 FootageTracker::FootageTracker(const TargetSpec& target, const CameraModel& camera, const FootageTrackerOptions& options)
-    : camera_(camera), options_(options), finder_(target, false), filter_(options.filter) {
+    : camera_(camera), options_(options), finder1_(target, options.region), finder2_(target, options.region), filter_(options.filter) {
   if (options.ahead < 1) throw InputError("tracker: ahead = " + std::to_string(options.ahead) + " frames (expected >= 1)");
 }
 
@@ -75,15 +75,22 @@ void FootageTracker::monoPose(const TargetPoints& points, TrackedFrame& out) con
 
 TrackedFrame FootageTracker::track(const CapturedFrame& frame) {
   checkSize(frame, camera_, "the camera");
-  return trackPoints(frame.index, frame.t_s, finder_.points(frame.image));
+  const std::optional<TargetPoints> p = finder1_.next(frame.image);
+  return noteRegion(trackPoints(frame.index, frame.t_s, p));
+}
+
+TrackedFrame FootageTracker::noteRegion(TrackedFrame out) {
+  frames_.back().region = out.region = finder1_.region();
+  frames_.back().found_in_region = out.found_in_region = finder1_.foundInRegion();
+  return out;
 }
 
 TrackedFrame FootageTracker::track(const CapturedFrame& frame1, const CapturedFrame& frame2) {
   if (!rig_) throw InputError("tracker: a pair of frames needs a tracker made with a stereo rig");
   checkSize(frame1, rig_->camera1(), "camera 1");
   checkSize(frame2, rig_->camera2(), "camera 2");
-  const std::optional<TargetPoints> p1 = finder_.points(frame1.image);
-  return trackPoints(frame1.index, frame1.t_s, p1, finder_.points(frame2.image));
+  const std::optional<TargetPoints> p1 = finder1_.next(frame1.image);
+  return noteRegion(trackPoints(frame1.index, frame1.t_s, p1, finder2_.next(frame2.image)));
 }
 
 TrackedFrame FootageTracker::trackPoints(int index, double t_s, const std::optional<TargetPoints>& p1, const std::optional<TargetPoints>& p2) {
@@ -116,6 +123,13 @@ void FootageTracker::stereoPose(const TargetPoints& p1, const TargetPoints& p2, 
 }
 
 TrackedFrame FootageTracker::finish(TrackedFrame out, const std::optional<TargetPoints>& points) {
+  if (points) {
+    out.detected_px = points->pixels;
+    for (const Eigen::Vector3d& X : out.cMo_predicted ? points->object : std::vector<Eigen::Vector3d>()) {
+      Eigen::Vector2d uv;
+      if (camera_.project(out.cMo_predicted->act(X), uv)) out.predicted_px.push_back(uv);
+    }
+  }
   if (out.detected && points) {
     if (out.cMo_predicted) out.prediction_error_px = meanError(*out.cMo_predicted, *points);
     if (out.cMo_predicted_ahead) out.ahead_error_px = meanError(*out.cMo_predicted_ahead, *points);
@@ -141,6 +155,8 @@ TrackSummary FootageTracker::summary(int skipped) const {
   double sum2 = 0.0;
   for (const TrackedFrame& f : frames_) {
     s.detected += f.detected ? 1 : 0;
+    s.region_searches += f.region ? 1 : 0;
+    s.found_in_region += f.found_in_region ? 1 : 0;
     if (f.ahead_error_px) ahead.push_back(*f.ahead_error_px);
     if (!f.prediction_error_px || !f.constant_position_error_px) continue;
     predicted.push_back(*f.prediction_error_px);
@@ -157,15 +173,21 @@ TrackSummary FootageTracker::summary(int skipped) const {
   return s;
 }
 
-std::vector<TrackedFrame> trackAll(FootageTracker& tracker, FrameSource& source) {
+std::vector<TrackedFrame> trackAll(FootageTracker& tracker, FrameSource& source, const FrameCallback& on_frame) {
   std::vector<TrackedFrame> out;
-  while (std::optional<CapturedFrame> f = source.next()) out.push_back(tracker.track(*f));
+  while (std::optional<CapturedFrame> f = source.next()) {
+    out.push_back(tracker.track(*f));
+    if (on_frame) on_frame(*f, out.back());
+  }
   return out;
 }
 
-std::vector<TrackedFrame> trackAll(FootageTracker& tracker, StereoFrameSource& source) {
+std::vector<TrackedFrame> trackAll(FootageTracker& tracker, StereoFrameSource& source, const FrameCallback& on_frame) {
   std::vector<TrackedFrame> out;
-  while (std::optional<StereoFrameSource::Pair> p = source.next()) out.push_back(tracker.track(p->first, p->second));
+  while (std::optional<StereoFrameSource::Pair> p = source.next()) {
+    out.push_back(tracker.track(p->first, p->second));
+    if (on_frame) on_frame(p->first, out.back());
+  }
   return out;
 }
 
@@ -177,12 +199,12 @@ FootageRun runFootage(const FootageRequest& r) {
   run.source = openFrameSource(r.source);
   if (r.rig.empty()) {
     FootageTracker tracker(target, readCamera(r.camera), r.options);
-    run.frames = trackAll(tracker, *run.source);
+    run.frames = trackAll(tracker, *run.source, r.on_frame);
     run.summary = tracker.summary(static_cast<int>(run.source->skipped().size()));
   } else {
     FootageTracker tracker(target, loadRig(r.rig).rig, r.options);
     run.pairs.emplace(std::move(run.source), openFrameSource(r.source2), r.max_skew_s);
-    run.frames = trackAll(tracker, *run.pairs);
+    run.frames = trackAll(tracker, *run.pairs, r.on_frame);
     run.summary = tracker.summary(static_cast<int>(run.pairs->source(1).skipped().size()));
   }
   return run;

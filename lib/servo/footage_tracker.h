@@ -8,6 +8,7 @@
 #pragma once
 
 #include <deque>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -15,7 +16,7 @@
 #include "capture/frame_source.h"
 #include "servo/target_filter.h"
 #include "stereo/general_solution.h"
-#include "vision/target_finder.h"
+#include "vision/stream_finder.h"
 
 namespace asv {
 
@@ -34,6 +35,9 @@ struct FootageTrackerOptions {
   TargetFilterOptions filter = footageMotion();
   PoseCovariance measurement;  ///< the measured pose's covariance in {c}
   int ahead = 3;               ///< the second prediction's horizon (frames): the delay a loop bridges
+  /// Each camera's frames searched first about where the target was (StreamFinder), the whole
+  /// image when it is not there; false: every frame searched whole.
+  bool region = true;
 };
 
 struct TrackedFrame {
@@ -46,6 +50,12 @@ struct TrackedFrame {
   /// Mean distance (px) between the detected points and the points projected from the pose
   /// predicted from the frames before (nullopt without a detection or a prediction).
   std::optional<double> prediction_error_px, ahead_error_px, constant_position_error_px;
+  /// Camera 1's search region (nullopt: the whole image was searched at once) and whether the
+  /// target was found in it.
+  std::optional<PixelRegion> region;
+  bool found_in_region = false;
+  /// For drawing: camera 1's detected points, and the same points projected from cMo_predicted.
+  std::vector<Eigen::Vector2d> detected_px, predicted_px;
 };
 
 struct TrackSummary {
@@ -54,6 +64,7 @@ struct TrackSummary {
   double prediction_median_px = 0, prediction_rms_px = 0;
   double ahead_median_px = 0;
   double constant_position_median_px = 0;
+  int region_searches = 0, found_in_region = 0;  ///< frames searched first in a region, and found there
   /// prediction_median_px / constant_position_median_px over the same frames (below 1: the filter
   /// predicts better than holding the last pose).
   double ratio = 0;
@@ -84,6 +95,8 @@ class FootageTracker {
   std::optional<double> meanError(const Pose& cMo, const TargetPoints& detected) const;
   /// The frame's record with the predictions made before it is used.
   TrackedFrame predicted(int index, double t_s) const;
+  /// `out` with camera 1's search region of the frame, in the record kept too.
+  TrackedFrame noteRegion(TrackedFrame out);
   /// Scores the predictions against `points` (camera 1's), updates the filter and keeps the record.
   TrackedFrame finish(TrackedFrame out, const std::optional<TargetPoints>& points);
   /// The pose from both cameras' points (those they share), into `out` (not detected if none).
@@ -93,12 +106,14 @@ class FootageTracker {
   CameraModel camera_;
   std::optional<StereoRig> rig_;
   FootageTrackerOptions options_;
-  TargetFinder finder_;
+  StreamFinder finder1_, finder2_;
   TargetFilter filter_;
   std::deque<TargetFilter> history_;  // the filter after each of the last `ahead` frames
   std::optional<Pose> last_measured_;
   std::vector<TrackedFrame> frames_;
 };
+
+using FrameCallback = std::function<void(const CapturedFrame&, const TrackedFrame&)>;
 
 /// What `asv track` and asv.track run: a source with one camera file, or two sources with a rig.
 struct FootageRequest {
@@ -107,6 +122,8 @@ struct FootageRequest {
   std::string target;          ///< parseTargetSpec's text
   FootageTrackerOptions options;
   double max_skew_s = 0.010;   ///< two sources: frames further apart are not paired
+  /// Called with each frame (camera 1's) once it is tracked, e.g. to draw it.
+  FrameCallback on_frame;
 };
 
 /// The run: every frame tracked, the summary, and the sources (their skipped frames, clocks, the
@@ -124,9 +141,9 @@ struct FootageRun {
 /// tracker do.
 FootageRun runFootage(const FootageRequest& request);
 
-/// Every frame of `source` through `tracker`, in order.
-std::vector<TrackedFrame> trackAll(FootageTracker& tracker, FrameSource& source);
+/// Every frame of `source` through `tracker`, in order, each handed to `on_frame` if set.
+std::vector<TrackedFrame> trackAll(FootageTracker& tracker, FrameSource& source, const FrameCallback& on_frame = {});
 /// Every pair of `source` (a tracker made with the rig).
-std::vector<TrackedFrame> trackAll(FootageTracker& tracker, StereoFrameSource& source);
+std::vector<TrackedFrame> trackAll(FootageTracker& tracker, StereoFrameSource& source, const FrameCallback& on_frame = {});
 
 }  // namespace asv

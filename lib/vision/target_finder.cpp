@@ -83,16 +83,36 @@ std::optional<TargetPoints> targetPoints(const TargetSpec& spec, const std::vect
   return p;
 }
 
+std::vector<TagDetection> TargetFinder::tags(const vpImage<unsigned char>& image, const std::optional<PixelRegion>& region) {
+  if (impl_->spec.kind == TargetSpec::Kind::Chessboard) throw InputError("TargetFinder::tags: a chessboard target has no tags");
+  if (!impl_->tags) throw InputError("TargetFinder::tags: ViSP-compatible AprilTag poses come from ViSP's detector, not from corners");
+  if (!region) return impl_->tags->detect(image);
+  return impl_->tags->detect(image, region->x0, region->y0, region->x1, region->y1);
+}
+
 std::optional<TargetPoints> TargetFinder::points(const vpImage<unsigned char>& image) {
   const TargetSpec& spec = impl_->spec;
+  if (spec.kind != TargetSpec::Kind::Chessboard) return targetPoints(spec, tags(image));
   TargetPoints p;
-  if (spec.kind == TargetSpec::Kind::Chessboard) {
-    if (!detectChessboard(image, spec, p.pixels)) return std::nullopt;
-    p.object = chessboardPoints(spec);
-    return p;
-  }
-  if (!impl_->tags) throw InputError("TargetFinder::points: ViSP-compatible AprilTag poses come from ViSP's detector, not from corners");
-  return targetPoints(spec, impl_->tags->detect(image));
+  if (!detectChessboard(image, spec, p.pixels)) return std::nullopt;
+  p.object = chessboardPoints(spec);
+  return p;
+}
+
+std::optional<TargetPoints> TargetFinder::points(const vpImage<unsigned char>& image, const PixelRegion& region) {
+  const TargetSpec& spec = impl_->spec;
+  const int w = static_cast<int>(image.getWidth()), h = static_cast<int>(image.getHeight());
+  const int x0 = std::clamp(region.x0, 0, w), x1 = std::clamp(region.x1, x0, w);
+  const int y0 = std::clamp(region.y0, 0, h), y1 = std::clamp(region.y1, y0, h);
+  if (x1 - x0 < 8 || y1 - y0 < 8) return std::nullopt;
+  if (spec.kind != TargetSpec::Kind::Chessboard) return targetPoints(spec, tags(image, PixelRegion{x0, y0, x1, y1}));
+  vpImage<unsigned char> crop(static_cast<unsigned>(y1 - y0), static_cast<unsigned>(x1 - x0));
+  for (int r = y0; r < y1; ++r) std::copy(image[r] + x0, image[r] + x1, crop[r - y0]);
+  TargetPoints p;
+  if (!detectChessboard(crop, spec, p.pixels)) return std::nullopt;
+  for (Eigen::Vector2d& px : p.pixels) px += Eigen::Vector2d(x0, y0);
+  p.object = chessboardPoints(spec);
+  return p;
 }
 
 std::optional<TargetPose> TargetFinder::findWith(const vpImage<unsigned char>& image, const Estimate& estimate) {

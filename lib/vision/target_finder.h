@@ -33,6 +33,11 @@ struct TargetPoints {
 /// nullopt when the target is not among them; asv::InputError for a chessboard (not made of tags).
 std::optional<TargetPoints> targetPoints(const TargetSpec& spec, const std::vector<TagDetection>& tags);
 
+/// A search region [x0, x1) x [y0, y1) in pixels.
+struct PixelRegion {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
 /// The same for a stream of images: the AprilTag detector (whose decode tables cost far more to
 /// build than a detection) is made once.
 class TargetFinder {
@@ -48,6 +53,13 @@ class TargetFinder {
   /// The points alone (nullopt if the target is not found), for a caller that estimates the pose
   /// itself; not for --visp-compatible AprilTags (ViSP's detector gives a pose, not asv's corners).
   std::optional<TargetPoints> points(const vpImage<unsigned char>& image);
+  /// The same searched in `region` only (clamped to the image), pixels in the whole image's
+  /// coordinates. A target cut by the region's edge is not found there (AprilTags within 3 px of it
+  /// are dropped; a chessboard needs all its corners).
+  std::optional<TargetPoints> points(const vpImage<unsigned char>& image, const PixelRegion& region);
+  /// AprilTag and AprilGrid targets: every tag36h11 detected (in `region` only, if given), from
+  /// which targetPoints() takes the target's. Throws asv::InputError for a chessboard.
+  std::vector<TagDetection> tags(const vpImage<unsigned char>& image, const std::optional<PixelRegion>& region = std::nullopt);
 
  private:
   struct Impl;

@@ -844,6 +844,30 @@ TEST(Cli, TrackFollowsARenderedTagThroughAVideoAndRefusesBadSources) {
   }
   EXPECT_LT(j["summary"]["prediction_over_constant_position"].get<double>(), 0.6);
   EXPECT_TRUE(fs::exists(dir / "out" / "frames.csv"));
+  // Searched first about the tag's last place from the second frame on, found there every time;
+  // the annotated video has every frame at the clip's rate, the strip eight of them.
+  EXPECT_EQ(j["summary"]["region_searches"], 39);
+  EXPECT_EQ(j["summary"]["found_in_region"], 39);
+  EXPECT_TRUE(j["frames"][0]["region"].is_null());
+  EXPECT_EQ(j["frames"][1]["region"].size(), 4u);
+  {
+    cv::VideoCapture annotated((dir / "out" / "annotated.avi").string());
+    ASSERT_TRUE(annotated.isOpened());
+    EXPECT_NEAR(annotated.get(cv::CAP_PROP_FPS), 25.0, 0.01);
+    int n = 0;
+    for (cv::Mat m; annotated.read(m);) {
+      EXPECT_EQ(m.channels(), 3);
+      ++n;
+    }
+    EXPECT_EQ(n, 40);
+    const cv::Mat strip = cv::imread((dir / "out" / "strip.png").string());
+    EXPECT_EQ(strip.cols, 4 * 320);
+    EXPECT_EQ(strip.rows, 2 * 240);
+  }
+  // --whole-images: no region searched, the same frames found.
+  const nlohmann::json whole = json(run("track --json --whole-images --source video:" + (dir / "clip.avi").string() + common));
+  EXPECT_EQ(whole["summary"]["region_searches"], 0);
+  EXPECT_EQ(whole["summary"]["detected"], 40);
   // Another tag id is never found: exit 3; bad sources exit 2 naming them.
   EXPECT_EQ(run("track --source video:" + (dir / "clip.avi").string() + " --camera " + (dir / "cam.yaml").string() + " --target apriltag:36h11:0.1:7").code, 3);
   const CommandResult absent = run("track --json --source v4l2:/dev/video_asv_absent" + common);

@@ -368,6 +368,9 @@ def test_track_is_the_clis_on_bouguets_left_images():
     cam, target = str(OPENCV_SAMPLES / "left_intrinsics.yml"), "chessboard:9x6:0.030"
     r = asv.track(src, cam, target)
     assert_same(r, cli("track", "--source", src, "--camera", cam, "--target", target), rel=1e-12)
+    whole = asv.track(src, cam, target, whole_images=True)
+    assert_same(whole, cli("track", "--source", src, "--camera", cam, "--target", target, "--whole-images"), rel=1e-12)
+    assert whole["summary"]["region_searches"] == 0
     s = r["summary"]
     assert (s["frames_read"], s["detected"], s["skipped"], s["clock"]) == (13, 13, 1, "fps")
     assert s["skipped_frames"][0]["index"] == 10

@@ -16,6 +16,7 @@
 #include "capture/frame_source.h"
 #include "geometry/error.h"
 #include "servo/footage_tracker.h"
+#include "vision/stream_finder.h"
 #include "support/footage.h"
 #include "vision/renderer.h"
 
@@ -234,11 +235,48 @@ TEST(FootageTracker, RenderedFootageOfAMovingTagIsTrackedAndPredictedBetterThanH
   EXPECT_EQ(s.frames, kFrames);
   EXPECT_EQ(s.skipped, 0);
   EXPECT_EQ(s.scored, kFrames - 1);
+  // Every frame after the first searched first about where the tag was, and found there.
+  EXPECT_EQ(s.region_searches, kFrames - 1);
+  EXPECT_EQ(s.found_in_region, kFrames - 1);
   EXPECT_LT(worst_mm, 3.0);
   EXPECT_LT(s.ratio, 0.6);
   EXPECT_GT(s.ahead_median_px, s.prediction_median_px);
   // A frame of another size than the camera's is refused by name.
   EXPECT_THROW(tracker.track(CapturedFrame{99, 10.0, vpImage<unsigned char>(10, 10, 0)}), InputError);
+}
+
+TEST(StreamFinder, SearchesWhereTheTargetWasAndTheWholeImageWhenItJumps) {
+  const TargetSpec tag = parseTargetSpec("apriltag:36h11:0.1:0");
+  const TagRenderer renderer(tag, 0);
+  const CameraModel cam = footageCamera();
+  const auto at = [](double x) { return Pose(Quaternion::fromAxisAngle(Eigen::Vector3d::UnitX(), M_PI), Eigen::Vector3d(x, 0.0, 0.6)); };
+  StreamFinder finder(tag);
+  StreamFinder whole(tag, false);
+  // Three frames sliding right 1 cm a frame, then a jump of 30 cm (about 300 px) to the left.
+  const double xs[] = {0.10, 0.11, 0.12, -0.18};
+  for (int k = 0; k < 4; ++k) {
+    const vpImage<unsigned char> image = renderer.render(cam, at(xs[k]));
+    const std::optional<TargetPoints> p = finder.next(image), q = whole.next(image);
+    ASSERT_TRUE(p && q) << "frame " << k;
+    EXPECT_FALSE(whole.region().has_value());
+    // The same corners as the whole image's search, to libapriltag's refinement in a smaller image
+    // (measured up to 0.044 px on these noise-free frames).
+    for (std::size_t i = 0; i < p->pixels.size(); ++i) EXPECT_LT((p->pixels[i] - q->pixels[i]).norm(), 0.1) << "frame " << k;
+    if (k == 0) {
+      EXPECT_FALSE(finder.region().has_value());  // nothing seen yet: the whole image
+    } else if (k < 3) {
+      ASSERT_TRUE(finder.region().has_value());
+      EXPECT_TRUE(finder.foundInRegion()) << "frame " << k;
+      const PixelRegion& r = *finder.region();
+      EXPECT_LT(static_cast<double>(r.x1 - r.x0) * (r.y1 - r.y0), 0.25 * 640 * 480);  // a fraction of the image
+      for (const Eigen::Vector2d& px : p->pixels) EXPECT_TRUE(px.x() > r.x0 && px.x() < r.x1 && px.y() > r.y0 && px.y() < r.y1);
+    } else {
+      ASSERT_TRUE(finder.region().has_value());
+      EXPECT_FALSE(finder.foundInRegion());  // it jumped: found by the whole image's search
+    }
+  }
+  EXPECT_THROW(StreamFinder(tag, true, -1.0), InputError);
+  EXPECT_THROW(StreamFinder(parseTargetSpec("chessboard:9x6:0.03")).nextTags(vpImage<unsigned char>(480, 640, 0)), InputError);
 }
 
 TEST(FootageTracker, FindsTheBoardInEveryRealImageWhereOpenCvFindsItOnItsOwn) {

@@ -100,7 +100,7 @@ TEST(FootageNodes, ARecordedSequenceThroughTheFourNodesGivesAsvTracksPoses) {
   FootageSources s{source, "", "apriltag:36h11:0.1", 0.010, true};
   FootageNodeRequest r;
   r.camera = camera;
-  expectPosesOfAsvTrack(s, r, FootageRequest{source, camera, "", "", s.target, {}, 0.010}, kFrames);
+  expectPosesOfAsvTrack(s, r, FootageRequest{source, camera, "", "", s.target, {}, 0.010, {}}, kFrames);
 }
 
 TEST(FootageNodes, TwoRecordedCamerasThroughTheNodesGiveAsvTracksStereoPoses) {
@@ -116,7 +116,7 @@ TEST(FootageNodes, TwoRecordedCamerasThroughTheNodesGiveAsvTracksStereoPoses) {
   FootageSources s{a, b, "apriltag:36h11:0.1", 0.010, true};
   FootageNodeRequest r;
   r.rig = rig;
-  expectPosesOfAsvTrack(s, r, FootageRequest{a, "", b, rig, s.target, {}, 0.010}, kFrames);
+  expectPosesOfAsvTrack(s, r, FootageRequest{a, "", b, rig, s.target, {}, 0.010, {}}, kFrames);
 }
 
 TEST(FootageNodes, ChessboardsOtherNodesAndMissingFilesAreRefusedByName) {
