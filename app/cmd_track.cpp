@@ -16,7 +16,7 @@ namespace asv::app {
 namespace {
 
 struct TrackOptions {
-  std::string source, source2, camera, rig, target, filter = "cv", output_dir;
+  std::string source, source2, camera, rig, target, filter = "imm", output_dir;
   int ahead = 3;
   double max_skew_ms = 10.0;
   bool whole_images = false;
@@ -25,7 +25,7 @@ struct TrackOptions {
 void printSummary(const TrackSummary& s, const FrameSource& source, int ahead) {
   std::cout << std::fixed << std::setprecision(3) << source.name() << " (times: " << toString(source.clock()) << "): " << s.frames
             << " frames read, target in " << s.detected << ", " << s.skipped << " skipped\n"
-            << "prediction one frame ahead: median " << s.prediction_median_px << " px, RMS " << s.prediction_rms_px
+            << "filter " << toString(s.filter) << ", prediction one frame ahead: median " << s.prediction_median_px << " px, RMS " << s.prediction_rms_px
             << " px; holding the last pose: median " << s.constant_position_median_px << " px (ratio " << s.ratio << ", " << s.scored
             << " frames)\n"
             << ahead << " frames ahead: median " << s.ahead_median_px << " px\n"
@@ -46,7 +46,10 @@ void addTrack(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_option("--rig", opt->rig, "Rig file of the two cameras (camera1 = --source, camera2 = --source2, c2Mc1)");
   state->app->add_option("--max-skew-ms", opt->max_skew_ms, "Two sources: frames further apart in time are not paired")->check(CLI::Range(0.0, 1000.0));
   state->app->add_option("--target", opt->target, "chessboard:COLSxROWS:SQUARE_M | apriltag:36h11:SIZE_M[:ID] | aprilgrid:COLSxROWS:TAG_M:SPACING")->required();
-  state->app->add_option("--filter", opt->filter, "Motion model of the Kalman filter: cv (constant velocity)")->check(CLI::IsMember({"cv"}));
+  state->app->add_option("--filter", opt->filter, "Motion model of the Kalman filter: cv (constant velocity, the simulation's), ca (constant "
+                                                "acceleration) or imm (the two interacting)")
+      ->check(CLI::IsMember({"cv", "ca", "imm"}))
+      ->capture_default_str();
   state->app->add_option("--ahead", opt->ahead, "Second prediction's horizon in frames (the delay a loop bridges)")->check(CLI::Range(1, 100));
   state->app->add_flag("--whole-images", opt->whole_images, "Search every frame whole (default: first about where the target was)");
   state->app->add_option("--output-dir", opt->output_dir, "Write frames.csv, the plots, annotated.avi and strip.png there");
@@ -56,6 +59,7 @@ void addTrack(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     FootageRequest request{opt->source, opt->camera, opt->source2, opt->rig, opt->target, {}, opt->max_skew_ms * 1e-3, {}};
     request.options.ahead = opt->ahead;
     request.options.region = !opt->whole_images;
+    request.options.filter = footageFilter(parseMotionModel(opt->filter));
     std::unique_ptr<report::TrackReport> out_dir;
     if (!opt->output_dir.empty()) {
       out_dir = std::make_unique<report::TrackReport>(opt->output_dir);

@@ -59,6 +59,7 @@ add_library(asv STATIC
   sim/simulation.cpp
   sim/comparison.cpp
   servo/target_filter.cpp
+  servo/motion_filter.cpp
   sim/target_motion.cpp
   servo/tracking.cpp
   sim/rig_calibration.cpp

@@ -520,11 +520,12 @@ PYBIND11_MODULE(_asv, m) {
   m.def(
       "track",
       [](const std::string& source, const std::optional<std::string>& camera, const std::string& target, int ahead,
-         const std::optional<std::string>& source2, const std::optional<std::string>& rig, double max_skew_ms, bool whole_images) {
+         const std::optional<std::string>& source2, const std::optional<std::string>& rig, double max_skew_ms, bool whole_images, const std::string& filter) {
         using namespace asv;
         FootageRequest request{source, camera.value_or(""), source2.value_or(""), rig.value_or(""), target, {}, max_skew_ms * 1e-3, {}};
         request.options.ahead = ahead;
         request.options.region = !whole_images;
+        request.options.filter = footageFilter(parseMotionModel(filter));
         nlohmann::json out;
         {
           py::gil_scoped_release release;
@@ -533,12 +534,12 @@ PYBIND11_MODULE(_asv, m) {
         return toPython(out);
       },
       py::arg("source"), py::arg("camera") = py::none(), py::arg("target") = "", py::arg("ahead") = 3, py::arg("source2") = py::none(),
-      py::arg("rig") = py::none(), py::arg("max_skew_ms") = 10.0, py::arg("whole_images") = false,
+      py::arg("rig") = py::none(), py::arg("max_skew_ms") = 10.0, py::arg("whole_images") = false, py::arg("filter") = "imm",
       "Follows a target through real frames, as `asv track --json`: source 'images:PATTERN[?fps=F]',\n"
       "'video:FILE', 'v4l2:/dev/videoN' or 'dc1394:GUID'; camera any camera file asv reads (one camera), or\n"
       "source2 and rig (two cameras paired by time within max_skew_ms); target 'chessboard:COLSxROWS:SQUARE_M'\n"
       "or 'apriltag:36h11:SIZE_M[:ID]'; whole_images: every frame searched whole, not first about the target's\n"
-      "last place. -> {'frames': [{'index', 't_s', 'detected', 'stereo', 'cMo',\n"
+      "last place; filter 'cv', 'ca' or 'imm' (the motion model). -> {'frames': [{'index', 't_s', 'detected', 'stereo', 'cMo',\n"
       "'cMo_filtered', 'cMo_predicted', 'cMo_predicted_ahead', ...}], 'summary': {...}}.");
 
   py::class_<LogReader>(m, "LcmLogReader", "Iterator over an LCM log: (utime, channel, message dict).")

@@ -225,7 +225,8 @@ nlohmann::json trackedFrame(const TrackedFrame& f) {
           {"ahead_error_px", numberOrNull(f.ahead_error_px)},
           {"constant_position_error_px", numberOrNull(f.constant_position_error_px)},
           {"region", f.region ? nlohmann::json{f.region->x0, f.region->y0, f.region->x1, f.region->y1} : nlohmann::json(nullptr)},
-          {"found_in_region", f.found_in_region}};
+          {"found_in_region", f.found_in_region},
+          {"acceleration_probability", f.acceleration_probability}};
 }
 
 namespace {
@@ -239,6 +240,7 @@ nlohmann::json skippedList(const FrameSource& source) {
 nlohmann::json trackSummary(const TrackSummary& s, const FrameSource& source, int ahead) {
   return {{"source", source.name()},
           {"clock", toString(source.clock())},
+          {"filter", toString(s.filter)},
           {"frames_read", s.frames},
           {"detected", s.detected},
           {"skipped", s.skipped},

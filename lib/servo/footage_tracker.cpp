@@ -54,10 +54,10 @@ TrackedFrame FootageTracker::predicted(int index, double t_s) const {
   TrackedFrame out;
   out.index = index;
   out.t_s = t_s;
-  if (filter_.initialized() && t_s >= filter_.state().t) out.cMo_predicted = filter_.predict(t_s).rMo;
+  if (filter_.initialized() && t_s >= filter_.time()) out.cMo_predicted = filter_.predict(t_s);
   const bool have_history = history_.size() == static_cast<std::size_t>(options_.ahead);
-  if (have_history && history_.front().initialized() && t_s >= history_.front().state().t) {
-    out.cMo_predicted_ahead = history_.front().predict(t_s).rMo;
+  if (have_history && history_.front().initialized() && t_s >= history_.front().time()) {
+    out.cMo_predicted_ahead = history_.front().predict(t_s);
   }
   return out;
 }
@@ -137,10 +137,11 @@ TrackedFrame FootageTracker::finish(TrackedFrame out, const std::optional<Target
   }
   if (out.detected) {
     // Frames come in time order; a repeated time (a duplicated frame) is not a measurement.
-    if (!filter_.initialized() || out.t_s > filter_.state().t) filter_.update(out.t_s, *out.cMo, options_.measurement);
+    if (!filter_.initialized() || out.t_s > filter_.time()) filter_.update(out.t_s, *out.cMo, options_.measurement);
     last_measured_ = out.cMo;
   }
-  if (filter_.initialized()) out.cMo_filtered = filter_.predict(std::max(out.t_s, filter_.state().t)).rMo;
+  if (filter_.initialized()) out.cMo_filtered = filter_.predict(std::max(out.t_s, filter_.time()));
+  out.acceleration_probability = filter_.accelerationProbability();
   history_.push_back(filter_);
   if (history_.size() > static_cast<std::size_t>(options_.ahead)) history_.pop_front();
   frames_.push_back(out);
@@ -149,6 +150,7 @@ TrackedFrame FootageTracker::finish(TrackedFrame out, const std::optional<Target
 
 TrackSummary FootageTracker::summary(int skipped) const {
   TrackSummary s;
+  s.filter = options_.filter.model;
   s.frames = static_cast<int>(frames_.size());
   s.skipped = skipped;
   std::vector<double> predicted, held, ahead;

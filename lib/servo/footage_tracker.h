@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 // A target tracked through real frames: found in each frame, its pose cMo estimated, its motion
-// filtered by the tracker's Kalman filter (TargetFilter, the simulation's, in the camera frame),
+// filtered by a Kalman filter in the camera frame (MotionFilter: cv is TargetFilter, the
+// simulation's; ca, constant acceleration; imm, the two interacting),
 // and each frame's pose predicted BEFORE the frame is used, one frame ahead and `ahead` frames
 // ahead. The predictions are scored by the target's points projected from them against the points
 // detected in the frame, beside the constant-position predictor (the previous frame's measured
@@ -14,7 +15,7 @@
 
 #include "camera/camera_model.h"
 #include "capture/frame_source.h"
-#include "servo/target_filter.h"
+#include "servo/motion_filter.h"
 #include "stereo/general_solution.h"
 #include "vision/stream_finder.h"
 
@@ -31,8 +32,23 @@ inline TargetFilterOptions footageMotion() {
   return o;
 }
 
+/// The footage tracker's filter: `model` with footageMotion()'s noise for constant velocity (ca's
+/// jerk at its default; asv_bench_track measures them on smooth and sharply turning paths).
+inline MotionFilterOptions footageFilter(MotionModel model = MotionModel::ConstantVelocity) {
+  MotionFilterOptions o;
+  o.model = model;
+  o.cv = footageMotion();
+  // Hand-held motion is never quiet: the imm's constant-velocity model is cv's own (asv_bench_track:
+  // with the quiet default, 0.2 m s^-1.5, the imm predicts its paths 2.5x worse than cv).
+  o.quiet_acceleration_sigma_m_s2 = o.cv.acceleration_sigma_m_s2;
+  o.quiet_angular_acceleration_sigma_rad_s2 = o.cv.angular_acceleration_sigma_rad_s2;
+  return o;
+}
+
 struct FootageTrackerOptions {
-  TargetFilterOptions filter = footageMotion();
+  /// imm by default: on asv_bench_track's smooth and sharply turning paths it predicts best one and
+  /// three frames ahead (cv, the simulation's TargetFilter, is --filter cv).
+  MotionFilterOptions filter = footageFilter(MotionModel::Interacting);
   PoseCovariance measurement;  ///< the measured pose's covariance in {c}
   int ahead = 3;               ///< the second prediction's horizon (frames): the delay a loop bridges
   /// Each camera's frames searched first about where the target was (StreamFinder), the whole
@@ -54,11 +70,14 @@ struct TrackedFrame {
   /// target was found in it.
   std::optional<PixelRegion> region;
   bool found_in_region = false;
+  /// After the frame: the probability of the filter's constant-acceleration model (imm; ca 1, cv 0).
+  double acceleration_probability = 0.0;
   /// For drawing: camera 1's detected points, and the same points projected from cMo_predicted.
   std::vector<Eigen::Vector2d> detected_px, predicted_px;
 };
 
 struct TrackSummary {
+  MotionModel filter = MotionModel::Interacting;
   int frames = 0, detected = 0, skipped = 0;
   int scored = 0;  ///< frames with a detection and both a prediction and a previous measurement
   double prediction_median_px = 0, prediction_rms_px = 0;
@@ -107,8 +126,8 @@ class FootageTracker {
   std::optional<StereoRig> rig_;
   FootageTrackerOptions options_;
   StreamFinder finder1_, finder2_;
-  TargetFilter filter_;
-  std::deque<TargetFilter> history_;  // the filter after each of the last `ahead` frames
+  MotionFilter filter_;
+  std::deque<MotionFilter> history_;  // the filter after each of the last `ahead` frames
   std::optional<Pose> last_measured_;
   std::vector<TrackedFrame> frames_;
 };

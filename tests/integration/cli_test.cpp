@@ -868,6 +868,15 @@ TEST(Cli, TrackFollowsARenderedTagThroughAVideoAndRefusesBadSources) {
   const nlohmann::json whole = json(run("track --json --whole-images --source video:" + (dir / "clip.avi").string() + common));
   EXPECT_EQ(whole["summary"]["region_searches"], 0);
   EXPECT_EQ(whole["summary"]["detected"], 40);
+  // The filter: imm by default, cv and ca on request, the same poses measured; another refused.
+  EXPECT_EQ(j["summary"]["filter"], "imm");
+  for (const char* f : {"cv", "ca"}) {
+    const nlohmann::json other = json(run(std::string("track --json --filter ") + f + " --source video:" + (dir / "clip.avi").string() + common));
+    EXPECT_EQ(other["summary"]["filter"], f);
+    EXPECT_EQ(other["frames"][5]["cMo"], j["frames"][5]["cMo"]);
+    EXPECT_LT(other["summary"]["prediction_over_constant_position"].get<double>(), 0.6) << f;
+  }
+  EXPECT_EQ(run("track --filter kalman --source video:" + (dir / "clip.avi").string() + common).code, 2);
   // Another tag id is never found: exit 3; bad sources exit 2 naming them.
   EXPECT_EQ(run("track --source video:" + (dir / "clip.avi").string() + " --camera " + (dir / "cam.yaml").string() + " --target apriltag:36h11:0.1:7").code, 3);
   const CommandResult absent = run("track --json --source v4l2:/dev/video_asv_absent" + common);

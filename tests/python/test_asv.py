@@ -371,6 +371,9 @@ def test_track_is_the_clis_on_bouguets_left_images():
     whole = asv.track(src, cam, target, whole_images=True)
     assert_same(whole, cli("track", "--source", src, "--camera", cam, "--target", target, "--whole-images"), rel=1e-12)
     assert whole["summary"]["region_searches"] == 0
+    cv = asv.track(src, cam, target, filter="cv")
+    assert cv["summary"]["filter"] == "cv" and r["summary"]["filter"] == "imm"
+    assert_same(cv, cli("track", "--source", src, "--camera", cam, "--target", target, "--filter", "cv"), rel=1e-12)
     s = r["summary"]
     assert (s["frames_read"], s["detected"], s["skipped"], s["clock"]) == (13, 13, 1, "fps")
     assert s["skipped_frames"][0]["index"] == 10

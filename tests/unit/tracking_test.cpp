@@ -16,6 +16,8 @@
 #include "geometry/units.h"
 #include "sim/rig_calibration.h"
 #include "sim/simulation.h"
+#include "servo/footage_tracker.h"
+#include "servo/motion_filter.h"
 #include "servo/target_filter.h"
 #include "sim/target_motion.h"
 #include "support/test_util.h"
@@ -403,4 +405,129 @@ TEST(Tracking, StereoEstimatesDepthBetterThanMono) {
   EXPECT_GT(ratio, 0.15);  // and not better than physics allows by a wide margin
   EXPECT_TRUE(m.tracking.tracked);
   for (const StepLog& l : m.log) ASSERT_LE(l.cameras_used, 1);
+}
+
+namespace {
+/// A pose whose acceleration and angular acceleration random-walk with white jerk of the given
+/// densities (the ca model's own), measured at 30 Hz with noise sp (m) and sr (rad).
+struct JerkTruth {
+  double dt = 1.0 / 30, sp = 0.5e-3, sr = 0.2 * kRadPerDeg;
+  Eigen::Vector3d v{0.08, -0.05, 0.03}, a{0.2, 0.0, -0.1}, w{0.1, 0.0, -0.2}, alpha{0.0, 0.3, 0.0};
+  Pose truth{Quaternion::fromAxisAngle(Eigen::Vector3d(0, 1, 1), 0.4), Eigen::Vector3d(0.3, 0.1, -0.5)};
+  std::mt19937_64 rng{11};
+  std::normal_distribution<double> n{0, 1};
+  Eigen::Vector3d randn() { return Eigen::Vector3d(n(rng), n(rng), n(rng)); }
+  void step(double jerk, double angular_jerk) {
+    constexpr int kSub = 20;  // integrated finer than the measurements
+    for (int i = 0; i < kSub; ++i) {
+      const double h = dt / kSub;
+      a += jerk * std::sqrt(h) * randn();
+      alpha += angular_jerk * std::sqrt(h) * randn();
+      v += a * h;
+      w += alpha * h;
+      truth.t += v * h;
+      truth.q = (Quaternion::fromRotationVector(w * h) * truth.q).normalized();
+    }
+  }
+  Pose measured() {
+    Pose z = truth;
+    z.t += sp * randn();
+    z.q = (Quaternion::fromRotationVector(sr * randn()) * z.q).normalized();
+    return z;
+  }
+  PoseCovariance covariance() const {
+    PoseCovariance R;
+    R.position = sp * sp * Eigen::Matrix3d::Identity();
+    R.rotation = sr * sr * Eigen::Matrix3d::Identity();
+    return R;
+  }
+};
+
+/// The mean NIS of `model` over 600 frames of jerk-driven motion (the first 60 left out).
+double meanNis(MotionModel model, double jerk, double angular_jerk) {
+  MotionFilterOptions o;
+  o.model = model;
+  o.jerk_sigma_m_s3 = jerk;
+  o.angular_jerk_sigma_rad_s3 = angular_jerk;
+  MotionFilter f(o);
+  JerkTruth m;
+  double sum = 0;
+  int count = 0;
+  for (int k = 0; k < 600; ++k) {
+    if (k > 0) m.step(jerk, angular_jerk);
+    if (!f.update(k * m.dt, m.measured(), m.covariance()) || k < 60) continue;
+    sum += f.lastNis();
+    ++count;
+  }
+  return sum / count;
+}
+}  // namespace
+
+TEST(MotionFilter, ConstantAccelerationAndImmAreConsistentOnTheirOwnMotion) {
+  // Motion driven by the ca model's own white jerk: the ca filter's NIS averages 3 (3 dof; over 540
+  // frames the mean's 99% band is 3 +- 0.27). The imm's mixture is conservative on it (measured
+  // 2.55: the spread between its models widens the innovation covariance), never overconfident.
+  // (Densities that keep the truth's turn rate within a few rad/s over the 20 s.)
+  const double ca = meanNis(MotionModel::ConstantAcceleration, 0.5, 0.05);
+  const double imm = meanNis(MotionModel::Interacting, 0.5, 0.05);
+  std::printf("mean NIS on white-jerk motion: ca %.3f, imm %.3f\n", ca, imm);
+  EXPECT_NEAR(ca, 3.0, 0.27);
+  EXPECT_GT(imm, 2.3);
+  EXPECT_LT(imm, 3.27);
+  EXPECT_EQ(parseMotionModel("imm"), MotionModel::Interacting);
+  EXPECT_THROW(parseMotionModel("kalman"), InputError);
+  MotionFilterOptions bad;
+  bad.switch_probability = 0.9;
+  EXPECT_THROW(MotionFilter{bad}, InputError);
+  bad = MotionFilterOptions();
+  bad.jerk_sigma_m_s3 = -1;
+  EXPECT_THROW(MotionFilter{bad}, InputError);
+}
+
+TEST(MotionFilter, ImmHandsOverToAccelerationInAManoeuvreAndBack) {
+  // 3 s at constant velocity, a 1.5 s turn (2 m/s^2 sideways), 3 s straight again, measured with
+  // 0.5 mm of noise at 30 Hz. A quiet cv filter (0.01 m s^-1.5) smooths the straight parts and lags
+  // in the turn; a loose one (footageMotion) follows the turn and the noise alike. The imm of the
+  // quiet model and an acceleration model hands over to acceleration in the turn and back after:
+  // straight it predicts one frame ahead better than the loose cv, in the turn far better than the
+  // quiet one.
+  const double dt = 1.0 / 30;
+  MotionFilterOptions quiet, loose, immo;
+  quiet.cv.acceleration_sigma_m_s2 = 0.01;
+  loose.cv = footageMotion();
+  immo.model = MotionModel::Interacting;
+  immo.quiet_acceleration_sigma_m_s2 = 0.01;
+  immo.jerk_sigma_m_s3 = 5.0;
+  MotionFilter filters[3] = {MotionFilter(quiet), MotionFilter(loose), MotionFilter(immo)};
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0, 0.5e-3);
+  PoseCovariance R;
+  R.position = 0.25e-6 * Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p(0, 0, 0.6), v(0.2, 0, 0);
+  double turn_err[3] = {0, 0, 0}, straight_err[3] = {0, 0, 0}, p_ca_turn = 0, p_ca_straight = 0;
+  int turn = 0, straight = 0;
+  for (int k = 0; k < 225; ++k) {
+    const double t = k * dt;
+    if (k > 0) {
+      const Eigen::Vector3d a = t >= 3.0 && t < 4.5 ? Eigen::Vector3d(0, 2.0, 0) : Eigen::Vector3d::Zero();
+      p += v * dt + 0.5 * a * dt * dt;
+      v += a * dt;
+    }
+    const bool in_turn = t >= 3.3 && t < 4.5, settled = (t > 1.5 && t < 3.0) || t >= 6.0;
+    if (in_turn || settled) {
+      for (int m = 0; m < 3; ++m) (in_turn ? turn_err : straight_err)[m] += (filters[m].predict(t).t - p).norm();
+      (in_turn ? p_ca_turn : p_ca_straight) += filters[2].accelerationProbability();
+      ++(in_turn ? turn : straight);
+    }
+    const Pose z(Quaternion(), p + Eigen::Vector3d(n(rng), n(rng), n(rng)));
+    for (MotionFilter& f : filters) f.update(t, z, R);
+  }
+  std::printf("imm: P(ca) %.2f in the turn, %.2f straight; 1-ahead error (mm) quiet cv / loose cv / imm: turn %.3f / %.3f / %.3f, "
+              "straight %.3f / %.3f / %.3f\n",
+              p_ca_turn / turn, p_ca_straight / straight, 1e3 * turn_err[0] / turn, 1e3 * turn_err[1] / turn, 1e3 * turn_err[2] / turn,
+              1e3 * straight_err[0] / straight, 1e3 * straight_err[1] / straight, 1e3 * straight_err[2] / straight);
+  EXPECT_GT(p_ca_turn / turn, 0.5);
+  EXPECT_LT(p_ca_straight / straight, 0.5);
+  EXPECT_LT(straight_err[2], 0.8 * straight_err[1]);
+  EXPECT_LT(turn_err[2], 0.5 * turn_err[0]);
 }
