@@ -528,13 +528,239 @@ void SceneRenderer::renderPixels(const SceneFrame& f, const PixelMask& mask, vpI
   draw(f, 1, mask.x0, mask.y0, mask.x0 + mask.width, mask.y0 + mask.height, &mask, image);
 }
 
-void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int y1, const PixelMask* mask, vpImage<unsigned char>& image) const {
+namespace {
+
+void checkFrame(const SceneFrame& f, int d) {
   if (d < 1 || d > 8) throw InputError("SceneRenderer: downscale must be 1..8, got " + std::to_string(d));
   if (f.supersample < 1 || f.supersample > 4) throw InputError("SceneRenderer: supersample must be 1..4, got " + std::to_string(f.supersample));
   if (f.cMo.empty() || f.cMo.size() > 64) throw InputError("SceneRenderer: a frame needs 1..64 pose samples, got " + std::to_string(f.cMo.size()));
   if (!(f.noise_sigma >= 0) || !std::isfinite(f.noise_sigma)) throw InputError("SceneRenderer: noise_sigma must be >= 0 gray levels");
   if (!(f.blur_sigma_px >= 0) || !std::isfinite(f.blur_sigma_px)) throw InputError("SceneRenderer: blur_sigma_px must be >= 0 px");
   if (!(f.exposure > 0) || !std::isfinite(f.exposure)) throw InputError("SceneRenderer: exposure must be > 0");
+}
+
+/// One row of samples' buffers (Scratch's, sized to the widest row), each in L1 while the row is
+/// drawn: the plane points, whether the ray meets the plane, the texel, the radiance before the
+/// light, whether a tag covers the sample.
+struct RowBuffers {
+  float *px, *py, *tj, *ti, *val;
+  unsigned char *hit, *on, *covered;
+};
+
+RowBuffers rowBuffers(Scratch& scratch, int gw) {
+  for (std::vector<float>* v : {&scratch.px, &scratch.py, &scratch.tj, &scratch.ti, &scratch.val}) v->resize(static_cast<std::size_t>(gw));
+  scratch.hit.resize(static_cast<std::size_t>(gw));
+  scratch.on.resize(static_cast<std::size_t>(gw));
+  scratch.covered.resize(static_cast<std::size_t>(gw));
+  return {scratch.px.data(), scratch.py.data(), scratch.tj.data(), scratch.ti.data(), scratch.val.data(),
+          scratch.hit.data(), scratch.on.data(), scratch.covered.data()};
+}
+
+/// The background: the tiled mosaic (its texel map from plane points and its period) or a gray field.
+struct Mosaic {
+  const unsigned char* texels = nullptr;  // nullptr: untextured
+  std::ptrdiff_t stride = 0;
+  float pw = 0, ph = 0, ipw = 0, iph = 0;  // the period (2 W x 2 H texels) and its inverse
+  float t00 = 0, t02 = 0, t11 = 0, t12 = 0;  // plane (x, y) -> texel (j, i)
+  float gray = 0;
+};
+
+/// The samples of one row: contiguous (a rectangle; col null) or gathered (a mask; col their columns U).
+struct RowSamples {
+  const int* col;
+  int cnt;
+  /// The samples of columns [Ua, Ub): indices [ia, ib) of the row.
+  void span(int Ua, int Ub, int& ia, int& ib) const {
+    if (!col) {
+      ia = Ua;
+      ib = Ub;
+      return;
+    }
+    ia = static_cast<int>(std::lower_bound(col, col + cnt, Ua) - col);
+    ib = static_cast<int>(std::lower_bound(col, col + cnt, Ub) - col);
+  }
+};
+
+/// The plane point of each sample without a lens model, and whether its ray meets the plane at all
+/// (if not: the point 0, which only the light reads, as gain 1) (vectorised). xr, kx2: the samples'
+/// rays; yr, ky2: the row's; a: Hinv's second column times yr.
+void planeRow(const float* __restrict xrr, const float* __restrict kx2r, float ky2, const Eigen::Matrix3f& Hinv, const Eigen::Vector3f& a, int cnt,
+              RowBuffers& b) {
+  const float h00 = Hinv(0, 0), h02 = Hinv(0, 2), h10 = Hinv(1, 0), h12 = Hinv(1, 2), h20 = Hinv(2, 0), h22 = Hinv(2, 2);
+  for (int U = 0; U < cnt; ++U) {
+    const float z = 1.0f - kx2r[U] - ky2, x = xrr[U];
+    const float wx = h00 * x + a[0] + h02 * z, wy = h10 * x + a[1] + h12 * z, wz = h20 * x + a[2] + h22 * z;
+    const bool hit = z > 0 && wz > 0;
+    const float iz = 1.0f / (hit ? wz : 1.0f);
+    b.px[U] = hit ? wx * iz : 0.0f;
+    b.py[U] = hit ? wy * iz : 0.0f;
+    b.hit[U] = hit ? 1 : 0;
+  }
+}
+
+/// The tags on row V: the first tag covering a sample is what it sees (its value into val, covered set).
+void tagsRow(const std::vector<PlacedTag>& tags, const std::vector<Eigen::AlignedBox2i>& boxes, int V, const RowSamples& row, RowBuffers& b) {
+  std::fill(b.covered, b.covered + row.cnt, static_cast<unsigned char>(0));
+  for (std::size_t t = 0; t < tags.size(); ++t) {
+    const Eigen::AlignedBox2i& bx = boxes[t];
+    if (V < bx.min().y() || V >= bx.max().y()) continue;
+    const PlacedTag& tag = tags[t];
+    const TagFrame placed{static_cast<float>(tag.c),         static_cast<float>(tag.s), static_cast<float>(tag.centre.x()),
+                          static_cast<float>(tag.centre.y()), static_cast<float>(tag.h), static_cast<float>(tag.inv_pitch),
+                          static_cast<float>(tag.half),       static_cast<float>(tag.tw - 1)};
+    int U0 = 0, U1 = 0;
+    row.span(bx.min().x(), bx.max().x(), U0, U1);
+    // The tag's texel at each sample of the row's span (vectorised), then a bilinear lookup where
+    // the sample falls on the tag.
+    tagTexels(b.px, b.py, b.hit, b.covered, b.tj, b.ti, b.on, U0, U1, placed);
+    const int tw = tag.tw;
+    const float* tex = tag.ftexture.data();
+    for (int U = U0; U < U1; ++U) {
+      if (!b.on[U]) continue;
+      const float j = b.tj[U], i = b.ti[U];
+      const int j0 = std::min(static_cast<int>(j), tw - 2), i0 = std::min(static_cast<int>(i), tw - 2);
+      const float fa = j - static_cast<float>(j0), fb = i - static_cast<float>(i0);
+      const float* p = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
+      const float top = p[0] + fa * (p[1] - p[0]), bottom = p[tw] + fa * (p[tw + 1] - p[tw]);
+      b.val[U] = top + fb * (bottom - top);
+      b.covered[U] = 1;
+    }
+  }
+}
+
+/// The samples' mosaic texels wrapped into one period. The shift that wraps a texel is a whole
+/// number of periods and the mosaic is periodic, so a sample's value does not depend on which
+/// shift its row takes. A row whose texels fit in one period (nearly all) is wrapped by one shift;
+/// others sample by sample.
+void wrapTexels(const Mosaic& m, int cnt, RowBuffers& b) {
+  const auto [jmin, jmax, imin, imax] = mosaicTexels(b.px, b.py, b.hit, b.tj, b.ti, cnt, m.t00, m.t02, m.t11, m.t12);
+  const bool any_hit = jmin <= jmax;  // else every sample is the far wall (gray): any shift will do
+  const float sj = any_hit ? m.pw * std::floor(jmin * m.ipw) : 0.0f, si = any_hit ? m.ph * std::floor(imin * m.iph) : 0.0f;
+  if (jmax - sj < m.pw - 1e-3f && imax - si < m.ph - 1e-3f) {
+    for (int U = 0; U < cnt; ++U) {
+      b.tj[U] = std::min(std::max(b.tj[U] - sj, 0.0f), m.pw - 1e-3f);
+      b.ti[U] = std::min(std::max(b.ti[U] - si, 0.0f), m.ph - 1e-3f);
+    }
+    return;
+  }
+  for (int U = 0; U < cnt; ++U) {
+    const float j = b.tj[U], i = b.ti[U];
+    // floor by truncation (|j| <= 1e6 fits an int; std::floor is a call without SSE4.1)
+    const float fj = static_cast<float>(static_cast<int>(j * m.ipw)), fi = static_cast<float>(static_cast<int>(i * m.iph));
+    float mj = j - m.pw * (fj > j * m.ipw ? fj - 1.0f : fj), mi = i - m.ph * (fi > i * m.iph ? fi - 1.0f : fi);
+    // Rounding can leave the wrapped value a hair outside [0, period): fold it back, or the
+    // bilinear footprint would leave the tiled mosaic.
+    mj = mj < 0 ? mj + m.pw : mj >= m.pw ? mj - m.pw : mj;
+    mi = mi < 0 ? mi + m.ph : mi >= m.ph ? mi - m.ph : mi;
+    b.tj[U] = std::min(std::max(mj, 0.0f), m.pw - 1e-3f);
+    b.ti[U] = std::min(std::max(mi, 0.0f), m.ph - 1e-3f);
+  }
+}
+
+/// The background where no tag is: a bilinear lookup in the tiled mosaic, or the gray field.
+void backgroundRow(const Mosaic& m, int cnt, RowBuffers& b) {
+  if (!m.texels) {
+    for (int U = 0; U < cnt; ++U) b.val[U] = b.covered[U] ? b.val[U] : m.gray;
+    return;
+  }
+  wrapTexels(m, cnt, b);
+  const std::ptrdiff_t ms = m.stride;
+  for (int U = 0; U < cnt; ++U) {
+    if (b.covered[U]) continue;
+    if (!b.hit[U]) {
+      b.val[U] = m.gray;
+      continue;
+    }
+    const float j = b.tj[U], i = b.ti[U];
+    const int j0 = static_cast<int>(j), i0 = static_cast<int>(i);
+    const float fa = j - static_cast<float>(j0), fb = i - static_cast<float>(i0);
+    const unsigned char* p = m.texels + static_cast<std::ptrdiff_t>(i0) * ms + j0;
+    const float top = static_cast<float>(p[0]) + fa * (static_cast<float>(p[1]) - static_cast<float>(p[0]));
+    const float bottom = static_cast<float>(p[ms]) + fa * (static_cast<float>(p[ms + 1]) - static_cast<float>(p[ms]));
+    b.val[U] = top + fb * (bottom - top);
+  }
+}
+
+/// The mosaic `tiled` (W x H photo texels of `texel` m, centred at `offset` on the plane, tiled
+/// mirrored into 2W x 2H), or a gray field when it is empty.
+Mosaic mosaicOf(const cv::Mat& tiled, int W, int H, double texel, const Eigen::Vector2d& offset, double gray) {
+  Mosaic out;
+  out.gray = static_cast<float>(gray);
+  if (tiled.empty()) return out;
+  // Plane (x, y, 1) -> the tiled mosaic's texel (j, i, 1), unwrapped.
+  out.texels = tiled.ptr<unsigned char>(0);
+  out.stride = static_cast<std::ptrdiff_t>(tiled.step[0]);
+  out.pw = 2.0f * static_cast<float>(W);
+  out.ph = 2.0f * static_cast<float>(H);
+  out.ipw = 1.0f / out.pw;
+  out.iph = 1.0f / out.ph;
+  out.t00 = static_cast<float>(1 / texel);
+  out.t02 = static_cast<float>(-offset.x() / texel + 0.5 * W - 0.5);
+  out.t11 = static_cast<float>(-1 / texel);
+  out.t12 = static_cast<float>(offset.y() / texel + 0.5 * H - 0.5);
+  return out;
+}
+
+/// Each sample column's ray, undistorted (eq 4-5: x_u = x_d / (1 - k rho^2)) and scaled by
+/// 1 - k rho^2 so that it needs no division: (x_d / fx, y_d / fy, 1 - k rho^2) points the same way
+/// (xr: x_d / fx; kx2: k mu^2 X^2, the row adds k Y^2). Outside the distortion model's domain
+/// (1 - k rho^2 <= 0) the sample sees the far wall.
+void sampleRays(const CameraModel& cam, int bx0, int d, double step, int gw, std::vector<float>& xr, std::vector<float>& kx2) {
+  const double fx = cam.fx(), u0 = cam.u0(), k = cam.k(), mu2 = cam.mu() * cam.mu();
+  xr.resize(static_cast<std::size_t>(gw));
+  kx2.resize(xr.size());
+  for (int U = 0; U < gw; ++U) {
+    const double X = bx0 * d + (U + 0.5) * step - 0.5 - u0;
+    xr[static_cast<std::size_t>(U)] = static_cast<float>(X / fx);
+    kx2[static_cast<std::size_t>(U)] = static_cast<float>(k * mu2 * X * X);
+  }
+}
+
+/// Where a rectangle is drawn: the output rectangle [x0, x1) x [y0, y1) (binned px), the block
+/// drawn around it (bx0, by0, bw x bh: with the blur's margin) and its grid of samples (gw x gh).
+struct Grid {
+  int x0, y0, x1, y1, bx0, by0, bw, bh, gw, gh;
+};
+
+/// The sensor's gains and noise on the accumulated radiance, into the image: a mask's pixels, or
+/// the rectangle's (its s x s samples averaged, then the optical blur).
+void develop(const SceneFrame& f, const CameraModel& cam, int d, const Grid& g, double vignetting, double gain_t, const PixelMask* mask,
+             Scratch& scratch, vpImage<unsigned char>& image) {
+  const int n = static_cast<int>(f.cMo.size());
+  const double total_weight = n == 1 ? 1.0 : 2.0 * (n - 1);
+  float* const accb = scratch.acc.data();
+  // The sensor, one output row at a time.
+  Sensor sensor(cam, d, g.x0, g.x1, g.bx0, g.gw, static_cast<float>(1.0 / total_weight), static_cast<float>(vignetting), static_cast<float>(gain_t),
+                f.noise_sigma, f.seed, scratch, image);
+  if (mask) {
+    for (const Scratch::Row& row : scratch.rows) sensor.maskRow(g.by0 + row.V, accb + row.offset, scratch.cols.data() + row.offset, row.count);
+    return;
+  }
+  cv::Mat acc(g.gh, g.gw, CV_32F, accb);
+  cv::Mat radiance = acc;
+  if (f.supersample > 1) {
+    radiance = view(scratch.radiance, g.bh, g.bw, CV_32F);
+    cv::resize(acc, radiance, cv::Size(g.bw, g.bh), 0, 0, cv::INTER_AREA);
+  }
+  const double blur = f.blur_sigma_px / d;
+  if (blur > 0) cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), blur);
+  for (int v = g.y0; v < g.y1; ++v) sensor.row(v, radiance.ptr<float>(v - g.by0) + (g.x0 - g.bx0), g.x1 - g.x0, nullptr, g.x0);
+}
+
+/// The light (gain 1 + lx x + ly y, clamped) times the radiance, with the time weight wq, into the
+/// accumulator: set by the first pose sample, added by the others (vectorised).
+void lightRow(float* __restrict ar, const RowBuffers& b, int cnt, float lx, float ly, float wq, bool first) {
+  if (first) {
+    for (int U = 0; U < cnt; ++U) ar[U] = wq * std::min(std::max(1.0f + lx * b.px[U] + ly * b.py[U], 0.1f), 3.0f) * b.val[U];
+  } else {
+    for (int U = 0; U < cnt; ++U) ar[U] += wq * std::min(std::max(1.0f + lx * b.px[U] + ly * b.py[U], 0.1f), 3.0f) * b.val[U];
+  }
+}
+
+}  // namespace
+
+void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int y1, const PixelMask* mask, vpImage<unsigned char>& image) const {
+  checkFrame(f, d);
   const CameraModel& cam = camera_;
   const int W = (cam.width() + d - 1) / d, H = (cam.height() + d - 1) / d;
   if (image.getWidth() != static_cast<unsigned>(W) || image.getHeight() != static_cast<unsigned>(H)) image.resize(static_cast<unsigned>(H), static_cast<unsigned>(W), 0);
@@ -544,33 +770,20 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
   if (x1 <= x0 || y1 <= y0) return;
   const Impl& m = *impl_;
   const int s = f.supersample, n = static_cast<int>(f.cMo.size());
-  const double total_weight = n == 1 ? 1.0 : 2.0 * (n - 1);
-  const double gain_t = f.exposure * (1.0 + m.amp * std::sin(2.0 * M_PI * f.time_s / m.period));
   // The optical blur acts on the scene's radiance before the sensor's gains: with blur, the
   // rectangle is drawn with a margin the kernel reaches into (OpenCV's float kernel: 4 sigma).
   const double blur = f.blur_sigma_px / d;
   const int margin = blur > 0 ? static_cast<int>(std::ceil(4 * blur)) + 1 : 0;
   const int bx0 = x0 - margin, by0 = y0 - margin, bw = x1 - x0 + 2 * margin, bh = y1 - y0 + 2 * margin;
   // The samples: a grid of s x s per output pixel, d / s full-resolution pixels apart.
-  const int gw = bw * s, gh = bh * s;
+  const Grid g{x0, y0, x1, y1, bx0, by0, bw, bh, bw * s, bh * s};
+  const int gw = g.gw, gh = g.gh;
   const double step = static_cast<double>(d) / s;
-  const double fx = cam.fx(), fy = cam.fy(), u0 = cam.u0(), v0 = cam.v0(), k = cam.k(), mu2 = cam.mu() * cam.mu();
-  // Each sample's ray, undistorted (eq 4-5: x_u = x_d / (1 - k rho^2)) and scaled by 1 - k rho^2
-  // so that it needs no division: (x_d / fx, y_d / fy, 1 - k rho^2) points the same way. Outside
-  // the distortion model's domain (1 - k rho^2 <= 0) the sample sees the far wall.
-  std::vector<float> xr(static_cast<std::size_t>(gw)), kx2(xr.size());
-  for (int U = 0; U < gw; ++U) {
-    const double X = bx0 * d + (U + 0.5) * step - 0.5 - u0;
-    xr[static_cast<std::size_t>(U)] = static_cast<float>(X / fx);
-    kx2[static_cast<std::size_t>(U)] = static_cast<float>(k * mu2 * X * X);
-  }
-  // Plane (x, y, 1) -> the tiled mosaic's texel (j, i, 1), unwrapped.
-  Eigen::Matrix3d to_texel = Eigen::Matrix3d::Identity();
-  if (!m.tiled.empty()) {
-    to_texel << 1 / m.texel, 0, -m.mosaic_offset.x() / m.texel + 0.5 * m.W - 0.5, 0, -1 / m.texel, m.mosaic_offset.y() / m.texel + 0.5 * m.H - 0.5, 0, 0, 1;
-  }
+  const double fy = cam.fy(), v0 = cam.v0(), k = cam.k();
   Impl::Lease lease(*impl_);
   Scratch& scratch = lease.get();
+  std::vector<float> xr, kx2;
+  sampleRays(cam, bx0, d, step, gw, xr, kx2);
   // The rows of samples drawn. A rectangle: every row, every sample. A mask: its rows with a pixel
   // in the set, each with the columns (U) of its pixels, their rays gathered.
   using Row = Scratch::Row;  // offset: into the accumulator (and, for a mask, the gathered columns)
@@ -587,27 +800,9 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
   float* const accb = scratch.acc.data();
   const bool lens = cam.hasLens();
   if (lens) lensRays(cam, bx0, by0, d, step, mask != nullptr, scratch);
-  // One row of samples at a time, every buffer of a row in L1: the plane points, whether the ray
-  // meets the plane, the mosaic's texel (wrapped), the radiance before the light.
-  for (std::vector<float>* v : {&scratch.px, &scratch.py, &scratch.tj, &scratch.ti, &scratch.val}) v->resize(static_cast<std::size_t>(gw));
-  scratch.hit.resize(static_cast<std::size_t>(gw));
-  scratch.on.resize(static_cast<std::size_t>(gw));
-  scratch.covered.resize(static_cast<std::size_t>(gw));
-  float* const pxr = scratch.px.data();
-  float* const pyr = scratch.py.data();
-  float* const tjr = scratch.tj.data();
-  float* const tir = scratch.ti.data();
-  float* const valr = scratch.val.data();
-  unsigned char* const hr = scratch.hit.data();
-  unsigned char* const onr = scratch.on.data();
-  unsigned char* const cov = scratch.covered.data();
-  const float lx = static_cast<float>(m.gx), ly = static_cast<float>(m.gy), gray = static_cast<float>(m.gray);
-  const bool textured = !m.tiled.empty();
-  const float pw = 2.0f * static_cast<float>(m.W), ph = 2.0f * static_cast<float>(m.H), ipw = 1.0f / pw, iph = 1.0f / ph;
-  const float t00 = static_cast<float>(to_texel(0, 0)), t02 = static_cast<float>(to_texel(0, 2));
-  const float t11 = static_cast<float>(to_texel(1, 1)), t12 = static_cast<float>(to_texel(1, 2));
-  const unsigned char* const mosaic = textured ? m.tiled.ptr<unsigned char>(0) : nullptr;
-  const std::ptrdiff_t mstride = textured ? static_cast<std::ptrdiff_t>(m.tiled.step[0]) : 0;
+  RowBuffers b = rowBuffers(scratch, gw);
+  const Mosaic background = mosaicOf(m.tiled, m.W, m.H, m.texel, m.mosaic_offset, m.gray);
+  const float lx = static_cast<float>(m.gx), ly = static_cast<float>(m.gy);
   for (int q = 0; q < n; ++q) {
     const Pose& cMo = f.cMo[static_cast<std::size_t>(q)];
     const Eigen::Matrix3d R = cMo.rotation();
@@ -615,141 +810,25 @@ void SceneRenderer::draw(const SceneFrame& f, int d, int x0, int y0, int x1, int
     Hm << R.col(0), R.col(1), cMo.t;
     const Eigen::Matrix3f Hinv = Hm.inverse().cast<float>();  // camera ray -> plane point
     const float wq = static_cast<float>(n == 1 || q == 0 || q == n - 1 ? 1.0 : 2.0);
-    std::vector<Eigen::AlignedBox2i>& boxes = scratch.boxes;
-    tagGridBoxes(m.tags, cam, cMo, step, bx0 * s, by0 * s, gw, gh, boxes);
-    const float h00 = Hinv(0, 0), h02 = Hinv(0, 2), h10 = Hinv(1, 0), h12 = Hinv(1, 2), h20 = Hinv(2, 0), h22 = Hinv(2, 2);
+    tagGridBoxes(m.tags, cam, cMo, step, bx0 * s, by0 * s, gw, gh, scratch.boxes);
     for (const Row& row : rows) {
-      const int V = row.V, cnt = row.count;
-      // The row's samples: contiguous (a rectangle) or gathered (a mask; `col` their columns U).
-      const int* const col = mask ? scratch.cols.data() + row.offset : nullptr;
-      const float* __restrict xrr = mask ? scratch.gxr.data() + row.offset : xr.data();
-      const float* __restrict kx2r = mask ? scratch.gkx2.data() + row.offset : kx2.data();
-      // The samples of columns [Ua, Ub): indices [ia, ib) of the row.
-      const auto span = [&](int Ua, int Ub, int& ia, int& ib) {
-        if (!col) {
-          ia = Ua;
-          ib = Ub;
-          return;
-        }
-        ia = static_cast<int>(std::lower_bound(col, col + cnt, Ua) - col);
-        ib = static_cast<int>(std::lower_bound(col, col + cnt, Ub) - col);
-      };
-      // The plane point of each sample, and whether its ray meets the plane at all (if not: the
-      // point 0, which only the light reads, as gain 1) (vectorised).
-      const double Y = by0 * d + (V + 0.5) * step - 0.5 - v0;
-      const float yr = static_cast<float>(Y / fy), ky2 = static_cast<float>(k * Y * Y);
-      const float a0 = Hinv(0, 1) * yr, a1 = Hinv(1, 1) * yr, a2 = Hinv(2, 1) * yr;
+      const RowSamples samples{mask ? scratch.cols.data() + row.offset : nullptr, row.count};
       if (lens) {
-        planePoints(scratch.lx.data() + row.offset, scratch.ly.data() + row.offset, scratch.lz.data() + row.offset, Hinv, cnt, pxr, pyr, hr);
+        planePoints(scratch.lx.data() + row.offset, scratch.ly.data() + row.offset, scratch.lz.data() + row.offset, Hinv, row.count, b.px, b.py, b.hit);
       } else {
-        for (int U = 0; U < cnt; ++U) {
-          const float z = 1.0f - kx2r[U] - ky2, x = xrr[U];
-          const float wx = h00 * x + a0 + h02 * z, wy = h10 * x + a1 + h12 * z, wz = h20 * x + a2 + h22 * z;
-          const bool hit = z > 0 && wz > 0;
-          const float iz = 1.0f / (hit ? wz : 1.0f);
-          pxr[U] = hit ? wx * iz : 0.0f;
-          pyr[U] = hit ? wy * iz : 0.0f;
-          hr[U] = hit ? 1 : 0;
-        }
+        const double Y = by0 * d + (row.V + 0.5) * step - 0.5 - v0;
+        const float yr = static_cast<float>(Y / fy);
+        const Eigen::Vector3f a(Hinv(0, 1) * yr, Hinv(1, 1) * yr, Hinv(2, 1) * yr);
+        planeRow(mask ? scratch.gxr.data() + row.offset : xr.data(), mask ? scratch.gkx2.data() + row.offset : kx2.data(), static_cast<float>(k * Y * Y),
+                 Hinv, a, row.count, b);
       }
-      // The tags first: the first tag covering a sample is what it sees, and the background is
-      // looked up only where no tag covers it.
-      std::fill(cov, cov + cnt, static_cast<unsigned char>(0));
-      for (std::size_t t = 0; t < m.tags.size(); ++t) {
-        const Eigen::AlignedBox2i& bx = boxes[t];
-        if (V < bx.min().y() || V >= bx.max().y()) continue;
-        const PlacedTag& tag = m.tags[t];
-        const TagFrame placed{static_cast<float>(tag.c),         static_cast<float>(tag.s), static_cast<float>(tag.centre.x()),
-                              static_cast<float>(tag.centre.y()), static_cast<float>(tag.h), static_cast<float>(tag.inv_pitch),
-                              static_cast<float>(tag.half),       static_cast<float>(tag.tw - 1)};
-        int U0 = 0, U1 = 0;
-        span(bx.min().x(), bx.max().x(), U0, U1);
-        // The tag's texel at each sample of the row's span (vectorised), then a bilinear lookup
-        // where the sample falls on the tag.
-        tagTexels(pxr, pyr, hr, cov, tjr, tir, onr, U0, U1, placed);
-        const int tw = tag.tw;
-        const float* tex = tag.ftexture.data();
-        for (int U = U0; U < U1; ++U) {
-          if (!onr[U]) continue;
-          const float j = tjr[U], i = tir[U];
-          const int j0 = std::min(static_cast<int>(j), tw - 2), i0 = std::min(static_cast<int>(i), tw - 2);
-          const float a = j - static_cast<float>(j0), b = i - static_cast<float>(i0);
-          const float* p = tex + static_cast<std::ptrdiff_t>(i0) * tw + j0;
-          const float top = p[0] + a * (p[1] - p[0]), bottom = p[tw] + a * (p[tw + 1] - p[tw]);
-          valr[U] = top + b * (bottom - top);
-          cov[U] = 1;
-        }
-      }
-      // The background where no tag is: a bilinear lookup in the tiled mosaic, its period wrapped.
-      // The shift that wraps a texel is a whole number of periods and the mosaic is periodic, so a
-      // sample's value does not depend on which shift its row takes. A row whose texels fit in one
-      // period (nearly all) is wrapped by one shift; others sample by sample.
-      if (textured) {
-        const auto [jmin, jmax, imin, imax] = mosaicTexels(pxr, pyr, hr, tjr, tir, cnt, t00, t02, t11, t12);
-        const bool any_hit = jmin <= jmax;  // else every sample is the far wall (gray): any shift will do
-        const float sj = any_hit ? pw * std::floor(jmin * ipw) : 0.0f, si = any_hit ? ph * std::floor(imin * iph) : 0.0f;
-        if (jmax - sj < pw - 1e-3f && imax - si < ph - 1e-3f) {
-          for (int U = 0; U < cnt; ++U) {
-            tjr[U] = std::min(std::max(tjr[U] - sj, 0.0f), pw - 1e-3f);
-            tir[U] = std::min(std::max(tir[U] - si, 0.0f), ph - 1e-3f);
-          }
-        } else {
-          for (int U = 0; U < cnt; ++U) {
-            const float j = tjr[U], i = tir[U];
-            // floor by truncation (|j| <= 1e6 fits an int; std::floor is a call without SSE4.1)
-            const float fj = static_cast<float>(static_cast<int>(j * ipw)), fi = static_cast<float>(static_cast<int>(i * iph));
-            float mj = j - pw * (fj > j * ipw ? fj - 1.0f : fj), mi = i - ph * (fi > i * iph ? fi - 1.0f : fi);
-            // Rounding can leave the wrapped value a hair outside [0, period): fold it back, or the
-            // bilinear footprint would leave the tiled mosaic.
-            mj = mj < 0 ? mj + pw : mj >= pw ? mj - pw : mj;
-            mi = mi < 0 ? mi + ph : mi >= ph ? mi - ph : mi;
-            tjr[U] = std::min(std::max(mj, 0.0f), pw - 1e-3f);
-            tir[U] = std::min(std::max(mi, 0.0f), ph - 1e-3f);
-          }
-        }
-        for (int U = 0; U < cnt; ++U) {
-          if (cov[U]) continue;
-          if (!hr[U]) {
-            valr[U] = gray;
-            continue;
-          }
-          const float j = tjr[U], i = tir[U];
-          const int j0 = static_cast<int>(j), i0 = static_cast<int>(i);
-          const float a = j - static_cast<float>(j0), b = i - static_cast<float>(i0);
-          const unsigned char* p = mosaic + static_cast<std::ptrdiff_t>(i0) * mstride + j0;
-          const float top = static_cast<float>(p[0]) + a * (static_cast<float>(p[1]) - static_cast<float>(p[0]));
-          const float bottom = static_cast<float>(p[mstride]) + a * (static_cast<float>(p[mstride + 1]) - static_cast<float>(p[mstride]));
-          valr[U] = top + b * (bottom - top);
-        }
-      } else {
-        for (int U = 0; U < cnt; ++U) valr[U] = cov[U] ? valr[U] : gray;
-      }
-      // The light, and the time weight (vectorised).
-      float* __restrict ar = accb + row.offset;
-      if (q == 0) {
-        for (int U = 0; U < cnt; ++U) ar[U] = wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * valr[U];
-      } else {
-        for (int U = 0; U < cnt; ++U) ar[U] += wq * std::min(std::max(1.0f + lx * pxr[U] + ly * pyr[U], 0.1f), 3.0f) * valr[U];
-      }
+      tagsRow(m.tags, scratch.boxes, row.V, samples, b);  // the tags first: the background only where none covers a sample
+      backgroundRow(background, row.count, b);
+      lightRow(accb + row.offset, b, row.count, lx, ly, wq, q == 0);
     }
   }
-  // The sensor, one output row at a time.
-  Sensor sensor(cam, d, x0, x1, bx0, gw, static_cast<float>(1.0 / total_weight), static_cast<float>(m.vignetting), static_cast<float>(gain_t),
-                f.noise_sigma, f.seed, scratch, image);
-  if (mask) {
-    for (const Row& row : rows) sensor.maskRow(by0 + row.V, accb + row.offset, scratch.cols.data() + row.offset, row.count);
-    return;
-  }
-  // A rectangle: the s x s samples of each output pixel averaged, then the optical blur.
-  cv::Mat acc(gh, gw, CV_32F, accb);
-  cv::Mat radiance = acc;
-  if (s > 1) {
-    radiance = view(scratch.radiance, bh, bw, CV_32F);
-    cv::resize(acc, radiance, cv::Size(bw, bh), 0, 0, cv::INTER_AREA);
-  }
-  if (blur > 0) cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), blur);
-  for (int v = y0; v < y1; ++v) sensor.row(v, radiance.ptr<float>(v - by0) + (x0 - bx0), x1 - x0, nullptr, x0);
+  const double gain_t = f.exposure * (1.0 + m.amp * std::sin(2.0 * M_PI * f.time_s / m.period));
+  develop(f, cam, d, g, m.vignetting, gain_t, mask, scratch, image);
 }
-
 
 }  // namespace asv
