@@ -118,13 +118,10 @@ void footageOrder(std::vector<std::string>& kinds) {
 
 }  // namespace
 
-LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) {
-  const LcmUrl url = parseLcmUrl(o.lcm_url);  // an empty URL is $LCM_DEFAULT_URL
-  if (url.scheme == "memq") {
-    throw InputError("LCM URL " + url.url + " is in-process only" + (o.lcm_url.empty() ? " (it is $LCM_DEFAULT_URL)" : "") +
-                     "; separate processes need udpm://239.255.76.67:7667?ttl=0 (in a namespace)");
-  }
-  const Scenario sc = loadScenario(o.config);  // fail here, not in four children
+namespace {
+
+/// The nodes to start: options.nodes (or all four), each known and named once.
+std::vector<std::string> launchKinds(const LaunchOptions& o) {
   std::vector<std::string> kinds = o.nodes;
   if (kinds.empty()) kinds = {"robot", "cameras", "estimator", "controller"};
   for (std::size_t i = 0; i < kinds.size(); ++i) {
@@ -136,14 +133,110 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
       throw InputError("launch: --nodes names '" + k + "' twice");
     }
   }
+  return kinds;
+}
+
+/// The run as the truth channel and the controller's status tell it, both timed by their reception
+/// here (this process's clock: the cameras and the controller may run on hosts of other clocks),
+/// from the first truth pose.
+struct LaunchWatch {
+  struct Status {
+    double t;
+    int state;
+    double translation_mm, rotation_deg;
+  };
+  LaunchResult* r;
+  const Scenario* sc;
+  std::int64_t world_start = INT64_MIN;
+  std::vector<TimedError> truth;
+  std::vector<Status> statuses;
+  void status(const lcm::ReceiveBuffer* rb, const std::string&) {
+    asv::servo_status_t m;
+    std::string why;
+    if (!safeDecode(rb->data, rb->data_size, m, why)) return;
+    ++r->status_messages;
+    if (m.converged == 1) r->converged = true;
+    if (world_start != INT64_MIN && m.state >= 0 && m.state <= static_cast<int>(ServoState::Predicting)) {
+      statuses.push_back({static_cast<double>(rb->recv_utime - world_start) * 1e-6, m.state, m.translation_error_m * 1e3, m.rotation_error_rad * kDegPerRad});
+    }
+  }
+  void truthPose(const lcm::ReceiveBuffer* rb, const std::string&) {
+    asv::pose_t m;
+    std::string why;
+    if (!safeDecode(rb->data, rb->data_size, m, why)) return;
+    try {
+      const PoseMessage p = fromMessage(m);
+      if (!p.estimate.c1Mo) return;
+      if (world_start == INT64_MIN) world_start = rb->recv_utime;
+      ++r->truth_messages;
+      // The servoed frame's TRUE pose: camera 1's (c1 -> o_true) or, active cameras, the hand's (e -> o_true).
+      const PoseDistance e = distance(sc->servoGoal() * p.estimate.c1Mo->inverse(), Pose());
+      truth.push_back({static_cast<double>(rb->recv_utime - world_start) * 1e-6, e.translation_m * 1e3, e.rotation_rad * kDegPerRad});
+    } catch (const InputError&) {
+    }
+  }
+  /// The final TRUE error and, for a moving target, the tracking figures over the scoring window.
+  void score(LaunchResult& out) const {
+    if (!truth.empty()) {
+      out.final_true_translation_mm = truth.back().translation_mm;
+      out.final_true_rotation_deg = truth.back().rotation_deg;
+    }
+    if (!out.moving) return;
+    TrackingFigures& f = out.tracking;
+    scoreTrueError(*sc, truth, truth.empty() ? 0.0 : truth.back().t_s, f);
+    bool inside = false;
+    for (const Status& s : statuses) {
+      if (s.t < f.from_s) continue;
+      f.lost_steps += s.state == static_cast<int>(ServoState::TargetLost);
+      inside = inside || (s.translation_mm <= sc->tracking_tolerance_mm && s.rotation_deg <= sc->tracking_tolerance_deg);
+    }
+    const bool last_ok = !statuses.empty() && statuses.back().state != static_cast<int>(ServoState::TargetLost);
+    f.tracked = f.frames > 0 && inside && last_ok;
+    if (out.exit_code == 0 && !f.tracked && out.outcome.rfind("ran ", 0) == 0) out.exit_code = 3;
+  }
+};
+
+/// A temporary file removed with this object ("" : none).
+struct TempFile {
+  std::string name;
+  ~TempFile() {
+    if (!name.empty()) std::remove(name.c_str());
+  }
+};
+
+/// The scenario's calibration run once, here, for the estimator and the controller (--rig): two
+/// nodes calibrating side by side took seconds of both cores while the cameras' world clock ran.
+void writeCalibratedRig(const Scenario& sc, TempFile& file) {
+  Scenario calibrated = sc;
+  runScenarioCalibration(calibrated);
+  char name[] = "/tmp/asv_launch_rig_XXXXXX";
+  const int fd = mkstemp(name);
+  if (fd < 0) throw Error(std::string("launch: cannot create a temporary rig file: ") + std::strerror(errno));
+  close(fd);
+  file.name = name;
+  saveRig(file.name, makeRigFile(calibrated.camera1, calibrated.camera2, calibrated.eMc1, calibrated.eMc2));
+}
+
+void checkFootage(const LaunchOptions& o, const Scenario& sc) {
+  if (sc.moving()) throw InputError("launch --source: " + o.config + " has a moving target; footage runs with a still target's scenario");
+  if (o.footage.sources.target.empty()) throw InputError("launch --source: --target is required");
+  if (o.footage.camera.empty() == o.footage.rig.empty()) throw InputError("launch --source: give --camera for one camera or --rig for two (not both)");
+}
+
+}  // namespace
+
+LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) {
+  const LcmUrl url = parseLcmUrl(o.lcm_url);  // an empty URL is $LCM_DEFAULT_URL
+  if (url.scheme == "memq") {
+    throw InputError("LCM URL " + url.url + " is in-process only" + (o.lcm_url.empty() ? " (it is $LCM_DEFAULT_URL)" : "") +
+                     "; separate processes need udpm://239.255.76.67:7667?ttl=0 (in a namespace)");
+  }
+  const Scenario sc = loadScenario(o.config);  // fail here, not in four children
+  std::vector<std::string> kinds = launchKinds(o);
   const auto has = [&](const char* k) { return std::find(kinds.begin(), kinds.end(), k) != kinds.end(); };
   const bool footage = !o.footage.sources.source.empty();
-  if (footage) {
-    if (sc.moving()) throw InputError("launch --source: " + o.config + " has a moving target; footage runs with a still target's scenario");
-    if (o.footage.sources.target.empty()) throw InputError("launch --source: --target is required");
-    if (o.footage.camera.empty() == o.footage.rig.empty()) throw InputError("launch --source: give --camera for one camera or --rig for two (not both)");
-    footageOrder(kinds);
-  }
+  if (footage) checkFootage(o, sc);
+  if (footage) footageOrder(kinds);
   if (!(std::abs(o.clock_offset_ms) <= 3.6e6)) throw InputError("launch: --clock-offset-ms must be within +-3600000");
   if (!(o.duration_s >= 0) || !std::isfinite(o.duration_s)) throw InputError("launch: --duration must be >= 0 s");
   const double duration_s = o.duration_s > 0 ? o.duration_s : sc.moving() ? sc.duration_s : 0.0;
@@ -151,75 +244,16 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   auto lcm = openLcm(o.lcm_url);
   LaunchResult r;
   r.moving = sc.moving();
-  // The run as the truth channel and the controller's status tell it, both timed by their reception
-  // here (this process's clock: the cameras and the controller may run on hosts of other clocks),
-  // from the first truth pose.
-  struct Status {
-    double t;
-    int state;
-    double translation_mm, rotation_deg;
-  };
-  struct Sub {
-    LaunchResult* r;
-    const Scenario* sc;
-    std::int64_t world_start = INT64_MIN;
-    std::vector<TimedError> truth;
-    std::vector<Status> statuses;
-    void status(const lcm::ReceiveBuffer* rb, const std::string&) {
-      asv::servo_status_t m;
-      std::string why;
-      if (!safeDecode(rb->data, rb->data_size, m, why)) return;
-      ++r->status_messages;
-      if (m.converged == 1) r->converged = true;
-      if (world_start != INT64_MIN && m.state >= 0 && m.state <= static_cast<int>(ServoState::Predicting)) {
-        statuses.push_back({static_cast<double>(rb->recv_utime - world_start) * 1e-6, m.state, m.translation_error_m * 1e3, m.rotation_error_rad * kDegPerRad});
-      }
-    }
-    void truthPose(const lcm::ReceiveBuffer* rb, const std::string&) {
-      asv::pose_t m;
-      std::string why;
-      if (!safeDecode(rb->data, rb->data_size, m, why)) return;
-      try {
-        const PoseMessage p = fromMessage(m);
-        if (!p.estimate.c1Mo) return;
-        if (world_start == INT64_MIN) world_start = rb->recv_utime;
-        ++r->truth_messages;
-        // The servoed frame's TRUE pose: camera 1's (c1 -> o_true) or, active cameras, the hand's (e -> o_true).
-        const PoseDistance e = distance(sc->servoGoal() * p.estimate.c1Mo->inverse(), Pose());
-        truth.push_back({static_cast<double>(rb->recv_utime - world_start) * 1e-6, e.translation_m * 1e3, e.rotation_rad * kDegPerRad});
-      } catch (const InputError&) {
-      }
-    }
-  } sub{&r, &sc, INT64_MIN, {}, {}};
-  lcm->subscribe(ch.servo_status, &Sub::status, &sub);
-  lcm->subscribe(ch.truth, &Sub::truthPose, &sub);
+  LaunchWatch watch{&r, &sc, INT64_MIN, {}, {}};
+  lcm->subscribe(ch.servo_status, &LaunchWatch::status, &watch);
+  lcm->subscribe(ch.truth, &LaunchWatch::truthPose, &watch);
   guardUdpmReceive(o.lcm_url);
-
-  // The scenario's calibration run once, here, for the estimator and the controller (--rig): two
-  // nodes calibrating side by side took seconds of both cores while the cameras' world clock ran.
-  std::string rig_file;
-  if (sc.calibration_to_run && ((has("estimator") && !footage) || has("controller"))) {
-    Scenario calibrated = sc;
-    runScenarioCalibration(calibrated);
-    char name[] = "/tmp/asv_launch_rig_XXXXXX";
-    const int fd = mkstemp(name);
-    if (fd < 0) throw Error(std::string("launch: cannot create a temporary rig file: ") + std::strerror(errno));
-    close(fd);
-    rig_file = name;
-    saveRig(rig_file, makeRigFile(calibrated.camera1, calibrated.camera2, calibrated.eMc1, calibrated.eMc2));
-  }
-  struct RemoveOnExit {
-    const std::string& file;
-    ~RemoveOnExit() {
-      if (!file.empty()) std::remove(file.c_str());
-    }
-  } remove_rig{rig_file};
+  TempFile rig;
+  if (sc.calibration_to_run && ((has("estimator") && !footage) || has("controller"))) writeCalibratedRig(sc, rig);
   ProcessGroup nodes;
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  for (const std::string& kind : kinds) {
-    nodes.spawn("node " + kind, nodeArgs(o, kind, rig_file));
-  }
+  for (const std::string& kind : kinds) nodes.spawn("node " + kind, nodeArgs(o, kind, rig.name));
   r.outcome = "stopped by a signal";
   while (!stop.load()) {
     lcm->handleTimeout(50);
@@ -227,7 +261,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
       r.outcome = "converged";
       break;
     }
-    if (duration_s > 0 && !sub.truth.empty() && sub.truth.back().t_s >= duration_s) {
+    if (duration_s > 0 && !watch.truth.empty() && watch.truth.back().t_s >= duration_s) {
       r.outcome = "ran " + std::to_string(duration_s) + " s";
       break;
     }
@@ -251,23 +285,7 @@ LaunchResult launchNodes(const LaunchOptions& o, const std::atomic<bool>& stop) 
   }
   r.elapsed_s = elapsed();
   nodes.terminate();
-  if (!sub.truth.empty()) {
-    r.final_true_translation_mm = sub.truth.back().translation_mm;
-    r.final_true_rotation_deg = sub.truth.back().rotation_deg;
-  }
-  if (r.moving) {
-    TrackingFigures& f = r.tracking;
-    scoreTrueError(sc, sub.truth, sub.truth.empty() ? 0.0 : sub.truth.back().t_s, f);
-    bool inside = false;
-    for (const Status& s : sub.statuses) {
-      if (s.t < f.from_s) continue;
-      f.lost_steps += s.state == static_cast<int>(ServoState::TargetLost);
-      inside = inside || (s.translation_mm <= sc.tracking_tolerance_mm && s.rotation_deg <= sc.tracking_tolerance_deg);
-    }
-    const bool last_ok = !sub.statuses.empty() && sub.statuses.back().state != static_cast<int>(ServoState::TargetLost);
-    f.tracked = f.frames > 0 && inside && last_ok;
-    if (r.exit_code == 0 && !f.tracked && r.outcome.rfind("ran ", 0) == 0) r.exit_code = 3;
-  }
+  watch.score(r);
   return r;
 }
 
