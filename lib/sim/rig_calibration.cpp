@@ -35,6 +35,80 @@ std::optional<JointView> gridView(const TargetSpec& grid, const TagRenderer& ren
 }
 }  // namespace
 
+namespace {
+
+/// A random camera-1 pose looking at the grid centre from the printed side: tilted off the
+/// normal, at a distance, the image x axis near the scenario's desired one, rolled.
+Pose randomViewPose(const Scenario& sc, const RigCalibrationOptions& o, const Pose& rMo, const Eigen::Vector3d& centre_r, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::Vector3d normal_r = rMo.q.rotate(Eigen::Vector3d::UnitZ());  // out of the printed face
+  const double tilt = o.tilt_max_deg * kRadPerDeg * std::sqrt(u(rng)), azimuth = 2 * M_PI * u(rng);
+  const double dist = o.distance_min_m + (o.distance_max_m - o.distance_min_m) * u(rng);
+  const Eigen::Vector3d any = std::abs(normal_r.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d e1 = normal_r.cross(any).normalized(), e2 = normal_r.cross(e1);
+  const Eigen::Vector3d dir = std::cos(tilt) * normal_r + std::sin(tilt) * (std::cos(azimuth) * e1 + std::sin(azimuth) * e2);
+  const Eigen::Vector3d position = centre_r + dist * dir;
+  // Optical axis towards the centre; the image x axis near the scenario's desired one, rolled.
+  const Eigen::Vector3d z = -dir;
+  const Eigen::Vector3d x_ref = (rMo.q * sc.cdMo.q.conjugate()).rotate(Eigen::Vector3d::UnitX());  // camera x at the goal
+  Eigen::Vector3d x = (x_ref - x_ref.dot(z) * z).normalized();
+  const double roll = o.roll_max_deg * kRadPerDeg * (2 * u(rng) - 1);
+  x = Quaternion::fromAxisAngle(z, roll).rotate(x);
+  Eigen::Matrix3d R;
+  R << x, z.cross(x), z;
+  return Pose(Quaternion::fromRotationMatrix(R), position);
+}
+
+/// What both cameras saw over the views kept: the hand's poses, each camera's grid poses, and the
+/// squared reprojection residuals of their corners.
+struct RigViews {
+  std::vector<Pose> rMe, c1Mo, c2Mo;
+  double sq[2] = {0, 0};
+  int npts[2] = {0, 0};
+  /// Keeps one view seen by both cameras (and, with views_out, its ActiveRigViews).
+  void keep(const Pose& rMe_view, std::optional<JointView> (&seen)[2], const std::vector<double> (&residuals)[2], std::vector<ActiveRigView>* views_out) {
+    rMe.push_back(rMe_view);
+    c1Mo.push_back(seen[0]->cMo);
+    c2Mo.push_back(seen[1]->cMo);
+    for (int k = 0; views_out && k < 2; ++k) {
+      ActiveRigView a;
+      a.camera = k + 1;
+      a.station = static_cast<int>(rMe.size()) - 1;  // the hand still for both cameras' views
+      a.cMo = seen[k]->cMo;
+      a.object = std::move(seen[k]->object);
+      a.normalised = std::move(seen[k]->normalised);
+      views_out->push_back(std::move(a));
+    }
+    for (int k = 0; k < 2; ++k) {
+      for (double r2 : residuals[k]) sq[k] += r2;
+      npts[k] += static_cast<int>(residuals[k].size());
+    }
+  }
+};
+
+/// Hand-eye of each camera from the views, the second camera from the common target (eq 18), and
+/// their errors against the TRUE rig.
+void solveRig(const Scenario& sc, const RigCalibrationOptions& o, const RigViews& views, RigCalibrationResult& out) {
+  for (int k = 0; k < 2; ++k) out.reprojection_rms_px[k] = views.npts[k] ? std::sqrt(views.sq[k] / views.npts[k]) : 0.0;
+  out.views_used = static_cast<int>(views.rMe.size());
+  if (out.views_used < 3) {
+    throw DegenerateError("rig calibration: " + std::to_string(out.views_used) + " usable views of " + std::to_string(o.views) + " (" +
+                          std::to_string(out.views_unreachable) + " unreachable, " + std::to_string(out.views_unseen) +
+                          " where a camera saw fewer than 4 tags); at least 3 are needed");
+  }
+  out.hand_eye1 = calibrateHandEye(views.rMe, views.c1Mo, HandEyeSetup::EyeInHand, o.hand_eye);
+  out.hand_eye2 = calibrateHandEye(views.rMe, views.c2Mo, HandEyeSetup::EyeInHand, o.hand_eye);
+  out.eMc1 = out.hand_eye1.X;
+  const SecondCameraResult second = calibrateSecondCamera(out.eMc1, views.c1Mo, views.c2Mo);
+  out.c2Mc1 = second.c2Mc1;
+  out.eMc2 = second.eMc2;
+  out.error_eMc1 = distance(out.eMc1, sc.eMc1_true);
+  out.error_eMc2 = distance(out.eMc2, sc.eMc2_true);
+  out.error_c2Mc1 = distance(out.c2Mc1, sc.eMc2_true.inverse() * sc.eMc1_true);
+}
+
+}  // namespace
+
 RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalibrationOptions& o, std::vector<ActiveRigView>* views_out) {
   if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("rig calibration: the target must be an AprilGrid");
   if (o.views < 3) throw InputError("rig calibration: at least 3 views, got " + std::to_string(o.views));
@@ -42,39 +116,17 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
   const Eigen::Vector3d centre_o = aprilGridCentre(o.grid);
   const Pose rMo = o.grid_at_tag ? sc.rMo * Pose(Quaternion(), -centre_o) : o.rMo;
   const Eigen::Vector3d centre_r = rMo.act(centre_o);
-  const Eigen::Vector3d normal_r = rMo.q.rotate(Eigen::Vector3d::UnitZ());  // out of the printed face
-
   const TagRenderer renderer(o.grid);
   // Noisy renders: segment quads on a blurred copy (corners refined on the original image).
   const double quad_sigma = o.render.noise_sigma > 0 ? 0.8 : 0.0;
   AprilTagDetector detector1(o.grid, true, 2.0, quad_sigma), detector2(o.grid, true, 2.0, quad_sigma);
   std::mt19937_64 rng(o.seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-
   RigCalibrationResult out;
-  std::vector<Pose> rMe_views, c1Mo, c2Mo;
-  double sq[2] = {0, 0};
-  int npts[2] = {0, 0};
+  RigViews views;
   Eigen::VectorXd q = sc.q0;
   Worker other_core;  // camera 2 of each view
   for (int v = 0; v < o.views; ++v) {
-    // A camera-1 pose looking at the grid centre from the printed side.
-    const double tilt = o.tilt_max_deg * kRadPerDeg * std::sqrt(u(rng)), azimuth = 2 * M_PI * u(rng);
-    const double dist = o.distance_min_m + (o.distance_max_m - o.distance_min_m) * u(rng);
-    const Eigen::Vector3d any = std::abs(normal_r.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-    const Eigen::Vector3d e1 = normal_r.cross(any).normalized(), e2 = normal_r.cross(e1);
-    const Eigen::Vector3d dir = std::cos(tilt) * normal_r + std::sin(tilt) * (std::cos(azimuth) * e1 + std::sin(azimuth) * e2);
-    const Eigen::Vector3d position = centre_r + dist * dir;
-    // Optical axis towards the centre; the image x axis near the scenario's desired one, rolled.
-    const Eigen::Vector3d z = -dir;
-    const Eigen::Vector3d x_ref = (rMo.q * sc.cdMo.q.conjugate()).rotate(Eigen::Vector3d::UnitX());  // camera x at the goal
-    Eigen::Vector3d x = (x_ref - x_ref.dot(z) * z).normalized();
-    const double roll = o.roll_max_deg * kRadPerDeg * (2 * u(rng) - 1);
-    x = Quaternion::fromAxisAngle(z, roll).rotate(x);
-    Eigen::Matrix3d R;
-    R << x, z.cross(x), z;
-    const Pose rMc1(Quaternion::fromRotationMatrix(R), position);
-    const Pose rMe_goal = rMc1 * sc.eMc1_true.inverse();
+    const Pose rMe_goal = randomViewPose(sc, o, rMo, centre_r, rng) * sc.eMc1_true.inverse();
     Eigen::VectorXd qv;
     if (!inverseKinematics(sc.robot, rMe_goal, q, qv) && !inverseKinematics(sc.robot, rMe_goal, sc.q0, qv)) {
       ++out.views_unreachable;
@@ -102,39 +154,9 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
       ++out.views_unseen;
       continue;
     }
-    rMe_views.push_back(rMe);
-    c1Mo.push_back(seen[0]->cMo);
-    c2Mo.push_back(seen[1]->cMo);
-    for (int k = 0; views_out && k < 2; ++k) {
-      ActiveRigView a;
-      a.camera = k + 1;
-      a.station = static_cast<int>(rMe_views.size()) - 1;  // the hand still for both cameras' views
-      a.cMo = seen[k]->cMo;
-      a.object = std::move(seen[k]->object);
-      a.normalised = std::move(seen[k]->normalised);
-      views_out->push_back(std::move(a));
-    }
-    for (int k = 0; k < 2; ++k) {
-      for (double r2 : residuals[k]) sq[k] += r2;
-      npts[k] += static_cast<int>(residuals[k].size());
-    }
+    views.keep(rMe, seen, residuals, views_out);
   }
-  for (int k = 0; k < 2; ++k) out.reprojection_rms_px[k] = npts[k] ? std::sqrt(sq[k] / npts[k]) : 0.0;
-  out.views_used = static_cast<int>(rMe_views.size());
-  if (out.views_used < 3) {
-    throw DegenerateError("rig calibration: " + std::to_string(out.views_used) + " usable views of " + std::to_string(o.views) + " (" +
-                          std::to_string(out.views_unreachable) + " unreachable, " + std::to_string(out.views_unseen) +
-                          " where a camera saw fewer than 4 tags); at least 3 are needed");
-  }
-  out.hand_eye1 = calibrateHandEye(rMe_views, c1Mo, HandEyeSetup::EyeInHand, o.hand_eye);
-  out.hand_eye2 = calibrateHandEye(rMe_views, c2Mo, HandEyeSetup::EyeInHand, o.hand_eye);
-  out.eMc1 = out.hand_eye1.X;
-  const SecondCameraResult second = calibrateSecondCamera(out.eMc1, c1Mo, c2Mo);
-  out.c2Mc1 = second.c2Mc1;
-  out.eMc2 = second.eMc2;
-  out.error_eMc1 = distance(out.eMc1, sc.eMc1_true);
-  out.error_eMc2 = distance(out.eMc2, sc.eMc2_true);
-  out.error_c2Mc1 = distance(out.c2Mc1, sc.eMc2_true.inverse() * sc.eMc1_true);
+  solveRig(sc, o, views, out);
   return out;
 }
 
