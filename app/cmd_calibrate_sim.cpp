@@ -79,60 +79,122 @@ nlohmann::json hemisphereJson(const paper::ActiveHemisphereResult& r) {
   return {{"points", r.points}, {"fixed_rig", one(r.fixed)}, {"settings", settings}, {"worst_max_error_mm", r.worst_max_error_m * 1e3}, {"worst_ratio", r.worst_ratio}, {"worst_turned_ratio", r.worst_turned_ratio}};
 }
 
-void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
-  auto cmd = std::make_unique<Subcommand>();
-  auto* state = cmd.get();
-  struct Options {
-    std::string config = defaultConfig("scenario/default.yaml");
-    std::string grid = "aprilgrid:6x6:0.04:0.3";
-    int views = 15;
-    std::uint64_t seed = 1;
-    double noise_sigma = 1.0;
-    std::string rig_out;
-    int joint_settings = JointCalibrationOptions().settings;
-    double joint_span_deg = JointCalibrationOptions().span_deg;
-    std::string paper_config = defaultConfig("paper/reference.yaml");
-    int hemisphere_settings = 10;
-    bool exact_encoders = false;
-    int readings_per_view = JointCalibrationOptions().readings_per_view;
-    bool refine_together = false;
-    ActiveRigOptions together;
-  };
-  auto opt = std::make_shared<Options>();
-  state->app = root.add_subcommand("calibrate-sim", "Simulated calibration: AprilGrid views by both cameras -> poses -> hand-eye -> rig, error vs the truth");
-  state->app->add_option("--config", opt->config, "Scenario YAML (robot, cameras, TRUE rig, where the target is)")->capture_default_str();
-  state->app->add_option("--target", opt->grid, "aprilgrid:COLSxROWS:TAG_M:SPACING or aprilgrid:KALIBR.yaml")->capture_default_str();
-  state->app->add_option("--views", opt->views, "Robot poses to take views from")->capture_default_str();
-  state->app->add_option("--seed", opt->seed, "Seed of the views and the image noise")->capture_default_str();
-  state->app->add_option("--noise-sigma", opt->noise_sigma, "Gaussian image noise (gray levels)")->capture_default_str();
-  state->app->add_option("--output-rig", opt->rig_out, "Write the calibrated rig (lib/stereo's rig file, eMc1/eMc2 beside)");
-  state->app->add_option("--joint-settings", opt->joint_settings,
+namespace {
+
+struct CalibrateSimOptions {
+  std::string config = defaultConfig("scenario/default.yaml");
+  std::string grid = "aprilgrid:6x6:0.04:0.3";
+  int views = 15;
+  std::uint64_t seed = 1;
+  double noise_sigma = 1.0;
+  std::string rig_out;
+  int joint_settings = JointCalibrationOptions().settings;
+  double joint_span_deg = JointCalibrationOptions().span_deg;
+  std::string paper_config = defaultConfig("paper/reference.yaml");
+  int hemisphere_settings = 10;
+  bool exact_encoders = false;
+  int readings_per_view = JointCalibrationOptions().readings_per_view;
+  bool refine_together = false;
+  ActiveRigOptions together;
+};
+
+void addCalibrateSimOptions(CLI::App* app, CalibrateSimOptions& o) {
+  app->add_option("--config", o.config, "Scenario YAML (robot, cameras, TRUE rig, where the target is)")->capture_default_str();
+  app->add_option("--target", o.grid, "aprilgrid:COLSxROWS:TAG_M:SPACING or aprilgrid:KALIBR.yaml")->capture_default_str();
+  app->add_option("--views", o.views, "Robot poses to take views from")->capture_default_str();
+  app->add_option("--seed", o.seed, "Seed of the views and the image noise")->capture_default_str();
+  app->add_option("--noise-sigma", o.noise_sigma, "Gaussian image noise (gray levels)")->capture_default_str();
+  app->add_option("--output-rig", o.rig_out, "Write the calibrated rig (lib/stereo's rig file, eMc1/eMc2 beside)");
+  app->add_option("--joint-settings", o.joint_settings,
                          "Active cameras: settings of each camera joint (odd; the middle one is the kinematic zero)")
       ->capture_default_str()
       ->check(CLI::Range(3, 201));
-  state->app->add_option("--joint-span-deg", opt->joint_span_deg, "Active cameras: each joint turned over +-this (at most 80 % of its limits)")
+  app->add_option("--joint-span-deg", o.joint_span_deg, "Active cameras: each joint turned over +-this (at most 80 % of its limits)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 90.0));
-  state->app->add_option("--readings-per-view", opt->readings_per_view,
+  app->add_option("--readings-per-view", o.readings_per_view,
                          "Active cameras: encoder readings averaged per calibration view (the joint at rest)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  state->app->add_option("--hemisphere-settings", opt->hemisphere_settings,
+  app->add_option("--hemisphere-settings", o.hemisphere_settings,
                          "Active cameras: joint settings at which the paper's hemisphere is reconstructed with the calibrated joints (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
-  state->app->add_flag("--exact-encoders", opt->exact_encoders,
+  app->add_flag("--exact-encoders", o.exact_encoders,
                        "Active cameras: read the joints without encoder noise at the hemisphere's settings (what the joint calibration alone costs)");
-  CLI::Option* together_flag = state->app->add_flag("--refine-together", opt->refine_together,
+  CLI::Option* together_flag = app->add_flag("--refine-together", o.refine_together,
                        "Active cameras: then refine all the joints together on every view of both cameras (the other camera looks at each "
                        "joint's views too); measured no better than each joint alone (docs/active.md, section 4)");
-  state->app->add_flag("--refine-camera2-zero", opt->together.refine_camera2_zero,
+  app->add_flag("--refine-camera2-zero", o.together.refine_camera2_zero,
                        "Active cameras, with --refine-together: refine eMc2(0) too (default: eq 18's, held)")
       ->needs(together_flag);
-  state->app->add_flag("--refine-zero-offsets", opt->together.refine_zero_offsets,
+  app->add_flag("--refine-zero-offsets", o.together.refine_zero_offsets,
                        "Active cameras, with --refine-together: refine the zero offsets too (default: the readings at the zero, held)")
       ->needs(together_flag);
-  state->app->add_option("--paper-config", opt->paper_config, "Active cameras: the paper's set-up whose hemisphere is reconstructed")->capture_default_str();
+  app->add_option("--paper-config", o.paper_config, "Active cameras: the paper's set-up whose hemisphere is reconstructed")->capture_default_str();
+}
+
+/// Active cameras: each joint calibrated, the rig refined together if asked, the paper's
+/// hemisphere reconstructed; their JSON into j.
+paper::ActiveCalibrationRun calibrateActive(const Scenario& sc, const RigCalibrationResult& r, const CalibrateSimOptions& o, const TargetSpec& grid,
+                                            std::vector<ActiveRigView>& views, const paper::ReferenceSetup* paper_setup, nlohmann::json& j) {
+  paper::ActiveCalibrationOptions ao;
+  ao.joints.grid = grid;
+  ao.joints.seed = o.seed;
+  ao.joints.settings = o.joint_settings;
+  ao.joints.span_deg = o.joint_span_deg;
+  ao.joints.readings_per_view = o.readings_per_view;
+  ao.joints.render.noise_sigma = o.noise_sigma;
+  ao.refine_together = o.refine_together;
+  ao.together = o.together;
+  ao.hemisphere_settings = o.hemisphere_settings;
+  ao.exact_encoders = o.exact_encoders;
+  const paper::ActiveCalibrationRun run = paper::calibrateActiveCamerasInSimulation(sc, r, ao, views, paper_setup);
+  j["camera_joints"] = jointCalibrationJson(run.joints);
+  if (run.together) {
+    j["camera_joints_alone"] = jointCalibrationJson(run.together->alone);
+    j["active_rig"] = activeRigJson(*run.together);
+  }
+  if (run.hemisphere) j["hemisphere"] = hemisphereJson(*run.hemisphere);
+  return run;
+}
+
+void printCalibrateSim(const RigCalibrationResult& r, const nlohmann::json& j, const CalibrateSimOptions& o, const std::vector<JointCalibrationResult>& joints,
+                       const std::optional<paper::ActiveHemisphereResult>& hemisphere) {
+  std::cout << std::setprecision(4) << "views used " << r.views_used << " of " << o.views << " (" << r.views_unreachable
+            << " unreachable, " << r.views_unseen << " not seen by both cameras); reprojection RMS " << r.reprojection_rms_px[0]
+            << " / " << r.reprojection_rms_px[1] << " px\n";
+  for (const char* k : {"eMc1", "eMc2", "c2Mc1"}) {
+    std::cout << "  " << k << " error: " << j["error"][k]["rotation_deg"].get<double>() << " deg, "
+              << j["error"][k]["translation_mm"].get<double>() << " mm\n";
+  }
+  for (const JointCalibrationResult& jr : joints) {
+    std::cout << "  camera " << jr.camera << " joint " << jr.joint << " (" << jr.fit.views << " views): axis error "
+              << jr.error.direction_rad * kDegPerRad << " deg, point " << jr.error.point_m * 1e3 << " mm, zero offset "
+              << jr.zero_offset_error_rad * kDegPerRad << " deg\n";
+  }
+  if (j.contains("active_rig")) {
+    const nlohmann::json& e = j["active_rig"]["error"];
+    std::cout << "  refined together on " << j["active_rig"]["views"].get<int>() << " views: eMc1(0) error "
+              << e["eMc1"]["rotation_deg"].get<double>() << " deg, " << e["eMc1"]["translation_mm"].get<double>() << " mm; c2Mc1(0) "
+              << e["c2Mc1"]["rotation_deg"].get<double>() << " deg, " << e["c2Mc1"]["translation_mm"].get<double>() << " mm\n";
+  }
+  if (hemisphere) {
+    std::cout << "  the paper's hemisphere (" << hemisphere->points << " points): max error " << hemisphere->fixed.max_error_m * 1e3
+              << " mm with the fixed rig, " << hemisphere->worst_max_error_m * 1e3 << " mm at the worst of " << hemisphere->settings.size()
+              << " joint settings; against the fixed rig at each setting, at most " << hemisphere->worst_ratio << "x\n";
+  }
+  if (!o.rig_out.empty()) std::cout << "rig: " << o.rig_out << "\n";
+}
+
+}  // namespace
+
+void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
+  auto cmd = std::make_unique<Subcommand>();
+  auto* state = cmd.get();
+  auto opt = std::make_shared<CalibrateSimOptions>();
+  state->app = root.add_subcommand("calibrate-sim", "Simulated calibration: AprilGrid views by both cameras -> poses -> hand-eye -> rig, error vs the truth");
+  addCalibrateSimOptions(state->app, *opt);
   state->app->add_flag("--json", state->json, "Print the result as JSON");
   state->run = [state, opt]() {
     // Only the truth is needed: the scenario's own calibration block (if any) is not run.
@@ -156,55 +218,12 @@ void addCalibrateSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& o
     std::vector<JointCalibrationResult> joints;
     std::optional<paper::ActiveHemisphereResult> hemisphere;
     if (sc.active) {
-      paper::ActiveCalibrationOptions ao;
-      ao.joints.grid = o.grid;
-      ao.joints.seed = opt->seed;
-      ao.joints.settings = opt->joint_settings;
-      ao.joints.span_deg = opt->joint_span_deg;
-      ao.joints.readings_per_view = opt->readings_per_view;
-      ao.joints.render.noise_sigma = opt->noise_sigma;
-      ao.refine_together = opt->refine_together;
-      ao.together = opt->together;
-      ao.hemisphere_settings = opt->hemisphere_settings;
-      ao.exact_encoders = opt->exact_encoders;
-      const paper::ActiveCalibrationRun run = paper::calibrateActiveCamerasInSimulation(sc, r, ao, views, paper_setup ? &*paper_setup : nullptr);
+      const paper::ActiveCalibrationRun run = calibrateActive(sc, r, *opt, o.grid, views, paper_setup ? &*paper_setup : nullptr, j);
       joints = run.joints;
-      j["camera_joints"] = jointCalibrationJson(run.joints);
-      if (run.together) {
-        j["camera_joints_alone"] = jointCalibrationJson(run.together->alone);
-        j["active_rig"] = activeRigJson(*run.together);
-      }
       hemisphere = run.hemisphere;
-      if (hemisphere) j["hemisphere"] = hemisphereJson(*hemisphere);
     }
-    if (state->json) {
-      printJson(j);
-    } else {
-      std::cout << std::setprecision(4) << "views used " << r.views_used << " of " << opt->views << " (" << r.views_unreachable
-                << " unreachable, " << r.views_unseen << " not seen by both cameras); reprojection RMS " << r.reprojection_rms_px[0]
-                << " / " << r.reprojection_rms_px[1] << " px\n";
-      for (const char* k : {"eMc1", "eMc2", "c2Mc1"}) {
-        std::cout << "  " << k << " error: " << j["error"][k]["rotation_deg"].get<double>() << " deg, "
-                  << j["error"][k]["translation_mm"].get<double>() << " mm\n";
-      }
-      for (const JointCalibrationResult& jr : joints) {
-        std::cout << "  camera " << jr.camera << " joint " << jr.joint << " (" << jr.fit.views << " views): axis error "
-                  << jr.error.direction_rad * kDegPerRad << " deg, point " << jr.error.point_m * 1e3 << " mm, zero offset "
-                  << jr.zero_offset_error_rad * kDegPerRad << " deg\n";
-      }
-      if (j.contains("active_rig")) {
-        const nlohmann::json& e = j["active_rig"]["error"];
-        std::cout << "  refined together on " << j["active_rig"]["views"].get<int>() << " views: eMc1(0) error "
-                  << e["eMc1"]["rotation_deg"].get<double>() << " deg, " << e["eMc1"]["translation_mm"].get<double>() << " mm; c2Mc1(0) "
-                  << e["c2Mc1"]["rotation_deg"].get<double>() << " deg, " << e["c2Mc1"]["translation_mm"].get<double>() << " mm\n";
-      }
-      if (hemisphere) {
-        std::cout << "  the paper's hemisphere (" << hemisphere->points << " points): max error " << hemisphere->fixed.max_error_m * 1e3
-                  << " mm with the fixed rig, " << hemisphere->worst_max_error_m * 1e3 << " mm at the worst of " << hemisphere->settings.size()
-                  << " joint settings; against the fixed rig at each setting, at most " << hemisphere->worst_ratio << "x\n";
-      }
-      if (!opt->rig_out.empty()) std::cout << "rig: " << opt->rig_out << "\n";
-    }
+    if (state->json) printJson(j);
+    else printCalibrateSim(r, j, *opt, joints, hemisphere);
     return 0;
   };
   out.push_back(std::move(cmd));
