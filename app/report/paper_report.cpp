@@ -116,8 +116,11 @@ nlohmann::json studyJson(const paper::Study& study) {
           {"fig10_point_index", study.point.point_index}};
 }
 
-void writeStudyReport(const std::string& dir, const paper::Study& study, const paper::StudyOptions& options) {
-  using paper::Sweep;
+namespace {
+
+/// The study's data: each sweep, Fig. 10's latitude and point, the Monte Carlo trials and their
+/// summary, summary.json.
+void writeStudyData(const std::string& dir, const paper::Study& study) {
   std::filesystem::create_directories(dir);
   for (const auto& [s, steps] : study.sweeps) {
     std::ofstream f = openOut(dir + "/sweep_" + paper::toString(s) + ".csv");
@@ -148,7 +151,15 @@ void writeStudyReport(const std::string& dir, const paper::Study& study, const p
     writeMonteCarloSummary(dir + "/monte_carlo_summary.csv", study.monte_carlo);
     openOut(dir + "/summary.json") << json::dump(studyJson(study), 2) << "\n";
   }
-  Plotter plots(dir);
+}
+
+/// The figures' markdown (each plot's image, or its failure).
+struct StudyFigures {
+  std::string f7, f8, f9, f10a, f10c, fmc;
+};
+
+StudyFigures plotStudy(const std::string& dir, const paper::Study& study, const paper::StudyOptions& options, Plotter& plots) {
+  using paper::Sweep;
   const auto sweepPlot = [&](paper::Sweep s, const std::string& name, const std::string& title, const std::string& unit, bool log) {
     const std::string csv = dir + "/sweep_" + paper::toString(s) + ".csv";
     return plots.plot(name,
@@ -157,27 +168,38 @@ void writeStudyReport(const std::string& dir, const paper::Study& study, const p
                     "plot '" + csv + "' using 1:2 with linespoints lw 2 title 'eq 21 max', '' using 1:4 with linespoints lw 2 title 'eq 21 median', "
                     "'' using 1:5 with linespoints dt 2 lw 2 title 'lsq max', '' using 1:7 with linespoints dt 2 lw 2 title 'lsq median'\n");
   };
-  const std::string f7 = sweepPlot(Sweep::HandEyeRotation, "fig7_hand_eye_rotation", "Hand-eye rotation error (paper Fig. 7)", "deg", false);
-  const std::string f8 = sweepPlot(Sweep::FocalLength, "fig8_focal_length", "Focal length error (paper Fig. 8)", "px", false);
-  const std::string f9 = sweepPlot(Sweep::InterCameraRotation, "fig9_inter_camera_rotation", "Inter-camera rotation error (paper Fig. 9)", "deg", true);
-  const std::string f10a = plots.plot("fig10a_latitude",
+  StudyFigures out;
+  out.f7 = sweepPlot(Sweep::HandEyeRotation, "fig7_hand_eye_rotation", "Hand-eye rotation error (paper Fig. 7)", "deg", false);
+  out.f8 = sweepPlot(Sweep::FocalLength, "fig8_focal_length", "Focal length error (paper Fig. 8)", "px", false);
+  out.f9 = sweepPlot(Sweep::InterCameraRotation, "fig9_inter_camera_rotation", "Inter-camera rotation error (paper Fig. 9)", "deg", true);
+  out.f10a = plots.plot("fig10a_latitude",
                                 "set title 'Latitude " + std::to_string(static_cast<int>(options.latitude_deg)) +
                                     " deg: eq 21 numerator a and denominator b-c (paper Fig. 10 a, b)'\nset xlabel 'longitude (deg)'\n"
                                     "set ylabel 'value'\nplot '" + dir + "/fig10_latitude.csv' using 1:2 with lines lw 2 title 'a (true)', "
                                     "'' using 1:3 with lines lw 2 title 'b-c (true)', '' using 1:4 with lines dt 2 lw 2 title 'a (rotation error)', "
                                     "'' using 1:5 with lines dt 2 lw 2 title 'b-c (rotation error)'\n");
-  const std::string f10c = plots.plot("fig10c_point",
+  out.f10c = plots.plot("fig10c_point",
                                 "set title 'One point against the inter-camera rotation error (paper Fig. 10 c)'\nset xlabel 'rotation error (deg)'\n"
                                 "set ylabel 'a, b-c'\nset y2label '3D error (mm)'\nset logscale y2\nset y2tics\n"
                                 "plot '" + dir + "/fig10_point.csv' using 1:2 with lines lw 2 title 'a', '' using 1:3 with lines lw 2 title 'b-c', "
                                 "'' using 1:4 axes x1y2 with lines lw 2 title 'error eq 21', '' using 1:5 axes x1y2 with lines dt 2 lw 2 title 'error lsq'\n");
-  const std::string fmc = study.trials.empty() ? std::string("(Monte Carlo skipped)")
+  out.fmc = study.trials.empty() ? std::string("(Monte Carlo skipped)")
                                      : plots.plot("monte_carlo",
                                             "set title 'Calibration image noise: max 3D error over the hemisphere (median of trials)'\n"
                                             "set xlabel 'pixel noise sigma (px)'\nset ylabel 'max 3D error (mm)'\nset logscale y\n"
                                             "plot '" + dir + "/monte_carlo_summary.csv' using 1:4 with linespoints lw 2 title 'paper chain, median', "
                                             "'' using 1:5 with linespoints lw 2 title 'robust chain, median', '' using 1:6 with linespoints dt 2 title 'paper chain, p90', "
                                             "'' using 1:7 with linespoints dt 2 title 'robust chain, p90'\n");
+  return out;
+}
+
+}  // namespace
+
+void writeStudyReport(const std::string& dir, const paper::Study& study, const paper::StudyOptions& options) {
+  writeStudyData(dir, study);
+  Plotter plots(dir);
+  const StudyFigures fig = plotStudy(dir, study, options, plots);
+  const std::string &f7 = fig.f7, &f8 = fig.f8, &f9 = fig.f9, &f10a = fig.f10a, &f10c = fig.f10c, &fmc = fig.fmc;
   // Fig. 5/6 from the calibrated reconstruction.
   const paper::ReconstructionReport& rec = study.reconstruction;
   writeReconstructionReport(dir + "/reconstruction", rec, {{"max_error_mm", rec.max_error_m * 1e3}}, "calibrated", study.rMe_reconstruction,
