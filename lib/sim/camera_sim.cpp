@@ -54,6 +54,7 @@ struct StereoCameraSim::Impl {
   vpImage<unsigned char> canvas[2][2];
   long sparse_regions[2] = {0, 0}, sparse_redrawn[2] = {0, 0};  ///< regions drawn sparse; of them, drawn again whole
   Worker second;  ///< the other core: camera 2's render and detection, and a share of both cameras' regions
+  struct Capture;  ///< one realistic-scene frame of both cameras (captureScene)
 };
 
 namespace {
@@ -285,165 +286,177 @@ StereoCameraSim::Frame StereoCameraSim::capture(const Exposure& x, std::int64_t 
   return f;
 }
 
-void StereoCameraSim::captureScene(const Exposure& x, std::int64_t frame, bool motion_blur, Frame& f, double render_s[2], double detect_s[2]) {
-  // The realistic scene: draw only what is read. Each tag of the target's id seen in the previous
-  // frame is looked for in a region around it; when one was lost (or none was seen), the whole
-  // image binned by twice the decimation finds where they are, and each is then detected at full
-  // resolution in its region.
-  const CameraModel* models[2] = {&scene_.camera1, &scene_.camera2};
-  CameraFeatures* features[2] = {&f.features1, &f.features2};
-  vpImage<unsigned char>* images[2] = {&f.image1, &f.image2};
-  bool* wholes[2] = {&f.whole1, &f.whole2};
-  AprilTagDetector* detectors[2] = {&impl_->detector1, &impl_->detector2};  // by core
-  const bool whole = whole_frames_;
-  // Every survey_period-th frame the whole image is looked over too: a camera that follows one
-  // tag of the target's id must still notice another coming into view (the target itself). By
-  // default every 16th, not every 8th: on the realistic scene a survey costs 10-14 ms (libapriltag
-  // on the textured 320 x 256 image; docs/benchmarks.md, "The survey frames").
-  const std::int64_t period = scene_.survey_period;
-  const bool survey = frame >= 0 && frame % period == period - 1;
+// The realistic scene: draw only what is read. Each tag of the target's id seen in the previous
+// frame is looked for in a region around it; when one was lost (or none was seen), the whole image
+// binned by twice the decimation finds where they are, and each is then detected at full
+// resolution in its region.
+struct StereoCameraSim::Impl::Capture {
+  Impl& m;
+  const SceneSpec& scene;
+  const StereoCameraSim::Exposure& x;
+  std::int64_t frame;
+  bool motion_blur, whole, survey;
+  StereoCameraSim::Frame& f;
+  double* render_s;
+  double* detect_s;
+  const CameraModel* models[2];
+  CameraFeatures* features[2];
+  vpImage<unsigned char>* images[2];
+  bool* wholes[2];
+  AprilTagDetector* detectors[2];  // by core
+  std::vector<TagDetection> found[2];
+  std::vector<Eigen::AlignedBox2d> now[2];
+  bool pass[2] = {false, false};
+
+  Capture(Impl& impl, const SceneSpec& s, const StereoCameraSim::Exposure& exposure, std::int64_t n, bool blur, bool whole_frames,
+          StereoCameraSim::Frame& out, double* rs, double* ds)
+      : m(impl), scene(s), x(exposure), frame(n), motion_blur(blur), whole(whole_frames),
+        // Every survey_period-th frame the whole image is looked over too: a camera that follows
+        // one tag of the target's id must still notice another coming into view (the target
+        // itself). By default every 16th, not every 8th: on the realistic scene a survey costs
+        // 10-14 ms (libapriltag on the textured 320 x 256 image; docs/benchmarks.md, "The survey frames").
+        survey(n >= 0 && n % s.survey_period == s.survey_period - 1), f(out), render_s(rs), detect_s(ds),
+        models{&s.camera1, &s.camera2}, features{&out.features1, &out.features2}, images{&out.image1, &out.image2}, wholes{&out.whole1, &out.whole2},
+        detectors{&impl.detector1, &impl.detector2} {}
+
   // Camera k's canvas on core t. Drawn into the camera's own canvases, allocated once: a frame
   // that is not drawn whole leaves its image empty (nobody reads it), and a canvas keeps whatever
   // earlier frames drew outside this frame's regions, which no detector reads
   // (Scene.TheDetectorReadsNoPixelOutsideTheAprilTagReadSet).
-  const auto canvasOf = [&](int k, int t) -> vpImage<unsigned char>& { return impl_->canvas[k][whole ? 0 : t]; };
+  vpImage<unsigned char>& canvasOf(int k, int t) { return m.canvas[k][whole ? 0 : t]; }
 
-  // 1. Each camera's frame: what is drawn, its canvases, and (whole frames) the whole image.
-  const auto prepare = [&](int k) {
+  /// 1. Camera k's frame: what is drawn, its canvases, and (whole frames) the whole image.
+  void prepare(int k) {
     const CameraModel& model = *models[k];
     features[k]->camera = k + 1;
     features[k]->frame = frame;
     features[k]->width = model.width();
     features[k]->height = model.height();
     *wholes[k] = whole;
-    impl_->last_frame[k] = sceneFrame(scene_, impl_->renderer, k + 1, x, frame, motion_blur);
-    for (vpImage<unsigned char>& canvas : impl_->canvas[k])
+    m.last_frame[k] = sceneFrame(scene, m.renderer, k + 1, x, frame, motion_blur);
+    for (vpImage<unsigned char>& canvas : m.canvas[k])
       if (canvas.getWidth() != static_cast<unsigned>(model.width()) || canvas.getHeight() != static_cast<unsigned>(model.height()))
         canvas.resize(static_cast<unsigned>(model.height()), static_cast<unsigned>(model.width()), 0);
     *images[k] = vpImage<unsigned char>();
     if (whole) {
       const auto t0 = std::chrono::steady_clock::now();
-      impl_->scene[k]->render(impl_->last_frame[k], 1, 0, 0, model.width(), model.height(), impl_->canvas[k][0]);
+      m.scene[k]->render(m.last_frame[k], 1, 0, 0, model.width(), model.height(), m.canvas[k][0]);
       render_s[k] += secondsSince(t0);
     }
-  };
-  if (whole) impl_->second.alongside([&] { prepare(1); }, [&] { prepare(0); });
-  else for (int k = 0; k < 2; ++k) prepare(k);
+  }
 
-  // One region of camera k on core t: its detections, times and how it was drawn.
+  /// One region of camera k on core t: its detections, times and how it was drawn.
   struct Region {
     std::vector<TagDetection> dets;
     double render_s = 0, detect_s = 0;
     bool sparse = false, redrawn = false;
   };
-  // `sparse_ok`: the region may be drawn as only the pixels the detector reads (its tags predicted
-  // from the last two frames); not a region around a tag the survey has just found.
-  const auto inRegion = [&](int k, const Eigen::AlignedBox2d& b, bool sparse_ok, int t) {
-    const CameraModel& model = *models[k];
-    const SceneRenderer& sr = *impl_->scene[k];
-    const SceneFrame& sf = impl_->last_frame[k];
+
+  /// Draws region r of camera k (as_mask: the mask's pixels; whole frames: already drawn), then detects in it.
+  std::vector<TagDetection> drawAndDetect(int k, int t, const Eigen::AlignedBox2i& r, bool as_mask, Region& out, std::chrono::steady_clock::time_point& t0) {
+    const SceneRenderer& sr = *m.scene[k];
+    const SceneFrame& sf = m.last_frame[k];
     vpImage<unsigned char>& canvas = canvasOf(k, t);
-    AprilTagDetector& detector = *detectors[t];
+    if (as_mask) {
+      // The region's other pixels cleared first: the detector reads none of them for the tags
+      // predicted, but may for a quad that was not (which then fails to decode, or is found and
+      // the region drawn whole), and what an earlier frame left there depends on which core drew
+      // that frame's regions; cleared, the detections never do.
+      const PixelMask& mask = m.mask[t];
+      for (int y = mask.y0; y < mask.y0 + mask.height; ++y) std::fill_n(canvas[static_cast<unsigned>(y)] + mask.x0, mask.width, static_cast<unsigned char>(0));
+      sr.renderPixels(sf, mask, canvas);
+    } else if (!whole) {
+      sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), canvas);
+    }
+    out.render_s += secondsSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    std::vector<TagDetection> d = detectors[t]->detect(canvas, r.min().x(), r.min().y(), r.max().x(), r.max().y());
+    out.detect_s += secondsSince(t0);
+    return d;
+  }
+
+  /// `sparse_ok`: the region may be drawn as only the pixels the detector reads (its tags predicted
+  /// from the last two frames); not a region around a tag the survey has just found.
+  Region inRegion(int k, const Eigen::AlignedBox2d& b, bool sparse_ok, int t) {
+    const SceneFrame& sf = m.last_frame[k];
     Region out;
     // A quarter of the box, at least 24 px: a tag that moved further is found by the whole-image pass.
     const Eigen::AlignedBox2i r = searchRegion(b, 0.25, 24);
     // The decimation by the tag's size: its black square kept >= 48 px wide in the decimated
     // image (up to 4; never below the scenario's).
     const double side = 0.8 * b.sizes().maxCoeff();  // the box spans the black square, seen at an angle
-    const double dec = std::clamp(std::floor(side / 48.0), std::max(1.0, scene_.detector_decimate), 4.0);
-    detector.setDecimate(dec);
-    // Where the tags are known from the last two frames, only the pixels the detector reads
-    // are drawn (sparseMask); if it then finds other than what was predicted, the region is
-    // drawn whole and detected again. A tag that was not there and is not found on those
-    // pixels is found by the survey (every survey_period-th frame), whose regions are drawn whole.
+    const double dec = std::clamp(std::floor(side / 48.0), std::max(1.0, scene.detector_decimate), 4.0);
+    detectors[t]->setDecimate(dec);
+    // Where the tags are known from the last two frames, only the pixels the detector reads are
+    // drawn (sparseMask); if it then finds other than what was predicted, the region is drawn
+    // whole and detected again. A tag that was not there and is not found on those pixels is
+    // found by the survey (every survey_period-th frame), whose regions are drawn whole.
     auto t0 = std::chrono::steady_clock::now();
     std::vector<PredictedTag> expect;
-    if (sparse_ok && scene_.sparse_regions && !whole && sf.blur_sigma_px == 0 && sf.supersample == 1 && dec == std::floor(dec)) {
-      expect = predictTags(impl_->seen[k], impl_->seen_before[k], r);
-      out.sparse = !expect.empty() && sparseMask(expect, r, static_cast<int>(dec), model.width(), model.height(), impl_->mask[t]);
+    if (sparse_ok && scene.sparse_regions && !whole && sf.blur_sigma_px == 0 && sf.supersample == 1 && dec == std::floor(dec)) {
+      expect = predictTags(m.seen[k], m.seen_before[k], r);
+      out.sparse = !expect.empty() && sparseMask(expect, r, static_cast<int>(dec), models[k]->width(), models[k]->height(), m.mask[t]);
     }
-    // Draws the region (sparse: the mask's pixels; whole frames: already drawn), then detects in it.
-    const auto drawAndDetect = [&](bool as_mask) {
-      if (as_mask) {
-        // The region's other pixels cleared first: the detector reads none of them for the tags
-        // predicted, but may for a quad that was not (which then fails to decode, or is found and
-        // the region drawn whole), and what an earlier frame left there depends on which core drew
-        // that frame's regions; cleared, the detections never do.
-        const PixelMask& m = impl_->mask[t];
-        for (int y = m.y0; y < m.y0 + m.height; ++y) std::fill_n(canvas[static_cast<unsigned>(y)] + m.x0, m.width, static_cast<unsigned char>(0));
-        sr.renderPixels(sf, m, canvas);
-      }
-      else if (!whole) sr.render(sf, 1, r.min().x(), r.min().y(), r.max().x(), r.max().y(), canvas);
-      out.render_s += secondsSince(t0);
-      t0 = std::chrono::steady_clock::now();
-      std::vector<TagDetection> d = detector.detect(canvas, r.min().x(), r.min().y(), r.max().x(), r.max().y());
-      out.detect_s += secondsSince(t0);
-      return d;
-    };
-    out.dets = drawAndDetect(out.sparse);
+    out.dets = drawAndDetect(k, t, r, out.sparse, out, t0);
     if (out.sparse && !asPredicted(out.dets, expect)) {
       t0 = std::chrono::steady_clock::now();
-      out.dets = drawAndDetect(false);
+      out.dets = drawAndDetect(k, t, r, false, out, t0);
       out.redrawn = true;
     }
     return out;
-  };
-  const auto account = [&](int k, const Region& r) {
+  }
+
+  void account(int k, const Region& r) {
     render_s[k] += r.render_s;
     detect_s[k] += r.detect_s;
-    impl_->sparse_regions[k] += r.sparse ? 1 : 0;
-    impl_->sparse_redrawn[k] += r.redrawn ? 1 : 0;
-  };
+    m.sparse_regions[k] += r.sparse ? 1 : 0;
+    m.sparse_redrawn[k] += r.redrawn ? 1 : 0;
+  }
 
-  // 2. The regions around the tags each camera saw in its last frame, both cameras' together,
-  // largest first, each taken by whichever core is free.
-  struct Job {
-    int k;
-    std::size_t box;
-    double area;
-    Region out;
-  };
-  std::vector<Job> jobs;
-  for (int k = 0; k < 2; ++k)
-    for (std::size_t i = 0; i < impl_->boxes[k].size(); ++i) jobs.push_back(Job{k, i, impl_->boxes[k][i].volume(), {}});
-  std::vector<std::size_t> order(jobs.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return jobs[a].area > jobs[b].area; });
-  std::atomic<std::size_t> next{0};
-  const auto work = [&](int t) {
-    for (std::size_t n = next++; n < jobs.size(); n = next++) {
-      Job& j = jobs[order[n]];
-      j.out = inRegion(j.k, impl_->boxes[j.k][j.box], true, t);
+  /// 2. The regions around the tags each camera saw in its last frame, both cameras' together,
+  /// largest first, each taken by whichever core is free.
+  void lastRegions() {
+    struct Job {
+      int k;
+      std::size_t box;
+      double area;
+      Region out;
+    };
+    std::vector<Job> jobs;
+    for (int k = 0; k < 2; ++k)
+      for (std::size_t i = 0; i < m.boxes[k].size(); ++i) jobs.push_back(Job{k, i, m.boxes[k][i].volume(), {}});
+    std::vector<std::size_t> order(jobs.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return jobs[a].area > jobs[b].area; });
+    std::atomic<std::size_t> next{0};
+    const auto work = [&](int t) {
+      for (std::size_t n = next++; n < jobs.size(); n = next++) {
+        Job& j = jobs[order[n]];
+        j.out = inRegion(j.k, m.boxes[j.k][j.box], true, t);
+      }
+    };
+    if (jobs.size() > 1) m.second.alongside([&] { work(1); }, [&] { work(0); });
+    else work(0);
+    for (const Job& j : jobs) {  // in each camera's order of its boxes
+      account(j.k, j.out);
+      mergeDetections(found[j.k], j.out.dets);
     }
-  };
-  if (jobs.size() > 1) impl_->second.alongside([&] { work(1); }, [&] { work(0); });
-  else work(0);
-  std::vector<TagDetection> found[2];
-  for (const Job& j : jobs) {  // in each camera's order of its boxes
-    account(j.k, j.out);
-    mergeDetections(found[j.k], j.out.dets);
   }
 
-  // 3. Each camera on its core: the whole-image pass when a tag was lost, none was seen, or on a
-  // survey frame, and the regions of the tags it finds; then what the camera saw.
-  std::vector<Eigen::AlignedBox2d> now[2];
-  bool pass[2];
-  for (int k = 0; k < 2; ++k) {
-    now[k] = tagBoxes(found[k], scene_.tag_id);
-    pass[k] = survey || now[k].empty() || now[k].size() < impl_->boxes[k].size();
-  }
-  const auto finish = [&](int k, int t) {
+  /// 3. Camera k on core t: the whole-image pass when a tag was lost, none was seen, or on a survey
+  /// frame, and the regions of the tags it finds; then what the camera saw.
+  void finish(int k, int t) {
     const CameraModel& model = *models[k];
     if (pass[k]) {
-      const int bin = static_cast<int>(std::lround(2.0 * std::max(1.0, scene_.detector_decimate)));
+      const int bin = static_cast<int>(std::lround(2.0 * std::max(1.0, scene.detector_decimate)));
       auto t0 = std::chrono::steady_clock::now();
       vpImage<unsigned char> small;
-      impl_->scene[k]->render(impl_->last_frame[k], bin, 0, 0, (model.width() + bin - 1) / bin, (model.height() + bin - 1) / bin, small);
+      m.scene[k]->render(m.last_frame[k], bin, 0, 0, (model.width() + bin - 1) / bin, (model.height() + bin - 1) / bin, small);
       render_s[k] += secondsSince(t0);
       t0 = std::chrono::steady_clock::now();
-      const std::vector<TagDetection> coarse_found = impl_->binned[k]->detect(small);
+      const std::vector<TagDetection> coarse_found = m.binned[k]->detect(small);
       detect_s[k] += secondsSince(t0);
-      for (const Eigen::AlignedBox2d& b : tagBoxes(coarse_found, scene_.tag_id)) {
+      for (const Eigen::AlignedBox2d& b : tagBoxes(coarse_found, scene.tag_id)) {
         const Eigen::AlignedBox2d full = unbinned(b, bin);
         const bool known = std::any_of(now[k].begin(), now[k].end(), [&](const Eigen::AlignedBox2d& n) { return n.contains(full.center()); });
         if (known) continue;
@@ -451,19 +464,30 @@ void StereoCameraSim::captureScene(const Exposure& x, std::int64_t frame, bool m
         account(k, r);
         mergeDetections(found[k], r.dets);
       }
-      now[k] = tagBoxes(found[k], scene_.tag_id);
+      now[k] = tagBoxes(found[k], scene.tag_id);
     }
     features[k]->detections = found[k];
-    if (whole) swap(*images[k], impl_->canvas[k][0]);  // the whole frame goes out with the features; the next frame allocates another canvas
-    impl_->seen_before[k] = std::move(impl_->seen[k]);
-    impl_->seen[k] = std::move(found[k]);
-    impl_->blind[k] = now[k].empty() ? impl_->blind[k] + 1 : 0;
-    if (now[k].empty()) impl_->last_box[k].reset();
-    else impl_->last_box[k] = now[k].front();
-    impl_->boxes[k] = std::move(now[k]);
-  };
-  if (pass[0] && pass[1]) impl_->second.alongside([&] { finish(1, 1); }, [&] { finish(0, 0); });
-  else for (int k = 0; k < 2; ++k) finish(k, 0);
+    if (whole) swap(*images[k], m.canvas[k][0]);  // the whole frame goes out with the features; the next frame allocates another canvas
+    m.seen_before[k] = std::move(m.seen[k]);
+    m.seen[k] = std::move(found[k]);
+    m.blind[k] = now[k].empty() ? m.blind[k] + 1 : 0;
+    if (now[k].empty()) m.last_box[k].reset();
+    else m.last_box[k] = now[k].front();
+    m.boxes[k] = std::move(now[k]);
+  }
+};
+
+void StereoCameraSim::captureScene(const Exposure& x, std::int64_t frame, bool motion_blur, Frame& f, double render_s[2], double detect_s[2]) {
+  Impl::Capture c(*impl_, scene_, x, frame, motion_blur, whole_frames_, f, render_s, detect_s);
+  if (c.whole) impl_->second.alongside([&] { c.prepare(1); }, [&] { c.prepare(0); });
+  else for (int k = 0; k < 2; ++k) c.prepare(k);
+  c.lastRegions();
+  for (int k = 0; k < 2; ++k) {
+    c.now[k] = tagBoxes(c.found[k], scene_.tag_id);
+    c.pass[k] = c.survey || c.now[k].empty() || c.now[k].size() < impl_->boxes[k].size();
+  }
+  if (c.pass[0] && c.pass[1]) impl_->second.alongside([&] { c.finish(1, 1); }, [&] { c.finish(0, 0); });
+  else for (int k = 0; k < 2; ++k) c.finish(k, 0);
 }
 
 StereoCameraSim::SparseCounts StereoCameraSim::sparseCounts() const {
