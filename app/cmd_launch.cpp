@@ -9,43 +9,52 @@
 
 namespace asv::app {
 
+namespace {
+
+struct LaunchCliOptions : LcmOptions {
+  bool until_converged = false;
+  double timeout_s = 0;
+  double rate_hz = 1000.0;
+  bool realtime = false;
+  double duration_s = 0;
+  std::vector<std::string> nodes;
+  double clock_offset_ms = 0;
+  msg::FootageNodeRequest footage;
+  double max_skew_ms = 10.0;
+};
+
+void addLaunchOptions(CLI::App* app, LaunchCliOptions& o) {
+  addLcmOptions(app, o);
+  app->add_flag("--until-converged", o.until_converged, "Exit 0 once the controller reports convergence");
+  app->add_option("--timeout", o.timeout_s, "Give up after this many seconds (exit 1); 0: no limit");
+  app->add_option("--rate", o.rate_hz, "robot node: joint_state rate (Hz)")->capture_default_str();
+  app->add_flag("--realtime", o.realtime,
+                       "Run the nodes SCHED_FIFO (--rt-priority robot 80, controller 70, estimator 60, cameras 50); needs root or CAP_SYS_NICE");
+  app->add_option("--duration", o.duration_s, "Run this many seconds from the first frame, then stop (a moving target: its tracking "
+                                                      "figures; exit 3 if not tracked); default: a moving scenario's duration_s")
+      ->check(CLI::Range(0.0, 1e5));
+  app->add_option("--nodes", o.nodes, "Start only these nodes (comma-separated: robot,cameras,estimator,controller), this host's "
+                                              "share of a loop split over machines (docs/messages.md, Across machines); default all four")
+      ->delimiter(',');
+  app->add_option("--clock-offset-ms", o.clock_offset_ms, "Tests: passed to every node (asv node --clock-offset-ms)")
+      ->check(CLI::Range(-3.6e6, 3.6e6));
+  app->add_option("--source", o.footage.sources.source, "Run the cameras and the estimator on real frames (asv track's sources) "
+                                                                 "instead of the simulated scene, until they end; needs --target and --camera or --rig");
+  app->add_option("--source2", o.footage.sources.source2, "The second camera's frames (with --rig)");
+  app->add_option("--camera", o.footage.camera, "With --source: the camera file of one camera");
+  app->add_option("--rig", o.footage.rig, "With --source2: the rig file of the two cameras");
+  app->add_option("--target", o.footage.sources.target, "With --source: apriltag:36h11:SIZE_M[:ID] | aprilgrid:COLSxROWS:TAG_M:SPACING");
+  app->add_option("--max-skew-ms", o.max_skew_ms, "Two sources: frames further apart in time are not paired")->check(CLI::Range(0.0, 1000.0));
+}
+
+}  // namespace
+
 void addLaunch(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto cmd = std::make_unique<Subcommand>();
   auto* state = cmd.get();
-  struct Options : LcmOptions {
-    bool until_converged = false;
-    double timeout_s = 0;
-    double rate_hz = 1000.0;
-    bool realtime = false;
-    double duration_s = 0;
-    std::vector<std::string> nodes;
-    double clock_offset_ms = 0;
-    msg::FootageNodeRequest footage;
-    double max_skew_ms = 10.0;
-  };
-  auto opt = std::make_shared<Options>();
+  auto opt = std::make_shared<LaunchCliOptions>();
   state->app = root.add_subcommand("launch", "Start the four nodes as separate processes; stop them on SIGINT/SIGTERM");
-  addLcmOptions(state->app, *opt);
-  state->app->add_flag("--until-converged", opt->until_converged, "Exit 0 once the controller reports convergence");
-  state->app->add_option("--timeout", opt->timeout_s, "Give up after this many seconds (exit 1); 0: no limit");
-  state->app->add_option("--rate", opt->rate_hz, "robot node: joint_state rate (Hz)")->capture_default_str();
-  state->app->add_flag("--realtime", opt->realtime,
-                       "Run the nodes SCHED_FIFO (--rt-priority robot 80, controller 70, estimator 60, cameras 50); needs root or CAP_SYS_NICE");
-  state->app->add_option("--duration", opt->duration_s, "Run this many seconds from the first frame, then stop (a moving target: its tracking "
-                                                      "figures; exit 3 if not tracked); default: a moving scenario's duration_s")
-      ->check(CLI::Range(0.0, 1e5));
-  state->app->add_option("--nodes", opt->nodes, "Start only these nodes (comma-separated: robot,cameras,estimator,controller), this host's "
-                                              "share of a loop split over machines (docs/messages.md, Across machines); default all four")
-      ->delimiter(',');
-  state->app->add_option("--clock-offset-ms", opt->clock_offset_ms, "Tests: passed to every node (asv node --clock-offset-ms)")
-      ->check(CLI::Range(-3.6e6, 3.6e6));
-  state->app->add_option("--source", opt->footage.sources.source, "Run the cameras and the estimator on real frames (asv track's sources) "
-                                                                 "instead of the simulated scene, until they end; needs --target and --camera or --rig");
-  state->app->add_option("--source2", opt->footage.sources.source2, "The second camera's frames (with --rig)");
-  state->app->add_option("--camera", opt->footage.camera, "With --source: the camera file of one camera");
-  state->app->add_option("--rig", opt->footage.rig, "With --source2: the rig file of the two cameras");
-  state->app->add_option("--target", opt->footage.sources.target, "With --source: apriltag:36h11:SIZE_M[:ID] | aprilgrid:COLSxROWS:TAG_M:SPACING");
-  state->app->add_option("--max-skew-ms", opt->max_skew_ms, "Two sources: frames further apart in time are not paired")->check(CLI::Range(0.0, 1000.0));
+  addLaunchOptions(state->app, *opt);
   state->app->add_flag("--json", state->json, "Print the outcome as JSON");
   state->run = [state, opt]() {
     msg::LaunchOptions o;

@@ -15,47 +15,56 @@
 
 namespace asv::app {
 
-void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
-  auto cmd = std::make_unique<Subcommand>();
-  auto* state = cmd.get();
-  struct Options : LcmOptions {
-    std::string kind;
-    double rate_hz = 1000.0;
-    bool images = false;
-    double duration_s = 0;
-    int rt_priority = 0;
-    std::string rig;
-    double clock_offset_ms = 0;
-    msg::FootageNodeRequest footage;
-    double max_skew_ms = 10.0;
-  };
-  auto opt = std::make_shared<Options>();
-  state->app = root.add_subcommand("node", "Run one component of the servo loop as an LCM node (until SIGINT/SIGTERM)");
-  state->app->add_option("kind", opt->kind, "robot | cameras | estimator | controller")->required();
-  addLcmOptions(state->app, *opt);
-  state->app->add_option("--rate", opt->rate_hz, "robot: joint_state rate (Hz)")->capture_default_str();
-  state->app->add_flag("--images", opt->images, "cameras: also publish the raw frames (image_t)");
-  state->app->add_option("--duration", opt->duration_s, "Stop after this many seconds (0: run until a signal)");
-  state->app->add_option("--rt-priority", opt->rt_priority,
+namespace {
+
+struct NodeOptions : LcmOptions {
+  std::string kind;
+  double rate_hz = 1000.0;
+  bool images = false;
+  double duration_s = 0;
+  int rt_priority = 0;
+  std::string rig;
+  double clock_offset_ms = 0;
+  msg::FootageNodeRequest footage;
+  double max_skew_ms = 10.0;
+};
+
+void addNodeOptions(CLI::App* app, NodeOptions& o) {
+  addLcmOptions(app, o);
+  app->add_option("--rate", o.rate_hz, "robot: joint_state rate (Hz)")->capture_default_str();
+  app->add_flag("--images", o.images, "cameras: also publish the raw frames (image_t)");
+  app->add_option("--duration", o.duration_s, "Stop after this many seconds (0: run until a signal)");
+  app->add_option("--rt-priority", o.rt_priority,
                          "Run SCHED_FIFO at this priority (1..99) with memory locked; 0: normal scheduling. Needs root or CAP_SYS_NICE")
       ->capture_default_str();
-  state->app->add_option("--rig", opt->rig, "estimator, controller: the calibrated rig (a rig file with eMc1 and eMc2, as asv calibrate-sim "
+  app->add_option("--rig", o.rig, "estimator, controller: the calibrated rig (a rig file with eMc1 and eMc2, as asv calibrate-sim "
                                           "--output-rig writes) instead of running the scenario's calibration");
-  state->app->add_option("--clock-offset-ms", opt->clock_offset_ms,
+  app->add_option("--clock-offset-ms", o.clock_offset_ms,
                          "Tests: run this node's clock (its stamps and reception times) this far ahead (< 0: behind) of the machine's, "
                          "as on a host whose clock differs")
       ->check(CLI::Range(-3.6e6, 3.6e6))
       ->capture_default_str();
-  state->app->add_option("--source", opt->footage.sources.source, "cameras: real frames instead of the simulated scene (asv track's sources: "
+  app->add_option("--source", o.footage.sources.source, "cameras: real frames instead of the simulated scene (asv track's sources: "
                                                                  "images:, video:, v4l2:, dc1394:), files replayed at their own rate");
-  state->app->add_option("--source2", opt->footage.sources.source2, "cameras: the second camera's frames, paired by capture time");
-  state->app->add_option("--max-skew-ms", opt->max_skew_ms, "cameras, two sources: frames further apart in time are not paired")
+  app->add_option("--source2", o.footage.sources.source2, "cameras: the second camera's frames, paired by capture time");
+  app->add_option("--max-skew-ms", o.max_skew_ms, "cameras, two sources: frames further apart in time are not paired")
       ->check(CLI::Range(0.0, 1000.0));
-  state->app->add_option("--target", opt->footage.sources.target, "cameras, estimator on footage: apriltag:36h11:SIZE_M[:ID] | "
+  app->add_option("--target", o.footage.sources.target, "cameras, estimator on footage: apriltag:36h11:SIZE_M[:ID] | "
                                                                   "aprilgrid:COLSxROWS:TAG_M:SPACING");
-  state->app->add_flag("--wait-for-arm", opt->footage.sources.wait_for_arm, "cameras on footage: hold the first frame until the robot node's "
+  app->add_flag("--wait-for-arm", o.footage.sources.wait_for_arm, "cameras on footage: hold the first frame until the robot node's "
                                                                            "first joint_state (asv launch passes it)");
-  state->app->add_option("--camera", opt->footage.camera, "estimator on footage: the camera file of one camera (as asv track)");
+  app->add_option("--camera", o.footage.camera, "estimator on footage: the camera file of one camera (as asv track)");
+}
+
+}  // namespace
+
+void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
+  auto cmd = std::make_unique<Subcommand>();
+  auto* state = cmd.get();
+  auto opt = std::make_shared<NodeOptions>();
+  state->app = root.add_subcommand("node", "Run one component of the servo loop as an LCM node (until SIGINT/SIGTERM)");
+  state->app->add_option("kind", opt->kind, "robot | cameras | estimator | controller")->required();
+  addNodeOptions(state->app, *opt);
   state->app->add_flag("--json", state->json, "At exit, print the node's message counters as JSON");
   state->run = [state, opt]() {
     const std::atomic<bool>& stop = installStopSignals();
