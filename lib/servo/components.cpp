@@ -162,6 +162,11 @@ TargetEstimate StereoPoseEstimator::estimate(const CameraFeatures* f1, const Cam
     }
     out.foreign += static_cast<int>(c[0].size() + c[1].size()) - (d1 != nullptr) - (d2 != nullptr);
   }
+  measure(d1, d2, out);
+  return out;
+}
+
+void StereoPoseEstimator::measure(const TagDetection* d1, const TagDetection* d2, TargetEstimate& out) const {
   try {
     if (d1 && d2) {
       out.c1Mo = stereoTargetPose(rig_, object_, d1->corners, d2->corners).c1Mo;
@@ -181,7 +186,6 @@ TargetEstimate StereoPoseEstimator::estimate(const CameraFeatures* f1, const Cam
     out.c1Mo.reset();
     out.cameras = 0;
   }
-  return out;
 }
 
 void StereoPoseEstimator::setRig(const Pose& eMc1, const Pose& eMc2) {

@@ -70,6 +70,9 @@ class StereoPoseEstimator {
   /// camera seeing nothing of the target's id where that pose would put it.
   std::vector<const TagDetection*> uncontradicted(int k, const std::vector<const TagDetection*>& candidates,
                                                   const std::vector<const TagDetection*>& seen_by_other) const;
+  /// The pose from the detections chosen (both: stereo; one: that camera's alone; none: no
+  /// estimate) into `out`; a degenerate or implausible one (not finite, behind camera 1) is none.
+  void measure(const TagDetection* d1, const TagDetection* d2, TargetEstimate& out) const;
   CameraModel camera1_, camera2_;
   Pose eMc1_, eMc2_;
   StereoRig rig_;  ///< camera1_, camera2_ and c2Mc1 = eMc2^-1 eMc1
