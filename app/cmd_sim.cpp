@@ -12,6 +12,33 @@
 
 namespace asv::app {
 
+namespace {
+
+/// The run's outcome in a line or two: tracked (a moving target) or converged, the errors, the report.
+void printSimOutcome(const SimulationResult& r, const std::string& out_dir) {
+  const StepLog& last = r.log.back();
+  if (r.moving) {
+    const TrackingFigures& f = r.tracking;
+    std::cout << std::setprecision(4) << (f.tracked ? "tracked" : "NOT tracked") << " a target moving at " << f.target_speed_m_s
+              << " m/s for " << r.sim_time_s << " s; TRUE error from " << f.from_s << " s: RMS " << f.rms_translation_mm << " mm / "
+              << f.rms_rotation_deg << " deg, max " << f.max_translation_mm << " mm / " << f.max_rotation_deg << " deg; lost "
+              << f.lost_steps << " frames\nreport: " << out_dir << "/report.md\n";
+  } else {
+    std::ostringstream estimated;
+    estimated << std::setprecision(4);
+    if (std::isfinite(last.estimated_translation_mm)) {
+      estimated << last.estimated_translation_mm << " mm / " << last.estimated_rotation_deg << " deg";
+    } else {
+      estimated << "none (" << toString(last.state) << ": no camera sees the tag)";
+    }
+    std::cout << std::setprecision(4) << (r.converged ? "converged" : "NOT converged") << " after " << r.iterations << " steps ("
+              << r.sim_time_s << " s); final estimated error " << estimated.str() << ", true " << last.true_translation_mm << " mm / "
+              << last.true_rotation_deg << " deg\nreport: " << out_dir << "/report.md\n";
+  }
+}
+
+}  // namespace
+
 void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto cmd = std::make_unique<Subcommand>();
   auto* state = cmd.get();
@@ -62,26 +89,10 @@ void addSim(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
       r = runSimulation(sc, [&](int d, int t) { bar.update(d, t); }, mirror.get());
     }
     report::writeSimReport(opt->out_dir, opt->config, sc, r);
-    const StepLog& last = r.log.back();
     if (state->json) {
       printJson(report::simSummary(sc, r));
-    } else if (r.moving) {
-      const TrackingFigures& f = r.tracking;
-      std::cout << std::setprecision(4) << (f.tracked ? "tracked" : "NOT tracked") << " a target moving at " << f.target_speed_m_s
-                << " m/s for " << r.sim_time_s << " s; TRUE error from " << f.from_s << " s: RMS " << f.rms_translation_mm << " mm / "
-                << f.rms_rotation_deg << " deg, max " << f.max_translation_mm << " mm / " << f.max_rotation_deg << " deg; lost "
-                << f.lost_steps << " frames\nreport: " << opt->out_dir << "/report.md\n";
     } else {
-      std::ostringstream estimated;
-      estimated << std::setprecision(4);
-      if (std::isfinite(last.estimated_translation_mm)) {
-        estimated << last.estimated_translation_mm << " mm / " << last.estimated_rotation_deg << " deg";
-      } else {
-        estimated << "none (" << toString(last.state) << ": no camera sees the tag)";
-      }
-      std::cout << std::setprecision(4) << (r.converged ? "converged" : "NOT converged") << " after " << r.iterations << " steps ("
-                << r.sim_time_s << " s); final estimated error " << estimated.str() << ", true " << last.true_translation_mm << " mm / "
-                << last.true_rotation_deg << " deg\nreport: " << opt->out_dir << "/report.md\n";
+      printSimOutcome(r, opt->out_dir);
     }
     return r.succeeded() ? 0 : 3;
   };
