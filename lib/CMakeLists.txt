@@ -52,6 +52,7 @@ add_library(asv STATIC
   json/json.cpp
   servo/active_cameras.cpp
   servo/components.cpp
+  sim/active_scenario.cpp
   sim/camera_sim.cpp
   sim/worker.cpp
   servo/pbvs.cpp

@@ -22,7 +22,7 @@
 #include "messaging/codec.h"
 #include "messaging/wire.h"
 #include "robot/simulated_arm.h"
-#include "servo/active_cameras.h"
+#include "sim/active_scenario.h"
 #include "sim/simulation.h"
 #include "servo/tracking.h"
 

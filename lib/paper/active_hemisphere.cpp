@@ -9,7 +9,7 @@
 
 #include "geometry/error.h"
 #include "geometry/units.h"
-#include "servo/active_cameras.h"
+#include "sim/active_scenario.h"
 
 namespace asv::paper {
 

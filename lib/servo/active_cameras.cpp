@@ -26,16 +26,6 @@ Jacobian CameraMount::jacobianCamera(const Eigen::VectorXd& theta) const {
   return chain_->jacobianTool(theta);
 }
 
-Eigen::VectorXd CameraEncoders::read(const Eigen::VectorXd& theta, std::mt19937_64& rng) const {
-  Eigen::VectorXd r = theta;
-  std::normal_distribution<double> n(0.0, 1.0);
-  for (Eigen::Index i = 0; i < r.size(); ++i) {
-    if (i < zero_offset_rad.size()) r[i] += zero_offset_rad[i];
-    if (i < noise_sigma_rad.size() && noise_sigma_rad[i] > 0) r[i] += noise_sigma_rad[i] * n(rng);
-  }
-  return r;
-}
-
 Eigen::Matrix<double, 6, 1> handTwistInCamera(const Pose& eMc, const Eigen::Matrix<double, 6, 1>& v_e) {
   const Eigen::Matrix3d cRe = eMc.rotation().transpose();
   Eigen::Matrix<double, 6, 1> v_c;

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "calibration/hand_eye.h"
-#include "servo/active_cameras.h"
+#include "sim/active_scenario.h"
 #include "camera/camera_model.h"
 #include "robot/screw_chain.h"
 #include "servo/components.h"

@@ -18,7 +18,7 @@
 #include "calibration/active_rig.h"
 #include "calibration/joint_axis.h"
 #include "paper/active_hemisphere.h"
-#include "servo/active_cameras.h"
+#include "sim/active_scenario.h"
 #include "sim/rig_calibration.h"
 #include "sim/simulation.h"
 #include "support/test_util.h"
