@@ -38,8 +38,8 @@ Mat9 processNoise(double dt, double q, bool ca) {
     c.topLeftCorner<2, 2>() << d3 / 3, d2 / 2, d2 / 2, dt;
   }
   Mat9 Q = Mat9::Zero();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) Q.block<3, 3>(3 * i, 3 * j) = q * c(i, j) * Eigen::Matrix3d::Identity();
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    for (Eigen::Index j = 0; j < 3; ++j) Q.block<3, 3>(3 * i, 3 * j) = q * c(i, j) * Eigen::Matrix3d::Identity();
   }
   return Q;
 }

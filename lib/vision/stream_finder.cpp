@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "geometry/error.h"
 
@@ -38,7 +39,8 @@ void StreamFinder::remember(const std::optional<TargetPoints>& p) {
     before_.reset();
     return;
   }
-  Box b{INFINITY, INFINITY, -INFINITY, -INFINITY};
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Box b{kInf, kInf, -kInf, -kInf};
   for (const Eigen::Vector2d& px : p->pixels) {
     b.u0 = std::min(b.u0, px.x());
     b.u1 = std::max(b.u1, px.x());
