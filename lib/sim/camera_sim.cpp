@@ -314,7 +314,7 @@ struct StereoCameraSim::Impl::Capture {
         // Every survey_period-th frame the whole image is looked over too: a camera that follows
         // one tag of the target's id must still notice another coming into view (the target
         // itself). By default every 16th, not every 8th: on the realistic scene a survey costs
-        // 10-14 ms (libapriltag on the textured 320 x 256 image; docs/benchmarks.md, "The survey frames").
+        // 10-14 ms (libapriltag on the textured 320 x 256 image).
         survey(n >= 0 && n % s.survey_period == s.survey_period - 1), f(out), render_s(rs), detect_s(ds),
         models{&s.camera1, &s.camera2}, features{&out.features1, &out.features2}, images{&out.image1, &out.image2}, wholes{&out.whole1, &out.whole2},
         detectors{&impl.detector1, &impl.detector2} {}

@@ -39,8 +39,8 @@ struct SceneSpec {
   bool sparse_regions = true;
   /// Realistic scene: every survey_period-th frame (frames N - 1, 2N - 1, ...) a camera also looks
   /// over its whole image, binned, for tags of the target's id it does not follow yet: one coming
-  /// into view is noticed within N frames. Each survey costs a whole-image pass (docs/benchmarks.md,
-  /// "The survey frames"). >= 1.
+  /// into view is noticed within N frames. Each survey costs a whole-image pass (10-14 ms on the
+  /// realistic scene's textured 320 x 256 binned image). >= 1.
   int survey_period = 16;
   SceneOptions scene;
   double frame_period_s = 1.0 / 30;  ///< frame k is exposed at k * frame_period_s unless told otherwise

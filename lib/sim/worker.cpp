@@ -10,7 +10,7 @@ namespace asv {
 namespace {
 /// How long a thread that waits (the worker for its next task, the caller for the task's end)
 /// polls before it sleeps on the condition variable. Woken from sleep, a thread of this virtual
-/// machine started 0.1-3 ms late (docs/benchmarks.md, "Sharing the regions out"), a third of a
+/// machine started 0.1-3 ms late, a third of a
 /// step; polling, it starts within microseconds. It yields as it polls: another runnable thread
 /// on its core still runs.
 constexpr std::chrono::microseconds kPoll{2000};
