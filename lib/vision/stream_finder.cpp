@@ -53,8 +53,9 @@ void StreamFinder::remember(const std::optional<TargetPoints>& p) {
 
 std::optional<TargetPoints> StreamFinder::next(const vpImage<unsigned char>& image) {
   if (spec_.kind != TargetSpec::Kind::Chessboard) {
-    const std::vector<TagDetection> tags = nextTags(image);
-    return targetPoints(spec_, tags);
+    std::optional<TargetPoints> p;
+    searchTags(image, p);
+    return p;
   }
   region_ = predictRegion(static_cast<int>(image.getWidth()), static_cast<int>(image.getHeight()));
   std::optional<TargetPoints> p;
@@ -66,9 +67,14 @@ std::optional<TargetPoints> StreamFinder::next(const vpImage<unsigned char>& ima
 }
 
 std::vector<TagDetection> StreamFinder::nextTags(const vpImage<unsigned char>& image) {
+  std::optional<TargetPoints> p;
+  return searchTags(image, p);
+}
+
+std::vector<TagDetection> StreamFinder::searchTags(const vpImage<unsigned char>& image, std::optional<TargetPoints>& p) {
   region_ = predictRegion(static_cast<int>(image.getWidth()), static_cast<int>(image.getHeight()));
   std::vector<TagDetection> tags;
-  std::optional<TargetPoints> p;
+  p.reset();
   if (region_) {
     tags = finder_.tags(image, region_);
     p = targetPoints(spec_, tags);

@@ -32,6 +32,8 @@ class StreamFinder {
   };
   std::optional<PixelRegion> predictRegion(int width, int height) const;
   void remember(const std::optional<TargetPoints>& points);
+  /// The tags of the next frame (as nextTags) and, into `points`, the target's points among them.
+  std::vector<TagDetection> searchTags(const vpImage<unsigned char>& image, std::optional<TargetPoints>& points);
   TargetSpec spec_;
   TargetFinder finder_;
   bool use_region_;

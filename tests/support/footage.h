@@ -24,6 +24,14 @@ inline Pose trueCMo(double t) {
   return Pose(q, p);
 }
 
+/// An empty directory DIR = the temp directory / name (what was there is removed).
+inline std::filesystem::path freshDir(const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
 inline CameraModel footageCamera() { return CameraModel(600.0, 1.0, 320.0, 240.0, LensDistortion(), 640, 480); }
 
 /// Frames 0 .. frames-1 of the moving tag at `fps`, seen from camera frame {c} = cMc1 {c1}, as

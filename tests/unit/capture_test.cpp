@@ -25,12 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("asv_capture_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path freshDir(const std::string& name) { return test::freshDir("asv_capture_" + name); }
 
 vpImage<unsigned char> stripes(int k) {
   vpImage<unsigned char> I(48, 64);

@@ -20,12 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("asv_footage_nodes_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path freshDir(const std::string& name) { return test::freshDir("asv_footage_nodes_" + name); }
 
 /// The poses the target_pose channel carried, by seq.
 struct PoseLog {
