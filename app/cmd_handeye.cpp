@@ -260,6 +260,27 @@ std::string compareMarkdown(const CompareInput& in, const std::vector<MethodRun>
   return md.str();
 }
 
+/// The session's options from the command line's (`json`: no text verdict; n views).
+HandEyeSessionOptions sessionOptions(const HandEyeCli& o, bool json, std::size_t n) {
+  HandEyeSessionOptions so;
+  so.solve.method = parseHandEyeMethod(o.method);
+  so.solve.noise_model = parseHandEyeNoiseModel(o.noise_model);
+  so.solve.all_pairs = !o.consecutive;
+  so.solve.max_partners = o.max_partners;
+  if ((o.rotation_noise_deg > 0) != (o.translation_noise_mm > 0)) {
+    throw InputError("--rotation-noise-deg and --translation-noise-mm go together (both > 0)");
+  }
+  so.solve.rotation_noise_rad = o.rotation_noise_deg * kRadPerDeg;
+  so.solve.translation_noise_m = o.translation_noise_mm * 1e-3;
+  so.validation.outlier_ratio = o.outlier_ratio;
+  so.validation.peers = o.cross_validate;
+  so.validate = o.cross_validate;
+  so.drop_outliers = o.drop_outliers;
+  // The text output's verdict validates asv's rows too, up to 200 views (N solves would dominate).
+  so.validate_if_possible = !json && so.solve.method == HandEyeMethod::Refined && n <= 200 && n >= 4;
+  return so;
+}
+
 }  // namespace
 
 void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
@@ -294,23 +315,7 @@ void addHandEye(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   state->app->add_flag("--json", state->json, "Print one JSON object");
   state->run = [state, opt]() {
     const PosePairs pairs = loadPairs(opt->in, state->json);
-    HandEyeSessionOptions so;
-    so.solve.method = parseHandEyeMethod(opt->method);
-    so.solve.noise_model = parseHandEyeNoiseModel(opt->noise_model);
-    so.solve.all_pairs = !opt->consecutive;
-    so.solve.max_partners = opt->max_partners;
-    if ((opt->rotation_noise_deg > 0) != (opt->translation_noise_mm > 0)) {
-      throw InputError("--rotation-noise-deg and --translation-noise-mm go together (both > 0)");
-    }
-    so.solve.rotation_noise_rad = opt->rotation_noise_deg * kRadPerDeg;
-    so.solve.translation_noise_m = opt->translation_noise_mm * 1e-3;
-    so.validation.outlier_ratio = opt->outlier_ratio;
-    so.validation.peers = opt->cross_validate;
-    so.validate = opt->cross_validate;
-    so.drop_outliers = opt->drop_outliers;
-    // The text output's verdict validates asv's rows too, up to 200 views (N solves would dominate).
-    const std::size_t n = pairs.rMe.size();
-    so.validate_if_possible = !state->json && so.solve.method == HandEyeMethod::Refined && n <= 200 && n >= 4;
+    const HandEyeSessionOptions so = sessionOptions(*opt, state->json, pairs.rMe.size());
     const HandEyeSetup setup = opt->in.eye_to_hand ? HandEyeSetup::EyeToHand : HandEyeSetup::EyeInHand;
     const HandEyeSession s = runHandEyeSession(pairs.rMe, pairs.cMo, pairs.indices, setup, so);
     const std::string x_name = opt->in.eye_to_hand ? "rMc" : "eMc";

@@ -27,6 +27,16 @@ struct ReconstructOptions {
   bool truth = false;
 };
 
+nlohmann::json parameterErrorsJson(const paper::ParameterErrors& e) {
+  const auto pose = json::poseError;
+  return {{"camera1", {{"fx_px", e.fx1_px}, {"fy_px", e.fy1_px}, {"k_px2", e.k1}}},
+          {"camera2", {{"fx_px", e.fx2_px}, {"fy_px", e.fy2_px}, {"k_px2", e.k2}}},
+          {"eMc1", pose(e.eMc1)},
+          {"eMc2", pose(e.eMc2)},
+          {"c2Mc1", pose(e.c2Mc1)},
+          {"rMo", pose(e.rMo)}};
+}
+
 void addPaperReconstruct(CLI::App* paper, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto cmd = std::make_unique<Subcommand>();
   auto* state = cmd.get();
@@ -52,13 +62,7 @@ void addPaperReconstruct(CLI::App* paper, std::vector<std::unique_ptr<Subcommand
       const paper::ParameterErrors e = paper::parameterErrors(setup, c);
       rig = c.rig();
       eMc1 = c.eMc1;
-      const auto pose = json::poseError;
-      params = {{"camera1", {{"fx_px", e.fx1_px}, {"fy_px", e.fy1_px}, {"k_px2", e.k1}}},
-                {"camera2", {{"fx_px", e.fx2_px}, {"fy_px", e.fy2_px}, {"k_px2", e.k2}}},
-                {"eMc1", pose(e.eMc1)},
-                {"eMc2", pose(e.eMc2)},
-                {"c2Mc1", pose(e.c2Mc1)},
-                {"rMo", pose(e.rMo)}};
+      params = parameterErrorsJson(e);
     }
     const paper::ReconstructionReport r = paper::reconstructHemisphere(setup, rig, eMc1, so);
     const Eigen::Vector3d m = r.max_abs_error_m * 1e3;

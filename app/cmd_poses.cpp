@@ -14,6 +14,22 @@
 #include "vision/target_finder.h"
 
 namespace asv::app {
+namespace {
+/// The image, refused by name when unreadable or not the size `camera` was calibrated at (0: any).
+vpImage<unsigned char> readImage(const std::string& file, unsigned width, unsigned height, const std::string& camera) {
+  vpImage<unsigned char> I;
+  try {
+    vpImageIo::read(I, file);
+  } catch (const std::exception& e) {
+    throw InputError(file + ": cannot read image: " + e.what());
+  }
+  if (width && (I.getWidth() != width || I.getHeight() != height)) {
+    throw InputError(file + ": image is " + std::to_string(I.getWidth()) + "x" + std::to_string(I.getHeight()) + " but " + camera +
+                     " was calibrated at " + std::to_string(width) + "x" + std::to_string(height));
+  }
+  return I;
+}
+}  // namespace
 
 void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
   auto cmd = std::make_unique<Subcommand>();
@@ -51,16 +67,7 @@ void addPoses(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     std::vector<int> not_found;
     TargetFinder finder(spec, opt->visp_compatible);
     for (const auto& [index, file] : images) {
-      vpImage<unsigned char> I;
-      try {
-        vpImageIo::read(I, file);
-      } catch (const std::exception& e) {
-        throw InputError(file + ": cannot read image: " + e.what());
-      }
-      if (width && (I.getWidth() != width || I.getHeight() != height)) {
-        throw InputError(file + ": image is " + std::to_string(I.getWidth()) + "x" + std::to_string(I.getHeight()) + " but " +
-                         opt->camera + " was calibrated at " + std::to_string(width) + "x" + std::to_string(height));
-      }
+      const vpImage<unsigned char> I = readImage(file, width, height, opt->camera);
       const std::optional<TargetPose> pose = visp_xml ? finder.find(I, cam.parameters) : finder.find(I, *model);
       if (!pose) {
         not_found.push_back(index);

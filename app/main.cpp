@@ -23,6 +23,26 @@ int reportError(bool json, const std::string& kind, const std::string& message, 
   }
   return code;
 }
+
+bool wantsJson(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--json") return true;
+  }
+  return false;
+}
+
+/// The command's exit code: 2 for bad input, 3 for a degenerate problem, 1 for anything else thrown.
+int runCommand(const asv::app::Subcommand& cmd) {
+  try {
+    return cmd.run();
+  } catch (const asv::InputError& e) {
+    return reportError(cmd.json, "input", e.what(), 2);
+  } catch (const asv::DegenerateError& e) {
+    return reportError(cmd.json, "degenerate", e.what(), 3);
+  } catch (const std::exception& e) {
+    return reportError(cmd.json, "internal", e.what(), 1);
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -56,9 +76,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> names;
     for (const CLI::App* c : root.get_subcommands({})) names.push_back(c->get_name());
     const std::string near = asv::app::nearestName(argv[1], names);
-    bool json = false;
-    for (int i = 1; i < argc; ++i) json = json || std::string(argv[i]) == "--json";
-    return reportError(json, "input", std::string("unknown command '") + argv[1] + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?") +
+    return reportError(wantsJson(argc, argv), "input", std::string("unknown command '") + argv[1] + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?") +
                                           " (asv --help lists the commands)", 2);
   }
   try {
@@ -70,22 +88,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return root.exit(e);
   } catch (const CLI::ParseError& e) {
-    bool json = false;
-    for (int i = 1; i < argc; ++i) json = json || std::string(argv[i]) == "--json";
-    return reportError(json, "input", e.what(), 2);
+    return reportError(wantsJson(argc, argv), "input", e.what(), 2);
   }
 
   for (const auto& cmd : commands) {
-    if (!cmd->app->parsed() || !cmd->run) continue;
-    try {
-      return cmd->run();
-    } catch (const asv::InputError& e) {
-      return reportError(cmd->json, "input", e.what(), 2);
-    } catch (const asv::DegenerateError& e) {
-      return reportError(cmd->json, "degenerate", e.what(), 3);
-    } catch (const std::exception& e) {
-      return reportError(cmd->json, "internal", e.what(), 1);
-    }
+    if (cmd->app->parsed() && cmd->run) return runCommand(*cmd);
   }
   return reportError(false, "input", "no subcommand given (see asv --help)", 2);
 }

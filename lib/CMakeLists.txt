@@ -6,6 +6,7 @@ add_library(asv STATIC
   robot/screw_chain.cpp
   robot/robot_io.cpp
   robot/simulated_arm.cpp
+  robot/arm_plant.cpp
   robot/inverse_kinematics.cpp
   camera/camera_model.cpp
   capture/frame_source.cpp

@@ -39,7 +39,7 @@ cmake --build "$build" -j "$(nproc)" --target "${targets[@]}" >&2
 echo "== clang build of the unit tests and harnesses: $((SECONDS - t_build)) s" >&2
 
 echo "== cppcheck on lib/" >&2
-cppcheck --std=c++17 --language=c++ --enable=warning,performance,portability --inline-suppr --quiet --error-exitcode=1 \
+cppcheck -j "$(nproc)" --std=c++17 --language=c++ --enable=warning,performance,portability --inline-suppr --quiet --error-exitcode=1 \
   -I "$root/lib" --suppress=missingIncludeSystem "$root/lib" >&2
 
 # clang-tidy on every lib/ source with the checks of .clang-tidy (warnings are errors), in the
@@ -56,7 +56,11 @@ for c in commands:
     c["command"] = re.sub(r" -Xclang -include-pch -Xclang \S+ -Xclang -include -Xclang \S+", "", c["command"])
 json.dump(commands, open(sys.argv[2], "w"))
 PY
-if ! run-clang-tidy -quiet -j "$(nproc)" -p "$build/tidy" "$root/lib/.*\.cpp\$" > "$build/clang-tidy.log" 2>&1; then
+# The static analyzer in its shallow mode: every function and every checker, with less inlining
+# across calls (most of it into Eigen's templates). The deep mode took twice the analyzer's time per
+# file (8.4 s against 4.3 s for lib/sim/rig_calibration.cpp), a quarter of the suite's critical path.
+shallow=(-extra-arg=-Xclang -extra-arg=-analyzer-config -extra-arg=-Xclang -extra-arg=mode=shallow)
+if ! run-clang-tidy -quiet -j "$(nproc)" "${shallow[@]}" -p "$build/tidy" "$root/lib/.*\.cpp\$" > "$build/clang-tidy.log" 2>&1; then
   grep -E "(error|warning):" "$build/clang-tidy.log" | sort -u >&2 || true
   echo "FAILED: clang-tidy on lib/, see $build/clang-tidy.log" >&2
   exit 1
@@ -89,11 +93,14 @@ run_job() {
   ( set +e; "$@" > "$logs/$name.log" 2>&1; echo $? > "$logs/$name.status" ) &
 }
 # Whole servo runs repeat the same code: under the sanitizers one run with the default scenario
-# and the occlusion run cover it; the 20-start sweep, the wrong-hand-eye pair and the perfect
-# calibration run are left to the plain build (each takes minutes here). So are the hand-eye
-# statistics over hundreds of seeded sets (the uncertainty's coverage, the outlier flag's rates):
+# and the occlusion run cover it; the 20-start sweep, the wrong-hand-eye pair, the perfect
+# calibration run, the survey of a second same-id tag, the realistic-scene run (its renderer and
+# detector run here in vision_test's Scene tests), the sparse-region pair and the active cameras'
+# gaze over memq (their messages run here in MessagingMirror and the joint-size refusals) are left
+# to the plain build (each takes 0.5-1 min here). So are the hand-eye statistics over hundreds of
+# seeded sets (the uncertainty's coverage, the outlier flag's rates, the noise levels' recovery):
 # the same code as the single-set tests, 50 times slower under the sanitizers.
-unit_filter='-ServoSimulation.TwentySeededStartsConvergeWithinLimits:ServoSimulation.WrongHandEyeRotationShowsInTheTrueError:ServoSimulation.PerfectCalibrationReachesTheTrueGoal:HandEye.UncertaintyCoversTheTrueError:HandEyeCrossValidation.ACorruptedViewIsFlaggedAndDroppingItRecoversTheResult'
+unit_filter='-ServoSimulation.TwentySeededStartsConvergeWithinLimits:ServoSimulation.WrongHandEyeRotationShowsInTheTrueError:ServoSimulation.PerfectCalibrationReachesTheTrueGoal:ServoComponents.TheSurveyFindsASecondTagOfTheTargetsIdComingIntoView:ServoComponents.RealisticSceneDrawsOnlyWhatIsDetectedAndFindsTheSame:ServoSimulation.SparseRegionsChangeNothingButTheCost:MessagingNodes.ActiveCamerasServoAndGazeOverMemq:HandEye.UncertaintyCoversTheTrueError:HandEye.EstimatedNoiseLevelsRecoverTheGeneratingOnes:HandEyeCrossValidation.ACorruptedViewIsFlaggedAndDroppingItRecoversTheResult'
 # Stereo calibration from image pairs: the synthetic rig (every solver path), the refusals and the
 # AprilGrid pairs rendered and read back (the corner finder, the image loader); Bouguet's 13 real
 # pairs are the same code at 40 times the work, left to the plain build.

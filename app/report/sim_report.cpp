@@ -311,6 +311,43 @@ constexpr const char* kStateLegend =
     "States: SERVOING, both cameras see the target (stereo pose); ONE_CAMERA, one does (monocular pose); PREDICTING, neither does "
     "and the tracking controller follows its prediction; TARGET_LOST, no pose and no prediction to follow (the arm stops); "
     "RECOVERED, the first step after a loss; STALE_POSE, the newest pose is too old to act on (zero command; docs/messages.md).";
+
+/// The first and last frames of both cameras, with their detections and the target marked.
+void writeFrames(const std::string& dir, const Scenario& sc, const SimulationResult& r) {
+  if (r.log.empty()) return;
+  const TargetSpec spec = sc.scene().tagSpec();
+  writeFrame(dir + "/frame_first_camera1.png", r.first1, spec, sc.tag_id, targetPixel(sc, r.log.front(), 1));
+  writeFrame(dir + "/frame_first_camera2.png", r.first2, spec, sc.tag_id, targetPixel(sc, r.log.front(), 2));
+  writeFrame(dir + "/frame_last_camera1.png", r.last1, spec, sc.tag_id, targetPixel(sc, r.log.back(), 1));
+  writeFrame(dir + "/frame_last_camera2.png", r.last2, spec, sc.tag_id, targetPixel(sc, r.log.back(), 2));
+}
+
+/// A moving target's plots: the TRUE tracking error, the target's path, its velocity's and the pose
+/// estimate's errors.
+std::string trackingPlots(Plotter& plots, const Scenario& sc, const SimulationResult& r, const std::string& log) {
+  const int q_end = kFirstJointColumn + static_cast<int>(sc.robot.dof());  // first column after the joints
+  const auto col = [&](int k) { return std::to_string(q_end + k); };
+  std::ostringstream from_text;
+  from_text << r.tracking.from_s;
+  const std::string from = from_text.str();
+  return plots.plot("tracking_error", "set title 'Tracking: TRUE error of camera 1 against the desired pose (window from " + from + " s)'\n"
+                                         "set xlabel 'time (s)'\nset ylabel 'translation (mm)'\nset y2label 'rotation (deg)'\nset y2tics\n"
+                                         "set logscale y\nset logscale y2\nset arrow from " + from + ", graph 0 to " + from + ", graph 1 nohead dt 3\n"
+                                         "plot '" + log + "' using 1:6 with lines lw 2 title 'true |t|', '' using 1:7 axes x1y2 with lines lw 2 title 'true theta'\n") +
+            "\n\n" +
+            plots.plot("target_path", "set title 'The target in {R}: true and estimated centre'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset size ratio -1\n"
+                                      "plot '" + log + "' using " + col(4) + ":" + col(5) + " with lines lw 3 title 'true', '' using " + col(7) + ":" + col(8) +
+                                      " with points pt 7 ps 0.4 title 'estimated (controller)'\n") +
+            "\n\n" +
+            plots.plot("target_velocity_error", "set title 'Estimated target velocity minus the truth'\nset xlabel 'time (s)'\nset ylabel 'mm/s'\n"
+                                                "plot '" + log + "' using 1:(1e3*($" + col(13) + "-$" + col(10) + ")) with lines lw 2 title 'vx', '' using 1:(1e3*($" +
+                                                col(14) + "-$" + col(11) + ")) with lines lw 2 title 'vy', '' using 1:(1e3*($" + col(15) + "-$" + col(12) +
+                                                ")) with lines lw 2 title 'vz'\n") +
+            "\n\n" +
+            plots.plot("pose_estimate_error", "set title 'Pose estimate c1Mo minus the truth, camera 1 axes'\nset xlabel 'time (s)'\nset ylabel 'mm'\n"
+                                              "plot '" + log + "' using 1:" + col(16) + " with lines title 'x', '' using 1:" + col(17) +
+                                              " with lines title 'y', '' using 1:" + col(18) + " with lines lw 2 title 'z (optical axis)'\n");
+}
 }  // namespace
 
 void writeSimReport(const std::string& dir, const std::string& config, const Scenario& sc, const SimulationResult& r) {
@@ -318,14 +355,7 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
   const nlohmann::json summary = simSummary(sc, r);
   openOut(dir + "/summary.json") << json::dump(summary, 2) << "\n";
   writeLogs(dir, sc, r);
-  const TargetSpec spec = sc.scene().tagSpec();
-  if (!r.log.empty()) {
-    writeFrame(dir + "/frame_first_camera1.png", r.first1, spec, sc.tag_id, targetPixel(sc, r.log.front(), 1));
-    writeFrame(dir + "/frame_first_camera2.png", r.first2, spec, sc.tag_id, targetPixel(sc, r.log.front(), 2));
-    writeFrame(dir + "/frame_last_camera1.png", r.last1, spec, sc.tag_id, targetPixel(sc, r.log.back(), 1));
-    writeFrame(dir + "/frame_last_camera2.png", r.last2, spec, sc.tag_id, targetPixel(sc, r.log.back(), 2));
-  }
-
+  writeFrames(dir, sc, r);
   Plotter plots(dir);
   const std::string log = dir + "/log.csv";
   const auto columns = [](int first, int count) {
@@ -344,31 +374,7 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
                                                 "set zlabel 'z (m)'\nset view 60,30\nsplot '" + log + "' using " + std::to_string(kFirstCameraColumn) + ":" +
                                                 std::to_string(kFirstCameraColumn + 1) + ":" + std::to_string(kFirstCameraColumn + 2) +
                                                 " with linespoints pt 7 ps 0.4 title 'camera 1'\n");
-  std::string p_track;
-  if (r.moving) {
-    const int q_end = kFirstJointColumn + static_cast<int>(sc.robot.dof());  // first column after the joints
-    const auto col = [&](int k) { return std::to_string(q_end + k); };
-    std::ostringstream from_text;
-    from_text << r.tracking.from_s;
-    const std::string from = from_text.str();
-    p_track = plots.plot("tracking_error", "set title 'Tracking: TRUE error of camera 1 against the desired pose (window from " + from + " s)'\n"
-                                           "set xlabel 'time (s)'\nset ylabel 'translation (mm)'\nset y2label 'rotation (deg)'\nset y2tics\n"
-                                           "set logscale y\nset logscale y2\nset arrow from " + from + ", graph 0 to " + from + ", graph 1 nohead dt 3\n"
-                                           "plot '" + log + "' using 1:6 with lines lw 2 title 'true |t|', '' using 1:7 axes x1y2 with lines lw 2 title 'true theta'\n") +
-              "\n\n" +
-              plots.plot("target_path", "set title 'The target in {R}: true and estimated centre'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset size ratio -1\n"
-                                        "plot '" + log + "' using " + col(4) + ":" + col(5) + " with lines lw 3 title 'true', '' using " + col(7) + ":" + col(8) +
-                                        " with points pt 7 ps 0.4 title 'estimated (controller)'\n") +
-              "\n\n" +
-              plots.plot("target_velocity_error", "set title 'Estimated target velocity minus the truth'\nset xlabel 'time (s)'\nset ylabel 'mm/s'\n"
-                                                  "plot '" + log + "' using 1:(1e3*($" + col(13) + "-$" + col(10) + ")) with lines lw 2 title 'vx', '' using 1:(1e3*($" +
-                                                  col(14) + "-$" + col(11) + ")) with lines lw 2 title 'vy', '' using 1:(1e3*($" + col(15) + "-$" + col(12) +
-                                                  ")) with lines lw 2 title 'vz'\n") +
-              "\n\n" +
-              plots.plot("pose_estimate_error", "set title 'Pose estimate c1Mo minus the truth, camera 1 axes'\nset xlabel 'time (s)'\nset ylabel 'mm'\n"
-                                                "plot '" + log + "' using 1:" + col(16) + " with lines title 'x', '' using 1:" + col(17) +
-                                                " with lines title 'y', '' using 1:" + col(18) + " with lines lw 2 title 'z (optical axis)'\n");
-  }
+  const std::string p_track = r.moving ? trackingPlots(plots, sc, r, log) : std::string();
   const StepLog& last = r.log.back();
   std::ofstream md = openOut(dir + "/report.md");
   md << std::setprecision(4) << "# asv sim: " << sc.name << "\n\nScenario: `" << config << "`. The renderer uses the TRUE rig, "

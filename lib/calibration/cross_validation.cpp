@@ -90,8 +90,8 @@ Pose averagedFixedPose(const std::vector<Pose>& rMe, const std::vector<Pose>& cM
   return {chordalMeanRotation(chain), t / static_cast<double>(chain.size())};
 }
 
-CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
-                                     const CrossValidationOptions& options) {
+namespace {
+void checkCrossValidationInput(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, const CrossValidationOptions& options) {
   if (rMe.size() != cMo.size()) {
     throw InputError("cross-validation: " + std::to_string(rMe.size()) + " robot poses but " + std::to_string(cMo.size()) +
                      " camera poses");
@@ -108,82 +108,101 @@ CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::ve
   if (!(options.outlier_ratio > 1.0)) {
     throw InputError("cross-validation: the outlier ratio must be > 1, got " + std::to_string(options.outlier_ratio));
   }
-  std::vector<Method> methods;
-  std::string asv_model = toString(options.asv.noise_model);
-  {
-    HandEyeOptions o = options.asv;
-    o.method = HandEyeMethod::Refined;
-    const bool user = o.rotation_noise_rad > 0.0 && o.translation_noise_m > 0.0;
-    if (o.noise_model == HandEyeNoiseModel::Auto && !options.nested_auto && !user) {
-      o.noise_model = calibrateHandEye(rMe, cMo, setup, o).noise_model_used;
-      asv_model = toString(o.noise_model);
-    }
-    methods.push_back({"asv refined", [setup, o](const auto& a, const auto& b) { return asvSolve(a, b, setup, o); }, {true, false}});
-    for (HandEyeMethod m : {HandEyeMethod::Robust, HandEyeMethod::Paper}) {
-      HandEyeOptions ol = options.asv;
-      ol.method = m;
-      methods.push_back({std::string("asv ") + toString(m),
-                         [setup, ol](const auto& a, const auto& b) {
-                           FoldSolution s = asvSolve(a, b, setup, ol);
-                           s.F.reset();  // the linear methods' F is a mean too: ViSP's, like the peers'
-                           return s;
-                         },
-                         {false}});
-    }
-  }
-  if (options.peers) {
-    for (peers::Peer p : peers::allPeers()) {
-      const bool has_F = p == peers::Peer::CvShah || p == peers::Peer::CvLi;
-      methods.push_back({peers::toString(p),
-                         [setup, p](const auto& a, const auto& b) {
-                           const peers::PeerResult r = peers::solve(p, a, b, setup);
-                           FoldSolution s;
-                           s.ok = r.ok && r.X.q.allFinite() && r.X.t.allFinite();
-                           s.note = r.note;
-                           s.X = r.X;
-                           s.F = r.F;
-                           return s;
-                         },
-                         {has_F}});
-    }
-  }
+}
 
+/// The methods compared: asv refined first (the reference; with auto and no nested auto, its noise
+/// model chosen once, on all views, and named in `asv_model`), asv's linear methods, the peers.
+std::vector<Method> crossValidationMethods(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
+                                           const CrossValidationOptions& options, std::string& asv_model) {
+  std::vector<Method> methods;
+  asv_model = toString(options.asv.noise_model);
+  HandEyeOptions o = options.asv;
+  o.method = HandEyeMethod::Refined;
+  const bool user = o.rotation_noise_rad > 0.0 && o.translation_noise_m > 0.0;
+  if (o.noise_model == HandEyeNoiseModel::Auto && !options.nested_auto && !user) {
+    o.noise_model = calibrateHandEye(rMe, cMo, setup, o).noise_model_used;
+    asv_model = toString(o.noise_model);
+  }
+  methods.push_back({"asv refined", [setup, o](const auto& a, const auto& b) { return asvSolve(a, b, setup, o); }, {true, false}});
+  for (HandEyeMethod m : {HandEyeMethod::Robust, HandEyeMethod::Paper}) {
+    HandEyeOptions ol = options.asv;
+    ol.method = m;
+    methods.push_back({std::string("asv ") + toString(m),
+                       [setup, ol](const auto& a, const auto& b) {
+                         FoldSolution s = asvSolve(a, b, setup, ol);
+                         s.F.reset();  // the linear methods' F is a mean too: ViSP's, like the peers'
+                         return s;
+                       },
+                       {false}});
+  }
+  if (!options.peers) return methods;
+  for (peers::Peer p : peers::allPeers()) {
+    const bool has_F = p == peers::Peer::CvShah || p == peers::Peer::CvLi;
+    methods.push_back({peers::toString(p),
+                       [setup, p](const auto& a, const auto& b) {
+                         const peers::PeerResult r = peers::solve(p, a, b, setup);
+                         FoldSolution s;
+                         s.ok = r.ok && r.X.q.allFinite() && r.X.t.allFinite();
+                         s.note = r.note;
+                         s.X = r.X;
+                         s.F = r.F;
+                         return s;
+                       },
+                       {has_F}});
+  }
+  return methods;
+}
+
+/// All views but `left_out` (SIZE_MAX: none) of `views`.
+void trainingSet(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, const std::vector<std::size_t>& views, std::size_t left_out,
+                 std::vector<Pose>& train_rMe, std::vector<Pose>& train_cMo) {
+  train_rMe.clear();
+  train_cMo.clear();
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    if (i == left_out) continue;
+    train_rMe.push_back(rMe[views[i]]);
+    train_cMo.push_back(cMo[views[i]]);
+  }
+}
+
+HeldOutError heldOutError(const Pose& rMe, const Pose& cMo, const Pose& X, const Pose& F, HandEyeSetup setup) {
+  const PoseDistance d = distance(predictTargetPose(rMe, X, F, setup), cMo);
+  return {true, d.rotation_rad * kDegPerRad, d.translation_m * 1e3};
+}
+
+/// One row per method and F (own or averaged), each view's held-out error and the medians.
+std::vector<CrossValidationRow> foldRows(const std::vector<Method>& methods, const std::vector<Pose>& rMe, const std::vector<Pose>& cMo,
+                                         HandEyeSetup setup) {
   const std::size_t n = rMe.size();
-  CrossValidation out;
+  std::vector<CrossValidationRow> rows;
   for (const Method& m : methods) {
     for (const bool own : m.rows_with_own_F) {
       CrossValidationRow row;
       row.method = m.name + (own || m.rows_with_own_F.size() == 1 ? "" : " (averaged F)");
       row.fixed_pose_estimated = own;
       row.per_view.resize(n);
-      out.rows.push_back(row);
+      rows.push_back(row);
     }
   }
+  std::vector<std::size_t> all(n);
+  for (std::size_t k = 0; k < n; ++k) all[k] = k;
   std::vector<Pose> train_rMe, train_cMo;
   for (std::size_t k = 0; k < n; ++k) {
-    train_rMe.clear();
-    train_cMo.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-      if (i == k) continue;
-      train_rMe.push_back(rMe[i]);
-      train_cMo.push_back(cMo[i]);
-    }
+    trainingSet(rMe, cMo, all, k, train_rMe, train_cMo);
     std::size_t row = 0;
     for (const Method& m : methods) {
       const FoldSolution s = m.solve(train_rMe, train_cMo);
       for (const bool own : m.rows_with_own_F) {
-        CrossValidationRow& r = out.rows[row++];
+        CrossValidationRow& r = rows[row++];
         if (!s.ok || (own && !s.F)) {
           if (r.folds_failed++ == 0) r.note = "view " + std::to_string(k) + " left out: " + (s.note.empty() ? "no solution" : s.note);
           continue;
         }
-        const Pose F = own ? *s.F : averagedFixedPose(train_rMe, train_cMo, setup, s.X);
-        const PoseDistance d = distance(predictTargetPose(rMe[k], s.X, F, setup), cMo[k]);
-        r.per_view[k] = {true, d.rotation_rad * kDegPerRad, d.translation_m * 1e3};
+        r.per_view[k] = heldOutError(rMe[k], cMo[k], s.X, own ? *s.F : averagedFixedPose(train_rMe, train_cMo, setup, s.X), setup);
       }
     }
   }
-  for (CrossValidationRow& r : out.rows) {
+  for (CrossValidationRow& r : rows) {
     std::vector<double> rot, tr;
     for (const HeldOutError& e : r.per_view) {
       if (!e.ok) continue;
@@ -193,36 +212,32 @@ CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::ve
     r.median_rotation_deg = medianOf(rot);
     r.median_translation_mm = medianOf(tr);
   }
-  const CrossValidationRow& ref = out.rows.front();
-  if (ref.folds_failed == static_cast<int>(n)) throw DegenerateError("cross-validation: asv refined failed on every fold: " + ref.note);
-  out.outlier_ratio = options.outlier_ratio;
-  out.asv_noise_model = asv_model;
-  out.outlier_score = outlierScores(ref.per_view);
-  // One at a time, the worst first, and each candidate judged against the others' held-out errors
-  // without it: a gross outlier in the training sets inflates the errors of every view solved with
-  // it (and so the median it is compared with), the more so with long lever arms (eye-to-hand).
+  return rows;
+}
+
+/// The reference method's leave-one-out on `views` (its own F).
+std::vector<HeldOutError> leaveOneOut(const Method& reference, const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
+                                      const std::vector<std::size_t>& views) {
+  std::vector<HeldOutError> e(views.size());
+  std::vector<Pose> tr_rMe, tr_cMo;
+  for (std::size_t f = 0; f < views.size(); ++f) {
+    trainingSet(rMe, cMo, views, f, tr_rMe, tr_cMo);
+    const FoldSolution s = reference.solve(tr_rMe, tr_cMo);
+    if (s.ok && s.F) e[f] = heldOutError(rMe[views[f]], cMo[views[f]], s.X, *s.F, setup);
+  }
+  return e;
+}
+
+/// Flags outliers one at a time, the worst first, each candidate judged against the others'
+/// held-out errors without it: a gross outlier in the training sets inflates the errors of every
+/// view solved with it (and so the median it is compared with), the more so with long lever arms
+/// (eye-to-hand).
+void flagOutliers(const Method& reference, const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
+                  const CrossValidationOptions& options, CrossValidation& out) {
+  const std::size_t n = rMe.size();
   std::vector<std::size_t> keep(n);
   for (std::size_t k = 0; k < n; ++k) keep[k] = k;
-  std::vector<HeldOutError> errors = ref.per_view;  // leave-one-out on `keep`
-  const Method& reference = methods.front();
-  const auto leaveOneOut = [&](const std::vector<std::size_t>& views) {
-    std::vector<HeldOutError> e(views.size());
-    std::vector<Pose> tr_rMe, tr_cMo;
-    for (std::size_t f = 0; f < views.size(); ++f) {
-      tr_rMe.clear();
-      tr_cMo.clear();
-      for (std::size_t i = 0; i < views.size(); ++i) {
-        if (i == f) continue;
-        tr_rMe.push_back(rMe[views[i]]);
-        tr_cMo.push_back(cMo[views[i]]);
-      }
-      const FoldSolution s = reference.solve(tr_rMe, tr_cMo);
-      if (!s.ok || !s.F) continue;
-      const PoseDistance d = distance(predictTargetPose(rMe[views[f]], s.X, *s.F, setup), cMo[views[f]]);
-      e[f] = {true, d.rotation_rad * kDegPerRad, d.translation_m * 1e3};
-    }
-    return e;
-  };
+  std::vector<HeldOutError> errors = out.rows.front().per_view;  // leave-one-out on `keep`
   std::size_t tested = n;  // the last candidate that was not flagged: its score is the tested one
   // At most (n - 4) / 4 views (at least one): with 8 views one, whose removal leaves folds of 6.
   const std::size_t max_flags = std::max<std::size_t>(1, (n - 4) / 4);
@@ -232,7 +247,7 @@ CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::ve
     if (!errors[worst].ok) break;
     std::vector<std::size_t> rest = keep;
     rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(worst));
-    std::vector<HeldOutError> rest_errors = leaveOneOut(rest);
+    std::vector<HeldOutError> rest_errors = leaveOneOut(reference, rMe, cMo, setup, rest);
     std::vector<HeldOutError> with_candidate = rest_errors;
     with_candidate.push_back(errors[worst]);
     const double score = outlierScores(with_candidate, rest_errors.size()).back();
@@ -250,6 +265,20 @@ CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::ve
     if (keep[f] != tested) out.outlier_score[keep[f]] = scores[f];
   }
   std::sort(out.outliers.begin(), out.outliers.end());
+}
+}  // namespace
+
+CrossValidation crossValidateHandEye(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo, HandEyeSetup setup,
+                                     const CrossValidationOptions& options) {
+  checkCrossValidationInput(rMe, cMo, options);
+  CrossValidation out;
+  const std::vector<Method> methods = crossValidationMethods(rMe, cMo, setup, options, out.asv_noise_model);
+  out.rows = foldRows(methods, rMe, cMo, setup);
+  const CrossValidationRow& ref = out.rows.front();
+  if (ref.folds_failed == static_cast<int>(rMe.size())) throw DegenerateError("cross-validation: asv refined failed on every fold: " + ref.note);
+  out.outlier_ratio = options.outlier_ratio;
+  out.outlier_score = outlierScores(ref.per_view);
+  flagOutliers(methods.front(), rMe, cMo, setup, options, out);
   return out;
 }
 

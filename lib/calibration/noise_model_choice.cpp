@@ -115,6 +115,8 @@ void chooseNoiseModel(const std::vector<Pose>& rMe, const std::vector<Pose>& cMo
         << " held-out views better than the lever-arm model (" << folds << " folds; sign test p = " << best->p_value << " < " << alpha
         << "), median errors " << best->rotation_deg << " deg / " << best->translation_mm << " mm against " << lever.rotation_deg
         << " / " << lever.translation_mm;
+  } else if (!closest) {
+    msg << "lever-arm (maximum likelihood): no other model was scored";
   } else {
     msg << "lever-arm (maximum likelihood): no other model predicts held-out views significantly better (" << folds
         << " folds); the closest, " << toString(closest->model) << ", is better on " << closest->views_better << " of "

@@ -32,6 +32,47 @@ struct Linear {
   double fx, k, cond7, cond9;
 };
 
+/// The rotation with first rows (r11 r12 r13) and (r21 r22 r23), projected onto SO(3) (a no-op for
+/// exact data; the clamping of r13, r23 can leave the rows slightly off). Throws for a target
+/// parallel to the image plane.
+Eigen::Matrix3d rotationFromRows(double r11, double r12, double r13, double r21, double r22, double r23) {
+  const Eigen::Vector3d row1(r11, r12, r13), row2(r21, r22, r23);
+  Eigen::Matrix3d R;
+  R.row(0) = row1;
+  R.row(1) = row2;
+  R.row(2) = row1.cross(row2);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  R = svd.matrixU() * svd.matrixV().transpose();
+  const double tilt = std::hypot(R(2, 0), R(2, 1));
+  if (tilt < 1e-4) {
+    std::ostringstream msg;
+    msg << "tsai: the target is parallel to the image plane (tilt " << std::asin(std::min(1.0, tilt)) * kDegPerRad
+        << " deg): only fx/tz is observable; tilt the target by 10 deg or more";
+    throw DegenerateError(msg.str());
+  }
+  return R;
+}
+
+/// eq 9 (x rows as printed, plus the y rows of eq 5 in the same unknowns):
+///   [-x_i, X, -X rho^2] [t_z, fx, k fx]^T = x_i (r31 x_w + r32 y_w),      X = r11 x_w + r12 y_w + t_x
+///   [-y_i, mu Y, -mu Y rho^2] [...]      = y_i (r31 x_w + r32 y_w),      Y = r21 x_w + r22 y_w + t_y
+Eigen::Vector3d solveEq9(const std::vector<Eigen::Vector2d>& xy, const std::vector<Eigen::Vector2d>& xi, double mu, const Eigen::Matrix3d& R,
+                         double tx, double ty, double& cond) {
+  const auto m = static_cast<Eigen::Index>(xy.size());
+  Eigen::MatrixXd C(2 * m, 3);
+  Eigen::VectorXd d(2 * m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double xw = xy[i].x(), yw = xy[i].y(), x = xi[i].x(), y = xi[i].y();
+    const double X = R(0, 0) * xw + R(0, 1) * yw + tx, Y = R(1, 0) * xw + R(1, 1) * yw + ty;
+    const double rho2 = mu * mu * x * x + y * y, w = R(2, 0) * xw + R(2, 1) * yw;
+    C.row(2 * i) << -x, X, -X * rho2;
+    d[2 * i] = x * w;
+    C.row(2 * i + 1) << -y, mu * Y, -mu * Y * rho2;
+    d[2 * i + 1] = y * w;
+  }
+  return scaledLeastSquares(C, d, cond);
+}
+
 /// The closed form of eq 7-9 with target points `xy` (origin as given) and centred pixels `xi`.
 Linear solveLinear(const std::vector<Eigen::Vector2d>& xy, const std::vector<Eigen::Vector2d>& xi, double mu) {
   const auto m = static_cast<Eigen::Index>(xy.size());
@@ -72,36 +113,8 @@ Linear solveLinear(const std::vector<Eigen::Vector2d>& xy, const std::vector<Eig
     r13 = r23 > 0.0 ? prod / r23 : 0.0;
   }
   for (int attempt = 0; attempt < 2; ++attempt) {
-    Eigen::Vector3d row1(r11, r12, r13), row2(r21, r22, r23);
-    Eigen::Matrix3d R;
-    R.row(0) = row1;
-    R.row(1) = row2;
-    R.row(2) = row1.cross(row2);
-    // Project onto SO(3) (a no-op for exact data; clamping above can leave rows slightly off).
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    R = svd.matrixU() * svd.matrixV().transpose();
-    const double tilt = std::hypot(R(2, 0), R(2, 1));
-    if (tilt < 1e-4) {
-      std::ostringstream msg;
-      msg << "tsai: the target is parallel to the image plane (tilt " << std::asin(std::min(1.0, tilt)) * kDegPerRad
-          << " deg): only fx/tz is observable; tilt the target by 10 deg or more";
-      throw DegenerateError(msg.str());
-    }
-    // eq 9 (x rows as printed, plus the y rows of eq 5 in the same unknowns):
-    //   [-x_i, X, -X rho^2] [t_z, fx, k fx]^T = x_i (r31 x_w + r32 y_w),      X = r11 x_w + r12 y_w + t_x
-    //   [-y_i, mu Y, -mu Y rho^2] [...]      = y_i (r31 x_w + r32 y_w),      Y = r21 x_w + r22 y_w + t_y
-    Eigen::MatrixXd C(2 * m, 3);
-    Eigen::VectorXd d(2 * m);
-    for (Eigen::Index i = 0; i < m; ++i) {
-      const double xw = xy[i].x(), yw = xy[i].y(), x = xi[i].x(), y = xi[i].y();
-      const double X = R(0, 0) * xw + R(0, 1) * yw + tx, Y = R(1, 0) * xw + R(1, 1) * yw + ty;
-      const double rho2 = mu * mu * x * x + y * y, w = R(2, 0) * xw + R(2, 1) * yw;
-      C.row(2 * i) << -x, X, -X * rho2;
-      d[2 * i] = x * w;
-      C.row(2 * i + 1) << -y, mu * Y, -mu * Y * rho2;
-      d[2 * i + 1] = y * w;
-    }
-    const Eigen::Vector3d sol = scaledLeastSquares(C, d, L.cond9);
+    const Eigen::Matrix3d R = rotationFromRows(r11, r12, r13, r21, r22, r23);
+    const Eigen::Vector3d sol = solveEq9(xy, xi, mu, R, tx, ty, L.cond9);
     if (sol[1] < 0.0 && attempt == 0) {  // fx < 0: the other sign of (r13, r23)
       r13 = -r13;
       r23 = -r23;
@@ -129,8 +142,8 @@ double rmsReprojection(const CameraModel& cam, const Pose& cMo, const std::vecto
 
 }  // namespace
 
-TsaiResult calibrateTsai(const std::vector<Eigen::Vector2d>& target_xy, const std::vector<Eigen::Vector2d>& pixels,
-                         const TsaiOptions& options) {
+namespace {
+void checkTsaiInput(const std::vector<Eigen::Vector2d>& target_xy, const std::vector<Eigen::Vector2d>& pixels, const TsaiOptions& options) {
   if (target_xy.size() != pixels.size()) {
     throw InputError("tsai: " + std::to_string(target_xy.size()) + " target points but " + std::to_string(pixels.size()) +
                      " pixels");
@@ -156,7 +169,14 @@ TsaiResult calibrateTsai(const std::vector<Eigen::Vector2d>& target_xy, const st
   if (!(es.eigenvalues()[0] > 1e-12 * es.eigenvalues()[1]) || !(es.eigenvalues()[1] > 0.0)) {
     throw DegenerateError("tsai: the target points are collinear (or coincide); a planar calibration needs a 2D spread");
   }
+}
 
+/// The closed form, direct or with the target origin shifted (`shifted`). t_y ~ 0 (the {W} origin
+/// in the camera's x-z plane) makes eq 7 divide by ~0. docs/math.md says to swap x and y;
+/// equivalently, and without changing handedness, we also solve with the target origin moved to
+/// the point imaged farthest from that plane (t = t' - R p0) and keep that solution when the direct
+/// one fails or reprojects at least twice as badly.
+Linear closedForm(const std::vector<Eigen::Vector2d>& target_xy, const std::vector<Eigen::Vector2d>& pixels, const TsaiOptions& options, bool& shifted) {
   std::vector<Eigen::Vector2d> xi(pixels.size());
   double max_y = -1.0;
   std::size_t max_y_index = 0;
@@ -167,15 +187,9 @@ TsaiResult calibrateTsai(const std::vector<Eigen::Vector2d>& target_xy, const st
       max_y_index = i;
     }
   }
-
-  TsaiResult out;
-  // t_y ~ 0 (the {W} origin in the camera's x-z plane) makes eq 7 divide by ~0. docs/math.md says to
-  // swap x and y; equivalently, and without changing handedness, we also solve with the target
-  // origin moved to the point imaged farthest from that plane (t = t' - R p0) and keep that
-  // solution when the direct one fails or reprojects at least twice as badly.
   const Eigen::Vector2d p0 = target_xy[max_y_index];
-  std::vector<Eigen::Vector2d> shifted(target_xy.size());
-  for (std::size_t i = 0; i < target_xy.size(); ++i) shifted[i] = target_xy[i] - p0;
+  std::vector<Eigen::Vector2d> moved(target_xy.size());
+  for (std::size_t i = 0; i < target_xy.size(); ++i) moved[i] = target_xy[i] - p0;
   const auto rms = [&](const Linear& l) -> double {
     if (!(l.t.z() > 0.0) || !(l.fx > 0.0) || !l.R.allFinite() || !l.t.allFinite()) return INFINITY;
     try {
@@ -197,7 +211,7 @@ TsaiResult calibrateTsai(const std::vector<Eigen::Vector2d>& target_xy, const st
   Linear Ls{};
   double rms_shift = INFINITY;
   try {
-    Ls = solveLinear(shifted, xi, options.mu);
+    Ls = solveLinear(moved, xi, options.mu);
     Ls.t -= Ls.R * Eigen::Vector3d(p0.x(), p0.y(), 0.0);
     rms_shift = rms(Ls);
   } catch (const DegenerateError&) {
@@ -206,12 +220,45 @@ TsaiResult calibrateTsai(const std::vector<Eigen::Vector2d>& target_xy, const st
   if (!std::isfinite(rms_direct) && !std::isfinite(rms_shift)) {
     throw DegenerateError(direct_failure.empty() ? "tsai: no valid closed-form solution (target behind the camera?)" : direct_failure);
   }
-  if (rms_shift < 0.5 * rms_direct) {
-    L = Ls;
-    out.origin_shifted = true;
-  }
-  if (!(L.t.z() > 0.0)) throw DegenerateError("tsai: the solution puts the target behind the camera");
+  shifted = rms_shift < 0.5 * rms_direct;
+  return shifted ? Ls : L;
+}
 
+/// Levenberg-Marquardt on the pixels over pose, fx and k, kept when it reprojects no worse.
+void refineTsai(const std::vector<Eigen::Vector2d>& target_xy, const std::vector<Eigen::Vector2d>& pixels, const TsaiOptions& options, TsaiResult& out) {
+  // x = [theta-u (3), t (3), fx, k * 1e8]; k scaled to order 1 for the solver.
+  Eigen::VectorXd x0(8);
+  x0 << out.cMo.q.toRotationVector(), out.cMo.t, out.fx, out.k * 1e8;
+  const auto f = [&](const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::MatrixXd*) {
+    r.resize(static_cast<Eigen::Index>(2 * pixels.size()));
+    const Pose cMo(Quaternion::fromRotationVector(x.head<3>()), x.segment<3>(3));
+    const double fx = x[6] > 1e-9 ? x[6] : 1e-9;
+    const CameraModel cam(fx, options.mu, options.u0, options.v0, x[7] * 1e-8);
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+      Eigen::Vector2d uv;
+      if (!cam.project(cMo.act({target_xy[i].x(), target_xy[i].y(), 0.0}), uv)) uv.setConstant(1e6);
+      r.segment<2>(static_cast<Eigen::Index>(2 * i)) = uv - pixels[i];
+    }
+  };
+  const LmResult lm = levenbergMarquardt(f, x0, false);
+  const Pose refined(Quaternion::fromRotationVector(lm.x.head<3>()), lm.x.segment<3>(3));
+  const CameraModel cam(lm.x[6], options.mu, options.u0, options.v0, lm.x[7] * 1e-8);
+  if (rmsReprojection(cam, refined, target_xy, pixels) <= out.rms_px_linear) {
+    out.cMo = refined;
+    out.fx = lm.x[6];
+    out.k = lm.x[7] * 1e-8;
+    out.camera = cam;
+  }
+  out.refinement_iterations = lm.iterations;
+}
+}  // namespace
+
+TsaiResult calibrateTsai(const std::vector<Eigen::Vector2d>& target_xy, const std::vector<Eigen::Vector2d>& pixels,
+                         const TsaiOptions& options) {
+  checkTsaiInput(target_xy, pixels, options);
+  TsaiResult out;
+  const Linear L = closedForm(target_xy, pixels, options, out.origin_shifted);
+  if (!(L.t.z() > 0.0)) throw DegenerateError("tsai: the solution puts the target behind the camera");
   out.cMo = Pose(Quaternion::fromRotationMatrix(L.R), L.t);
   out.fx = L.fx;
   out.k = L.k;
@@ -219,33 +266,7 @@ TsaiResult calibrateTsai(const std::vector<Eigen::Vector2d>& target_xy, const st
   out.condition_eq9 = L.cond9;
   out.camera = CameraModel(L.fx, options.mu, options.u0, options.v0, L.k);
   out.rms_px_linear = rmsReprojection(out.camera, out.cMo, target_xy, pixels);
-
-  if (options.refine) {
-    // x = [theta-u (3), t (3), fx, k * 1e8]; k scaled to order 1 for the solver.
-    Eigen::VectorXd x0(8);
-    x0 << out.cMo.q.toRotationVector(), out.cMo.t, out.fx, out.k * 1e8;
-    const auto f = [&](const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::MatrixXd*) {
-      r.resize(static_cast<Eigen::Index>(2 * pixels.size()));
-      const Pose cMo(Quaternion::fromRotationVector(x.head<3>()), x.segment<3>(3));
-      const double fx = x[6] > 1e-9 ? x[6] : 1e-9;
-      const CameraModel cam(fx, options.mu, options.u0, options.v0, x[7] * 1e-8);
-      for (std::size_t i = 0; i < pixels.size(); ++i) {
-        Eigen::Vector2d uv;
-        if (!cam.project(cMo.act({target_xy[i].x(), target_xy[i].y(), 0.0}), uv)) uv.setConstant(1e6);
-        r.segment<2>(static_cast<Eigen::Index>(2 * i)) = uv - pixels[i];
-      }
-    };
-    const LmResult lm = levenbergMarquardt(f, x0, false);
-    const Pose refined(Quaternion::fromRotationVector(lm.x.head<3>()), lm.x.segment<3>(3));
-    const CameraModel cam(lm.x[6], options.mu, options.u0, options.v0, lm.x[7] * 1e-8);
-    if (rmsReprojection(cam, refined, target_xy, pixels) <= out.rms_px_linear) {
-      out.cMo = refined;
-      out.fx = lm.x[6];
-      out.k = lm.x[7] * 1e-8;
-      out.camera = cam;
-    }
-    out.refinement_iterations = lm.iterations;
-  }
+  if (options.refine) refineTsai(target_xy, pixels, options, out);
   out.fy = options.mu * out.fx;
   out.rms_px = rmsReprojection(out.camera, out.cMo, target_xy, pixels);
   return out;

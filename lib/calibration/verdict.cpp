@@ -28,6 +28,35 @@ Eigen::Vector3d principal(const Eigen::Matrix3d& C, double& sigma) {
   d.cwiseAbs().maxCoeff(&k);
   return d[k] < 0 ? Eigen::Vector3d(-d) : d;
 }
+
+/// The held-out prediction error and the worst view, added to `lines`; true when a view is flagged.
+template <typename Index>
+bool crossValidationLines(const CrossValidation& cv, const Index& index, std::vector<std::string>& lines) {
+  const CrossValidationRow& ref = cv.rows.front();
+  std::ostringstream s;
+  s.precision(3);
+  s << "It predicts a view it has not seen to " << ref.median_rotation_deg << " deg and " << ref.median_translation_mm
+    << " mm (median of the leave-one-out target poses; the noise of one view sets the floor).";
+  lines.push_back(s.str());
+  std::size_t worst = 0;
+  for (std::size_t k = 1; k < cv.outlier_score.size(); ++k) {
+    if (cv.outlier_score[k] > cv.outlier_score[worst]) worst = k;
+  }
+  if (worst >= ref.per_view.size() || !ref.per_view[worst].ok) return false;
+  s.str("");
+  s << "The worst view is " << index(worst) << ": " << ref.per_view[worst].rotation_deg << " deg, " << ref.per_view[worst].translation_mm
+    << " mm held out, " << cv.outlier_score[worst] << "x the median";
+  if (cv.outliers.empty()) {
+    s << ": no view is out of line.";
+    lines.push_back(s.str());
+    return false;
+  }
+  s << ". Probable outlier" << (cv.outliers.size() > 1 ? "s" : "") << ":";
+  for (std::size_t k : cv.outliers) s << " " << index(k);
+  s << " (above " << cv.outlier_ratio << "x): check those images and robot poses, or re-run with --drop-outliers.";
+  lines.push_back(s.str());
+  return true;
+}
 }  // namespace
 
 HandEyeVerdict handEyeVerdict(const HandEyeResult& r, HandEyeSetup setup, std::size_t views, const CrossValidation* cv,
@@ -65,32 +94,7 @@ HandEyeVerdict handEyeVerdict(const HandEyeResult& r, HandEyeSetup setup, std::s
     << options.translation_sigma_mm << " mm).";
   v.lines.push_back(s.str());
 
-  bool outlier = false;
-  if (cv && !cv->rows.empty()) {
-    const CrossValidationRow& ref = cv->rows.front();
-    s.str("");
-    s << "It predicts a view it has not seen to " << ref.median_rotation_deg << " deg and " << ref.median_translation_mm
-      << " mm (median of the leave-one-out target poses; the noise of one view sets the floor).";
-    v.lines.push_back(s.str());
-    std::size_t worst = 0;
-    for (std::size_t k = 1; k < cv->outlier_score.size(); ++k) {
-      if (cv->outlier_score[k] > cv->outlier_score[worst]) worst = k;
-    }
-    if (worst < ref.per_view.size() && ref.per_view[worst].ok) {
-      s.str("");
-      s << "The worst view is " << index(worst) << ": " << ref.per_view[worst].rotation_deg << " deg, " << ref.per_view[worst].translation_mm
-        << " mm held out, " << cv->outlier_score[worst] << "x the median";
-      if (!cv->outliers.empty()) {
-        outlier = true;
-        s << ". Probable outlier" << (cv->outliers.size() > 1 ? "s" : "") << ":";
-        for (std::size_t k : cv->outliers) s << " " << index(k);
-        s << " (above " << cv->outlier_ratio << "x): check those images and robot poses, or re-run with --drop-outliers.";
-      } else {
-        s << ": no view is out of line.";
-      }
-      v.lines.push_back(s.str());
-    }
-  }
+  const bool outlier = cv && !cv->rows.empty() && crossValidationLines(*cv, index, v.lines);
 
   v.add_views = !v.precise || outlier;
   s.str("");

@@ -15,7 +15,7 @@ inline double finiteQuantile(std::vector<double> values, double q) {
   if (values.empty()) return NAN;
   std::sort(values.begin(), values.end());
   const double rank = std::clamp(q, 0.0, 1.0) * static_cast<double>(values.size() - 1);
-  return values[std::min(values.size() - 1, static_cast<std::size_t>(rank + 0.5))];
+  return values[std::min(values.size() - 1, static_cast<std::size_t>(std::lround(rank)))];
 }
 
 }  // namespace asv

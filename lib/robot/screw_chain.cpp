@@ -22,7 +22,38 @@ ScrewChain::ScrewChain(std::vector<ScrewJoint> joints, const Pose& tool_M, std::
       throw InputError(who + ": position limits must be finite with min < max");
     }
     if (!std::isfinite(l.velocity_max) || l.velocity_max <= 0.0) throw InputError(who + ": velocity limit must be > 0");
+    if (!(l.acceleration_max >= 0.0) || !(l.jerk_max >= 0.0) || !std::isfinite(l.acceleration_max) || !std::isfinite(l.jerk_max)) {
+      throw InputError(who + ": acceleration and jerk limits must be finite and >= 0 (0: none)");
+    }
+    const VelocityLoop& v = j.loop;
+    if (!(v.time_constant_s >= 0.0) || !(v.bandwidth_hz >= 0.0) || !(v.damping > 0.0) || !std::isfinite(v.time_constant_s) ||
+        !std::isfinite(v.bandwidth_hz) || !std::isfinite(v.damping)) {
+      throw InputError(who + ": the velocity loop's time constant and bandwidth must be finite and >= 0, its damping > 0");
+    }
+    if (v.time_constant_s > 0.0 && v.bandwidth_hz > 0.0) throw InputError(who + ": a velocity loop is first order or second order, not both");
+    // Integrated at 1 kHz (ArmPlant): faster loops than that are not resolved.
+    if ((v.time_constant_s > 0.0 && v.time_constant_s < 2e-3) || v.bandwidth_hz > 100.0) {
+      throw InputError(who + ": a velocity loop faster than the 1 kHz plant resolves (time constant >= 2 ms, bandwidth <= 100 Hz)");
+    }
   }
+}
+
+void ScrewChain::setPlant(const ArmPlantSettings& plant) {
+  if (!(plant.command_latency_s >= 0.0) || !std::isfinite(plant.command_latency_s) || plant.command_latency_s > 1.0) {
+    throw InputError("ScrewChain: command latency must be 0..1 s");
+  }
+  if (!(plant.encoder_resolution_rad >= 0.0) || !std::isfinite(plant.encoder_resolution_rad) || plant.encoder_resolution_rad > 0.1) {
+    throw InputError("ScrewChain: encoder resolution must be 0..0.1 rad");
+  }
+  plant_ = plant;
+}
+
+bool ScrewChain::ideal() const {
+  if (plant_.command_latency_s > 0.0 || plant_.encoder_resolution_rad > 0.0 || plant_.limits == LimitPolicy::Abort) return false;
+  for (const ScrewJoint& j : joints_) {
+    if (j.limits.acceleration_max > 0.0 || j.limits.jerk_max > 0.0 || j.loop.time_constant_s > 0.0 || j.loop.bandwidth_hz > 0.0) return false;
+  }
+  return true;
 }
 
 void ScrewChain::checkJoints(const Eigen::VectorXd& v, const std::string& what) const {

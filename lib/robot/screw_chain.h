@@ -11,11 +11,34 @@
 
 namespace asv {
 
-/// Position (rad) and velocity (rad/s) limits of one revolute joint.
+/// Position (rad), velocity (rad/s), acceleration (rad/s^2) and jerk (rad/s^3) limits of one
+/// revolute joint; an acceleration or jerk limit of 0 is none.
 struct JointLimits {
   double position_min = -M_PI;
   double position_max = M_PI;
   double velocity_max = 1.0;
+  double acceleration_max = 0.0;
+  double jerk_max = 0.0;
+};
+
+/// A joint's velocity loop (the drive following its velocity command): first order with
+/// time_constant_s, second order with bandwidth_hz and damping, or none (the command is the
+/// velocity) when both are 0.
+struct VelocityLoop {
+  double time_constant_s = 0.0;
+  double bandwidth_hz = 0.0;
+  double damping = 0.7;
+};
+
+/// What the arm does with a command that breaks a limit: clamp it (and count it), or stop (a
+/// Franka-style reflex: the arm stops and reports why).
+enum class LimitPolicy { Clamp, Abort };
+
+/// The arm's interface as a whole: its command latency, its encoders' resolution, its policy.
+struct ArmPlantSettings {
+  double command_latency_s = 0.0;
+  double encoder_resolution_rad = 0.0;  ///< 0: exact encoders
+  LimitPolicy limits = LimitPolicy::Clamp;
 };
 
 struct ScrewJoint {
@@ -23,6 +46,7 @@ struct ScrewJoint {
   Eigen::Vector3d axis;   ///< unit S_i in {R} at the zero pose
   Eigen::Vector3d point;  ///< s_o,i: any point on the axis, in {R} at the zero pose (m)
   JointLimits limits;
+  VelocityLoop loop;
 };
 
 /// 6 x n geometric Jacobian, rows (v, omega) as ViSP orders twists: v is the velocity of the tool
@@ -39,6 +63,12 @@ class ScrewChain {
   const std::vector<ScrewJoint>& joints() const { return joints_; }
   const Pose& tool() const { return tool_; }
   const std::string& name() const { return name_; }
+  const ArmPlantSettings& plant() const { return plant_; }
+  /// Throws asv::InputError for a negative latency or resolution.
+  void setPlant(const ArmPlantSettings& plant);
+  /// No acceleration or jerk limit, velocity loop, latency or encoder resolution: a command is the
+  /// joints' velocity at once (SimulatedArm's ideal arm).
+  bool ideal() const;
 
   /// rMe(q) = D_1(q_1) ... D_n(q_n) M. Throws asv::InputError if q has the wrong size or is not finite.
   Pose forwardKinematics(const Eigen::VectorXd& q) const;
@@ -59,6 +89,7 @@ class ScrewChain {
   std::vector<ScrewJoint> joints_;
   Pose tool_;
   std::string name_;
+  ArmPlantSettings plant_;
 };
 
 }  // namespace asv

@@ -11,9 +11,26 @@ SimulatedArm::SimulatedArm(const ScrewChain& robot, const Eigen::VectorXd& q0) :
   robot.checkJoints(q0, "initial joints");
   if (!robot.positionLimitViolations(q0).empty()) throw InputError("initial joints: outside the robot's position limits");
   qdot_ = Eigen::VectorXd::Zero(q0.size());
+  if (!robot.ideal()) plant_.emplace(robot, q0);
+}
+
+void SimulatedArm::stop() {
+  if (plant_) {
+    plant_->stop();
+  } else {
+    qdot_.setZero();
+  }
+}
+
+void SimulatedArm::setShaping(bool on) {
+  if (plant_) plant_->setShaping(on);
 }
 
 void SimulatedArm::command(const Eigen::VectorXd& qdot) {
+  if (plant_) {
+    plant_->command(qdot);
+    return;
+  }
   robot_.checkJoints(qdot, "joint velocity command");
   for (std::size_t i = 0; i < robot_.dof(); ++i) {
     const auto k = static_cast<Eigen::Index>(i);
@@ -23,6 +40,10 @@ void SimulatedArm::command(const Eigen::VectorXd& qdot) {
 }
 
 void SimulatedArm::step(double dt) {
+  if (plant_) {
+    plant_->step(dt);
+    return;
+  }
   for (std::size_t i = 0; i < robot_.dof(); ++i) {
     const auto k = static_cast<Eigen::Index>(i);
     const JointLimits& l = robot_.joints()[i].limits;

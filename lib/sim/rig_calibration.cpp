@@ -8,6 +8,7 @@
 #include <optional>
 #include <random>
 #include <sstream>
+#include <string>
 
 #include "calibration/second_camera.h"
 #include "geometry/error.h"
@@ -161,8 +162,8 @@ RigCalibrationResult calibrateRigInSimulation(const Scenario& sc, const RigCalib
 }
 
 
-std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scenario& sc, const JointCalibrationOptions& o,
-                                                                      std::vector<ActiveRigView>* views_out) {
+namespace {
+void checkJointOptions(const Scenario& sc, const JointCalibrationOptions& o) {
   if (!sc.active) throw InputError("joint calibration: scenario '" + sc.name + "' has no camera joints (camera1_joints / camera2_joints)");
   if (o.grid.kind != TargetSpec::Kind::AprilGrid) throw InputError("joint calibration: the target must be an AprilGrid");
   if (o.settings < 3 || o.settings % 2 == 0) throw InputError("joint calibration: an odd count of settings per joint, at least 3, got " + std::to_string(o.settings));
@@ -170,116 +171,136 @@ std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scen
   if (o.readings_per_view < 1 || o.readings_per_view > 100000) {
     throw InputError("joint calibration: readings per view must be 1..100000, got " + std::to_string(o.readings_per_view));
   }
-  const Pose rMo = sc.rMo * Pose(Quaternion(), -aprilGridCentre(o.grid));  // the grid centred on the tag
-  const TagRenderer renderer(o.grid);
-  AprilTagDetector detector(o.grid, true, 2.0, o.render.noise_sigma > 0 ? 0.8 : 0.0);
-  AprilTagDetector partner_detector(o.grid, true, 2.0, o.render.noise_sigma > 0 ? 0.8 : 0.0);
-  Worker other_core;  // the other camera's view of each station
-  std::mt19937_64 rng(o.seed);
-  std::mt19937_64 partner_rng(o.seed ^ 0x9e3779b97f4a7c15ULL);  // its own stream: the joint's readings stay as without views
+}
+
+/// The hand poses where camera c (joints at zero, as believed: eMc_zero) has the goal view of the
+/// tag, then orbits of that view about the tag's x and y axes.
+std::vector<Pose> jointStations(const Scenario& sc, const JointCalibrationOptions& o, int c, const Pose& eMc_zero) {
+  std::vector<Pose> stations;
+  for (int h = 0; h < o.stations; ++h) {
+    const Eigen::Vector3d about = h % 2 == 1 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const double angle = h == 0 ? 0.0 : (h % 4 < 2 ? 1.0 : -1.0) * 12.0 * kRadPerDeg;
+    const Pose oMc = Pose(Quaternion::fromAxisAngle(about, angle), Eigen::Vector3d::Zero()) * sc.cdMo.inverse();
+    const Pose rMe = sc.rMo * oMc * eMc_zero.inverse();
+    Eigen::VectorXd q;
+    if (!inverseKinematics(sc.robot, rMe, sc.q0, q)) {
+      throw DegenerateError("joint calibration: camera " + std::to_string(c) + "'s station " + std::to_string(h + 1) + " is out of the arm's reach");
+    }
+    stations.push_back(rMe);
+  }
+  return stations;
+}
+
+/// Steps each camera joint through its settings at each station and fits its axis from the grid's
+/// poses; with `views_out`, the other camera (its joints at zero) looks too, from the same station.
+class JointStepper {
+ public:
+  JointStepper(const Scenario& sc, const JointCalibrationOptions& o, std::vector<ActiveRigView>* views_out)
+      : sc_(sc), o_(o), views_out_(views_out), rMo_(sc.rMo * Pose(Quaternion(), -aprilGridCentre(o.grid))), renderer_(o.grid),
+        detector_(o.grid, true, 2.0, o.render.noise_sigma > 0 ? 0.8 : 0.0), partner_detector_(o.grid, true, 2.0, o.render.noise_sigma > 0 ? 0.8 : 0.0),
+        rng_(o.seed), partner_rng_(o.seed ^ 0x9e3779b97f4a7c15ULL) {}  // the partner's own stream: the joint's readings stay as without views
+
+  JointCalibrationResult calibrate(int c, const std::vector<Pose>& stations, std::size_t j) {
+    const std::vector<ScrewJoint> joints = sc_.active->truth(c).joints();
+    JointCalibrationResult res;
+    res.camera = c;
+    res.joint = static_cast<int>(j) + 1;
+    const JointLimits& l = joints[j].limits;
+    const double span = std::min({o_.span_deg * kRadPerDeg, 0.8 * l.position_max, -0.8 * l.position_min});
+    std::vector<JointView> views;
+    std::optional<std::size_t> reference;  // the zero setting at the first station
+    for (std::size_t h = 0; h < stations.size(); ++h) {
+      for (int i = 0; i < o_.settings; ++i) {
+        Eigen::VectorXd theta = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joints.size()));
+        const bool zero = 2 * i == o_.settings - 1;
+        theta[static_cast<Eigen::Index>(j)] = zero ? 0.0 : -span + 2 * span * i / (o_.settings - 1);
+        RenderOptions ro = o_.render;
+        ro.seed = o_.seed * 7919 + static_cast<std::uint64_t>(c * 100000 + static_cast<int>(j) * 10000 + static_cast<int>(h) * 100 + i);
+        std::optional<JointView> view = look(c, h, stations[h], theta, ro);
+        if (!view) {
+          ++res.views_unseen;
+          continue;
+        }
+        const Eigen::VectorXd reading = averagedReading(c, theta, rng_);
+        view->reading_rad = reading[static_cast<Eigen::Index>(j)];
+        view->station = static_cast<int>(h);
+        if (views_out_) keep(c, stationId(c, h), reading, *view);
+        if (zero && h == 0) reference = views.size();
+        views.push_back(std::move(*view));
+      }
+    }
+    const std::string which = "joint calibration: camera " + std::to_string(c) + " joint " + std::to_string(j + 1) + ": ";
+    if (views.size() < 3) throw DegenerateError(which + std::to_string(views.size()) + " usable views of " + std::to_string(o_.settings));
+    if (!reference) throw DegenerateError(which + "the grid gave no pose at the kinematic zero of the first station");
+    res.fit = fitJointAxis(views, *reference, c == 1 ? sc_.eMc1 : sc_.eMc2);
+    res.error = lineError(res.fit.axis_in_E, res.fit.point_in_E, joints[j].axis, joints[j].point);
+    const Eigen::VectorXd& offsets = sc_.active->encoders[c - 1].zero_offset_rad;
+    res.zero_offset_error_rad = res.fit.zero_offset_rad - (static_cast<Eigen::Index>(j) < offsets.size() ? offsets[static_cast<Eigen::Index>(j)] : 0.0);
+    return res;
+  }
+
+ private:
+  /// Station ids for refineActiveRig: after the rig calibration's (one per view), one per hand pose.
+  static int stationId(int c, std::size_t h) { return 1'000'000 + c * 1000 + static_cast<int>(h); }
+
+  /// Camera c's encoders at rest at theta, read readings_per_view times and averaged.
+  Eigen::VectorXd averagedReading(int c, const Eigen::VectorXd& theta, std::mt19937_64& rng) const {
+    Eigen::VectorXd reading = Eigen::VectorXd::Zero(theta.size());
+    for (int r = 0; r < o_.readings_per_view; ++r) reading += sc_.active->encoders[c - 1].read(theta, rng);
+    return reading / o_.readings_per_view;
+  }
+
+  void keep(int camera, int station, const Eigen::VectorXd& reading, const JointView& view) {
+    ActiveRigView a;
+    a.camera = camera;
+    a.station = station;
+    a.reading_rad = reading;
+    a.cMo = view.cMo;
+    a.object = view.object;
+    a.normalised = view.normalised;
+    views_out_->push_back(std::move(a));
+  }
+
+  /// Camera c's view at joint setting theta from the hand at `station` and, with views wanted, the
+  /// other camera's (on the other core), kept at once.
+  std::optional<JointView> look(int c, std::size_t h, const Pose& station, const Eigen::VectorXd& theta, const RenderOptions& ro) {
+    const int other = 3 - c;
+    const CameraMount& om = sc_.active->truth(other);
+    const Eigen::VectorXd at_rest = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
+    std::optional<JointView> partner, view;
+    std::function<void()> partner_look;
+    if (views_out_) {
+      partner_look = [&] {
+        RenderOptions pro = ro;
+        pro.seed = ro.seed * 31 + 17;
+        partner = gridView(o_.grid, renderer_, partner_detector_, other == 1 ? sc_.camera1 : sc_.camera2, (station * om.eMc(at_rest)).inverse() * rMo_, pro);
+      };
+    }
+    const CameraModel& cam = c == 1 ? sc_.camera1 : sc_.camera2;
+    other_core_.alongside(partner_look, [&] { view = gridView(o_.grid, renderer_, detector_, cam, (station * sc_.active->truth(c).eMc(theta)).inverse() * rMo_, ro); });
+    if (partner) keep(other, stationId(c, h), averagedReading(other, at_rest, partner_rng_), *partner);
+    return view;
+  }
+
+  const Scenario& sc_;
+  const JointCalibrationOptions& o_;
+  std::vector<ActiveRigView>* views_out_;
+  Pose rMo_;  // the grid centred on the tag
+  TagRenderer renderer_;
+  AprilTagDetector detector_, partner_detector_;
+  Worker other_core_;  // the other camera's view of each station
+  std::mt19937_64 rng_, partner_rng_;
+};
+}  // namespace
+
+std::vector<JointCalibrationResult> calibrateCameraJointsInSimulation(const Scenario& sc, const JointCalibrationOptions& o,
+                                                                      std::vector<ActiveRigView>* views_out) {
+  checkJointOptions(sc, o);
+  JointStepper stepper(sc, o, views_out);
   std::vector<JointCalibrationResult> out;
   for (int c = 1; c <= 2; ++c) {
-    const CameraMount& mount = sc.active->truth(c);
-    const CameraModel& cam = c == 1 ? sc.camera1 : sc.camera2;
-    const Pose& eMc_zero = c == 1 ? sc.eMc1 : sc.eMc2;  // calibrated, at the kinematic zero
-    // The stations: the hand where this camera (joints at zero, as believed) has the goal view of
-    // the tag, then orbits of that view about the tag's x and y axes.
-    std::vector<Pose> stations;
-    for (int h = 0; h < o.stations; ++h) {
-      const Eigen::Vector3d about = h % 2 == 1 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-      const double angle = h == 0 ? 0.0 : (h % 4 < 2 ? 1.0 : -1.0) * 12.0 * kRadPerDeg;
-      const Pose oMc = Pose(Quaternion::fromAxisAngle(about, angle), Eigen::Vector3d::Zero()) * sc.cdMo.inverse();
-      const Pose rMe = sc.rMo * oMc * eMc_zero.inverse();
-      Eigen::VectorXd q;
-      if (!inverseKinematics(sc.robot, rMe, sc.q0, q)) {
-        throw DegenerateError("joint calibration: camera " + std::to_string(c) + "'s station " + std::to_string(h + 1) + " is out of the arm's reach");
-      }
-      stations.push_back(rMe);
-    }
-    const std::vector<ScrewJoint> joints = mount.joints();
-    // Station ids for refineActiveRig: after the rig calibration's (one per view), one per hand pose.
-    const auto station_id = [c](std::size_t h) { return 1'000'000 + c * 1000 + static_cast<int>(h); };
-    for (std::size_t j = 0; j < joints.size(); ++j) {
-      JointCalibrationResult res;
-      res.camera = c;
-      res.joint = static_cast<int>(j) + 1;
-      const JointLimits& l = joints[j].limits;
-      const double span = std::min({o.span_deg * kRadPerDeg, 0.8 * l.position_max, -0.8 * l.position_min});
-      std::vector<JointView> views;
-      std::optional<std::size_t> reference;  // the zero setting at the first station
-      for (std::size_t h = 0; h < stations.size(); ++h) {
-        for (int i = 0; i < o.settings; ++i) {
-          Eigen::VectorXd theta = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joints.size()));
-          const bool zero = 2 * i == o.settings - 1;
-          theta[static_cast<Eigen::Index>(j)] = zero ? 0.0 : -span + 2 * span * i / (o.settings - 1);
-          RenderOptions ro = o.render;
-          ro.seed = o.seed * 7919 + static_cast<std::uint64_t>(c * 100000 + static_cast<int>(j) * 10000 + static_cast<int>(h) * 100 + i);
-          // With views wanted, the other camera (its joints at zero) looks too, from the same station.
-          const int other = 3 - c;
-          std::optional<JointView> partner;
-          Eigen::VectorXd partner_reading;
-          const CameraMount& om = sc.active->truth(other);
-          const Eigen::VectorXd at_rest = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(om.dof()));
-          std::function<void()> look;  // the partner's view, on the other core
-          if (views_out) {
-            look = [&] {
-              RenderOptions pro = ro;
-              pro.seed = ro.seed * 31 + 17;
-              partner = gridView(o.grid, renderer, partner_detector, other == 1 ? sc.camera1 : sc.camera2, (stations[h] * om.eMc(at_rest)).inverse() * rMo, pro);
-            };
-          }
-          std::optional<JointView> view;
-          other_core.alongside(look, [&] { view = gridView(o.grid, renderer, detector, cam, (stations[h] * mount.eMc(theta)).inverse() * rMo, ro); });
-          if (partner) {
-            partner_reading = Eigen::VectorXd::Zero(at_rest.size());
-            for (int r = 0; r < o.readings_per_view; ++r) partner_reading += sc.active->encoders[other - 1].read(at_rest, partner_rng);
-            partner_reading /= o.readings_per_view;
-            ActiveRigView a;
-            a.camera = other;
-            a.station = station_id(h);
-            a.reading_rad = partner_reading;
-            a.cMo = partner->cMo;
-            a.object = std::move(partner->object);
-            a.normalised = std::move(partner->normalised);
-            views_out->push_back(std::move(a));
-          }
-          if (!view) {
-            ++res.views_unseen;
-            continue;
-          }
-          Eigen::VectorXd reading = Eigen::VectorXd::Zero(theta.size());
-          for (int r = 0; r < o.readings_per_view; ++r) reading += sc.active->encoders[c - 1].read(theta, rng);
-          reading /= o.readings_per_view;
-          view->reading_rad = reading[static_cast<Eigen::Index>(j)];
-          view->station = static_cast<int>(h);
-          if (views_out) {
-            ActiveRigView a;
-            a.camera = c;
-            a.station = station_id(h);
-            a.reading_rad = reading;
-            a.cMo = view->cMo;
-            a.object = view->object;
-            a.normalised = view->normalised;
-            views_out->push_back(std::move(a));
-          }
-          if (zero && h == 0) reference = views.size();
-          views.push_back(std::move(*view));
-        }
-      }
-      if (views.size() < 3) {
-        throw DegenerateError("joint calibration: camera " + std::to_string(c) + " joint " + std::to_string(j + 1) + ": " +
-                              std::to_string(views.size()) + " usable views of " + std::to_string(o.settings));
-      }
-      if (!reference) {
-        throw DegenerateError("joint calibration: camera " + std::to_string(c) + " joint " + std::to_string(j + 1) +
-                              ": the grid gave no pose at the kinematic zero of the first station");
-      }
-      res.fit = fitJointAxis(views, *reference, eMc_zero);
-      res.error = lineError(res.fit.axis_in_E, res.fit.point_in_E, joints[j].axis, joints[j].point);
-      const Eigen::VectorXd& offsets = sc.active->encoders[c - 1].zero_offset_rad;
-      res.zero_offset_error_rad = res.fit.zero_offset_rad - (static_cast<Eigen::Index>(j) < offsets.size() ? offsets[static_cast<Eigen::Index>(j)] : 0.0);
-      out.push_back(res);
-    }
+    const std::vector<Pose> stations = jointStations(sc, o, c, c == 1 ? sc.eMc1 : sc.eMc2);
+    for (std::size_t j = 0; j < sc.active->truth(c).joints().size(); ++j) out.push_back(stepper.calibrate(c, stations, j));
   }
   return out;
 }

@@ -91,10 +91,40 @@ ASV_KERNEL_INLINE Cov2 undistortionCovariance(double x, double y, double s, doub
   return {j00 * j00 + j01 * j01, j00 * j10 + j01 * j11, j10 * j10 + j11 * j11};
 }
 
+/// Optimal and Auto: the pixels undistorted (Euclidean, one division for both), then Lindstrom's
+/// niter2 moves them onto the epipolar constraint; d1 = d2 = 1 after.
+template <bool kDiagnostics, bool kPinhole>
+ASV_KERNEL_INLINE void optimalCorrection(const RigConstants& r, double& x1, double& y1, double& x2, double& y2, double& d1, double& d2, KernelOut& o) {
+  const double inv = kPinhole ? 1.0 : 1.0 / (d1 * d2);
+  const double s1 = d2 * inv, s2 = d1 * inv;
+  // The noise is in the distorted pixels: its covariance after undistortion sets the metric.
+  const Cov2 S1 = kPinhole ? Cov2{1.0, 0.0, 1.0} : undistortionCovariance(x1, y1, s1, r.k1, r.mu1sq);
+  const Cov2 S2 = kPinhole ? Cov2{1.0, 0.0, 1.0} : undistortionCovariance(x2, y2, s2, r.k2, r.mu2sq);
+  x1 *= s1; y1 *= s1; x2 *= s2; y2 *= s2;
+  d1 = 1.0; d2 = 1.0;
+  const double* F = r.F;
+  const double n2x = F[0] * x1 + F[1] * y1 + F[2];
+  const double n2y = F[3] * x1 + F[4] * y1 + F[5];
+  const double n2z = F[6] * x1 + F[7] * y1 + F[8];
+  const double n1x = F[0] * x2 + F[3] * y2 + F[6];
+  const double n1y = F[1] * x2 + F[4] * y2 + F[7];
+  const double c = x2 * n2x + y2 * n2y + n2z;
+  double hx1 = x1, hy1 = y1, hx2 = x2, hy2 = y2;
+  correctionStep(F, x1, y1, x2, y2, n2x, n2y, n1x, n1y, c, S1, S2, hx1, hy1, hx2, hy2);
+  correctionStep(F, x1, y1, x2, y2, n2x, n2y, n1x, n1y, c, S1, S2, hx1, hy1, hx2, hy2);
+  if constexpr (kDiagnostics) {
+    o.corr1 = (hx1 - x1) * (hx1 - x1) + (hy1 - y1) * (hy1 - y1);
+    o.corr2 = (hx2 - x2) * (hx2 - x2) + (hy2 - y2) * (hy2 - y2);
+  }
+  x1 = hx1; y1 = hy1; x2 = hx2; y2 = hy2;
+}
+
 /// One point. kDiagnostics = false computes only X, Y, Z (and what Auto needs to choose), with a
 /// single division for Paper/Lsq: the undistortion factors are carried homogeneously.
 /// kPinhole = true when both cameras' k are 0 (undistorted pixels, as a lens model's are after its
 /// inverse): the same answer without the undistortion's arithmetic (d = 1, identity covariances).
+/// One body of straight-line arithmetic on purpose (about 80 lines): the batch loop vectorises it
+/// whole, and its terms (a', b', c', A', B', Q) are shared by the depth and the diagnostics.
 template <StereoMethod M, bool kDiagnostics, bool kPinhole = false>
 ASV_KERNEL_INLINE KernelOut solvePoint(const RigConstants& r, double u1, double v1, double u2, double v2) {
   KernelOut o{};
@@ -104,32 +134,7 @@ ASV_KERNEL_INLINE KernelOut solvePoint(const RigConstants& r, double u1, double 
   const double rho2 = kPinhole ? 0.0 : r.mu2sq * x2 * x2 + y2 * y2;
   double d1 = kPinhole ? 1.0 : 1.0 - r.k1 * rho1, d2 = kPinhole ? 1.0 : 1.0 - r.k2 * rho2;
 
-  if constexpr (M == StereoMethod::Optimal || M == StereoMethod::Auto) {
-    // Euclidean undistorted pixels (one division for both), then Lindstrom's niter2.
-    const double inv = kPinhole ? 1.0 : 1.0 / (d1 * d2);
-    const double s1 = d2 * inv, s2 = d1 * inv;
-    // The noise is in the distorted pixels: its covariance after undistortion sets the metric.
-    const Cov2 S1 = kPinhole ? Cov2{1.0, 0.0, 1.0} : undistortionCovariance(x1, y1, s1, r.k1, r.mu1sq);
-    const Cov2 S2 = kPinhole ? Cov2{1.0, 0.0, 1.0} : undistortionCovariance(x2, y2, s2, r.k2, r.mu2sq);
-    x1 *= s1; y1 *= s1; x2 *= s2; y2 *= s2;
-    d1 = 1.0; d2 = 1.0;
-    const double* F = r.F;
-    const double n2x = F[0] * x1 + F[1] * y1 + F[2];
-    const double n2y = F[3] * x1 + F[4] * y1 + F[5];
-    const double n2z = F[6] * x1 + F[7] * y1 + F[8];
-    const double n1x = F[0] * x2 + F[3] * y2 + F[6];
-    const double n1y = F[1] * x2 + F[4] * y2 + F[7];
-    const double c = x2 * n2x + y2 * n2y + n2z;
-    double hx1 = x1, hy1 = y1, hx2 = x2, hy2 = y2;
-    correctionStep(F, x1, y1, x2, y2, n2x, n2y, n1x, n1y, c, S1, S2, hx1, hy1, hx2, hy2);
-    correctionStep(F, x1, y1, x2, y2, n2x, n2y, n1x, n1y, c, S1, S2, hx1, hy1, hx2, hy2);
-    if constexpr (kDiagnostics) {
-      o.corr1 = (hx1 - x1) * (hx1 - x1) + (hy1 - y1) * (hy1 - y1);
-      o.corr2 = (hx2 - x2) * (hx2 - x2) + (hy2 - y2) * (hy2 - y2);
-    }
-    x1 = hx1; y1 = hy1; x2 = hx2; y2 = hy2;
-  }
-
+  if constexpr (M == StereoMethod::Optimal || M == StereoMethod::Auto) optimalCorrection<kDiagnostics, kPinhole>(r, x1, y1, x2, y2, d1, d2, o);
   // Camera 1's ray, homogeneous: n' = d1 (x_u1 / fx1, y_u1 / fy1, 1); m' = R n' (in C2).
   const double nx = x1 * r.ifx1, ny = y1 * r.ify1;
   const double* R = r.R;

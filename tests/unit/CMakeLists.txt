@@ -6,6 +6,8 @@ foreach(room geometry robot camera capture stereo paper calibration handeye visi
                              ASV_OPENCV_SAMPLES_DIR="${ASV_OPENCV_SAMPLES_DIR}")
   gtest_discover_tests(${room}_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
 endforeach()
+# The arm as a plant is the robot room's too.
+target_sources(robot_test PRIVATE arm_plant_test.cpp)
 
 add_executable(tracking_test tracking_test.cpp)
 target_link_libraries(tracking_test PRIVATE asv GTest::gtest_main asv_warnings)
