@@ -10,9 +10,11 @@
 
 namespace asv {
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 /// A limit of 0 is none.
-double orNone(double limit) { return limit > 0.0 ? limit : kInf; }
+double orNone(double limit) {
+  if (limit > 0.0) return limit;
+  return std::numeric_limits<double>::infinity();
+}
 /// A value over its limit by more than rounding (1 ppm).
 bool over(double value, double limit) { return std::abs(value) > limit * (1.0 + 1e-6); }
 }  // namespace
