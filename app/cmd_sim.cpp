@@ -17,6 +17,7 @@ namespace {
 /// The run's outcome in a line or two: tracked (a moving target) or converged, the errors, the report.
 void printSimOutcome(const SimulationResult& r, const std::string& out_dir) {
   const StepLog& last = r.log.back();
+  if (r.arm.aborted) std::cout << r.arm.abort_reason << " (" << r.arm.total() << " limit violations)\n";
   if (r.moving) {
     const TrackingFigures& f = r.tracking;
     std::cout << std::setprecision(4) << (f.tracked ? "tracked" : "NOT tracked") << " a target moving at " << f.target_speed_m_s

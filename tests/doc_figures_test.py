@@ -19,6 +19,7 @@ import tempfile
 RUNS = {
     "sim": ["sim", "--json", "--config", "config/scenario/default.yaml"],
     "sim-pbvs": ["sim", "--json", "--controller", "pbvs", "--config", "config/scenario/default.yaml"],
+    "sim-panda": ["sim", "--json", "--config", "config/scenario/panda.yaml"],
 }
 MARK = re.compile(r"<!-- figure: (\S+) (\S+)(?: (\S+))? -->(.*?)<!-- /figure -->", re.S)
 

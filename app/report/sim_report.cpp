@@ -103,6 +103,22 @@ void writeLogs(const std::string& dir, const Scenario& sc, const SimulationResul
     for (double s : {l.step_wall_s, l.capture_wall_s, l.detect_wall_s, l.reacquire_wall_s, l.estimate_wall_s, l.control_wall_s}) c << "," << s * 1e3;
     c << "\n";
   }
+  if (!sc.robot.ideal()) {
+    // The plant: each joint's commanded acceleration and jerk against its limits, per frame period.
+    std::ofstream a = openOut(dir + "/arm.csv");
+    a << std::setprecision(6) << "time_s";
+    for (const char* kind : {"acceleration", "jerk"}) {
+      for (std::size_t j = 0; j < sc.robot.dof(); ++j) a << ",j" << j + 1 << "_" << kind << "_ratio";
+    }
+    a << "\n";
+    for (const StepLog& l : r.log) {
+      a << l.time_s;
+      for (const Eigen::VectorXd* v : {&l.acceleration_ratio, &l.jerk_ratio}) {
+        for (std::size_t j = 0; j < sc.robot.dof(); ++j) a << "," << (static_cast<Eigen::Index>(j) < v->size() ? (*v)[static_cast<Eigen::Index>(j)] : 0.0);
+      }
+      a << "\n";
+    }
+  }
   std::ofstream lim = openOut(dir + "/limits.csv");
   lim << std::setprecision(10) << "joint,min_deg,max_deg\n";
   for (std::size_t j = 0; j < sc.robot.dof(); ++j) {
@@ -284,6 +300,9 @@ nlohmann::json simSummary(const Scenario& sc, const SimulationResult& r) {
                       {"motion_blur", sc.motion_blur}}},
           {"succeeded", r.succeeded()}};
   if (r.moving) j["tracking"] = trackingJson(r.tracking);
+  j["arm"] = json::armRecord(r.arm);
+  j["arm"]["ideal"] = sc.robot.ideal();
+  j["arm"]["command_shaping"] = sc.command_shaping && !sc.robot.ideal();
   return j;
 }
 
@@ -320,6 +339,37 @@ void writeFrames(const std::string& dir, const Scenario& sc, const SimulationRes
   writeFrame(dir + "/frame_first_camera2.png", r.first2, spec, sc.tag_id, targetPixel(sc, r.log.front(), 2));
   writeFrame(dir + "/frame_last_camera1.png", r.last1, spec, sc.tag_id, targetPixel(sc, r.log.back(), 1));
   writeFrame(dir + "/frame_last_camera2.png", r.last2, spec, sc.tag_id, targetPixel(sc, r.log.back(), 2));
+}
+
+/// The plant's plots: each joint's commanded acceleration and jerk over their limits (1 = the limit).
+std::string armPlots(Plotter& plots, const Scenario& sc, const std::string& csv) {
+  const int n = static_cast<int>(sc.robot.dof());
+  const auto range = [](int first, int count) { return "[k=" + std::to_string(first) + ":" + std::to_string(first + count - 1) + "]"; };
+  const std::string common = "set xlabel 'time (s)'\nset ylabel '|commanded| / limit'\nset key outside\nset datafile separator ','\n";
+  return plots.plot("arm_acceleration", "set title 'Joint acceleration against its limit (peak per frame period)'\n" + common + "plot for " +
+                                            range(2, n) + " '" + csv + "' using 1:k with lines lw 2 title sprintf('j%d', k - 1), 1 with lines dt 2 lc 'black' title 'limit'\n") +
+         "\n\n" +
+         plots.plot("arm_jerk", "set title 'Joint jerk against its limit (peak per frame period)'\n" + common + "plot for " + range(2 + n, n) + " '" + csv +
+                                    "' using 1:k with lines lw 2 title sprintf('j%d', k - 1 - " + std::to_string(n) + "), 1 with lines dt 2 lc 'black' title 'limit'\n");
+}
+
+/// The arm's lines of the report: the ideal arm, or the plant's violations, peaks and policy.
+std::string armMarkdown(const Scenario& sc, const SimulationResult& r) {
+  std::ostringstream md;
+  md << std::setprecision(3);
+  if (sc.robot.ideal()) {
+    md << "The arm: ideal (its robot file gives no acceleration or jerk limit, velocity loop or latency: a command is the joints' velocity at once).\n\n";
+    return md.str();
+  }
+  const PlantRecord& a = r.arm;
+  md << "The arm: " << sc.robot.name() << " as a plant at 1 kHz, command shaping " << (sc.command_shaping ? "on" : "off") << ", limits "
+     << (sc.robot.plant().limits == LimitPolicy::Abort ? "abort" : "clamp") << ". Limit violations: " << a.total() << " (velocity "
+     << a.count(LimitViolation::Kind::Velocity) << ", acceleration " << a.count(LimitViolation::Kind::Acceleration) << ", jerk "
+     << a.count(LimitViolation::Kind::Jerk) << ", position " << a.count(LimitViolation::Kind::Position) << "); peak commanded acceleration "
+     << a.max_acceleration_ratio << " of its limit, jerk " << a.max_jerk_ratio << ".";
+  if (a.aborted) md << " **" << a.abort_reason << ".**";
+  md << "\n\n";
+  return md.str();
 }
 
 /// A moving target's plots: the TRUE tracking error, the target's path, its velocity's and the pose
@@ -375,6 +425,7 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
                                                 std::to_string(kFirstCameraColumn + 1) + ":" + std::to_string(kFirstCameraColumn + 2) +
                                                 " with linespoints pt 7 ps 0.4 title 'camera 1'\n");
   const std::string p_track = r.moving ? trackingPlots(plots, sc, r, log) : std::string();
+  const std::string p_arm = sc.robot.ideal() ? std::string() : armPlots(plots, sc, dir + "/arm.csv");
   const StepLog& last = r.log.back();
   std::ofstream md = openOut(dir + "/report.md");
   md << std::setprecision(4) << "# asv sim: " << sc.name << "\n\nScenario: `" << config << "`. The renderer uses the TRUE rig, "
@@ -397,7 +448,7 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
                          json::dump(summary["views"]) + " |\n"
                    : std::string("| servoed frame | camera 1 (fixed rig) |\n"))
      << "\n" << kStateLegend << "\n\n"
-     << trackingMarkdown(sc, r) << p_track << (p_track.empty() ? "" : "\n\n") << p_err << "\n\n" << p_vel << "\n\n" << p_q << "\n\n" << p_path << "\n\n"
+     << armMarkdown(sc, r) << trackingMarkdown(sc, r) << p_track << (p_track.empty() ? "" : "\n\n") << p_arm << (p_arm.empty() ? "" : "\n\n") << p_err << "\n\n" << p_vel << "\n\n" << p_q << "\n\n" << p_path << "\n\n"
      << "First frames (detections in red):\n\n![c1](frame_first_camera1.png) ![c2](frame_first_camera2.png)\n\n"
      << "Last frames:\n\n![c1](frame_last_camera1.png) ![c2](frame_last_camera2.png)\n\nData: `log.csv`, `summary.json`, `limits.csv`.\n"
      << plots.failuresMarkdown();

@@ -97,6 +97,24 @@ nlohmann::json poseError(const PoseDistance& d) {
   return {{"rotation_deg", d.rotation_rad * kDegPerRad}, {"translation_mm", d.translation_m * 1e3}};
 }
 
+nlohmann::json armRecord(const PlantRecord& r) {
+  nlohmann::json kinds = nlohmann::json::object();
+  for (int k = 0; k < 4; ++k) kinds[toString(static_cast<LimitViolation::Kind>(k))] = r.counts[k];
+  nlohmann::json first = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.violations.size() && i < 20; ++i) {
+    const LimitViolation& v = r.violations[i];
+    first.push_back({{"time_s", v.time_s}, {"joint", v.joint + 1}, {"kind", toString(v.kind)}, {"value", v.value}, {"limit", v.limit}});
+  }
+  return {{"limit_violations", r.total()},
+          {"violations_by_kind", kinds},
+          {"max_velocity_ratio", r.max_velocity_ratio},
+          {"max_acceleration_ratio", r.max_acceleration_ratio},
+          {"max_jerk_ratio", r.max_jerk_ratio},
+          {"aborted", r.aborted},
+          {"abort_reason", r.aborted ? nlohmann::json(r.abort_reason) : nlohmann::json(nullptr)},
+          {"first_violations", first}};
+}
+
 nlohmann::json jointAxisFit(const JointAxisFit& fit) {
   const auto mm = [](const Eigen::Vector3d& v, double scale) { return nlohmann::json{v.x() * scale, v.y() * scale, v.z() * scale}; };
   return {{"axis_in_E", mm(fit.axis_in_E, 1.0)},

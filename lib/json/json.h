@@ -15,6 +15,7 @@
 #include "calibration/stereo_calibration.h"
 #include "camera/camera_model.h"
 #include "geometry/pose.h"
+#include "robot/arm_plant.h"
 #include "servo/footage_tracker.h"
 
 namespace asv::json {
@@ -28,6 +29,12 @@ nlohmann::json poseError(const PoseDistance& d);
 /// A camera joint's fit: {"axis_in_E", "point_in_E_mm", "zero_offset_deg", "gain", "views",
 /// "residual": {"angle_rms_deg", "axis_rms_deg", "translation_rms_mm"}}.
 nlohmann::json jointAxisFit(const JointAxisFit& fit);
+
+/// The arm's record (robot/arm_plant.h): {limit_violations, violations_by_kind {velocity,
+/// acceleration, jerk, position}, max_velocity_ratio, max_acceleration_ratio, max_jerk_ratio (peak
+/// over the joints of |commanded| / limit; 0 where a joint has no such limit), aborted,
+/// abort_reason (null unless aborted), first_violations [up to 20 {time_s, joint, kind, value, limit}]}.
+nlohmann::json armRecord(const PlantRecord& r);
 
 /// {"fx", "fy", "u0", "v0" (px), "width", "height", "distortion": {"model", "coefficients"
 /// (OpenCV's order) | "k_px2"}}.

@@ -15,6 +15,7 @@ RobotNode::RobotNode(lcm::LCM& lcm, Channels ch, const Scenario& scenario, doubl
   if (!(watchdog_s > 0 && watchdog_s <= 10)) throw InputError("robot node: watchdog " + std::to_string(watchdog_s) + " s, expected (0, 10]");
   period_us_ = static_cast<std::int64_t>(std::llround(1e6 / rate_hz));
   watchdog_us_ = static_cast<std::int64_t>(std::llround(watchdog_s * 1e6));
+  arm_.setShaping(scenario.command_shaping);
   subscribe<asv::joint_command_t>(ch_.joint_command, [this](const asv::joint_command_t& m, std::int64_t recv) {
     const JointCommand c = fromMessage(m, sc_.robot.dof());
     if (!commands_.accept(c.seq)) {
@@ -39,9 +40,9 @@ std::int64_t RobotNode::tick(std::int64_t now) {
     JointState s;
     s.utime = now;
     s.seq = seq_++;
-    s.q = arm_.q();
+    s.q = arm_.encoders();  // what a real arm reports (the ideal arm's are exact)
     s.qdot = arm_.qdot();
-    s.stopped = stopped_;
+    s.stopped = stopped_ || arm_.aborted();
     publish(ch_.joint_state, toMessage(s));
     next_publish_ += period_us_;
     if (next_publish_ <= now) next_publish_ = now + period_us_;

@@ -54,7 +54,7 @@ ArmPlant::ArmPlant(const ScrewChain& robot, const Eigen::VectorXd& q0) : robot_(
   robot.checkJoints(q0, "initial joints");
   if (!robot.positionLimitViolations(q0).empty()) throw InputError("initial joints: outside the robot's position limits");
   const auto n = static_cast<Eigen::Index>(robot.dof());
-  qdot_ = qddot_ = command_ = reference_ = last_ref_ = last_ref_acc_ = applied_ = applied_acc_ = Eigen::VectorXd::Zero(n);
+  qdot_ = qddot_ = command_ = reference_ = last_ref_ = last_ref_acc_ = applied_ = applied_acc_ = peak_acc_ = peak_jerk_ = Eigen::VectorXd::Zero(n);
   shapers_.resize(robot.dof());
   clamps_.resize(robot.dof());
   for (std::vector<bool>& o : over_) o.assign(robot.dof(), false);
@@ -89,7 +89,8 @@ void ArmPlant::tick(double h) {
     sent[static_cast<Eigen::Index>(i)] = shapers_[i].step(command_[static_cast<Eigen::Index>(i)], h, robot_.joints()[i].limits);
   }
   in_flight_.emplace_back(sent_at + s.command_latency_s, sent);
-  while (!in_flight_.empty() && in_flight_.front().first <= t_ + 1e-9) {
+  // A command that arrives at time T moves the joints from the first tick that starts at T or later.
+  while (!in_flight_.empty() && in_flight_.front().first <= sent_at + 1e-9) {
     reference_ = in_flight_.front().second;
     in_flight_.pop_front();
   }
@@ -132,8 +133,10 @@ double ArmPlant::judge(std::size_t i, double v_ref, double h) {
   }
   const double A = orNone(l.acceleration_max), J = orNone(l.jerk_max);
   record_.max_velocity_ratio = std::max(record_.max_velocity_ratio, std::abs(v_ref) / l.velocity_max);
-  if (std::isfinite(A)) record_.max_acceleration_ratio = std::max(record_.max_acceleration_ratio, std::abs(a_ref) / A);
-  if (std::isfinite(J)) record_.max_jerk_ratio = std::max(record_.max_jerk_ratio, std::abs(j_ref) / J);
+  if (std::isfinite(A)) peak_acc_[k] = std::max(peak_acc_[k], std::abs(a_ref) / A);
+  if (std::isfinite(J)) peak_jerk_[k] = std::max(peak_jerk_[k], std::abs(j_ref) / J);
+  record_.max_acceleration_ratio = std::max(record_.max_acceleration_ratio, peak_acc_[k]);
+  record_.max_jerk_ratio = std::max(record_.max_jerk_ratio, peak_jerk_[k]);
   const bool breach[3] = {over(v_ref, l.velocity_max), over(a_ref, A), over(j_ref, J)};
   const double values[3] = {v_ref, a_ref, j_ref}, limits[3] = {l.velocity_max, A, J};
   for (int kind = 0; kind < 3; ++kind) {
@@ -177,6 +180,13 @@ void ArmPlant::abort(const LimitViolation& v) {
   s << "the arm stopped (limits: abort) at t = " << v.time_s << " s: joint " << robot_.joints()[static_cast<std::size_t>(v.joint)].name << " "
     << toString(v.kind) << " " << std::abs(v.value) << " " << unit << " over its limit " << v.limit << " " << unit;
   record_.abort_reason = s.str();
+}
+
+void ArmPlant::takePeaks(Eigen::VectorXd& acceleration_ratio, Eigen::VectorXd& jerk_ratio) {
+  acceleration_ratio = peak_acc_;
+  jerk_ratio = peak_jerk_;
+  peak_acc_.setZero();
+  peak_jerk_.setZero();
 }
 
 Eigen::VectorXd ArmPlant::encoders() const {

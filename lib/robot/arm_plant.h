@@ -87,6 +87,9 @@ class ArmPlant {
   /// The delay the shaper-free plant adds to a velocity command: the latency and the velocity
   /// loop's lag (its time constant, or 2 zeta / omega of a second-order loop), the slowest joint's.
   double effectiveDelay() const;
+  /// Each joint's peak |commanded acceleration| / limit and |jerk| / limit since the last call (0
+  /// for a joint without that limit), then restarts them.
+  void takePeaks(Eigen::VectorXd& acceleration_ratio, Eigen::VectorXd& jerk_ratio);
 
  private:
   void tick(double h);
@@ -100,7 +103,8 @@ class ArmPlant {
   std::deque<std::pair<double, Eigen::VectorXd>> in_flight_;  // (time it reaches the arm, command)
   Eigen::VectorXd reference_;                      // what the arm is commanded now (after the latency)
   Eigen::VectorXd last_ref_, last_ref_acc_;        // the previous tick's reference and its acceleration
-  Eigen::VectorXd applied_, applied_acc_;          // what the joints were last commanded, after the arm's own limiter
+  Eigen::VectorXd applied_, applied_acc_;
+  Eigen::VectorXd peak_acc_, peak_jerk_;           // takePeaks()'s          // what the joints were last commanded, after the arm's own limiter
   std::vector<JerkLimitedRamp> shapers_, clamps_;  // the controller's shaping; the arm's own clamp
   std::vector<bool> over_[4];                      // per kind and joint: over its limit at the last tick
   PlantRecord record_;

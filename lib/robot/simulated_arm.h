@@ -36,6 +36,15 @@ class SimulatedArm {
   bool aborted() const { return record().aborted; }
   /// What the arm adds to a command's delay (0 for the ideal arm): ArmPlant::effectiveDelay.
   double effectiveDelay() const { return plant_ ? plant_->effectiveDelay() : 0.0; }
+  /// ArmPlant::takePeaks; empty vectors for the ideal arm.
+  void takePeaks(Eigen::VectorXd& acceleration_ratio, Eigen::VectorXd& jerk_ratio) {
+    if (plant_) {
+      plant_->takePeaks(acceleration_ratio, jerk_ratio);
+    } else {
+      acceleration_ratio.resize(0);
+      jerk_ratio.resize(0);
+    }
+  }
 
  private:
   const ScrewChain& robot_;

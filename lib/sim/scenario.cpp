@@ -322,10 +322,11 @@ Scenario loadScenario(const std::string& file, double duration_s) {
   root.allowOnly({"name", "robot", "camera1", "camera2", "eMc1", "eMc2", "calibration", "calibration_error", "tag", "initial_joints_deg", "cdMo",
                   "camera_rate_hz", "max_steps", "supersample", "noise_sigma", "detector_decimate", "detector_quad_sigma", "occlusion_steps",
                   "occlusion_s", "target_motion", "duration_s", "tracking_settle_s", "tracking_tolerance_mm", "tracking_tolerance_deg", "timing",
-                  "motion_blur", "controller", "cameras", "tracking", "render", "camera1_joints", "camera2_joints", "eMo_desired", "gaze"});
+                  "motion_blur", "controller", "cameras", "tracking", "render", "camera1_joints", "camera2_joints", "eMo_desired", "gaze", "command_shaping"});
   const ScrewChain robot = loadRobot(io::resolveRelative(file, root["robot"].text()));
   Scenario s(robot);
   s.name = root.has("name") ? root["name"].text() : file;
+  if (root.has("command_shaping")) s.command_shaping = root["command_shaping"].boolean();
   s.camera1 = readCamera(io::resolveRelative(file, root["camera1"].text()));
   s.camera2 = readCamera(io::resolveRelative(file, root["camera2"].text()));
   s.eMc1_true = root["eMc1"].pose();

@@ -86,6 +86,10 @@ struct Scenario {
   /// `render: {scene: ...}`: the realistic scene (photographs, lighting, distractors); without it
   /// the tag alone on a uniform gray field.
   bool realistic = false;
+  /// `command_shaping:` the controller's commands pass a jerk-limited ramp (JerkLimitedRamp) before
+  /// the arm: a robot with acceleration and jerk limits then never sees one broken. No effect on
+  /// the ideal arm of a robot file without dynamics.
+  bool command_shaping = true;
   /// `render: {sparse_regions: false}`: a tracked tag's region is drawn whole rather than as the
   /// pixels the detector reads (the same detections, slower: for comparison).
   bool sparse_regions = true;

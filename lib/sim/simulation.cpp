@@ -193,6 +193,7 @@ class SimulationLoop {
     out_.controller = sc.controller;
     out_.cameras = sc.cameras;
     out_.log.reserve(static_cast<std::size_t>(frames_));
+    arm_.setShaping(sc.command_shaping);
   }
 
   SimulationResult run(Clock::time_point wall0) {
@@ -241,6 +242,8 @@ class SimulationLoop {
     arm_.step(to - t_);
     heads_.step(to - t_);
     t_ = to;
+    // A Franka-style reflex (limits: abort) ends the run: the arm will not move again.
+    if (arm_.aborted()) stop_ = true;
   }
 
   /// A shutter opens: the frame's log row, the joints as they are.
@@ -249,10 +252,11 @@ class SimulationLoop {
     const auto now = Clock::now();
     if (last_open_ && !out_.log.empty()) out_.log.back().step_wall_s = std::chrono::duration<double>(now - *last_open_).count();
     last_open_ = now;
-    open_ = Open{next_frame_, arm_.rMe(), arm_.q(), {{heads_.theta(0), heads_.theta(1)}}};
+    open_ = Open{next_frame_, arm_.rMe(), arm_.encoders(), {{heads_.theta(0), heads_.theta(1)}}};
     StepLog log;
     log.time_s = t_open;
     log.q = arm_.q();
+    arm_.takePeaks(log.acceleration_ratio, log.jerk_ratio);
     log.theta1 = open_->theta[0];
     log.theta2 = open_->theta[1];
     const ActiveCameras* active = heads_.active();
@@ -289,10 +293,10 @@ class SimulationLoop {
     if (observer_) observeEstimate(k, log, servoed, reading);
     score(x, frame, estimate, log);
     // The joints at mid-exposure, as a driver interpolates its encoder stream to the image's stamp.
-    const Eigen::VectorXd q_capture = 0.5 * (open_->q + arm_.q());
+    const Eigen::VectorXd q_capture = 0.5 * (open_->q + arm_.encoders());
     log.available_s = t_ + timing_.processing_s;
     if (heads_.active() && heads_.active()->gaze_enabled) {
-      const Eigen::Matrix<double, 6, 1> v_e = sc_.robot.jacobianTool(arm_.q()) * arm_.qdot();
+      const Eigen::Matrix<double, 6, 1> v_e = sc_.robot.jacobianTool(arm_.encoders()) * arm_.qdot();
       heads_.gaze(estimate.c1Mo, eMc_believed, v_e, frame_dt_);
     }
     poses_.push_back({log.available_s, k, log.capture_s, q_capture, servoed});
@@ -398,11 +402,15 @@ class SimulationLoop {
   void controlTick() {
     const long seq = tick_++;
     const double t_act = t_ + timing_.command_delay_s;
-    const Eigen::VectorXd q_act = arm_.q() + arm_.qdot() * timing_.command_delay_s;
+    // The command moves the joints only after the arm's own delay (its latency and velocity loop):
+    // the prediction looks that much further ahead.
+    const double ahead = timing_.command_delay_s + arm_.effectiveDelay();
+    const Eigen::VectorXd q_now = arm_.encoders();
+    const Eigen::VectorXd q_act = q_now + arm_.qdot() * ahead;
     std::optional<ServoController::Output> control;
     const auto c0 = Clock::now();
     try {
-      control = controller_.command(t_act, sc_.robot.positionLimitViolations(q_act).empty() ? q_act : arm_.q(), control_dt_, frame_dt_);
+      control = controller_.command(t_ + ahead, sc_.robot.positionLimitViolations(q_act).empty() ? q_act : q_now, control_dt_, frame_dt_);
     } catch (const DegenerateError&) {
       control = ServoController::Output();
       control->qdot = Eigen::VectorXd::Zero(arm_.q().size());
@@ -481,6 +489,7 @@ class SimulationLoop {
     for (StepLog& l : out_.log) {
       if (l.qdot.size() == 0) l.qdot = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc_.robot.dof()));
     }
+    out_.arm = arm_.record();
     out_.iterations = static_cast<int>(out_.log.size());
     out_.sim_time_s = stop_ ? out_.iterations * sc_.dt_s : end_s_;
     if (out_.moving) out_.tracking = trackingFigures(sc_, out_);

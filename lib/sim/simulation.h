@@ -14,6 +14,7 @@
 #include <visp3/core/vpImage.h>
 
 #include "servo/components.h"
+#include "robot/arm_plant.h"
 #include "sim/scenario.h"
 
 namespace asv {
@@ -24,6 +25,9 @@ struct StepLog {
   Eigen::Matrix<double, 6, 1> v_c = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::VectorXd q, qdot;
   Eigen::VectorXd theta1, theta2;  ///< active cameras: the TRUE camera joints at the frame's opening (empty: fixed)
+  /// The arm's plant: each joint's peak |commanded acceleration| / limit and |jerk| / limit over the
+  /// frame period before this frame opened (empty for the ideal arm).
+  Eigen::VectorXd acceleration_ratio, jerk_ratio;
   double estimated_translation_mm = NAN, estimated_rotation_deg = NAN;
   double true_translation_mm = 0, true_rotation_deg = 0;
   Eigen::Vector3d camera_position_m = Eigen::Vector3d::Zero();  ///< true camera 1 in {R}
@@ -87,8 +91,12 @@ struct SimulationResult {
   LoopTiming timing;                  ///< the clock the run used
   ControllerKind controller = ControllerKind::Tracking;
   CameraMode cameras = CameraMode::Stereo;
-  /// The run's verdict: a static target converged; a moving target tracked.
-  bool succeeded() const { return moving ? tracking.tracked : converged; }
+  /// The run's verdict: a static target converged; a moving target tracked; an arm that stopped
+  /// on a limit (limits: abort) never succeeds.
+  bool succeeded() const { return !arm.aborted && (moving ? tracking.tracked : converged); }
+  /// The arm's limit violations and peaks (robot/arm_plant.h; none for the ideal arm), and whether
+  /// it stopped on one.
+  PlantRecord arm;
   int iterations = 0;
   /// wall_time_s: the loop (frames) alone; setup_wall_s: building the renderers, detectors and
   /// controller before it.

@@ -187,10 +187,12 @@ TEST(ArmPlant, LatencyLoopsAndEncodersAreThePublishedResponses) {
     const ScrewChain robot = oneJoint(2.0, 0, 0, {}, s);
     ArmPlant arm(robot, scalar(0.0));
     arm.command(scalar(1.0));
-    arm.step(0.004);
+    arm.step(0.005);
     EXPECT_EQ(arm.q()[0], 0.0);
+    EXPECT_EQ(arm.qdot()[0], 0.0);
     arm.step(0.001);
     EXPECT_EQ(arm.qdot()[0], 1.0);
+    EXPECT_NEAR(arm.q()[0], 0.001, 1e-15);
     EXPECT_NEAR(arm.effectiveDelay(), 0.005, 1e-15);
   }
   // First order: 1 - e^-1 of a step after one time constant (exact at the ticks).

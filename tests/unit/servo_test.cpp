@@ -568,3 +568,30 @@ TEST(ServoComponents, RealisticSceneDrawsOnlyWhatIsDetectedAndFindsTheSame) {
   EXPECT_LT(n.redrawn, n.regions / 4);
   EXPECT_EQ(whole.sparseCounts().regions, 0);
 }
+
+TEST(ServoSimulation, APandaConvergesWithShapedCommandsAndItsReflexStopsUnshapedOnes) {
+  // config/scenario/panda.yaml: Franka's published limits, limits: abort. Shaped (the default),
+  // no command breaks a limit: the peak commanded acceleration and jerk stay within their limits,
+  // judged at 1 kHz. Unshaped, the first camera-rate command steps the velocity within one tick:
+  // the arm stops as a real Panda's reflex does, the run ends there and says why.
+  Scenario sc = loadCalibratedScenario(test::sourcePath("config/scenario/panda.yaml"));
+  ASSERT_TRUE(sc.command_shaping);
+  const SimulationResult shaped = runSimulation(sc);
+  EXPECT_TRUE(shaped.converged);
+  EXPECT_TRUE(shaped.succeeded());
+  EXPECT_EQ(shaped.arm.total(), 0);
+  EXPECT_LE(shaped.arm.max_acceleration_ratio, 1.0 + 1e-6);
+  EXPECT_LE(shaped.arm.max_jerk_ratio, 1.0 + 1e-6);
+  EXPECT_GT(shaped.arm.max_acceleration_ratio, 0.5);  // the limits bind: the ramp works at them
+  EXPECT_LT(shaped.log.back().true_translation_mm, 5.0);
+  sc.command_shaping = false;
+  const SimulationResult raw = runSimulation(sc);
+  ASSERT_TRUE(raw.arm.aborted);
+  EXPECT_FALSE(raw.succeeded());
+  EXPECT_GE(raw.arm.count(LimitViolation::Kind::Acceleration), 1);
+  EXPECT_NE(raw.arm.abort_reason.find("over its limit"), std::string::npos) << raw.arm.abort_reason;
+  EXPECT_LE(raw.iterations, 2);
+  // The reflex comes as the first command reaches the joints: after the loop's and the arm's latency.
+  ASSERT_FALSE(raw.arm.violations.empty());
+  EXPECT_NEAR(raw.arm.violations.front().time_s, sc.robot.plant().command_latency_s + 1e-3, 1e-9);
+}
