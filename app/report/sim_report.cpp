@@ -149,7 +149,7 @@ std::string trackingMarkdown(const Scenario& sc, const SimulationResult& r) {
   const TrackingFigures& f = r.tracking;
   md << "Moving target (" << toString(sc.target_motion.type) << ", " << f.target_speed_m_s << " m/s). TRUE tracking error of camera 1 from "
      << f.from_s << " s to " << f.to_s << " s (" << f.frames << " frames):\n\n| figure | value |\n|---|---|\n"
-     << "| tracked | " << (f.tracked ? "yes" : "no") << " |\n| RMS | " << f.rms_translation_mm << " mm, " << f.rms_rotation_deg << " deg |\n"
+     << "| tracked | " << (f.tracked ? "yes" : "no") << " (" << 100.0 * f.tracked_fraction << " % of the window's frames inside the tolerance) |\n| RMS | " << f.rms_translation_mm << " mm, " << f.rms_rotation_deg << " deg |\n"
      << "| max | " << f.max_translation_mm << " mm, " << f.max_rotation_deg << " deg |\n| frames lost / unseen | " << f.lost_steps << " / "
      << f.unseen_steps << " |\n| pose estimate RMS, depth / lateral | " << f.estimate_rms_depth_mm << " / " << f.estimate_rms_lateral_mm
      << " mm |\n| target velocity estimate RMS error | " << f.velocity_rms_error_m_s * 1e3 << " mm/s |\n";
@@ -181,7 +181,8 @@ nlohmann::json trackingJson(const TrackingFigures& f) {
           {"velocity_rms_error_m_s", num(f.velocity_rms_error_m_s)},
           {"reacquired_after_frames", num(f.reacquired_after_frames)},
           {"back_in_tolerance_after_s", num(f.back_in_tolerance_after_s)},
-          {"tracked", f.tracked}};
+          {"tracked", f.tracked},
+          {"tracked_fraction", f.tracked_fraction}};
 }
 
 namespace {
@@ -430,7 +431,7 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
   std::ofstream md = openOut(dir + "/report.md");
   md << std::setprecision(4) << "# asv sim: " << sc.name << "\n\nScenario: `" << config << "`. The renderer uses the TRUE rig, "
      << "the controller the calibrated one (" << sc.calibration_note << "); camera " << 1.0 / sc.dt_s << " Hz" << (r.timing.synchronous() ? ", control at camera rate" : "") << ".\n\n"
-     << "| figure | value |\n|---|---|\n| " << (r.moving ? "tracked to the end" : "converged") << " | "
+     << "| figure | value |\n|---|---|\n| " << (r.moving ? "tracked (TRUE error inside the tolerance for 95 % of the window)" : "converged") << " | "
      << ((r.moving ? r.tracking.tracked : r.converged) ? "yes" : "no") << " |\n| iterations | " << r.iterations
      << " |\n| simulated time | " << r.sim_time_s << " s |\n| final estimated error | " << last.estimated_translation_mm << " mm, "
      << last.estimated_rotation_deg << " deg (thresholds " << sc.converged_translation_mm << " mm, " << sc.converged_rotation_deg << " deg) |\n"

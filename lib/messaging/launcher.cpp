@@ -183,15 +183,11 @@ struct LaunchWatch {
     }
     if (!out.moving) return;
     TrackingFigures& f = out.tracking;
+    // tracked: the TRUE error (the world node's truth) inside the tolerance over the window.
     scoreTrueError(*sc, truth, truth.empty() ? 0.0 : truth.back().t_s, f);
-    bool inside = false;
     for (const Status& s : statuses) {
-      if (s.t < f.from_s) continue;
-      f.lost_steps += s.state == static_cast<int>(ServoState::TargetLost);
-      inside = inside || (s.translation_mm <= sc->tracking_tolerance_mm && s.rotation_deg <= sc->tracking_tolerance_deg);
+      if (s.t >= f.from_s) f.lost_steps += s.state == static_cast<int>(ServoState::TargetLost);
     }
-    const bool last_ok = !statuses.empty() && statuses.back().state != static_cast<int>(ServoState::TargetLost);
-    f.tracked = f.frames > 0 && inside && last_ok;
     if (out.exit_code == 0 && !f.tracked && out.outcome.rfind("ran ", 0) == 0) out.exit_code = 3;
   }
 };

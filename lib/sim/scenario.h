@@ -104,7 +104,8 @@ struct Scenario {
   TargetMotion target_motion;        ///< `target_motion:`; static by default
   double duration_s = 0;             ///< > 0: run this long (a moving target never stops at convergence)
   double tracking_settle_s = 2.0;    ///< tracking figures from target_motion.start_s + this to the end
-  double tracking_tolerance_mm = 5.0, tracking_tolerance_deg = 1.0;  ///< "tracked": the estimated error within these
+  /// "tracked": the TRUE error within these for 95 % of the window's frames (TrackingFigures)
+  double tracking_tolerance_mm = 5.0, tracking_tolerance_deg = 1.0;
   LoopTiming timing;                 ///< `timing:`; a moving target without it gets movingTargetTiming()
   bool motion_blur = false;          ///< render the exposure's motion blur
   ControllerKind controller = ControllerKind::Tracking;

@@ -67,12 +67,10 @@ TrackingFigures trackingFigures(const Scenario& sc, const SimulationResult& r) {
   scoreTrueError(sc, truth, r.sim_time_s, f);
   double sz = 0, sl = 0, sv = 0;
   int nv = 0;
-  bool inside = false;
   for (const StepLog& l : r.log) {
     if (l.capture_s < f.from_s) continue;
     f.lost_steps += l.state == ServoState::TargetLost;
     f.unseen_steps += l.cameras_used == 0;
-    inside = inside || (l.estimated_translation_mm <= sc.tracking_tolerance_mm && l.estimated_rotation_deg <= sc.tracking_tolerance_deg);
     if (l.estimate_error_c1_mm.allFinite()) {
       ++f.estimate_frames;
       sz += l.estimate_error_c1_mm.z() * l.estimate_error_c1_mm.z();
@@ -96,8 +94,6 @@ TrackingFigures trackingFigures(const Scenario& sc, const SimulationResult& r) {
       }
     }
   }
-  const StepLog* last = r.log.empty() ? nullptr : &r.log.back();
-  f.tracked = last && f.frames > 0 && inside && last->cameras_used > 0 && last->state != ServoState::TargetLost;
   return f;
 }
 
@@ -109,10 +105,12 @@ void scoreTrueError(const Scenario& sc, const std::vector<TimedError>& samples, 
   f.target_speed_m_s = sc.target_motion.speed();
   f.frames = 0;
   double st = 0, sr = 0;
+  int inside = 0;
   f.max_translation_mm = f.max_rotation_deg = 0;
   for (const TimedError& e : samples) {
     if (e.t_s < f.from_s) continue;
     ++f.frames;
+    inside += e.translation_mm <= sc.tracking_tolerance_mm && e.rotation_deg <= sc.tracking_tolerance_deg;
     st += e.translation_mm * e.translation_mm;
     sr += e.rotation_deg * e.rotation_deg;
     f.max_translation_mm = std::max(f.max_translation_mm, e.translation_mm);
@@ -121,6 +119,9 @@ void scoreTrueError(const Scenario& sc, const std::vector<TimedError>& samples, 
   f.rms_translation_mm = rms(st, f.frames);
   f.rms_rotation_deg = rms(sr, f.frames);
   if (f.frames == 0) f.max_translation_mm = f.max_rotation_deg = NAN;
+  // Judged on the TRUE error over the whole window, never on the estimate the controller saw.
+  f.tracked_fraction = f.frames > 0 ? static_cast<double>(inside) / f.frames : 0.0;
+  f.tracked = f.frames > 0 && f.tracked_fraction >= TrackingFigures::kTrackedFraction;
 }
 
 namespace {

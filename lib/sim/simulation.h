@@ -71,7 +71,11 @@ struct TrackingFigures {
   /// Occlusion: frames from the tag's reappearance to its first detection, and seconds until the
   /// TRUE error is back within the tracking tolerance (NaN: no occlusion, or never).
   double reacquired_after_frames = NAN, back_in_tolerance_after_s = NAN;
-  bool tracked = false;   ///< ends in view and not lost, with the estimated error inside the tolerance at some frame of the window
+  /// The share of the window's frames whose TRUE error is inside the tracking tolerance.
+  double tracked_fraction = 0;
+  /// The TRUE error inside the tolerance for at least kTrackedFraction of the window's frames.
+  bool tracked = false;
+  static constexpr double kTrackedFraction = 0.95;
 };
 
 /// The TRUE error of one frame at simulated time t_s.

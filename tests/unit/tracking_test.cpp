@@ -181,13 +181,97 @@ TEST(TargetFilter, EstimatesTheTwistWithinItsOwnCovariance) {
   EXPECT_THROW(f.update(s.t + 1.0, s.rMo, bad), InputError);
 }
 
+/// The scenario file's target_motion from YAML text (through the scenario's own reader).
+TargetMotion motionFrom(const std::string& yaml) { return loadScenario(variant("target_motion: " + yaml + "\nduration_s: 6\n")).target_motion; }
+
+TEST(TargetMotion, TheManoeuvringTypesAreTheirClosedFormsAndTheirTwistsTheDerivatives) {
+  const Pose rMo0(Quaternion::fromAxisAngle(Eigen::Vector3d(0.3, -1, 0.2), 0.4), Eigen::Vector3d(0.2, 0.21, -0.66));
+  // The figure-8, and a turning tag (angular velocity) on each type.
+  const TargetMotion eight = motionFrom("{type: sine, start_s: 3.0, amplitude_m: [0.06, 0.015, 0], frequency_hz: [0.8, 1.6, 0], phase_deg: [0, 0, 0]}");
+  const TargetMotion pieces = motionFrom(
+      "{type: piecewise, start_s: 3.0, velocity_m_s: [0.05, 0, 0], angular_velocity_deg_s: [0, 0, 4], segments: ["
+      "{duration_s: 1.0, acceleration_m_s2: [0.2, 0, 0]}, {duration_s: 0.5, turn_rate_deg_s: 40}]}");
+  const TargetMotion stop = motionFrom("{type: stop_and_go, start_s: 3.0, direction: [1, 1, 0], speed_m_s: 0.2, acceleration_m_s2: 2.0, move_s: 1.0, stop_s: 0.5}");
+  const TargetMotion wander = motionFrom("{type: random, start_s: 3.0, seed: 7, max_speed_m_s: 0.2, max_acceleration_m_s2: 1.0, bandwidth_hz: 0.5}");
+  for (const TargetMotion* m : {&eight, &pieces, &stop, &wander}) {
+    EXPECT_TRUE(m->moves());
+    EXPECT_LT(distance(m->at(rMo0, 2.0), rMo0).translation_m, 1e-15) << toString(m->type);  // still before start_s
+    for (double t : {3.3, 4.2, 4.6, 5.1, 7.9}) {
+      const double h = 1e-6;
+      const Pose a = m->at(rMo0, t - h), b = m->at(rMo0, t + h);
+      const TargetMotion::Twist tw = m->twist(rMo0, t);
+      EXPECT_LT(((b.t - a.t) / (2 * h) - tw.v).norm(), 1e-6) << toString(m->type) << " t=" << t;
+      EXPECT_LT(((b.q * a.q.conjugate()).toRotationVector() / (2 * h) - tw.w).norm(), 1e-6) << toString(m->type) << " t=" << t;
+    }
+  }
+  // Figure-8: x = A sin(w t), y = B sin(2 w t) from the start, a peak speed of |(A w, B 2w)|.
+  for (double tau : {0.1, 0.37, 1.2}) {
+    const Eigen::Vector3d d = eight.at(rMo0, 3.0 + tau).t - rMo0.t;
+    EXPECT_NEAR(d.x(), 0.06 * std::sin(2 * M_PI * 0.8 * tau), 1e-15);
+    EXPECT_NEAR(d.y(), 0.015 * std::sin(2 * M_PI * 1.6 * tau), 1e-15);
+    EXPECT_EQ(d.z(), 0.0);
+  }
+  EXPECT_NEAR(eight.speed(), std::hypot(0.06 * 2 * M_PI * 0.8, 0.015 * 2 * M_PI * 1.6), 1e-4);
+  // Piecewise: 1 s at 0.2 m/s^2 from 0.05 m/s (x = 0.05 + 0.1 = 0.15 m, v = 0.25 m/s), then a
+  // 40 deg/s turn for 0.5 s at that speed (an arc of radius v / w), then straight on.
+  const Eigen::Vector3d d1 = pieces.at(rMo0, 4.0).t - rMo0.t;
+  EXPECT_NEAR(d1.x(), 0.15, 1e-12);
+  const double w = 40 * kRadPerDeg, r = 0.25 / w;
+  const Eigen::Vector3d d2 = pieces.at(rMo0, 4.5).t - rMo0.t;
+  EXPECT_NEAR(d2.x(), 0.15 + r * std::sin(w * 0.5), 1e-12);
+  EXPECT_NEAR(d2.y(), r * (1 - std::cos(w * 0.5)), 1e-12);
+  EXPECT_NEAR(pieces.twist(rMo0, 6.0).v.norm(), 0.25, 1e-12);
+  EXPECT_NEAR(std::atan2(pieces.twist(rMo0, 6.0).v.y(), pieces.twist(rMo0, 6.0).v.x()), w * 0.5, 1e-12);
+  // Stop-and-go: each 1.5 s cycle covers 0.2 (1.0 - 0.1) = 0.18 m along (1, 1, 0) / sqrt 2, still for 0.5 s.
+  const Eigen::Vector3d dir = Eigen::Vector3d(1, 1, 0).normalized();
+  for (int cycle = 1; cycle <= 3; ++cycle) {
+    EXPECT_NEAR((stop.at(rMo0, 3.0 + 1.5 * cycle).t - rMo0.t - 0.18 * cycle * dir).norm(), 0.0, 1e-12);
+    EXPECT_EQ(stop.twist(rMo0, 3.0 + 1.5 * cycle - 0.2).v.norm(), 0.0);
+  }
+  EXPECT_NEAR(stop.twist(rMo0, 3.05).v.norm(), 0.1, 1e-12);  // accelerating at 2 m/s^2
+  EXPECT_NEAR(stop.speed(), 0.2, 1e-12);
+  // Random: within its speed and acceleration over a long run, and the same path for the same seed.
+  double top_v = 0, top_a = 0;
+  EXPECT_LT(wander.twist(rMo0, 3.0).v.norm(), 1e-15);  // it starts from rest
+  for (double t = 3.0 + 1e-3; t < 103.0; t += 0.01) {
+    const double h = 1e-4;
+    top_v = std::max(top_v, wander.twist(rMo0, t).v.norm());
+    top_a = std::max(top_a, ((wander.twist(rMo0, t + h).v - wander.twist(rMo0, t - h).v) / (2 * h)).norm());
+  }
+  EXPECT_LE(top_v, 0.2 + 1e-12);
+  EXPECT_LE(top_a, 1.0 + 1e-6);
+  EXPECT_GT(top_v, 0.05);  // it does move at a speed of its bound's order
+  const TargetMotion again = motionFrom("{type: random, start_s: 3.0, seed: 7, max_speed_m_s: 0.2, max_acceleration_m_s2: 1.0, bandwidth_hz: 0.5}");
+  const TargetMotion other = motionFrom("{type: random, start_s: 3.0, seed: 8, max_speed_m_s: 0.2, max_acceleration_m_s2: 1.0, bandwidth_hz: 0.5}");
+  EXPECT_EQ(again.at(rMo0, 9.0).t, wander.at(rMo0, 9.0).t);
+  EXPECT_GT((other.at(rMo0, 9.0).t - wander.at(rMo0, 9.0).t).norm(), 1e-3);
+  EXPECT_EQ(wander.at(rMo0, 9.0).t.z(), rMo0.t.z());  // axes [1, 1, 0] by default: in {R}'s x-y plane
+}
+
 TEST(TrackingScenario, BadTargetMotionIsAClearError) {
   const auto expectError = [](const std::string& extra, const std::string& needle) {
     const std::string what = loadError(extra);
     EXPECT_NE(what.find(needle), std::string::npos) << "for:\n" << extra << "\ngot: " << what;
   };
   expectError("target_motion: {type: linear, velocity_m_s: [0.1, 0, 0], sped: 3}\nduration_s: 5\n", "unknown key 'sped'");
-  expectError("target_motion: {type: spiral}\nduration_s: 5\n", "static, linear or circle");
+  expectError("target_motion: {type: spiral}\nduration_s: 5\n", "static, linear, circle, sine, piecewise, stop_and_go or random");
+  // The manoeuvring types, key by key.
+  expectError("target_motion: {type: sine, amplitude_m: [0.06, 0, 0], frequency_hz: [0.8, 0, 0], velocity_m_s: [1, 0, 0]}\nduration_s: 5\n",
+              "it belongs to type linear");
+  expectError("target_motion: {type: sine, amplitude_m: [0.06, 0, 0], frequency_hz: [-1, 0, 0]}\nduration_s: 5\n", "target_motion.frequency_hz");
+  expectError("target_motion: {type: sine, amplitude_m: [0, 0, 0], frequency_hz: [1, 0, 0]}\nduration_s: 5\n", "target_motion.amplitude_m");
+  expectError("target_motion: {type: piecewise, segments: []}\nduration_s: 5\n", "target_motion.segments");
+  expectError("target_motion: {type: piecewise, segments: [{duration_s: 1, acceleration_m_s2: [1, 0, 0], turn_rate_deg_s: 5}]}\nduration_s: 5\n",
+              "target_motion.segments[0]");
+  expectError("target_motion: {type: piecewise, segments: [{duration_s: 1, acceleration: [1, 0, 0]}]}\nduration_s: 5\n", "unknown key 'acceleration'");
+  expectError("target_motion: {type: stop_and_go, direction: [1, 0, 0], speed_m_s: 0.2, acceleration_m_s2: 2, move_s: 0.1}\nduration_s: 5\n",
+              "target_motion.move_s");
+  expectError("target_motion: {type: stop_and_go, direction: [0, 0, 0], speed_m_s: 0.2, acceleration_m_s2: 2, move_s: 1}\nduration_s: 5\n",
+              "target_motion.direction");
+  expectError("target_motion: {type: random, seed: 7, max_speed_m_s: 0.2, max_acceleration_m_s2: 1}\nduration_s: 5\n", "target_motion.bandwidth_hz");
+  expectError("target_motion: {type: random, seed: 7, max_speed_m_s: 0.2, max_acceleration_m_s2: 1, bandwidth_hz: 0.5, axes: [0, 0, 0]}\nduration_s: 5\n",
+              "target_motion.axes");
+  expectError("target_motion: {angular_velocity_deg_s: [0, 0, 5]}\nduration_s: 5\n", "static target");
   expectError("target_motion: {type: circle, radius_m: 0.1, period_s: -8}\nduration_s: 5\n", "target_motion.period_s");
   expectError("target_motion: {type: circle, radius_m: -0.1, period_s: 8}\nduration_s: 5\n", "target_motion.radius_m");
   expectError("target_motion: {type: linear, velocity_m_s: [.nan, 0, 0]}\nduration_s: 5\n", "target_motion.velocity_m_s");
@@ -269,7 +353,13 @@ TEST(Tracking, OcclusionOfAMovingTargetIsBridgedByThePrediction) {
   sc.occlusion_end = 165;
   const SimulationResult r = runSimulation(sc);
   const TrackingFigures& f = r.tracking;
-  EXPECT_TRUE(f.tracked);
+  // Judged on the TRUE error, a 0.5 s occlusion in a 2 s window is not "tracked": the faded
+  // prediction falls behind (0.63 of the frames inside 5 mm). What the prediction buys is a bounded
+  // error: an arm that stopped at the occlusion would be 0.1 m/s x 0.5 s = 50 mm behind at its end.
+  EXPECT_FALSE(f.tracked);
+  EXPECT_GT(f.tracked_fraction, 0.5);
+  EXPECT_LT(f.tracked_fraction, TrackingFigures::kTrackedFraction);
+  EXPECT_LT(f.max_translation_mm, 0.6 * 50.0);
   EXPECT_LE(f.reacquired_after_frames, 3.0);
   EXPECT_LE(f.back_in_tolerance_after_s, 1.0);
   double previous_speed = INFINITY;
@@ -530,4 +620,22 @@ TEST(MotionFilter, ImmHandsOverToAccelerationInAManoeuvreAndBack) {
   EXPECT_LT(p_ca_straight / straight, 0.5);
   EXPECT_LT(straight_err[2], 0.8 * straight_err[1]);
   EXPECT_LT(turn_err[2], 0.5 * turn_err[0]);
+}
+
+TEST(Tracking, TheShippedManoeuvringTargetsAreFollowed) {
+  // stop_and_go.yaml (0.2 m/s reached at 2 m/s^2, 1 s moving, 0.5 s still): the constant-velocity
+  // filter meets the stop-and-go target, TRUE error <= 6 mm RMS and <= 15 mm at worst.
+  const SimulationResult stop = runSimulation(loadCalibratedScenario(test::sourcePath("config/scenario/stop_and_go.yaml")));
+  EXPECT_LE(stop.tracking.rms_translation_mm, 6.0);
+  EXPECT_LE(stop.tracking.max_translation_mm, 15.0);
+  EXPECT_GE(stop.tracking.frames, 80);
+  // figure8.yaml (up to 0.3 m/s and 1.5 m/s^2 per axis): the feed-forward still removes most of
+  // plain PBVS's lag, at least 2.5x (3.3x measured); its constant-velocity prediction lags the
+  // acceleration, which the <= 3 mm target needs a ca or imm filter in the loop for.
+  Scenario eight = loadCalibratedScenario(test::sourcePath("config/scenario/figure8.yaml"));
+  const SimulationResult tracked = runSimulation(eight);
+  eight.controller = ControllerKind::Pbvs;
+  const SimulationResult pbvs = runSimulation(eight);
+  EXPECT_GE(pbvs.tracking.rms_translation_mm, 2.5 * tracked.tracking.rms_translation_mm);
+  EXPECT_EQ(tracked.tracking.lost_steps, 0);
 }
