@@ -65,7 +65,9 @@ enum class CameraMode { Stereo, Mono };
 const char* toString(ControllerKind k);
 const char* toString(CameraMode m);
 
-struct Scenario {
+// One per run, its fields grouped by what they configure rather than packed (32 bytes of padding
+// in a 6 kB object).
+struct Scenario {  // NOLINT(clang-analyzer-optin.performance.Padding)
   explicit Scenario(ScrewChain arm) : robot(std::move(arm)) {}
   std::string name;
   ScrewChain robot;
@@ -86,10 +88,6 @@ struct Scenario {
   /// `render: {scene: ...}`: the realistic scene (photographs, lighting, distractors); without it
   /// the tag alone on a uniform gray field.
   bool realistic = false;
-  /// `command_shaping:` the controller's commands pass a jerk-limited ramp (JerkLimitedRamp) before
-  /// the arm: a robot with acceleration and jerk limits then never sees one broken. No effect on
-  /// the ideal arm of a robot file without dynamics.
-  bool command_shaping = true;
   /// `render: {sparse_regions: false}`: a tracked tag's region is drawn whole rather than as the
   /// pixels the detector reads (the same detections, slower: for comparison).
   bool sparse_regions = true;
@@ -108,6 +106,10 @@ struct Scenario {
   double tracking_tolerance_mm = 5.0, tracking_tolerance_deg = 1.0;
   LoopTiming timing;                 ///< `timing:`; a moving target without it gets movingTargetTiming()
   bool motion_blur = false;          ///< render the exposure's motion blur
+  /// `command_shaping:` the controller's commands pass a jerk-limited ramp (JerkLimitedRamp) before
+  /// the arm: a robot with acceleration and jerk limits then never sees one broken. No effect on
+  /// the ideal arm of a robot file without dynamics.
+  bool command_shaping = true;
   ControllerKind controller = ControllerKind::Tracking;
   CameraMode cameras = CameraMode::Stereo;
   TrackingOptions tracking;          ///< `tracking:`: the filter's and controller's settings

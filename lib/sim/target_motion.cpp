@@ -203,7 +203,14 @@ void onlyFor(const io::Field& f, const std::string& type) {
   for (const auto& [owner, list] : keys) {
     for (const std::string& k : list) {
       if (f.has(k) && std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-        f[k].fail("no '" + k + "' for type " + type + " (it belongs to type " + owner + ")");
+        std::string why = "no '";
+        why += k;
+        why += "' for type ";
+        why += type;
+        why += " (it belongs to type ";
+        why += owner;
+        why += ")";
+        f[k].fail(why);
       }
     }
   }
