@@ -3,6 +3,7 @@
 #include <climits>
 #include <cmath>
 #include <iostream>
+#include <optional>
 
 #include "common.h"
 #include "messaging/footage_nodes.h"
@@ -56,6 +57,22 @@ void addNodeOptions(CLI::App* app, NodeOptions& o) {
   app->add_option("--camera", o.footage.camera, "estimator on footage: the camera file of one camera (as asv track)");
 }
 
+/// The scenario of a simulated node: the arm and the cameras use the true rig only (no
+/// calibration run for them); the estimator and the controller the rig file's or the calibration's.
+Scenario nodeScenario(const NodeOptions& o) {
+  Scenario sc = loadScenario(o.config);
+  if (!o.rig.empty()) {
+    const RigFile rig = loadRig(o.rig);
+    if (!rig.eMc1 || !rig.eMc2) throw InputError(o.rig + ": a rig file with eMc1 and eMc2 (asv calibrate-sim --output-rig writes one)");
+    sc.eMc1 = *rig.eMc1;
+    sc.eMc2 = *rig.eMc2;
+    sc.calibration_to_run.reset();
+    sc.calibration_note = "from the rig file " + o.rig;
+  } else if (o.kind == "estimator" || o.kind == "controller") {
+    runScenarioCalibration(sc);
+  }
+  return sc;
+}
 }  // namespace
 
 void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
@@ -73,18 +90,9 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     const bool footage = !opt->footage.sources.target.empty() || !opt->footage.sources.source.empty();
     opt->footage.sources.max_skew_s = opt->max_skew_ms * 1e-3;
     if (footage) opt->footage.rig = opt->rig;
-    // The arm and the cameras use the true rig only: no calibration run for them.
-    Scenario sc = loadScenario(opt->config);
-    if (!footage && !opt->rig.empty()) {
-      const RigFile rig = loadRig(opt->rig);
-      if (!rig.eMc1 || !rig.eMc2) throw InputError(opt->rig + ": a rig file with eMc1 and eMc2 (asv calibrate-sim --output-rig writes one)");
-      sc.eMc1 = *rig.eMc1;
-      sc.eMc2 = *rig.eMc2;
-      sc.calibration_to_run.reset();
-      sc.calibration_note = "from the rig file " + opt->rig;
-    } else if (!footage && (opt->kind == "estimator" || opt->kind == "controller")) {
-      runScenarioCalibration(sc);
-    }
+    // On footage no scenario is read: the nodes need none.
+    std::optional<Scenario> sc;
+    if (!footage) sc.emplace(nodeScenario(*opt));
     const msg::Channels ch = msg::Channels::withOverrides(opt->channels);
     // Real-time: memory locked before the node is made (its subscriptions start queueing then,
     // so nothing slow may come between them and the loop), the node made and warmed up at normal
@@ -94,7 +102,7 @@ void addNode(CLI::App& root, std::vector<std::unique_ptr<Subcommand>>& out) {
     if (opt->rt_priority != 0) msg::lockMemory(opt->rt_priority, who);
     auto lcm = msg::openLcm(opt->lcm_url);
     std::unique_ptr<msg::Node> node = footage ? msg::makeFootageNode(opt->kind, *lcm, ch, opt->footage, opt->images)
-                                              : msg::makeNode(opt->kind, *lcm, ch, sc, opt->rate_hz, opt->images);
+                                              : msg::makeNode(opt->kind, *lcm, ch, *sc, opt->rate_hz, opt->images);
     msg::guardUdpmReceive(opt->lcm_url);  // LCM 1.3.1's fragment overflow (messaging/udpm_guard.h)
     if (opt->rt_priority != 0) msg::enterFifo(opt->rt_priority, who);
     // Scripts wait for this line: the node is subscribed from here on (the estimator and the
