@@ -48,7 +48,14 @@ if(ASV_WERROR)
   target_compile_options(asv_warnings INTERFACE -Werror)
 endif()
 if(ASV_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # UBSan without the four checks that double the instrumented build (lib/calibration/hand_eye.cpp:
+  # 34 s of CPU with them, 18 s without, 17 s for ASan alone) and that ASan mostly covers:
+  # object-size and null (ASan reports the out-of-bounds or null access itself), alignment (x86
+  # reads misaligned scalars; Eigen aligns what it vectorises), pointer-overflow (a wrapped pointer
+  # is caught when dereferenced). What ASan cannot see stays: signed overflow, shifts, float casts,
+  # array bounds, enum and bool loads, division by zero, unreachable code, missing returns.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=object-size,null,alignment,pointer-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(ASV_FUZZ)
