@@ -76,13 +76,7 @@ void FootageTracker::monoPose(const TargetPoints& points, TrackedFrame& out) con
 TrackedFrame FootageTracker::track(const CapturedFrame& frame) {
   checkSize(frame, camera_, "the camera");
   const std::optional<TargetPoints> p = finder1_.next(frame.image);
-  return noteRegion(trackPoints(frame.index, frame.t_s, p));
-}
-
-TrackedFrame FootageTracker::noteRegion(TrackedFrame out) {
-  frames_.back().region = out.region = finder1_.region();
-  frames_.back().found_in_region = out.found_in_region = finder1_.foundInRegion();
-  return out;
+  return trackFound(frame.index, frame.t_s, p, std::nullopt, true);
 }
 
 TrackedFrame FootageTracker::track(const CapturedFrame& frame1, const CapturedFrame& frame2) {
@@ -90,12 +84,22 @@ TrackedFrame FootageTracker::track(const CapturedFrame& frame1, const CapturedFr
   checkSize(frame1, rig_->camera1(), "camera 1");
   checkSize(frame2, rig_->camera2(), "camera 2");
   const std::optional<TargetPoints> p1 = finder1_.next(frame1.image);
-  return noteRegion(trackPoints(frame1.index, frame1.t_s, p1, finder2_.next(frame2.image)));
+  const std::optional<TargetPoints> p2 = finder2_.next(frame2.image);
+  return trackFound(frame1.index, frame1.t_s, p1, p2, true);
 }
 
 TrackedFrame FootageTracker::trackPoints(int index, double t_s, const std::optional<TargetPoints>& p1, const std::optional<TargetPoints>& p2) {
+  return trackFound(index, t_s, p1, p2, false);
+}
+
+TrackedFrame FootageTracker::trackFound(int index, double t_s, const std::optional<TargetPoints>& p1, const std::optional<TargetPoints>& p2,
+                                        bool searched) {
   if (p2 && !rig_) throw InputError("tracker: camera 2's points need a tracker made with a stereo rig");
   TrackedFrame out = predicted(index, t_s);
+  if (searched) {
+    out.region = finder1_.region();
+    out.found_in_region = finder1_.foundInRegion();
+  }
   if (p1 && p2) stereoPose(*p1, *p2, out);
   if (!out.detected && p1) monoPose(*p1, out);
   return finish(std::move(out), p1);

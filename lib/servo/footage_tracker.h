@@ -114,8 +114,9 @@ class FootageTracker {
   std::optional<double> meanError(const Pose& cMo, const TargetPoints& detected) const;
   /// The frame's record with the predictions made before it is used.
   TrackedFrame predicted(int index, double t_s) const;
-  /// `out` with camera 1's search region of the frame, in the record kept too.
-  TrackedFrame noteRegion(TrackedFrame out);
+  /// trackPoints(); `searched`: the points come from this tracker's own finders, whose search
+  /// region of camera 1's frame the record notes.
+  TrackedFrame trackFound(int index, double t_s, const std::optional<TargetPoints>& p1, const std::optional<TargetPoints>& p2, bool searched);
   /// Scores the predictions against `points` (camera 1's), updates the filter and keeps the record.
   TrackedFrame finish(TrackedFrame out, const std::optional<TargetPoints>& points);
   /// The pose from both cameras' points (those they share), into `out` (not detected if none).
