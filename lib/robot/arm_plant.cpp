@@ -69,7 +69,8 @@ void ArmPlant::stop() { command_.setZero(); }
 
 void ArmPlant::step(double dt) {
   if (!(dt > 0.0)) return;
-  // Ticks on the arm's 1 kHz grid: the last one may be shorter, so that any step sums exactly.
+  // Ticks of at most 1 ms, the last one shorter, so that the ticks sum to dt exactly. The
+  // limits are judged on each tick's own length, as the shaper shapes on it.
   double left = dt;
   while (left > 1e-12) {
     const double h = std::min(kTick, left);
