@@ -19,6 +19,11 @@ nice -n 19 "$root/scripts/sanitize-and-fuzz.sh" static > "$asan_build/static.log
 static_pid=$!
 ctest_status=0
 stage "ctest" ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600 || ctest_status=$?
+# ctest is done: the static stage takes the machine at the normal priority from here on. (At the
+# lowest, another build on the machine would leave it almost nothing.) Raising a priority needs
+# root, as the network tests do; without it the stage keeps its own.
+descendants() { local p; echo "$1"; for p in $(ps -o pid= --ppid "$1"); do descendants "$p"; done; }
+renice -n 0 -p $(descendants "$static_pid") > /dev/null 2>&1 || true
 static_status=0
 wait "$static_pid" || static_status=$?
 times+=("sanitizer build + cppcheck + clang-tidy (beside ctest) $((SECONDS - t_static)) s")
