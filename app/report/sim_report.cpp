@@ -342,15 +342,17 @@ void writeFrames(const std::string& dir, const Scenario& sc, const SimulationRes
   writeFrame(dir + "/frame_last_camera2.png", r.last2, spec, sc.tag_id, targetPixel(sc, r.log.back(), 2));
 }
 
+/// gnuplot's loop over `count` columns from `first`: "[k=first:last]".
+std::string columnRange(int first, int count) { return "[k=" + std::to_string(first) + ":" + std::to_string(first + count - 1) + "]"; }
+
 /// The plant's plots: each joint's commanded acceleration and jerk over their limits (1 = the limit).
 std::string armPlots(Plotter& plots, const Scenario& sc, const std::string& csv) {
   const int n = static_cast<int>(sc.robot.dof());
-  const auto range = [](int first, int count) { return "[k=" + std::to_string(first) + ":" + std::to_string(first + count - 1) + "]"; };
   const std::string common = "set xlabel 'time (s)'\nset ylabel '|commanded| / limit'\nset key outside\nset datafile separator ','\n";
   return plots.plot("arm_acceleration", "set title 'Joint acceleration against its limit (peak per frame period)'\n" + common + "plot for " +
-                                            range(2, n) + " '" + csv + "' using 1:k with lines lw 2 title sprintf('j%d', k - 1), 1 with lines dt 2 lc 'black' title 'limit'\n") +
+                                            columnRange(2, n) + " '" + csv + "' using 1:k with lines lw 2 title sprintf('j%d', k - 1), 1 with lines dt 2 lc 'black' title 'limit'\n") +
          "\n\n" +
-         plots.plot("arm_jerk", "set title 'Joint jerk against its limit (peak per frame period)'\n" + common + "plot for " + range(2 + n, n) + " '" + csv +
+         plots.plot("arm_jerk", "set title 'Joint jerk against its limit (peak per frame period)'\n" + common + "plot for " + columnRange(2 + n, n) + " '" + csv +
                                     "' using 1:k with lines lw 2 title sprintf('j%d', k - 1 - " + std::to_string(n) + "), 1 with lines dt 2 lc 'black' title 'limit'\n");
 }
 
@@ -409,17 +411,14 @@ void writeSimReport(const std::string& dir, const std::string& config, const Sce
   writeFrames(dir, sc, r);
   Plotter plots(dir);
   const std::string log = dir + "/log.csv";
-  const auto columns = [](int first, int count) {
-    return "[k=" + std::to_string(first) + ":" + std::to_string(first + count - 1) + "]";
-  };
   const std::string p_err = plots.plot("error", "set title 'Servo error (" + std::string(sc.controller == ControllerKind::Pbvs ? "PBVS" : "tracking") + " controller)'\nset xlabel 'time (s)'\nset ylabel 'translation (mm)'\nset y2label 'rotation (deg)'\n"
                                                 "set y2tics\nset logscale y\nset logscale y2\n"
                                                 "plot '" + log + "' using 1:4 with lines lw 2 title 'estimated |t|', '' using 1:6 with lines dt 2 lw 2 title 'true |t|', "
                                                 "'' using 1:5 axes x1y2 with lines lw 2 title 'estimated theta', '' using 1:7 axes x1y2 with lines dt 2 lw 2 title 'true theta'\n");
   const std::string p_vel = plots.plot("velocity", "set title 'Camera velocity (camera 1 frame)'\nset xlabel 'time (s)'\nset ylabel 'm/s, rad/s'\n"
-                                                   "plot for " + columns(kFirstVelocityColumn, 6) + " '" + log + "' using 1:k with lines lw 2\n");
+                                                   "plot for " + columnRange(kFirstVelocityColumn, 6) + " '" + log + "' using 1:k with lines lw 2\n");
   const std::string p_q = plots.plot("joints", "set title 'Joint positions (limits: see limits.csv)'\nset xlabel 'time (s)'\nset ylabel 'deg'\n"
-                                               "plot for " + columns(kFirstJointColumn, static_cast<int>(sc.robot.dof())) + " '" + log +
+                                               "plot for " + columnRange(kFirstJointColumn, static_cast<int>(sc.robot.dof())) + " '" + log +
                                                "' using 1:k with lines lw 2\n");
   const std::string p_path = plots.plot("path", "set title 'Camera 1 path in {R} (PBVS on a still target: a straight line expected)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
                                                 "set zlabel 'z (m)'\nset view 60,30\nsplot '" + log + "' using " + std::to_string(kFirstCameraColumn) + ":" +

@@ -82,7 +82,6 @@ void ArmPlant::step(double dt) {
 void ArmPlant::tick(double h) {
   const double sent_at = t_;  // the tick's command is the one given before it
   t_ += h;
-  ++ticks_;
   const ArmPlantSettings& s = robot_.plant();
   // The controller's side: the command, shaped or not, leaves now and reaches the arm after the latency.
   Eigen::VectorXd sent = command_;

@@ -109,7 +109,6 @@ class ArmPlant {
   std::vector<bool> over_[4];                      // per kind and joint: over its limit at the last tick
   PlantRecord record_;
   double t_ = 0.0;
-  int ticks_ = 0;
   bool shaping_ = false;
   bool stopped_ = false;
 };
